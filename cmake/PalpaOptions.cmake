@@ -1,0 +1,21 @@
+# Flags are carried by interface targets so that every palpa target gets the same ones and
+# third-party code (generated nanopb sources, gtest) is not held to them.
+add_library(palpa_warnings INTERFACE)
+target_compile_options(palpa_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Wnon-virtual-dtor
+  -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+if(PALPA_WERROR)
+  target_compile_options(palpa_warnings INTERFACE -Werror)
+endif()
+
+add_library(palpa_sanitizers INTERFACE)
+if(PALPA_SANITIZE)
+  target_compile_options(palpa_sanitizers INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(palpa_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Everything palpa builds links this one.
+add_library(palpa_flags INTERFACE)
+target_link_libraries(palpa_flags INTERFACE palpa_warnings palpa_sanitizers)
+target_compile_features(palpa_flags INTERFACE cxx_std_20)

@@ -1,0 +1,58 @@
+# Helpers so that a test folder's CMakeLists.txt is a list of declarations.
+set(PALPA_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
+
+# palpa_add_gtest(NAME name SOURCES a.cpp ... LIBS lib ... [LABELS l ...] [TIMEOUT s])
+function(palpa_add_gtest)
+  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT PALPA_BUILD_TESTS)
+    return()
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main palpa_flags)
+  target_compile_definitions(${T_NAME} PRIVATE
+    PALPA_TEST_DATA_DIR="${PALPA_TEST_DATA_DIR}" PALPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PALPA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_test(NAME ${T_NAME} COMMAND ${T_NAME})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "unit;${T_LABELS}")
+endfunction()
+
+# palpa_add_fuzzer(NAME name SOURCES a.cpp ... LIBS ... [CORPUS dir] [RUNS n])
+# Built only in the clang fuzz preset; registered in ctest as a short run seeded from CORPUS.
+function(palpa_add_fuzzer)
+  cmake_parse_arguments(F "" "NAME;CORPUS;RUNS" "SOURCES;LIBS" ${ARGN})
+  if(NOT PALPA_BUILD_FUZZ)
+    return()
+  endif()
+  if(NOT F_RUNS)
+    set(F_RUNS 200000)
+  endif()
+  add_executable(${F_NAME} ${F_SOURCES})
+  target_compile_options(${F_NAME} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${F_NAME} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${F_NAME} PRIVATE ${F_LIBS} palpa_flags)
+  # libFuzzer writes new inputs into the first corpus folder: keep the seeds read-only.
+  set(work "${CMAKE_CURRENT_BINARY_DIR}/${F_NAME}_corpus")
+  file(MAKE_DIRECTORY "${work}")
+  add_test(NAME ${F_NAME} COMMAND ${F_NAME} -runs=${F_RUNS} -max_len=4096 "${work}" ${F_CORPUS})
+  set_tests_properties(${F_NAME} PROPERTIES TIMEOUT 600 LABELS "fuzz")
+  add_dependencies(palpa_fuzzers ${F_NAME})
+endfunction()
+
+# palpa_add_bench(NAME name SOURCES ... LIBS ...): Google Benchmark programs; not run by ctest
+# (timing is measured, never asserted), but a smoke run with a minimal time checks they work.
+function(palpa_add_bench)
+  cmake_parse_arguments(B "" "NAME" "SOURCES;LIBS" ${ARGN})
+  if(NOT PALPA_BUILD_BENCH OR PALPA_FUZZ_ONLY)
+    return()
+  endif()
+  add_executable(${B_NAME} ${B_SOURCES})
+  target_link_libraries(${B_NAME} PRIVATE ${B_LIBS} benchmark::benchmark palpa_flags)
+  set_target_properties(${B_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bench")
+endfunction()
+
+if(PALPA_BUILD_FUZZ AND NOT TARGET palpa_fuzzers)
+  add_custom_target(palpa_fuzzers)
+endif()

@@ -1,0 +1,3 @@
+add_subdirectory(palpactl)
+add_subdirectory(sim)
+add_subdirectory(bench)

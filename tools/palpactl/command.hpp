@@ -1,0 +1,43 @@
+// The command table of palpactl. A command lives in its own cmd_NAME.cpp and registers itself with
+// PALPACTL_COMMAND; main.cpp parses the command line and runs the chosen one.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace palpactl {
+
+// Exit codes of interfaces.md.
+enum ExitCode : int { kOk = 0, kFailed = 1, kUsage = 2, kUnreachable = 3 };
+
+struct GlobalOptions {
+  std::string socket;  // --socket, else $PALPA_SOCKET, else the default path
+  bool json = false;   // --json: JSON only on stdout, one object per result
+};
+
+// A command adds its subcommand and options to `app` and returns the function that runs it once
+// the command line has been parsed.
+using CommandSetup = std::function<std::function<int()>(CLI::App& app, const GlobalOptions& global)>;
+
+struct CommandEntry {
+  std::string name;
+  CommandSetup setup;
+};
+
+std::vector<CommandEntry>& command_table();
+
+struct CommandRegistrar {
+  CommandRegistrar(std::string name, CommandSetup setup) {
+    command_table().push_back({std::move(name), std::move(setup)});
+  }
+};
+
+}  // namespace palpactl
+
+#define PALPACTL_CONCAT_INNER(a, b) a##b
+#define PALPACTL_CONCAT(a, b) PALPACTL_CONCAT_INNER(a, b)
+#define PALPACTL_COMMAND(name, setup) \
+  static const ::palpactl::CommandRegistrar PALPACTL_CONCAT(palpactl_registrar_, __LINE__)(name, setup)
