@@ -21,6 +21,7 @@ endif()
 include(PalpaOptions)     # interface targets carrying flags: palpa_warnings, palpa_sanitizers
 include(PalpaDependencies)
 include(PalpaTesting)     # palpa_add_gtest, palpa_add_fuzzer, palpa_add_bench
+include(PalpaComponents)   # palpa_add_component
 
 add_subdirectory(common)
 add_subdirectory(estimation)
