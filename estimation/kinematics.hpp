@@ -1,0 +1,36 @@
+// KUKA LBR iiwa 7 R800 forward kinematics (physics.md §6) and the tool transform to the grasp frame.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+
+namespace palpa::estimation {
+
+inline constexpr int kJointCount = 7;
+using JointVector = Eigen::Matrix<double, kJointCount, 1>;
+
+// Joint limits of the iiwa 7 R800, symmetric: ±170, ±120, ±170, ±120, ±170, ±120, ±175 degrees.
+inline constexpr std::array<double, kJointCount> kJointLimitDeg{170.0, 120.0, 170.0, 120.0,
+                                                                170.0, 120.0, 175.0};
+JointVector joint_limits();  // rad
+
+// True when every |q_i| <= limit_i - margin (margin in rad); false for a non-finite joint.
+bool within_joint_limits(const JointVector& q, double margin = 0.0);
+
+struct Pose {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // R_b→f: columns are flange axes in base
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();      // flange origin in the base frame, m
+};
+
+// Flange pose in the base frame from the standard DH table of physics.md §6.
+Pose flange_pose(const JointVector& q);
+
+// R_b→g = R_b→f(q) · R_f→g.
+Eigen::Matrix3d grasp_rotation(const JointVector& q, const Eigen::Matrix3d& rotation_flange_grasp);
+
+// Geometric Jacobian of the flange rotation: column i is joint i's axis in the base frame.
+Eigen::Matrix<double, 3, kJointCount> rotation_jacobian(const JointVector& q);
+
+}  // namespace palpa::estimation
