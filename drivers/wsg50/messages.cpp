@@ -469,8 +469,8 @@ std::string CodecError::message() const {
   return "codec error (" + where + ")";
 }
 
-Status CodecError::status() const noexcept {
-  return code == CodecErrc::kUnknownCommand ? Status::kCmdUnknown : Status::kCmdFormatError;
+StatusCode CodecError::status() const noexcept {
+  return code == CodecErrc::kUnknownCommand ? StatusCode::kCmdUnknown : StatusCode::kCmdFormatError;
 }
 
 CommandId request_id(const Request& r) noexcept {
@@ -495,7 +495,7 @@ Result<Request, CodecError> decode_request(const Frame& f) {
   return reader(f);
 }
 
-std::vector<std::uint8_t> response_payload(Status status, const ResponseData& data) {
+std::vector<std::uint8_t> response_payload(StatusCode status, const ResponseData& data) {
   Writer w;
   w.u16(static_cast<std::uint16_t>(status));
   std::visit(
@@ -567,8 +567,8 @@ Result<Response, CodecError> decode_response(const Frame& f) {
   }
   Response out;
   out.id = static_cast<CommandId>(f.id);
-  out.status = static_cast<Status>(f.payload[0] | (f.payload[1] << 8));
-  if (out.status != Status::kSuccess) {
+  out.status = static_cast<StatusCode>(f.payload[0] | (f.payload[1] << 8));
+  if (out.status != StatusCode::kSuccess) {
     return out;  // §1.3: error (and pending) responses are status-only
   }
   auto data = read_data(f);

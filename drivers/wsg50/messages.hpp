@@ -286,7 +286,7 @@ using ResponseData =
 
 struct Response {
   CommandId id{};
-  Status status = Status::kSuccess;
+  StatusCode status = StatusCode::kSuccess;
   ResponseData data;  // monostate unless status is E_SUCCESS (error responses are status-only, §1.3)
   friend bool operator==(const Response&, const Response&) = default;
 };
@@ -305,7 +305,7 @@ struct CodecError {
   std::string detail;
   std::string message() const;
   // What a gripper answers to a request that fails to decode (§5): E_CMD_UNKNOWN or E_CMD_FORMAT_ERROR.
-  Status status() const noexcept;
+  StatusCode status() const noexcept;
 };
 
 CommandId request_id(const Request& r) noexcept;
@@ -313,7 +313,7 @@ std::vector<std::uint8_t> request_payload(const Request& r);
 std::vector<std::uint8_t> encode_request(const Request& r);  // a whole frame
 Result<Request, CodecError> decode_request(const Frame& f);
 
-std::vector<std::uint8_t> response_payload(Status status, const ResponseData& data);
+std::vector<std::uint8_t> response_payload(StatusCode status, const ResponseData& data);
 std::vector<std::uint8_t> encode_response(const Response& r);  // a whole frame
 Result<Response, CodecError> decode_response(const Frame& f);
 

@@ -33,7 +33,7 @@ constexpr std::array<std::string_view, 8> kGraspNames = {
 
 bool is_known_status(std::uint16_t code) noexcept { return code < kStatusNames.size(); }
 
-std::string status_name(Status s) {
+std::string status_name(StatusCode s) {
   const auto code = static_cast<std::uint16_t>(s);
   if (is_known_status(code)) {
     return std::string(kStatusNames[code]);

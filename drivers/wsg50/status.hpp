@@ -9,7 +9,7 @@ namespace palpa::wsg50 {
 
 // Every response payload starts with one of these (uint16 LE, §1.3). The enum's underlying type
 // holds any value the wire carries, so an unknown code survives decoding and is reported as such.
-enum class Status : std::uint16_t {
+enum class StatusCode : std::uint16_t {
   kSuccess = 0,
   kNotAvailable = 1,
   kNoSensor = 2,
@@ -44,7 +44,7 @@ enum class Status : std::uint16_t {
 };
 
 // "E_SUCCESS", …, or "status 42" for a code §1.4 does not list.
-std::string status_name(Status s);
+std::string status_name(StatusCode s);
 bool is_known_status(std::uint16_t code) noexcept;
 
 // §1.5: bit numbers of the uint32 returned by 0x40.

@@ -77,22 +77,22 @@ struct ResponseExample {
 std::vector<ResponseExample> response_examples() {
   return {
       {"homing pending",
-       Response{CommandId::kHoming, Status::kCmdPending, {}},
+       Response{CommandId::kHoming, StatusCode::kCmdPending, {}},
        {0xAA, 0xAA, 0xAA, 0x20, 0x02, 0x00, 0x1A, 0x00, 0xFC, 0x32}},
       {"homing success",
-       Response{CommandId::kHoming, Status::kSuccess, {}},
+       Response{CommandId::kHoming, StatusCode::kSuccess, {}},
        {0xAA, 0xAA, 0xAA, 0x20, 0x02, 0x00, 0x00, 0x00, 0xB3, 0xFD}},
       {"opening width 50",
-       Response{CommandId::kGetOpeningWidth, Status::kSuccess, 50.0F},
+       Response{CommandId::kGetOpeningWidth, StatusCode::kSuccess, 50.0F},
        {0xAA, 0xAA, 0xAA, 0x43, 0x06, 0x00, 0x00, 0x00, 0x00, 0x00, 0x48, 0x42, 0x62, 0xFF}},
       {"system state referenced",
-       Response{CommandId::kGetSystemState, Status::kSuccess, SystemState{0x00000001}},
+       Response{CommandId::kGetSystemState, StatusCode::kSuccess, SystemState{0x00000001}},
        {0xAA, 0xAA, 0xAA, 0x40, 0x06, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x65, 0xBD}},
       {"grasping holding",
-       Response{CommandId::kGetGraspingState, Status::kSuccess, GraspingState::kHolding},
+       Response{CommandId::kGetGraspingState, StatusCode::kSuccess, GraspingState::kHolding},
        {0xAA, 0xAA, 0xAA, 0x41, 0x03, 0x00, 0x00, 0x00, 0x04, 0x5A, 0x02}},
       {"script unknown",
-       Response{CommandId::kScriptRead, Status::kCmdUnknown, {}},
+       Response{CommandId::kScriptRead, StatusCode::kCmdUnknown, {}},
        {0xAA, 0xAA, 0xAA, 0xB0, 0x02, 0x00, 0x0E, 0x00, 0xA9, 0x58}},
   };
 }
@@ -188,26 +188,26 @@ TEST(Wsg50Codec, RoundTripsEveryResponseLayout) {
   }
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::vector<std::pair<Response, std::size_t>> cases = {
-      {{CommandId::kLoop, Status::kSuccess, Bytes{{9, 8, 7}}}, 5},
-      {{CommandId::kGetAcceleration, Status::kSuccess, 500.0F}, 6},
-      {{CommandId::kGetForceLimit, Status::kSuccess, 40.0F}, 6},
-      {{CommandId::kGetSoftLimits, Status::kSuccess, SoftLimits{1.0F, 109.0F}}, 10},
-      {{CommandId::kGetGraspingStatistics, Status::kSuccess, GraspingStatistics{70000, 3, 2}}, 10},
-      {{CommandId::kGetSpeed, Status::kSuccess, -12.5F}, 6},
-      {{CommandId::kGetForce, Status::kSuccess, 33.0F}, 6},
-      {{CommandId::kGetTemperature, Status::kSuccess, Temperature{-125}}, 4},
-      {{CommandId::kGetSystemInfo, Status::kSuccess, SystemInfo{1, 2, 0x0403, 123456}}, 10},
-      {{CommandId::kGetDeviceTag, Status::kSuccess, DeviceTag{"cell"}}, 6},
-      {{CommandId::kGetSystemLimits, Status::kSuccess,
+      {{CommandId::kLoop, StatusCode::kSuccess, Bytes{{9, 8, 7}}}, 5},
+      {{CommandId::kGetAcceleration, StatusCode::kSuccess, 500.0F}, 6},
+      {{CommandId::kGetForceLimit, StatusCode::kSuccess, 40.0F}, 6},
+      {{CommandId::kGetSoftLimits, StatusCode::kSuccess, SoftLimits{1.0F, 109.0F}}, 10},
+      {{CommandId::kGetGraspingStatistics, StatusCode::kSuccess, GraspingStatistics{70000, 3, 2}}, 10},
+      {{CommandId::kGetSpeed, StatusCode::kSuccess, -12.5F}, 6},
+      {{CommandId::kGetForce, StatusCode::kSuccess, 33.0F}, 6},
+      {{CommandId::kGetTemperature, StatusCode::kSuccess, Temperature{-125}}, 4},
+      {{CommandId::kGetSystemInfo, StatusCode::kSuccess, SystemInfo{1, 2, 0x0403, 123456}}, 10},
+      {{CommandId::kGetDeviceTag, StatusCode::kSuccess, DeviceTag{"cell"}}, 6},
+      {{CommandId::kGetSystemLimits, StatusCode::kSuccess,
         SystemLimits{110, 5, 420, 100, 5000, 5, 80, 160}}, 34},
-      {{CommandId::kGetFingerData, Status::kSuccess, Bytes{{1, 2}}}, 4},
-      {{CommandId::kScriptRead, Status::kSuccess, ScriptMeasurement{0x03, 50.0F, 1.5F, 12.0F, {nan, nan}}}, 23},
-      {{CommandId::kScriptRead, Status::kSuccess, ScriptTactile{std::nullopt, tactile}}, 52},
-      {{CommandId::kScriptVelocity, Status::kSuccess, ScriptTactile{-10.0F, tactile}}, 56},
-      {{CommandId::kScriptVelocity, Status::kSuccess, ScriptKinematics{20.0F, 3.0F}}, 10},
-      {{CommandId::kScriptVelocity, Status::kSuccess, ScriptKinematics{20.0F, std::nullopt}}, 6},
-      {{CommandId::kMove, Status::kAxisBlocked, {}}, 2},
-      {{CommandId::kGrasp, Status::kCmdFailed, {}}, 2},
+      {{CommandId::kGetFingerData, StatusCode::kSuccess, Bytes{{1, 2}}}, 4},
+      {{CommandId::kScriptRead, StatusCode::kSuccess, ScriptMeasurement{0x03, 50.0F, 1.5F, 12.0F, {nan, nan}}}, 23},
+      {{CommandId::kScriptRead, StatusCode::kSuccess, ScriptTactile{std::nullopt, tactile}}, 52},
+      {{CommandId::kScriptVelocity, StatusCode::kSuccess, ScriptTactile{-10.0F, tactile}}, 56},
+      {{CommandId::kScriptVelocity, StatusCode::kSuccess, ScriptKinematics{20.0F, 3.0F}}, 10},
+      {{CommandId::kScriptVelocity, StatusCode::kSuccess, ScriptKinematics{20.0F, std::nullopt}}, 6},
+      {{CommandId::kMove, StatusCode::kAxisBlocked, {}}, 2},
+      {{CommandId::kGrasp, StatusCode::kCmdFailed, {}}, 2},
   };
   for (const auto& [r, payload_size] : cases) {
     const auto bytes = encode_response(r);
@@ -274,23 +274,23 @@ TEST(Wsg50Codec, ErrorResponsesAreStatusOnlyAndKeepUnknownCodes) {
 TEST(Wsg50Codec, RequestDecodeErrorsCarryTheGrippersAnswer) {
   auto unknown = decode_request(Frame{0x99, {}});
   ASSERT_FALSE(unknown.ok());
-  EXPECT_EQ(unknown.error().status(), Status::kCmdUnknown);
+  EXPECT_EQ(unknown.error().status(), StatusCode::kCmdUnknown);
   auto format = decode_request(Frame{0x21, {0x00, 0x01}});
   ASSERT_FALSE(format.ok());
-  EXPECT_EQ(format.error().status(), Status::kCmdFormatError);
+  EXPECT_EQ(format.error().status(), StatusCode::kCmdFormatError);
   auto key = decode_request(Frame{0x24, {'a', 'c', 'x'}});
   ASSERT_FALSE(key.ok());
   EXPECT_EQ(key.error().code, CodecErrc::kBadValue);
-  EXPECT_EQ(key.error().status(), Status::kCmdFormatError);
+  EXPECT_EQ(key.error().status(), StatusCode::kCmdFormatError);
   auto params = decode_request(Frame{0x07, {0x01}});
   ASSERT_FALSE(params.ok());
   EXPECT_EQ(params.error().code, CodecErrc::kWrongLength);
 }
 
 TEST(Wsg50Status, NamesCodesFlagsAndStates) {
-  EXPECT_EQ(status_name(Status::kCmdPending), "E_CMD_PENDING");
-  EXPECT_EQ(status_name(Status::kFileExists), "E_FILE_EXISTS");
-  EXPECT_EQ(static_cast<int>(Status::kAxisBlocked), 29);
+  EXPECT_EQ(status_name(StatusCode::kCmdPending), "E_CMD_PENDING");
+  EXPECT_EQ(status_name(StatusCode::kFileExists), "E_FILE_EXISTS");
+  EXPECT_EQ(static_cast<int>(StatusCode::kAxisBlocked), 29);
   SystemState s{0x00001003};
   EXPECT_TRUE(s.referenced());
   EXPECT_TRUE(s.moving());

@@ -163,7 +163,7 @@ TEST(Wsg50Stream, UnknownIdIsAFrameTheMessageLayerRejects) {
   EXPECT_EQ(r.error().code, CodecErrc::kUnknownCommand);
   auto q = decode_request(*out[0]);
   ASSERT_FALSE(q.ok());
-  EXPECT_EQ(q.error().status(), Status::kCmdUnknown);
+  EXPECT_EQ(q.error().status(), StatusCode::kCmdUnknown);
 }
 
 TEST(Wsg50Stream, TruncatedFinalFrameIsReportedAtTheEnd) {

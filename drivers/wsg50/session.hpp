@@ -1,0 +1,157 @@
+// The WSG 50 client session: one connection to the gripper over any transport, on an io_context,
+// with an API the explorer uses without knowing bytes. SI units: m, m/s, N.
+//
+// Connection states: disconnected (before start(), after shutdown()) → connecting → connected →
+// faulted (link lost, a deadline missed, a reply that makes no sense) → connecting again after a
+// backoff that doubles from backoff_initial up to backoff_max.
+//
+// Safety rule: a request that times out, or a reply that makes no sense, never leaves the gripper
+// moving unknowingly. The session then sends STOP (when the link can still carry it), fails every
+// pending request, closes the link and reports faulted. Closing a TCP link without the disconnect
+// announcement also puts a real gripper into FAST STOP (§1.11), which a later motion then reports as
+// E_ACCESS_DENIED; the session never acknowledges FAST STOP by itself (acknowledge_fast_stop()).
+//
+// Once connected the session enables auto-updates (§1.3) of opening width, speed and force every
+// update_period_ms and of the system state on change; the latest sample of each is in state(), and
+// on_state() sees every one of them in arrival order.
+//
+// Fingertip bytes through the gripper (§1.8, §1.9): when the gripper runs the SUN/REF script, every
+// 0xB0–0xB2 response carries one 50-byte fingertip frame; on_tactile() receives each of them as
+//   void(int finger, std::span<const std::uint8_t, 50> frame, transport::Clock::time_point received)
+// `finger` is SessionConfig::tactile_finger (the script reads one finger; its index is the script's
+// configuration). Set script_poll_period_ms to have the session send 0xB0 at that period itself
+// (one request outstanding at a time, §1.8's synchronous polling); or call script() per tick.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <variant>
+
+#include "drivers/transport/byte_transport.hpp"
+#include "drivers/transport/can_transport.hpp"
+#include "drivers/transport/serial_transport.hpp"
+#include "drivers/transport/tcp_transport.hpp"
+#include "drivers/transport/udp_transport.hpp"
+#include "drivers/wsg50/messages.hpp"
+#include "palpa/asio.hpp"
+#include "palpa/result.hpp"
+
+namespace palpa::wsg50 {
+
+using Timestamp = transport::Clock::time_point;
+
+enum class ConnectionState { kDisconnected, kConnecting, kConnected, kFaulted };
+std::string_view connection_state_name(ConnectionState s);
+
+// TCP by default (§5); UDP, serial and CAN selectable.
+using TransportConfig =
+    std::variant<transport::TcpOptions, transport::UdpOptions, transport::SerialOptions, transport::CanOptions>;
+std::shared_ptr<transport::ByteTransport> make_transport(asio::io_context& io, const TransportConfig& config);
+
+struct SessionConfig {
+  TransportConfig transport = transport::TcpOptions{};
+  std::chrono::milliseconds connect_timeout{2000};
+  std::chrono::milliseconds request_timeout{1000};  // until the first answer
+  std::chrono::milliseconds motion_timeout{20000};  // from E_CMD_PENDING until the final answer
+  std::chrono::milliseconds backoff_initial{100};
+  std::chrono::milliseconds backoff_max{5000};
+  bool reconnect = true;
+  std::uint16_t update_period_ms = 10;  // width, speed, force auto-updates; 0: none
+  std::uint16_t state_period_ms = 50;   // system-state auto-update, sent on change; 0: none
+  std::uint16_t script_poll_period_ms = 0;  // 0xB0 polling by the session; 0: none
+  int tactile_finger = 0;
+  std::size_t max_payload = kDefaultMaxPayload;
+};
+
+struct Sample {
+  double value = 0;  // SI
+  Timestamp received{};
+  std::uint64_t sequence = 0;  // samples of this quantity received so far; 0: none yet
+};
+
+struct GripperState {
+  ConnectionState connection = ConnectionState::kDisconnected;
+  Sample width;  // m
+  Sample speed;  // m/s, positive opens
+  Sample force;  // N
+  std::optional<SystemState> system;  // the latest system-state flags (§1.5)
+  Timestamp system_received{};
+  bool fast_stop = false;  // SF_FAST_STOP in the latest system state, or E_ACCESS_DENIED seen on motion
+  std::uint64_t connects = 0;  // successful connects so far
+  std::string last_fault;      // why the session last went to faulted
+};
+
+// What changed when on_state() is called.
+enum class StateChange { kConnection, kWidth, kSpeed, kForce, kSystemState };
+
+struct GripperError {
+  enum class Kind {
+    kStatus,           // the gripper answered with an error status (status, command)
+    kTimeout,          // no (final) answer within the deadline
+    kNotConnected,     // the session is not connected
+    kProtocol,         // a reply that makes no sense (wrong length, pending where none is allowed, bad CRC)
+    kTransport,        // the link failed while the request was pending
+    kShutdown,         // the session is shutting down
+    kInvalidArgument,  // rejected before sending (not finite, negative speed, an id the session owns)
+  };
+  Kind kind = Kind::kStatus;
+  CommandId command{};
+  StatusCode status = StatusCode::kSuccess;  // meaningful for kStatus
+  std::string message;
+  std::string describe() const;  // "grasp (0x25): E_CMD_FAILED" / "move (0x21): timeout after 20000 ms"
+};
+
+template <class T>
+using GripperResult = Result<T, GripperError>;
+
+using Done = std::function<void(GripperResult<void>)>;
+using ResponseHandler = std::function<void(GripperResult<Response>)>;
+using StateHandler = std::function<void(const GripperState&, StateChange)>;
+using TactileHandler =
+    std::function<void(int finger, std::span<const std::uint8_t, kTactileFrameSize> frame, Timestamp received)>;
+
+class Session {
+ public:
+  // `transport` overrides the one config.transport describes (tests, replay).
+  Session(asio::io_context& io, SessionConfig config, std::shared_ptr<transport::ByteTransport> transport = nullptr);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  void start();
+  // Sends the disconnect announcement (0x07), closes the link gracefully and stays disconnected.
+  void shutdown(std::function<void()> done = {});
+
+  ConnectionState connection_state() const;
+  const GripperState& state() const;
+  void on_state(StateHandler handler);
+  void on_tactile(TactileHandler handler);
+  // Taps every byte of the link (recorders); kept across reconnects.
+  void set_tap(transport::Tap tap);
+
+  // Motion commands complete with the final status (after E_CMD_PENDING).
+  void homing(Done done);
+  void move(double width, double speed, Done done);
+  // Sets the force limit first when one is given, then grasps.
+  void grasp(double width, double speed, std::optional<double> force_limit, Done done);
+  void release(double width, double speed, Done done);
+  void stop(Done done);
+  void set_force_limit(double force, Done done);
+  void acknowledge_fast_stop(Done done);
+  // Any command of §1.7/§1.8. Get-commands whose auto-update the session runs are refused
+  // (kInvalidArgument): their values are in state().
+  void request(Request request, ResponseHandler handler);
+  void script(Request script_request, ResponseHandler handler) { request(std::move(script_request), std::move(handler)); }
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace palpa::wsg50

@@ -1,0 +1,2 @@
+palpa_add_gtest(NAME transport_can_test SOURCES can_test.cpp LIBS palpa_wsg50)
+palpa_add_gtest(NAME transport_stream_test SOURCES stream_transports_test.cpp LIBS palpa_transport)
