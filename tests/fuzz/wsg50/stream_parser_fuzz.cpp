@@ -37,17 +37,27 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::abort();
       }
       // A frame the parser accepted re-encodes to bytes with CRC residue 0.
-      const auto again = encode_frame(f);
-      if (crc16(again) != 0 || again.size() != f.payload.size() + kFrameOverhead) {
+      const auto reencoded = encode_frame(f);
+      if (crc16(reencoded) != 0 || reencoded.size() != f.payload.size() + kFrameOverhead) {
         std::abort();
       }
+      // Decoding is stable: what a decoded message encodes to decodes to the same message (compared
+      // as bytes, so NaN fields compare equal; flag bits the protocol does not define are dropped once).
       if (auto q = decode_request(f)) {
-        // A decoded request re-encodes to the same frame, except for fields the decoder reduces to
-        // flags (bits beyond those the protocol defines).
-        (void)encode_request(*q);
+        const auto bytes = encode_request(*q);
+        auto frame = decode_frame(bytes);
+        auto again = frame ? decode_request(*frame) : decode_request(Frame{});
+        if (!again || encode_request(*again) != bytes) {
+          std::abort();
+        }
       }
       if (auto resp = decode_response(f)) {
-        (void)encode_response(*resp);
+        const auto bytes = encode_response(*resp);
+        auto frame = decode_frame(bytes);
+        auto again = frame ? decode_response(*frame) : decode_response(Frame{});
+        if (!again || encode_response(*again) != bytes) {
+          std::abort();
+        }
       }
       ++frames;
     }
