@@ -1,5 +1,6 @@
 #include "estimation/trace.hpp"
 
+#include <Eigen/LU>  // Matrix3d::determinant(), used below; <Eigen/Core> only declares it
 #include <nlohmann/json.hpp>
 
 #include <cmath>
