@@ -1,0 +1,71 @@
+#include "estimation/recognition/features.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace palpa::recognition {
+namespace {
+
+Status check(const std::optional<Measured>& m, std::string_view name, bool positive) {
+  if (!m) {
+    return fail(std::string(name) + ": missing (the exploration did not measure it)");
+  }
+  if (!std::isfinite(m->value)) {
+    return fail(std::string(name) + ": not finite");
+  }
+  if (positive && !(m->value > 0.0)) {
+    return fail(std::string(name) + ": must be positive, is " + std::to_string(m->value));
+  }
+  if (!std::isfinite(m->std) || m->std < 0.0) {
+    return fail(std::string(name) + ": spread must be finite and >= 0");
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<ScaledFeatures> scale(const Features& f) {
+  if (auto s = check(f.mass, "mass", true); !s) {
+    return fail(s.error());
+  }
+  if (f.rigid && f.stiffness) {
+    return fail("stiffness: a rigid object has none");
+  }
+  if (!f.rigid) {
+    if (auto s = check(f.stiffness, "stiffness", true); !s) {
+      return fail(s.error());
+    }
+  }
+  if (auto s = check(f.mu_s, "mu_s", false); !s) {
+    return fail(s.error());
+  }
+  if (auto s = check(f.mu_k, "mu_k", false); !s) {
+    return fail(s.error());
+  }
+  ScaledFeatures out;
+  out.value[kLogMass] = std::log(f.mass->value);
+  out.std[kLogMass] = f.mass->std / f.mass->value;
+  if (f.rigid) {
+    out.value[kLogStiffness] = kRigidLogStiffness;
+    out.std[kLogStiffness] = 0.0;
+    out.value[kRigid] = 1.0;
+  } else {
+    out.value[kLogStiffness] = std::log(f.stiffness->value);
+    out.std[kLogStiffness] = f.stiffness->std / f.stiffness->value;
+    out.value[kRigid] = 0.0;
+  }
+  out.std[kRigid] = 0.0;
+  out.value[kMuS] = f.mu_s->value;
+  out.std[kMuS] = f.mu_s->std;
+  out.value[kMuK] = f.mu_k->value;
+  out.std[kMuK] = f.mu_k->std;
+  return out;
+}
+
+Measured effective_stiffness(double k, double n, double k_std) {
+  // f = k dⁿ at f = F: d = (F/k)^(1/n), F/d = F^(1-1/n) k^(1/n).
+  const double value = std::pow(kReferenceForce, 1.0 - 1.0 / n) * std::pow(k, 1.0 / n);
+  return {value, value * (k_std / k) / n};
+}
+
+}  // namespace palpa::recognition

@@ -1,0 +1,380 @@
+#include "estimation/recognition/recognizer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <limits>
+#include <map>
+
+#include "estimation/recognition/chi_squared.hpp"
+#include "estimation/recognition/forest.hpp"
+
+namespace palpa::recognition {
+
+std::string_view method_name(Method m) { return m == Method::kThesis ? "thesis" : "palpa"; }
+
+std::optional<Method> method_from_name(std::string_view name) {
+  if (name == "palpa") {
+    return Method::kPalpa;
+  }
+  if (name == "thesis") {
+    return Method::kThesis;
+  }
+  return std::nullopt;
+}
+
+RecognitionConfig RecognitionConfig::thesis() {
+  RecognitionConfig c;
+  c.method = Method::kThesis;
+  // scikit-learn's RandomForestClassifier(n_estimators=15) defaults: min_samples_split = 2,
+  // max_features = √n, and unbounded depth, for which 16 stands in: trees on a few hundred
+  // samples are pure long before, and OpenCV's training time grows as 2^depth.
+  c.forest = ForestParams{15, 16, 2, 2};
+  return c;
+}
+
+Status RecognitionConfig::validate() const {
+  if (forest.n_trees < 1 || forest.n_trees > 10000) {
+    return fail("forest.n_trees must be in [1, 10000]");
+  }
+  if (forest.max_depth < 1 || forest.max_depth > 20) {
+    return fail("forest.max_depth must be in [1, 20] (OpenCV's training time grows as 2^depth)");
+  }
+  if (forest.min_sample_count < 1) {
+    return fail("forest.min_sample_count must be >= 1");
+  }
+  if (forest.active_var_count < 1 || forest.active_var_count > kFeatureCount) {
+    return fail("forest.active_var_count must be in [1, " + std::to_string(kFeatureCount) + "]");
+  }
+  if (samples_per_estimate < 1 || samples_per_estimate > 100000 ||
+      thesis_samples_per_estimate < 1 || thesis_samples_per_estimate > 100000) {
+    return fail("samples per estimate must be in [1, 100000]");
+  }
+  if (!(thesis_relative_noise >= 0.0 && thesis_relative_noise < 1.0)) {
+    return fail("thesis_relative_noise must be in [0, 1)");
+  }
+  if (!(open_set_quantile < 1.0) || !std::isfinite(open_set_quantile)) {
+    return fail("open_set_quantile must be below 1 (<= 0 turns the gate off)");
+  }
+  for (double m : {min_spread_log_mass, min_spread_log_stiffness, min_spread_mu}) {
+    if (!(m > 0.0) || !std::isfinite(m)) {
+      return fail("minimum spreads must be positive and finite");
+    }
+  }
+  return {};
+}
+
+namespace detail {
+
+cv::Ptr<cv::ml::RTrees> make_forest(const ForestParams& p) {
+  auto f = cv::ml::RTrees::create();
+  f->setMaxDepth(p.max_depth);
+  f->setMinSampleCount(p.min_sample_count);
+  f->setActiveVarCount(p.active_var_count);
+  // The number of trees is the only stop: no out-of-bag accuracy criterion.
+  f->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, p.n_trees, 0.0));
+  f->setCalculateVarImportance(false);
+  f->setRegressionAccuracy(0.0f);
+  f->setUseSurrogates(false);
+  f->setMaxCategories(16);  // no categorical inputs; the response's categories are the classes
+  f->setPriors(cv::Mat());
+  f->setCVFolds(0);
+  f->setUse1SERule(false);
+  f->setTruncatePrunedTree(false);
+  return f;
+}
+
+FeatureVector spread_of(const ClassStats& s, const RecognitionConfig& c) {
+  FeatureVector floor = FeatureVector::Zero();
+  floor[kLogMass] = c.min_spread_log_mass;
+  floor[kLogStiffness] = s.rigid ? 0.0 : c.min_spread_log_stiffness;
+  floor[kMuS] = c.min_spread_mu;
+  floor[kMuK] = c.min_spread_mu;
+  return (s.trial_std.array().square() + s.estimate_std.array().square() + floor.array().square())
+      .sqrt()
+      .matrix();
+}
+
+Status check_forest(const cv::ml::RTrees& forest, int n_trees, int n_classes) {
+  if (!forest.isTrained() || !forest.isClassifier()) {
+    return fail("forest: not a trained classifier");
+  }
+  if (forest.getVarCount() != kFeatureCount) {
+    return fail("forest: " + std::to_string(forest.getVarCount()) + " features, expected " +
+                std::to_string(kFeatureCount));
+  }
+  const auto& roots = forest.getRoots();
+  const auto& nodes = forest.getNodes();
+  const auto& splits = forest.getSplits();
+  if (static_cast<int>(roots.size()) != n_trees) {
+    return fail("forest: " + std::to_string(roots.size()) + " trees, the model says " +
+                std::to_string(n_trees));
+  }
+  if (!forest.getSubsets().empty()) {
+    return fail("forest: categorical splits, but every feature is ordered");
+  }
+  const int n_nodes = static_cast<int>(nodes.size());
+  const int n_splits = static_cast<int>(splits.size());
+  for (int r : roots) {
+    if (r < 0 || r >= n_nodes) {
+      return fail("forest: tree root out of range");
+    }
+  }
+  for (int i = 0; i < n_nodes; ++i) {
+    const auto& n = nodes[static_cast<std::size_t>(i)];
+    const bool leaf = n.left < 0 && n.right < 0;
+    if (leaf) {
+      if (n.classIdx < 0 || n.classIdx >= n_classes) {
+        return fail("forest: node " + std::to_string(i) + ": class out of range");
+      }
+      continue;
+    }
+    if (n.left <= i || n.left >= n_nodes || n.right <= i || n.right >= n_nodes || n.split < 0 ||
+        n.split >= n_splits) {
+      return fail("forest: node " + std::to_string(i) + ": child or split index out of range");
+    }
+  }
+  for (int i = 0; i < n_splits; ++i) {
+    const auto& s = splits[static_cast<std::size_t>(i)];
+    if (s.varIdx < 0 || s.varIdx >= kFeatureCount ||
+        (s.next >= 0 && (s.next <= i || s.next >= n_splits)) || !std::isfinite(s.c)) {
+      return fail("forest: split " + std::to_string(i) + " malformed");
+    }
+  }
+  return {};
+}
+
+}  // namespace detail
+
+namespace {
+
+std::string utc_now() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// x·(1 + r·n) stays positive for any draw the thesis's scheme is meant to make; a draw below
+// -1/r (n < -5 at r = 0.2) is clamped rather than redrawn so the RNG sequence stays fixed.
+double thesis_log_factor(double r, double n) { return std::log(std::max(1.0 + r * n, 1e-3)); }
+
+void append_row(cv::Mat& samples, cv::Mat& responses, const FeatureVector& x, int cls) {
+  cv::Mat row(1, kFeatureCount, CV_32F);
+  for (int j = 0; j < kFeatureCount; ++j) {
+    row.at<float>(0, j) = static_cast<float>(x[j]);
+  }
+  samples.push_back(row);
+  responses.push_back(cls);
+}
+
+}  // namespace
+
+Result<Recognizer> Recognizer::train(std::span<const LabelledFeatures> examples,
+                                     const RecognitionConfig& config) {
+  if (auto s = config.validate(); !s) {
+    return fail(s.error());
+  }
+  // Classes in label order, so that the class index does not depend on the order of the files.
+  std::map<std::string, std::vector<ScaledFeatures>> by_label;
+  std::vector<std::pair<int, ScaledFeatures>> scaled;  // (class, features) per example
+  for (std::size_t i = 0; i < examples.size(); ++i) {
+    const auto& e = examples[i];
+    if (e.label.empty()) {
+      return fail("example " + std::to_string(i) + ": no label");
+    }
+    auto s = scale(e.features);
+    if (!s) {
+      return fail("example " + std::to_string(i) + " (" + e.label + "): " + s.error().message);
+    }
+    by_label[e.label].push_back(*s);
+  }
+  if (by_label.size() < 2) {
+    return fail("training needs at least two objects, got " + std::to_string(by_label.size()));
+  }
+
+  Recognizer r;
+  std::map<std::string, int> index;
+  for (const auto& [label, trials] : by_label) {
+    ClassStats st;
+    st.label = label;
+    st.trials = static_cast<int>(trials.size());
+    st.rigid = trials.front().value[kRigid] > 0.5;
+    for (const auto& t : trials) {
+      if ((t.value[kRigid] > 0.5) != st.rigid) {
+        return fail("object " + label + ": rigid in some explorations and compliant in others");
+      }
+      st.mean += t.value;
+      st.estimate_std += t.std.cwiseAbs2();
+    }
+    const double n = static_cast<double>(trials.size());
+    st.mean /= n;
+    st.estimate_std = (st.estimate_std / n).cwiseSqrt();
+    if (trials.size() > 1) {
+      for (const auto& t : trials) {
+        st.trial_std += (t.value - st.mean).cwiseAbs2();
+      }
+      st.trial_std = (st.trial_std / (n - 1.0)).cwiseSqrt();
+    }
+    st.spread = detail::spread_of(st, config);
+    index[label] = static_cast<int>(r.classes_.size());
+    r.classes_.push_back(st);
+  }
+  for (const auto& e : examples) {
+    scaled.emplace_back(index[e.label], *scale(e.features));
+  }
+
+  cv::RNG rng(config.seed);
+  cv::Mat samples(0, kFeatureCount, CV_32F);
+  cv::Mat responses(0, 1, CV_32S);
+  for (const auto& [cls, x] : scaled) {
+    append_row(samples, responses, x.value, cls);
+    const auto& st = r.classes_[static_cast<std::size_t>(cls)];
+    if (config.method == Method::kPalpa) {
+      for (int k = 1; k < config.samples_per_estimate; ++k) {
+        FeatureVector y = x.value;
+        for (int j = 0; j < kFeatureCount; ++j) {
+          y[j] += st.spread[j] * rng.gaussian(1.0);
+        }
+        append_row(samples, responses, y, cls);
+      }
+    } else {
+      const double rel = config.thesis_relative_noise;
+      for (int k = 1; k < config.thesis_samples_per_estimate; ++k) {
+        FeatureVector y = x.value;
+        y[kLogMass] += thesis_log_factor(rel, rng.gaussian(1.0));
+        const double nk = rng.gaussian(1.0);
+        if (!st.rigid) {
+          y[kLogStiffness] += thesis_log_factor(rel, nk);
+        }
+        y[kMuS] *= 1.0 + rel * rng.gaussian(1.0);
+        y[kMuK] *= 1.0 + rel * rng.gaussian(1.0);
+        append_row(samples, responses, y, cls);
+      }
+    }
+  }
+
+  auto forest = detail::make_forest(config.forest);
+  try {
+    cv::Mat var_type(kFeatureCount + 1, 1, CV_8U, cv::Scalar(cv::ml::VAR_ORDERED));
+    var_type.at<uchar>(kFeatureCount) = static_cast<uchar>(cv::ml::VAR_CATEGORICAL);
+    auto data = cv::ml::TrainData::create(samples, cv::ml::ROW_SAMPLE, responses, cv::noArray(),
+                                          cv::noArray(), cv::noArray(), var_type);
+    // OpenCV draws the bootstrap samples and the split candidates from its own generators; fix
+    // the global one as well so that nothing depends on what ran before.
+    cv::theRNG().state = config.seed;
+    if (!forest->train(data)) {
+      return fail("forest training failed");
+    }
+  } catch (const cv::Exception& e) {
+    return fail(std::string("forest training failed: ") + e.what());
+  }
+
+  r.forest_ = std::make_shared<Forest>(Forest{forest});
+  r.info_.version = kModelVersion;
+  r.info_.trained = utc_now();
+  r.info_.palpa_version = PALPA_VERSION;
+  r.info_.config = config;
+  r.info_.training_samples = samples.rows;
+  return r;
+}
+
+Result<std::vector<double>> Recognizer::probabilities(const Features& features) const {
+  auto x = scale(features);
+  if (!x) {
+    return fail(x.error());
+  }
+  cv::Mat row(1, kFeatureCount, CV_32F);
+  for (int j = 0; j < kFeatureCount; ++j) {
+    row.at<float>(0, j) = static_cast<float>(x->value[j]);
+  }
+  cv::Mat votes;
+  try {
+    forest_->trees->getVotes(row, votes, 0);
+  } catch (const cv::Exception& e) {
+    return fail(std::string("forest prediction failed: ") + e.what());
+  }
+  // Row 0 holds the class labels (our class indices), row 1 this sample's vote per class.
+  if (votes.rows != 2 || votes.type() != CV_32S) {
+    return fail("forest prediction: unexpected vote matrix");
+  }
+  std::vector<double> p(classes_.size(), 0.0);
+  double total = 0.0;
+  for (int c = 0; c < votes.cols; ++c) {
+    const int cls = votes.at<int>(0, c);
+    if (cls < 0 || cls >= static_cast<int>(p.size())) {
+      return fail("forest prediction: vote for unknown class " + std::to_string(cls));
+    }
+    p[static_cast<std::size_t>(cls)] += votes.at<int>(1, c);
+    total += votes.at<int>(1, c);
+  }
+  if (!(total > 0.0)) {
+    return fail("forest prediction: no votes");
+  }
+  for (auto& v : p) {
+    v /= total;
+  }
+  return p;
+}
+
+Result<Recognition> Recognizer::recognize(const Features& features) const {
+  auto x = scale(features);
+  if (!x) {
+    return fail(x.error());
+  }
+  auto p = probabilities(features);
+  if (!p) {
+    return fail(p.error());
+  }
+  Recognition out;
+  for (std::size_t c = 0; c < classes_.size(); ++c) {
+    if ((*p)[c] > 0.0) {
+      out.candidates.push_back({classes_[c].label, (*p)[c]});
+    }
+  }
+  std::stable_sort(out.candidates.begin(), out.candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.probability > b.probability; });
+  out.label = out.candidates.front().label;
+  out.probability = out.candidates.front().probability;
+
+  // Open set: the squared distance to each class in units of its spread, widened by the
+  // uncertainty of the class mean (spread²/trials) and by this exploration's own spread.
+  const double q = info_.config.open_set_quantile;
+  double best_ratio = std::numeric_limits<double>::infinity();
+  for (const auto& c : classes_) {
+    if (c.rigid != (x->value[kRigid] > 0.5)) {
+      continue;
+    }
+    double d2 = 0.0;
+    int dof = 0;
+    for (int j = 0; j < kFeatureCount; ++j) {
+      if (j == kRigid || (j == kLogStiffness && c.rigid)) {
+        continue;
+      }
+      const double var = c.spread[j] * c.spread[j] * (1.0 + 1.0 / c.trials) + x->std[j] * x->std[j];
+      d2 += (x->value[j] - c.mean[j]) * (x->value[j] - c.mean[j]) / var;
+      ++dof;
+    }
+    const double bound = q > 0.0 ? chi_squared_quantile(q, dof) : std::numeric_limits<double>::infinity();
+    if (d2 / bound < best_ratio) {
+      best_ratio = d2 / bound;
+      out.nearest = c.label;
+      out.distance2 = d2;
+      out.bound2 = bound;
+    }
+  }
+  if (q > 0.0 && !(best_ratio <= 1.0)) {
+    out.unknown = true;
+    out.label.reset();
+    if (out.nearest.empty()) {
+      out.distance2 = std::numeric_limits<double>::infinity();
+    }
+  }
+  return out;
+}
+
+}  // namespace palpa::recognition

@@ -1,0 +1,235 @@
+// Recognition on synthetic features with known truth: labels, probabilities, the open-set gate,
+// determinism, and rejection of bad features.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "estimation/recognition/chi_squared.hpp"
+#include "estimation/recognition/evaluation.hpp"
+#include "estimation/recognition/recognizer.hpp"
+#include "tests/recognition/synthetic.hpp"
+
+namespace palpa::recognition {
+namespace {
+
+using testing::draw;
+using testing::synthetic_objects;
+using testing::training_set;
+
+RecognitionConfig small_config() {
+  RecognitionConfig c;
+  c.forest.n_trees = 40;
+  c.samples_per_estimate = 30;
+  return c;
+}
+
+TEST(RecognitionChiSquared, MatchesTabulatedQuantiles) {
+  EXPECT_NEAR(chi_squared_quantile(0.95, 1), 3.841459, 1e-5);
+  EXPECT_NEAR(chi_squared_quantile(0.999, 3), 16.26624, 1e-4);
+  EXPECT_NEAR(chi_squared_quantile(0.999, 4), 18.46683, 1e-4);
+  EXPECT_NEAR(chi_squared_quantile(0.5, 10), 9.341818, 1e-5);
+  // χ²(2) is exponential: P(X ≤ x) = 1 − e^{−x/2}.
+  EXPECT_NEAR(chi_squared_cdf(3.0, 2), 1.0 - std::exp(-1.5), 1e-12);
+  EXPECT_NEAR(chi_squared_cdf(40.0, 2), 1.0 - std::exp(-20.0), 1e-12);
+}
+
+TEST(RecognitionFeatures, ScalesAndRejectsBadValues) {
+  Features f;
+  f.mass = Measured{0.2, 0.002};
+  f.stiffness = Measured{3000.0, 30.0};
+  f.mu_s = Measured{0.7, 0.01};
+  f.mu_k = Measured{0.5, 0.02};
+  auto s = scale(f);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_DOUBLE_EQ(s->value[kLogMass], std::log(0.2));
+  EXPECT_DOUBLE_EQ(s->std[kLogMass], 0.01);
+  EXPECT_DOUBLE_EQ(s->value[kLogStiffness], std::log(3000.0));
+  EXPECT_DOUBLE_EQ(s->std[kLogStiffness], 0.01);
+  EXPECT_EQ(s->value[kRigid], 0.0);
+  EXPECT_EQ(s->value[kMuK], 0.5);
+
+  auto nan_mass = f;
+  nan_mass.mass->value = std::numeric_limits<double>::quiet_NaN();
+  auto r = scale(nan_mass);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("mass"), std::string::npos) << r.error().message;
+
+  auto nan_std = f;
+  nan_std.mu_k->std = std::numeric_limits<double>::quiet_NaN();
+  r = scale(nan_std);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("mu_k"), std::string::npos) << r.error().message;
+
+  auto no_mu = f;
+  no_mu.mu_s.reset();
+  r = scale(no_mu);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("mu_s: missing"), std::string::npos) << r.error().message;
+
+  auto rigid_with_k = f;
+  rigid_with_k.rigid = true;
+  EXPECT_FALSE(scale(rigid_with_k));
+
+  auto rigid = f;
+  rigid.rigid = true;
+  rigid.stiffness.reset();
+  s = scale(rigid);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->value[kRigid], 1.0);
+  EXPECT_EQ(s->value[kLogStiffness], kRigidLogStiffness);
+}
+
+TEST(RecognitionFeatures, EffectiveStiffnessOfAPowerLaw) {
+  const auto lin = effective_stiffness(3000.0, 1.0, 30.0);
+  EXPECT_DOUBLE_EQ(lin.value, 3000.0);
+  EXPECT_DOUBLE_EQ(lin.std, 30.0);
+  // f = k d²: at 5 N, d = sqrt(5/k), F/d = sqrt(5 k).
+  const auto quad = effective_stiffness(2e6, 2.0, 2e4);
+  EXPECT_NEAR(quad.value, std::sqrt(5.0 * 2e6), 1e-6);
+  EXPECT_NEAR(quad.std / quad.value, 0.005, 1e-12);
+}
+
+TEST(RecognitionForest, WellSeparatedObjectsGetTheirLabels) {
+  const auto train = training_set(4, 11);
+  auto model = Recognizer::train(train, small_config());
+  ASSERT_TRUE(model) << model.error().message;
+  ASSERT_EQ(model->classes().size(), 4u);
+  std::mt19937_64 rng(99);
+  for (const auto& t : synthetic_objects()) {
+    for (int i = 0; i < 5; ++i) {
+      auto r = model->recognize(draw(t, rng));
+      ASSERT_TRUE(r) << r.error().message;
+      EXPECT_FALSE(r->unknown) << t.label << " d2=" << r->distance2 << " bound=" << r->bound2;
+      ASSERT_TRUE(r->label);
+      EXPECT_EQ(*r->label, t.label);
+      EXPECT_GT(r->probability, 0.8);
+      EXPECT_EQ(r->nearest, t.label);
+      double sum = 0.0;
+      for (const auto& c : r->candidates) {
+        sum += c.probability;
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-12);
+      for (std::size_t k = 1; k < r->candidates.size(); ++k) {
+        EXPECT_GE(r->candidates[k - 1].probability, r->candidates[k].probability);
+      }
+      auto p = model->probabilities(draw(t, rng));
+      ASSERT_TRUE(p);
+      EXPECT_NEAR(std::accumulate(p->begin(), p->end(), 0.0), 1.0, 1e-12);
+    }
+  }
+}
+
+TEST(RecognitionOpenSet, FarExplorationIsUnknownWhateverTheForestSays) {
+  auto model = Recognizer::train(training_set(4, 12), small_config());
+  ASSERT_TRUE(model) << model.error().message;
+  // Between bravo and charlie in every feature: the forest must vote for someone, but it is many
+  // spreads away from both.
+  Features f;
+  f.mass = Measured{0.275, 0.0008};
+  f.stiffness = Measured{3500.0, 35.0};
+  f.mu_s = Measured{0.575, 0.01};
+  f.mu_k = Measured{0.45, 0.01};
+  auto r = model->recognize(f);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_TRUE(r->unknown);
+  EXPECT_FALSE(r->label);
+  EXPECT_FALSE(r->candidates.empty());
+  EXPECT_GT(r->distance2, r->bound2);
+
+  // A compliant model has nothing to compare a rigid exploration with.
+  std::vector<LabelledFeatures> compliant;
+  for (const auto& e : training_set(4, 13)) {
+    if (!e.features.rigid) {
+      compliant.push_back(e);
+    }
+  }
+  auto cm = Recognizer::train(compliant, small_config());
+  ASSERT_TRUE(cm);
+  std::mt19937_64 rng(5);
+  auto rr = cm->recognize(draw(synthetic_objects()[3], rng));
+  ASSERT_TRUE(rr);
+  EXPECT_TRUE(rr->unknown);
+
+  // With the gate off the same exploration gets the forest's label.
+  auto off = small_config();
+  off.open_set_quantile = 0.0;
+  auto om = Recognizer::train(training_set(4, 12), off);
+  ASSERT_TRUE(om);
+  auto ro = om->recognize(f);
+  ASSERT_TRUE(ro);
+  EXPECT_FALSE(ro->unknown);
+  EXPECT_TRUE(ro->label);
+}
+
+TEST(RecognitionForest, DeterministicForASeed) {
+  const auto train = training_set(3, 21);
+  auto a = Recognizer::train(train, small_config());
+  auto b = Recognizer::train(train, small_config());
+  ASSERT_TRUE(a && b);
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 20; ++i) {
+    const auto t = synthetic_objects()[static_cast<std::size_t>(i % 4)];
+    auto f = draw(t, rng);
+    f.mass->value *= 1.0 + 0.02 * (i % 3);  // also points away from the class centres
+    EXPECT_EQ(*a->probabilities(f), *b->probabilities(f));
+  }
+}
+
+TEST(RecognitionForest, RejectsBadTrainingSetsAndFeatures) {
+  auto train = training_set(3, 31);
+  train[2].features.stiffness->value = std::numeric_limits<double>::quiet_NaN();
+  auto m = Recognizer::train(train, small_config());
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("example 2"), std::string::npos) << m.error().message;
+
+  const auto all = training_set(3, 31);
+  std::vector<LabelledFeatures> one(all.begin(), all.begin() + 3);  // a single object
+  EXPECT_FALSE(Recognizer::train(one, small_config()));
+
+  auto bad = small_config();
+  bad.forest.active_var_count = 9;
+  EXPECT_FALSE(Recognizer::train(training_set(3, 31), bad));
+
+  auto good = Recognizer::train(training_set(3, 31), small_config());
+  ASSERT_TRUE(good);
+  Features f = training_set(1, 1)[0].features;
+  f.mu_k->value = std::numeric_limits<double>::infinity();
+  auto r = good->recognize(f);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("mu_k: not finite"), std::string::npos) << r.error().message;
+}
+
+TEST(RecognitionEvaluation, LeaveOneOutOnSeparatedObjects) {
+  const auto data = training_set(4, 41);
+  auto ev = leave_one_trial_out(data, small_config());
+  ASSERT_TRUE(ev) << ev.error().message;
+  EXPECT_EQ(ev->tests, 16);
+  EXPECT_EQ(ev->mean_gated_accuracy, 1.0);
+  EXPECT_EQ(ev->wrongly_unknown, 0);
+  auto os = leave_one_object_out(data, small_config());
+  ASSERT_TRUE(os) << os.error().message;
+  EXPECT_EQ(os->unknown_tests, 4 * 4 * 4);
+  EXPECT_EQ(os->mean_unknown_share, 1.0);
+  EXPECT_EQ(os->known_wrongly_unknown_share, 0.0);
+}
+
+TEST(RecognitionThesis, BaselineTrainsWithItsOwnForest) {
+  auto m = Recognizer::train(training_set(4, 51), RecognitionConfig::thesis());
+  ASSERT_TRUE(m) << m.error().message;
+  EXPECT_EQ(m->info().config.forest.n_trees, 15);
+  // 16 estimates, each augmented to 10 samples (itself and 9 noisy copies).
+  EXPECT_EQ(m->info().training_samples, 16 * 10);
+  std::mt19937_64 rng(3);
+  auto r = m->recognize(draw(synthetic_objects()[0], rng));
+  ASSERT_TRUE(r);
+  double sum = 0.0;
+  for (const auto& c : r->candidates) {
+    sum += c.probability;
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace palpa::recognition
