@@ -1,0 +1,71 @@
+# palpad against palpa-sim on loopback, with the simulator's ports fixed here (palpa-sim
+# --runtime-dir DIR also writes a complete DIR/palpad.yaml with the ports it chose). Relative paths
+# resolve against this file's folder. Every key: docs/configuration.md.
+version: 1
+
+api:
+  socket: /tmp/palpa-sim/palpad.sock
+  mode: "0660"
+
+logging:
+  level: info
+
+realtime:
+  priority: off
+  mlockall: false
+
+fri:
+  local_address: 127.0.0.1
+  port: 30200
+  # The simulated controller sends from 127.0.0.2 with the client's port number (protocols.md §5).
+  controller_address: 127.0.0.2
+  send_period_ms: 5
+  framing: "1.x"
+  min_quality: good
+  late_margin_ms: 1.0
+  timeout_ms: 100
+
+gripper:
+  transport: tcp
+  host: 127.0.0.1
+  port: 11000
+  timeout_ms: 1000
+  auto_update_period_ms: 10
+  force_limit: 40
+
+fingers:
+  - name: finger1
+    transport: tcp
+    host: 127.0.0.1
+    port: 11001
+    calibration: {model: linear, file: fingers/sim_finger1.linear}
+  - name: finger2
+    transport: tcp
+    host: 127.0.0.1
+    port: 11002
+    calibration: {model: linear, file: fingers/sim_finger2.linear}
+
+limits:
+  max_grip_force: 15
+  joint_speed_limit: 0.5
+  max_force: 30
+  max_torque: 1.0
+
+tool:
+  R_f_g: [1, 0, 0, 0, 1, 0, 0, 0, 1]
+  d_offset: 0.0
+
+explorer:
+  phases: [contact, rotate, squeeze, slide]
+  contact_threshold: 0.10
+  rotate_grip_force: 8
+  slide_grip_force: 3
+  squeeze_max_force: 12
+  on_abort: hold
+  com_std_bound: 0.002
+
+store:
+  database: /tmp/palpa-sim/palpa.db
+  capture_dir: /tmp/palpa-sim/captures
+  capture: true
+  capture_max_bytes: 268435456

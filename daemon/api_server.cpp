@@ -1,0 +1,412 @@
+#include "daemon/api_server.hpp"
+
+#include <grp.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <systemd/sd-daemon.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <deque>
+#include <vector>
+
+namespace palpa::daemon {
+
+namespace fs = std::filesystem;
+using stream = asio::local::stream_protocol;
+using nlohmann::json;
+
+class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<ApiConnection> {
+ public:
+  ApiConnection(ApiServer& server, stream::socket socket, std::uint64_t id)
+      : server_(&server), socket_(std::move(socket)), id_(id) {
+    ucred cred{};
+    socklen_t len = sizeof cred;
+    if (getsockopt(socket_.native_handle(), SOL_SOCKET, SO_PEERCRED, &cred, &len) == 0) {
+      peer_ = {cred.pid, cred.uid, cred.gid};
+    }
+  }
+
+  void start() {
+    spdlog::info("api: client {} connected: pid {} uid {} gid {}", id_, peer_.pid, peer_.uid,
+                 peer_.gid);
+    read();
+  }
+
+  std::uint64_t id() const override { return id_; }
+  PeerCredentials credentials() const override { return peer_; }
+  bool connected() const override { return open_; }
+
+  bool notify(std::string_view method, const json& params) override {
+    if (!open_) {
+      return false;
+    }
+    send_line(to_line(make_notification(method, params)));
+    return open_;
+  }
+
+  void send_line(std::string line) {
+    if (!open_ || closing_) {
+      return;
+    }
+    line.push_back('\n');
+    if (queued_bytes_ + line.size() > server_->config_.client_write_buffer_bytes) {
+      spdlog::warn(
+          "api: client {} dropped: it does not read its answers ({} bytes unread, limit {})", id_,
+          queued_bytes_ + line.size(), server_->config_.client_write_buffer_bytes);
+      close();
+      return;
+    }
+    queued_bytes_ += line.size();
+    out_.push_back(std::move(line));
+    if (!writing_) {
+      write();
+    }
+  }
+
+  // Answers with a last message, then closes once it is written.
+  void send_and_close(std::string line) {
+    send_line(std::move(line));
+    closing_ = true;
+    if (open_ && !writing_) {
+      close();
+    }
+  }
+
+  void close() {
+    if (!open_) {
+      return;
+    }
+    open_ = false;
+    error_code ec;
+    socket_.shutdown(stream::socket::shutdown_both, ec);
+    socket_.close(ec);
+    out_.clear();
+    queued_bytes_ = 0;
+    ApiServer* server = server_;
+    const auto self = shared_from_this();  // stay alive while the server forgets us
+    server->remove(id_);
+  }
+
+ private:
+  void read() {
+    socket_.async_read_some(
+        asio::buffer(chunk_),
+        [self = shared_from_this()](error_code ec, std::size_t n) { self->on_read(ec, n); });
+  }
+
+  void on_read(error_code ec, std::size_t n) {
+    if (!open_) {
+      return;
+    }
+    if (ec) {
+      if (ec != asio::error::eof && ec != asio::error::operation_aborted) {
+        spdlog::info("api: client {}: {}", id_, ec.message());
+      }
+      spdlog::info("api: client {} disconnected", id_);
+      close();
+      return;
+    }
+    const std::size_t limit = server_->config_.max_line_bytes;
+    std::size_t start = 0;
+    const std::string_view data(chunk_.data(), n);
+    while (open_ && !closing_) {
+      const auto nl = data.find('\n', start);
+      if (nl == std::string_view::npos) {
+        break;
+      }
+      const auto piece = data.substr(start, nl - start);
+      start = nl + 1;
+      if (in_.size() + piece.size() > limit) {
+        reject_long_line();
+        return;
+      }
+      in_.append(piece);
+      std::string line = std::move(in_);
+      in_.clear();
+      if (!line.empty() && line.back() == '\r') {
+        line.pop_back();
+      }
+      if (line.find_first_not_of(" \t") == std::string::npos) {
+        continue;
+      }
+      const CallContext ctx{shared_from_this()};
+      std::weak_ptr<ApiConnection> weak = weak_from_this();
+      server_->methods_.handle_line(line, ctx, [weak](std::string response) {
+        if (auto c = weak.lock()) {
+          c->send_line(std::move(response));
+        }
+      });
+    }
+    if (!open_ || closing_) {
+      return;
+    }
+    // The rest is the start of a line; it may not grow beyond the limit.
+    const auto rest = data.substr(start);
+    if (in_.size() + rest.size() > limit) {
+      reject_long_line();
+      return;
+    }
+    in_.append(rest);
+    read();
+  }
+
+  void reject_long_line() {
+    spdlog::warn("api: client {} sent a request line over {} bytes; closing", id_,
+                 server_->config_.max_line_bytes);
+    in_.clear();
+    in_.shrink_to_fit();
+    send_and_close(to_line(make_error_response(
+        nullptr, {kInvalidRequest,
+                  "invalid request: line longer than " +
+                      std::to_string(server_->config_.max_line_bytes) + " bytes",
+                  nullptr})));
+  }
+
+  void write() {
+    writing_ = true;
+    // Everything queued goes out in one gathered write.
+    buffers_.clear();
+    for (const auto& s : out_) {
+      buffers_.emplace_back(asio::buffer(s));
+    }
+    in_flight_ = out_.size();
+    asio::async_write(socket_, buffers_, [self = shared_from_this()](error_code ec, std::size_t n) {
+      self->on_write(ec, n);
+    });
+  }
+
+  void on_write(error_code ec, std::size_t n) {
+    writing_ = false;
+    if (!open_) {
+      return;
+    }
+    if (ec) {
+      spdlog::info("api: client {}: write failed: {}", id_, ec.message());
+      close();
+      return;
+    }
+    for (std::size_t i = 0; i < in_flight_; ++i) {
+      out_.pop_front();
+    }
+    queued_bytes_ -= n;
+    if (!out_.empty()) {
+      write();
+    } else if (closing_) {
+      close();
+    }
+  }
+
+  ApiServer* server_;
+  stream::socket socket_;
+  std::uint64_t id_;
+  PeerCredentials peer_;
+  std::array<char, 8192> chunk_{};
+  std::string in_;
+  std::deque<std::string> out_;
+  std::vector<asio::const_buffer> buffers_;
+  std::size_t in_flight_ = 0;
+  std::size_t queued_bytes_ = 0;
+  bool writing_ = false;
+  bool open_ = true;
+  bool closing_ = false;
+};
+
+ApiServer::ApiServer(asio::io_context& io, ApiConfig config, const MethodRegistry& methods)
+    : io_(io), config_(std::move(config)), methods_(methods), acceptor_(io), retry_timer_(io) {}
+
+ApiServer::~ApiServer() {
+  stop();
+}
+
+void ApiServer::on_disconnect(std::function<void(std::uint64_t)> callback) {
+  disconnect_callbacks_.push_back(std::move(callback));
+}
+
+Status ApiServer::listen() {
+  const int n = sd_listen_fds(1);
+  if (n < 0) {
+    return fail(std::string("socket activation: ") + std::strerror(-n));
+  }
+  for (int fd = SD_LISTEN_FDS_START; fd < SD_LISTEN_FDS_START + n; ++fd) {
+    if (sd_is_socket_unix(fd, SOCK_STREAM, 1, nullptr, 0) > 0) {
+      error_code ec;
+      acceptor_.assign(stream(), fd, ec);
+      if (ec) {
+        return fail("socket activation: cannot use fd " + std::to_string(fd) + ": " + ec.message());
+      }
+      sockaddr_un addr{};
+      socklen_t len = sizeof addr;
+      if (getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0 &&
+          addr.sun_path[0] != '\0') {
+        path_ = addr.sun_path;
+      }
+      activated_ = true;
+      spdlog::info("api: listening on {} (socket from systemd; mode and group from palpad.socket)",
+                   path_.string());
+      accept();
+      return {};
+    }
+  }
+  if (n > 0) {
+    spdlog::warn(
+        "api: systemd passed {} socket(s), none a listening Unix stream socket; binding {}", n,
+        config_.socket.string());
+  }
+  if (auto s = bind_path(); !s) {
+    return s;
+  }
+  accept();
+  return {};
+}
+
+Status ApiServer::bind_path() {
+  path_ = config_.socket;
+  const std::string where = "api.socket " + path_.string();
+  std::error_code fec;
+  if (path_.has_parent_path() && !fs::exists(path_.parent_path(), fec)) {
+    fs::create_directories(path_.parent_path(), fec);
+    if (fec) {
+      return fail(where + ": cannot create its folder: " + fec.message());
+    }
+  }
+  struct stat st {};
+  if (lstat(path_.c_str(), &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) {
+      return fail(where + ": exists and is not a socket");
+    }
+    // A socket file nobody listens on is what a crashed palpad leaves; a live one is another
+    // daemon.
+    stream::socket probe(io_);
+    error_code ec;
+    probe.connect(stream::endpoint(path_.string()), ec);
+    if (!ec) {
+      return fail(where + ": another process is listening on it");
+    }
+    spdlog::info("api: removing stale socket {}", path_.string());
+    ::unlink(path_.c_str());
+  }
+  error_code ec;
+  acceptor_.open(stream(), ec);
+  if (!ec) {
+    // Bind with no permissions at all, then open up to the configured mode: no moment in which the
+    // socket is more open than configured.
+    const mode_t old = ::umask(0777);
+    acceptor_.bind(stream::endpoint(path_.string()), ec);
+    ::umask(old);
+  }
+  if (ec) {
+    return fail(where + ": cannot bind: " + ec.message());
+  }
+  owns_file_ = true;
+  if (lstat(path_.c_str(), &st) == 0) {
+    file_inode_ = st.st_ino;
+  }
+  if (!config_.group.empty()) {
+    std::vector<char> buf(16384);
+    group grp{};
+    group* found = nullptr;
+    const int rc = getgrnam_r(config_.group.c_str(), &grp, buf.data(), buf.size(), &found);
+    if (found == nullptr) {
+      return fail("api.group: no such group \"" + config_.group + "\"" +
+                  (rc != 0 ? std::string(": ") + std::strerror(rc) : ""));
+    }
+    if (::chown(path_.c_str(), static_cast<uid_t>(-1), grp.gr_gid) != 0) {
+      return fail("api.group: cannot give " + path_.string() + " to group " + config_.group + ": " +
+                  std::strerror(errno));
+    }
+  }
+  if (::chmod(path_.c_str(), static_cast<mode_t>(config_.mode)) != 0) {
+    return fail("api.mode: cannot set the mode of " + path_.string() + ": " + std::strerror(errno));
+  }
+  acceptor_.listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) {
+    return fail(where + ": cannot listen: " + ec.message());
+  }
+  char mode[8];
+  std::snprintf(mode, sizeof mode, "0%03o", config_.mode);
+  spdlog::info("api: listening on {} (mode {}{}{})", path_.string(), mode,
+               config_.group.empty() ? "" : ", group ", config_.group);
+  return {};
+}
+
+void ApiServer::accept() {
+  acceptor_.async_accept([this](error_code ec, stream::socket socket) {
+    if (stopped_ || ec == asio::error::operation_aborted) {
+      return;
+    }
+    if (ec) {
+      // Out of descriptors (EMFILE) and the like: wait instead of spinning on the same error.
+      spdlog::error("api: accept failed: {}; retrying in 100 ms", ec.message());
+      retry_timer_.expires_after(std::chrono::milliseconds(100));
+      retry_timer_.async_wait([this](error_code tec) {
+        if (!tec && !stopped_) {
+          accept();
+        }
+      });
+      return;
+    }
+    if (connections_.size() >= config_.max_clients) {
+      spdlog::warn("api: refusing a client: {} clients connected (api.max_clients)",
+                   connections_.size());
+      const std::string line =
+          to_line(make_error_response(nullptr, {kServerBusy,
+                                                "too many clients (api.max_clients is " +
+                                                    std::to_string(config_.max_clients) + ")",
+                                                nullptr})) +
+          "\n";
+      // A best-effort answer on a fresh socket: it fits the socket buffer, and it must not block.
+      error_code wec;
+      socket.non_blocking(true, wec);
+      socket.write_some(asio::buffer(line), wec);
+      socket.close(wec);
+    } else {
+      const std::uint64_t id = next_id_++;
+      auto connection = std::make_shared<ApiConnection>(*this, std::move(socket), id);
+      connections_.emplace(id, connection);
+      connection->start();
+    }
+    accept();
+  });
+}
+
+void ApiServer::remove(std::uint64_t id) {
+  if (connections_.erase(id) != 0) {
+    for (const auto& cb : disconnect_callbacks_) {
+      cb(id);
+    }
+  }
+}
+
+void ApiServer::stop() {
+  if (stopped_) {
+    return;
+  }
+  stopped_ = true;
+  error_code ec;
+  retry_timer_.cancel();
+  acceptor_.close(ec);
+  // close() removes each connection from the map, so walk a copy.
+  auto connections = connections_;
+  for (auto& [id, c] : connections) {
+    c->close();
+  }
+  if (owns_file_) {
+    struct stat st {};
+    // Only our own file: a newer palpad may already have replaced it.
+    if (lstat(path_.c_str(), &st) == 0 && st.st_ino == file_inode_) {
+      ::unlink(path_.c_str());
+    }
+    owns_file_ = false;
+  }
+  if (!connections.empty()) {
+    spdlog::info("api: closed {} client connection(s)", connections.size());
+  }
+}
+
+}  // namespace palpa::daemon

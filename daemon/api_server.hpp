@@ -1,0 +1,66 @@
+// The socket API: a Unix stream socket carrying JSON-RPC 2.0, one JSON object per line. The
+// listening socket comes from systemd (socket activation) or is bound at the configured path. Every
+// client is bounded: a request line longer than api.max_line_bytes is answered with an error and
+// the connection closed; a client whose unread output exceeds api.client_write_buffer_bytes is
+// dropped. Nothing here blocks the event loop.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "daemon/config.hpp"
+#include "daemon/json_rpc.hpp"
+#include "palpa/asio.hpp"
+#include "palpa/result.hpp"
+
+namespace palpa::daemon {
+
+class ApiConnection;
+
+class ApiServer {
+ public:
+  ApiServer(asio::io_context& io, ApiConfig config, const MethodRegistry& methods);
+  ~ApiServer();
+  ApiServer(const ApiServer&) = delete;
+  ApiServer& operator=(const ApiServer&) = delete;
+
+  // Takes the socket systemd passed (sd_listen_fds), else binds config.socket (mode and group from
+  // the configuration; a stale socket file is replaced, a live one is an error), then accepts.
+  Status listen();
+
+  // Closes the listener and every connection; removes the socket file if this server created it.
+  void stop();
+
+  const std::filesystem::path& path() const { return path_; }
+  bool socket_activated() const { return activated_; }
+  std::size_t client_count() const { return connections_.size(); }
+
+  // Called with the connection id when a client goes (closed, dropped or at stop()).
+  void on_disconnect(std::function<void(std::uint64_t)> callback);
+
+ private:
+  friend class ApiConnection;
+  Status bind_path();
+  void accept();
+  void remove(std::uint64_t id);
+
+  asio::io_context& io_;
+  ApiConfig config_;
+  const MethodRegistry& methods_;
+  asio::local::stream_protocol::acceptor acceptor_;
+  asio::steady_timer retry_timer_;
+  std::filesystem::path path_;
+  bool activated_ = false;
+  bool owns_file_ = false;
+  std::uint64_t file_inode_ = 0;
+  bool stopped_ = false;
+  std::uint64_t next_id_ = 1;
+  std::map<std::uint64_t, std::shared_ptr<ApiConnection>> connections_;
+  std::vector<std::function<void(std::uint64_t)>> disconnect_callbacks_;
+};
+
+}  // namespace palpa::daemon

@@ -1,0 +1,192 @@
+// palpad's configuration: one YAML file read once at start (and again on SIGHUP) into typed structs
+// with defaults, validated against the one schema in config.cpp. docs/configuration.md describes
+// every key; the structs below carry the same names.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace palpa::daemon {
+
+// A configuration that cannot be used. what() is the whole message: the key path and the reason
+// ("fri.send_period_ms: must be 1..100, got 0") or, for a YAML syntax error, its line and column
+// ("line 3, column 7: YAML syntax error: ..."). Thrown only while loading.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class LogLevel { trace, debug, info, warn, error, critical, off };
+
+struct ApiConfig {
+  std::filesystem::path socket = "/run/palpa/palpad.sock";
+  std::uint32_t mode = 0660;           // file mode of the socket when palpad binds it itself
+  std::string group;                   // group that owns the socket; empty: the daemon's own group
+  std::size_t max_line_bytes = 65536;  // longest request line a client may send
+  std::size_t max_clients = 128;       // connections at once; more are refused
+  std::size_t client_write_buffer_bytes = 1 << 20;  // unread output per client before it is dropped
+
+  bool operator==(const ApiConfig&) const = default;
+};
+
+struct LoggingConfig {
+  LogLevel level = LogLevel::info;
+
+  bool operator==(const LoggingConfig&) const = default;
+};
+
+struct RealtimeConfig {
+  int priority = 0;       // SCHED_FIFO priority 1..99; 0: off (normal scheduling)
+  bool mlockall = false;  // lock all current and future pages in memory
+
+  bool operator==(const RealtimeConfig&) const = default;
+};
+
+enum class FriFraming {
+  v1,
+  v2_7
+};  // protocols.md §3.2: raw protobuf (1.x) or length + CRC-32 (2.7)
+enum class FriQuality { poor, fair, good, excellent };  // protocols.md §3.5, ConnectionQuality
+
+struct FriConfig {
+  std::string local_address = "0.0.0.0";
+  std::uint16_t port = 30200;
+  std::string controller_address;  // empty: answer whoever sent the last monitoring message (§3.1)
+  int send_period_ms = 5;          // the robot application's FRI send period
+  FriFraming framing = FriFraming::v1;
+  FriQuality min_quality = FriQuality::good;  // below this the explorer does not command
+  double late_margin_ms = 1.0;  // an answer later than this after its monitoring message is late
+  int timeout_ms = 100;         // no monitoring message for this long: the stream is lost
+
+  bool operator==(const FriConfig&) const = default;
+};
+
+enum class GripperTransport { tcp, udp, serial, can };
+
+struct CanConfig {
+  std::string interface = "can0";
+  std::uint32_t tx_id =
+      0x001;  // protocols.md §1.10: the id NALT sends with; configuration, not a default
+  std::optional<std::uint32_t> rx_id;  // empty: accept responses under any id (NALT does not check)
+
+  bool operator==(const CanConfig&) const = default;
+};
+
+struct GripperConfig {
+  GripperTransport transport = GripperTransport::tcp;
+  std::string host;                 // tcp, udp
+  std::uint16_t port = 1000;        // tcp: the gripper's port; udp: the gripper's UDP port
+  std::uint16_t local_port = 1501;  // udp: the port palpad binds (protocols.md §1.1)
+  std::string device;               // serial
+  std::uint32_t baud = 115200;      // serial
+  CanConfig can;                    // can
+  int timeout_ms = 1000;            // a request without its response for this long fails
+  int auto_update_period_ms = 10;   // periodic 0x43/0x44/0x45 updates (§1.3); 0: poll
+  double force_limit = 40.0;        // N, set on the gripper with command 0x32
+
+  bool operator==(const GripperConfig&) const = default;
+};
+
+enum class FingerTransport { serial, tcp, wsg_script };
+enum class CalibrationModel { linear, network };  // protocols.md §2.7
+
+struct FingerConfig {
+  std::string name;
+  FingerTransport transport = FingerTransport::serial;
+  std::string device;            // serial
+  std::uint32_t baud = 1000000;  // serial (protocols.md §5: 1 Mbaud for USB-wired fingers)
+  std::string host;              // tcp
+  std::uint16_t port = 0;        // tcp
+  int script_finger = 0;         // wsg_script: which of the gripper's finger ports (0 or 1)
+  CalibrationModel calibration_model = CalibrationModel::network;
+  std::filesystem::path calibration_file;
+  int timeout_ms = 100;     // a frame request without its 50 bytes for this long fails
+  int fault_time_ms = 500;  // no valid frame for this long: the finger is faulted
+
+  bool operator==(const FingerConfig&) const = default;
+};
+
+struct LimitsConfig {
+  double max_grip_force = 15.0;    // N, never exceeded in any phase (fragile objects)
+  double joint_speed_limit = 0.5;  // rad/s, every joint
+  double max_force = 30.0;         // N, magnitude of either fingertip's force
+  double max_torque = 1.0;         // N·m, magnitude of either fingertip's moment
+
+  bool operator==(const LimitsConfig&) const = default;
+};
+
+struct ToolConfig {
+  std::array<double, 9> R_f_g{
+      1, 0, 0, 0, 1, 0, 0, 0, 1};  // NOLINT(readability-identifier-naming): physics.md's name
+  double d_offset = 0.0;           // m, d_f = width + d_offset (physics.md §1)
+
+  bool operator==(const ToolConfig&) const = default;
+};
+
+enum class Phase { pad_calibration, contact, rotate, squeeze, slide };
+enum class AbortAction { hold, open };
+
+struct ExplorerConfig {
+  std::vector<Phase> phases{Phase::contact, Phase::rotate, Phase::squeeze, Phase::slide};
+  double contact_threshold = 0.10;  // N, tared mean normal force (physics.md §3.3)
+  double rotate_grip_force = 8.0;   // N, held constant across the poses of `rotate`
+  double slide_grip_force = 3.0;    // N, the light grip of `slide`
+  double squeeze_max_force = 12.0;  // N, where `squeeze` stops closing
+  AbortAction on_abort = AbortAction::hold;
+  double com_std_bound = 0.002;  // m, a COM component with a larger spread is reported as null
+
+  bool operator==(const ExplorerConfig&) const = default;
+};
+
+struct StoreConfig {
+  std::filesystem::path database = "/var/lib/palpa/palpa.db";
+  std::filesystem::path capture_dir = "/var/lib/palpa/captures";
+  bool capture = true;
+  std::uint64_t capture_max_bytes = std::uint64_t{1} << 30;  // one run's capture file
+
+  bool operator==(const StoreConfig&) const = default;
+};
+
+struct Config {
+  std::filesystem::path
+      source;  // the file it was read from (absolute); empty when parsed from text
+  ApiConfig api;
+  LoggingConfig logging;
+  RealtimeConfig realtime;
+  FriConfig fri;
+  GripperConfig gripper;
+  std::array<FingerConfig, 2> fingers;
+  LimitsConfig limits;
+  ToolConfig tool;
+  ExplorerConfig explorer;
+  StoreConfig store;
+
+  bool operator==(const Config&) const = default;
+};
+
+// Reads and validates a file; relative paths in it resolve against its folder. Throws ConfigError.
+Config load_config(const std::filesystem::path& file);
+
+// The same from text; relative paths resolve against base_dir.
+Config parse_config(std::string_view yaml, const std::filesystem::path& base_dir);
+
+// The effective configuration as YAML, every key with its value (defaults included); parsing it
+// gives the same Config back.
+std::string to_yaml(const Config& config);
+
+std::string_view to_string(LogLevel v);
+std::string_view to_string(FriFraming v);
+std::string_view to_string(FriQuality v);
+std::string_view to_string(GripperTransport v);
+std::string_view to_string(FingerTransport v);
+std::string_view to_string(CalibrationModel v);
+std::string_view to_string(Phase v);
+std::string_view to_string(AbortAction v);
+
+}  // namespace palpa::daemon

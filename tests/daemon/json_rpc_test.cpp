@@ -1,0 +1,164 @@
+// JSON-RPC 2.0 dispatch through MethodRegistry, line in, lines out.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "daemon/json_rpc.hpp"
+
+namespace palpa::daemon {
+namespace {
+
+using nlohmann::json;
+
+class DaemonJsonRpc : public ::testing::Test {
+ protected:
+  DaemonJsonRpc() {
+    registry_.register_method("add", [](const json& params, const CallContext&) -> RpcResult {
+      if (!params.is_array() || params.size() != 2 || !params[0].is_number() ||
+          !params[1].is_number()) {
+        return fail(invalid_params("add takes two numbers"));
+      }
+      return json(params[0].get<double>() + params[1].get<double>());
+    });
+    registry_.register_method("typed", [](const json& params, const CallContext&) -> RpcResult {
+      return json(params.at("n").get<int>() * 2);  // a wrong type throws inside nlohmann
+    });
+    registry_.register_method("fails", [](const json&, const CallContext&) -> RpcResult {
+      return fail(operation_failed("gripper not connected", json{{"device", "gripper"}}));
+    });
+    registry_.register_async_method("later",
+                                    [this](const json&, const CallContext&, Responder respond) {
+                                      pending_.push_back(std::move(respond));
+                                    });
+  }
+
+  std::vector<json> call(const std::string& line) {
+    std::vector<json> out;
+    registry_.handle_line(line, {}, [&out](std::string s) { out.push_back(json::parse(s)); });
+    return out;
+  }
+
+  MethodRegistry registry_;
+  std::vector<Responder> pending_;
+};
+
+TEST_F(DaemonJsonRpc, AnswersAResult) {
+  const auto r = call(R"({"jsonrpc":"2.0","id":7,"method":"add","params":[2,3]})");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0], json::parse(R"({"jsonrpc":"2.0","id":7,"result":5.0})"));
+}
+
+TEST_F(DaemonJsonRpc, KeepsAStringId) {
+  const auto r = call(R"({"jsonrpc":"2.0","id":"a-1","method":"add","params":[1,1]})");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["id"], "a-1");
+}
+
+TEST_F(DaemonJsonRpc, MalformedJsonIsAParseError) {
+  const auto r = call(R"({"jsonrpc":"2.0","id":1,"method":)");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["error"]["code"], -32700);
+  EXPECT_TRUE(r[0]["id"].is_null());
+}
+
+TEST_F(DaemonJsonRpc, InvalidRequests) {
+  for (const char* line :
+       {R"([1])", R"("just a string")", R"({"id":1,"method":"add"})",
+        R"({"jsonrpc":"1.0","id":1,"method":"add"})", R"({"jsonrpc":"2.0","id":1,"method":5})",
+        R"({"jsonrpc":"2.0","id":1,"method":"add","params":5})",
+        R"({"jsonrpc":"2.0","id":{"x":1},"method":"add"})",
+        R"({"jsonrpc":"2.0","id":1,"method":"add","parms":[1,2]})"}) {
+    SCOPED_TRACE(line);
+    auto r = call(line);
+    ASSERT_EQ(r.size(), 1u);
+    const json& e = r[0].is_array() ? r[0][0] : r[0];
+    EXPECT_EQ(e["error"]["code"], -32600);
+  }
+}
+
+TEST_F(DaemonJsonRpc, UnknownMethod) {
+  const auto r = call(R"({"jsonrpc":"2.0","id":2,"method":"explode"})");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(
+      r[0],
+      json::parse(
+          R"({"jsonrpc":"2.0","id":2,"error":{"code":-32601,"message":"method not found: explode"}})"));
+}
+
+TEST_F(DaemonJsonRpc, WrongParamsAreInvalidParams) {
+  auto r = call(R"({"jsonrpc":"2.0","id":3,"method":"add","params":["a",1]})");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["error"]["code"], -32602);
+  EXPECT_EQ(r[0]["error"]["message"], "add takes two numbers");
+  // A handler that lets nlohmann throw on a wrong type still gets a -32602, not a crash.
+  r = call(R"({"jsonrpc":"2.0","id":4,"method":"typed","params":{"n":"two"}})");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["error"]["code"], -32602);
+  r = call(R"({"jsonrpc":"2.0","id":5,"method":"typed","params":{"n":21}})");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["result"], 42);
+}
+
+TEST_F(DaemonJsonRpc, OperationErrorsCarryData) {
+  const auto r = call(R"({"jsonrpc":"2.0","id":6,"method":"fails"})");
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(
+      r[0]["error"],
+      json::parse(
+          R"({"code":-32001,"message":"gripper not connected","data":{"device":"gripper"}})"));
+}
+
+TEST_F(DaemonJsonRpc, NotificationsGetNoAnswerEvenWhenWrong) {
+  EXPECT_TRUE(call(R"({"jsonrpc":"2.0","method":"add","params":[1,2]})").empty());
+  EXPECT_TRUE(call(R"({"jsonrpc":"2.0","method":"explode"})").empty());
+}
+
+TEST_F(DaemonJsonRpc, BatchAnswersTogether) {
+  const auto r = call(R"([{"jsonrpc":"2.0","id":1,"method":"add","params":[1,2]},
+                          {"jsonrpc":"2.0","method":"add","params":[1,2]},
+                          {"jsonrpc":"2.0","id":2,"method":"nope"}])");
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_TRUE(r[0].is_array());
+  ASSERT_EQ(r[0].size(), 2u);
+  EXPECT_EQ(r[0][0]["result"], 3.0);
+  EXPECT_EQ(r[0][1]["error"]["code"], -32601);
+  const auto empty = call("[]");
+  ASSERT_EQ(empty.size(), 1u);
+  EXPECT_EQ(empty[0]["error"]["code"], -32600);
+}
+
+TEST_F(DaemonJsonRpc, AsyncMethodAnswersLaterAndOnce) {
+  std::vector<json> out;
+  registry_.handle_line(R"({"jsonrpc":"2.0","id":9,"method":"later"})", {},
+                        [&out](std::string s) { out.push_back(json::parse(s)); });
+  EXPECT_TRUE(out.empty());
+  ASSERT_EQ(pending_.size(), 1u);
+  pending_[0](json("done"));
+  pending_[0](json("again"));
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0], json::parse(R"({"jsonrpc":"2.0","id":9,"result":"done"})"));
+}
+
+TEST_F(DaemonJsonRpc, RegistryListsNamesAndRefusesDuplicates) {
+  EXPECT_TRUE(registry_.has("add"));
+  EXPECT_FALSE(registry_.has("sub"));
+  EXPECT_EQ(registry_.names(), (std::vector<std::string>{"add", "fails", "later", "typed"}));
+  EXPECT_THROW(registry_.register_method(
+                   "add", [](const json&, const CallContext&) -> RpcResult { return json(); }),
+               std::logic_error);
+}
+
+TEST_F(DaemonJsonRpc, NoParamsHelper) {
+  EXPECT_TRUE(expect_no_params("status", nullptr).ok());
+  EXPECT_TRUE(expect_no_params("status", json::object()).ok());
+  const auto bad = expect_no_params("status", json{{"verbose", true}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().code, -32602);
+  EXPECT_EQ(bad.error().message, "status takes no parameters");
+}
+
+}  // namespace
+}  // namespace palpa::daemon
