@@ -258,6 +258,23 @@ TEST_F(Wsg50SessionTest, AutoUpdateAt100HzFor10sLosesAndReordersNothing) {
   EXPECT_FALSE(emulator_->fast_stop());
 }
 
+TEST_F(Wsg50SessionTest, EmulatorRunsOnAFasterClock) {
+  sim::Wsg50EmulatorConfig cfg;
+  cfg.start_referenced = true;
+  sim::KinematicFingerConfig model;
+  model.initial_width = 0.0;
+  // 100 mm at the minimum speed of 5 mm/s: 20 s of simulated time, 0.4 s of real time at ×50.
+  emulator_ = std::make_unique<sim::Wsg50Emulator>(io_, cfg, std::make_unique<sim::KinematicFingerModel>(model),
+                                                   std::make_shared<sim::SimClock>(50.0));
+  ASSERT_TRUE(emulator_->start().ok());
+  connect();
+  Outcome move;
+  session_->move(0.100, 0.001, move.done());
+  ASSERT_TRUE(run_until(io_, [&] { return move.ready(); }, 10s)) << "the emulator ignored its clock's scale";
+  ASSERT_TRUE(move.result->ok());
+  EXPECT_NEAR(fresh_width(), 0.100, 1e-6);
+}
+
 TEST_F(Wsg50SessionTest, ReconnectsAfterTheEmulatorRestarts) {
   sim::Wsg50EmulatorConfig cfg;
   cfg.start_referenced = true;
