@@ -1,0 +1,428 @@
+#include "daemon/capture/reader.hpp"
+
+#include <pcap/pcap.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include "daemon/capture/packet.hpp"
+#include "daemon/capture/pcapng.hpp"
+
+namespace palpa::capture {
+namespace {
+
+using Out = Result<void, CaptureError>;
+
+Unexpected<CaptureError> error_at(std::size_t packet, const std::string& message) {
+  if (packet == 0) {
+    return fail(CaptureError{0, message});
+  }
+  return fail(CaptureError{packet, "packet " + std::to_string(packet) + ": " + message});
+}
+
+bool matches(const Endpoint& e, const Endpoint& pattern) {
+  const bool any_address = pattern.address == std::array<std::uint8_t, 4>{};
+  return (any_address || e.address == pattern.address) && (pattern.port == 0 || e.port == pattern.port);
+}
+bool address_matches(const Endpoint& e, const Endpoint& pattern) {
+  return pattern.address == std::array<std::uint8_t, 4>{} || e.address == pattern.address;
+}
+
+// Turns packets into records: link matching, time order, TCP reassembly.
+class Assembler {
+ public:
+  explicit Assembler(const ReadOptions& options) : options_(options) {}
+
+  Out packet(std::size_t number, std::uint16_t linktype, std::int64_t time_ns,
+             std::span<const std::uint8_t> data, std::size_t original_length) {
+    if (number > 1 && time_ns < last_time_ns_) {
+      return error_at(number, "timestamp " + std::to_string(time_ns) + " ns is earlier than packet " +
+                                  std::to_string(number - 1) + "'s " + std::to_string(last_time_ns_) + " ns");
+    }
+    last_time_ns_ = time_ns;
+    const bool cut = data.size() < original_length;
+    const std::string cut_message = "cut to " + std::to_string(data.size()) + " of " +
+                                    std::to_string(original_length) + " bytes (snapshot length too small)";
+    const Timestamp time{std::chrono::nanoseconds(time_ns)};
+    if (linktype == kLinktypeUser0) {
+      if (cut) {
+        return error_at(number, cut_message);
+      }
+      auto s = parse_serial_record(data);
+      if (!s) {
+        return error_at(number, s.error().message);
+      }
+      emit(s->device, s->direction, time, s->payload);
+      return {};
+    }
+    auto parsed = parse_frame(linktype, data);
+    if (!parsed) {
+      return error_at(number, cut ? cut_message : parsed.error().message);
+    }
+    if (!*parsed) {
+      return {};
+    }
+    const TransportPacket& p = **parsed;
+    for (std::size_t i = 0; i < options_.links.size(); ++i) {
+      const DeviceLink& link = options_.links[i];
+      if (link.link == Link::kSerial || (link.link == Link::kTcp) != p.tcp) {
+        continue;
+      }
+      if (p.fragment) {
+        if ((address_matches(p.src, link.local) && address_matches(p.dst, link.remote)) ||
+            (address_matches(p.src, link.remote) && address_matches(p.dst, link.local))) {
+          return error_at(number, std::string("an IPv4 fragment of ") + to_string(link.device) +
+                                      " traffic (fragments are not reassembled)");
+        }
+        continue;
+      }
+      std::optional<Direction> dir;
+      if (matches(p.src, link.local) && matches(p.dst, link.remote)) {
+        dir = Direction::kToDevice;
+      } else if (matches(p.src, link.remote) && matches(p.dst, link.local)) {
+        dir = Direction::kFromDevice;
+      }
+      if (!dir) {
+        continue;
+      }
+      if (cut) {
+        return error_at(number, cut_message);
+      }
+      if (!p.tcp) {
+        emit(link.device, *dir, time, p.payload);
+      } else {
+        segment(streams_[{i, *dir}], link.device, *dir, number, time, p);
+      }
+      return {};
+    }
+    return {};
+  }
+
+  Result<std::vector<Record>, CaptureError> finish() {
+    for (const auto& [key, s] : streams_) {
+      if (!s.pending.empty()) {
+        const auto& [offset, pending] = *s.pending.begin();
+        const DeviceLink& link = options_.links[key.first];
+        return error_at(pending.packet, std::string("TCP stream of ") + to_string(link.device) + " (" +
+                                            to_string(key.second) + "): " + std::to_string(offset - s.next) +
+                                            " bytes before this segment were never captured");
+      }
+    }
+    return std::move(records_);
+  }
+
+ private:
+  struct Pending {
+    std::size_t packet = 0;
+    std::vector<std::uint8_t> bytes;
+  };
+  struct Stream {
+    bool started = false;
+    std::uint32_t base = 0;  // sequence number of stream offset 0
+    std::uint64_t next = 0;  // offset of the next byte to deliver
+    std::map<std::uint64_t, Pending> pending;
+  };
+
+  void emit(Device device, Direction dir, Timestamp time, std::span<const std::uint8_t> bytes) {
+    records_.push_back(Record{device, dir, time, {bytes.begin(), bytes.end()}});
+  }
+
+  void segment(Stream& s, Device device, Direction dir, std::size_t number, Timestamp time,
+               const TransportPacket& p) {
+    std::uint32_t seq = p.tcp_fields.seq;
+    if ((p.tcp_fields.flags & kTcpSyn) != 0) {
+      // A new connection (the first, or a reconnect): its stream starts after the SYN.
+      s = Stream{};
+      s.started = true;
+      s.base = seq + 1;
+      seq += 1;
+    }
+    if (p.payload.empty()) {
+      return;
+    }
+    if (!s.started) {
+      // The capture began mid-connection: the stream starts at the first byte seen.
+      s.started = true;
+      s.base = seq;
+    }
+    // Offsets relative to what is expected next, within ±2 GiB as TCP's own window rules allow.
+    const auto delta = static_cast<std::int32_t>(seq - (s.base + static_cast<std::uint32_t>(s.next)));
+    const std::int64_t start = static_cast<std::int64_t>(s.next) + delta;
+    const std::int64_t end = start + static_cast<std::int64_t>(p.payload.size());
+    const auto next = static_cast<std::int64_t>(s.next);
+    if (end <= next) {
+      return;  // a retransmission of bytes already delivered
+    }
+    if (start > next) {
+      auto& slot = s.pending[static_cast<std::uint64_t>(start)];
+      if (slot.bytes.size() < p.payload.size()) {
+        slot = Pending{number, {p.payload.begin(), p.payload.end()}};
+      }
+      return;
+    }
+    emit(device, dir, time, p.payload.subspan(static_cast<std::size_t>(next - start)));
+    s.next = static_cast<std::uint64_t>(end);
+    while (!s.pending.empty() && s.pending.begin()->first <= s.next) {
+      const auto node = s.pending.extract(s.pending.begin());
+      const std::uint64_t pend = node.key() + node.mapped().bytes.size();
+      if (pend > s.next) {
+        emit(device, dir, time, std::span<const std::uint8_t>(node.mapped().bytes).subspan(s.next - node.key()));
+        s.next = pend;
+      }
+    }
+  }
+
+  const ReadOptions& options_;
+  std::vector<Record> records_;
+  std::int64_t last_time_ns_ = std::numeric_limits<std::int64_t>::min();
+  std::map<std::pair<std::size_t, Direction>, Stream> streams_;
+};
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+
+// A pcapng reader of its own: libpcap 1.10 refuses a section whose interfaces have different link
+// types, which palpa's captures have.
+class PcapngReader {
+ public:
+  PcapngReader(std::FILE* f, Assembler& out) : f_(f), out_(out) {}
+
+  Out run() {
+    for (;;) {
+      const long offset = std::ftell(f_);
+      std::uint8_t head[8];
+      const std::size_t n = std::fread(head, 1, sizeof head, f_);
+      if (n == 0 && std::feof(f_)) {
+        return {};
+      }
+      const std::string where = "block at byte " + std::to_string(offset);
+      if (n < sizeof head) {
+        return error_at(packets_ + 1, "truncated file: " + where + " cut short in its header");
+      }
+      std::uint32_t type = get32(head);
+      if (!have_section_ && type != pcapng::kBlockSectionHeader) {
+        return error_at(0, "not a pcapng file: it does not start with a section header block");
+      }
+      std::vector<std::uint8_t>& body = body_;
+      if (type == pcapng::kBlockSectionHeader) {
+        std::uint8_t magic[4];
+        if (std::fread(magic, 1, 4, f_) != 4) {
+          return error_at(packets_ + 1, "truncated file: " + where + " cut short in its header");
+        }
+        const std::uint32_t m = static_cast<std::uint32_t>(magic[0]) | (static_cast<std::uint32_t>(magic[1]) << 8) |
+                                (static_cast<std::uint32_t>(magic[2]) << 16) | (static_cast<std::uint32_t>(magic[3]) << 24);
+        if (m == pcapng::kByteOrderMagic) {
+          swap_ = false;
+        } else if (m == 0x4D3C2B1A) {
+          swap_ = true;
+        } else {
+          return error_at(packets_ + 1, "corrupted file: " + where + ": section header byte-order magic is wrong");
+        }
+        have_section_ = true;
+        interfaces_.clear();
+      }
+      const std::uint32_t length = get32(head + 4);
+      if (length < 12 || length % 4 != 0 || length > kMaxBlockBytes ||
+          (type == pcapng::kBlockSectionHeader && length < 28)) {
+        return error_at(packets_ + 1, "corrupted file: " + where + " has an impossible length " + std::to_string(length));
+      }
+      const std::size_t already = type == pcapng::kBlockSectionHeader ? 4 : 0;
+      body.assign(length - 8 - already, 0);
+      const std::size_t got = std::fread(body.data(), 1, body.size(), f_);
+      if (got < body.size()) {
+        return error_at(packets_ + 1, "truncated file: " + where + " needs " + std::to_string(length) +
+                                          " bytes, the file ends after " + std::to_string(got + 8 + already));
+      }
+      if (get32(body.data() + body.size() - 4) != length) {
+        return error_at(packets_ + 1, "corrupted file: " + where + ": its trailing length does not match");
+      }
+      const std::span<const std::uint8_t> b(body.data(), body.size() - 4);
+      switch (type) {
+        case pcapng::kBlockSectionHeader:
+          if (get16(b.data()) != 1) {
+            return error_at(0, "pcapng major version " + std::to_string(get16(b.data())) + " is not 1");
+          }
+          break;
+        case pcapng::kBlockInterface:
+          if (auto st = interface(b, where); !st) {
+            return st;
+          }
+          break;
+        case pcapng::kBlockEnhancedPacket:
+        case pcapng::kBlockObsoletePacket:
+          if (auto st = packet(type, b, where); !st) {
+            return st;
+          }
+          break;
+        case pcapng::kBlockSimplePacket:
+          return error_at(packets_ + 1, "a simple packet block has no timestamp");
+        default: break;  // name resolution, statistics, custom blocks: not needed
+      }
+    }
+  }
+
+ private:
+  static constexpr std::uint32_t kMaxBlockBytes = 16u << 20;
+
+  struct Interface {
+    std::uint16_t linktype = 0;
+    std::uint8_t tsresol = 6;  // microseconds unless said otherwise
+    std::int64_t offset_s = 0;
+  };
+
+  std::uint16_t get16(const std::uint8_t* p) const {
+    const auto v = static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+    return swap_ ? static_cast<std::uint16_t>((v >> 8) | (v << 8)) : v;
+  }
+  std::uint32_t get32(const std::uint8_t* p) const {
+    const std::uint32_t v = static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+                            (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+    return swap_ ? __builtin_bswap32(v) : v;
+  }
+
+  Out interface(std::span<const std::uint8_t> b, const std::string& where) {
+    if (b.size() < 8) {
+      return error_at(packets_ + 1, "corrupted file: " + where + ": interface block too short");
+    }
+    Interface i;
+    i.linktype = get16(b.data());
+    std::size_t off = 8;
+    while (off + 4 <= b.size()) {
+      const std::uint16_t code = get16(b.data() + off);
+      const std::uint16_t len = get16(b.data() + off + 2);
+      off += 4;
+      if (code == 0) {
+        break;
+      }
+      if (off + len > b.size()) {
+        return error_at(packets_ + 1, "corrupted file: " + where + ": an interface option runs past its block");
+      }
+      if (code == 9 && len == 1) {
+        i.tsresol = b[off];
+        const unsigned v = i.tsresol & 0x7Fu;
+        if ((i.tsresol & 0x80u) != 0 ? v > 63 : v > 18) {
+          return error_at(packets_ + 1, "interface timestamp resolution " + std::to_string(i.tsresol) + " not supported");
+        }
+      } else if (code == 14 && len == 8) {
+        i.offset_s = static_cast<std::int64_t>((std::uint64_t{get32(b.data() + off + (swap_ ? 0 : 4))} << 32) |
+                                               get32(b.data() + off + (swap_ ? 4 : 0)));
+      }
+      off += (len + 3u) & ~3u;
+    }
+    interfaces_.push_back(i);
+    return {};
+  }
+
+  Out packet(std::uint32_t type, std::span<const std::uint8_t> b, const std::string& where) {
+    const std::size_t number = ++packets_;
+    if (b.size() < 20) {
+      return error_at(number, "corrupted file: " + where + ": packet block too short");
+    }
+    const std::uint32_t iface = type == pcapng::kBlockEnhancedPacket ? get32(b.data()) : get16(b.data());
+    const std::uint64_t ts = (std::uint64_t{get32(b.data() + 4)} << 32) | get32(b.data() + 8);
+    const std::uint32_t captured = get32(b.data() + 12);
+    const std::uint32_t original = get32(b.data() + 16);
+    if (iface >= interfaces_.size()) {
+      return error_at(number, "corrupted packet: interface " + std::to_string(iface) + " was never described");
+    }
+    if (captured > b.size() - 20) {
+      return error_at(number, "corrupted packet: captured length " + std::to_string(captured) + " runs past its block");
+    }
+    const Interface& i = interfaces_[iface];
+    const unsigned v = i.tsresol & 0x7Fu;
+    std::int64_t ns = 0;
+    if ((i.tsresol & 0x80u) != 0) {
+      ns = static_cast<std::int64_t>(std::ldexp(static_cast<long double>(ts), -static_cast<int>(v)) * 1e9L);
+    } else if (v <= 9) {
+      std::uint64_t scale = 1;
+      for (unsigned k = v; k < 9; ++k) {
+        scale *= 10;
+      }
+      if (ts > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()) / scale) {
+        return error_at(number, "timestamp out of range");
+      }
+      ns = static_cast<std::int64_t>(ts * scale);
+    } else {
+      std::uint64_t scale = 1;
+      for (unsigned k = 9; k < v; ++k) {
+        scale *= 10;
+      }
+      ns = static_cast<std::int64_t>(ts / scale);
+    }
+    ns += i.offset_s * 1000000000LL;
+    return out_.packet(number, i.linktype, ns, b.subspan(20, captured), original);
+  }
+
+  std::FILE* f_;
+  Assembler& out_;
+  std::vector<std::uint8_t> body_;
+  std::vector<Interface> interfaces_;
+  bool have_section_ = false;
+  bool swap_ = false;
+  std::size_t packets_ = 0;
+};
+
+// Classic pcap (tcpdump's format): libpcap reads it, nanosecond or microsecond, either byte order.
+Out read_pcap(const std::filesystem::path& path, Assembler& out) {
+  char errbuf[PCAP_ERRBUF_SIZE] = {};
+  pcap_t* p = pcap_open_offline_with_tstamp_precision(path.c_str(), PCAP_TSTAMP_PRECISION_NANO, errbuf);
+  if (p == nullptr) {
+    return error_at(0, "capture " + path.string() + ": " + errbuf);
+  }
+  std::unique_ptr<pcap_t, void (*)(pcap_t*)> guard(p, pcap_close);
+  const int dlt = pcap_datalink(p);
+  const auto linktype = static_cast<std::uint16_t>(dlt);
+  std::size_t number = 0;
+  for (;;) {
+    pcap_pkthdr* header = nullptr;
+    const u_char* data = nullptr;
+    const int rc = pcap_next_ex(p, &header, &data);
+    if (rc == PCAP_ERROR_BREAK) {
+      return {};
+    }
+    ++number;
+    if (rc != 1) {
+      return error_at(number, std::string("truncated or corrupted file: ") + pcap_geterr(p));
+    }
+    const std::int64_t ns = static_cast<std::int64_t>(header->ts.tv_sec) * 1000000000LL + header->ts.tv_usec;
+    if (auto st = out.packet(number, linktype, ns, {data, header->caplen}, header->len); !st) {
+      return st;
+    }
+  }
+}
+
+}  // namespace
+
+Result<std::vector<Record>, CaptureError> read_capture(const std::filesystem::path& path, const ReadOptions& options) {
+  std::unique_ptr<std::FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
+  if (!f) {
+    return error_at(0, "capture " + path.string() + ": " + std::strerror(errno));
+  }
+  std::uint8_t magic[4] = {};
+  const std::size_t n = std::fread(magic, 1, 4, f.get());
+  if (n < 4) {
+    return error_at(0, "capture " + path.string() + ": too short to be a capture file");
+  }
+  Assembler assembler(options);
+  if (magic[0] == 0x0A && magic[1] == 0x0D && magic[2] == 0x0D && magic[3] == 0x0A) {
+    std::rewind(f.get());
+    PcapngReader reader(f.get(), assembler);
+    if (auto st = reader.run(); !st) {
+      return fail(st.error());
+    }
+  } else {
+    f.reset();
+    if (auto st = read_pcap(path, assembler); !st) {
+      return fail(st.error());
+    }
+  }
+  return assembler.finish();
+}
+
+}  // namespace palpa::capture

@@ -1,0 +1,11 @@
+# The capture sources are compiled in directly (they are also part of palpa_daemon) so these tests
+# build without the rest of the daemon.
+file(GLOB palpa_capture_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/daemon/capture/*.cpp)
+set(palpa_capture_libs palpa_common PkgConfig::LIBPCAP Threads::Threads)
+
+palpa_add_gtest(NAME capture_test SOURCES capture_test.cpp ${palpa_capture_sources} LIBS ${palpa_capture_libs})
+palpa_add_gtest(NAME capture_alloc_test SOURCES alloc_test.cpp ${palpa_capture_sources} LIBS ${palpa_capture_libs})
+if(PALPA_BUILD_TESTS)
+  target_include_directories(capture_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_include_directories(capture_alloc_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()

@@ -1,0 +1,66 @@
+// The recorder's tap runs on the FRI cycle path: it must not allocate. Global operator new is
+// replaced in this executable and counts the allocations made on the calling thread.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+#include <vector>
+
+#include "daemon/capture/recorder.hpp"
+
+// The replacements pair malloc with free, which GCC cannot see through the inlined operators.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+namespace {
+thread_local bool counting = false;
+thread_local std::size_t allocations = 0;
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (counting) {
+    ++allocations;
+  }
+  if (void* p = std::malloc(n == 0 ? 1 : n)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace palpa::capture {
+namespace {
+
+TEST(CaptureAlloc, TheTapAllocatesNothingAcceptedOrRefused) {
+  const auto path = std::filesystem::temp_directory_path() / ("palpa_capture_alloc_" + std::to_string(::getpid()) + ".pcapng");
+  RecorderOptions o;
+  o.path = path;
+  o.queue_slots = 64;
+  o.links = {{Device::kFri, Link::kUdp, {{10, 0, 0, 1}, 30200}, {{10, 0, 0, 2}, 30200}},
+             {Device::kWsg50, Link::kTcp, {{10, 0, 0, 1}, 40000}, {{10, 0, 0, 3}, 1000}}};
+  auto rec = Recorder::open(o);
+  ASSERT_TRUE(rec.ok());
+  std::vector<std::uint8_t> bytes(3000, 0x5A);
+  std::size_t accepted = 0;
+  counting = true;
+  for (int i = 0; i < 2000; ++i) {
+    const Timestamp t{std::chrono::nanoseconds(i)};
+    accepted += (*rec)->record(Device::kFri, Direction::kFromDevice, t, {bytes.data(), 1500}) ? 1U : 0U;
+    accepted += (*rec)->record(Device::kWsg50, Direction::kToDevice, t, bytes) ? 1U : 0U;
+  }
+  counting = false;
+  EXPECT_EQ(allocations, 0U);
+  ASSERT_TRUE((*rec)->close().ok());
+  const RecorderStats st = (*rec)->stats();
+  EXPECT_EQ(st.records, accepted);
+  EXPECT_EQ(st.records + st.dropped_queue_full, 4000U);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace palpa::capture
