@@ -1,0 +1,274 @@
+#include "drivers/tactile/lockstep_session.hpp"
+
+#include <utility>
+
+namespace palpa::tactile {
+namespace {
+constexpr std::array<std::uint8_t, 1> kRequestBytes{kRequestFrame};
+constexpr std::array<std::uint8_t, 1> kHandshakeBytes{kRequestHandshake};
+// After a timeout the finger may still be sending the rest of a frame: let it finish, then flush.
+constexpr auto kSettle = std::chrono::milliseconds(2);
+}  // namespace
+
+std::shared_ptr<LockstepSession> LockstepSession::create(asio::io_context& io,
+                                                         std::shared_ptr<TactileFinger> finger,
+                                                         std::unique_ptr<FingerLink> link,
+                                                         LockstepOptions options) {
+  return std::shared_ptr<LockstepSession>(
+      new LockstepSession(io, std::move(finger), std::move(link), options));
+}
+
+LockstepSession::LockstepSession(asio::io_context& io, std::shared_ptr<TactileFinger> finger,
+                                 std::unique_ptr<FingerLink> link, LockstepOptions options)
+    : io_(io),
+      finger_(std::move(finger)),
+      link_(std::move(link)),
+      options_(options),
+      pace_(io),
+      deadline_(io) {}
+
+void LockstepSession::start() {
+  if (running_) {
+    return;
+  }
+  running_ = true;
+  finger_->start();
+  open();
+}
+
+void LockstepSession::stop() {
+  running_ = false;
+  phase_ = Phase::kIdle;
+  pace_.cancel();
+  deadline_.cancel();
+  link_->cancel();
+  link_->close();
+  finger_->stop();
+}
+
+void LockstepSession::tap(TapDirection direction, std::span<const std::uint8_t> bytes) {
+  if (direction == TapDirection::kToFinger) {
+    finger_->counters().bytes_out += bytes.size();
+  } else {
+    finger_->counters().bytes_in += bytes.size();
+  }
+  if (tap_ && !bytes.empty()) {
+    tap_(direction, bytes, Clock::now());
+  }
+}
+
+void LockstepSession::open() {
+  phase_ = Phase::kOpening;
+  link_->async_open([self = shared_from_this()](Status status) {
+    if (!self->running_) {
+      return;
+    }
+    if (!status) {
+      self->last_error_ = status.error().message;
+      self->finger_->link_down(status.error().message, false);
+      self->schedule_reopen();
+      return;
+    }
+    self->finger_->link_up();
+    self->next_request_ = Clock::now();
+    if (self->options_.handshake_on_open) {
+      self->handshake();
+    } else {
+      self->schedule_request();
+    }
+  });
+}
+
+void LockstepSession::schedule_reopen() {
+  pace_.expires_after(options_.reconnect_interval);
+  pace_.async_wait([self = shared_from_this()](error_code ec) {
+    if (!ec && self->running_) {
+      self->open();
+    }
+  });
+}
+
+void LockstepSession::lost(const std::string& reason) {
+  if (!running_) {
+    return;
+  }
+  last_error_ = link_->describe() + ": " + reason;
+  ++generation_;
+  deadline_.cancel();
+  link_->close();
+  finger_->link_down(last_error_, true);
+  schedule_reopen();
+}
+
+void LockstepSession::write(std::span<const std::uint8_t> bytes, std::function<void()> then) {
+  tap(TapDirection::kToFinger, bytes);
+  link_->async_write(bytes, [self = shared_from_this(), then = std::move(then)](error_code ec,
+                                                                                 std::size_t) {
+    if (!self->running_) {
+      return;
+    }
+    if (ec) {
+      self->lost("write: " + ec.message());
+      return;
+    }
+    then();
+  });
+}
+
+void LockstepSession::on_deadline(std::uint64_t generation) {
+  if (generation != generation_ || !running_) {
+    return;
+  }
+  timed_out_ = true;
+  link_->cancel();
+}
+
+void LockstepSession::handshake() {
+  phase_ = Phase::kHandshake;
+  link_->flush();
+  write(kHandshakeBytes, [this] { read_handshake(); });
+}
+
+void LockstepSession::read_handshake() {
+  timed_out_ = false;
+  const std::uint64_t generation = ++generation_;
+  deadline_.expires_after(options_.handshake_deadline);
+  deadline_.async_wait([self = shared_from_this(), generation](error_code ec) {
+    if (!ec) {
+      self->on_deadline(generation);
+    }
+  });
+  // One byte at a time: anything but 'x' (a late frame's tail) is skipped.
+  struct Step {
+    std::shared_ptr<LockstepSession> self;
+    void operator()(error_code ec, std::size_t n) const {
+      LockstepSession& s = *self;
+      if (!s.running_) {
+        return;
+      }
+      if (n == 1) {
+        s.tap(TapDirection::kFromFinger, s.reply_);
+        if (s.reply_[0] == kHandshakeReply) {
+          ++s.generation_;
+          s.deadline_.cancel();
+          ++s.finger_->counters().handshakes;
+          s.schedule_request();
+          return;
+        }
+      }
+      if (s.timed_out_) {
+        // No answer: go on polling; a finger that stays silent becomes a fault by the watchdog.
+        ++s.finger_->counters().handshake_failures;
+        s.link_->flush();
+        s.schedule_request();
+        return;
+      }
+      if (ec) {
+        s.lost("read: " + ec.message());
+        return;
+      }
+      s.link_->async_read_some(s.reply_, *this);
+    }
+  };
+  link_->async_read_some(reply_, Step{shared_from_this()});
+}
+
+void LockstepSession::schedule_request() {
+  phase_ = Phase::kRequest;
+  if (options_.rate <= 0.0) {
+    request();
+    return;
+  }
+  // A fixed schedule (next = previous + period) keeps the average rate when one frame is late;
+  // after a long stall it restarts from now instead of bursting to catch up.
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / options_.rate));
+  const auto now = Clock::now();
+  next_request_ += period;
+  if (next_request_ + period < now) {
+    next_request_ = now;
+  }
+  pace_.expires_at(next_request_);
+  pace_.async_wait([self = shared_from_this()](error_code ec) {
+    if (!ec && self->running_) {
+      self->request();
+    }
+  });
+}
+
+void LockstepSession::request() {
+  ++finger_->counters().requests;
+  write(kRequestBytes, [this] { read_frame(); });
+}
+
+void LockstepSession::read_frame() {
+  phase_ = Phase::kWaiting;
+  got_ = 0;
+  timed_out_ = false;
+  const std::uint64_t generation = ++generation_;
+  deadline_.expires_after(options_.frame_deadline);
+  deadline_.async_wait([self = shared_from_this(), generation](error_code ec) {
+    if (!ec) {
+      self->on_deadline(generation);
+    }
+  });
+  struct Step {
+    std::shared_ptr<LockstepSession> self;
+    void operator()(error_code ec, std::size_t n) const {
+      LockstepSession& s = *self;
+      if (!s.running_) {
+        return;
+      }
+      if (n > 0) {
+        s.tap(TapDirection::kFromFinger, std::span<const std::uint8_t>(s.frame_).subspan(s.got_, n));
+        s.got_ += n;
+      }
+      if (s.got_ == kFrameSize) {
+        ++s.generation_;
+        s.deadline_.cancel();
+        const auto bad_before = s.finger_->stats().bad_frames;
+        s.finger_->accept_frame(s.frame_, Clock::now());
+        if (s.finger_->stats().bad_frames != bad_before) {
+          s.recover();  // out of step: bytes of two answers, or line noise
+        } else {
+          s.schedule_request();
+        }
+        return;
+      }
+      if (s.timed_out_) {
+        if (s.got_ == 0) {
+          ++s.finger_->counters().timeouts;
+        } else {
+          ++s.finger_->counters().short_reads;
+        }
+        s.recover();
+        return;
+      }
+      if (ec) {
+        s.lost("read: " + ec.message());
+        return;
+      }
+      s.link_->async_read_some(std::span<std::uint8_t>(s.frame_).subspan(s.got_), *this);
+    }
+  };
+  link_->async_read_some(frame_, Step{shared_from_this()});
+}
+
+void LockstepSession::recover() {
+  link_->flush();
+  pace_.expires_after(kSettle);
+  pace_.async_wait([self = shared_from_this()](error_code ec) {
+    if (ec || !self->running_) {
+      return;
+    }
+    self->link_->flush();
+    self->next_request_ = Clock::now();
+    if (self->options_.handshake_on_recovery) {
+      self->handshake();
+    } else {
+      self->schedule_request();
+    }
+  });
+}
+
+}  // namespace palpa::tactile

@@ -1,0 +1,87 @@
+// The lock-step exchange of protocols.md §2.3 over a FingerLink: send 'a', read exactly 50 bytes
+// before a deadline, hand them to the TactileFinger, repeat at the configured rate. On a timeout, a
+// short read or a bad frame: flush, optionally re-handshake 'z' → 'x', and go on. A lost link is
+// reopened every reconnect_interval. Every byte both ways can be seen through the tap.
+#pragma once
+
+#include "drivers/tactile/finger.hpp"
+#include "drivers/tactile/link.hpp"
+
+#include <array>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <span>
+
+namespace palpa::tactile {
+
+enum class TapDirection { kToFinger, kFromFinger };
+// Sees every byte written and read, with the time it was handed to / received from the link, e.g.
+// for a later recorder. Runs on the io_context thread; must not block.
+using TapHook =
+    std::function<void(TapDirection, std::span<const std::uint8_t>, Clock::time_point)>;
+
+struct LockstepOptions {
+  double rate = 500.0;  // requests per second; 0 = as fast as the finger answers
+  // 50 bytes + the request take 0.51 ms at 1 Mbaud and 4.4 ms at 115 200 baud (§2.8).
+  Clock::duration frame_deadline = std::chrono::milliseconds(20);
+  Clock::duration handshake_deadline = std::chrono::milliseconds(20);
+  Clock::duration reconnect_interval = std::chrono::milliseconds(200);
+  bool handshake_on_open = true;      // 'z' → 'x' before the first request (the Lua script does)
+  bool handshake_on_recovery = true;  // and after a timeout, short read or bad frame
+};
+
+class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
+ public:
+  static std::shared_ptr<LockstepSession> create(asio::io_context& io,
+                                                 std::shared_ptr<TactileFinger> finger,
+                                                 std::unique_ptr<FingerLink> link,
+                                                 LockstepOptions options);
+  LockstepSession(const LockstepSession&) = delete;
+  LockstepSession& operator=(const LockstepSession&) = delete;
+
+  void start();  // opens the link (and starts the finger's watchdog)
+  void stop();   // closes the link; after the pending handlers ran, nothing is left
+  void set_tap(TapHook tap) { tap_ = std::move(tap); }
+
+  const TactileFinger& finger() const noexcept { return *finger_; }
+  const FingerLink& link() const noexcept { return *link_; }
+  const std::string& last_error() const noexcept { return last_error_; }
+
+ private:
+  LockstepSession(asio::io_context& io, std::shared_ptr<TactileFinger> finger,
+                  std::unique_ptr<FingerLink> link, LockstepOptions options);
+  enum class Phase { kIdle, kOpening, kHandshake, kRequest, kWaiting };
+
+  void open();
+  void schedule_reopen();
+  void handshake();
+  void read_handshake();
+  void schedule_request();
+  void request();
+  void read_frame();
+  void on_deadline(std::uint64_t generation);
+  void recover();
+  void lost(const std::string& reason);
+  void write(std::span<const std::uint8_t> bytes, std::function<void()> then);
+  void tap(TapDirection direction, std::span<const std::uint8_t> bytes);
+
+  asio::io_context& io_;
+  std::shared_ptr<TactileFinger> finger_;
+  std::unique_ptr<FingerLink> link_;
+  LockstepOptions options_;
+  asio::steady_timer pace_;
+  asio::steady_timer deadline_;
+  TapHook tap_;
+  bool running_ = false;
+  bool timed_out_ = false;
+  std::uint64_t generation_ = 0;  // tells a stale deadline from the current one
+  Phase phase_ = Phase::kIdle;
+  Clock::time_point next_request_{};
+  Frame frame_{};
+  std::size_t got_ = 0;
+  std::array<std::uint8_t, 1> reply_{};
+  std::string last_error_;
+};
+
+}  // namespace palpa::tactile

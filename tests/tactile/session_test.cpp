@@ -1,0 +1,316 @@
+// Fingertip sessions against the emulator: faults, recovery, reconnection, the gripper-port input,
+// and the emulator's own protocol (protocols.md §2.3).
+#include "drivers/tactile/frame_codec.hpp"
+#include "drivers/tactile/lockstep_session.hpp"
+#include "tests/tactile/sim_fixture.hpp"
+
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+namespace {
+
+using namespace tactile_test;
+using namespace std::chrono_literals;
+
+std::shared_ptr<st::WrenchSource> free_air() {
+  return std::make_shared<st::FunctionWrenchSource>([](double) { return tt::Wrench::Zero().eval(); });
+}
+
+st::FingerModel sim1_model(st::SensorEffects effects = st::SensorEffects::none()) {
+  auto model = st::FingerModel::from_file(finger_file("sim1/K_sim1.txt"), effects, 7);
+  EXPECT_TRUE(model.ok());
+  return std::move(model).value();
+}
+
+std::shared_ptr<tt::TactileFinger> sim1_finger(palpa::asio::io_context& io) {
+  auto lin = tt::load_calibration(finger_file("sim1/K_sim1.txt"));
+  EXPECT_TRUE(lin.ok());
+  tt::FingerOptions options;
+  options.name = "finger1";
+  options.fault_after = 100ms;
+  return tt::TactileFinger::create(io, std::move(lin).value(), options);
+}
+
+struct Transport {
+  const char* name;
+  bool pty;
+};
+
+class TactileUnplug : public ::testing::TestWithParam<Transport> {};
+
+// A finger whose emulator is closed becomes a fault (never a zero wrench); restarting it resumes.
+TEST_P(TactileUnplug, ClosingGivesAFaultAndRestartingResumes) {
+  const bool pty = GetParam().pty;
+  palpa::asio::io_context io;
+  auto clock = std::make_shared<st::RealTimeClock>();
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("palpa_tactile_unplug_" + std::to_string(::getpid()) + GetParam().name);
+  std::filesystem::create_directories(dir);
+  st::EmulatorOptions eo;
+  eo.pty = pty;
+  eo.tcp = !pty;
+  eo.pty_link = (dir / "finger1").string();
+  auto emulator = st::FingerEmulator::create(io, sim1_model(), free_air(), clock, eo);
+  ASSERT_TRUE(emulator.ok()) << emulator.error().message;
+  eo.tcp_port = (*emulator)->tcp_port();  // a restarted bridge listens on the same port
+
+  auto finger = sim1_finger(io);
+  std::unique_ptr<tt::FingerLink> link;
+  if (pty) {
+    link = std::make_unique<tt::SerialFingerLink>(
+        io, palpa::transport::SerialLineOptions{eo.pty_link, 1'000'000, 1, true});
+  } else {
+    link = std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", eo.tcp_port);
+  }
+  tt::LockstepOptions lo;
+  lo.reconnect_interval = 50ms;
+  auto session = tt::LockstepSession::create(io, finger, std::move(link), lo);
+  std::vector<tt::FingerState> states;
+  finger->on_state([&](tt::FingerState s, const std::string&) { states.push_back(s); });
+  session->start();
+
+  ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= 20; }, 10s))
+      << session->last_error();
+  ASSERT_TRUE(finger->latest().valid);
+  const std::uint64_t seq_before = finger->latest().sample.seq;
+
+  (*emulator)->close();
+  emulator->reset();
+  const auto unplugged = std::chrono::steady_clock::now();
+  ASSERT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
+  std::printf("%s: fault reported %.1f ms after the unplug: %s\n", GetParam().name,
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - unplugged)
+                  .count(),
+              finger->fault_reason().c_str());
+  EXPECT_FALSE(finger->latest().valid);
+  EXPECT_FALSE(finger->fault_reason().empty());
+  // It stays a fault while nothing answers, and the last good sample is not replaced.
+  (void)run_until(io, [] { return false; }, 300ms);
+  EXPECT_EQ(finger->state(), tt::FingerState::kFault);
+  EXPECT_FALSE(finger->latest().valid);
+  EXPECT_EQ(finger->latest().sample.seq, seq_before);
+
+  auto restarted = st::FingerEmulator::create(io, sim1_model(), free_air(), clock, eo);
+  ASSERT_TRUE(restarted.ok()) << restarted.error().message;
+  const std::uint64_t wrenches = finger->stats().wrenches;
+  ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= wrenches + 20; }, 10s))
+      << session->last_error();
+  EXPECT_TRUE(finger->latest().valid);
+  EXPECT_EQ(finger->state(), tt::FingerState::kOk);
+  EXPECT_GT(finger->latest().sample.seq, seq_before);
+  EXPECT_EQ(finger->stats().connects, 2U);
+  EXPECT_EQ(finger->stats().disconnects, 1U);
+  EXPECT_LT(finger->latest().sample.wrench.cwiseAbs().maxCoeff(), 0.2);  // free air, re-biased
+  // ok → fault → biasing (the re-plugged finger is re-biased) → ok
+  ASSERT_GE(states.size(), 4U);
+  EXPECT_EQ(states[states.size() - 3], tt::FingerState::kFault);
+  EXPECT_EQ(states[states.size() - 2], tt::FingerState::kBiasing);
+  EXPECT_EQ(states.back(), tt::FingerState::kOk);
+
+  session->stop();
+  (*restarted)->close();
+  io.poll();
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Links, TactileUnplug,
+                         ::testing::Values(Transport{"pty", true}, Transport{"tcp", false}),
+                         [](const auto& p) { return std::string(p.param.name); });
+
+// A finger that stays connected but stops answering: timeouts, then a fault; answering again
+// resumes without a reconnect.
+TEST(TactileSession, SilentFingerTimesOutFaultsAndResumes) {
+  palpa::asio::io_context io;
+  auto clock = std::make_shared<st::RealTimeClock>();
+  st::EmulatorOptions eo;
+  eo.tcp = false;
+  auto emulator = st::FingerEmulator::create(io, sim1_model(), free_air(), clock, eo);
+  ASSERT_TRUE(emulator.ok());
+  auto finger = sim1_finger(io);
+  tt::LockstepOptions lo;
+  lo.frame_deadline = 10ms;
+  auto session = tt::LockstepSession::create(
+      io, finger,
+      std::make_unique<tt::SerialFingerLink>(
+          io, palpa::transport::SerialLineOptions{(*emulator)->pty_path(), 1'000'000, 1, true}),
+      lo);
+  session->start();
+  ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= 10; }, 10s));
+
+  (*emulator)->set_silent(true);
+  ASSERT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
+  EXPECT_FALSE(finger->latest().valid);
+  EXPECT_GE(finger->stats().timeouts, 1U);
+  EXPECT_GE(finger->stats().handshake_failures, 1U);
+  EXPECT_EQ(finger->stats().disconnects, 0U);
+  EXPECT_NE(finger->fault_reason().find("no frame for"), std::string::npos) << finger->fault_reason();
+
+  (*emulator)->set_silent(false);
+  const auto wrenches = finger->stats().wrenches;
+  ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= wrenches + 10; }, 10s));
+  EXPECT_EQ(finger->state(), tt::FingerState::kOk);
+  EXPECT_EQ(finger->stats().connects, 1U);
+  session->stop();
+  (*emulator)->close();
+  io.poll();
+}
+
+// A device path that does not exist: the fault names it, and the session keeps retrying.
+TEST(TactileSession, MissingDeviceIsAFaultThatNamesIt) {
+  palpa::asio::io_context io;
+  auto finger = sim1_finger(io);
+  tt::LockstepOptions lo;
+  lo.reconnect_interval = 20ms;
+  auto session = tt::LockstepSession::create(
+      io, finger,
+      std::make_unique<tt::SerialFingerLink>(
+          io, palpa::transport::SerialLineOptions{"/dev/palpa-no-finger", 1'000'000, 1, true}),
+      lo);
+  session->start();
+  ASSERT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
+  EXPECT_EQ(finger->fault_reason(),
+            "finger1: /dev/palpa-no-finger: open: No such file or directory");
+  EXPECT_FALSE(finger->latest().valid);
+  session->stop();
+  io.poll();
+}
+
+// Frames carried in the WSG 50's 0xB0 script response (protocols.md §1.8/§1.9) go straight to
+// accept_frame(); the watchdog works the same.
+TEST(TactileGripperPort, FramesFromTheScriptResponse) {
+  palpa::asio::io_context io;
+  auto finger = sim1_finger(io);
+  finger->start();
+  st::FingerModel model = sim1_model();
+  const auto frame_for = [&](const tt::Wrench& w) { return *tt::encode_frame(model.ideal_counts_for(w)); };
+  const auto t0 = tt::Clock::now();
+  // 10 discarded + 99 averaged: the 110th frame completes the bias and is the first wrench.
+  for (int i = 0; i < 109; ++i) {
+    finger->accept_frame(frame_for(tt::Wrench::Zero()), t0);
+  }
+  EXPECT_EQ(finger->state(), tt::FingerState::kBiasing);
+  EXPECT_FALSE(finger->latest().valid);
+
+  tt::Wrench w;
+  w << 0.5, -0.3, -4.0, 0.02, 0.01, 0.0;
+  // Ramped in 20 frames: a step to w at once would be rejected by the logic filter (§2.6).
+  auto t1 = t0;
+  for (int k = 1; k <= 20; ++k) {
+    t1 = t0 + k * 20ms;
+    finger->accept_frame(frame_for(w * (k / 20.0)), t1);
+  }
+  ASSERT_TRUE(finger->latest().valid);
+  EXPECT_EQ(finger->stats().glitches, 0U);
+  EXPECT_EQ(finger->latest().sample.seq, 129U);
+  EXPECT_EQ(finger->latest().sample.stamp, t1);
+  const tt::Wrench bound = quantisation_bound(load_matrix(finger_file("sim1/K_sim1.txt")));
+  for (int a = 0; a < 6; ++a) {
+    EXPECT_LE(std::abs(finger->latest().sample.wrench(a) - w(a)), bound(a)) << a;
+  }
+
+  // A frame out of step (high nibble set) and a truncated one are counted and change nothing.
+  tt::Frame bad = frame_for(w);
+  bad[1] |= 0x40;
+  finger->accept_frame(bad, t1 + 20ms);
+  finger->accept_frame(std::span<const std::uint8_t>(bad).first(30), t1 + 40ms);
+  EXPECT_EQ(finger->stats().bad_frames, 2U);
+  EXPECT_EQ(finger->latest().sample.seq, 129U);
+
+  // Nothing more arrives: a fault within fault_after (100 ms) plus one watchdog period.
+  ASSERT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
+  EXPECT_FALSE(finger->latest().valid);
+  finger->stop();
+  io.poll();
+}
+
+// The emulator answers as the firmware does: 'z' → 'x', 'a' → 50 bytes, other bytes ignored.
+TEST(TactileEmulator, AnswersLikeTheFirmwareOnAPty) {
+  palpa::asio::io_context io;
+  auto clock = std::make_shared<st::ManualClock>();
+  tt::Wrench w;
+  w << 1.0, 0.0, -5.0, 0.0, 0.05, 0.0;
+  auto source = std::make_shared<st::FunctionWrenchSource>([w](double) { return w; });
+  st::EmulatorOptions eo;
+  eo.tcp = false;
+  auto model = sim1_model();
+  const tt::Counts expected = model.ideal_counts_for(w);
+  auto emulator = st::FingerEmulator::create(io, std::move(model), source, clock, eo);
+  ASSERT_TRUE(emulator.ok());
+  auto line = palpa::transport::open_serial_line(io, {(*emulator)->pty_path(), 1'000'000, 1, false});
+  ASSERT_TRUE(line.ok()) << line.error().message;
+  const std::array<std::uint8_t, 3> request{'z', 'q', 'a'};
+  std::array<std::uint8_t, 51> reply{};
+  bool read_done = false;
+  palpa::asio::async_write(line->stream, palpa::asio::buffer(request), [](palpa::error_code, std::size_t) {});
+  palpa::asio::async_read(line->stream, palpa::asio::buffer(reply),
+                          [&](palpa::error_code ec, std::size_t) { read_done = !ec; });
+  ASSERT_TRUE(run_until(io, [&] { return read_done; }, 5s));
+  EXPECT_EQ(reply[0], 'x');
+  auto counts = tt::decode_frame(std::span<const std::uint8_t>(reply).subspan(1));
+  ASSERT_TRUE(counts.ok());
+  EXPECT_EQ(*counts, expected);  // no noise configured: exactly the ideal counts
+  EXPECT_EQ((*emulator)->stats().handshakes, 1U);
+  EXPECT_EQ((*emulator)->stats().frames, 1U);
+  EXPECT_EQ((*emulator)->stats().ignored, 1U);
+  (*emulator)->close();
+  io.poll();
+}
+
+// The forward model and the shipped calibration are a consistent pair, and the physics.md §2
+// effects are there when asked for: an offset, noise of the configured size, crosstalk.
+TEST(TactileEmulator, ForwardModelIsConsistentWithTheShippedCalibration) {
+  const tt::LinearMatrix c = load_matrix(finger_file("sim1/K_sim1.txt"));
+  st::FingerModel model = sim1_model();
+  const tt::Wrench bound = quantisation_bound(c);
+  tt::Volts rest;
+  tt::counts_to_volts(model.ideal_counts_for(tt::Wrench::Zero()), rest);
+  for (int trial = 0; trial < 50; ++trial) {
+    // Inside the simulated finger's range (no taxel at 0 or 4095 counts).
+    tt::Wrench w = tt::Wrench::Random();
+    w.head<2>() *= 3.0;
+    w(2) = -5.0 + 5.0 * w(2);
+    w.segment<2>(3) *= 0.1;
+    w(5) *= 0.02;
+    const tt::Counts counts = model.ideal_counts_for(w);
+    for (auto count : counts) {
+      ASSERT_GT(count, 0);
+      ASSERT_LT(count, tt::kMaxCount);
+    }
+    tt::Volts v;
+    tt::counts_to_volts(counts, v);
+    const tt::Wrench back = c * (v - rest);
+    for (int a = 0; a < 6; ++a) {
+      EXPECT_LE(std::abs(back(a) - w(a)), bound(a)) << trial << " axis " << a;
+    }
+  }
+
+  st::SensorEffects effects;  // catalog.yaml figures
+  effects.drift_force = 0.0;
+  st::FingerModel noisy = sim1_model(effects);
+  const int n = 4000;
+  tt::Wrench sum = tt::Wrench::Zero();
+  tt::Wrench sum2 = tt::Wrench::Zero();
+  for (int i = 0; i < n; ++i) {
+    tt::Volts v;
+    tt::counts_to_volts(noisy.counts_for(tt::Wrench::Zero(), 0.002 * i), v);
+    const tt::Wrench r = c * (v - noisy.rest_volts());
+    sum += r;
+    sum2 += r.cwiseProduct(r);
+  }
+  const tt::Wrench mean = sum / n;
+  const tt::Wrench sigma = (sum2 / n - mean.cwiseProduct(mean)).cwiseSqrt();
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(mean(a), noisy.offset()(a), 0.01) << a;
+    EXPECT_LE(std::abs(noisy.offset()(a)), effects.bias_force);
+    EXPECT_NEAR(sigma(a), effects.noise_force, 0.1 * effects.noise_force + bound(a)) << a;
+  }
+}
+
+}  // namespace
