@@ -1,0 +1,269 @@
+#include "estimation/friction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace palpa::estimation {
+namespace {
+
+struct Mean {
+  double value = 0.0;
+  double var = 0.0;  // of the mean
+  std::size_t n = 0;
+};
+
+template <class F>
+Mean mean_of(std::size_t begin, std::size_t end, F&& f) {
+  Mean m;
+  if (end <= begin) return m;
+  double sum = 0.0;
+  for (std::size_t i = begin; i < end; ++i) sum += f(i);
+  m.n = end - begin;
+  m.value = sum / static_cast<double>(m.n);
+  double sq = 0.0;
+  for (std::size_t i = begin; i < end; ++i) sq += std::pow(f(i) - m.value, 2);
+  m.var = m.n > 1 ? sq / static_cast<double>(m.n - 1) / static_cast<double>(m.n) : std::numeric_limits<double>::infinity();
+  return m;
+}
+
+struct StepRange {
+  int step;
+  std::size_t begin, end;  // indices into samples
+};
+
+}  // namespace
+
+std::vector<SlideSample> slide_samples(const Trace& trace, const SensorCorrection& correction,
+                                       const FrictionOptions& options) {
+  std::vector<SlideSample> out;
+  std::map<int, std::size_t> stop_index;  // step → sample index of its stop event
+  for (const Event& e : trace.events) {
+    if (e.kind == EventKind::kStop && e.step && !stop_index.count(*e.step)) {
+      stop_index[*e.step] = e.sample_index;
+    }
+  }
+  std::map<int, std::size_t> last_moving;
+  for (std::size_t i = 0; i < trace.samples.size(); ++i) {
+    const Sample& s = trace.samples[i];
+    if (s.phase != Phase::kSlide) continue;
+    const Wrench w1 = correction.apply(s.f1, 1);
+    const Wrench w2 = correction.apply(s.f2, 2);
+    SlideSample o;
+    o.t = s.t;
+    o.step = s.step;
+    // Grasp frame: R_s2→g = diag(−1, 1, −1).
+    o.tangential = Eigen::Vector2d(w1(0) - w2(0), w1(1) + w2(1));
+    o.normal = -(w1(2) + w2(2));
+    if (s.v) o.velocity = Eigen::Vector2d(s.v->x(), s.v->y());
+    if (o.velocity.norm() > options.moving_speed) last_moving[s.step] = i;
+    out.push_back(o);
+  }
+  // Second pass: mark the samples after each step's stop.
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < trace.samples.size(); ++i) {
+    const Sample& s = trace.samples[i];
+    if (s.phase != Phase::kSlide) continue;
+    SlideSample& o = out[k++];
+    if (const auto it = stop_index.find(s.step); it != stop_index.end()) {
+      o.after_stop = i >= it->second;
+    } else if (const auto lm = last_moving.find(s.step); lm != last_moving.end()) {
+      o.after_stop = i > lm->second;
+    }
+  }
+  return out;
+}
+
+Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Method method,
+                                           const FrictionOptions& options) {
+  if (s.empty()) {
+    return fail("no slide phase");
+  }
+  auto moving = [&](std::size_t i) { return s[i].velocity.norm() > options.moving_speed; };
+  // The still hold before the first motion tares the tangential force (the grip's crosstalk and
+  // drift since the free-air tare); the last samples before motion are left out.
+  std::size_t first_motion = 0;
+  while (first_motion < s.size() && !moving(first_motion)) ++first_motion;
+  if (first_motion == s.size()) {
+    return fail("slide: the fingers never moved");
+  }
+  const std::size_t hold_end = first_motion > 3 ? first_motion - 3 : 0;
+  if (hold_end < 10) {
+    return fail("slide: fewer than 10 still samples before the motion to tare the shear");
+  }
+  const Mean tare_x = mean_of(0, hold_end, [&](std::size_t i) { return s[i].tangential.x(); });
+  const Mean tare_y = mean_of(0, hold_end, [&](std::size_t i) { return s[i].tangential.y(); });
+  const Eigen::Vector2d tare(tare_x.value, tare_y.value);
+
+  std::vector<StepRange> steps;
+  for (std::size_t i = 0; i < s.size();) {
+    std::size_t j = i;
+    while (j < s.size() && s[j].step == s[i].step) ++j;
+    steps.push_back({s[i].step, i, j});
+    i = j;
+  }
+
+  struct StepResult {
+    double speed = 0.0;
+    double normal = 0.0;
+    std::optional<double> mu_s;
+    double mu_s_var = 0.0;
+    Mean plateau;
+    Mean sliding;
+    Eigen::Vector2d direction = Eigen::Vector2d::Zero();  // of the force on the fingers
+  };
+  std::vector<StepResult> results;
+  for (const StepRange& st : steps) {
+    StepResult r;
+    Eigen::Vector2d v_sum = Eigen::Vector2d::Zero();
+    std::size_t n_moving = 0;
+    std::size_t stop = st.end;
+    for (std::size_t i = st.begin; i < st.end; ++i) {
+      if (s[i].after_stop) {
+        stop = std::min(stop, i);
+      } else if (moving(i)) {
+        v_sum += s[i].velocity;
+        ++n_moving;
+      }
+    }
+    if (n_moving < 5) continue;
+    const Eigen::Vector2d u = v_sum.normalized();
+    r.direction = -u;  // friction on the fingers opposes their motion relative to the object
+    auto ratio = [&](std::size_t i) {
+      return (s[i].tangential - tare).dot(r.direction) / std::max(s[i].normal, 1e-9);
+    };
+    auto magnitude_ratio = [&](std::size_t i) {
+      return (s[i].tangential - tare).norm() / std::max(s[i].normal, 1e-9);
+    };
+    r.normal = mean_of(st.begin, st.end, [&](std::size_t i) { return s[i].normal; }).value;
+    if (r.normal < options.min_normal_force) continue;
+    std::size_t motion_begin = st.begin;
+    while (motion_begin < stop && !moving(motion_begin)) ++motion_begin;
+    // Post-stop plateau.
+    std::size_t plateau_begin = stop;
+    while (plateau_begin < st.end &&
+           s[plateau_begin].t < s[std::min(stop, st.end - 1)].t +
+                                    (method == Method::kThesis ? options.thesis_delay
+                                                               : options.plateau_skip)) {
+      ++plateau_begin;
+    }
+    r.plateau = method == Method::kThesis ? mean_of(plateau_begin, st.end, magnitude_ratio)
+                                          : mean_of(plateau_begin, st.end, ratio);
+    // Break-away: the peak of the ratio while moving.
+    std::size_t peak = motion_begin;
+    for (std::size_t i = motion_begin; i < stop; ++i) {
+      if (ratio(i) > ratio(peak)) peak = i;
+    }
+    const double r_peak = ratio(peak);
+    // Stick ramp: the contiguous samples before the peak above ramp_low·peak, fitted by a line in
+    // t; break-away lies uniformly within the next sampling interval.
+    std::size_t ramp_begin = peak;
+    while (ramp_begin > motion_begin && ratio(ramp_begin - 1) > options.ramp_low * r_peak &&
+           ratio(ramp_begin - 1) <= r_peak) {
+      --ramp_begin;
+    }
+    const std::size_t ramp_n = peak - ramp_begin + 1;
+    const double dt = peak + 1 < st.end ? s[peak + 1].t - s[peak].t : 0.0;
+    if (ramp_n >= 4) {
+      double st_ = 0, sr = 0, stt = 0, str = 0;
+      const double t0 = s[peak].t;
+      for (std::size_t i = ramp_begin; i <= peak; ++i) {
+        const double t = s[i].t - t0;
+        st_ += t;
+        sr += ratio(i);
+        stt += t * t;
+        str += t * ratio(i);
+      }
+      const double n = static_cast<double>(ramp_n);
+      const double det = n * stt - st_ * st_;
+      const double slope = (n * str - st_ * sr) / det;
+      const double at_peak = (sr - slope * st_) / n;  // line value at the peak sample
+      double rss = 0.0;
+      for (std::size_t i = ramp_begin; i <= peak; ++i) {
+        rss += std::pow(ratio(i) - (at_peak + slope * (s[i].t - t0)), 2);
+      }
+      const double noise_var = rss / std::max(1.0, n - 2.0);
+      const double var_at_peak = noise_var * stt / det;  // var of the intercept at t0
+      r.mu_s = at_peak + slope * dt / 2.0;
+      r.mu_s_var = var_at_peak + std::pow(slope * dt, 2) / 12.0;
+    } else if (peak > motion_begin || ramp_n >= 1) {
+      r.mu_s = r_peak;
+      r.mu_s_var = std::numeric_limits<double>::infinity();
+    }
+    // Steady sliding: from slide_skip after the break-away to the stop.
+    std::size_t slide_begin = peak + 1;
+    while (slide_begin < stop && s[slide_begin].t < s[peak].t + options.slide_skip) ++slide_begin;
+    std::size_t slide_end = slide_begin;
+    while (slide_end < stop && moving(slide_end)) ++slide_end;
+    r.sliding = mean_of(slide_begin, slide_end, ratio);
+    const Mean speed =
+        mean_of(slide_begin, slide_end, [&](std::size_t i) { return s[i].velocity.norm(); });
+    r.speed = speed.value;
+    results.push_back(r);
+  }
+  if (results.empty()) {
+    return fail("slide: no step with motion and enough normal force");
+  }
+
+  FrictionEstimate out;
+  if (method == Method::kThesis) {
+    for (const auto& r : results) {
+      if (r.plateau.n > 1) {
+        out.mu_s = r.plateau.value;
+        out.mu_s_std = std::sqrt(r.plateau.var);
+        break;
+      }
+    }
+    if (!out.mu_s) {
+      return fail("slide: no samples after the stop");
+    }
+    return out;
+  }
+  // μ_s: the slowest step with a break-away estimate.
+  const StepResult* slowest = nullptr;
+  for (const auto& r : results) {
+    if (r.mu_s && (slowest == nullptr || r.speed < slowest->speed)) slowest = &r;
+  }
+  if (slowest != nullptr) {
+    out.mu_s = slowest->mu_s;
+    if (std::isfinite(slowest->mu_s_var)) out.mu_s_std = std::sqrt(slowest->mu_s_var);
+  }
+  // μ_k: mean of the plateaus; the tare's error enters each along that step's direction, so it
+  // partly cancels between opposite directions.
+  double sum = 0.0, var = 0.0;
+  Eigen::Vector2d dir_sum = Eigen::Vector2d::Zero();
+  std::size_t n = 0;
+  for (const auto& r : results) {
+    if (r.plateau.n < 2) continue;
+    sum += r.plateau.value;
+    var += r.plateau.var;
+    dir_sum += r.direction / r.normal;
+    ++n;
+  }
+  if (n > 0) {
+    const double nn = static_cast<double>(n);
+    out.mu_k = sum / nn;
+    const double tare_var = (dir_sum / nn).cwiseAbs2().dot(Eigen::Vector2d(tare_x.var, tare_y.var));
+    out.mu_k_std = std::sqrt(var / (nn * nn) + tare_var);
+  }
+  // σ: per step, the sliding level above the plateau is 2σv/F_n (σ per finger, two fingers).
+  double wsum = 0.0, wsig = 0.0;
+  std::size_t n_sigma = 0;
+  for (const auto& r : results) {
+    if (r.plateau.n < 2 || r.sliding.n < 2 || r.speed <= 0.0) continue;
+    const double scale = r.normal / (2.0 * r.speed);
+    const double sig = (r.sliding.value - r.plateau.value) * scale;
+    const double sig_var = (r.sliding.var + r.plateau.var) * scale * scale;
+    wsum += 1.0 / sig_var;
+    wsig += sig / sig_var;
+    ++n_sigma;
+  }
+  if (n_sigma > 0 && wsum > 0.0) {
+    out.sigma = wsig / wsum;
+    out.sigma_std = std::sqrt(1.0 / wsum);
+  }
+  return out;
+}
+
+}  // namespace palpa::estimation

@@ -1,0 +1,48 @@
+// Friction from the `slide` phase (physics.md §3.4).
+//
+// thesis: F_t/F_n a while after the stop, reported as μ_s (by the model that reading is μ_k).
+// palpa: μ_s from the break-away peak of the slowest speed, with the stick ramp extrapolated over
+// the sampling interval; μ_k from the post-stop plateaus; σ from the sliding level above the
+// plateau at each speed.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <vector>
+
+#include "estimation/estimate.hpp"
+#include "estimation/frames.hpp"
+#include "estimation/trace.hpp"
+#include "palpa/result.hpp"
+
+namespace palpa::estimation {
+
+// One slide sample, reduced to the pair: tangential force on the fingers in the grasp x–y plane,
+// total normal force of both fingers, the fingers' velocity relative to the object.
+struct SlideSample {
+  double t = 0.0;
+  int step = 0;
+  Eigen::Vector2d tangential = Eigen::Vector2d::Zero();  // N, sum of both fingers, grasp frame
+  double normal = 0.0;                                   // N, sum of both fingers
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();    // m/s
+  bool after_stop = false;  // after this step's `stop` event (or its motion's end)
+};
+
+struct FrictionOptions {
+  double moving_speed = 1e-5;     // m/s: slower is standing still
+  double ramp_low = 0.3;          // stick-ramp samples used: ratio above this share of the peak
+  double plateau_skip = 0.2;      // s after the stop before the plateau is averaged
+  double slide_skip = 0.2;        // s after break-away before the sliding level is averaged
+  double thesis_delay = 0.5;      // s after the stop where the thesis reads its coefficient
+  double min_normal_force = 0.2;  // N: a lighter grip gives no friction estimate
+};
+
+// The slide phase of a trace as SlideSamples (corrected by `correction`); `after_stop` from the
+// `stop` events, or where there are none, from the step's last moving sample.
+std::vector<SlideSample> slide_samples(const Trace& trace, const SensorCorrection& correction,
+                                       const FrictionOptions& options = {});
+
+Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& samples, Method method,
+                                           const FrictionOptions& options = {});
+
+}  // namespace palpa::estimation

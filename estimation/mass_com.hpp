@@ -1,0 +1,72 @@
+// Mass and centre of mass from static poses (physics.md §3.1, phase `rotate`).
+//
+// palpa: x = [m, m·r (3), b_F (3), b_τ (3)], weighted least squares on the pose means with the
+// covariance of every parameter, the column-scaled condition number and per-component
+// observability. thesis: x = [m, m·r], x = A⁺ b, no bias.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <vector>
+
+#include "estimation/estimate.hpp"
+#include "estimation/frames.hpp"
+#include "estimation/settling.hpp"
+#include "estimation/trace.hpp"
+#include "palpa/result.hpp"
+
+namespace palpa::estimation {
+
+// One static pose: gravity in the grasp frame and the mean wrench on the pair (grasp frame).
+struct PoseMean {
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
+  Wrench wrench = Wrench::Zero();
+  Wrench variance = Wrench::Ones();  // variance of `wrench` (of the mean), per component
+  std::size_t samples = 0;
+};
+
+// One sample of the pair wrench at pose `pose` (consecutive samples of a pose share the index).
+struct PoseSample {
+  int pose = 0;
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
+  Wrench wrench = Wrench::Zero();
+};
+
+// Means per pose; the variance of each mean comes from the per-component scatter pooled over all
+// poses (one noise level per component), divided by that pose's sample count.
+std::vector<PoseMean> average_poses(const std::vector<PoseSample>& samples);
+
+struct MassComOptions {
+  double com_std_bound = 0.005;  // m: a COM component with a larger std is not observable
+};
+
+struct MassComFit {
+  double mass = 0.0;
+  double mass_std = 0.0;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_std = Eigen::Vector3d::Zero();
+  std::array<bool, 3> observable{};
+  Eigen::Vector3d force_bias = Eigen::Vector3d::Zero();   // palpa only
+  Eigen::Vector3d moment_bias = Eigen::Vector3d::Zero();  // palpa only
+  Eigen::MatrixXd covariance;  // of x (10×10 palpa, 4×4 thesis)
+  double condition_number = 0.0;  // column-scaled, of the (weighted) design matrix
+  double chi2_per_dof = 0.0;
+};
+
+// The 6×10 rows of one pose: F = m g + b_F, τ = −S(g)(m r) + b_τ.
+Eigen::Matrix<double, 6, 10> mass_com_design(const Eigen::Vector3d& gravity);
+
+// Condition number of `a` after scaling every column to unit length.
+double column_scaled_condition(const Eigen::MatrixXd& a);
+
+Result<MassComFit> fit_mass_com(const std::vector<PoseMean>& poses, Method method,
+                                const MassComOptions& options = {});
+
+// Pose means of the `rotate` phase of a trace: settled samples only, corrected by `correction`,
+// gravity from R (or from q, the kinematics and tool.R_f_g where R is absent).
+Result<std::vector<PoseMean>> rotate_pose_means(const Trace& trace,
+                                                const SensorCorrection& correction,
+                                                const SettlingOptions& settling = {});
+
+}  // namespace palpa::estimation

@@ -1,0 +1,175 @@
+#include "estimation/pad_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "estimation/levenberg_marquardt.hpp"
+
+namespace palpa::estimation {
+
+std::vector<StepMean> step_means(const Trace& trace, Phase phase, const SensorCorrection& correction,
+                                 const SettlingOptions& settling) {
+  std::vector<StepMean> steps;
+  double sum_sq = 0.0;
+  std::size_t dof = 0;
+  for (const StepWindow& w : settled_windows(trace, phase, settling)) {
+    StepMean m;
+    for (std::size_t i = w.begin; i < w.end; ++i) {
+      m.width += trace.samples[i].width;
+      m.force += grip_force(trace.samples[i], correction);
+    }
+    m.samples = w.size();
+    m.width /= static_cast<double>(m.samples);
+    m.force /= static_cast<double>(m.samples);
+    for (std::size_t i = w.begin; i < w.end; ++i) {
+      const double d = grip_force(trace.samples[i], correction) - m.force;
+      sum_sq += d * d;
+    }
+    dof += m.samples - 1;
+    steps.push_back(m);
+  }
+  const double per_sample = dof > 0 ? std::max(sum_sq / static_cast<double>(dof), 1e-18) : 1.0;
+  for (auto& s : steps) {
+    s.force_var = per_sample / static_cast<double>(s.samples);
+  }
+  return steps;
+}
+
+std::optional<double> detect_contact_width(const Trace& trace, const SensorCorrection& correction,
+                                           double threshold, int consecutive) {
+  int run = 0;
+  for (const Sample& s : trace.samples) {
+    if (s.phase != Phase::kContact && s.phase != Phase::kPadCalibration &&
+        s.phase != Phase::kSqueeze) {
+      continue;
+    }
+    run = grip_force(s, correction) > threshold ? run + 1 : 0;
+    if (run >= consecutive) {
+      return s.width;
+    }
+  }
+  return std::nullopt;
+}
+
+double pad_compression(const PadEstimate& pad, double force) {
+  return force > 0.0 ? std::pow(force / pad.k, 1.0 / pad.n) : 0.0;
+}
+
+namespace {
+
+Result<PadFit> fit_thesis(const std::vector<StepMean>& steps, std::optional<double> contact) {
+  if (!contact) {
+    return fail("pad_calibration: the grip force never exceeded the contact threshold");
+  }
+  // f = k Δ² through the origin: k = Σ f Δ² / Σ Δ⁴.
+  double num = 0.0, den = 0.0;
+  std::size_t n = 0;
+  for (const auto& s : steps) {
+    const double d = *contact - s.width;
+    if (d <= 0.0) continue;
+    num += s.force * d * d;
+    den += d * d * d * d;
+    ++n;
+  }
+  if (n < 2 || den <= 0.0) {
+    return fail("pad_calibration: fewer than 2 steps beyond the contact width");
+  }
+  PadFit fit;
+  fit.pad.model = "quadratic";
+  fit.pad.n = 2.0;
+  fit.pad.k = num / den;
+  double rss = 0.0;
+  for (const auto& s : steps) {
+    const double d = *contact - s.width;
+    if (d <= 0.0) continue;
+    rss += std::pow(s.force - fit.pad.k * d * d, 2);
+  }
+  fit.pad.std = std::sqrt(rss / static_cast<double>(n > 1 ? n - 1 : 1) / den);
+  fit.contact_width = *contact;
+  return fit;
+}
+
+}  // namespace
+
+Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
+                             std::optional<double> thesis_contact_width,
+                             const PadFitOptions& options) {
+  if (method == Method::kThesis) {
+    return fit_thesis(steps, thesis_contact_width);
+  }
+  std::vector<StepMean> in_contact;
+  for (const auto& s : steps) {
+    if (s.force > options.min_force) in_contact.push_back(s);
+  }
+  if (in_contact.size() < 4) {
+    return fail("pad_calibration: fewer than 4 steps in contact");
+  }
+  // Start: n = 2, where √f = √k (w0 − w) is a line in w.
+  double sw = 0, sy = 0, sww = 0, swy = 0, n = 0;
+  for (const auto& s : in_contact) {
+    const double y = std::sqrt(s.force);
+    sw += s.width;
+    sy += y;
+    sww += s.width * s.width;
+    swy += s.width * y;
+    n += 1;
+  }
+  const double slope = (n * swy - sw * sy) / (n * sww - sw * sw);
+  const double intercept = (sy - slope * sw) / n;
+  if (!(slope < 0.0)) {
+    return fail("pad_calibration: the grip force does not grow as the gripper closes");
+  }
+  const double w0_start = -intercept / slope;
+  const double k_start = slope * slope;
+
+  // θ = (w0, ln k, n); the exponent fixed at 2 where `free_n` is false.
+  auto residuals = [&](bool free_n) {
+    return [&, free_n](const Eigen::VectorXd& th) -> Eigen::VectorXd {
+      Eigen::VectorXd r(static_cast<Eigen::Index>(in_contact.size()));
+      const double k = std::exp(th(1));
+      const double e = free_n ? th(2) : 2.0;
+      for (std::size_t i = 0; i < in_contact.size(); ++i) {
+        const double d = th(0) - in_contact[i].width;
+        if (d <= 0.0 || e <= 0.0) return Eigen::VectorXd();
+        r(static_cast<Eigen::Index>(i)) =
+            (in_contact[i].force - k * std::pow(d, e)) / std::sqrt(in_contact[i].force_var);
+      }
+      return r;
+    };
+  };
+  const double dof_fixed = static_cast<double>(in_contact.size()) - 2.0;
+  const auto fixed = levenberg_marquardt(residuals(false), Eigen::Vector2d(w0_start, std::log(k_start)),
+                                         Eigen::Vector2d(1e-3, 1.0));
+  if (fixed.covariance.size() == 0) {
+    return fail("pad_calibration: the quadratic pad fit failed");
+  }
+  PadFit fit;
+  auto fill = [&](const LmResult& r, bool free_n, double dof) {
+    const double scale = std::max(1.0, r.cost / dof);
+    const double k = std::exp(r.parameters(1));
+    fit.pad.k = k;
+    fit.pad.n = free_n ? r.parameters(2) : 2.0;
+    fit.pad.model = free_n ? "power" : "quadratic";
+    fit.pad.std = k * std::sqrt(r.covariance(1, 1) * scale);
+    fit.pad.n_std = free_n ? std::optional<double>(std::sqrt(r.covariance(2, 2) * scale)) : std::nullopt;
+    fit.contact_width = r.parameters(0);
+    fit.contact_width_std = std::sqrt(r.covariance(0, 0) * scale);
+    fit.chi2_per_dof = r.cost / dof;
+  };
+  fill(fixed, false, dof_fixed);
+  if (in_contact.size() >= 5) {
+    const auto free = levenberg_marquardt(
+        residuals(true), Eigen::Vector3d(fixed.parameters(0), fixed.parameters(1), 2.0),
+        Eigen::Vector3d(1e-3, 1.0, 1.0));
+    if (free.covariance.size() > 0 && free.covariance.allFinite()) {
+      const double dof = static_cast<double>(in_contact.size()) - 3.0;
+      const double n_std = std::sqrt(free.covariance(2, 2) * std::max(1.0, free.cost / dof));
+      if (std::abs(free.parameters(2) - 2.0) > options.exponent_significance * n_std) {
+        fill(free, true, dof);
+      }
+    }
+  }
+  return fit;
+}
+
+}  // namespace palpa::estimation

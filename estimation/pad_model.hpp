@@ -1,0 +1,54 @@
+// Closing steps (phases `pad_calibration` and `squeeze`) and the pad model of physics.md §3.2:
+// f = k·Δⁿ for the pair of pads, fitted on a rigid object.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "estimation/estimate.hpp"
+#include "estimation/frames.hpp"
+#include "estimation/settling.hpp"
+#include "estimation/trace.hpp"
+#include "palpa/result.hpp"
+
+namespace palpa::estimation {
+
+// One closing step, averaged over its settled samples.
+struct StepMean {
+  double width = 0.0;      // m
+  double force = 0.0;      // N, grip force (mean tared normal force of both fingers)
+  double force_var = 0.0;  // N², variance of `force` (pooled noise / samples)
+  std::size_t samples = 0;
+};
+
+std::vector<StepMean> step_means(const Trace& trace, Phase phase, const SensorCorrection& correction,
+                                 const SettlingOptions& settling = {});
+
+// Width where the grip force first exceeds `threshold` on `consecutive` samples in a row (samples of
+// the approach and closing phases in file order). The thesis uses one sample; palpa two.
+std::optional<double> detect_contact_width(const Trace& trace, const SensorCorrection& correction,
+                                           double threshold = 0.10, int consecutive = 2);
+
+// Compression of the pair of pads at grip force f: (f/k)^(1/n), 0 for f <= 0.
+double pad_compression(const PadEstimate& pad, double force);
+
+struct PadFitOptions {
+  double min_force = 0.05;  // N: steps below are taken as not yet in contact
+  // palpa: the free exponent is kept only where it differs from 2 by more than this many stds.
+  double exponent_significance = 3.0;
+};
+
+struct PadFit {
+  PadEstimate pad;
+  double contact_width = 0.0;
+  std::optional<double> contact_width_std;
+  double chi2_per_dof = 0.0;
+};
+
+// palpa: contact width, k (and n) by least squares, spread from the fit. thesis: f = k·Δ² through
+// the origin with Δ measured from `thesis_contact_width` (the single-sample threshold crossing).
+Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
+                             std::optional<double> thesis_contact_width,
+                             const PadFitOptions& options = {});
+
+}  // namespace palpa::estimation
