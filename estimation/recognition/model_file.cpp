@@ -213,9 +213,8 @@ Result<Recognizer> Recognizer::load(const std::string& path) {
       return fail("model version " + std::to_string(version) + ", this palpa reads version " +
                   std::to_string(kModelVersion) + " only: train the model again");
     }
-    PALPA_READ(end, read_string(root["end"], "end marker"));
-    if (end != kEndMarker) {
-      return fail("end marker: wrong value (truncated or edited file)");
+    if (!root["end"].isString() || root["end"].string() != kEndMarker) {
+      return fail("no end marker: the file is truncated or was edited");
     }
     const auto features = root["features"];
     const auto transforms = root["scaling"]["transforms"];
