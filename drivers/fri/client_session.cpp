@@ -1,0 +1,209 @@
+#include "drivers/fri/client_session.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "estimation/kinematics.hpp"
+
+namespace palpa::fri {
+
+using Clock = std::chrono::steady_clock;
+
+ClientSession::ClientSession(asio::io_context& io, const ClientConfig& config, ExplorerHook& hook)
+    : config_(config), hook_(hook), guard_(config.guard), socket_(io) {
+  if (!std::isfinite(config.late_margin) || config.late_margin <= 0.0) {
+    throw std::invalid_argument("fri client: late_margin must be a positive fraction of the send period");
+  }
+}
+
+void ClientSession::start() {
+  socket_.open(config_.local.protocol());
+  socket_.bind(config_.local);
+  socket_.non_blocking(true);  // send_to on the cycle path must never block
+  local_port_ = socket_.local_endpoint().port();
+  running_ = true;
+  arm();
+}
+
+void ClientSession::stop() noexcept {
+  running_ = false;
+  error_code ignored;
+  socket_.close(ignored);
+}
+
+asio::ip::udp::endpoint ClientSession::local_endpoint() const { return socket_.local_endpoint(); }
+
+void ClientSession::arm() noexcept {
+  socket_.async_receive_from(asio::buffer(rx_), sender_, ReceiveHandler{this});
+}
+
+bool ClientSession::from_controller() const noexcept {
+  if (!config_.controller_address) return true;
+  return sender_.address() == *config_.controller_address &&
+         sender_.port() == config_.controller_port.value_or(local_port_);
+}
+
+void ClientSession::on_receive(const error_code& ec, std::size_t bytes) noexcept {
+  const Clock::time_point received = Clock::now();
+  if (!running_ || ec == asio::error::operation_aborted) return;
+  if (ec) {
+    ++stats_.receive_errors;
+  } else if (++stats_.datagrams; !from_controller()) {
+    ++stats_.foreign_datagrams;
+  } else if (auto decoded = decode_monitoring({rx_.data(), bytes}, config_.version, state_.message); !decoded) {
+    ++stats_.decode_errors[static_cast<std::size_t>(decoded.error())];
+    stats_.last_decode_error = decoded.error();
+  } else {
+    reply_to_ = sender_;  // answers go to the sender of the latest monitoring message (§3.1)
+    cycle(received);
+  }
+  arm();
+}
+
+void ClientSession::cycle(Clock::time_point received) noexcept {
+  const MonitoringMessage& m = state_.message;
+  // Absent connection info decodes as defaults (§3.3): IDLE, POOR, no period, multiplier 0.
+  const ConnectionInfo connection = m.connection_info.value_or(ConnectionInfo{});
+  const std::uint32_t period_ms = connection.send_period_ms.value_or(0);
+  ++stats_.cycles;
+  account_timing(received, period_ms);
+  account_state(connection);
+  if (connection.session_state == SessionState::kIdle) {  // §3.7 step 5: nothing is sent
+    ++stats_.idle_cycles;
+    return;
+  }
+
+  state_.session_state = connection.session_state;
+  state_.quality = connection.quality;
+  state_.sample_time = 1e-3 * period_ms;
+  state_.received_at = received;
+  state_.guard_stop = guard_.stop_reason();
+  if (m.measured_joint_position) {
+    const estimation::JointVector q = Eigen::Map<const estimation::JointVector>(m.measured_joint_position->data());
+    state_.grasp_rotation = estimation::grasp_rotation(q, config_.rotation_flange_grasp);
+  } else {
+    state_.grasp_rotation.reset();
+  }
+  const std::optional<JointArray> proposal = hook_.on_cycle(state_);
+
+  // Commands are applied once per receiveMultiplier messages; an unknown period is taken as the
+  // shortest one (1 ms), which gives the smallest allowed step.
+  const std::uint32_t multiplier = std::max<std::uint32_t>(connection.receive_multiplier.value_or(1), 1);
+  const double step_time = 1e-3 * std::max<std::uint32_t>(period_ms, 1) * multiplier;
+  build_command(connection.session_state, proposal, step_time);
+
+  // §3.7 step 7: answer every receiveMultiplier-th message (0 or 1: every message).
+  if (++send_counter_ >= connection.receive_multiplier.value_or(0)) {
+    send_counter_ = 0;
+    send(received, period_ms);
+  }
+  stats_.guard_stop = guard_.stop_reason();
+  stats_.guard_stop_joint = guard_.stop_joint();
+  stats_.guard_holds = guard_.held_cycles();
+}
+
+void ClientSession::account_timing(Clock::time_point received, std::uint32_t period_ms) noexcept {
+  const std::uint32_t sequence = state_.message.header.sequence;
+  if (last_sequence_ && sequence != *last_sequence_ + 1) {
+    ++stats_.sequence_gaps;
+    if (sequence > *last_sequence_) stats_.lost_messages += sequence - *last_sequence_ - 1;
+  }
+  last_sequence_ = sequence;
+  if (last_receive_) {
+    const std::int64_t interval = std::chrono::duration_cast<std::chrono::nanoseconds>(received - *last_receive_).count();
+    stats_.period.add(interval);
+    if (period_ms != 0) {
+      const double period_ns = 1e6 * period_ms;
+      const double ratio = static_cast<double>(interval) / period_ns;
+      if (ratio > 1.0 + config_.late_margin) ++stats_.late_arrival;
+      if (ratio >= 1.5) stats_.missed_cycles += static_cast<std::uint64_t>(std::lround(ratio)) - 1;
+    }
+  }
+  last_receive_ = received;
+}
+
+void ClientSession::account_state(const ConnectionInfo& connection) noexcept {
+  const SessionState before = stats_.session_state;
+  const SessionState now = connection.session_state;
+  if (now != before) {
+    ++stats_.state_changes;
+    if (before == SessionState::kCommandingActive) {
+      ++stats_.commanding_ended;
+      stats_.commanding_ended_to = now;
+      stats_.commanding_ended_quality = connection.quality;
+    }
+    if (now == SessionState::kCommandingActive) {
+      ++stats_.commanding_sessions;
+      entering_active_ = true;
+    }
+  }
+  if (connection.quality < stats_.quality) ++stats_.quality_drops;
+  stats_.session_state = now;
+  stats_.quality = connection.quality;
+  stats_.send_period_ms = connection.send_period_ms.value_or(0);
+  stats_.receive_multiplier = connection.receive_multiplier.value_or(0);
+}
+
+void ClientSession::build_command(SessionState state, const std::optional<JointArray>& proposal,
+                                  double step_time) noexcept {
+  const MonitoringMessage& m = state_.message;
+  command_ = CommandMessage{};
+  switch (state) {
+    case SessionState::kIdle:
+      return;
+    case SessionState::kMonitoringWait:
+    case SessionState::kMonitoringReady:
+      // 1.x LBRClient::monitor() answers with the commanded positions, 2.x with the header only (§3.7).
+      if (!uses_schema_2(config_.version)) command_.joint_position = m.commanded_joint_position;
+      if (m.measured_joint_position) guard_.track(*m.measured_joint_position);
+      return;
+    case SessionState::kCommandingWait:
+      // Mirror the interpolator until commanding starts (§3.7); it is also the guard's reference.
+      if (m.ipo_joint_position) {
+        guard_.track(*m.ipo_joint_position);
+        command_.joint_position = m.ipo_joint_position;
+      } else if (m.measured_joint_position) {
+        guard_.track(*m.measured_joint_position);
+        command_.joint_position = m.measured_joint_position;
+      }
+      return;
+    case SessionState::kCommandingActive:
+      // The first command's step is measured from where the interpolator is when commanding starts
+      // (the mirrored position when COMMANDING_WAIT came first).
+      if (entering_active_) {
+        entering_active_ = false;
+        if (m.ipo_joint_position) {
+          guard_.track(*m.ipo_joint_position);
+        } else if (m.measured_joint_position) {
+          guard_.track(*m.measured_joint_position);
+        }
+      }
+      command_.joint_position = guard_.apply(proposal, step_time);
+      ++stats_.commands_sent;
+      return;
+  }
+}
+
+void ClientSession::send(Clock::time_point received, std::uint32_t period_ms) noexcept {
+  command_.header = {kCommandMessageId, sequence_++, state_.message.header.sequence};
+  const EncodeResult encoded = encode_command(command_, config_.version, tx_);
+  if (!encoded) {
+    ++stats_.send_errors;
+    return;
+  }
+  error_code ec;
+  socket_.send_to(asio::buffer(tx_.data(), *encoded), reply_to_, 0, ec);
+  const Clock::time_point sent = Clock::now();
+  if (ec) {
+    ++stats_.send_errors;
+  } else {
+    ++stats_.replies;
+  }
+  const std::int64_t handler_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(sent - received).count();
+  stats_.handler.add(handler_ns);
+  if (period_ms != 0 && static_cast<double>(handler_ns) > config_.late_margin * 1e6 * period_ms) {
+    ++stats_.late_handler;
+  }
+}
+
+}  // namespace palpa::fri

@@ -1,0 +1,117 @@
+// The FRI client session: a UDP socket whose receive handler is palpa's clock (design.md, "Data
+// flow"). Per monitoring message it decodes, hands the robot state to the explorer's hook, passes the
+// hook's command through the guard, encodes and sends the answer — without allocating, blocking,
+// throwing, logging or formatting. Session states are handled as the KUKA SDK does (protocols.md §3.7).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <optional>
+
+#include "drivers/fri/codec.hpp"
+#include "drivers/fri/command_guard.hpp"
+#include "drivers/fri/cycle_stats.hpp"
+#include "drivers/fri/handler_memory.hpp"
+#include "drivers/fri/messages.hpp"
+#include "palpa/asio.hpp"
+
+namespace palpa::fri {
+
+// What the explorer sees each cycle. Valid only during the call.
+struct RobotState {
+  MonitoringMessage message;  // everything the controller sent
+  SessionState session_state = SessionState::kIdle;
+  Quality quality = Quality::kPoor;
+  double sample_time = 0.0;  // s between monitoring messages (sendPeriod · 1 ms); 0 if not sent
+  std::chrono::steady_clock::time_point received_at;
+  // R_b→g from the measured joint positions (estimation/kinematics.hpp), when they were sent.
+  std::optional<Eigen::Matrix3d> grasp_rotation;
+  // Why the guard stopped the exploration; while stopped the session holds the last safe command
+  // and ignores the hook's commands until CommandGuard::clear_stop().
+  GuardStop guard_stop = GuardStop::kNone;
+};
+
+// Implemented by the daemon's explorer. Called in the receive handler for every non-IDLE monitoring
+// message, so it must not allocate, block, throw, log or format.
+class ExplorerHook {
+ public:
+  virtual ~ExplorerHook() = default;
+  // The next joint position command (rad), used in COMMANDING_ACTIVE only; nullopt holds the last
+  // safe command.
+  virtual std::optional<JointArray> on_cycle(const RobotState& state) noexcept = 0;
+};
+
+struct ClientConfig {
+  asio::ip::udp::endpoint local{asio::ip::address_v4::any(), 30200};  // §3.1 default port
+  // With a controller address, datagrams from anyone else are dropped, as the SDK's connect() does;
+  // the controller's port defaults to the client's own port number (§3.1).
+  std::optional<asio::ip::address> controller_address;
+  std::optional<std::uint16_t> controller_port;
+  Version version = Version::k1;
+  GuardConfig guard;
+  // A cycle is late when receive → send takes more than late_margin × send period, or when the
+  // message comes more than (1 + late_margin) × send period after the previous one.
+  double late_margin = 0.5;
+  Eigen::Matrix3d rotation_flange_grasp = Eigen::Matrix3d::Identity();  // R_f→g
+};
+
+class ClientSession {
+ public:
+  // Throws std::invalid_argument for a bad configuration (start-up only).
+  ClientSession(asio::io_context& io, const ClientConfig& config, ExplorerHook& hook);
+  ClientSession(const ClientSession&) = delete;
+  ClientSession& operator=(const ClientSession&) = delete;
+
+  // Opens and binds the socket (throws boost::system::system_error if that fails) and starts receiving.
+  void start();
+  void stop() noexcept;
+
+  asio::ip::udp::endpoint local_endpoint() const;
+  const CycleStats& stats() const noexcept { return stats_; }
+  CommandGuard& guard() noexcept { return guard_; }
+  const CommandGuard& guard() const noexcept { return guard_; }
+  std::uint64_t handler_fallback_allocations() const noexcept { return receive_memory_.fallback_allocations(); }
+
+ private:
+  struct ReceiveHandler {
+    ClientSession* self;
+    using allocator_type = HandlerAllocator<ReceiveHandler>;
+    allocator_type get_allocator() const noexcept { return allocator_type(self->receive_memory_); }
+    void operator()(const error_code& ec, std::size_t bytes) const noexcept { self->on_receive(ec, bytes); }
+  };
+
+  void arm() noexcept;
+  void on_receive(const error_code& ec, std::size_t bytes) noexcept;
+  bool from_controller() const noexcept;
+  void cycle(std::chrono::steady_clock::time_point received) noexcept;
+  void account_timing(std::chrono::steady_clock::time_point received, std::uint32_t send_period_ms) noexcept;
+  void account_state(const ConnectionInfo& connection) noexcept;
+  void build_command(SessionState state, const std::optional<JointArray>& proposal, double step_time) noexcept;
+  void send(std::chrono::steady_clock::time_point received, std::uint32_t send_period_ms) noexcept;
+
+  ClientConfig config_;
+  ExplorerHook& hook_;
+  CommandGuard guard_;
+  asio::ip::udp::socket socket_;
+  asio::ip::udp::endpoint sender_;
+  asio::ip::udp::endpoint reply_to_;
+  std::uint16_t local_port_ = 0;
+  bool running_ = false;
+  bool entering_active_ = false;
+  HandlerMemory receive_memory_;
+  // One more byte than the limit, so that an oversized datagram is seen (truncated) and rejected.
+  std::array<std::uint8_t, kMaxDatagramSize + 1> rx_{};
+  std::array<std::uint8_t, kMaxDatagramSize> tx_{};
+  RobotState state_;
+  CommandMessage command_;
+  std::uint32_t sequence_ = 0;      // own sequenceCounter, from 0 (§3.7)
+  std::uint32_t send_counter_ = 0;  // lastSendCounter of §3.7
+  std::optional<std::uint32_t> last_sequence_;
+  std::optional<std::chrono::steady_clock::time_point> last_receive_;
+  CycleStats stats_;
+};
+
+}  // namespace palpa::fri

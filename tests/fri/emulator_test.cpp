@@ -1,0 +1,183 @@
+// The FRI client against the controller emulator, each on its own thread: the session state machine,
+// the quality rule, reflected counters, 2.7 framing, receiveMultiplier, the §5 loopback addressing,
+// and a client made late on purpose.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "drivers/fri/client_session.hpp"
+#include "test_support.hpp"
+#include "tools/sim/fri/controller_emulator.hpp"
+
+namespace palpa::fri {
+namespace {
+
+using sim::fri::ControllerEmulator;
+using sim::fri::EmulatorConfig;
+using sim::fri::EmulatorStats;
+using test::eventually;
+using test::IoThread;
+
+const auto kLoopback = asio::ip::make_address_v4("127.0.0.1");
+
+// Holds still, optionally spending `delay` in every COMMANDING_ACTIVE cycle (a late client).
+class DelayHook : public ExplorerHook {
+ public:
+  std::optional<JointArray> on_cycle(const RobotState& s) noexcept override {
+    if (s.session_state == SessionState::kCommandingActive && delay_us.load() > 0) {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(delay_us.load());
+      while (std::chrono::steady_clock::now() < until) {
+      }
+    }
+    return std::nullopt;
+  }
+  std::atomic<int> delay_us{0};
+};
+
+struct Rig {
+  explicit Rig(ClientConfig client_config = {}, EmulatorConfig emulator_config = {}) {
+    client_config.local = {kLoopback, 0};
+    client.emplace(client_io.io, client_config, hook);
+    client->start();
+    emulator_config.client = client->local_endpoint();
+    emulator.emplace(emulator_io.io, emulator_config);
+    emulator->start();
+    client_io.start();
+    emulator_io.start();
+  }
+  ~Rig() {
+    emulator_io.call([this] { emulator->stop(); return 0; });
+    client_io.call([this] { client->stop(); return 0; });
+    emulator_io.join();
+    client_io.join();
+  }
+  SessionState state() { return emulator_io.call([this] { return emulator->state(); }); }
+  EmulatorStats emulator_stats() { return emulator_io.call([this] { return emulator->stats(); }); }
+  CycleStats client_stats() { return client_io.call([this] { return client->stats(); }); }
+  void request_motion() { emulator_io.call([this] { emulator->request_motion(); return 0; }); }
+
+  DelayHook hook;
+  IoThread client_io;
+  IoThread emulator_io;
+  std::optional<ClientSession> client;
+  std::optional<ControllerEmulator> emulator;
+};
+
+TEST(FriEmulator, SessionRisesToCommandingActiveAndBack) {
+  Rig rig;
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kMonitoringReady; }));
+  rig.request_motion();
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
+  rig.emulator_io.call([&] { rig.emulator->end_motion(); return 0; });
+  ASSERT_TRUE(eventually([&] { return rig.client_stats().session_state == SessionState::kMonitoringReady; }));
+  const CycleStats c = rig.client_stats();
+  EXPECT_EQ(c.commanding_sessions, 1U);
+  EXPECT_EQ(c.commanding_ended, 1U);
+  EXPECT_EQ(c.commanding_ended_to, SessionState::kMonitoringReady);
+  const EmulatorStats e = rig.emulator_stats();
+  EXPECT_EQ(e.reflected_errors, 0U);
+  EXPECT_EQ(e.client_sequence_gaps, 0U);
+  EXPECT_EQ(e.undecodable, 0U);
+  EXPECT_GT(e.commands_applied, 0U);
+}
+
+TEST(FriEmulator, LateClientDropsTheQualityAndEndsCommanding) {
+  Rig rig;
+  rig.request_motion();
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
+  rig.hook.delay_us = 3000;  // three send periods per cycle
+  ASSERT_TRUE(eventually([&] { return rig.emulator_stats().sessions_aborted == 1; }));
+  rig.hook.delay_us = 0;
+  EXPECT_EQ(rig.state(), SessionState::kIdle);  // the controller closed the session
+  ASSERT_TRUE(eventually([&] { return rig.client_stats().session_state == SessionState::kIdle; }));
+  const CycleStats c = rig.client_stats();  // the client reports it
+  EXPECT_EQ(c.commanding_ended, 1U);
+  EXPECT_EQ(c.commanding_ended_to, SessionState::kIdle);
+  EXPECT_EQ(c.commanding_ended_quality, Quality::kPoor);
+  EXPECT_GE(c.quality_drops, 1U);
+  EXPECT_GT(c.late_handler, 0U);
+  const EmulatorStats e = rig.emulator_stats();
+  EXPECT_GT(e.missed, 0U);
+
+  // The application opens a new session; a timely client gets back to MONITORING_READY.
+  rig.emulator_io.call([&] { rig.emulator->open_session(); return 0; });
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kMonitoringReady; }));
+}
+
+TEST(FriEmulator, Version27FramingWithPackedJointArrays) {
+  ClientConfig c;
+  c.version = Version::k2_7;
+  EmulatorConfig e;
+  e.version = Version::k2_7;
+  e.joint_encoding = JointArrayEncoding::kPacked;
+  e.send_period_ms = 2;
+  Rig rig(c, e);
+  rig.request_motion();
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
+  const CycleStats s = rig.client_stats();
+  EXPECT_EQ(s.send_period_ms, 2U);
+  for (std::uint64_t n : s.decode_errors) EXPECT_EQ(n, 0U);
+  const EmulatorStats es = rig.emulator_stats();
+  EXPECT_EQ(es.undecodable, 0U);
+  EXPECT_EQ(es.reflected_errors, 0U);
+  EXPECT_GT(es.answers, 0U);
+}
+
+TEST(FriEmulator, ReceiveMultiplierHalvesTheAnswers) {
+  EmulatorConfig e;
+  e.receive_multiplier = 2;
+  Rig rig({}, e);
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kMonitoringReady; }));
+  ASSERT_TRUE(eventually([&] { return rig.emulator_stats().sent >= 400; }));
+  const EmulatorStats s = rig.emulator_stats();
+  const CycleStats c = rig.client_stats();
+  EXPECT_EQ(c.replies, c.cycles / 2);
+  EXPECT_LE(s.answers, s.sent / 2 + 1);
+  EXPECT_GE(s.answers + 2, s.sent / 2 - 1);
+  EXPECT_EQ(s.reflected_errors, 0U);
+}
+
+TEST(FriEmulator, SecondLoopbackAddressWithTheClientsPort) {
+  // §5: the simulated controller binds 127.0.0.2 with the client's port; the client only accepts it.
+  IoThread client_io;
+  IoThread emulator_io;
+  DelayHook hook;
+  ClientConfig c;
+  c.local = {kLoopback, 0};
+  c.controller_address = asio::ip::make_address("127.0.0.2");
+  ClientSession client(client_io.io, c, hook);
+  client.start();
+  EmulatorConfig e;
+  e.bind = {asio::ip::make_address_v4("127.0.0.2"), client.local_endpoint().port()};
+  e.client = client.local_endpoint();
+  ControllerEmulator emulator(emulator_io.io, e);
+  emulator.start();
+  client_io.start();
+  emulator_io.start();
+  EXPECT_TRUE(eventually([&] {
+    return emulator_io.call([&] { return emulator.state(); }) == SessionState::kMonitoringReady;
+  }));
+  const CycleStats s = client_io.call([&] { return client.stats(); });
+  EXPECT_EQ(s.foreign_datagrams, 0U);
+  EXPECT_GT(s.replies, 0U);
+  emulator_io.call([&] { emulator.stop(); return 0; });
+  client_io.call([&] { client.stop(); return 0; });
+}
+
+TEST(FriEmulator, RejectsBadConfiguration) {
+  asio::io_context io;
+  EmulatorConfig e;
+  e.send_period_ms = 11;
+  EXPECT_THROW(ControllerEmulator(io, e), std::invalid_argument);
+  e = EmulatorConfig{};
+  e.time_scale = 0.0;
+  EXPECT_THROW(ControllerEmulator(io, e), std::invalid_argument);
+  e = EmulatorConfig{};
+  e.quality.window = 0;
+  EXPECT_THROW(ControllerEmulator(io, e), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace palpa::fri

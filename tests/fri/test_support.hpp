@@ -1,0 +1,123 @@
+// Shared helpers of the FRI session tests: run an io_context on its own thread, call into it, and a
+// plain blocking "controller" socket that sends monitoring messages and reads the answers.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <functional>
+#include <future>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "drivers/fri/codec.hpp"
+#include "palpa/asio.hpp"
+
+namespace palpa::fri::test {
+
+// The io_context stays busy with the session's outstanding receive; join() stops it.
+class IoThread {
+ public:
+  IoThread() = default;
+  ~IoThread() { join(); }
+  void start() {
+    thread_ = std::thread([this] { io.run(); });
+  }
+  void join() {
+    io.stop();
+    if (thread_.joinable()) thread_.join();
+  }
+  // Runs f on the io thread and returns its result.
+  template <class F>
+  auto call(F f) -> decltype(f()) {
+    std::packaged_task<decltype(f())()> task(std::move(f));
+    auto result = task.get_future();
+    asio::post(io, [&task] { task(); });
+    return result.get();
+  }
+
+  asio::io_context io;
+
+ private:
+  std::thread thread_;
+};
+
+// Polls pred every 5 ms until it holds or the bound passes (a bound on a hang, not a timing check).
+inline bool eventually(const std::function<bool()>& pred, std::chrono::seconds bound = std::chrono::seconds(20)) {
+  const auto end = std::chrono::steady_clock::now() + bound;
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return pred();
+}
+
+inline MonitoringMessage monitoring_message(std::uint32_t seq, SessionState state,
+                                            std::optional<std::uint32_t> multiplier = 1U) {
+  MonitoringMessage m;
+  m.header = {kMonitoringMessageId, seq, 0};
+  m.connection_info = ConnectionInfo{state, Quality::kExcellent, 1U, multiplier};
+  m.measured_joint_position = JointArray{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7};
+  m.commanded_joint_position = JointArray{0.11, 0.21, 0.31, 0.41, 0.51, 0.61, 0.71};
+  if (state == SessionState::kCommandingWait || state == SessionState::kCommandingActive) {
+    m.ipo_joint_position = JointArray{0.12, 0.22, 0.32, 0.42, 0.52, 0.62, 0.72};
+    m.client_command_mode = ClientCommandMode::kPosition;
+    m.overlay_type = OverlayType::kJoint;
+  }
+  return m;
+}
+
+// A blocking UDP peer standing in for the controller.
+class FakeController {
+ public:
+  explicit FakeController(asio::ip::udp::endpoint bind = {asio::ip::make_address_v4("127.0.0.1"), 0},
+                          Version version = Version::k1)
+      : socket_(io_, bind), version_(version) {}
+
+  asio::ip::udp::endpoint endpoint() const { return socket_.local_endpoint(); }
+
+  void send(const MonitoringMessage& m, const asio::ip::udp::endpoint& to,
+            JointArrayEncoding e = JointArrayEncoding::kUnpacked) {
+    std::array<std::uint8_t, kMaxDatagramSize> buffer{};
+    auto n = encode_monitoring(m, version_, e, buffer);
+    ASSERT_TRUE(n.ok());
+    socket_.send_to(asio::buffer(buffer.data(), *n), to);
+  }
+  void send_bytes(const std::vector<std::uint8_t>& bytes, const asio::ip::udp::endpoint& to) {
+    socket_.send_to(asio::buffer(bytes), to);
+  }
+
+  // The next answer, decoded; nullopt if none arrives within the bound (a hang guard).
+  std::optional<CommandMessage> receive(std::chrono::milliseconds bound = std::chrono::milliseconds(5000)) {
+    std::array<std::uint8_t, kMaxDatagramSize + 1> buffer{};
+    asio::ip::udp::endpoint from;
+    std::size_t n = 0;
+    error_code ec = asio::error::would_block;
+    socket_.async_receive_from(asio::buffer(buffer), from, [&](const error_code& e, std::size_t bytes) {
+      ec = e;
+      n = bytes;
+    });
+    io_.restart();
+    io_.run_for(bound);
+    if (ec) {
+      socket_.cancel();
+      io_.restart();
+      io_.run();
+      return std::nullopt;
+    }
+    CommandMessage c;
+    if (!decode_command({buffer.data(), n}, version_, c)) return std::nullopt;
+    last_from_ = from;
+    return c;
+  }
+  asio::ip::udp::endpoint last_from() const { return last_from_; }
+
+ private:
+  asio::io_context io_;
+  asio::ip::udp::socket socket_;
+  Version version_;
+  asio::ip::udp::endpoint last_from_;
+};
+
+}  // namespace palpa::fri::test

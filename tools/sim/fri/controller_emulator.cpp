@@ -1,0 +1,269 @@
+#include "tools/sim/fri/controller_emulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "drivers/fri/codec.hpp"
+
+namespace palpa::sim::fri {
+
+using pf::Quality;
+using pf::SessionState;
+
+EmulatorClock::EmulatorClock(double time_scale) : scale_(time_scale), start_(Real::now()) {
+  if (!std::isfinite(time_scale) || time_scale <= 0.0) {
+    throw std::invalid_argument("fri emulator: time_scale must be positive");
+  }
+}
+
+void EmulatorClock::restart() noexcept { start_ = Real::now(); }
+
+double EmulatorClock::now() const noexcept { return emulated(Real::now() - start_); }
+
+double EmulatorClock::emulated(Real::duration real_span) const noexcept {
+  return std::chrono::duration<double>(real_span).count() * scale_;
+}
+
+EmulatorClock::Real::duration EmulatorClock::real(double emulated_seconds) const noexcept {
+  return std::chrono::duration_cast<Real::duration>(std::chrono::duration<double>(emulated_seconds / scale_));
+}
+
+pf::JointArray EmulatorConfig::iiwa7_max_speed() noexcept {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  return {98 * kDeg, 98 * kDeg, 100 * kDeg, 130 * kDeg, 140 * kDeg, 180 * kDeg, 180 * kDeg};
+}
+
+ControllerEmulator::ControllerEmulator(asio::io_context& io, const EmulatorConfig& config)
+    : config_(config), clock_(config.time_scale), socket_(io), timer_(io), rating_(config.quality) {
+  if (config.send_period_ms < 1 || config.send_period_ms > 10) {
+    throw std::invalid_argument("fri emulator: send_period_ms must be 1 … 10");
+  }
+  if (config.receive_multiplier < 1) throw std::invalid_argument("fri emulator: receive_multiplier must be >= 1");
+  for (double v : config.max_joint_speed) {
+    if (!std::isfinite(v) || v <= 0.0) throw std::invalid_argument("fri emulator: max_joint_speed must be positive");
+  }
+  actual_ = config.initial_joint_position;
+  setpoint_ = actual_;
+  real_period_ = clock_.real(1e-3 * config.send_period_ms);
+}
+
+void ControllerEmulator::start() {
+  socket_.open(config_.bind.protocol());
+  socket_.bind(config_.bind);
+  running_ = true;
+  clock_.restart();
+  wall_start_ = std::chrono::system_clock::now();
+  open_session();
+  arm_receive();
+  next_tick_ = clock_.real_now();
+  tick();
+}
+
+void ControllerEmulator::stop() noexcept {
+  running_ = false;
+  error_code ignored;
+  timer_.cancel();
+  socket_.close(ignored);
+}
+
+asio::ip::udp::endpoint ControllerEmulator::local_endpoint() const { return socket_.local_endpoint(); }
+
+void ControllerEmulator::open_session() noexcept {
+  if (state_ != SessionState::kIdle) return;
+  session_open_ = true;
+  rating_.reset();
+  ticks_since_answer_ = 0;
+  missed_through_ = sequence_ == 0 ? std::nullopt : std::optional<std::uint32_t>(sequence_ - 1);
+}
+
+void ControllerEmulator::schedule() noexcept {
+  next_tick_ += real_period_;
+  const auto now = clock_.real_now();
+  if (now > next_tick_ + real_period_) {  // this thread was held up: resume the grid from now
+    ++stats_.overruns;
+    next_tick_ = now;
+  }
+  timer_.expires_at(next_tick_);
+  timer_.async_wait([this](const error_code& ec) {
+    if (!ec && running_) tick();
+  });
+}
+
+void ControllerEmulator::tick() noexcept {
+  // An answer is due once per receiveMultiplier messages while a session is open (§3.7).
+  if (state_ != SessionState::kIdle) {
+    if (ticks_since_answer_ >= config_.receive_multiplier) {
+      rating_.add(Answer::kMissed);
+      ++stats_.missed;
+      ticks_since_answer_ = 0;
+      if (sequence_ != 0) missed_through_ = sequence_ - 1;
+    }
+  }
+  update_state();
+  step_joints(1e-3 * config_.send_period_ms);
+  send_monitoring();
+  if (state_ != SessionState::kIdle) ++ticks_since_answer_;
+  schedule();
+}
+
+void ControllerEmulator::update_state() noexcept {
+  const Quality q = rating_.quality();
+  switch (state_) {
+    case SessionState::kIdle:
+      if (session_open_) state_ = SessionState::kMonitoringWait;
+      break;
+    case SessionState::kMonitoringWait:
+      if (q >= Quality::kGood) state_ = SessionState::kMonitoringReady;
+      break;
+    case SessionState::kMonitoringReady:
+      if (q < Quality::kGood) {
+        state_ = SessionState::kMonitoringWait;
+      } else if (motion_requested_) {
+        state_ = SessionState::kCommandingWait;
+        wait_cycles_ = 0;
+      }
+      break;
+    case SessionState::kCommandingWait:
+      if (q == Quality::kPoor) {
+        abort_session();
+      } else if (!motion_requested_) {
+        state_ = SessionState::kMonitoringReady;
+      } else if (++wait_cycles_ >= config_.commanding_wait_cycles && q >= Quality::kGood) {
+        setpoint_ = actual_;
+        state_ = SessionState::kCommandingActive;
+      }
+      break;
+    case SessionState::kCommandingActive:
+      if (q == Quality::kPoor) {
+        abort_session();
+      } else if (!motion_requested_) {
+        state_ = SessionState::kMonitoringReady;
+      }
+      break;
+  }
+  if (state_ != SessionState::kCommandingActive) setpoint_ = actual_;
+}
+
+// Quality POOR while commanding: the controller disposes the FRI session and stops the overlay
+// motion (§3.7 field reports); the client sees IDLE until the application opens a new session.
+void ControllerEmulator::abort_session() noexcept {
+  ++stats_.sessions_aborted;
+  motion_requested_ = false;
+  session_open_ = false;
+  state_ = SessionState::kIdle;
+}
+
+void ControllerEmulator::step_joints(double dt) noexcept {
+  for (std::size_t i = 0; i < pf::kJointCount; ++i) {
+    const double max_step = config_.max_joint_speed[i] * dt;
+    const double step = std::clamp(setpoint_[i] - actual_[i], -max_step, max_step);
+    actual_[i] += step;
+    stats_.max_joint_speed_seen = std::max(stats_.max_joint_speed_seen, std::fabs(step) / dt);
+  }
+}
+
+void ControllerEmulator::send_monitoring() noexcept {
+  pf::MonitoringMessage m;
+  m.header = {pf::kMonitoringMessageId, sequence_, last_client_sequence_.value_or(0)};
+  pf::RobotInfo robot;
+  robot.joint_count = static_cast<std::int32_t>(pf::kJointCount);
+  robot.safety_state = pf::SafetyState::kNormal;
+  robot.drive_state = std::array<pf::DriveState, pf::kJointCount>{};
+  robot.drive_state->fill(pf::DriveState::kActive);
+  robot.operation_mode = pf::OperationMode::kAutomatic;
+  robot.control_mode = pf::ControlMode::kPosition;
+  m.robot_info = robot;
+  const pf::JointArray zeros{};
+  m.measured_joint_position = actual_;
+  m.measured_torque = zeros;
+  if (!pf::uses_schema_2(config_.version)) m.commanded_joint_position = setpoint_;
+  m.commanded_torque = zeros;
+  m.external_torque = zeros;
+  if (config_.version == pf::Version::k2_7) m.external_force = pf::CartesianArray{};
+  const auto wall = wall_start_ + std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                                      std::chrono::duration<double>(clock_.now()));
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wall.time_since_epoch()).count();
+  m.timestamp = pf::TimeStamp{static_cast<std::uint32_t>(ns / 1'000'000'000), static_cast<std::uint32_t>(ns % 1'000'000'000)};
+  m.connection_info = pf::ConnectionInfo{state_, rating_.quality(), config_.send_period_ms, config_.receive_multiplier};
+  const bool overlay = state_ == SessionState::kCommandingWait || state_ == SessionState::kCommandingActive;
+  if (overlay) m.ipo_joint_position = actual_;  // present only while a joint overlay runs (§3.6.2)
+  m.client_command_mode = overlay ? pf::ClientCommandMode::kPosition : pf::ClientCommandMode::kNoCommand;
+  m.overlay_type = overlay ? pf::OverlayType::kJoint : pf::OverlayType::kNone;
+  m.tracking_performance = state_ == SessionState::kCommandingActive ? 1.0 : 0.0;
+
+  const auto encoded = pf::encode_monitoring(m, config_.version, config_.joint_encoding, tx_);
+  if (!encoded) {
+    ++stats_.send_errors;
+    return;
+  }
+  Sent& slot = sent_[sequence_ % kSentRing];
+  slot = Sent{sequence_, clock_.real_now(), true};
+  error_code ec;
+  socket_.send_to(asio::buffer(tx_.data(), *encoded), config_.client, 0, ec);
+  if (ec) {
+    ++stats_.send_errors;
+  } else {
+    ++stats_.sent;
+  }
+  ++sequence_;
+}
+
+void ControllerEmulator::arm_receive() noexcept {
+  socket_.async_receive_from(asio::buffer(rx_), sender_, [this](const error_code& ec, std::size_t bytes) {
+    if (!running_ || ec == asio::error::operation_aborted) return;
+    if (!ec) on_answer(bytes);
+    arm_receive();
+  });
+}
+
+void ControllerEmulator::on_answer(std::size_t bytes) noexcept {
+  const auto now = clock_.real_now();
+  if (sender_ != config_.client) {
+    ++stats_.foreign;
+    return;
+  }
+  pf::CommandMessage command;
+  if (!pf::decode_command({rx_.data(), bytes}, config_.version, command)) {
+    ++stats_.undecodable;
+    return;
+  }
+  ++stats_.answers;
+  if (last_client_sequence_ && command.header.sequence != *last_client_sequence_ + 1) ++stats_.client_sequence_gaps;
+  last_client_sequence_ = command.header.sequence;
+
+  const std::uint32_t reflected = command.header.reflected_sequence;
+  const Sent& slot = sent_[reflected % kSentRing];
+  const bool known = slot.valid && slot.sequence == reflected && reflected < sequence_;
+  const bool newer = !last_reflected_ || reflected > *last_reflected_;
+  if (!known || !newer) {
+    ++stats_.reflected_errors;
+  } else {
+    last_reflected_ = reflected;
+    const auto latency = now - slot.at;
+    stats_.round_trip.add(std::chrono::duration_cast<std::chrono::nanoseconds>(latency).count());
+    if (missed_through_ && reflected <= *missed_through_) {
+      ++stats_.answered_after_missed;  // already counted as missed
+    } else if (state_ != SessionState::kIdle) {
+      const double deadline = 1e-3 * config_.send_period_ms * config_.receive_multiplier;
+      const double seconds = clock_.emulated(latency);
+      const Answer a = seconds <= deadline / 2 ? Answer::kPrompt : seconds <= deadline ? Answer::kSlow : Answer::kLate;
+      rating_.add(a);
+      ++(a == Answer::kPrompt ? stats_.prompt : a == Answer::kSlow ? stats_.slow : stats_.late);
+      ticks_since_answer_ = 0;
+    }
+  }
+
+  if (state_ == SessionState::kCommandingActive && command.joint_position) {
+    const auto& q = *command.joint_position;
+    if (std::all_of(q.begin(), q.end(), [](double v) { return std::isfinite(v); })) {
+      setpoint_ = q;
+      ++stats_.commands_applied;
+    } else {
+      ++stats_.commands_rejected;
+    }
+  }
+}
+
+}  // namespace palpa::sim::fri

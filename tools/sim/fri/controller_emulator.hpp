@@ -1,0 +1,152 @@
+// The controller side of KUKA FRI for tests, benchmarks and palpa-sim: a monitoring message every
+// send period to the client, always with connection info (protocols.md §3.3, §3.9); the session state
+// machine of §3.7 driven by the quality rule of quality_rating.hpp; joints that follow the client's
+// commanded positions within velocity limits. 1.x encoding by default, 2.x / 2.7 framing selectable.
+//
+// Runs on the io_context it is given, single-threaded: call its methods from that context's thread
+// (or before it runs). Time is kept in one place, EmulatorClock, whose time_scale lets it run faster
+// (or slower) than real time.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <optional>
+
+#include "drivers/fri/cycle_stats.hpp"
+#include "drivers/fri/messages.hpp"
+#include "palpa/asio.hpp"
+#include "tools/sim/fri/quality_rating.hpp"
+
+namespace palpa::sim::fri {
+
+namespace pf = palpa::fri;
+
+// Emulated time: emulated seconds = real seconds × time_scale since start.
+class EmulatorClock {
+ public:
+  using Real = std::chrono::steady_clock;
+
+  explicit EmulatorClock(double time_scale);
+  void restart() noexcept;
+  Real::time_point real_now() const noexcept { return Real::now(); }
+  double now() const noexcept;                                // emulated seconds since restart
+  double emulated(Real::duration real) const noexcept;        // a real span in emulated seconds
+  Real::duration real(double emulated_seconds) const noexcept;  // an emulated span in real time
+  double time_scale() const noexcept { return scale_; }
+
+ private:
+  double scale_;
+  Real::time_point start_;
+};
+
+struct EmulatorConfig {
+  asio::ip::udp::endpoint bind{asio::ip::make_address_v4("127.0.0.1"), 0};
+  asio::ip::udp::endpoint client;  // where monitoring messages go; answers are taken only from it
+  std::uint32_t send_period_ms = 1;     // 1 … 10
+  std::uint32_t receive_multiplier = 1;
+  pf::Version version = pf::Version::k1;
+  pf::JointArrayEncoding joint_encoding = pf::JointArrayEncoding::kUnpacked;
+  double time_scale = 1.0;
+  pf::JointArray initial_joint_position{};
+  // rad/s per joint; default the LBR iiwa 7 R800's 98, 98, 100, 130, 140, 180, 180 deg/s.
+  pf::JointArray max_joint_speed = iiwa7_max_speed();
+  std::uint32_t commanding_wait_cycles = 10;  // COMMANDING_WAIT before COMMANDING_ACTIVE
+  QualityRule quality;
+
+  static pf::JointArray iiwa7_max_speed() noexcept;
+};
+
+struct EmulatorStats {
+  std::uint64_t sent = 0;            // monitoring messages
+  std::uint64_t send_errors = 0;
+  std::uint64_t answers = 0;         // command messages decoded from the client
+  std::uint64_t prompt = 0, slow = 0, late = 0, missed = 0;  // quality classifications
+  std::uint64_t answered_after_missed = 0;
+  std::uint64_t reflected_errors = 0;      // reflectedSequenceCounter not a recent, newer sequence
+  std::uint64_t client_sequence_gaps = 0;  // client sequenceCounter not previous + 1
+  std::uint64_t undecodable = 0;
+  std::uint64_t foreign = 0;               // datagrams not from the client
+  std::uint64_t commands_applied = 0;      // joint positions taken in COMMANDING_ACTIVE
+  std::uint64_t commands_rejected = 0;     // non-finite joint positions, ignored
+  std::uint64_t sessions_aborted = 0;      // commanding ended because the quality fell to POOR
+  std::uint64_t overruns = 0;              // ticks more than one period late (emulator scheduling)
+  double max_joint_speed_seen = 0.0;       // max |Δq| / Δt over all joints, rad/s (emulated time)
+  pf::Histogram<5000> round_trip{1000};    // send → answer, real time, 1 µs bins up to 5 ms
+};
+
+class ControllerEmulator {
+ public:
+  // Throws std::invalid_argument for a bad configuration.
+  ControllerEmulator(asio::io_context& io, const EmulatorConfig& config);
+  ControllerEmulator(const ControllerEmulator&) = delete;
+  ControllerEmulator& operator=(const ControllerEmulator&) = delete;
+
+  // Binds (throws boost::system::system_error on failure) and starts sending; the session opens.
+  void start();
+  void stop() noexcept;
+  asio::ip::udp::endpoint local_endpoint() const;
+  void set_client(const asio::ip::udp::endpoint& client) noexcept { config_.client = client; }
+
+  // The robot application: start an overlay motion (MONITORING_READY → COMMANDING_WAIT → ACTIVE),
+  // end it (→ MONITORING_READY), or reopen a session that bad quality closed (IDLE → MONITORING_WAIT).
+  void request_motion() noexcept { motion_requested_ = true; }
+  void end_motion() noexcept { motion_requested_ = false; }
+  void open_session() noexcept;
+
+  pf::SessionState state() const noexcept { return state_; }
+  pf::Quality quality() const noexcept { return rating_.quality(); }
+  const pf::JointArray& joint_position() const noexcept { return actual_; }
+  const pf::JointArray& setpoint() const noexcept { return setpoint_; }
+  const EmulatorStats& stats() const noexcept { return stats_; }
+  const EmulatorClock& clock() const noexcept { return clock_; }
+
+ private:
+  struct Sent {
+    std::uint32_t sequence = 0;
+    EmulatorClock::Real::time_point at;
+    bool valid = false;
+  };
+  static constexpr std::size_t kSentRing = 1024;
+
+  void schedule() noexcept;
+  void tick() noexcept;
+  void update_state() noexcept;
+  void abort_session() noexcept;
+  void step_joints(double dt) noexcept;
+  void send_monitoring() noexcept;
+  void arm_receive() noexcept;
+  void on_answer(std::size_t bytes) noexcept;
+
+  EmulatorConfig config_;
+  EmulatorClock clock_;
+  asio::ip::udp::socket socket_;
+  asio::steady_timer timer_;
+  EmulatorClock::Real::time_point next_tick_;
+  EmulatorClock::Real::duration real_period_{};
+  bool running_ = false;
+
+  QualityRating rating_;
+  pf::SessionState state_ = pf::SessionState::kIdle;
+  bool session_open_ = false;
+  bool motion_requested_ = false;
+  std::uint32_t wait_cycles_ = 0;
+  std::uint32_t ticks_since_answer_ = 0;
+
+  std::uint32_t sequence_ = 0;
+  std::optional<std::uint32_t> last_client_sequence_;
+  std::optional<std::uint32_t> last_reflected_;
+  std::optional<std::uint32_t> missed_through_;  // answers to sequences up to this one were counted missed
+  std::array<Sent, kSentRing> sent_{};
+
+  pf::JointArray actual_{};
+  pf::JointArray setpoint_{};
+  std::chrono::system_clock::time_point wall_start_;
+
+  std::array<std::uint8_t, pf::kMaxDatagramSize + 1> rx_{};
+  std::array<std::uint8_t, pf::kMaxDatagramSize> tx_{};
+  asio::ip::udp::endpoint sender_;
+  EmulatorStats stats_;
+};
+
+}  // namespace palpa::sim::fri
