@@ -1,0 +1,86 @@
+// A scripted exploration of the world as a palpa-trace: valid for the strict reader, with the
+// phases of the shared traces, and carrying the world's physics.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "tests/sim/world_helpers.hpp"
+#include "tools/sim/world/trace_recorder.hpp"
+
+namespace palpa::sim {
+namespace {
+
+using namespace palpa::sim::testing;
+using estimation::EventKind;
+using estimation::Phase;
+
+estimation::Trace recorded(const std::string& object, std::uint64_t seed) {
+  World w(config_for(object, seed));
+  auto trace = record_exploration(w);
+  EXPECT_TRUE(trace.ok()) << (trace.ok() ? "" : trace.error().message);
+  // Through the writer and the strict reader.
+  std::stringstream text;
+  EXPECT_TRUE(estimation::write_trace(text, *trace).ok());
+  auto back = estimation::read_trace(text);
+  EXPECT_TRUE(back.ok()) << (back.ok() ? "" : back.error().message);
+  return back.ok() ? *back : estimation::Trace{};
+}
+
+TEST(SimTraceRecorder, LinearObjectTraceHasThePhasesAndThePhysics) {
+  const estimation::Trace t = recorded("denkmit_m", 102);
+  ASSERT_FALSE(t.samples.empty());
+  EXPECT_EQ(t.header.label, "denkmit_m");
+  EXPECT_DOUBLE_EQ(t.header.d_offset, -0.008);
+  ASSERT_TRUE(t.header.pad.has_value());
+  int starts[5] = {0, 0, 0, 0, 0};
+  int contact_events = 0;
+  int stops = 0;
+  for (const auto& e : t.events) {
+    if (e.kind == EventKind::kPhaseStart) ++starts[static_cast<int>(*e.phase)];
+    if (e.kind == EventKind::kContact) {
+      ++contact_events;
+      EXPECT_NEAR(*e.width, 0.070, 2e-4);  // object width − d_offset
+    }
+    if (e.kind == EventKind::kStop) ++stops;
+  }
+  EXPECT_EQ(starts[static_cast<int>(Phase::kContact)], 1);
+  EXPECT_EQ(starts[static_cast<int>(Phase::kSqueeze)], 1);
+  EXPECT_EQ(starts[static_cast<int>(Phase::kRotate)], 1);
+  EXPECT_EQ(starts[static_cast<int>(Phase::kSlide)], 1);
+  EXPECT_EQ(starts[static_cast<int>(Phase::kPadCalibration)], 0);
+  EXPECT_EQ(contact_events, 1);
+  EXPECT_EQ(stops, 2);
+  // Samples at 100 Hz; rotate samples carry R, slide samples v.
+  EXPECT_NEAR(t.samples[1].t - t.samples[0].t, 0.01, 1e-9);
+  double max_tilt = 0.0;
+  double max_speed = 0.0;
+  for (const auto& s : t.samples) {
+    if (s.phase == Phase::kRotate) {
+      ASSERT_TRUE(s.rotation.has_value());
+      const Eigen::Vector3d g = s.rotation->transpose() * Eigen::Vector3d(0, 0, -9.81);
+      max_tilt = std::max(max_tilt, std::acos(std::clamp(-g.y() / 9.81, -1.0, 1.0)));
+      // Force control: the grip holds at 8 N.
+      EXPECT_LT(s.f1(2), -7.0);
+    }
+    if (s.phase == Phase::kSlide) {
+      ASSERT_TRUE(s.v.has_value());
+      max_speed = std::max(max_speed, s.v->head<2>().norm());
+    }
+  }
+  EXPECT_NEAR(max_tilt * 180.0 / 3.141592653589793, 40.0, 0.5);
+  EXPECT_NEAR(max_speed, 0.014, 0.002);
+}
+
+TEST(SimTraceRecorder, RigidObjectCalibratesThePads) {
+  const estimation::Trace t = recorded("resin_block", 101);
+  EXPECT_FALSE(t.header.pad.has_value());  // the trace carries its own pad_calibration
+  int settled = 0;
+  for (const auto& e : t.events) {
+    if (e.kind == EventKind::kSettled && e.phase == Phase::kPadCalibration) ++settled;
+  }
+  EXPECT_EQ(settled, 10);
+}
+
+}  // namespace
+}  // namespace palpa::sim

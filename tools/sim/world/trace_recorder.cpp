@@ -1,0 +1,253 @@
+#include "tools/sim/world/trace_recorder.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "tools/sim/world/ik.hpp"
+
+namespace palpa::sim {
+namespace {
+
+using estimation::Event;
+using estimation::EventKind;
+using estimation::Phase;
+
+class Recorder {
+ public:
+  Recorder(World& w, const RecordingPlan& plan) : w_(w), plan_(plan) {
+    trace_.header.d_offset = w.config().d_offset;
+    trace_.header.label = w.config().object.name;
+    trace_.header.rotation_flange_grasp = w.config().rotation_flange_grasp;
+    trace_.header.source = "palpa-sim world seed " + std::to_string(w.config().seed);
+    if (w.config().object.stiffness.kind != StiffnessKind::kRigid) {
+      // The gripper's calibrated pad (every trace but the rigid object's, as in the shared data).
+      estimation::PadEstimate pad;
+      pad.model = w.config().pad.n == 2.0 ? "quadratic" : "power";
+      pad.k = w.config().pad.k;
+      pad.n = w.config().pad.n;
+      trace_.header.pad = pad;
+    }
+  }
+
+  estimation::Trace take() { return std::move(trace_); }
+
+  void event(EventKind kind, std::optional<double> width = std::nullopt) {
+    Event e;
+    e.t = w_.time();
+    e.kind = kind;
+    e.phase = phase_;
+    e.step = step_;
+    e.width = width;
+    e.sample_index = trace_.samples.size();
+    trace_.events.push_back(e);
+  }
+
+  void begin(Phase phase) {
+    phase_ = phase;
+    step_ = 0;
+    active_ = true;
+    event(EventKind::kPhaseStart);
+  }
+  // Between phases nothing is sampled (as in the shared traces).
+  void end() {
+    event(EventKind::kPhaseEnd);
+    active_ = false;
+  }
+  void set_step(int step) { step_ = step; }
+
+  // Steps the world for `seconds`, sampling at the plan's rate; `until` ends it early.
+  template <class Until>
+  void run(double seconds, Until until) {
+    const double period = 1.0 / plan_.sample_rate;
+    const double end = w_.time() + seconds;
+    while (w_.time() < end - 1e-9) {
+      if (w_.time() + 1e-9 >= next_sample_) {
+        if (active_) {
+          sample();
+        }
+        next_sample_ += period;
+      }
+      w_.step();
+      if (until()) {
+        return;
+      }
+    }
+  }
+  void run(double seconds) {
+    run(seconds, [] { return false; });
+  }
+
+  // Moves the grasp frame to `target` in `duration` (joint waypoints every 10 ms), then waits for the
+  // arm to settle. False if the arm cannot reach a waypoint.
+  bool move_grasp(const GraspPose& target, double duration) {
+    const GraspPose start{w_.grasp_rotation(), w_.grasp_position()};
+    const Eigen::Quaterniond q0(start.rotation);
+    const Eigen::Quaterniond q1(target.rotation);
+    estimation::JointVector joints = w_.arm().commanded();
+    const int waypoints = std::max(1, static_cast<int>(std::lround(duration / 0.01)));
+    for (int i = 1; i <= waypoints; ++i) {
+      const double s = static_cast<double>(i) / waypoints;
+      const GraspPose p{q0.slerp(s, q1).toRotationMatrix(),
+                        start.position + s * (target.position - start.position)};
+      auto q = solve_grasp_ik(p, joints, w_.config().rotation_flange_grasp,
+                              w_.config().position_flange_grasp);
+      if (!q) {
+        return false;
+      }
+      joints = *q;
+      w_.arm().command(joints);
+      run(duration / waypoints);
+    }
+    return true;
+  }
+
+  bool settle_arm() {
+    run(3.0, [&] { return w_.arm().velocity().norm() < 1e-4; });
+    return w_.arm().velocity().norm() < 1e-4;
+  }
+
+ private:
+  void sample() {
+    estimation::Sample s;
+    s.t = w_.time();
+    s.phase = phase_;
+    s.step = step_;
+    s.width = w_.width_reading();
+    s.grip = w_.grip_reading();
+    s.f1 = w_.reading(1);
+    s.f2 = w_.reading(2);
+    s.q = w_.arm().position();
+    if (phase_ == Phase::kRotate) {
+      s.rotation = w_.grasp_rotation();
+    }
+    if (phase_ == Phase::kSlide) {
+      s.v = w_.slide_velocity();
+    }
+    trace_.samples.push_back(s);
+  }
+
+  World& w_;
+  const RecordingPlan& plan_;
+  estimation::Trace trace_;
+  Phase phase_ = Phase::kContact;
+  int step_ = 0;
+  bool active_ = false;
+  double next_sample_ = 0.0;
+};
+
+}  // namespace
+
+Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  Recorder r(w, plan);
+  Gripper& g = w.gripper();
+  const bool rigid = w.config().object.stiffness.kind == StiffnessKind::kRigid;
+  if (w.object_state() != ObjectState::kOnSupport || g.force() > 0.0) {
+    return fail("record_exploration needs a fresh world: object on its support, fingers open");
+  }
+
+  // Contact (pad_calibration for the rigid object): free air, then close slowly.
+  r.begin(rigid ? Phase::kPadCalibration : Phase::kContact);
+  g.set_force_limit(plan.squeeze_force_limit);
+  r.run(0.5);
+  g.move(0.0, plan.approach_speed);
+  r.run(30.0, [&] { return g.force() > plan.contact_threshold; });
+  if (!(g.force() > plan.contact_threshold)) {
+    return fail("no contact while closing");
+  }
+  g.stop();
+  r.event(EventKind::kContact, w.width_reading());
+  const double contact_width = g.width();
+  r.run(0.3);
+  auto closing_steps = [&](int steps, double size) {
+    for (int i = 1; i <= steps; ++i) {
+      const double target = contact_width - size * i;
+      if (w.contact().force_at_width(target) > plan.squeeze_force_limit) {
+        break;
+      }
+      r.set_step(i);
+      g.move(target, 0.005);
+      r.run(2.0, [&] { return !g.moving(); });
+      r.run(0.05);
+      r.event(EventKind::kSettled);
+      r.run(plan.step_hold);
+    }
+  };
+  if (rigid) {
+    closing_steps(plan.pad_steps, plan.pad_step);
+  }
+  r.end();
+
+  // Squeeze: back to the contact position, step 0 is the hold there.
+  if (!rigid) {
+    r.begin(Phase::kSqueeze);
+    g.move(contact_width, 0.005);
+    r.run(2.0, [&] { return !g.moving(); });
+    r.event(EventKind::kSettled);
+    r.run(plan.step_hold);
+    closing_steps(plan.squeeze_steps, plan.squeeze_step);
+    r.end();
+  }
+
+  // Rotate: grip by force control, lift clear of the support, then the poses.
+  g.set_force_limit(plan.grip_force);
+  g.grasp(0.005);
+  r.run(1.0);
+  GraspPose base{w.grasp_rotation(), w.grasp_position()};
+  base.position.z() += plan.lift;
+  if (!r.move_grasp(base, 1.5) || !r.settle_arm() || w.object_state() != ObjectState::kCarried) {
+    return fail("could not lift the object");
+  }
+  r.begin(Phase::kRotate);
+  const double tilt = plan.tilt_deg * kDeg;
+  const std::pair<Eigen::Vector3d, double> poses[] = {
+      {Eigen::Vector3d::UnitX(), 0.0},         {Eigen::Vector3d::UnitX(), tilt},
+      {Eigen::Vector3d::UnitZ(), tilt},        {Eigen::Vector3d::UnitZ(), -tilt},
+      {Eigen::Vector3d::UnitX(), 0.5 * tilt}};
+  int step = 0;
+  for (const auto& [axis, angle] : poses) {
+    r.set_step(step++);
+    GraspPose p = base;
+    p.rotation = base.rotation * Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+    if (!r.move_grasp(p, angle == 0.0 ? 0.2 : plan.pose_move) || !r.settle_arm()) {
+      return fail("rotate pose " + std::to_string(step - 1) + " is out of the arm's reach");
+    }
+    if (w.object_state() != ObjectState::kCarried) {
+      return fail("the object was lost in the rotate phase");
+    }
+    r.event(EventKind::kSettled);
+    r.run(plan.pose_hold);
+  }
+  r.end();
+
+  // Back down onto the support, light grip, then slide along grasp −y and back.
+  if (!r.move_grasp({base.rotation, base.position - Eigen::Vector3d(0, 0, plan.lift)}, 1.5) ||
+      !r.settle_arm() || w.object_state() != ObjectState::kOnSupport) {
+    return fail("could not put the object down");
+  }
+  g.set_force_limit(plan.slide_grip);
+  r.run(1.0);
+  r.begin(Phase::kSlide);
+  r.run(1.0);
+  double direction = -1.0;
+  for (int i = 0; i < 2; ++i) {
+    r.set_step(i);
+    const double speed = plan.slide_speeds[i];
+    GraspPose p{w.grasp_rotation(), w.grasp_position()};
+    p.position += direction * speed * plan.slide_time * w.grasp_rotation().col(1);
+    if (!r.move_grasp(p, plan.slide_time)) {
+      return fail("slide motion out of the arm's reach");
+    }
+    r.settle_arm();
+    r.event(EventKind::kStop);
+    r.run(plan.slide_hold);
+    direction = -direction;
+  }
+  r.end();
+  return r.take();
+}
+
+}  // namespace palpa::sim
