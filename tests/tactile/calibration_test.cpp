@@ -1,4 +1,10 @@
 // Calibration files of protocols.md §2.7: the linear 6×25 matrix and NET_FILE.txt.
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 at -O3: a false -Wrestrict inside std::string's operator+ (GCC bug 105329), and
+// -Wmismatched-new-delete on the counting operator new/delete below, which pair malloc and free.
+#pragma GCC diagnostic ignored "-Wrestrict"
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/linear_calibration.hpp"
 #include "drivers/tactile/network_calibration.hpp"
