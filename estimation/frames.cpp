@@ -1,5 +1,7 @@
 #include "estimation/frames.hpp"
 
+#include <Eigen/Geometry>  // cross(): declared by Eigen/Core, defined here
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
