@@ -1,0 +1,154 @@
+// Accuracy on the shipped simulator traces against their truth files (issue 3's bounds), and the
+// thesis baseline on the same traces for comparison.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "estimation/estimate_trace.hpp"
+#include "estimation/stiffness.hpp"
+#include "estimation/trace.hpp"
+
+namespace palpa::estimation {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<fs::path> traces_with_truth() {
+  std::vector<fs::path> out;
+  const fs::path root = fs::path(PALPA_TEST_DATA_DIR) / "traces";
+  for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 6 && name.ends_with(".jsonl")) {
+      fs::path truth = entry.path();
+      truth.replace_extension(".truth.json");
+      if (fs::exists(truth)) out.push_back(entry.path());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+nlohmann::json truth_of(const fs::path& trace) {
+  fs::path truth = trace;
+  truth.replace_extension(".truth.json");
+  std::ifstream in(truth);
+  return nlohmann::json::parse(in);
+}
+
+Estimate run(const fs::path& path, Method method) {
+  std::ifstream in(path);
+  auto trace = read_trace(in);
+  EXPECT_TRUE(trace) << path << ": " << trace.error().message;
+  if (!trace) return {};
+  EstimationOptions o;
+  o.method = method;
+  return estimate_trace(*trace, path.string(), o);
+}
+
+double secant_truth(const nlohmann::json& s, double f) {
+  const double k = s["k"].get<double>();
+  const double n = s["n"].get<double>();
+  return f / std::pow(f / k, 1.0 / n);
+}
+
+TEST(EstimationTraces, PalpaMeetsTheAccuracyBoundsOnEveryTrace) {
+  const auto paths = traces_with_truth();
+  ASSERT_GE(paths.size(), 20u) << "test data missing under " << PALPA_TEST_DATA_DIR;
+  for (const auto& path : paths) {
+    SCOPED_TRACE(path.filename().string());
+    const auto truth = truth_of(path);
+    const Estimate e = run(path, Method::kPalpa);
+    const auto& crb = truth["crb_rotate"];
+    // Mass within 1 %, or 3 Cramér–Rao bounds where that is larger.
+    ASSERT_TRUE(e.mass);
+    const double m = truth["mass"].get<double>();
+    EXPECT_NEAR(e.mass->value, m, std::max(0.01 * m, 3.0 * crb["mass_std"].get<double>()));
+    // COM within 2 mm or 3 CRB; not observable where the CRB exceeds 5 mm.
+    ASSERT_TRUE(e.com);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double bound = crb["com_std"][i].get<double>();
+      const double c = truth["com"][i].get<double>();
+      if (bound > 0.005) {
+        EXPECT_FALSE(e.com->observable[i]) << "component " << i;
+        EXPECT_FALSE(e.com->value[i]) << "component " << i;
+      } else {
+        ASSERT_TRUE(e.com->value[i]) << "component " << i;
+        EXPECT_NEAR(*e.com->value[i], c, std::max(0.002, 3.0 * bound)) << "component " << i;
+      }
+    }
+    // Stiffness within 3 % (secant at 5 N for power-law objects); rigid reported rigid.
+    ASSERT_TRUE(e.stiffness);
+    const auto& ts = truth["stiffness"];
+    const std::string model = ts["model"].get<std::string>();
+    if (model == "rigid") {
+      EXPECT_EQ(e.stiffness->model, StiffnessModel::kRigid);
+    } else if (model == "linear") {
+      ASSERT_EQ(e.stiffness->model, StiffnessModel::kLinear);
+      EXPECT_NEAR(*e.stiffness->k, ts["k"].get<double>(), 0.03 * ts["k"].get<double>());
+    } else {
+      ASSERT_EQ(e.stiffness->model, StiffnessModel::kPower);
+      const double expected = secant_truth(ts, 5.0);
+      EXPECT_NEAR(*secant_stiffness(*e.stiffness, 5.0), expected, 0.03 * expected);
+    }
+    ASSERT_TRUE(e.friction);
+    ASSERT_TRUE(e.friction->mu_s);
+    ASSERT_TRUE(e.friction->mu_k);
+    EXPECT_NEAR(*e.friction->mu_s, truth["mu_s"].get<double>(), 0.03);
+    EXPECT_NEAR(*e.friction->mu_k, truth["mu_k"].get<double>(), 0.03);
+    // The trace's own pad calibration recovers the true pad.
+    if (!truth["header_pad"].is_object()) {
+      ASSERT_TRUE(e.pad);
+      const double k_pad = truth["pad"]["k"].get<double>();
+      EXPECT_NEAR(e.pad->k, k_pad, 0.03 * k_pad);
+    }
+  }
+}
+
+TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
+  double palpa_mass = 0, thesis_mass = 0, palpa_mu_s = 0, thesis_mu_s = 0;
+  double palpa_k = 0, thesis_k = 0;
+  int n = 0, n_k = 0;
+  for (const auto& path : traces_with_truth()) {
+    if (path.parent_path().filename() == "recognition") continue;
+    const auto truth = truth_of(path);
+    const Estimate p = run(path, Method::kPalpa);
+    const Estimate t = run(path, Method::kThesis);
+    ASSERT_TRUE(p.mass && t.mass && p.friction && t.friction) << path;
+    const double m = truth["mass"].get<double>();
+    palpa_mass += std::abs(p.mass->value - m) / m;
+    thesis_mass += std::abs(t.mass->value - m) / m;
+    palpa_mu_s += std::abs(*p.friction->mu_s - truth["mu_s"].get<double>());
+    thesis_mu_s += std::abs(*t.friction->mu_s - truth["mu_s"].get<double>());
+    ++n;
+    if (truth["stiffness"]["model"] == "linear") {
+      const double k = truth["stiffness"]["k"].get<double>();
+      ASSERT_TRUE(p.stiffness && t.stiffness && p.stiffness->k && t.stiffness->k) << path;
+      palpa_k += std::abs(*p.stiffness->k - k) / k;
+      thesis_k += std::abs(*t.stiffness->k - k) / k;
+      ++n_k;
+    }
+  }
+  ASSERT_GT(n, 0);
+  EXPECT_LT(palpa_mass * 5, thesis_mass);
+  EXPECT_LT(palpa_mu_s * 5, thesis_mu_s);
+  EXPECT_LT(palpa_k * 5, thesis_k);
+}
+
+TEST(EstimationTraces, ThesisPoseTracesReportReasons) {
+  const Estimate e = run(fs::path(PALPA_TEST_DATA_DIR) / "traces/denkmit_m.thesis.s202.jsonl",
+                         Method::kPalpa);
+  ASSERT_TRUE(e.com);
+  EXPECT_FALSE(e.com->observable[2]);
+  EXPECT_GT(*e.condition_number, 100.0);
+  bool warned = false;
+  for (const auto& w : e.warnings) warned = warned || w.find("com z") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+}  // namespace
+}  // namespace palpa::estimation
