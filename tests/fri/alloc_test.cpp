@@ -1,5 +1,9 @@
 // The cycle path does not allocate: the global operator new/delete are replaced with counting ones
 // and 10⁵ commanding cycles (receive, decode, hook, guard, FK, encode, send) run between two readings.
+// GCC 12 at -O3 sees the replaced operator new inlined next to free() and warns of a mismatch
+// that is not one (both sides use malloc/free).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
