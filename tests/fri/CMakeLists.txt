@@ -8,4 +8,6 @@ palpa_add_gtest(NAME fri_emulator_test SOURCES emulator_test.cpp LIBS palpa_sim_
 palpa_add_gtest(NAME fri_emulator_long_test SOURCES emulator_long_test.cpp LIBS palpa_sim_fri LABELS long TIMEOUT 240)
 # Disabled until it is seen passing: on this 2-core machine the 60 s run at 1 ms misses replies and
 # the emulator ends commanding, even run alone in the release build (issue 6 stays open for it).
-set_tests_properties(fri_emulator_long_test PROPERTIES DISABLED TRUE)
+if(TEST fri_emulator_long_test)
+  set_tests_properties(fri_emulator_long_test PROPERTIES DISABLED TRUE)
+endif()
