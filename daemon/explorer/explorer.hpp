@@ -1,0 +1,182 @@
+// The exploration state machine (physics.md §4, issue 8): pad_calibration, contact, rotate, squeeze
+// and slide, driven from the FRI receive handler one cycle at a time. Pure: no Asio, no sockets, no
+// logging, no wall clock. The caller feeds a CycleInput built from the latest FRI monitoring message,
+// fingertip samples and gripper state, forwards the returned joint target to the FRI command guard,
+// passes gripper commands on to the WSG 50 session (GripperPort) and reports their outcome back
+// (on_gripper_done).
+//
+// cycle() never allocates, blocks, throws, logs or formats: the trace is reserved in start(), abort
+// reasons are copied into strings reserved up front, and the sink callbacks get references.
+//
+// Estimation is heavy and stays off the cycle: at the end of every phase the sink hears
+// phase_ended(); the caller then (from a posted handler) takes completed_trace() — the samples and
+// events of the phases that completed, nothing of an unfinished phase — runs estimate() on it (pure,
+// thread-safe: a worker thread may do it) and hands the result back with set_estimate(), which makes
+// it part of progress(). estimate_now() does the three steps in one call for callers that may block.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "daemon/explorer/options.hpp"
+#include "estimation/estimate.hpp"
+#include "estimation/kinematics.hpp"
+#include "estimation/trace.hpp"
+#include "palpa/result.hpp"
+
+namespace palpa::daemon::explorer {
+
+using estimation::Phase;
+
+struct FingerInput {
+  estimation::Wrench wrench = estimation::Wrench::Zero();  // calibrated, in the sensor frame
+  double age = 0.0;  // s since that sample was taken (run clock)
+  bool ok = false;   // false: faulted or no data yet
+};
+
+struct GripperInput {
+  double width = 0.0;  // m, as the gripper reports it
+  double force = 0.0;  // N, the gripper's own grip force reading
+  double speed = 0.0;  // m/s
+  bool connected = false;
+  bool fault = false;
+  bool busy = false;  // a motion command is running
+};
+
+struct CycleInput {
+  // s, the run clock from the FRI monitoring messages (cycle count × sample time, or the message
+  // timestamp) — not wall time, so palpa-sim --speed is transparent. Non-decreasing.
+  double t = 0.0;
+  double dt = 0.005;  // s, sample time of this cycle
+  estimation::JointVector q = estimation::JointVector::Zero();  // measured joints
+  Eigen::Matrix3d rotation_base_grasp = Eigen::Matrix3d::Identity();  // R_b→g from FK
+  bool commanding = false;  // COMMANDING_ACTIVE and quality >= the configured minimum
+  std::array<FingerInput, 2> fingers{};
+  GripperInput gripper;
+};
+
+struct CycleOutput {
+  // The joint position to command this cycle (for the FRI command guard); empty: do not command
+  // (not running, or not commanding).
+  std::optional<estimation::JointVector> joint_target;
+};
+
+enum class GripperCommandKind { kMove, kGrasp, kRelease, kStop, kSetForceLimit };
+const char* to_string(GripperCommandKind kind);
+
+struct GripperCommand {
+  std::uint32_t id = 0;  // echoed in Explorer::on_gripper_done
+  GripperCommandKind kind = GripperCommandKind::kStop;
+  double width = 0.0;  // m: move / release target; grasp: the nominal part width
+  double speed = 0.0;  // m/s
+  double force = 0.0;  // N: set_force_limit; grasp: the force limit to set first
+};
+
+// The gripper seen from the explorer. command() is called from cycle(): it must not block or throw
+// (the daemon posts the command to the WSG 50 session); the outcome comes back through
+// Explorer::on_gripper_done with the same id. A new command may be issued before the previous one
+// completed (stop, a new target): the gripper acts on the latest.
+class GripperPort {
+ public:
+  virtual ~GripperPort() = default;
+  virtual void command(const GripperCommand& command) noexcept = 0;
+};
+
+struct Progress {
+  bool running = false;
+  std::optional<Phase> phase;  // the phase running now (empty before start and after the end)
+  int step = 0;
+  double fraction = 0.0;  // 0..1 over the whole run
+  std::size_t phase_index = 0;  // index of `phase` in the run's phase list
+  std::size_t phase_count = 0;
+  std::vector<Phase> completed;  // phases that ended normally, in order (reserved in start())
+  // The latest estimate handed in with set_estimate(); empty until one is.
+  std::optional<estimation::Estimate> estimate;
+};
+
+enum class RunStatus { kCompleted, kAborted };
+const char* to_string(RunStatus status);
+
+struct RunOutcome {
+  RunStatus status = RunStatus::kCompleted;
+  std::string reason;  // why it aborted; empty when completed
+  double t = 0.0;      // run clock at the end, s since the start
+  std::vector<Phase> completed;
+};
+
+// Where the run goes: the daemon implements it with the store, the capture and the subscribe
+// notifications; tests with vectors. Every call comes from cycle() (or start()/abort()) on the
+// thread that owns the explorer and must not block or throw; copying what it needs is the sink's
+// business (the references are only valid during the call).
+class RunSink {
+ public:
+  virtual ~RunSink() = default;
+  virtual void sample(const estimation::Sample& sample) noexcept = 0;
+  virtual void event(const estimation::Event& event) noexcept = 0;
+  // Phase, step or fraction changed (at most once per cycle). The estimate in it is empty on this
+  // path: progress() gives the whole thing.
+  virtual void progress(const Progress& progress) noexcept = 0;
+  // A phase ended normally: time to run the estimation off the cycle (see the top of this file).
+  virtual void phase_ended(Phase phase) noexcept = 0;
+  virtual void finished(const RunOutcome& outcome) noexcept = 0;
+};
+
+struct ExploreRequest {
+  std::optional<std::string> label;  // object name, into the trace header
+  std::vector<Phase> phases;         // empty: the configured ones
+};
+
+class Explorer {
+ public:
+  Explorer(const ExplorerOptions& options, GripperPort& gripper, RunSink& sink);
+  ~Explorer();
+  Explorer(const Explorer&) = delete;
+  Explorer& operator=(const Explorer&) = delete;
+
+  // Starts a run at the next cycle. Fails while a run is going on and for a bad phase list
+  // (duplicates, pad_calibration combined with other phases, slide/squeeze/rotate without a
+  // contact phase before them).
+  Status start(const ExploreRequest& request);
+  // Ends the running run as aborted with `reason` (socket request, SIGTERM, device faults seen by
+  // the daemon): the next cycle holds the measured position, the gripper holds or opens per
+  // on_abort. No effect when idle.
+  void abort(std::string_view reason);
+
+  CycleOutput cycle(const CycleInput& input) noexcept;
+  void on_gripper_done(std::uint32_t id, bool ok, std::string_view message);
+
+  bool running() const;
+  Progress progress() const;
+  const ExplorerOptions& options() const { return options_; }
+
+  // The whole trace of the current (or last) run, every sample and event kept, aborted phase too.
+  const estimation::Trace& trace() const { return trace_; }
+  // The header, samples and events of the phases that ended normally (what may be estimated).
+  estimation::Trace completed_trace() const;
+  // estimation::estimate_trace with the options' estimation settings. Pure; any thread.
+  static estimation::Estimate estimate(const estimation::Trace& trace, const ExplorerOptions& options,
+                                       const std::string& name = "run");
+  void set_estimate(estimation::Estimate estimate);
+  // completed_trace() → estimate() → set_estimate(), returned too. Heavy: never from the cycle.
+  estimation::Estimate estimate_now();
+
+ private:
+  struct State;
+  ExplorerOptions options_;
+  GripperPort& gripper_;
+  RunSink& sink_;
+  estimation::Trace trace_;
+  std::optional<estimation::Estimate> estimate_;
+  // Everything else (phase machine, plan, filters, reserved strings) lives here.
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace palpa::daemon::explorer

@@ -1,0 +1,97 @@
+// Everything the explorer needs to know, in SI units: speeds, steps, settle times, thresholds, the
+// pose planner's options, the safety limits and the tool. options_from_config() maps palpad's
+// configuration (limits, tool and explorer sections, docs/configuration.md) onto it.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "estimation/estimate.hpp"
+#include "estimation/estimate_trace.hpp"
+#include "estimation/pose_planner.hpp"
+#include "estimation/trace.hpp"
+
+namespace palpa::daemon {
+struct Config;
+}
+
+namespace palpa::daemon::explorer {
+
+enum class AbortGripper { kHold, kOpen };
+
+struct ExplorerLimits {
+  double max_grip_force = 15.0;    // N, never requested, a measured grip above it aborts
+  double joint_speed_limit = 0.5;  // rad/s, every joint, for every interpolated motion
+  double max_force = 30.0;         // N, |F| of either fingertip
+  double max_torque = 1.0;         // N·m, |M| of either fingertip
+  double max_finger_age = 0.1;     // s, a fingertip sample older than this aborts
+};
+
+struct ExplorerOptions {
+  std::vector<estimation::Phase> phases{estimation::Phase::kContact, estimation::Phase::kRotate,
+                                        estimation::Phase::kSqueeze, estimation::Phase::kSlide};
+  ExplorerLimits limits;
+  // Tool (physics.md §1): R_f→g and d_f = width + d_offset.
+  Eigen::Matrix3d rotation_flange_grasp = Eigen::Matrix3d::Identity();
+  double d_offset = 0.0;
+  // A pad model already calibrated, written to the trace header (stiffness needs it when the run
+  // has no pad_calibration phase).
+  std::optional<estimation::PadEstimate> pad;
+
+  double sample_period = 0.01;  // s between trace samples (100 Hz, as the shared traces)
+  double max_run_time = 600.0;  // s; the trace is reserved for this long, a longer run aborts
+
+  // contact / pad_calibration approach
+  double tare_time = 0.5;           // s of free-air samples averaged for the tare
+  double contact_threshold = 0.10;  // N, tared mean normal force of both fingers
+  int contact_samples = 2;          // in a row over the threshold
+  double approach_speed = 0.001;    // m/s, closing until contact
+  double approach_timeout = 60.0;   // s without contact: abort
+  double contact_hold = 0.3;        // s held at contact before the phase ends
+
+  // pad_calibration and squeeze: closing position steps
+  int pad_steps = 10;
+  double pad_step = 1.25e-4;  // m
+  int squeeze_steps = 10;
+  double squeeze_step = 3e-4;  // m
+  double squeeze_max_force = 12.0;  // N: the step that would pass it is not made
+  double step_speed = 0.005;        // m/s of the gripper for a step
+  double step_settle = 0.05;        // s after the gripper stopped before `settled`
+  double step_hold = 0.6;           // s averaged after `settled`
+  double step_timeout = 3.0;        // s for a step's motion: abort after
+
+  // rotate
+  double rotate_grip_force = 8.0;   // N, force-controlled grip
+  double grip_settle = 1.0;         // s after the grasp before the arm moves
+  double lift_height = 0.05;        // m the grasp point is lifted (the world carries it above 4 cm)
+  double lift_speed = 0.03;         // m/s
+  double pose_settle_speed = 1e-3;  // rad/s, every joint below this: the arm stands still
+  double pose_settle_time = 0.1;    // s standing still before `settled`
+  double pose_hold = 1.0;           // s averaged after `settled`
+  double motion_timeout = 10.0;     // s for the arm to reach and settle on a target
+  estimation::PosePlannerOptions poses;
+  double slip_rate = 0.5;  // rad/s: relative rotation rate of the fingers' moments that is slip
+  double slip_moment = 0.02;  // N·m: |Mz1 + Mz2| change over the pose's start that is slip
+
+  // slide
+  double slide_grip_force = 3.0;  // N
+  std::vector<double> slide_speeds{0.0025, 0.014};  // m/s, alternating directions along grasp −y
+  double slide_distance = 0.005;  // m per speed (at constant speed, ramps excluded)
+  double slide_hold = 2.0;        // s after each stop
+  double slide_settle = 1.0;      // s after setting the light grip before the first motion
+
+  AbortGripper on_abort = AbortGripper::kHold;
+  double open_width = 0.1;   // m, where on_abort: open and the end of the run open to
+  double open_speed = 0.02;  // m/s
+
+  estimation::EstimationOptions estimation;  // contact_threshold and com_std_bound copied in
+};
+
+// From palpad's configuration: limits.*, tool.*, explorer.* (docs/configuration.md).
+ExplorerOptions options_from_config(const Config& config);
+
+}  // namespace palpa::daemon::explorer
