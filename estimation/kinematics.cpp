@@ -71,4 +71,23 @@ Eigen::Matrix<double, 3, kJointCount> rotation_jacobian(const JointVector& q) {
   return jacobian;
 }
 
+Eigen::Matrix<double, 6, kJointCount> flange_jacobian(const JointVector& q,
+                                                      const Eigen::Vector3d& point_in_flange) {
+  std::array<Eigen::Isometry3d, kJointCount> frames;  // frame i-1 of joint i
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < kJointCount; ++i) {
+    frames[static_cast<std::size_t>(i)] = t;
+    t = t * dh_transform(q(i), kDh[static_cast<std::size_t>(i)]);
+  }
+  const Eigen::Vector3d point = t * point_in_flange;
+  Eigen::Matrix<double, 6, kJointCount> jacobian;
+  for (int i = 0; i < kJointCount; ++i) {
+    const Eigen::Isometry3d& f = frames[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d axis = f.linear().col(2);
+    jacobian.block<3, 1>(0, i) = axis.cross(point - f.translation());
+    jacobian.block<3, 1>(3, i) = axis;
+  }
+  return jacobian;
+}
+
 }  // namespace palpa::estimation

@@ -33,4 +33,9 @@ Eigen::Matrix3d grasp_rotation(const JointVector& q, const Eigen::Matrix3d& rota
 // Geometric Jacobian of the flange rotation: column i is joint i's axis in the base frame.
 Eigen::Matrix<double, 3, kJointCount> rotation_jacobian(const JointVector& q);
 
+// Geometric Jacobian of the flange: rows 0-2 the linear velocity of the point `point_in_flange`
+// (flange frame; zero: the flange origin), rows 3-5 the angular velocity, both in the base frame.
+Eigen::Matrix<double, 6, kJointCount> flange_jacobian(
+    const JointVector& q, const Eigen::Vector3d& point_in_flange = Eigen::Vector3d::Zero());
+
 }  // namespace palpa::estimation

@@ -2,58 +2,181 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
+#include <sstream>
+#include <string>
 
 #include "estimation/frames.hpp"
 #include "estimation/mass_com.hpp"
 
 namespace palpa::estimation {
+namespace {
+
+constexpr double kRotationTolerance = 1e-9;  // rad
+
+// Rotation vector of R (axis · angle), in the frame R's columns are expressed in.
+Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& r) {
+  const Eigen::AngleAxisd aa(r);
+  return aa.angle() * aa.axis();
+}
+
+using Jacobian3 = Eigen::Matrix<double, 3, kJointCount>;
+using JointMatrix = Eigen::Matrix<double, kJointCount, kJointCount>;
+
+// Truncated pseudo-inverse of a 3×7 Jacobian through the eigen-decomposition of J·Jᵀ: directions
+// with a singular value below `cutoff` (a singular arm) are left alone instead of being amplified.
+// Truncated rather than damped so that I − J⁺J is an exact projector: the lower-priority tasks
+// then never disturb the higher ones.
+Eigen::Matrix<double, kJointCount, 3> truncated_pinv(const Jacobian3& j, double cutoff) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(j * j.transpose());
+  Eigen::Vector3d inv;
+  for (int i = 0; i < 3; ++i) {
+    const double lambda = eig.eigenvalues()(i);
+    inv(i) = lambda > cutoff * cutoff ? 1.0 / lambda : 0.0;
+  }
+  return j.transpose() * eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+struct IkTask {
+  Eigen::Matrix3d rotation;  // flange, base frame
+  Eigen::Vector3d position;  // of the held point, base frame
+  bool hold_position = true;
+  JointVector seed;          // the null-space pull goes towards it
+  std::array<bool, kJointCount> movable{true, true, true, true, true, true, true};
+};
+
+struct IkOutcome {
+  JointVector q;
+  double rotation_error = 0.0;
+  double position_error = 0.0;
+};
+
+// One task-priority iteration sequence from `start`; the joints stay within their limits minus
+// the margin throughout.
+IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
+  const JointVector bound = joint_limits().array() - options.joint_margin;
+  constexpr double kCutoff = 1e-4;
+  constexpr double kSeedGain = 0.1;
+  constexpr double kMaxStep = 0.2;  // rad per iteration and joint
+  IkOutcome out;
+  // Against the limits the iteration can cycle between held and free joints without getting
+  // closer: stop when the errors have not improved for a while.
+  constexpr int kPatience = 25;
+  double best = std::numeric_limits<double>::infinity();
+  int since_best = 0;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    const Pose pose = flange_pose(q);
+    const Eigen::Vector3d e_r = rotation_vector(task.rotation * pose.rotation.transpose());
+    const Eigen::Vector3d e_p =
+        task.position - (pose.position + pose.rotation * options.point_in_flange);
+    out = {q, e_r.norm(), e_p.norm()};
+    const double progress = out.rotation_error + out.position_error;
+    if (progress < best * (1.0 - 1e-6)) {
+      best = progress;
+      since_best = 0;
+    } else if (++since_best > kPatience) {
+      break;
+    }
+    const Eigen::Matrix<double, 6, kJointCount> jac = flange_jacobian(q, options.point_in_flange);
+    // Joints at their bound whose step would push further out are held; the loop re-solves
+    // without them until no step crosses a bound.
+    std::array<bool, kJointCount> active = task.movable;
+    JointVector dq = JointVector::Zero();
+    JointVector fixed = JointVector::Zero();  // held joints go to their bound and stay there
+    for (int pass = 0; pass <= kJointCount; ++pass) {
+      JointMatrix w = JointMatrix::Zero();
+      for (int k = 0; k < kJointCount; ++k) {
+        if (active[static_cast<std::size_t>(k)]) w(k, k) = 1.0;
+      }
+      const Eigen::Vector3d e_r_left = e_r - jac.bottomRows<3>() * fixed;
+      const Eigen::Vector3d e_p_left = e_p - jac.topRows<3>() * fixed;
+      const Jacobian3 jr = jac.bottomRows<3>() * w;
+      const Jacobian3 jp = jac.topRows<3>() * w;
+      const Eigen::Matrix<double, kJointCount, 3> jr_pinv = truncated_pinv(jr, kCutoff);
+      JointVector step = jr_pinv * e_r_left;
+      JointMatrix null = w - jr_pinv * jr;
+      if (task.hold_position) {
+        const Jacobian3 jp_null = jp * null;
+        const Eigen::Matrix<double, kJointCount, 3> jp_null_pinv = truncated_pinv(jp_null, kCutoff);
+        step += null * jp_null_pinv * (e_p_left - jp * step);
+        null = null - null * jp_null_pinv * jp_null;
+      }
+      step += null * (kSeedGain * (task.seed - q));
+      step = w * step;
+      const double largest = step.cwiseAbs().maxCoeff();
+      if (largest > kMaxStep) step *= kMaxStep / largest;
+      bool crossed = false;
+      for (int k = 0; k < kJointCount; ++k) {
+        const double next = q(k) + step(k);
+        if (active[static_cast<std::size_t>(k)] && std::abs(next) > bound(k)) {
+          active[static_cast<std::size_t>(k)] = false;
+          fixed(k) = std::copysign(bound(k), next) - q(k);
+          crossed = true;
+        }
+      }
+      dq = step + fixed;
+      if (!crossed) break;
+    }
+    for (int k = 0; k < kJointCount; ++k) {
+      q(k) = std::clamp(q(k) + dq(k), -bound(k), bound(k));
+    }
+    // Converged, or stuck against the limits: further iterations would not change the answer.
+    if (dq.cwiseAbs().maxCoeff() < 1e-10) break;
+  }
+  const Pose pose = flange_pose(q);
+  out.q = q;
+  out.rotation_error = rotation_vector(task.rotation * pose.rotation.transpose()).norm();
+  out.position_error =
+      (task.position - (pose.position + pose.rotation * options.point_in_flange)).norm();
+  return out;
+}
+
+}  // namespace
+
+std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
+                                    const Eigen::Vector3d& target_position, const JointVector& seed,
+                                    const IkOptions& options) {
+  if (!seed.allFinite()) return std::nullopt;
+  const JointVector bound = joint_limits().array() - options.joint_margin;
+  const JointVector start = seed.cwiseMax(-bound).cwiseMin(bound);
+  IkTask task;
+  task.rotation = target_rotation;
+  task.position = target_position;
+  task.seed = start;
+  auto accept = [&](const IkOutcome& o) -> std::optional<JointVector> {
+    if (o.rotation_error < 10.0 * kRotationTolerance &&
+        o.position_error <= options.position_tolerance + 1e-9 &&
+        within_joint_limits(o.q, options.joint_margin - 1e-12)) {
+      return o.q;
+    }
+    return std::nullopt;
+  };
+  if (auto q = accept(run_ik(task, start, options))) return q;
+  // A tilt in place is mostly a wrist move: solve the rotation with joints 5-7 alone, then let
+  // all joints bring the held point back from there.
+  IkTask wrist = task;
+  wrist.hold_position = false;
+  wrist.movable = {false, false, false, false, true, true, true};
+  const IkOutcome w = run_ik(wrist, start, options);
+  if (w.rotation_error < 10.0 * kRotationTolerance) {
+    if (auto q = accept(run_ik(task, w.q, options))) return q;
+  }
+  return std::nullopt;
+}
+
 std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
                                     const Eigen::Vector3d& target_position, const JointVector& seed,
                                     double joint_margin) {
-  JointVector q = seed;
-  const JointVector limits = joint_limits();
-  const double lambda = 1e-2;
-  for (int it = 0; it < 300; ++it) {
-    const Pose pose = flange_pose(q);
-    Eigen::Matrix<double, 6, 1> err;
-    err.head<3>() = target_position - pose.position;
-    const Eigen::AngleAxisd aa(target_rotation * pose.rotation.transpose());
-    err.tail<3>() = aa.angle() * aa.axis();
-    if (err.head<3>().norm() < 1e-6 && err.tail<3>().norm() < 1e-6) {
-      if (within_joint_limits(q, joint_margin)) return q;
-      return std::nullopt;
-    }
-    // Numerical Jacobian of [position; rotation vector] (robust, cheap for 7 joints).
-    Eigen::Matrix<double, 6, kJointCount> j;
-    for (int k = 0; k < kJointCount; ++k) {
-      JointVector qp = q;
-      qp(k) += 1e-7;
-      const Pose pp = flange_pose(qp);
-      j.block<3, 1>(0, k) = (pp.position - pose.position) / 1e-7;
-      const Eigen::AngleAxisd d(pp.rotation * pose.rotation.transpose());
-      j.block<3, 1>(3, k) = d.angle() * d.axis() / 1e-7;
-    }
-    const Eigen::Matrix<double, 6, 6> jjt =
-        j * j.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
-    JointVector dq = j.transpose() * jjt.inverse() * err;
-    // Null-space pull towards the seed keeps the elbow where it started.
-    const Eigen::Matrix<double, kJointCount, 6> pinv_j = j.transpose() * jjt.inverse();
-    const Eigen::Matrix<double, kJointCount, kJointCount> null =
-        Eigen::Matrix<double, kJointCount, kJointCount>::Identity() - pinv_j * j;
-    dq += null * (seed - q) * 0.1;
-    const double max_step = dq.cwiseAbs().maxCoeff();
-    if (max_step > 0.2) dq *= 0.2 / max_step;
-    q += dq;
-    for (int k = 0; k < kJointCount; ++k) {
-      q(k) = std::clamp(q(k), -limits(k), limits(k));
-    }
-  }
-  return std::nullopt;
+  IkOptions options;
+  options.joint_margin = joint_margin;
+  return solve_ik(target_rotation, target_position, seed, options);
 }
 
 Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d& r_f_g,
@@ -90,36 +213,71 @@ Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d&
   };
   first.grasp_moment_bound = moment_bound(g0);
   plan.poses.push_back(first);
+  // The grasp point stays where it was at the start (within the tolerance): the arm tilts the
+  // object in place.
+  IkOptions ik;
+  ik.joint_margin = options.joint_margin;
+  ik.point_in_flange = options.grasp_offset;
+  ik.position_tolerance = options.position_tolerance;
+  const Eigen::Vector3d grasp_point = start.position + start.rotation * options.grasp_offset;
+  // ostringstream rather than string concatenation: GCC 12 reports a false -Wrestrict on the
+  // latter at -O3.
+  auto reduced = [&](const Eigen::Vector3d& axis, double tilt, const std::string& why) {
+    std::ostringstream out;
+    out << "tilt about [" << axis.x() << ", " << axis.y() << ", " << axis.z() << "] ";
+    if (tilt > 0.0) {
+      out << "reduced from ±" << options.tilt * 180.0 / std::numbers::pi << " to ±"
+          << tilt * 180.0 / std::numbers::pi << " deg by " << why;
+    } else {
+      out << "left out: no tilt of at least ±" << options.min_tilt * 180.0 / std::numbers::pi
+          << " deg is possible within " << why;
+    }
+    return out.str();
+  };
   for (const Eigen::Vector3d& axis : axes) {
-    for (double sign : {1.0, -1.0}) {
-      bool placed = false;
-      for (double tilt = options.tilt; tilt >= options.min_tilt - 1e-12; tilt -= 5.0 * std::numbers::pi / 180.0) {
+    // Both signs get the same tilt, the largest both can reach within the joint limits and the
+    // moment bound, so that the set stays balanced about this axis.
+    bool placed = false;
+    std::string limited_by;
+    for (double tilt = options.tilt; tilt >= options.min_tilt - 1e-12; tilt -= options.tilt_step) {
+      std::array<PlannedPose, 2> pair;
+      bool ok = true;
+      for (std::size_t k = 0; k < 2 && ok; ++k) {
+        const double sign = k == 0 ? 1.0 : -1.0;
         // Rotating the body about its own axis: R_b→g' = R_b→g · Rot(axis, θ).
         const Eigen::Matrix3d r = r0 * Eigen::AngleAxisd(sign * tilt, axis).toRotationMatrix();
         const Eigen::Vector3d g = gravity_in_grasp(r);
         const double bound = moment_bound(g);
-        if (bound > options.max_grasp_moment) continue;
-        const auto q = solve_ik(r * r_f_g.transpose(), start.position, q0, options.joint_margin);
-        if (!q) continue;
-        PlannedPose p;
-        p.q = *q;
-        p.rotation_base_grasp = r;
-        p.gravity = g;
-        p.axis = axis;
-        p.tilt = sign * tilt;
-        p.grasp_moment_bound = bound;
-        if (std::abs(tilt - options.tilt) > 1e-9) {
-          plan.warnings.push_back("tilt about [" + std::to_string(axis.x()) + ", " +
-                                  std::to_string(axis.y()) + ", " + std::to_string(axis.z()) +
-                                  "] reduced to " + std::to_string(tilt * 180.0 / std::numbers::pi) + " deg");
+        if (bound > options.max_grasp_moment) {
+          ok = false;
+          if (limited_by.empty()) limited_by = "the gravity moment bound";
+          break;
         }
-        plan.poses.push_back(p);
-        placed = true;
-        break;
+        const Eigen::Matrix3d r_flange = r * r_f_g.transpose();
+        const auto q = solve_ik(r_flange, grasp_point, q0, ik);
+        if (!q) {
+          ok = false;
+          if (limited_by.empty()) limited_by = "the joint limits";
+          break;
+        }
+        pair[k].q = *q;
+        pair[k].rotation_base_grasp = r;
+        pair[k].gravity = g;
+        pair[k].axis = axis;
+        pair[k].tilt = sign * tilt;
+        pair[k].grasp_moment_bound = bound;
       }
-      if (!placed) {
-        plan.warnings.push_back("no reachable pose within the moment bound for one tilt direction");
+      if (!ok) continue;
+      if (std::abs(tilt - options.tilt) > 1e-9) {
+        plan.warnings.push_back(reduced(axis, tilt, limited_by));
       }
+      plan.poses.push_back(pair[0]);
+      plan.poses.push_back(pair[1]);
+      placed = true;
+      break;
+    }
+    if (!placed) {
+      plan.warnings.push_back(reduced(axis, 0.0, limited_by));
     }
   }
   // Expected conditioning of the 10-unknown LS of mass_com.hpp for this set.

@@ -26,6 +26,13 @@ struct PosePlannerOptions {
   double joint_margin = 5.0 * std::numbers::pi / 180.0;  // rad kept from every joint limit
   double noise_force = 0.05;        // N per sample, for the expected condition number
   double noise_moment = 1e-3;       // N·m per sample
+  // The grasp origin in the flange frame: this point is held near its start position so that the
+  // arm tilts the object in place instead of sweeping it through the workspace. The default is the
+  // WSG 50 with its fingers (about 15 cm along the flange z); configure it for the real tool.
+  Eigen::Vector3d grasp_offset = Eigen::Vector3d(0.0, 0.0, 0.15);
+  double position_tolerance = 0.02;  // m the grasp point may move when holding it exactly is not
+                                     // possible within the joint limits
+  double tilt_step = 2.5 * std::numbers::pi / 180.0;  // rad by which a tilt out of reach is reduced
 };
 
 struct PlannedPose {
@@ -48,8 +55,27 @@ struct PosePlan {
 Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d& rotation_flange_grasp,
                                    const PosePlannerOptions& options = {});
 
-// Joint configuration near `seed` whose flange has rotation `target` (and position
-// `target_position`), by damped least squares; nullopt when it does not converge within the limits.
+struct IkOptions {
+  double joint_margin = 5.0 * std::numbers::pi / 180.0;  // rad kept from every joint limit
+  // The point whose position is held (flange frame) and how far from `target_position` it may end
+  // up when the rotation and the joint limits do not allow it to be held exactly.
+  Eigen::Vector3d point_in_flange = Eigen::Vector3d::Zero();
+  double position_tolerance = 1e-6;  // m
+  int max_iterations = 400;
+};
+
+// Joint configuration near `seed` whose flange has rotation `target_rotation` exactly (to 1e-9
+// rad) and whose point `options.point_in_flange` lies within `options.position_tolerance` of
+// `target_position`, every joint at least `joint_margin` inside its limit. Task-priority damped
+// least squares: the rotation first, the position in its null space, the pull towards `seed` in
+// what is left; a joint that would cross its limit (minus the margin) is held there and the others
+// make up for it. Tries `seed` and then the wrist-only solution (joints 5-7) as starting points.
+// nullopt when no starting point converges.
+std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
+                                    const Eigen::Vector3d& target_position, const JointVector& seed,
+                                    const IkOptions& options);
+
+// The flange origin held exactly: solve_ik with IkOptions{joint_margin}.
 std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
                                     const Eigen::Vector3d& target_position, const JointVector& seed,
                                     double joint_margin);
