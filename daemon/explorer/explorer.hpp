@@ -64,8 +64,10 @@ struct CycleInput {
 };
 
 struct CycleOutput {
-  // The joint position to command this cycle (for the FRI command guard); empty: do not command
-  // (not running, or not commanding).
+  // The joint position to command this cycle (for the FRI command guard). While a run goes on:
+  // its target (the measured position on the cycle that aborts it). After a run: the position it
+  // ended at, held while commanding. Empty before the first run and while waiting for commanding:
+  // the caller keeps the robot where it is.
   std::optional<estimation::JointVector> joint_target;
 };
 
@@ -141,9 +143,12 @@ class Explorer {
   Explorer(const Explorer&) = delete;
   Explorer& operator=(const Explorer&) = delete;
 
-  // Starts a run at the next cycle. Fails while a run is going on and for a bad phase list
-  // (duplicates, pad_calibration combined with other phases, slide/squeeze/rotate without a
-  // contact phase before them).
+  // Starts a run; its clock begins at the next commanding cycle. Fails while a run is going on, for
+  // a bad phase list (empty, duplicates, not beginning with the approach — contact or
+  // pad_calibration — or an approach phase later on), for options that break the limits, and when
+  // the arm's motions cannot be planned. The motions (lift, rotate poses from
+  // estimation::plan_rotate_poses, slide) are planned here, off the cycle, from the joint positions
+  // of the latest cycle: call cycle() on every FRI message, idle or not, so that there is one.
   Status start(const ExploreRequest& request);
   // Ends the running run as aborted with `reason` (socket request, SIGTERM, device faults seen by
   // the daemon): the next cycle holds the measured position, the gripper holds or opens per
@@ -170,6 +175,7 @@ class Explorer {
 
  private:
   struct State;
+  class Cycle;
   ExplorerOptions options_;
   GripperPort& gripper_;
   RunSink& sink_;

@@ -44,6 +44,7 @@ struct ExplorerOptions {
 
   double sample_period = 0.01;  // s between trace samples (100 Hz, as the shared traces)
   double max_run_time = 600.0;  // s; the trace is reserved for this long, a longer run aborts
+  double start_timeout = 5.0;   // s from start() to the first commanding cycle
 
   // contact / pad_calibration approach
   double tare_time = 0.5;           // s of free-air samples averaged for the tare
@@ -67,20 +68,27 @@ struct ExplorerOptions {
   // rotate
   double rotate_grip_force = 8.0;   // N, force-controlled grip
   double grip_settle = 1.0;         // s after the grasp before the arm moves
+  double grip_timeout = 5.0;        // s for a grasp command to complete
   double lift_height = 0.05;        // m the grasp point is lifted (the world carries it above 4 cm)
   double lift_speed = 0.03;         // m/s
-  double pose_settle_speed = 1e-3;  // rad/s, every joint below this: the arm stands still
+  double pose_settle_speed = 5e-3;  // rad/s, every joint below this: the arm stands still
   double pose_settle_time = 0.1;    // s standing still before `settled`
   double pose_hold = 1.0;           // s averaged after `settled`
   double motion_timeout = 10.0;     // s for the arm to reach and settle on a target
   estimation::PosePlannerOptions poses;
-  double slip_rate = 0.5;  // rad/s: relative rotation rate of the fingers' moments that is slip
-  double slip_moment = 0.02;  // N·m: |Mz1 + Mz2| change over the pose's start that is slip
+  // Rotational slip (physics.md §3.1): the moment about the grasp line that the pads can hold is
+  // torsional friction, about torsion_coefficient · grip per finger. A sensed grasp-line moment
+  // (tared, both fingers) at slip_fraction of that capacity for slip_cycles cycles in a row means
+  // the object pivots in the grasp.
+  double torsion_coefficient = 0.004;  // m
+  double slip_fraction = 0.9;
+  int slip_cycles = 3;
+  double pose_tolerance = 2e-3;  // rad, every joint within this of its target before settling
 
   // slide
   double slide_grip_force = 3.0;  // N
   std::vector<double> slide_speeds{0.0025, 0.014};  // m/s, alternating directions along grasp −y
-  double slide_distance = 0.005;  // m per speed (at constant speed, ramps excluded)
+  double slide_time = 2.0;        // s of constant-speed motion per speed
   double slide_hold = 2.0;        // s after each stop
   double slide_settle = 1.0;      // s after setting the light grip before the first motion
 

@@ -1,0 +1,76 @@
+// Full explorations against the in-process world: every phase runs, the safety figures hold, and
+// the estimation of the recorded trace finds the catalog's truth (issue 8's bounds: mass 2 %,
+// stiffness 5 %, μ_s and μ_k within 0.05).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim_harness.hpp"
+
+namespace palpa::daemon::explorer::test {
+namespace {
+
+using estimation::EventKind;
+
+std::size_t count(const std::vector<EventKind>& kinds, EventKind k) {
+  return static_cast<std::size_t>(std::count(kinds.begin(), kinds.end(), k));
+}
+
+TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
+  const auto wc = world_config_for("denkmit_m", 11);
+  ExplorerOptions options = options_for(wc);
+  Harness h(wc, options);
+  h.cycle();  // the explorer needs one FRI state to plan the motions
+  ASSERT_TRUE(h.explorer.start({"denkmit_m", {}}).ok());
+  ASSERT_TRUE(h.run_until_done(200.0)) << "the run did not end";
+  const auto& events = h.explorer.trace().events;
+  ASSERT_EQ(h.sink.status, RunStatus::kCompleted)
+      << (events.back().reason ? *events.back().reason : "") << " in "
+      << (events.back().phase ? estimation::to_string(*events.back().phase) : "-") << " step "
+      << events.back().step.value_or(-1) << " at t " << events.back().t;
+  EXPECT_EQ(h.sink.finished_calls, 1u);
+  const std::vector<Phase> expected{Phase::kContact, Phase::kRotate, Phase::kSqueeze, Phase::kSlide};
+  EXPECT_EQ(h.sink.ended, expected);
+  EXPECT_EQ(h.explorer.progress().completed, expected);
+  EXPECT_DOUBLE_EQ(h.explorer.progress().fraction, 1.0);
+  EXPECT_TRUE(h.sink.fraction_monotonic);
+
+  // Safety figures: no joint target moved faster than the speed limit, the grip stayed below the
+  // configured maximum.
+  EXPECT_LE(h.max_target_step, options.limits.joint_speed_limit * h.period * (1.0 + 1e-9));
+  EXPECT_LE(h.max_grip, options.limits.max_grip_force);
+
+  const estimation::Trace& trace = h.explorer.trace();
+  EXPECT_EQ(trace.samples.size(), h.sink.samples);
+  EXPECT_EQ(trace.events.size(), h.sink.event_kinds.size());
+  EXPECT_EQ(count(h.sink.event_kinds, EventKind::kPhaseStart), 4u);
+  EXPECT_EQ(count(h.sink.event_kinds, EventKind::kPhaseEnd), 4u);
+  EXPECT_EQ(count(h.sink.event_kinds, EventKind::kContact), 1u);
+  EXPECT_EQ(count(h.sink.event_kinds, EventKind::kStop), options.slide_speeds.size());
+  EXPECT_EQ(count(h.sink.event_kinds, EventKind::kAbort), 0u);
+  for (std::size_t i = 1; i < trace.samples.size(); ++i) {
+    ASSERT_GE(trace.samples[i].t, trace.samples[i - 1].t);
+  }
+  // The world carried the object through the rotate phase (weight on the fingers).
+  const estimation::Estimate e = h.explorer.estimate_now();
+  for (const auto& w : e.warnings) std::printf("warning: %s\n", w.c_str());
+  const auto& truth = wc.object;
+  ASSERT_TRUE(e.mass);
+  std::printf("mass %.4f kg (truth %.4f)\n", e.mass->value, truth.mass);
+  EXPECT_NEAR(e.mass->value, truth.mass, 0.02 * truth.mass);
+  ASSERT_TRUE(e.stiffness && e.stiffness->k);
+  std::printf("stiffness %.1f N/m (truth %.1f)\n", *e.stiffness->k, truth.stiffness.k);
+  EXPECT_NEAR(*e.stiffness->k, truth.stiffness.k, 0.05 * truth.stiffness.k);
+  ASSERT_TRUE(e.friction && e.friction->mu_s && e.friction->mu_k);
+  std::printf("mu_s %.3f (truth %.3f), mu_k %.3f (truth %.3f)\n", *e.friction->mu_s, truth.friction.mu_s,
+              *e.friction->mu_k, truth.friction.mu_k);
+  EXPECT_NEAR(*e.friction->mu_s, truth.friction.mu_s, 0.05);
+  EXPECT_NEAR(*e.friction->mu_k, truth.friction.mu_k, 0.05);
+  // The estimate is part of the progress once handed in.
+  ASSERT_TRUE(h.explorer.progress().estimate);
+  EXPECT_DOUBLE_EQ(h.explorer.progress().estimate->mass->value, e.mass->value);
+}
+
+}  // namespace
+}  // namespace palpa::daemon::explorer::test
