@@ -157,43 +157,68 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     }
     const double r_peak = ratio(peak);
     // Stick ramp: the contiguous samples before the peak above ramp_low·peak, fitted by a line in
-    // t; break-away lies uniformly within the next sampling interval.
+    // t. The largest sample is not reliably the last one of the ramp (the ramp rises by little
+    // more than the noise per sample at a slow speed), so the ramp is extended forward while the
+    // samples stay on the line (within 4 residual stds; the drop to the sliding level is far
+    // larger). Break-away lies uniformly within the sampling interval after the ramp's last
+    // sample: μ_s = line(t_last) + slope·dt/2, variance + (slope·dt)²/12.
     std::size_t ramp_begin = peak;
     while (ramp_begin > motion_begin && ratio(ramp_begin - 1) > options.ramp_low * r_peak &&
            ratio(ramp_begin - 1) <= r_peak) {
       --ramp_begin;
     }
-    const std::size_t ramp_n = peak - ramp_begin + 1;
-    const double dt = peak + 1 < st.end ? s[peak + 1].t - s[peak].t : 0.0;
-    if (ramp_n >= 4) {
-      double st_ = 0, sr = 0, stt = 0, str = 0;
-      const double t0 = s[peak].t;
-      for (std::size_t i = ramp_begin; i <= peak; ++i) {
-        const double t = s[i].t - t0;
-        st_ += t;
-        sr += ratio(i);
+    // Running sums (t from the ramp's first sample) so that extending the ramp costs O(1).
+    struct Ramp {
+      double n = 0, st = 0, sr = 0, stt = 0, str = 0, srr = 0;
+      void add(double t, double r) {
+        n += 1;
+        st += t;
+        sr += r;
         stt += t * t;
-        str += t * ratio(i);
+        str += t * r;
+        srr += r * r;
       }
-      const double n = static_cast<double>(ramp_n);
-      const double det = n * stt - st_ * st_;
-      const double slope = (n * str - st_ * sr) / det;
-      const double at_peak = (sr - slope * st_) / n;  // line value at the peak sample
-      double rss = 0.0;
-      for (std::size_t i = ramp_begin; i <= peak; ++i) {
-        rss += std::pow(ratio(i) - (at_peak + slope * (s[i].t - t0)), 2);
+    };
+    struct Line {
+      double at_last = 0.0, slope = 0.0, var_at_last = 0.0, noise_var = 0.0;
+    };
+    auto line_of = [](const Ramp& ramp, double t_last) {
+      Line l;
+      const double det = ramp.n * ramp.stt - ramp.st * ramp.st;
+      l.slope = (ramp.n * ramp.str - ramp.st * ramp.sr) / det;
+      const double a = (ramp.sr - l.slope * ramp.st) / ramp.n;  // line value at t = 0
+      const double rss = ramp.srr - 2.0 * a * ramp.sr - 2.0 * l.slope * ramp.str +
+                         ramp.n * a * a + 2.0 * a * l.slope * ramp.st + l.slope * l.slope * ramp.stt;
+      l.noise_var = std::max(rss, 0.0) / std::max(1.0, ramp.n - 2.0);
+      l.at_last = a + l.slope * t_last;
+      const double mean_t = ramp.st / ramp.n;
+      const double sxx = ramp.stt - ramp.st * mean_t;
+      l.var_at_last = l.noise_var * (1.0 / ramp.n + (t_last - mean_t) * (t_last - mean_t) / sxx);
+      return l;
+    };
+    std::size_t last = peak;
+    if (last - ramp_begin + 1 >= 4) {
+      const double t_first = s[ramp_begin].t;
+      Ramp ramp;
+      for (std::size_t i = ramp_begin; i <= last; ++i) ramp.add(s[i].t - t_first, ratio(i));
+      Line line = line_of(ramp, s[last].t - t_first);
+      while (last + 1 < stop) {
+        const double predicted = line.at_last + line.slope * (s[last + 1].t - s[last].t);
+        if (std::abs(ratio(last + 1) - predicted) > 4.0 * std::sqrt(line.noise_var)) break;
+        ++last;
+        ramp.add(s[last].t - t_first, ratio(last));
+        line = line_of(ramp, s[last].t - t_first);
       }
-      const double noise_var = rss / std::max(1.0, n - 2.0);
-      const double var_at_peak = noise_var * stt / det;  // var of the intercept at t0
-      r.mu_s = at_peak + slope * dt / 2.0;
-      r.mu_s_var = var_at_peak + std::pow(slope * dt, 2) / 12.0;
-    } else if (peak > motion_begin || ramp_n >= 1) {
+      const double dt = last + 1 < st.end ? s[last + 1].t - s[last].t : 0.0;
+      r.mu_s = line.at_last + line.slope * dt / 2.0;
+      r.mu_s_var = line.var_at_last + std::pow(line.slope * dt, 2) / 12.0;
+    } else if (peak > motion_begin || peak - ramp_begin + 1 >= 1) {
       r.mu_s = r_peak;
       r.mu_s_var = std::numeric_limits<double>::infinity();
     }
     // Steady sliding: from slide_skip after the break-away to the stop.
-    std::size_t slide_begin = peak + 1;
-    while (slide_begin < stop && s[slide_begin].t < s[peak].t + options.slide_skip) ++slide_begin;
+    std::size_t slide_begin = last + 1;
+    while (slide_begin < stop && s[slide_begin].t < s[last].t + options.slide_skip) ++slide_begin;
     std::size_t slide_end = slide_begin;
     while (slide_end < stop && moving(slide_end)) ++slide_end;
     r.sliding = mean_of(slide_begin, slide_end, ratio);

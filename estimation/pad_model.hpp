@@ -35,7 +35,9 @@ double pad_compression(const PadEstimate& pad, double force);
 struct PadFitOptions {
   double min_force = 0.05;  // N: steps below are taken as not yet in contact
   // palpa: the free exponent is kept only where it differs from 2 by more than this many stds.
-  double exponent_significance = 3.0;
+  // 4 stds: a quadratic pad is taken for a power law in 1 calibration out of ~16000 (normal
+  // tails); at 3 it was 1 in 370, and the k of a power law is not comparable with a quadratic k.
+  double exponent_significance = 4.0;
 };
 
 struct PadFit {

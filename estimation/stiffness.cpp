@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "estimation/levenberg_marquardt.hpp"
 
@@ -98,6 +99,20 @@ LinearFit fit_linear(const std::vector<Point>& pts) {
 }
 
 }  // namespace
+
+double f_critical_one(double dof, double alpha) {
+  // Two-sided normal quantile: erfc(z/√2) = alpha, by bisection.
+  double lo = 0.0, hi = 40.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::numbers::sqrt2) > alpha ? lo : hi) = mid;
+  }
+  const double z = 0.5 * (lo + hi);
+  const double z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z;
+  const double t = z + (z3 + z) / (4.0 * dof) + (5.0 * z5 + 16.0 * z3 + 3.0 * z) / (96.0 * dof * dof) +
+                   (3.0 * z7 + 19.0 * z5 + 17.0 * z3 - 15.0 * z) / (384.0 * dof * dof * dof);
+  return t * t;
+}
 
 std::optional<double> secant_stiffness(const StiffnessEstimate& e, double force) {
   if (e.model == StiffnessModel::kRigid || !e.k || !e.n || *e.k <= 0.0) {
@@ -196,7 +211,7 @@ Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const Pad
   fit.rss_power = best_cost;
   const double dof_pow = static_cast<double>(pts.size()) - 3.0;
   const double f_stat = (lin.rss - best_cost) / std::max(best_cost / dof_pow, 1e-300);
-  if (f_stat > options.power_f_threshold) {
+  if (f_stat > f_critical_one(dof_pow, options.power_false_alarm)) {
     const double scale = std::max(1.0, best_cost / dof_pow);
     StiffnessEstimate e;
     e.model = StiffnessModel::kPower;

@@ -19,8 +19,16 @@ namespace palpa::estimation {
 struct StiffnessOptions {
   double min_force = 0.05;         // N: steps below are taken as not yet in contact
   double rigid_stiffness = 1e5;    // N/m: a stiffer object (secant at the largest force) is rigid
-  double power_f_threshold = 15.0;  // F statistic above which the power law is the better model
+  // The power law replaces the line only where the F test (one parameter more) rejects the line at
+  // this false-alarm probability: a linear object is then reported as a power law in 1 squeeze of
+  // 10⁴, while a Hertzian one (n = 1.5) gives F in the thousands.
+  double power_false_alarm = 1e-4;
 };
+
+// Critical value of F(1, dof) at upper-tail probability `alpha`: the square of Student's t
+// quantile (two-sided), from the normal quantile by the Cornish–Fisher expansion (within 2 % for
+// dof ≥ 5 and alpha ≥ 1e-6).
+double f_critical_one(double dof, double alpha);
 
 struct StiffnessFit {
   StiffnessEstimate estimate;

@@ -3,3 +3,4 @@ palpa_add_gtest(NAME estimation_unit_test
   LIBS palpa_estimation)
 palpa_add_gtest(NAME estimation_traces_test SOURCES traces_test.cpp LIBS palpa_estimation)
 palpa_add_gtest(NAME estimation_pose_planner_test SOURCES pose_planner_test.cpp LIBS palpa_estimation)
+palpa_add_gtest(NAME estimation_montecarlo_test SOURCES montecarlo_test.cpp LIBS palpa_estimation)
