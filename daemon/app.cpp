@@ -77,6 +77,8 @@ void App::on_reload(std::function<void(const Config&, const Config&)> handler) {
   reload_handlers_.push_back(std::move(handler));
 }
 
+void App::on_start(std::function<Status()> handler) { start_handlers_.push_back(std::move(handler)); }
+
 void App::on_stop(std::function<void()> handler) {
   stop_handlers_.push_back(std::move(handler));
 }
@@ -150,6 +152,12 @@ Status App::start() {
   api_ = std::make_unique<ApiServer>(io_, config_.api, methods_);
   if (auto s = api_->listen(); !s) {
     return s;
+  }
+  for (const auto& handler : start_handlers_) {
+    if (auto s = handler(); !s) {
+      api_->stop();
+      return s;
+    }
   }
   wait_for_signal();
   notifier_.ready(status_line());

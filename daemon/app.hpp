@@ -72,6 +72,9 @@ class App {
 
   // Called after a successful reload with the old and the new configuration.
   void on_reload(std::function<void(const Config& before, const Config& after)> handler);
+  // Called by start() once the socket listens and before READY=1, in order of registration; an
+  // error stops the start (devices that cannot be bound, a store that cannot be opened).
+  void on_start(std::function<Status()> handler);
   // Called once when the daemon stops, before the socket closes, in reverse order of registration.
   void on_stop(std::function<void()> handler);
 
@@ -91,6 +94,7 @@ class App {
   RealtimeReport realtime_;
   std::chrono::steady_clock::time_point started_;
   std::vector<std::function<void(const Config&, const Config&)>> reload_handlers_;
+  std::vector<std::function<Status()>> start_handlers_;
   std::vector<std::function<void()>> stop_handlers_;
   bool stopping_ = false;
 };

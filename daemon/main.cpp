@@ -5,11 +5,13 @@
 
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "daemon/app.hpp"
 #include "daemon/config.hpp"
+#include "daemon/exploration/exploration_service.hpp"
 #include "daemon/logging.hpp"
 
 int main(int argc, char** argv) {
@@ -62,6 +64,15 @@ int main(int argc, char** argv) {
     options.socket = std::filesystem::absolute(socket).lexically_normal();
   }
   App app(std::move(config), options);
+  std::unique_ptr<ExplorationService> service;
+  try {
+    service = std::make_unique<ExplorationService>(app);
+  } catch (const ConfigError& e) {
+    spdlog::critical("{}: {}", config_file, e.what());
+    flush_log();
+    return 1;
+  }
+  app.on_start([&service] { return service->start(); });
   if (auto s = app.start(); !s) {
     spdlog::critical("cannot start: {}", s.error().message);
     app.notifier().stopping("failed: " + s.error().message);

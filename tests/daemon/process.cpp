@@ -1,6 +1,8 @@
 #include "process.hpp"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -13,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -55,15 +58,51 @@ std::string read_file(const fs::path& file) {
   return s.str();
 }
 
+std::uint16_t find_free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t size = sizeof addr;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &size) != 0) {
+    throw std::runtime_error("cannot find a free UDP port");
+  }
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// One port per socket path, so that a test rewriting its configuration keeps the same FRI port.
+std::uint16_t fri_port_for(const fs::path& socket) {
+  static std::map<std::string, std::uint16_t> ports;
+  auto [it, added] = ports.try_emplace(socket.string(), std::uint16_t{0});
+  if (added) {
+    it->second = find_free_udp_port();
+  }
+  return it->second;
+}
+
 std::string test_config(const fs::path& socket, const std::string& api_lines,
                         const std::string& extra) {
-  return "api:\n  socket: " + socket.string() + "\n" + api_lines +
-         "fri:\n  local_address: 127.0.0.1\n  port: 30200\n  send_period_ms: 5\n"
-         "gripper:\n  host: 127.0.0.1\n  port: 11000\n"
-         "fingers:\n"
-         "  - {transport: tcp, host: 127.0.0.1, port: 11001, calibration: {file: f1.net}}\n"
-         "  - {transport: tcp, host: 127.0.0.1, port: 11002, calibration: {file: f2.net}}\n" +
-         extra;
+  // A palpad that runs: real calibration files (the simulator's fingers), an FRI port of its own
+  // (tests run side by side), the store in the test's folder. Devices are absent: they reconnect.
+  const fs::path fingers = fs::path(PALPA_SOURCE_DIR) / "config" / "fingers";
+  const fs::path dir = socket.parent_path();
+  std::string out = "api:\n  socket: " + socket.string() + "\n" + api_lines +
+                    "fri:\n  local_address: 127.0.0.1\n  port: " + std::to_string(fri_port_for(socket)) +
+                    "\n  send_period_ms: 5\n"
+                    "gripper:\n  host: 127.0.0.1\n  port: 11000\n"
+                    "fingers:\n"
+                    "  - {transport: tcp, host: 127.0.0.1, port: 11001, calibration: {model: linear, file: " +
+                    (fingers / "sim1" / "K_sim1.txt").string() +
+                    "}}\n"
+                    "  - {transport: tcp, host: 127.0.0.1, port: 11002, calibration: {model: network, file: " +
+                    (fingers / "sim2" / "NET_FILE.txt").string() + "}}\n" + extra;
+  if (extra.find("store:") == std::string::npos) {
+    out += "store:\n  database: " + (dir / "palpa.db").string() +
+           "\n  capture_dir: " + (dir / "captures").string() + "\n";
+  }
+  return out;
 }
 
 NotifyListener::NotifyListener(fs::path path) : path_(std::move(path)) {

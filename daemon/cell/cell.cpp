@@ -1,0 +1,340 @@
+#include "daemon/cell/cell.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "drivers/fri/stats_json.hpp"
+#include "drivers/tactile/calibration.hpp"
+#include "drivers/tactile/link.hpp"
+
+namespace palpa::daemon {
+
+using nlohmann::json;
+
+namespace {
+
+asio::ip::address parse_address(const std::string& text, const char* key) {
+  error_code ec;
+  auto address = asio::ip::make_address(text, ec);
+  if (ec) {
+    throw ConfigError(std::string(key) + ": not a numeric IP address: \"" + text + "\"");
+  }
+  return address;
+}
+
+fri::Version fri_version(FriFraming framing) {
+  return framing == FriFraming::v2_7 ? fri::Version::k2_7 : fri::Version::k1;
+}
+
+capture::Endpoint endpoint(const std::string& host, std::uint16_t port) {
+  capture::Endpoint e;
+  if (auto a = capture::parse_ipv4(host)) {
+    e.address = *a;
+  }
+  e.port = port;
+  return e;
+}
+
+}  // namespace
+
+fri::ClientConfig fri_client_config(const Config& config) {
+  fri::ClientConfig c;
+  c.local = asio::ip::udp::endpoint(parse_address(config.fri.local_address, "fri.local_address"),
+                                    config.fri.port);
+  if (!config.fri.controller_address.empty()) {
+    c.controller_address = parse_address(config.fri.controller_address, "fri.controller_address");
+  }
+  c.version = fri_version(config.fri.framing);
+  c.guard.max_joint_speed = config.limits.joint_speed_limit;
+  // fri.late_margin_ms is absolute; the session counts lateness as a fraction of the send period.
+  c.late_margin = config.fri.late_margin_ms / static_cast<double>(config.fri.send_period_ms);
+  const auto& r = config.tool.R_f_g;
+  c.rotation_flange_grasp << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+  return c;
+}
+
+wsg50::SessionConfig gripper_session_config(const Config& config) {
+  const GripperConfig& g = config.gripper;
+  wsg50::SessionConfig c;
+  switch (g.transport) {
+    case GripperTransport::tcp:
+      c.transport = transport::TcpOptions{g.host, g.port, true};
+      break;
+    case GripperTransport::udp: {
+      transport::UdpOptions u;
+      u.host = g.host;
+      u.port = g.port;
+      u.local_port = g.local_port;
+      c.transport = u;
+      break;
+    }
+    case GripperTransport::serial: {
+      transport::SerialOptions s;
+      s.device = g.device;
+      s.baud = g.baud;
+      c.transport = s;
+      break;
+    }
+    case GripperTransport::can: {
+      transport::CanOptions can;
+      can.interface = g.can.interface;
+      can.ids.tx = g.can.tx_id;
+      can.ids.rx = g.can.rx_id;
+      c.transport = can;
+      break;
+    }
+  }
+  c.request_timeout = std::chrono::milliseconds(g.timeout_ms);
+  c.update_period_ms = static_cast<std::uint16_t>(g.auto_update_period_ms);
+  // Fingers carried in the gripper's 0xB0 script response are polled by the gripper session.
+  for (std::size_t i = 0; i < config.fingers.size(); ++i) {
+    if (config.fingers[i].transport == FingerTransport::wsg_script) {
+      c.script_poll_period_ms = 2;
+      c.tactile_finger = config.fingers[i].script_finger;
+    }
+  }
+  return c;
+}
+
+std::shared_ptr<const tactile::Calibration> load_finger_calibration(const FingerConfig& finger,
+                                                                    std::size_t index) {
+  const auto format = finger.calibration_model == CalibrationModel::linear
+                          ? tactile::CalibrationFormat::kLinear
+                          : tactile::CalibrationFormat::kNetwork;
+  auto calibration = tactile::load_calibration(finger.calibration_file.string(), format);
+  if (!calibration) {
+    throw ConfigError("fingers[" + std::to_string(index) + "].calibration.file: " +
+                      calibration.error().message);
+  }
+  return std::shared_ptr<const tactile::Calibration>(std::move(*calibration));
+}
+
+std::vector<capture::DeviceLink> capture_links(const Config& config) {
+  std::vector<capture::DeviceLink> links;
+  capture::DeviceLink fri_link;
+  fri_link.device = capture::Device::kFri;
+  fri_link.link = capture::Link::kUdp;
+  fri_link.local = endpoint(config.fri.local_address, config.fri.port);
+  // The controller sends from the client's own port number (protocols.md §3.1).
+  fri_link.remote = endpoint(config.fri.controller_address, config.fri.port);
+  links.push_back(fri_link);
+  if (config.gripper.transport == GripperTransport::tcp ||
+      config.gripper.transport == GripperTransport::udp) {
+    capture::DeviceLink g;
+    g.device = capture::Device::kWsg50;
+    g.link = config.gripper.transport == GripperTransport::tcp ? capture::Link::kTcp
+                                                                : capture::Link::kUdp;
+    g.local = endpoint("127.0.0.1", config.gripper.transport == GripperTransport::udp
+                                        ? config.gripper.local_port
+                                        : std::uint16_t{0});
+    g.remote = endpoint(config.gripper.host, config.gripper.port);
+    links.push_back(g);
+  }
+  for (std::size_t i = 0; i < config.fingers.size(); ++i) {
+    const FingerConfig& f = config.fingers[i];
+    if (f.transport == FingerTransport::tcp) {
+      capture::DeviceLink l;
+      l.device = i == 0 ? capture::Device::kFinger1 : capture::Device::kFinger2;
+      l.link = capture::Link::kTcp;
+      l.local = endpoint("127.0.0.1", 0);
+      l.remote = endpoint(f.host, f.port);
+      links.push_back(l);
+    }
+  }
+  return links;
+}
+
+Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
+    : io_(io), config_(config) {
+  steady_to_system_ = std::chrono::system_clock::now().time_since_epoch() -
+                      std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                          std::chrono::steady_clock::now().time_since_epoch());
+  try {
+    arm_ = std::make_unique<fri::ClientSession>(io_, fri_client_config(config_), hook);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string("fri: ") + e.what());
+  }
+  gripper_ = std::make_unique<wsg50::Session>(io_, gripper_session_config(config_));
+  gripper_->set_tap([this](transport::Direction d, std::span<const std::uint8_t> bytes,
+                           transport::Clock::time_point when) {
+    record(capture::Device::kWsg50,
+           d == transport::Direction::kSent ? capture::Direction::kToDevice
+                                            : capture::Direction::kFromDevice,
+           when, bytes);
+  });
+
+  for (std::size_t i = 0; i < fingers_.size(); ++i) {
+    const FingerConfig& f = config_.fingers[i];
+    tactile::FingerOptions options;
+    options.name = f.name;
+    options.fault_after = std::chrono::milliseconds(f.fault_time_ms);
+    fingers_[i] = tactile::TactileFinger::create(io_, load_finger_calibration(f, i), options);
+    const auto device = i == 0 ? capture::Device::kFinger1 : capture::Device::kFinger2;
+    std::unique_ptr<tactile::FingerLink> link;
+    switch (f.transport) {
+      case FingerTransport::serial: {
+        transport::SerialLineOptions s;
+        s.device = f.device;
+        s.baud = f.baud;
+        link = std::make_unique<tactile::SerialFingerLink>(io_, s);
+        break;
+      }
+      case FingerTransport::tcp:
+        link = std::make_unique<tactile::TcpFingerLink>(io_, f.host, f.port);
+        break;
+      case FingerTransport::wsg_script:
+        break;
+    }
+    if (link) {
+      tactile::LockstepOptions lockstep;
+      lockstep.frame_deadline = std::chrono::milliseconds(f.timeout_ms);
+      lockstep_[i] = tactile::LockstepSession::create(io_, fingers_[i], std::move(link), lockstep);
+      lockstep_[i]->set_tap([this, device](tactile::TapDirection d,
+                                           std::span<const std::uint8_t> bytes,
+                                           tactile::Clock::time_point when) {
+        record(device,
+               d == tactile::TapDirection::kToFinger ? capture::Direction::kToDevice
+                                                     : capture::Direction::kFromDevice,
+               when, bytes);
+      });
+    }
+  }
+  // Fingers on the gripper's finger ports arrive inside its 0xB0 responses (protocols.md §1.8).
+  gripper_->on_tactile([this](int port, std::span<const std::uint8_t, wsg50::kTactileFrameSize> frame,
+                              wsg50::Timestamp received) {
+    for (std::size_t i = 0; i < fingers_.size(); ++i) {
+      if (config_.fingers[i].transport == FingerTransport::wsg_script &&
+          config_.fingers[i].script_finger == port) {
+        fingers_[i]->accept_frame(frame, received);
+      }
+    }
+  });
+}
+
+Cell::~Cell() { stop(); }
+
+const std::string& Cell::finger_name(std::size_t index) const { return config_.fingers[index].name; }
+
+Status Cell::start() {
+  if (started_) {
+    return {};
+  }
+  try {
+    arm_->start();
+  } catch (const boost::system::system_error& e) {
+    return fail("fri: cannot bind " + config_.fri.local_address + ":" +
+                std::to_string(config_.fri.port) + ": " + e.code().message());
+  }
+  gripper_->start();
+  for (std::size_t i = 0; i < fingers_.size(); ++i) {
+    if (lockstep_[i]) {
+      lockstep_[i]->start();
+    } else {
+      fingers_[i]->start();
+    }
+  }
+  started_ = true;
+  spdlog::info("cell: FRI on {}:{}, gripper {}, fingers {} and {}", config_.fri.local_address,
+               config_.fri.port, config_.gripper.host, config_.fingers[0].name,
+               config_.fingers[1].name);
+  return {};
+}
+
+void Cell::stop() {
+  if (!started_) {
+    return;
+  }
+  started_ = false;
+  set_recorder(nullptr);
+  arm_->stop();
+  for (std::size_t i = 0; i < fingers_.size(); ++i) {
+    if (lockstep_[i]) {
+      lockstep_[i]->stop();
+    } else {
+      fingers_[i]->stop();
+    }
+  }
+  gripper_->shutdown();
+}
+
+void Cell::record(capture::Device device, capture::Direction direction,
+                  std::chrono::steady_clock::time_point when,
+                  std::span<const std::uint8_t> bytes) noexcept {
+  capture::Recorder* recorder = recorder_.load(std::memory_order_acquire);
+  if (recorder == nullptr) {
+    return;
+  }
+  const auto wall = std::chrono::duration_cast<std::chrono::nanoseconds>(when.time_since_epoch() +
+                                                                          steady_to_system_);
+  recorder->record(device, direction, capture::Timestamp(wall), bytes);
+}
+
+json Cell::arm_status() const {
+  const auto& s = arm_->stats();
+  json j = fri::to_json(s);
+  const char* state = "waiting";
+  switch (s.session_state) {
+    case fri::SessionState::kIdle:
+      state = s.datagrams == 0 ? "waiting" : "idle";
+      break;
+    case fri::SessionState::kMonitoringWait:
+    case fri::SessionState::kMonitoringReady:
+      state = "monitoring";
+      break;
+    case fri::SessionState::kCommandingWait:
+    case fri::SessionState::kCommandingActive:
+      state = "commanding";
+      break;
+  }
+  j["state"] = state;
+  j["local"] = config_.fri.local_address + ":" + std::to_string(config_.fri.port);
+  if (arm_->guard().stopped()) {
+    j["guard_stop"] = fri::to_string(arm_->guard().stop_reason());
+  }
+  return j;
+}
+
+json Cell::gripper_status() const {
+  const wsg50::GripperState& s = gripper_->state();
+  json j = {{"state", std::string(wsg50::connection_state_name(s.connection))},
+            {"connects", s.connects},
+            {"fast_stop", s.fast_stop}};
+  if (s.width.sequence > 0) {
+    j["width"] = s.width.value;
+  }
+  if (s.force.sequence > 0) {
+    j["force"] = s.force.value;
+  }
+  if (s.speed.sequence > 0) {
+    j["speed"] = s.speed.value;
+  }
+  if (!s.last_fault.empty()) {
+    j["last_fault"] = s.last_fault;
+  }
+  return j;
+}
+
+json Cell::finger_status(std::size_t index) const {
+  const tactile::TactileFinger& f = *fingers_[index];
+  const tactile::FingerStats& s = f.stats();
+  json j = {{"state", tactile::to_string(f.state())},
+            {"transport", std::string(to_string(config_.fingers[index].transport))},
+            {"rate", s.rate},
+            {"frames", s.frames},
+            {"timeouts", s.timeouts},
+            {"bad_frames", s.bad_frames},
+            {"glitches", s.glitches},
+            {"faults", s.faults}};
+  if (lockstep_[index]) {
+    j["link"] = lockstep_[index]->link().describe();
+  }
+  if (!f.fault_reason().empty()) {
+    j["fault"] = f.fault_reason();
+  }
+  if (f.latest().valid) {
+    const auto& w = f.latest().sample.wrench;
+    j["wrench"] = {w[0], w[1], w[2], w[3], w[4], w[5]};
+  }
+  return j;
+}
+
+}  // namespace palpa::daemon

@@ -1,0 +1,86 @@
+// The cell as palpad drives it: the FRI client session (the clock), the WSG 50 session and both
+// fingertip sensors, built from the configuration and run on the one io_context. A device that is
+// absent or fails keeps reconnecting and shows its state in `status`; it never stops the daemon.
+//
+// Every byte each device exchanges can be handed to a capture recorder (set_recorder), from the
+// sessions' taps, on their own thread, without allocating.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "daemon/capture/recorder.hpp"
+#include "daemon/config.hpp"
+#include "drivers/fri/client_session.hpp"
+#include "drivers/tactile/finger.hpp"
+#include "drivers/tactile/lockstep_session.hpp"
+#include "drivers/wsg50/session.hpp"
+#include "palpa/asio.hpp"
+
+namespace palpa::daemon {
+
+// The pieces of the configuration the device sessions are made from (pure, tested without sockets).
+// Each throws ConfigError naming the key when the configuration cannot be turned into a session
+// (e.g. a host name where an address is needed, a calibration file that does not load).
+fri::ClientConfig fri_client_config(const Config& config);
+wsg50::SessionConfig gripper_session_config(const Config& config);
+std::shared_ptr<const tactile::Calibration> load_finger_calibration(const FingerConfig& finger,
+                                                                    std::size_t index);
+// Where each device's bytes go in a capture (docs/capture.md).
+std::vector<capture::DeviceLink> capture_links(const Config& config);
+
+class Cell {
+ public:
+  // Builds every session from the configuration; throws ConfigError (start-up only).
+  Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook);
+  ~Cell();
+  Cell(const Cell&) = delete;
+  Cell& operator=(const Cell&) = delete;
+
+  // Binds the FRI socket (an error: the port is taken) and starts every session connecting.
+  Status start();
+  // Closes every session; the pending handlers run on the io_context afterwards.
+  void stop();
+
+  fri::ClientSession& arm() { return *arm_; }
+  const fri::ClientSession& arm() const { return *arm_; }
+  wsg50::Session& gripper() { return *gripper_; }
+  const wsg50::Session& gripper() const { return *gripper_; }
+  tactile::TactileFinger& finger(std::size_t index) { return *fingers_[index]; }
+  const tactile::TactileFinger& finger(std::size_t index) const { return *fingers_[index]; }
+  const std::string& finger_name(std::size_t index) const;
+
+  // Every exchange from now on also goes to this recorder (null: none). The recorder must outlive
+  // its use: set_recorder(nullptr) before closing it.
+  void set_recorder(capture::Recorder* recorder) noexcept { recorder_.store(recorder); }
+
+  // Device sections of `status` (off the cycle path).
+  nlohmann::json arm_status() const;
+  nlohmann::json gripper_status() const;
+  nlohmann::json finger_status(std::size_t index) const;
+
+ private:
+  void record(capture::Device device, capture::Direction direction,
+              std::chrono::steady_clock::time_point when,
+              std::span<const std::uint8_t> bytes) noexcept;
+
+  asio::io_context& io_;
+  Config config_;
+  std::unique_ptr<fri::ClientSession> arm_;
+  std::unique_ptr<wsg50::Session> gripper_;
+  std::array<std::shared_ptr<tactile::TactileFinger>, 2> fingers_;
+  std::array<std::shared_ptr<tactile::LockstepSession>, 2> lockstep_;  // null for wsg_script fingers
+  std::atomic<capture::Recorder*> recorder_{nullptr};
+  // steady_clock → system_clock for capture timestamps, fixed at construction.
+  std::chrono::system_clock::duration steady_to_system_{};
+  bool started_ = false;
+};
+
+}  // namespace palpa::daemon

@@ -1,0 +1,686 @@
+#include "daemon/exploration/exploration_service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstring>
+#include <sstream>
+
+#include "estimation/estimate_json.hpp"
+
+namespace palpa::daemon {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr std::array<estimation::Phase, 5> kPhases{
+    estimation::Phase::kPadCalibration, estimation::Phase::kContact, estimation::Phase::kRotate,
+    estimation::Phase::kSqueeze, estimation::Phase::kSlide};
+
+std::optional<estimation::Phase> phase_from_name(const std::string& name) {
+  for (auto p : kPhases) {
+    if (name == estimation::to_string(p)) {
+      return p;
+    }
+  }
+  return std::nullopt;
+}
+
+int quality_rank(fri::Quality q) { return static_cast<int>(q); }
+int quality_rank(FriQuality q) { return static_cast<int>(q); }
+
+store::RunStatus store_status(explorer::RunStatus s) {
+  return s == explorer::RunStatus::kCompleted ? store::RunStatus::kFinished
+                                               : store::RunStatus::kAborted;
+}
+
+}  // namespace
+
+json run_result_json(const store::RunInfo& run, const json& estimate) {
+  json out = estimate.is_object() ? estimate : json::object();
+  out["trace"] = "run " + std::to_string(run.id);
+  out["run_id"] = run.id;
+  out["label"] = run.label ? json(*run.label) : json(nullptr);
+  out["status"] = store::to_string(run.status);
+  out["reason"] = run.reason ? json(*run.reason) : json(nullptr);
+  out["capture"] = run.capture_path.empty() ? json(nullptr) : json(run.capture_path);
+  out["started"] = run.started;
+  out["ended"] = run.ended ? json(*run.ended) : json(nullptr);
+  for (const char* key : {"mass", "com", "pad", "stiffness", "friction"}) {
+    if (!out.contains(key)) {
+      out[key] = nullptr;
+    }
+  }
+  if (!out.contains("warnings")) {
+    out["warnings"] = json::array();
+  }
+  return out;
+}
+
+Result<explorer::ExploreRequest, RpcError> parse_explore_params(const json& params) {
+  explorer::ExploreRequest request;
+  if (params.is_null()) {
+    return request;
+  }
+  if (!params.is_object()) {
+    return fail(invalid_params("explore: params must be an object"));
+  }
+  for (const auto& [key, value] : params.items()) {
+    if (key == "label") {
+      if (!value.is_string() || value.get<std::string>().empty()) {
+        return fail(invalid_params("explore: label must be a non-empty string"));
+      }
+      request.label = value.get<std::string>();
+    } else if (key == "phases") {
+      if (!value.is_array()) {
+        return fail(invalid_params("explore: phases must be an array of phase names"));
+      }
+      for (const auto& p : value) {
+        auto phase = p.is_string() ? phase_from_name(p.get<std::string>()) : std::nullopt;
+        if (!phase) {
+          return fail(invalid_params(
+              "explore: phases: unknown phase " + p.dump() +
+              " (pad_calibration, contact, rotate, squeeze, slide)"));
+        }
+        request.phases.push_back(*phase);
+      }
+    } else {
+      return fail(invalid_params("explore: unknown parameter \"" + key + "\""));
+    }
+  }
+  return request;
+}
+
+ExplorationService::ExplorationService(App& app)
+    : app_(app),
+      config_(app.config()),
+      options_(explorer::options_from_config(app.config())),
+      stream_watch_(app.io()) {
+  finished_reason_.reserve(256);
+  explorer_ = std::make_unique<explorer::Explorer>(options_, *this, *this);
+  cell_ = std::make_unique<Cell>(app_.io(), config_, *this);
+  register_methods();
+  worker_ = std::thread([this] { worker_loop(); });
+}
+
+ExplorationService::~ExplorationService() {
+  {
+    std::lock_guard lock(jobs_mutex_);
+    worker_stop_ = true;
+  }
+  jobs_cv_.notify_all();
+  if (worker_.joinable()) {
+    worker_.join();
+  }
+}
+
+Status ExplorationService::start() {
+  std::error_code ec;
+  std::filesystem::create_directories(config_.store.database.parent_path(), ec);
+  auto store = store::Store::open(config_.store.database);
+  if (!store) {
+    return fail("store: " + config_.store.database.string() + ": " + store.error().message);
+  }
+  store_ = std::move(*store);
+  if (config_.store.capture) {
+    std::filesystem::create_directories(config_.store.capture_dir, ec);
+    if (ec) {
+      return fail("store.capture_dir: " + config_.store.capture_dir.string() + ": " + ec.message());
+    }
+  }
+  if (auto s = cell_->start(); !s) {
+    return s;
+  }
+  watch_stream();
+  app_.on_stop([this] { stop("daemon stopping"); });
+  return {};
+}
+
+void ExplorationService::stop(const std::string& reason) {
+  if (explorer_->running() || run_id_) {
+    explorer_->abort(reason);
+    end_run(explorer::RunStatus::kAborted, reason);
+  }
+  error_code ec;
+  stream_watch_.cancel();
+  // Wait for the run's end to be written before the devices and the loop go.
+  post_job([] {});
+  {
+    std::unique_lock lock(jobs_mutex_);
+    jobs_cv_.wait_for(lock, std::chrono::seconds(10), [this] { return jobs_.empty(); });
+  }
+  cell_->stop();
+}
+
+// ---- the cycle -----------------------------------------------------------------------------------
+
+std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotState& state) noexcept {
+  ++cycles_;
+  const double dt = state.sample_time > 0.0 ? state.sample_time
+                                            : 1e-3 * static_cast<double>(config_.fri.send_period_ms);
+  clock_ += dt;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const tactile::FingerReading& r = cell_->finger(i).latest();
+    if (r.sample.seq != finger_seq_[i]) {
+      finger_seq_[i] = r.sample.seq;
+      finger_seen_[i] = clock_;
+    }
+  }
+  if (!explorer_->running()) {
+    return std::nullopt;
+  }
+  explorer::CycleInput in;
+  in.t = clock_;
+  in.dt = dt;
+  if (state.message.measured_joint_position) {
+    const auto& q = *state.message.measured_joint_position;
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      in.q[static_cast<Eigen::Index>(j)] = q[j];
+    }
+  }
+  in.rotation_base_grasp = state.grasp_rotation.value_or(Eigen::Matrix3d::Identity());
+  in.commanding = state.session_state == fri::SessionState::kCommandingActive &&
+                  state.message.measured_joint_position.has_value() &&
+                  quality_rank(state.quality) >= quality_rank(config_.fri.min_quality);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const tactile::FingerReading& r = cell_->finger(i).latest();
+    in.fingers[i].wrench = r.sample.wrench;
+    in.fingers[i].ok = r.valid;
+    in.fingers[i].age = clock_ - finger_seen_[i];
+  }
+  const wsg50::GripperState& g = cell_->gripper().state();
+  in.gripper.width = g.width.value;
+  in.gripper.force = g.force.value;
+  in.gripper.speed = g.speed.value;
+  in.gripper.connected = g.connection == wsg50::ConnectionState::kConnected;
+  in.gripper.fault = g.fast_stop || g.connection == wsg50::ConnectionState::kFaulted;
+  in.gripper.busy = gripper_busy_ > 0;
+  const explorer::CycleOutput out = explorer_->cycle(in);
+  if (!out.joint_target) {
+    return std::nullopt;
+  }
+  fri::JointArray target{};
+  for (std::size_t j = 0; j < target.size(); ++j) {
+    target[j] = (*out.joint_target)[static_cast<Eigen::Index>(j)];
+  }
+  return target;
+}
+
+void ExplorationService::wake() noexcept {
+  if (wake_posted_) {
+    return;
+  }
+  wake_posted_ = true;
+  asio::post(app_.io(), WakeHandler{this});
+}
+
+void ExplorationService::command(const explorer::GripperCommand& command) noexcept {
+  if (gripper_queued_ < gripper_queue_.size()) {
+    gripper_queue_[gripper_queued_++] = command;
+  } else {
+    ++gripper_dropped_;
+  }
+  wake();
+}
+
+void ExplorationService::sample(const estimation::Sample& sample) noexcept {
+  if (run_id_ && !store_->append_sample(*run_id_, sample)) {
+    ++store_dropped_;
+  }
+}
+
+void ExplorationService::event(const estimation::Event& event) noexcept {
+  if (run_id_ && !store_->append_event(*run_id_, event)) {
+    ++store_dropped_;
+  }
+  if (event.phase && phase_noted_ < phase_notes_.size() &&
+      (event.kind == estimation::EventKind::kPhaseStart ||
+       event.kind == estimation::EventKind::kPhaseEnd ||
+       event.kind == estimation::EventKind::kAbort)) {
+    PhaseNote& note = phase_notes_[phase_noted_++];
+    note.kind = event.kind;
+    note.phase = *event.phase;
+    note.reason.fill('\0');
+    if (event.reason) {
+      std::memcpy(note.reason.data(), event.reason->data(),
+                  std::min(event.reason->size(), note.reason.size() - 1));
+    }
+    wake();
+  }
+}
+
+void ExplorationService::progress(const explorer::Progress&) noexcept {
+  progress_dirty_ = true;
+  wake();
+}
+
+void ExplorationService::phase_ended(estimation::Phase) noexcept {
+  phase_end_pending_ = true;
+  wake();
+}
+
+void ExplorationService::finished(const explorer::RunOutcome& outcome) noexcept {
+  finished_pending_ = true;
+  finished_status_ = outcome.status;
+  finished_reason_.assign(outcome.reason.data(),
+                          std::min(outcome.reason.size(), finished_reason_.capacity()));
+  wake();
+}
+
+// ---- off the cycle -------------------------------------------------------------------------------
+
+void ExplorationService::on_wake() {
+  wake_posted_ = false;
+  for (std::size_t i = 0; i < gripper_queued_; ++i) {
+    run_gripper_command(gripper_queue_[i]);
+  }
+  gripper_queued_ = 0;
+  for (std::size_t i = 0; i < phase_noted_; ++i) {
+    const PhaseNote& note = phase_notes_[i];
+    json params = {{"run_id", run_id_ ? json(*run_id_) : json(nullptr)},
+                   {"event", estimation::to_string(note.kind)},
+                   {"phase", estimation::to_string(note.phase)}};
+    if (note.reason[0] != '\0') {
+      params["reason"] = std::string(note.reason.data());
+    }
+    spdlog::info("run {}: {} {}{}", run_id_.value_or(0), estimation::to_string(note.kind),
+                 estimation::to_string(note.phase),
+                 note.reason[0] != '\0' ? std::string(": ") + note.reason.data() : std::string());
+    publish("phase", params);
+  }
+  phase_noted_ = 0;
+  if (progress_dirty_) {
+    progress_dirty_ = false;
+    publish("progress", progress_json());
+    app_.refresh_status();
+  }
+  if (phase_end_pending_ && run_id_) {
+    phase_end_pending_ = false;
+    estimate_in_background(*run_id_, false, store::RunStatus::kRunning, std::nullopt);
+  }
+  if (finished_pending_) {
+    finished_pending_ = false;
+    end_run(finished_status_, finished_reason_);
+  }
+}
+
+void ExplorationService::run_gripper_command(const explorer::GripperCommand& c) {
+  wsg50::Session& g = cell_->gripper();
+  ++gripper_busy_;
+  auto done = [this, id = c.id](wsg50::GripperResult<void> r) {
+    --gripper_busy_;
+    explorer_->on_gripper_done(id, static_cast<bool>(r), r ? std::string() : r.error().describe());
+  };
+  switch (c.kind) {
+    case explorer::GripperCommandKind::kMove:
+      g.move(c.width, c.speed, done);
+      break;
+    case explorer::GripperCommandKind::kGrasp:
+      g.grasp(c.width, c.speed, c.force > 0.0 ? std::optional<double>(c.force) : std::nullopt, done);
+      break;
+    case explorer::GripperCommandKind::kRelease:
+      g.release(c.width, c.speed, done);
+      break;
+    case explorer::GripperCommandKind::kStop:
+      g.stop(done);
+      break;
+    case explorer::GripperCommandKind::kSetForceLimit:
+      g.set_force_limit(c.force, done);
+      break;
+  }
+}
+
+void ExplorationService::watch_stream() {
+  stream_watch_.expires_after(std::chrono::milliseconds(config_.fri.timeout_ms));
+  stream_watch_.async_wait([this](error_code ec) {
+    if (ec) {
+      return;
+    }
+    const bool silent = cycles_ == cycles_at_last_watch_;
+    cycles_at_last_watch_ = cycles_;
+    if (silent && explorer_->running() && run_id_ && !ending_) {
+      // No monitoring message, hence no cycle: the explorer cannot see it, so the service ends the
+      // run (the controller stops the arm itself when its client goes quiet, protocols.md §3.7).
+      const std::string reason = "FRI stream lost: no monitoring message for " +
+                                 std::to_string(config_.fri.timeout_ms) + " ms";
+      explorer_->abort(reason);
+      end_run(explorer::RunStatus::kAborted, reason);
+    }
+    watch_stream();
+  });
+}
+
+void ExplorationService::start_run(const explorer::ExploreRequest& request, Responder respond) {
+  if (explorer_->running() || run_id_) {
+    respond(fail(operation_failed("an exploration is already running (run " +
+                                  std::to_string(run_id_.value_or(0)) + "); palpactl abort stops it")));
+    return;
+  }
+  if (auto s = explorer_->start(request); !s) {
+    respond(fail(operation_failed("explore: " + s.error().message)));
+    return;
+  }
+  store::RunStart start;
+  start.label = request.label;
+  start.configuration = to_yaml(config_);
+  start.header = explorer_->trace().header;
+  start.header.source = std::string("palpad ") + PALPA_VERSION;
+  auto id = store_->begin_run(start);
+  if (!id) {
+    explorer_->abort("store: " + id.error().message);
+    respond(fail(operation_failed("explore: store: " + id.error().message)));
+    return;
+  }
+  run_id_ = *id;
+  ending_ = false;
+  capture_path_.clear();
+  if (config_.store.capture) {
+    capture::RecorderOptions ro;
+    ro.path = config_.store.capture_dir / ("run-" + std::to_string(*id) + ".pcapng");
+    ro.max_bytes = config_.store.capture_max_bytes;
+    ro.links = capture_links(config_);
+    auto recorder = capture::Recorder::open(ro);
+    if (recorder) {
+      recorder_ = std::move(*recorder);
+      capture_path_ = ro.path.string();
+      cell_->set_recorder(recorder_.get());
+    } else {
+      // The run goes on without its capture: the samples are what matters; say so.
+      spdlog::error("run {}: capture {}: {}", *id, ro.path.string(), recorder.error().message);
+    }
+  }
+  waiting_.push_back(std::move(respond));
+  spdlog::info("run {}: exploring{}{}", *id, request.label ? " " + *request.label : std::string(),
+               capture_path_.empty() ? std::string() : ", capture " + capture_path_);
+  publish("run", json{{"run_id", *id}, {"status", "running"}, {"capture", capture_path_}});
+  app_.refresh_status();
+}
+
+void ExplorationService::end_run(explorer::RunStatus status, std::string reason) {
+  if (!run_id_ || ending_) {
+    return;
+  }
+  ending_ = true;
+  cell_->set_recorder(nullptr);
+  if (status == explorer::RunStatus::kAborted) {
+    spdlog::warn("run {}: aborted: {}", *run_id_, reason);
+  } else {
+    spdlog::info("run {}: finished", *run_id_);
+  }
+  estimate_in_background(*run_id_, true, store_status(status),
+                         status == explorer::RunStatus::kAborted
+                             ? std::optional<std::string>(std::move(reason))
+                             : std::nullopt);
+}
+
+void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_estimate,
+                                                store::RunStatus status,
+                                                std::optional<std::string> reason) {
+  // The completed part of the run, copied here (off the cycle; the arm holds still between
+  // phases), estimated on the worker.
+  auto trace = std::make_shared<estimation::Trace>(explorer_->completed_trace());
+  auto recorder = final_estimate ? std::shared_ptr<capture::Recorder>(std::move(recorder_))
+                                 : std::shared_ptr<capture::Recorder>();
+  post_job([this, run_id, final_estimate, status, reason, trace, recorder] {
+    const estimation::Estimate e =
+        explorer::Explorer::estimate(*trace, options_, "run " + std::to_string(run_id));
+    json estimate = estimation::to_json(e);
+    std::string capture_note;
+    if (recorder) {
+      if (auto s = recorder->close(); !s) {
+        capture_note = "capture: " + s.error().message;
+      }
+      const auto st = recorder->stats();
+      if (st.dropped_queue_full + st.dropped_size_limit + st.dropped_write_error > 0) {
+        capture_note += (capture_note.empty() ? "" : "; ") + std::string("capture incomplete: ") +
+                        std::to_string(st.dropped_queue_full) + " queue full, " +
+                        std::to_string(st.dropped_size_limit) + " over the size limit, " +
+                        std::to_string(st.dropped_write_error) + " write errors";
+      }
+    }
+    if (!capture_note.empty()) {
+      estimate["warnings"].push_back(capture_note);
+    }
+    Status finished;
+    if (final_estimate) {
+      finished = store_->finish_run(run_id, status, reason, estimate.dump());
+    }
+    asio::post(app_.io(), [this, run_id, final_estimate, e, estimate, finished] {
+      explorer_->set_estimate(e);
+      if (!final_estimate) {
+        publish("progress", progress_json());
+        return;
+      }
+      json result;
+      auto info = store_->get_run(run_id);
+      if (info) {
+        result = run_result_json(*info, estimate);
+      } else {
+        result = estimate;
+        result["run_id"] = run_id;
+      }
+      if (!finished) {
+        result["warnings"].push_back("store: " + finished.error().message);
+        spdlog::error("run {}: store: {}", run_id, finished.error().message);
+      }
+      last_result_ = result;
+      for (auto& respond : waiting_) {
+        respond(result);
+      }
+      waiting_.clear();
+      publish("run", json{{"run_id", run_id},
+                          {"status", result.value("status", std::string())},
+                          {"reason", result.value("reason", json())}});
+      run_id_.reset();
+      ending_ = false;
+      app_.refresh_status();
+    });
+  });
+}
+
+void ExplorationService::publish(const std::string& method, const json& params) {
+  subscribers_.erase(std::remove_if(subscribers_.begin(), subscribers_.end(),
+                                    [&](const std::weak_ptr<RpcPeer>& w) {
+                                      auto peer = w.lock();
+                                      return !peer || !peer->connected() ||
+                                             !peer->notify(method, params);
+                                    }),
+                     subscribers_.end());
+}
+
+json ExplorationService::progress_json() const {
+  const explorer::Progress p = explorer_->progress();
+  json j = {{"run_id", run_id_ ? json(*run_id_) : json(nullptr)},
+            {"running", p.running},
+            {"phase", p.phase ? json(estimation::to_string(*p.phase)) : json(nullptr)},
+            {"step", p.step},
+            {"fraction", p.fraction},
+            {"phase_index", p.phase_index},
+            {"phase_count", p.phase_count}};
+  json done = json::array();
+  for (auto ph : p.completed) {
+    done.push_back(estimation::to_string(ph));
+  }
+  j["completed"] = done;
+  if (p.estimate) {
+    j["estimate"] = estimation::to_json(*p.estimate);
+  }
+  return j;
+}
+
+json ExplorationService::explorer_status() const {
+  json j = progress_json();
+  j["store"] = {{"database", config_.store.database.string()},
+                {"dropped", store_dropped_},
+                {"gripper_commands_dropped", gripper_dropped_}};
+  if (store_) {
+    const auto s = store_->stats();
+    j["store"]["written"] = s.written;
+    j["store"]["write_errors"] = s.write_errors;
+  }
+  if (recorder_) {
+    const auto s = recorder_->stats();
+    j["capture"] = {{"path", capture_path_},
+                    {"packets", s.packets_written},
+                    {"bytes", s.bytes_written},
+                    {"dropped", s.dropped_queue_full + s.dropped_size_limit + s.dropped_write_error}};
+  }
+  if (!last_result_.is_null()) {
+    j["last_run"] = {{"run_id", last_result_.value("run_id", json())},
+                     {"status", last_result_.value("status", json())},
+                     {"reason", last_result_.value("reason", json())}};
+  }
+  return j;
+}
+
+// ---- the socket methods --------------------------------------------------------------------------
+
+void ExplorationService::register_methods() {
+  MethodRegistry& m = app_.methods();
+  m.register_async_method("explore", [this](const json& params, const CallContext&, Responder respond) {
+    auto request = parse_explore_params(params);
+    if (!request) {
+      respond(fail(request.error()));
+      return;
+    }
+    start_run(*request, std::move(respond));
+  });
+  m.register_async_method("calibrate_pad",
+                          [this](const json& params, const CallContext&, Responder respond) {
+                            if (auto ok = expect_no_params("calibrate_pad", params); !ok) {
+                              respond(fail(ok.error()));
+                              return;
+                            }
+                            explorer::ExploreRequest request;
+                            request.phases = {estimation::Phase::kPadCalibration};
+                            start_run(request, std::move(respond));
+                          });
+  m.register_method("abort", [this](const json& params, const CallContext& ctx) -> RpcResult {
+    std::string reason = "requested over the socket";
+    if (params.is_object() && params.contains("reason")) {
+      if (!params["reason"].is_string()) {
+        return fail(invalid_params("abort: reason must be a string"));
+      }
+      reason = params["reason"].get<std::string>();
+    } else if (!params.is_null() && !(params.is_object() && params.empty()) &&
+               !(params.is_array() && params.empty())) {
+      return fail(invalid_params("abort: params must be {\"reason\": string} or absent"));
+    }
+    if (!explorer_->running() || !run_id_) {
+      return fail(operation_failed("abort: no exploration is running"));
+    }
+    if (ctx.peer) {
+      const auto c = ctx.peer->credentials();
+      reason += " (pid " + std::to_string(c.pid) + ", uid " + std::to_string(c.uid) + ")";
+    }
+    explorer_->abort(reason);
+    return json{{"run_id", *run_id_}, {"aborting", true}, {"reason", reason}};
+  });
+  m.register_method("subscribe", [this](const json& params, const CallContext& ctx) -> RpcResult {
+    if (auto ok = expect_no_params("subscribe", params); !ok) {
+      return fail(ok.error());
+    }
+    if (!ctx.peer) {
+      return fail(operation_failed("subscribe: only over a connection"));
+    }
+    subscribers_.push_back(ctx.peer);
+    return json{{"subscribed", true}, {"notifications", {"progress", "phase", "run"}}};
+  });
+  m.register_method("runs", [this](const json& params, const CallContext&) -> RpcResult {
+    if (auto ok = expect_no_params("runs", params); !ok) {
+      return fail(ok.error());
+    }
+    auto runs = store_->list_runs();
+    if (!runs) {
+      return fail(operation_failed("runs: store: " + runs.error().message));
+    }
+    json list = json::array();
+    for (const auto& r : *runs) {
+      list.push_back({{"run_id", r.id},
+                      {"label", r.label ? json(*r.label) : json(nullptr)},
+                      {"started", r.started},
+                      {"ended", r.ended ? json(*r.ended) : json(nullptr)},
+                      {"status", store::to_string(r.status)},
+                      {"reason", r.reason ? json(*r.reason) : json(nullptr)},
+                      {"samples", r.samples},
+                      {"events", r.events},
+                      {"capture", r.capture_path.empty() ? json(nullptr) : json(r.capture_path)}});
+    }
+    return json{{"runs", list}};
+  });
+  auto run_id_param = [](const char* method, const json& params) -> Result<std::int64_t, RpcError> {
+    if (!params.is_object() || !params.contains("id") || !params["id"].is_number_integer()) {
+      return fail(invalid_params(std::string(method) + ": params must be {\"id\": integer}"));
+    }
+    return params["id"].get<std::int64_t>();
+  };
+  m.register_method("run", [this, run_id_param](const json& params, const CallContext&) -> RpcResult {
+    auto id = run_id_param("run", params);
+    if (!id) {
+      return fail(id.error());
+    }
+    auto info = store_->get_run(*id);
+    if (!info) {
+      return fail(operation_failed("run " + std::to_string(*id) + ": " + info.error().message));
+    }
+    json estimate = json::object();
+    if (info->estimate_json) {
+      estimate = json::parse(*info->estimate_json, nullptr, false);
+      if (estimate.is_discarded()) {
+        estimate = json::object();
+      }
+    }
+    return run_result_json(*info, estimate);
+  });
+  m.register_method("export", [this, run_id_param](const json& params, const CallContext&) -> RpcResult {
+    auto id = run_id_param("export", params);
+    if (!id) {
+      return fail(id.error());
+    }
+    std::ostringstream out;
+    if (auto s = store_->export_trace(*id, out); !s) {
+      return fail(operation_failed("export " + std::to_string(*id) + ": " + s.error().message));
+    }
+    return json{{"run_id", *id}, {"trace", out.str()}};
+  });
+
+  StatusBoard& board = app_.status_board();
+  board.set_section("phase", [this] {
+    const explorer::Progress p = explorer_->progress();
+    return p.phase ? json(estimation::to_string(*p.phase)) : json(run_id_ ? "starting" : "idle");
+  });
+  board.set_section("explorer", [this] { return explorer_status(); });
+  board.set_device("arm", [this] { return cell_->arm_status(); });
+  board.set_device("gripper", [this] { return cell_->gripper_status(); });
+  board.set_device(cell_->finger_name(0), [this] { return cell_->finger_status(0); });
+  board.set_device(cell_->finger_name(1), [this] { return cell_->finger_status(1); });
+}
+
+// ---- the worker ----------------------------------------------------------------------------------
+
+void ExplorationService::post_job(std::function<void()> job) {
+  {
+    std::lock_guard lock(jobs_mutex_);
+    jobs_.push_back(std::move(job));
+  }
+  jobs_cv_.notify_all();
+}
+
+void ExplorationService::worker_loop() {
+  std::unique_lock lock(jobs_mutex_);
+  for (;;) {
+    jobs_cv_.wait(lock, [this] { return worker_stop_ || !jobs_.empty(); });
+    if (jobs_.empty()) {
+      return;
+    }
+    auto job = std::move(jobs_.front());
+    lock.unlock();
+    job();
+    lock.lock();
+    jobs_.pop_front();
+    jobs_cv_.notify_all();
+  }
+}
+
+}  // namespace palpa::daemon

@@ -1,0 +1,206 @@
+// palpactl explore [--label NAME] [--phases LIST] and palpactl abort: run an exploration on palpad,
+// showing its progress, and stop one safely.
+//
+// Ctrl-C during `explore` asks palpad to abort the run (the arm stops, the run is kept as aborted)
+// and still prints the result; a second Ctrl-C leaves at once.
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tools/palpactl/command.hpp"
+#include "tools/palpactl/rpc_client.hpp"
+#include "tools/palpactl/run_text.hpp"
+
+namespace palpactl {
+namespace {
+
+using nlohmann::json;
+
+// What the SIGINT handler needs, prepared before it can run (it may only make system calls).
+sockaddr_un g_abort_address{};
+socklen_t g_abort_address_size = 0;
+constexpr char kAbortLine[] =
+    R"json({"jsonrpc":"2.0","id":1,"method":"abort","params":{"reason":"interrupted (Ctrl-C in palpactl explore)"}})json"
+    "\n";
+volatile std::sig_atomic_t g_interrupted = 0;
+
+extern "C" void on_sigint(int) {
+  if (g_interrupted != 0) {
+    std::signal(SIGINT, SIG_DFL);
+    std::raise(SIGINT);
+    return;
+  }
+  g_interrupted = 1;
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    return;
+  }
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&g_abort_address), g_abort_address_size) == 0) {
+    const ssize_t written = ::write(fd, kAbortLine, sizeof kAbortLine - 1);
+    (void)written;
+  }
+  ::close(fd);
+}
+
+void arm_sigint(const std::string& socket_path) {
+  if (socket_path.size() >= sizeof g_abort_address.sun_path) {
+    return;
+  }
+  g_abort_address.sun_family = AF_UNIX;
+  std::memcpy(g_abort_address.sun_path, socket_path.c_str(), socket_path.size() + 1);
+  g_abort_address_size =
+      static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + socket_path.size() + 1);
+  struct sigaction action {};
+  action.sa_handler = on_sigint;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &action, nullptr);
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) {
+      out.push_back(item);
+    }
+  }
+  return out;
+}
+
+// One progress line per notification; on a terminal the line is rewritten in place.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool tty) : tty_(tty) {}
+  void show(const Notification& n) {
+    if (n.method == "phase" && n.params.is_object()) {
+      end_line();
+      std::cout << "  " << n.params.value("event", std::string()) << " "
+                << n.params.value("phase", std::string());
+      if (n.params.contains("reason") && n.params["reason"].is_string()) {
+        std::cout << ": " << n.params["reason"].get<std::string>();
+      }
+      std::cout << "\n" << std::flush;
+      return;
+    }
+    if (n.method != "progress" || !n.params.is_object()) {
+      return;
+    }
+    const double fraction = n.params.value("fraction", 0.0);
+    std::ostringstream line;
+    line << "[" << (fraction < 0.1 ? "  " : fraction < 1.0 ? " " : "")
+         << static_cast<int>(fraction * 100.0 + 0.5) << "%] " << n.params.value("phase", std::string())
+         << " step " << n.params.value("step", 0);
+    if (n.params.contains("steps") && n.params["steps"].is_number()) {
+      line << "/" << n.params["steps"].get<int>();
+    }
+    const std::string text = line.str();
+    if (tty_) {
+      std::cout << "\r" << text << "   " << std::flush;
+      open_ = true;
+    } else if (text != last_) {
+      std::cout << text << "\n" << std::flush;
+    }
+    last_ = text;
+  }
+  void end_line() {
+    if (open_) {
+      std::cout << "\n";
+      open_ = false;
+    }
+  }
+
+ private:
+  bool tty_;
+  bool open_ = false;
+  std::string last_;
+};
+
+struct ExploreOptions {
+  std::string label;
+  std::string phases;
+  double timeout_min = 60.0;
+};
+
+std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
+  auto opts = std::make_shared<ExploreOptions>();
+  app.description("run an exploration: progress per phase, then the estimates");
+  app.add_option("--label", opts->label, "the object's name, stored with the run (training data)");
+  app.add_option("--phases", opts->phases,
+                 "comma-separated phases, e.g. contact,rotate (default: the configured ones)");
+  app.add_option("--timeout-min", opts->timeout_min, "give up waiting for the result after this")
+      ->check(CLI::PositiveNumber);
+  return [opts, &global]() -> int {
+    auto client = RpcClient::connect(global.socket);
+    if (!client) {
+      std::cerr << "palpactl: " << client.error().message << "\n";
+      return exit_code_for(client.error());
+    }
+    json params = json::object();
+    if (!opts->label.empty()) {
+      params["label"] = opts->label;
+    }
+    if (!opts->phases.empty()) {
+      params["phases"] = split_list(opts->phases);
+    }
+    ProgressPrinter printer(::isatty(STDOUT_FILENO) == 1);
+    if (!global.json) {
+      if (auto s = client->call("subscribe"); !s) {
+        std::cerr << "palpactl: subscribe: " << s.error().message << "\n";
+        return exit_code_for(s.error());
+      }
+      client->on_notification([&printer](const Notification& n) { printer.show(n); });
+    }
+    arm_sigint(global.socket);
+    const auto timeout = std::chrono::milliseconds(static_cast<long long>(opts->timeout_min * 60e3));
+    auto result = client->call("explore", params, timeout);
+    printer.end_line();
+    if (!result) {
+      std::cerr << "palpactl: explore: " << result.error().message << "\n";
+      return exit_code_for(result.error());
+    }
+    if (global.json) {
+      std::cout << result->dump() << "\n";
+    } else {
+      print_run_result(std::cout, *result);
+    }
+    return run_exit_code(*result);
+  };
+}
+
+std::function<int()> setup_abort(CLI::App& app, const GlobalOptions& global) {
+  app.description("stop the running exploration safely (the run is kept, as aborted)");
+  return [&global]() -> int {
+    auto client = RpcClient::connect(global.socket);
+    if (!client) {
+      std::cerr << "palpactl: " << client.error().message << "\n";
+      return exit_code_for(client.error());
+    }
+    auto result = client->call("abort", json{{"reason", "requested with palpactl abort"}});
+    if (!result) {
+      std::cerr << "palpactl: abort: " << result.error().message << "\n";
+      return exit_code_for(result.error());
+    }
+    if (global.json) {
+      std::cout << result->dump() << "\n";
+    } else {
+      std::cout << "run " << result->value("run_id", json()).dump() << ": abort requested\n";
+    }
+    return kOk;
+  };
+}
+
+}  // namespace
+}  // namespace palpactl
+
+PALPACTL_COMMAND("explore", palpactl::setup_explore);
+PALPACTL_COMMAND("abort", palpactl::setup_abort);
