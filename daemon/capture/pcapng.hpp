@@ -1,31 +1,5 @@
-// The pcapng blocks palpa writes (IETF draft-ietf-opsawg-pcapng): libpcap 1.10 writes only classic
-// pcap, which holds one link type per file, and a run needs two (Ethernet for the network devices,
-// palpa's serial records for the tty links). Little-endian, nanosecond timestamps.
+// Moved to drivers/transport/capture_pcapng.hpp so that the replay transports (drivers/transport/replay_session.hpp)
+// can read captures without depending on the daemon; this header keeps the daemon's include path.
 #pragma once
 
-#include <cstddef>
-#include <cstdint>
-#include <span>
-#include <vector>
-
-namespace palpa::capture::pcapng {
-
-inline constexpr std::uint32_t kBlockSectionHeader = 0x0A0D0D0A;
-inline constexpr std::uint32_t kBlockInterface = 1;
-inline constexpr std::uint32_t kBlockObsoletePacket = 2;
-inline constexpr std::uint32_t kBlockSimplePacket = 3;
-inline constexpr std::uint32_t kBlockEnhancedPacket = 6;
-inline constexpr std::uint32_t kByteOrderMagic = 0x1A2B3C4D;
-
-// The interfaces of a palpa capture, in this order.
-inline constexpr std::uint32_t kNetworkInterface = 0;  // LINKTYPE_ETHERNET
-inline constexpr std::uint32_t kSerialInterface = 1;   // LINKTYPE_USER0, packet.hpp's serial record
-
-// Section header block and the two interface description blocks (if_tsresol = 9: nanoseconds).
-void append_header(std::vector<std::uint8_t>& out);
-
-std::uint64_t packet_block_size(std::size_t captured);
-void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
-                         std::span<const std::uint8_t> data);
-
-}  // namespace palpa::capture::pcapng
+#include "drivers/transport/capture_pcapng.hpp"

@@ -13,8 +13,8 @@
 #include <optional>
 #include <thread>
 
-#include "daemon/capture/packet.hpp"
-#include "daemon/capture/pcapng.hpp"
+#include "drivers/transport/capture_packet.hpp"
+#include "drivers/transport/capture_pcapng.hpp"
 #include "daemon/store/bounded_queue.hpp"
 
 namespace palpa::capture {

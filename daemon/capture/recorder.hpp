@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "daemon/capture/capture.hpp"
+#include "drivers/transport/capture_format.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::capture {

@@ -1,6 +1,8 @@
 #include "drivers/fri/client_session.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "estimation/kinematics.hpp"
@@ -10,7 +12,7 @@ namespace palpa::fri {
 using Clock = std::chrono::steady_clock;
 
 ClientSession::ClientSession(asio::io_context& io, const ClientConfig& config, ExplorerHook& hook)
-    : config_(config), hook_(hook), guard_(config.guard), socket_(io) {
+    : config_(config), hook_(hook), guard_(config.guard), socket_(io), local_port_(config.local.port()) {
   if (!std::isfinite(config.late_margin) || config.late_margin <= 0.0) {
     throw std::invalid_argument("fri client: late_margin must be a positive fraction of the send period");
   }
@@ -48,7 +50,23 @@ void ClientSession::on_receive(const error_code& ec, std::size_t bytes) noexcept
   if (!running_ || ec == asio::error::operation_aborted) return;
   if (ec) {
     ++stats_.receive_errors;
-  } else if (++stats_.datagrams; !from_controller()) {
+  } else {
+    process(bytes, received);
+  }
+  arm();
+}
+
+void ClientSession::inject(std::span<const std::uint8_t> datagram, const asio::ip::udp::endpoint& from,
+                           Clock::time_point received) noexcept {
+  // Cut to the receive buffer as the socket does, so an oversized datagram is rejected the same way.
+  const std::size_t n = std::min(datagram.size(), rx_.size());
+  if (n > 0) std::memcpy(rx_.data(), datagram.data(), n);
+  sender_ = from;
+  process(n, received);
+}
+
+void ClientSession::process(std::size_t bytes, Clock::time_point received) noexcept {
+  if (++stats_.datagrams; !from_controller()) {
     ++stats_.foreign_datagrams;
   } else if (auto decoded = decode_monitoring({rx_.data(), bytes}, config_.version, state_.message); !decoded) {
     ++stats_.decode_errors[static_cast<std::size_t>(decoded.error())];
@@ -57,7 +75,6 @@ void ClientSession::on_receive(const error_code& ec, std::size_t bytes) noexcept
     reply_to_ = sender_;  // answers go to the sender of the latest monitoring message (§3.1)
     cycle(received);
   }
-  arm();
 }
 
 void ClientSession::cycle(Clock::time_point received) noexcept {
@@ -192,7 +209,11 @@ void ClientSession::send(Clock::time_point received, std::uint32_t period_ms) no
     return;
   }
   error_code ec;
-  socket_.send_to(asio::buffer(tx_.data(), *encoded), reply_to_, 0, ec);
+  if (sink_ != nullptr) {
+    sink_->send_datagram({tx_.data(), *encoded});
+  } else {
+    socket_.send_to(asio::buffer(tx_.data(), *encoded), reply_to_, 0, ec);
+  }
   const Clock::time_point sent = Clock::now();
   if (ec) {
     ++stats_.send_errors;

@@ -10,12 +10,14 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <span>
 
 #include "drivers/fri/codec.hpp"
 #include "drivers/fri/command_guard.hpp"
 #include "drivers/fri/cycle_stats.hpp"
 #include "drivers/fri/handler_memory.hpp"
 #include "drivers/fri/messages.hpp"
+#include "drivers/transport/replay_datagram.hpp"
 #include "palpa/asio.hpp"
 
 namespace palpa::fri {
@@ -70,6 +72,14 @@ class ClientSession {
   void stop() noexcept;
 
   asio::ip::udp::endpoint local_endpoint() const;
+
+  // Replay seam (drivers/transport/replay_session.hpp). With a sink, answers go to the sink instead
+  // of the socket (nullptr: the socket again). inject() runs one datagram through the receive
+  // handler's path as if it had come from `from` at `received`, without a socket and whether or not
+  // start() was called; neither allocates.
+  void set_datagram_sink(transport::DatagramSink* sink) noexcept { sink_ = sink; }
+  void inject(std::span<const std::uint8_t> datagram, const asio::ip::udp::endpoint& from,
+              std::chrono::steady_clock::time_point received) noexcept;
   const CycleStats& stats() const noexcept { return stats_; }
   CommandGuard& guard() noexcept { return guard_; }
   const CommandGuard& guard() const noexcept { return guard_; }
@@ -85,6 +95,7 @@ class ClientSession {
 
   void arm() noexcept;
   void on_receive(const error_code& ec, std::size_t bytes) noexcept;
+  void process(std::size_t bytes, std::chrono::steady_clock::time_point received) noexcept;
   bool from_controller() const noexcept;
   void cycle(std::chrono::steady_clock::time_point received) noexcept;
   void account_timing(std::chrono::steady_clock::time_point received, std::uint32_t send_period_ms) noexcept;
@@ -96,6 +107,7 @@ class ClientSession {
   ExplorerHook& hook_;
   CommandGuard guard_;
   asio::ip::udp::socket socket_;
+  transport::DatagramSink* sink_ = nullptr;
   asio::ip::udp::endpoint sender_;
   asio::ip::udp::endpoint reply_to_;
   std::uint16_t local_port_ = 0;

@@ -1,6 +1,7 @@
-# The capture sources are compiled in directly (they are also part of palpa_daemon) so these tests
-# build without the rest of the daemon.
-file(GLOB palpa_capture_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/daemon/capture/*.cpp)
+# The capture sources are compiled in directly (the recorder is part of palpa_daemon, the reader and
+# the frame code of palpa_transport) so these tests build without the rest of the daemon.
+file(GLOB palpa_capture_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/daemon/capture/*.cpp
+     ${PROJECT_SOURCE_DIR}/drivers/transport/capture_*.cpp)
 set(palpa_capture_libs palpa_common PkgConfig::LIBPCAP Threads::Threads)
 
 palpa_add_gtest(NAME capture_test SOURCES capture_test.cpp ${palpa_capture_sources} LIBS ${palpa_capture_libs})

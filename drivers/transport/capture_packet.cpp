@@ -1,4 +1,4 @@
-#include "daemon/capture/packet.hpp"
+#include "drivers/transport/capture_packet.hpp"
 
 #include <cstring>
 

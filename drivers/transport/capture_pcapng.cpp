@@ -1,8 +1,8 @@
-#include "daemon/capture/pcapng.hpp"
+#include "drivers/transport/capture_pcapng.hpp"
 
 #include <string_view>
 
-#include "daemon/capture/packet.hpp"
+#include "drivers/transport/capture_packet.hpp"
 
 namespace palpa::capture::pcapng {
 namespace {

@@ -1,4 +1,4 @@
-#include "daemon/capture/reader.hpp"
+#include "drivers/transport/capture_reader.hpp"
 
 #include <pcap/pcap.h>
 
@@ -10,8 +10,8 @@
 #include <memory>
 #include <optional>
 
-#include "daemon/capture/packet.hpp"
-#include "daemon/capture/pcapng.hpp"
+#include "drivers/transport/capture_packet.hpp"
+#include "drivers/transport/capture_pcapng.hpp"
 
 namespace palpa::capture {
 namespace {
@@ -20,9 +20,9 @@ using Out = Result<void, CaptureError>;
 
 Unexpected<CaptureError> error_at(std::size_t packet, const std::string& message) {
   if (packet == 0) {
-    return fail(CaptureError{0, message});
+    return fail(CaptureError{0, message, {}});
   }
-  return fail(CaptureError{packet, "packet " + std::to_string(packet) + ": " + message});
+  return fail(CaptureError{packet, "packet " + std::to_string(packet) + ": " + message, {}});
 }
 
 bool matches(const Endpoint& e, const Endpoint& pattern) {
@@ -57,7 +57,7 @@ class Assembler {
       if (!s) {
         return error_at(number, s.error().message);
       }
-      emit(s->device, s->direction, time, s->payload);
+      emit(number, s->device, s->direction, time, s->payload);
       return {};
     }
     auto parsed = parse_frame(linktype, data);
@@ -94,7 +94,7 @@ class Assembler {
         return error_at(number, cut_message);
       }
       if (!p.tcp) {
-        emit(link.device, *dir, time, p.payload);
+        emit(number, link.device, *dir, time, p.payload);
       } else {
         segment(streams_[{i, *dir}], link.device, *dir, number, time, p);
       }
@@ -103,7 +103,7 @@ class Assembler {
     return {};
   }
 
-  Result<std::vector<Record>, CaptureError> finish() {
+  Result<Capture, CaptureError> finish() {
     for (const auto& [key, s] : streams_) {
       if (!s.pending.empty()) {
         const auto& [offset, pending] = *s.pending.begin();
@@ -113,7 +113,7 @@ class Assembler {
                                             " bytes before this segment were never captured");
       }
     }
-    return std::move(records_);
+    return std::move(out_);
   }
 
  private:
@@ -128,8 +128,9 @@ class Assembler {
     std::map<std::uint64_t, Pending> pending;
   };
 
-  void emit(Device device, Direction dir, Timestamp time, std::span<const std::uint8_t> bytes) {
-    records_.push_back(Record{device, dir, time, {bytes.begin(), bytes.end()}});
+  void emit(std::size_t number, Device device, Direction dir, Timestamp time, std::span<const std::uint8_t> bytes) {
+    out_.records.push_back(Record{device, dir, time, {bytes.begin(), bytes.end()}});
+    out_.packets.push_back(number);
   }
 
   void segment(Stream& s, Device device, Direction dir, std::size_t number, Timestamp time,
@@ -165,20 +166,20 @@ class Assembler {
       }
       return;
     }
-    emit(device, dir, time, p.payload.subspan(static_cast<std::size_t>(next - start)));
+    emit(number, device, dir, time, p.payload.subspan(static_cast<std::size_t>(next - start)));
     s.next = static_cast<std::uint64_t>(end);
     while (!s.pending.empty() && s.pending.begin()->first <= s.next) {
       const auto node = s.pending.extract(s.pending.begin());
       const std::uint64_t pend = node.key() + node.mapped().bytes.size();
       if (pend > s.next) {
-        emit(device, dir, time, std::span<const std::uint8_t>(node.mapped().bytes).subspan(s.next - node.key()));
+        emit(node.mapped().packet, device, dir, time, std::span<const std::uint8_t>(node.mapped().bytes).subspan(s.next - node.key()));
         s.next = pend;
       }
     }
   }
 
   const ReadOptions& options_;
-  std::vector<Record> records_;
+  Capture out_;
   std::int64_t last_time_ns_ = std::numeric_limits<std::int64_t>::min();
   std::map<std::pair<std::size_t, Direction>, Stream> streams_;
 };
@@ -369,11 +370,13 @@ class PcapngReader {
 };
 
 // Classic pcap (tcpdump's format): libpcap reads it, nanosecond or microsecond, either byte order.
-Out read_pcap(const std::filesystem::path& path, Assembler& out) {
+// libpcap takes the FILE over and closes it.
+Out read_pcap(std::FILE* file, Assembler& out) {
   char errbuf[PCAP_ERRBUF_SIZE] = {};
-  pcap_t* p = pcap_open_offline_with_tstamp_precision(path.c_str(), PCAP_TSTAMP_PRECISION_NANO, errbuf);
+  pcap_t* p = pcap_fopen_offline_with_tstamp_precision(file, PCAP_TSTAMP_PRECISION_NANO, errbuf);
   if (p == nullptr) {
-    return error_at(0, "capture " + path.string() + ": " + errbuf);
+    std::fclose(file);
+    return error_at(0, errbuf);
   }
   std::unique_ptr<pcap_t, void (*)(pcap_t*)> guard(p, pcap_close);
   const int dlt = pcap_datalink(p);
@@ -397,32 +400,68 @@ Out read_pcap(const std::filesystem::path& path, Assembler& out) {
   }
 }
 
-}  // namespace
-
-Result<std::vector<Record>, CaptureError> read_capture(const std::filesystem::path& path, const ReadOptions& options) {
-  std::unique_ptr<std::FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
-  if (!f) {
-    return error_at(0, "capture " + path.string() + ": " + std::strerror(errno));
-  }
+Result<Capture, CaptureError> load(std::unique_ptr<std::FILE, FileCloser> f, const std::string& name,
+                                   const ReadOptions& options) {
+  auto named = [&](CaptureError e) {
+    e.file = name;
+    return fail(std::move(e));
+  };
   std::uint8_t magic[4] = {};
   const std::size_t n = std::fread(magic, 1, 4, f.get());
   if (n < 4) {
-    return error_at(0, "capture " + path.string() + ": too short to be a capture file");
+    return named({0, "too short to be a capture file", {}});
   }
+  std::rewind(f.get());
   Assembler assembler(options);
   if (magic[0] == 0x0A && magic[1] == 0x0D && magic[2] == 0x0D && magic[3] == 0x0A) {
-    std::rewind(f.get());
     PcapngReader reader(f.get(), assembler);
     if (auto st = reader.run(); !st) {
-      return fail(st.error());
+      return named(st.error());
     }
-  } else {
-    f.reset();
-    if (auto st = read_pcap(path, assembler); !st) {
-      return fail(st.error());
-    }
+  } else if (auto st = read_pcap(f.release(), assembler); !st) {
+    return named(st.error());
   }
-  return assembler.finish();
+  auto done = assembler.finish();
+  if (!done) {
+    return named(done.error());
+  }
+  return std::move(done).value();
+}
+
+}  // namespace
+
+std::string CaptureError::describe() const {
+  return file.empty() ? message : "capture " + file + ": " + message;
+}
+
+Result<Capture, CaptureError> load_capture(const std::filesystem::path& path, const ReadOptions& options) {
+  std::unique_ptr<std::FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
+  if (!f) {
+    return fail(CaptureError{0, std::strerror(errno), path.string()});
+  }
+  return load(std::move(f), path.string(), options);
+}
+
+Result<Capture, CaptureError> load_capture(std::span<const std::uint8_t> bytes, const std::string& name,
+                                           const ReadOptions& options) {
+  if (bytes.size() < 4) {
+    return fail(CaptureError{0, "too short to be a capture file", name});
+  }
+  // fmemopen only reads the buffer; the const_cast does not lead to a write ("rb").
+  std::unique_ptr<std::FILE, FileCloser> f(
+      fmemopen(const_cast<std::uint8_t*>(bytes.data()), bytes.size(), "rb"));
+  if (!f) {
+    return fail(CaptureError{0, std::strerror(errno), name});
+  }
+  return load(std::move(f), name, options);
+}
+
+Result<std::vector<Record>, CaptureError> read_capture(const std::filesystem::path& path, const ReadOptions& options) {
+  auto c = load_capture(path, options);
+  if (!c) {
+    return fail(std::move(c).error());
+  }
+  return std::move(c->records);
 }
 
 }  // namespace palpa::capture
