@@ -33,17 +33,20 @@ gripper:
   auto_update_period_ms: 10
   force_limit: 40
 
+# The simulated fingers' calibrations (config/fingers/generate_sim_fingers.py): finger 1 the linear
+# 6×25 matrix, finger 2 the NET_FILE network (which computes its K_sim2.txt matrix). palpa-sim's
+# fingertips use these same files for their forward model.
 fingers:
   - name: finger1
     transport: tcp
     host: 127.0.0.1
     port: 11001
-    calibration: {model: linear, file: fingers/sim_finger1.linear}
+    calibration: {model: linear, file: fingers/sim1/K_sim1.txt}
   - name: finger2
     transport: tcp
     host: 127.0.0.1
     port: 11002
-    calibration: {model: linear, file: fingers/sim_finger2.linear}
+    calibration: {model: network, file: fingers/sim2/NET_FILE.txt}
 
 limits:
   max_grip_force: 15
@@ -51,9 +54,10 @@ limits:
   max_force: 30
   max_torque: 1.0
 
+# The simulated arm's tool (docs/sim.md, Arm): R_f→g of the test traces, d_f = width − 8 mm.
 tool:
-  R_f_g: [1, 0, 0, 0, 1, 0, 0, 0, 1]
-  d_offset: 0.0
+  R_f_g: [0, 0, 1, -1, 0, 0, 0, -1, 0]
+  d_offset: -0.008
 
 explorer:
   phases: [contact, rotate, squeeze, slide]
@@ -63,6 +67,23 @@ explorer:
   squeeze_max_force: 12
   on_abort: hold
   com_std_bound: 0.002
+  approach_speed: 0.001            # m/s
+  pad_steps: 10
+  pad_step: 0.000125               # m
+  squeeze_steps: 10
+  squeeze_step: 0.0003             # m
+  step_hold: 0.6                   # s
+  lift_height: 0.05                # m
+  rotate_tilt_deg: 40
+  pose_hold: 1.0                   # s
+  grasp_offset: [0, 0, 0.20]       # m, grasp origin in the flange frame
+  slide_speeds: [0.0025, 0.014]    # m/s
+  slide_time: 2.0                  # s
+  slide_hold: 2.0                  # s
+  max_finger_age_ms: 100
+  torsion_coefficient: 0.004       # m
+  pad_k: 5.3e6                     # N/m^n: palpa-sim's pads (config/catalog.yaml)
+  pad_n: 2.0
 
 store:
   database: /tmp/palpa-sim/palpa.db

@@ -103,6 +103,7 @@ void ControllerEmulator::tick() noexcept {
   }
   update_state();
   step_joints(1e-3 * config_.send_period_ms);
+  if (config_.on_tick) config_.on_tick(*this);
   send_monitoring();
   if (state_ != SessionState::kIdle) ++ticks_since_answer_;
   schedule();
@@ -182,9 +183,14 @@ void ControllerEmulator::send_monitoring() noexcept {
   m.commanded_torque = zeros;
   m.external_torque = zeros;
   if (config_.version == pf::Version::k2_7) m.external_force = pf::CartesianArray{};
-  const auto wall = wall_start_ + std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                                      std::chrono::duration<double>(clock_.now()));
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wall.time_since_epoch()).count();
+  std::int64_t ns = 0;
+  if (config_.timestamp_clock) {
+    ns = static_cast<std::int64_t>(std::llround(std::max(0.0, config_.timestamp_clock()) * 1e9));
+  } else {
+    const auto wall = wall_start_ + std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                                        std::chrono::duration<double>(clock_.now()));
+    ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wall.time_since_epoch()).count();
+  }
   m.timestamp = pf::TimeStamp{static_cast<std::uint32_t>(ns / 1'000'000'000), static_cast<std::uint32_t>(ns % 1'000'000'000)};
   m.connection_info = pf::ConnectionInfo{state_, rating_.quality(), config_.send_period_ms, config_.receive_multiplier};
   const bool overlay = state_ == SessionState::kCommandingWait || state_ == SessionState::kCommandingActive;

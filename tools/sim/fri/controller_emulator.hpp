@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <optional>
 
 #include "drivers/fri/cycle_stats.hpp"
@@ -40,6 +41,8 @@ class EmulatorClock {
   Real::time_point start_;
 };
 
+class ControllerEmulator;
+
 struct EmulatorConfig {
   asio::ip::udp::endpoint bind{asio::ip::make_address_v4("127.0.0.1"), 0};
   asio::ip::udp::endpoint client;  // where monitoring messages go; answers are taken only from it
@@ -53,6 +56,12 @@ struct EmulatorConfig {
   pf::JointArray max_joint_speed = iiwa7_max_speed();
   std::uint32_t commanding_wait_cycles = 10;  // COMMANDING_WAIT before COMMANDING_ACTIVE
   QualityRule quality;
+  // palpa-sim hooks. timestamp_clock: seconds written into the monitoring messages' timestamp
+  // fields (the simulated world's time); unset, the wall clock at start plus the emulated time.
+  // on_tick: called once per send period, after the joints stepped and before the message is
+  // sent (the simulator brings its world up to date and plays the robot application there).
+  std::function<double()> timestamp_clock;
+  std::function<void(ControllerEmulator&)> on_tick;
 
   static pf::JointArray iiwa7_max_speed() noexcept;
 };

@@ -1,0 +1,477 @@
+// palpa-sim: the simulated cell (interfaces.md, palpa-sim; docs/sim.md). One physical world behind
+// the KUKA FRI controller (UDP), the WSG 50 (TCP) and the two fingertip sensors (a pty and TCP
+// each), all on loopback and on the world's clock. Once every endpoint listens it writes
+// DIR/endpoints.json and DIR/palpad.yaml and prints "palpa-sim ready: DIR".
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "drivers/tactile/calibration.hpp"
+#include "palpa/asio.hpp"
+#include "palpa/result.hpp"
+#include "tools/sim/fri/controller_emulator.hpp"
+#include "tools/sim/tactile/finger_emulator.hpp"
+#include "tools/sim/world/catalog.hpp"
+#include "tools/sim/world/world.hpp"
+#include "tools/sim/world/world_clock.hpp"
+#include "tools/sim/world/world_driver.hpp"
+#include "tools/sim/world/world_tactile_adapter.hpp"
+#include "tools/sim/world/wsg_finger_adapter.hpp"
+#include "tools/sim/wsg50/emulator.hpp"
+
+#ifndef PALPA_SIM_DEFAULT_CONFIG
+#define PALPA_SIM_DEFAULT_CONFIG "config/sim.yaml"
+#endif
+
+namespace fs = std::filesystem;
+namespace pf = palpa::fri;
+namespace asio = palpa::asio;
+using palpa::error_code;
+using palpa::fail;
+using palpa::Result;
+using palpa::Status;
+
+namespace {
+
+constexpr const char* kClientAddress = "127.0.0.1";
+// The controller sends from a second loopback address with the client's own port number, as the
+// real controller does from its own address (protocols.md §5).
+constexpr const char* kControllerAddress = "127.0.0.2";
+constexpr double kMaxSpeed = 1000.0;
+constexpr std::size_t kMaxSocketPath = 107;  // sun_path minus the terminating NUL
+
+struct Options {
+  std::string catalog;
+  std::string object;
+  std::uint64_t seed = 1;
+  double speed = 1.0;
+  std::string runtime_dir;
+  std::string config = PALPA_SIM_DEFAULT_CONFIG;
+};
+
+// What palpa-sim takes from the palpad configuration it starts from (config/sim.yaml).
+struct FingerSetup {
+  std::string name;
+  std::string model;  // "linear" or "network"
+  fs::path calibration;  // absolute
+};
+
+struct SimSetup {
+  YAML::Node root;
+  std::uint32_t send_period_ms = 5;
+  pf::Version version = pf::Version::k1;
+  std::array<FingerSetup, 2> fingers;
+};
+
+std::string yaml_error(const std::string& file, const YAML::Exception& e) {
+  if (e.mark.is_null()) return file + ": " + e.msg;
+  return file + ": line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) +
+         ": " + e.msg;
+}
+
+Result<SimSetup> load_setup(const std::string& file) {
+  SimSetup s;
+  try {
+    s.root = YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    return fail(file + ": cannot read: " + std::strerror(errno));
+  } catch (const YAML::Exception& e) {
+    return fail(yaml_error(file, e));
+  }
+  const fs::path base = fs::absolute(fs::path(file)).parent_path();
+  try {
+    if (!s.root.IsMap()) return fail(file + ": not a YAML mapping");
+    const YAML::Node fri = s.root["fri"];
+    if (!fri || !fri.IsMap()) return fail(file + ": fri: required");
+    if (fri["send_period_ms"]) {
+      const auto period = fri["send_period_ms"].as<std::int64_t>();
+      // The emulated controller supports 1 … 10 ms (the client accepts up to 100).
+      if (period < 1 || period > 10) {
+        return fail(file + ": fri.send_period_ms: palpa-sim's controller supports 1..10, got " + std::to_string(period));
+      }
+      s.send_period_ms = static_cast<std::uint32_t>(period);
+    }
+    if (fri["framing"]) {
+      const auto framing = fri["framing"].as<std::string>();
+      if (framing == "1.x") {
+        s.version = pf::Version::k1;
+      } else if (framing == "2.7") {
+        s.version = pf::Version::k2_7;
+      } else {
+        return fail(file + ": fri.framing: must be \"1.x\" or \"2.7\", got \"" + framing + "\"");
+      }
+    }
+    const YAML::Node fingers = s.root["fingers"];
+    if (!fingers || !fingers.IsSequence() || fingers.size() != 2) return fail(file + ": fingers: must list exactly 2");
+    for (std::size_t i = 0; i < 2; ++i) {
+      const std::string where = file + ": fingers[" + std::to_string(i) + "]";
+      const YAML::Node f = fingers[i];
+      FingerSetup& out = s.fingers[i];
+      out.name = f["name"] ? f["name"].as<std::string>() : "finger" + std::to_string(i + 1);
+      const YAML::Node cal = f["calibration"];
+      if (!cal || !cal["file"]) return fail(where + ".calibration.file: required");
+      out.model = cal["model"] ? cal["model"].as<std::string>() : "network";
+      if (out.model != "linear" && out.model != "network") {
+        return fail(where + ".calibration.model: must be linear or network, got " + out.model);
+      }
+      fs::path p = cal["file"].as<std::string>();
+      out.calibration = (p.is_absolute() ? p : base / p).lexically_normal();
+    }
+  } catch (const YAML::Exception& e) {
+    return fail(yaml_error(file, e));
+  }
+  return s;
+}
+
+// A fresh folder under $XDG_RUNTIME_DIR (or /tmp), or the given one, created if missing; checked
+// writable and short enough for the socket path.
+Result<fs::path> prepare_runtime_dir(const std::string& requested) {
+  fs::path dir;
+  if (requested.empty()) {
+    const char* xdg = std::getenv("XDG_RUNTIME_DIR");
+    const fs::path parent = xdg != nullptr && *xdg != '\0' && fs::is_directory(xdg) ? fs::path(xdg) : fs::path("/tmp");
+    std::string templ = (parent / "palpa-sim.XXXXXX").string();
+    if (::mkdtemp(templ.data()) == nullptr) {
+      return fail("runtime dir: cannot create a folder in " + parent.string() + ": " + std::strerror(errno));
+    }
+    dir = templ;
+  } else {
+    dir = fs::absolute(requested).lexically_normal();
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) return fail("runtime dir " + dir.string() + ": cannot create: " + ec.message());
+    if (!fs::is_directory(dir)) return fail("runtime dir " + dir.string() + ": not a directory");
+  }
+  const fs::path probe = dir / ".palpa-sim-probe";
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) return fail("runtime dir " + dir.string() + ": not writable: " + std::strerror(errno));
+  ::close(fd);
+  ::unlink(probe.c_str());
+  if ((dir / "palpad.sock").string().size() > kMaxSocketPath) {
+    return fail("runtime dir " + dir.string() + ": too long for the socket path (at most " +
+                std::to_string(kMaxSocketPath) + " bytes with /palpad.sock)");
+  }
+  return dir;
+}
+
+// Written beside and renamed over, so that a reader never sees half a file.
+Status write_file(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) return fail("cannot write " + tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) return fail("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  return {};
+}
+
+// The FRI controller: a UDP port P that is free on the client's address (palpad binds it later) and
+// that the controller can bind on 127.0.0.2. The OS chooses P on 127.0.0.1; a P already taken on
+// 127.0.0.2 (another simulator's controller) is given back and another one drawn.
+Result<std::unique_ptr<palpa::sim::fri::ControllerEmulator>> start_controller(
+    asio::io_context& io, palpa::sim::fri::EmulatorConfig config) {
+  const auto client_ip = asio::ip::make_address_v4(kClientAddress);
+  const auto controller_ip = asio::ip::make_address_v4(kControllerAddress);
+  {
+    asio::ip::udp::socket probe(io);
+    error_code ec;
+    probe.open(asio::ip::udp::v4(), ec);
+    if (!ec) probe.bind({controller_ip, 0}, ec);
+    if (ec) {
+      return fail(std::string("cannot bind the FRI controller's address ") + kControllerAddress + ": " + ec.message() +
+                  " (palpa-sim's controller sends from a second loopback address with the client's port number, "
+                  "protocols.md §5; on Linux all of 127.0.0.0/8 is loopback, elsewhere add the alias, "
+                  "e.g. `ifconfig lo0 alias 127.0.0.2`)");
+    }
+  }
+  std::string last_error = "no attempt";
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    asio::ip::udp::socket reserve(io);
+    error_code ec;
+    reserve.open(asio::ip::udp::v4(), ec);
+    if (!ec) reserve.bind({client_ip, 0}, ec);
+    if (ec) return fail(std::string("cannot bind a UDP port on ") + kClientAddress + ": " + ec.message());
+    const std::uint16_t port = reserve.local_endpoint().port();
+    config.bind = {controller_ip, port};
+    config.client = {client_ip, port};
+    auto emulator = std::make_unique<palpa::sim::fri::ControllerEmulator>(io, config);
+    try {
+      emulator->start();
+    } catch (const boost::system::system_error& e) {
+      last_error = std::string(kControllerAddress) + ":" + std::to_string(port) + ": " + e.what();
+      continue;
+    }
+    return emulator;  // `reserve` closes here: the port on 127.0.0.1 is palpad's
+  }
+  return fail("FRI controller: no UDP port free on both loopback addresses (last: " + last_error + ")");
+}
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_port, std::uint16_t wsg_port,
+                        const std::array<std::uint16_t, 2>& finger_ports, const palpa::sim::WorldConfig& world,
+                        const Options& options) {
+  YAML::Node root = YAML::Clone(setup.root);
+  root["api"]["socket"] = (dir / "palpad.sock").string();
+  YAML::Node fri = root["fri"];
+  fri["local_address"] = kClientAddress;
+  fri["port"] = fri_port;
+  fri["controller_address"] = kControllerAddress;
+  YAML::Node gripper = root["gripper"];
+  gripper["transport"] = "tcp";
+  gripper["host"] = kClientAddress;
+  gripper["port"] = wsg_port;
+  for (std::size_t i = 0; i < 2; ++i) {
+    YAML::Node f = root["fingers"][i];
+    f["name"] = setup.fingers[i].name;
+    f["transport"] = "tcp";
+    f.remove("device");
+    f.remove("baud");
+    f["host"] = kClientAddress;
+    f["port"] = finger_ports[i];
+    f["calibration"]["model"] = setup.fingers[i].model;
+    f["calibration"]["file"] = setup.fingers[i].calibration.string();
+  }
+  // The tool of the simulated arm: palpad's frames must be the world's (physics.md §1, §6).
+  YAML::Node rotation(YAML::NodeType::Sequence);
+  rotation.SetStyle(YAML::EmitterStyle::Flow);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) rotation.push_back(world.rotation_flange_grasp(r, c));
+  }
+  root["tool"]["R_f_g"] = rotation;
+  root["tool"]["d_offset"] = world.d_offset;
+  root["store"]["database"] = (dir / "palpa.db").string();
+  root["store"]["capture_dir"] = (dir / "captures").string();
+
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);
+  out << YAML::Comment("Written by palpa-sim for this simulator (object " + options.object + ", seed " +
+                       std::to_string(options.seed) + ", speed " + format_number(options.speed) +
+                       "), from " + fs::absolute(options.config).lexically_normal().string() + ".");
+  out << YAML::Newline << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+int run(const Options& options) {
+  auto error = [](const std::string& message) {
+    std::cerr << "palpa-sim: " << message << std::endl;
+    return 1;
+  };
+  if (!std::isfinite(options.speed) || options.speed <= 0.0 || options.speed > kMaxSpeed) {
+    return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) + "], got " +
+                 std::to_string(options.speed));
+  }
+  auto catalog = palpa::sim::load_catalog(options.catalog);
+  if (!catalog) return error(catalog.error().message);
+  auto world_config = palpa::sim::world_config(*catalog, options.object, options.seed);
+  if (!world_config) return error(world_config.error().message);
+  if (auto valid = palpa::sim::validate(*world_config); !valid) return error(valid.error().message);
+  auto setup = load_setup(options.config);
+  if (!setup) return error(setup.error().message);
+
+  // Each fingertip is read by palpad with the calibration file its palpad.yaml names; the
+  // emulator's forward model is made from that same file.
+  std::vector<palpa::sim::tactile::FingerModel> models;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const FingerSetup& f = setup->fingers[i];
+    const auto format = f.model == "linear" ? palpa::tactile::CalibrationFormat::kLinear
+                                            : palpa::tactile::CalibrationFormat::kNetwork;
+    auto calibration = palpa::tactile::load_calibration(f.calibration.string(), format);
+    if (!calibration) return error(calibration.error().message);
+    auto model = palpa::sim::forward_model_for(**calibration, options.seed * 2 + i);
+    if (!model) return error(f.calibration.string() + ": " + model.error().message);
+    models.push_back(std::move(*model));
+  }
+
+  auto dir = prepare_runtime_dir(options.runtime_dir);
+  if (!dir) return error(dir.error().message);
+
+  // A peer closing its end must not kill the simulator.
+  std::signal(SIGPIPE, SIG_IGN);
+
+  asio::io_context io;
+  const palpa::sim::WorldClock clock(options.speed);
+  palpa::sim::World world(*world_config);
+  auto now = [&clock] { return clock.world_time(palpa::sim::WorldClock::WallClock::now()); };
+  palpa::sim::WorldDriver driver(world, now);
+
+  // FRI: the controller's joints are the world's arm; the world's time is in its timestamps; the
+  // robot application opens the session and starts the overlay motion whenever it can.
+  palpa::sim::fri::EmulatorConfig fri_config;
+  fri_config.send_period_ms = setup->send_period_ms;
+  fri_config.version = setup->version;
+  fri_config.time_scale = options.speed;
+  for (std::size_t j = 0; j < pf::kJointCount; ++j) {
+    fri_config.initial_joint_position[j] = world_config->q0(static_cast<Eigen::Index>(j));
+  }
+  fri_config.timestamp_clock = now;
+  fri_config.on_tick = [&driver](palpa::sim::fri::ControllerEmulator& controller) {
+    driver.sync();
+    // The cell's robot application opens the FRI session and starts the overlay motion; here that
+    // happens as soon as the controller can: a session closed by bad quality is reopened, and a
+    // session in MONITORING_READY (the client answers timely) goes on to COMMANDING_ACTIVE.
+    if (controller.state() == pf::SessionState::kIdle) {
+      controller.open_session();
+    } else if (controller.state() == pf::SessionState::kMonitoringReady) {
+      controller.request_motion();
+    }
+  };
+  std::unique_ptr<palpa::sim::fri::ControllerEmulator> controller;
+  try {
+    auto started = start_controller(io, fri_config);
+    if (!started) return error(started.error().message);
+    controller = std::move(*started);
+  } catch (const std::exception& e) {
+    return error(std::string("FRI controller: ") + e.what());
+  }
+  driver.set_joint_source([&controller] {
+    palpa::estimation::JointVector q;
+    const pf::JointArray& a = controller->joint_position();
+    for (std::size_t j = 0; j < pf::kJointCount; ++j) q(static_cast<Eigen::Index>(j)) = a[j];
+    return q;
+  });
+
+  palpa::sim::Wsg50EmulatorConfig wsg_config;
+  wsg_config.address = kClientAddress;
+  palpa::sim::Wsg50Emulator gripper(io, wsg_config, std::make_unique<palpa::sim::WorldFingerModel>(driver),
+                                    std::make_shared<palpa::sim::SimClock>(options.speed));
+  if (auto started = gripper.start(); !started) return error("WSG 50: " + started.error().message);
+
+  auto tactile_clock = std::make_shared<palpa::sim::WorldTactileClock>(clock);
+  std::vector<std::shared_ptr<palpa::sim::tactile::FingerEmulator>> fingers;
+  for (std::size_t i = 0; i < 2; ++i) {
+    palpa::sim::tactile::EmulatorOptions fo;
+    fo.name = setup->fingers[i].name;
+    fo.pty = true;
+    fo.pty_link = (*dir / (setup->fingers[i].name + ".pty")).string();
+    fo.tcp = true;
+    fo.tcp_address = kClientAddress;
+    auto finger = palpa::sim::tactile::FingerEmulator::create(
+        io, std::move(models[i]), std::make_shared<palpa::sim::WorldWrenchSource>(driver, static_cast<int>(i) + 1),
+        tactile_clock, fo);
+    if (!finger) return error(fo.name + ": " + finger.error().message);
+    fingers.push_back(*finger);
+  }
+
+  const std::uint16_t fri_port = controller->local_endpoint().port();
+  const std::array<std::uint16_t, 2> finger_ports{fingers[0]->tcp_port(), fingers[1]->tcp_port()};
+  const fs::path yaml_path = *dir / "palpad.yaml";
+  const fs::path endpoints_path = *dir / "endpoints.json";
+  std::string yaml;
+  try {
+    yaml = palpad_yaml(*setup, *dir, fri_port, gripper.tcp_port(), finger_ports, *world_config, options);
+  } catch (const YAML::Exception& e) {
+    return error(yaml_error(options.config, e));
+  }
+  if (auto written = write_file(yaml_path, yaml); !written) return error(written.error().message);
+
+  nlohmann::json endpoints = {
+      {"version", 1},
+      {"pid", static_cast<long>(::getpid())},
+      {"object", options.object},
+      {"seed", options.seed},
+      {"speed", options.speed},
+      {"palpad_config", yaml_path.string()},
+      {"socket", (*dir / "palpad.sock").string()},
+      {"fri",
+       {{"transport", "udp"},
+        {"host", kControllerAddress},
+        {"port", fri_port},
+        {"client_host", kClientAddress},
+        {"client_port", fri_port},
+        {"send_period_ms", setup->send_period_ms},
+        {"framing", setup->version == pf::Version::k2_7 ? "2.7" : "1.x"}}},
+      {"gripper", {{"transport", "tcp"}, {"host", kClientAddress}, {"port", gripper.tcp_port()}}},
+      {"fingers", nlohmann::json::array()}};
+  for (std::size_t i = 0; i < 2; ++i) {
+    endpoints["fingers"].push_back({{"name", setup->fingers[i].name},
+                                    {"transport", "tcp"},
+                                    {"host", kClientAddress},
+                                    {"port", finger_ports[i]},
+                                    {"pty", fingers[i]->pty_path()},
+                                    {"pty_device", fingers[i]->pty_slave()},
+                                    {"calibration", {{"model", setup->fingers[i].model},
+                                                     {"file", setup->fingers[i].calibration.string()}}}});
+  }
+  if (auto written = write_file(endpoints_path, endpoints.dump(2) + "\n"); !written) {
+    return error(written.error().message);
+  }
+
+  asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const error_code& ec, int) {
+    if (ec) return;
+    controller->stop();
+    gripper.stop();
+    for (auto& f : fingers) f->close();
+    io.stop();
+  });
+
+  std::cout << "palpa-sim ready: " << dir->string() << std::endl;
+  io.run();
+
+  // Gone: endpoints.json no longer names live endpoints (palpad.yaml, the store and the captures stay).
+  std::error_code ignored;
+  fs::remove(endpoints_path, ignored);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  CLI::App app{
+      "palpa-sim: the simulated cell (KUKA FRI controller, WSG 50, two fingertip sensors) around one "
+      "physical world, on loopback. Writes DIR/endpoints.json and DIR/palpad.yaml once every endpoint "
+      "listens, then prints \"palpa-sim ready: DIR\"; SIGTERM or SIGINT end it.",
+      "palpa-sim"};
+  app.add_option("--catalog", options.catalog, "object catalog (config/catalog.yaml)")->required();
+  app.add_option("--object", options.object, "name of the catalog object between the fingers")->required();
+  app.add_option("--seed", options.seed, "seed of everything random in the world (same seed, same world)")
+      ->capture_default_str();
+  app.add_option("--speed", options.speed, "world time per wall time (1 = real time; every emulator follows)")
+      ->capture_default_str();
+  app.add_option("--runtime-dir", options.runtime_dir,
+                 "folder for endpoints.json, palpad.yaml, the socket, store and captures "
+                 "(default: a fresh folder under $XDG_RUNTIME_DIR or /tmp)");
+  app.add_option("--config", options.config, "the palpad configuration the simulator starts from")
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run(options);
+  } catch (const std::exception& e) {
+    std::cerr << "palpa-sim: " << e.what() << std::endl;
+    return 1;
+  }
+}
