@@ -153,6 +153,7 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("fri: ") + e.what());
   }
+  arm_->set_tap(this);
   gripper_ = std::make_unique<wsg50::Session>(io_, gripper_session_config(config_));
   gripper_->set_tap([this](transport::Direction d, std::span<const std::uint8_t> bytes,
                            transport::Clock::time_point when) {
@@ -266,6 +267,12 @@ void Cell::record(capture::Device device, capture::Direction direction,
   const auto wall = std::chrono::duration_cast<std::chrono::nanoseconds>(when.time_since_epoch() +
                                                                           steady_to_system_);
   recorder->record(device, direction, capture::Timestamp(wall), bytes);
+}
+
+void Cell::datagram(bool sent, std::span<const std::uint8_t> bytes,
+                    std::chrono::steady_clock::time_point when) noexcept {
+  record(capture::Device::kFri, sent ? capture::Direction::kToDevice : capture::Direction::kFromDevice,
+         when, bytes);
 }
 
 json Cell::arm_status() const {

@@ -36,11 +36,11 @@ std::shared_ptr<const tactile::Calibration> load_finger_calibration(const Finger
 // Where each device's bytes go in a capture (docs/capture.md).
 std::vector<capture::DeviceLink> capture_links(const Config& config);
 
-class Cell {
+class Cell : private fri::ClientSession::DatagramTap {
  public:
   // Builds every session from the configuration; throws ConfigError (start-up only).
   Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook);
-  ~Cell();
+  ~Cell() override;
   Cell(const Cell&) = delete;
   Cell& operator=(const Cell&) = delete;
 
@@ -67,6 +67,8 @@ class Cell {
   nlohmann::json finger_status(std::size_t index) const;
 
  private:
+  void datagram(bool sent, std::span<const std::uint8_t> bytes,
+                std::chrono::steady_clock::time_point when) noexcept override;
   void record(capture::Device device, capture::Direction direction,
               std::chrono::steady_clock::time_point when,
               std::span<const std::uint8_t> bytes) noexcept;

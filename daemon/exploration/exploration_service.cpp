@@ -167,9 +167,7 @@ std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotStat
       finger_seen_[i] = clock_;
     }
   }
-  if (!explorer_->running()) {
-    return std::nullopt;
-  }
+  // Every cycle, running or not: the explorer plans a run from the latest measured joints.
   explorer::CycleInput in;
   in.t = clock_;
   in.dt = dt;

@@ -66,6 +66,7 @@ void ClientSession::inject(std::span<const std::uint8_t> datagram, const asio::i
 }
 
 void ClientSession::process(std::size_t bytes, Clock::time_point received) noexcept {
+  if (tap_ != nullptr && from_controller()) tap_->datagram(false, {rx_.data(), bytes}, received);
   if (++stats_.datagrams; !from_controller()) {
     ++stats_.foreign_datagrams;
   } else if (auto decoded = decode_monitoring({rx_.data(), bytes}, config_.version, state_.message); !decoded) {
@@ -215,6 +216,7 @@ void ClientSession::send(Clock::time_point received, std::uint32_t period_ms) no
     socket_.send_to(asio::buffer(tx_.data(), *encoded), reply_to_, 0, ec);
   }
   const Clock::time_point sent = Clock::now();
+  if (tap_ != nullptr && !ec) tap_->datagram(true, {tx_.data(), *encoded}, sent);
   if (ec) {
     ++stats_.send_errors;
   } else {

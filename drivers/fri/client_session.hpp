@@ -80,6 +80,16 @@ class ClientSession {
   void set_datagram_sink(transport::DatagramSink* sink) noexcept { sink_ = sink; }
   void inject(std::span<const std::uint8_t> datagram, const asio::ip::udp::endpoint& from,
               std::chrono::steady_clock::time_point received) noexcept;
+  // Sees every datagram received (before it is decoded) and sent, e.g. for a capture recorder.
+  // Called on the cycle path: must not allocate, block or throw. nullptr: none.
+  class DatagramTap {
+   public:
+    virtual ~DatagramTap() = default;
+    virtual void datagram(bool sent, std::span<const std::uint8_t> bytes,
+                          std::chrono::steady_clock::time_point when) noexcept = 0;
+  };
+  void set_tap(DatagramTap* tap) noexcept { tap_ = tap; }
+
   const CycleStats& stats() const noexcept { return stats_; }
   CommandGuard& guard() noexcept { return guard_; }
   const CommandGuard& guard() const noexcept { return guard_; }
@@ -108,6 +118,7 @@ class ClientSession {
   CommandGuard guard_;
   asio::ip::udp::socket socket_;
   transport::DatagramSink* sink_ = nullptr;
+  DatagramTap* tap_ = nullptr;
   asio::ip::udp::endpoint sender_;
   asio::ip::udp::endpoint reply_to_;
   std::uint16_t local_port_ = 0;
