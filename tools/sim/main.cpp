@@ -9,6 +9,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
@@ -58,6 +59,7 @@ constexpr const char* kClientAddress = "127.0.0.1";
 // real controller does from its own address (protocols.md §5).
 constexpr const char* kControllerAddress = "127.0.0.2";
 constexpr double kMaxSpeed = 1000.0;
+constexpr double kMaxCatchUp = 0.05;  // s of world time per sync
 constexpr std::size_t kMaxSocketPath = 107;  // sun_path minus the terminating NUL
 
 struct Options {
@@ -320,7 +322,12 @@ int run(const Options& options) {
   asio::io_context io;
   const palpa::sim::WorldClock clock(options.speed);
   palpa::sim::World world(*world_config);
-  auto now = [&clock] { return clock.world_time(palpa::sim::WorldClock::WallClock::now()); };
+  // A world that cannot keep up with --speed lags behind the clock rather than catching up in
+  // ever longer steps: every sync advances it by at most kMaxCatchUp, so each handler stays short
+  // and the sockets and signals are still served.
+  auto now = [&clock, &world] {
+    return std::min(clock.world_time(palpa::sim::WorldClock::WallClock::now()), world.time() + kMaxCatchUp);
+  };
   palpa::sim::WorldDriver driver(world, now);
 
   // FRI: the controller's joints are the world's arm; the world's time is in its timestamps; the

@@ -26,12 +26,14 @@ class WorldTactileClock final : public tactile::SimClock {
   const WorldClock& clock_;
 };
 
-// Finger 1 or 2 of the world: brings the world to t, then returns that finger's sensor reading.
+// Finger 1 or 2 of the world: brings the world to the driver's present (the emulator's t is the
+// same clock, but the driver's present may lag it when the world cannot keep up), then returns that
+// finger's sensor reading.
 class WorldWrenchSource final : public tactile::WrenchSource {
  public:
   WorldWrenchSource(WorldDriver& driver, int finger) : driver_(driver), finger_(finger) {}
-  tactile::Wrench wrench_at(double t) override {
-    driver_.sync_to(t);
+  tactile::Wrench wrench_at(double /*t*/) override {
+    driver_.sync();
     return driver_.world().reading(finger_);
   }
 
