@@ -1,5 +1,11 @@
 #include "tools/sim/fri/controller_emulator.hpp"
 
+#include <sys/socket.h>
+#include <sys/types.h>
+#include <time.h>
+
+#include <cstring>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -52,6 +58,11 @@ ControllerEmulator::ControllerEmulator(asio::io_context& io, const EmulatorConfi
 void ControllerEmulator::start() {
   socket_.open(config_.bind.protocol());
   socket_.bind(config_.bind);
+  // The kernel's arrival time of each answer: the rating must judge the client, not how late this
+  // process (sharing the CPU with palpad and the rest of the world) got round to reading it.
+  const int on = 1;
+  ::setsockopt(socket_.native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
+  socket_.non_blocking(true);
   running_ = true;
   clock_.restart();
   wall_start_ = std::chrono::system_clock::now();
@@ -92,6 +103,8 @@ void ControllerEmulator::schedule() noexcept {
 }
 
 void ControllerEmulator::tick() noexcept {
+  // Answers that arrived before this tick count as answered, whichever handler the loop ran first.
+  drain_answers();
   // An answer is due once per receiveMultiplier messages while a session is open (§3.7).
   if (state_ != SessionState::kIdle) {
     if (ticks_since_answer_ >= config_.receive_multiplier) {
@@ -217,15 +230,48 @@ void ControllerEmulator::send_monitoring() noexcept {
 }
 
 void ControllerEmulator::arm_receive() noexcept {
-  socket_.async_receive_from(asio::buffer(rx_), sender_, [this](const error_code& ec, std::size_t bytes) {
+  socket_.async_wait(asio::ip::udp::socket::wait_read, [this](const error_code& ec) {
     if (!running_ || ec == asio::error::operation_aborted) return;
-    if (!ec) on_answer(bytes);
+    drain_answers();
     arm_receive();
   });
 }
 
-void ControllerEmulator::on_answer(std::size_t bytes) noexcept {
-  const auto now = clock_.real_now();
+void ControllerEmulator::drain_answers() noexcept {
+  if (!running_) return;
+  for (;;) {
+    sockaddr_storage from{};
+    iovec iov{rx_.data(), rx_.size()};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+    msghdr msg{};
+    msg.msg_name = &from;
+    msg.msg_namelen = sizeof from;
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(socket_.native_handle(), &msg, MSG_DONTWAIT);
+    if (n < 0) return;  // EAGAIN: nothing more waiting
+    const auto now = clock_.real_now();
+    std::chrono::steady_clock::time_point arrived = now;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec stamp{};
+        std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
+        timespec real{};
+        ::clock_gettime(CLOCK_REALTIME, &real);
+        const auto ago = std::chrono::seconds(real.tv_sec - stamp.tv_sec) +
+                         std::chrono::nanoseconds(real.tv_nsec - stamp.tv_nsec);
+        if (ago.count() >= 0) arrived = now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(ago);
+      }
+    }
+    std::memcpy(sender_.data(), &from, std::min<std::size_t>(msg.msg_namelen, sizeof from));
+    sender_.resize(msg.msg_namelen);
+    on_answer(static_cast<std::size_t>(n), arrived);
+  }
+}
+
+void ControllerEmulator::on_answer(std::size_t bytes, std::chrono::steady_clock::time_point now) noexcept {
   if (sender_ != config_.client) {
     ++stats_.foreign;
     return;

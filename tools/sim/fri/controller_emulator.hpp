@@ -125,7 +125,9 @@ class ControllerEmulator {
   void step_joints(double dt) noexcept;
   void send_monitoring() noexcept;
   void arm_receive() noexcept;
-  void on_answer(std::size_t bytes) noexcept;
+  // Reads every datagram waiting on the socket, each with the kernel's arrival time.
+  void drain_answers() noexcept;
+  void on_answer(std::size_t bytes, std::chrono::steady_clock::time_point arrived) noexcept;
 
   EmulatorConfig config_;
   EmulatorClock clock_;
