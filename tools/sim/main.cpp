@@ -269,12 +269,11 @@ std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_p
     for (int c = 0; c < 3; ++c) rotation.push_back(world.rotation_flange_grasp(r, c));
   }
   root["tool"]["R_f_g"] = rotation;
-  root["tool"]["d_offset"] = world.d_offset;
+  root["tool"]["d_offset"] = format_number(world.d_offset);  // -0.008, not its 17 digits
   root["store"]["database"] = (dir / "palpa.db").string();
   root["store"]["capture_dir"] = (dir / "captures").string();
 
   YAML::Emitter out;
-  out.SetDoublePrecision(15);
   out << YAML::Comment("Written by palpa-sim for this simulator (object " + options.object + ", seed " +
                        std::to_string(options.seed) + ", speed " + format_number(options.speed) +
                        "), from " + fs::absolute(options.config).lexically_normal().string() + ".");
