@@ -95,6 +95,11 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   const Mean tare_x = mean_of(0, hold_end, [&](std::size_t i) { return s[i].tangential.x(); });
   const Mean tare_y = mean_of(0, hold_end, [&](std::size_t i) { return s[i].tangential.y(); });
   const Eigen::Vector2d tare(tare_x.value, tare_y.value);
+  const double t_tare = 0.5 * (s[0].t + s[hold_end - 1].t);
+  // Variance of the pair's offset (two fingers) along one axis after `seconds` of drift.
+  auto drift_var = [&](double seconds) {
+    return 2.0 * options.drift_force * options.drift_force * std::max(seconds, 0.0) / 60.0;
+  };
 
   std::vector<StepRange> steps;
   for (std::size_t i = 0; i < s.size();) {
@@ -112,6 +117,9 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     Mean plateau;
     Mean sliding;
     Eigen::Vector2d direction = Eigen::Vector2d::Zero();  // of the force on the fingers
+    double t_break = 0.0;    // s, last stick sample
+    double t_plateau = 0.0;  // s, middle of the plateau
+    double t_sliding = 0.0;  // s, middle of the steady sliding
   };
   std::vector<StepResult> results;
   for (const StepRange& st : steps) {
@@ -150,6 +158,7 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     }
     r.plateau = method == Method::kThesis ? mean_of(plateau_begin, st.end, magnitude_ratio)
                                           : mean_of(plateau_begin, st.end, ratio);
+    if (plateau_begin < st.end) r.t_plateau = 0.5 * (s[plateau_begin].t + s[st.end - 1].t);
     // Break-away: the peak of the ratio while moving.
     std::size_t peak = motion_begin;
     for (std::size_t i = motion_begin; i < stop; ++i) {
@@ -211,7 +220,11 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
       }
       const double dt = last + 1 < st.end ? s[last + 1].t - s[last].t : 0.0;
       r.mu_s = line.at_last + line.slope * dt / 2.0;
-      r.mu_s_var = line.var_at_last + std::pow(line.slope * dt, 2) / 12.0;
+      r.t_break = s[last].t;
+      // Offsets drifted since their tares: the normal force's scales the ratio, the shear's adds.
+      r.mu_s_var = line.var_at_last + std::pow(line.slope * dt, 2) / 12.0 +
+                   (*r.mu_s * *r.mu_s * drift_var(r.t_break) + drift_var(r.t_break - t_tare)) /
+                       (r.normal * r.normal);
     } else if (peak > motion_begin || peak - ramp_begin + 1 >= 1) {
       r.mu_s = r_peak;
       r.mu_s_var = std::numeric_limits<double>::infinity();
@@ -222,6 +235,7 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     std::size_t slide_end = slide_begin;
     while (slide_end < stop && moving(slide_end)) ++slide_end;
     r.sliding = mean_of(slide_begin, slide_end, ratio);
+    if (slide_begin < slide_end) r.t_sliding = 0.5 * (s[slide_begin].t + s[slide_end - 1].t);
     const Mean speed =
         mean_of(slide_begin, slide_end, [&](std::size_t i) { return s[i].velocity.norm(); });
     r.speed = speed.value;
@@ -255,22 +269,28 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     if (std::isfinite(slowest->mu_s_var)) out.mu_s_std = std::sqrt(slowest->mu_s_var);
   }
   // μ_k: mean of the plateaus; the tare's error enters each along that step's direction, so it
-  // partly cancels between opposite directions.
-  double sum = 0.0, var = 0.0;
+  // partly cancels between opposite directions. The shear's drift since the tare is taken as
+  // independent between steps; the normal force's drift is common to all of them (one offset,
+  // walked since t = 0) and scales μ_k.
+  double sum = 0.0, var = 0.0, t_sum = 0.0, normal_sum = 0.0;
   Eigen::Vector2d dir_sum = Eigen::Vector2d::Zero();
   std::size_t n = 0;
   for (const auto& r : results) {
     if (r.plateau.n < 2) continue;
     sum += r.plateau.value;
-    var += r.plateau.var;
+    var += r.plateau.var + drift_var(r.t_plateau - t_tare) / (r.normal * r.normal);
     dir_sum += r.direction / r.normal;
+    t_sum += r.t_plateau;
+    normal_sum += r.normal;
     ++n;
   }
   if (n > 0) {
     const double nn = static_cast<double>(n);
     out.mu_k = sum / nn;
     const double tare_var = (dir_sum / nn).cwiseAbs2().dot(Eigen::Vector2d(tare_x.var, tare_y.var));
-    out.mu_k_std = std::sqrt(var / (nn * nn) + tare_var);
+    const double normal = normal_sum / nn;
+    const double normal_drift = *out.mu_k * *out.mu_k * drift_var(t_sum / nn) / (normal * normal);
+    out.mu_k_std = std::sqrt(var / (nn * nn) + tare_var + normal_drift);
   }
   // σ: per step, the sliding level above the plateau is 2σv/F_n (σ per finger, two fingers).
   double wsum = 0.0, wsig = 0.0;
@@ -279,7 +299,10 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     if (r.plateau.n < 2 || r.sliding.n < 2 || r.speed <= 0.0) continue;
     const double scale = r.normal / (2.0 * r.speed);
     const double sig = (r.sliding.value - r.plateau.value) * scale;
-    const double sig_var = (r.sliding.var + r.plateau.var) * scale * scale;
+    // The shear's drift between sliding and plateau does not cancel in their difference.
+    const double sig_var = (r.sliding.var + r.plateau.var +
+                            drift_var(std::abs(r.t_plateau - r.t_sliding)) / (r.normal * r.normal)) *
+                           scale * scale;
     wsum += 1.0 / sig_var;
     wsig += sig / sig_var;
     ++n_sigma;

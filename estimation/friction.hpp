@@ -1,9 +1,9 @@
 // Friction from the `slide` phase (physics.md §3.4).
 //
 // thesis: F_t/F_n a while after the stop, reported as μ_s (by the model that reading is μ_k).
-// palpa: μ_s from the break-away peak of the slowest speed, with the stick ramp extrapolated over
-// the sampling interval; μ_k from the post-stop plateaus; σ from the sliding level above the
-// plateau at each speed.
+// palpa: μ_s from the break-away of the slowest speed (the end of the stick ramp, extrapolated over
+// the sampling interval); μ_k from the post-stop plateaus; σ from the sliding level above the
+// plateau at each speed. Spreads: the samples' scatter plus the sensors' offset drift.
 #pragma once
 
 #include <Eigen/Core>
@@ -35,6 +35,11 @@ struct FrictionOptions {
   double slide_skip = 0.2;        // s after break-away before the sliding level is averaged
   double thesis_delay = 0.5;      // s after the stop where the thesis reads its coefficient
   double min_normal_force = 0.2;  // N: a lighter grip gives no friction estimate
+  // N per √minute, per finger and axis: the random walk of the sensor offsets (physics.md §2,
+  // "slow drift"). The normal force keeps the free-air tare of the trace's start (t = 0), the
+  // shear is re-tared on the still hold before the motion; the offsets' walk since then is part
+  // of every spread. 0 for a sensor that does not drift.
+  double drift_force = 0.01;
 };
 
 // The slide phase of a trace as SlideSamples (corrected by `correction`); `after_stop` from the

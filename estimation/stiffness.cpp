@@ -122,12 +122,10 @@ std::optional<double> secant_stiffness(const StiffnessEstimate& e, double force)
   return force / delta;
 }
 
-Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const PadEstimate& pad,
-                                   Method method, std::optional<double> thesis_contact_width,
-                                   const StiffnessOptions& options) {
-  if (method == Method::kThesis) {
-    return fit_thesis(steps, pad, thesis_contact_width, options);
-  }
+namespace {
+
+Result<StiffnessFit> fit_palpa(const std::vector<StepMean>& steps, const PadEstimate& pad,
+                               const StiffnessOptions& options) {
   std::vector<Point> pts;
   double f_max = 0.0;
   for (const auto& s : steps) {
@@ -225,6 +223,35 @@ Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const Pad
     } else {
       fit.estimate = e;
     }
+  }
+  return fit;
+}
+
+}  // namespace
+
+Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const PadEstimate& pad,
+                                   Method method, std::optional<double> thesis_contact_width,
+                                   const StiffnessOptions& options) {
+  if (method == Method::kThesis) {
+    return fit_thesis(steps, pad, thesis_contact_width, options);
+  }
+  auto fit = fit_palpa(steps, pad, options);
+  if (!fit || fit->estimate.model == StiffnessModel::kRigid) return fit;
+  // The pad model's own error moves every step's pad share the same way: a systematic error the
+  // residuals cannot show. Propagated by refitting with k_pad moved by a small relative step.
+  const double pad_rel_std = pad.std ? *pad.std / pad.k : options.pad_rel_std;
+  if (!(pad_rel_std > 0.0)) return fit;
+  constexpr double kStep = 1e-3;
+  PadEstimate moved = pad;
+  moved.k *= 1.0 + kStep;
+  const auto other = fit_palpa(steps, moved, options);
+  if (!other || other->estimate.model != fit->estimate.model) return fit;
+  StiffnessEstimate& e = fit->estimate;
+  const double dk = (*other->estimate.k - *e.k) / kStep * pad_rel_std;
+  e.std = std::sqrt(*e.std * *e.std + dk * dk);
+  if (e.n_std && other->estimate.n) {
+    const double dn = (*other->estimate.n - *e.n) / kStep * pad_rel_std;
+    e.n_std = std::sqrt(*e.n_std * *e.n_std + dn * dn);
   }
   return fit;
 }

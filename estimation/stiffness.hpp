@@ -23,6 +23,9 @@ struct StiffnessOptions {
   // this false-alarm probability: a linear object is then reported as a power law in 1 squeeze of
   // 10⁴, while a Hertzian one (n = 1.5) gives F in the thousands.
   double power_false_alarm = 1e-4;
+  // Relative std of k_pad where the pad model carries none (the trace header's): its error
+  // shifts every step's pad share alike and is added to the spread of k (and n).
+  double pad_rel_std = 0.01;
 };
 
 // Critical value of F(1, dof) at upper-tail probability `alpha`: the square of Student's t

@@ -4,3 +4,8 @@ palpa_add_gtest(NAME estimation_unit_test
 palpa_add_gtest(NAME estimation_traces_test SOURCES traces_test.cpp LIBS palpa_estimation)
 palpa_add_gtest(NAME estimation_pose_planner_test SOURCES pose_planner_test.cpp LIBS palpa_estimation)
 palpa_add_gtest(NAME estimation_montecarlo_test SOURCES montecarlo_test.cpp LIBS palpa_estimation)
+# Not a test: prints the palpa-vs-thesis table of docs/estimation.md from a folder of traces.
+if(PALPA_BUILD_TESTS)
+  add_executable(estimation_compare_table compare_table.cpp)
+  target_link_libraries(estimation_compare_table PRIVATE palpa_estimation palpa_flags)
+endif()

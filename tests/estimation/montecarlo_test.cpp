@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <iostream>
 #include <numbers>
+#include <string>
+#include <utility>
 #include <random>
 #include <vector>
 
@@ -20,13 +22,19 @@
 namespace palpa::estimation {
 namespace {
 
-// Trials per check: 150 keeps the ASan build under a minute; PALPA_MC_TRIALS=1000 for a closer look
-// (the spread of a std estimated from n trials is about 1/√(2n): 6 % at 150).
+// Trials per check: 150 (50 in the ASan build, to stay under a minute); PALPA_MC_TRIALS=1000 for a
+// closer look. The spread of a std estimated from n trials is about 1/√(2n): 6 % at 150, 10 % at
+// 50, far inside the factor of 1.5 checked.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kDefaultTrials = 50;
+#else
+constexpr int kDefaultTrials = 150;
+#endif
 int trials() {
   static const int n = [] {
     const char* env = std::getenv("PALPA_MC_TRIALS");
     const int v = env != nullptr ? std::atoi(env) : 0;
-    return v >= 20 ? v : 150;
+    return v >= 20 ? v : kDefaultTrials;
   }();
   return n;
 }
@@ -138,32 +146,48 @@ std::vector<StepMean> squeeze_steps(std::mt19937_64& rng, double k_obj, double n
   return out;
 }
 
+// The estimator is given the pad model as calibrated: off the true one by its stated std (1 %),
+// which shifts every step's pad share alike. First the pad as exact (std 0), then with its error.
+PadEstimate calibrated_pad(std::mt19937_64& rng, double rel_std) {
+  std::normal_distribution<double> err(0.0, rel_std);
+  const double k = 5.3e6 * (1.0 + err(rng));
+  return PadEstimate{"quadratic", k, 2.0, rel_std * k, std::nullopt};
+}
+
 TEST(EstimationMonteCarlo, LinearStiffnessStdMatchesScatter) {
-  const PadEstimate pad{"quadratic", 5.3e6, 2.0, std::nullopt, std::nullopt};
-  Scatter k;
-  for (int seed = 0; seed < trials(); ++seed) {
-    std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 1000);
-    const auto steps = squeeze_steps(rng, 3418.0, 1.0, 0.07, 0.3e-3, 11, 0.03);
-    auto fit = fit_stiffness(steps, pad, Method::kPalpa, std::nullopt);
-    ASSERT_TRUE(fit) << fit.error().message;
-    ASSERT_EQ(fit->estimate.model, StiffnessModel::kLinear);
-    k.add(*fit->estimate.k - 3418.0, *fit->estimate.std);
+  for (double pad_rel_std : {0.0, 0.01}) {
+    SCOPED_TRACE("pad std " + std::to_string(pad_rel_std));
+    std::cout << "pad calibrated to " << pad_rel_std * 100 << " %\n";
+    Scatter k;
+    for (int seed = 0; seed < trials(); ++seed) {
+      std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 1000);
+      const auto steps = squeeze_steps(rng, 3418.0, 1.0, 0.07, 0.3e-3, 11, 0.03);
+      auto fit = fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa,
+                               std::nullopt);
+      ASSERT_TRUE(fit) << fit.error().message;
+      ASSERT_EQ(fit->estimate.model, StiffnessModel::kLinear);
+      k.add(*fit->estimate.k - 3418.0, *fit->estimate.std);
+    }
+    k.expect_consistent("k");
   }
-  k.expect_consistent("k");
 }
 
 TEST(EstimationMonteCarlo, PowerLawObjectIsRecognisedWithHonestExponent) {
-  const PadEstimate pad{"quadratic", 5.3e6, 2.0, std::nullopt, std::nullopt};
-  Scatter n;
-  for (int seed = 0; seed < trials() / 2; ++seed) {
-    std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 2000);
-    const auto steps = squeeze_steps(rng, 2e5, 1.5, 0.1, 0.24e-3, 11, 0.03);
-    auto fit = fit_stiffness(steps, pad, Method::kPalpa, std::nullopt);
-    ASSERT_TRUE(fit) << fit.error().message;
-    ASSERT_EQ(fit->estimate.model, StiffnessModel::kPower);
-    n.add(*fit->estimate.n - 1.5, *fit->estimate.n_std);
+  for (double pad_rel_std : {0.0, 0.01}) {
+    SCOPED_TRACE("pad std " + std::to_string(pad_rel_std));
+    std::cout << "pad calibrated to " << pad_rel_std * 100 << " %\n";
+    Scatter n;
+    for (int seed = 0; seed < trials() / 2; ++seed) {
+      std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 2000);
+      const auto steps = squeeze_steps(rng, 2e5, 1.5, 0.1, 0.24e-3, 11, 0.03);
+      auto fit = fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa,
+                               std::nullopt);
+      ASSERT_TRUE(fit) << fit.error().message;
+      ASSERT_EQ(fit->estimate.model, StiffnessModel::kPower);
+      n.add(*fit->estimate.n - 1.5, *fit->estimate.n_std);
+    }
+    n.expect_consistent("n");
   }
-  n.expect_consistent("n");
 }
 
 TEST(EstimationMonteCarlo, PadModelStdMatchesScatter) {
@@ -192,20 +216,28 @@ TEST(EstimationMonteCarlo, PadModelStdMatchesScatter) {
 
 // A slide: hold, stick ramp at speed v until μ_s F_n, slip at μ_k F_n + σv per finger, stop, hold.
 std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, double sigma,
-                               double fn, const std::vector<double>& speeds, double noise) {
+                               double fn, const std::vector<double>& speeds, double noise,
+                               double drift, double t0) {
   std::normal_distribution<double> nf(0.0, noise);
   std::uniform_real_distribution<double> phase(0.0, 0.01);
   const double kt = 2000.0;  // N/m stick stiffness of the pair
   const double dt = 0.01;
-  double t = phase(rng);
+  // The offsets' slow drift (physics.md §2): a random walk of `drift` N/√min per finger and axis,
+  // from the free-air tare at t = 0; the pair sums two fingers.
+  std::normal_distribution<double> walk(0.0, drift * std::sqrt(2.0 * dt / 60.0));
+  // The walk up to the slide's start, t0 after the tare.
+  std::normal_distribution<double> walked(0.0, drift * std::sqrt(2.0 * t0 / 60.0));
+  Eigen::Vector3d offset(walked(rng), walked(rng), walked(rng));
+  double t = t0 + phase(rng);
   std::vector<SlideSample> out;
   double level = 0.0;  // current tangential force along +y
   auto push = [&](int step, double ft, double v, bool after_stop) {
+    offset += Eigen::Vector3d(walk(rng), walk(rng), walk(rng));
     SlideSample s;
     s.t = t;
     s.step = step;
-    s.tangential = Eigen::Vector2d(nf(rng), ft + nf(rng));
-    s.normal = fn + nf(rng);
+    s.tangential = Eigen::Vector2d(nf(rng) + offset.x(), ft + nf(rng) + offset.y());
+    s.normal = fn + nf(rng) + offset.z();
     s.velocity = Eigen::Vector2d(0.0, v);
     s.after_stop = after_stop;
     out.push_back(s);
@@ -234,26 +266,37 @@ std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, d
   return out;
 }
 
+// White noise alone, then with the offsets drifting (at three times physics.md §2's rate, the
+// slide a minute after the free-air tare, as in a whole exploration): the drift must show in
+// the spreads, not only the scatter.
 TEST(EstimationMonteCarlo, FrictionStdMatchesScatter) {
-  Scatter mu_s, mu_k, sigma;
-  for (int seed = 0; seed < trials(); ++seed) {
-    std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 4000);
-    const auto samples = slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045);
-    auto f = estimate_friction(samples, Method::kPalpa);
-    ASSERT_TRUE(f) << f.error().message;
-    ASSERT_TRUE(f->mu_s && f->mu_s_std && f->mu_k && f->mu_k_std && f->sigma && f->sigma_std);
-    mu_s.add(*f->mu_s - 0.82, *f->mu_s_std);
-    mu_k.add(*f->mu_k - 0.66, *f->mu_k_std);
-    sigma.add(*f->sigma - 0.4, *f->sigma_std);
+  for (const auto& [drift, t0] : {std::pair{0.0, 0.0}, std::pair{0.03, 60.0}}) {
+    SCOPED_TRACE("drift " + std::to_string(drift) + " N/sqrt(min), slide at t = " +
+                 std::to_string(t0) + " s");
+    std::cout << "drift " << drift << " N/sqrt(min), slide at t = " << t0 << " s\n";
+    Scatter mu_s, mu_k, sigma;
+    for (int seed = 0; seed < trials(); ++seed) {
+      std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 4000);
+      const auto samples =
+          slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045, drift, t0);
+      FrictionOptions o;
+      o.drift_force = drift;
+      auto f = estimate_friction(samples, Method::kPalpa, o);
+      ASSERT_TRUE(f) << f.error().message;
+      ASSERT_TRUE(f->mu_s && f->mu_s_std && f->mu_k && f->mu_k_std && f->sigma && f->sigma_std);
+      mu_s.add(*f->mu_s - 0.82, *f->mu_s_std);
+      mu_k.add(*f->mu_k - 0.66, *f->mu_k_std);
+      sigma.add(*f->sigma - 0.4, *f->sigma_std);
+    }
+    mu_s.expect_consistent("mu_s");
+    mu_k.expect_consistent("mu_k");
+    sigma.expect_consistent("sigma");
   }
-  mu_s.expect_consistent("mu_s");
-  mu_k.expect_consistent("mu_k");
-  sigma.expect_consistent("sigma");
 }
 
 TEST(EstimationMonteCarlo, ThesisFrictionReadsTheKineticLevel) {
   std::mt19937_64 rng(5);
-  const auto samples = slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045);
+  const auto samples = slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045, 0.0, 0.0);
   auto f = estimate_friction(samples, Method::kThesis);
   ASSERT_TRUE(f);
   // The thesis calls the post-stop reading μ_s; by the model it is μ_k (physics.md §3.4).

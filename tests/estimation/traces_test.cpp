@@ -6,7 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "estimation/estimate_trace.hpp"
@@ -18,10 +20,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The ASan build reads the text ~30 times slower: there the 28 repeated-trial traces of
+// recognition/ (the same objects again, the same code paths) are left to the release build.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kWithRecognitionTrials = false;
+#else
+constexpr bool kWithRecognitionTrials = true;
+#endif
+
 std::vector<fs::path> traces_with_truth() {
   std::vector<fs::path> out;
   const fs::path root = fs::path(PALPA_TEST_DATA_DIR) / "traces";
   for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    if (!kWithRecognitionTrials && entry.path().parent_path().filename() == "recognition") continue;
     const std::string name = entry.path().filename().string();
     if (name.size() > 6 && name.ends_with(".jsonl")) {
       fs::path truth = entry.path();
@@ -40,14 +51,23 @@ nlohmann::json truth_of(const fs::path& trace) {
   return nlohmann::json::parse(in);
 }
 
+// Each trace is read and estimated once per method for all the tests (the ASan build is slow).
 Estimate run(const fs::path& path, Method method) {
-  std::ifstream in(path);
-  auto trace = read_trace(in);
-  EXPECT_TRUE(trace) << path << ": " << trace.error().message;
-  if (!trace) return {};
+  static std::map<std::pair<std::string, Method>, Estimate> estimates;
+  const auto key = std::make_pair(path.string(), method);
+  if (const auto it = estimates.find(key); it != estimates.end()) return it->second;
+  static std::map<std::string, Trace> traces;
+  auto it = traces.find(path.string());
+  if (it == traces.end()) {
+    std::ifstream in(path);
+    auto trace = read_trace(in);
+    EXPECT_TRUE(trace) << path << ": " << trace.error().message;
+    if (!trace) return {};
+    it = traces.emplace(path.string(), std::move(*trace)).first;
+  }
   EstimationOptions o;
   o.method = method;
-  return estimate_trace(*trace, path.string(), o);
+  return estimates.emplace(key, estimate_trace(it->second, path.string(), o)).first->second;
 }
 
 double secant_truth(const nlohmann::json& s, double f) {
@@ -58,7 +78,8 @@ double secant_truth(const nlohmann::json& s, double f) {
 
 TEST(EstimationTraces, PalpaMeetsTheAccuracyBoundsOnEveryTrace) {
   const auto paths = traces_with_truth();
-  ASSERT_GE(paths.size(), 20u) << "test data missing under " << PALPA_TEST_DATA_DIR;
+  ASSERT_GE(paths.size(), kWithRecognitionTrials ? 48u : 20u)
+      << "test data missing under " << PALPA_TEST_DATA_DIR;
   for (const auto& path : paths) {
     SCOPED_TRACE(path.filename().string());
     const auto truth = truth_of(path);
@@ -106,6 +127,33 @@ TEST(EstimationTraces, PalpaMeetsTheAccuracyBoundsOnEveryTrace) {
       const double k_pad = truth["pad"]["k"].get<double>();
       EXPECT_NEAR(e.pad->k, k_pad, 0.03 * k_pad);
     }
+  }
+}
+
+// The reported spreads are honest on the simulator's traces too, where the noise is not white
+// (offset drift, crosstalk, a header pad model off the true one): every error within 4 of its
+// reported standard deviations.
+TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
+  for (const auto& path : traces_with_truth()) {
+    SCOPED_TRACE(path.filename().string());
+    const auto truth = truth_of(path);
+    const Estimate e = run(path, Method::kPalpa);
+    ASSERT_TRUE(e.mass && e.com && e.stiffness && e.friction);
+    EXPECT_LT(std::abs(e.mass->value - truth["mass"].get<double>()), 4.0 * e.mass->std);
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!e.com->value[i]) continue;
+      EXPECT_LT(std::abs(*e.com->value[i] - truth["com"][i].get<double>()), 4.0 * e.com->std[i])
+          << "component " << i;
+    }
+    if (e.stiffness->model == StiffnessModel::kLinear && truth["stiffness"]["model"] == "linear") {
+      ASSERT_TRUE(e.stiffness->std);
+      EXPECT_LT(std::abs(*e.stiffness->k - truth["stiffness"]["k"].get<double>()),
+                4.0 * *e.stiffness->std);
+    }
+    ASSERT_TRUE(e.friction->mu_s && e.friction->mu_s_std && e.friction->mu_k &&
+                e.friction->mu_k_std);
+    EXPECT_LT(std::abs(*e.friction->mu_s - truth["mu_s"].get<double>()), 4.0 * *e.friction->mu_s_std);
+    EXPECT_LT(std::abs(*e.friction->mu_k - truth["mu_k"].get<double>()), 4.0 * *e.friction->mu_k_std);
   }
 }
 
