@@ -70,6 +70,21 @@ explorer:
   squeeze_max_force: 12
   on_abort: hold
   com_std_bound: 0.002             # m
+  approach_speed: 0.001            # m/s
+  pad_steps: 10
+  pad_step: 0.000125               # m
+  squeeze_steps: 10
+  squeeze_step: 0.0003             # m
+  step_hold: 0.6                   # s
+  lift_height: 0.05                # m
+  rotate_tilt_deg: 40
+  pose_hold: 1.0                   # s
+  grasp_offset: [0, 0, 0.15]       # m, grasp origin in the flange frame
+  slide_speeds: [0.0025, 0.014]    # m/s
+  slide_time: 2.0                  # s
+  slide_hold: 2.0                  # s
+  max_finger_age_ms: 100
+  torsion_coefficient: 0.004       # m
 
 store:
   database: /var/lib/palpa/palpa.db

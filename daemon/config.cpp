@@ -584,6 +584,28 @@ void read_tool(SectionReader s, ToolConfig& c) {
   s.finish();
 }
 
+// A fixed-length list of numbers, each in lo..hi ("explorer.grasp_offset[2]: must be ...").
+template <std::size_t N>
+void read_number_list(SectionReader& s, const std::string& key, std::array<double, N>& out, double lo,
+                      double hi) {
+  const YAML::Node n = s.take(key);
+  if (!n.IsDefined()) {
+    return;
+  }
+  const std::string where = s.key_path(key);
+  if (!n.IsSequence() || n.size() != N) {
+    fail_at(where, "must be a list of " + std::to_string(N) + " numbers, got " + describe(n));
+  }
+  for (std::size_t i = 0; i < N; ++i) {
+    const auto v = n[i].IsScalar() ? parse_double(n[i].Scalar()) : std::nullopt;
+    if (!v || !(*v >= lo && *v <= hi)) {
+      fail_at(where + "[" + std::to_string(i) + "]",
+              "must be " + format_number(lo) + ".." + format_number(hi) + ", got " + describe(n[i]));
+    }
+    out[i] = *v;
+  }
+}
+
 void read_explorer(SectionReader s, ExplorerConfig& c, const LimitsConfig& limits) {
   if (const YAML::Node n = s.take("phases"); n.IsDefined()) {
     const std::string where = s.key_path("phases");
@@ -620,6 +642,41 @@ void read_explorer(SectionReader s, ExplorerConfig& c, const LimitsConfig& limit
   }
   s.enumeration("on_abort", c.on_abort, kAbortActions);
   s.number("com_std_bound", c.com_std_bound, 1e-5, 0.1);
+  s.number("approach_speed", c.approach_speed, 1e-4, 0.01);
+  s.integer("pad_steps", c.pad_steps, 1, 50);
+  s.number("pad_step", c.pad_step, 1e-5, 1e-3);
+  s.integer("squeeze_steps", c.squeeze_steps, 1, 50);
+  s.number("squeeze_step", c.squeeze_step, 1e-5, 2e-3);
+  s.number("step_hold", c.step_hold, 0.05, 10.0);
+  s.number("lift_height", c.lift_height, 0.01, 0.3);
+  s.number("rotate_tilt_deg", c.rotate_tilt_deg, 5.0, 60.0);
+  s.number("pose_hold", c.pose_hold, 0.1, 10.0);
+  read_number_list(s, "grasp_offset", c.grasp_offset, -0.5, 0.5);
+  if (const YAML::Node n = s.take("slide_speeds"); n.IsDefined()) {
+    const std::string where = s.key_path("slide_speeds");
+    if (!n.IsSequence() || n.size() == 0 || n.size() > 4) {
+      fail_at(where, "must be a list of 1..4 speeds, got " + describe(n));
+    }
+    c.slide_speeds.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string at = where + "[" + std::to_string(i) + "]";
+      const auto v = n[i].IsScalar() ? parse_double(n[i].Scalar()) : std::nullopt;
+      if (!v || !(*v >= 1e-4 && *v <= 0.05)) {
+        fail_at(at, "must be 0.0001..0.05 m/s, got " + describe(n[i]));
+      }
+      c.slide_speeds.push_back(*v);
+    }
+  }
+  s.number("slide_time", c.slide_time, 0.1, 10.0);
+  s.number("slide_hold", c.slide_hold, 0.1, 10.0);
+  s.integer("max_finger_age_ms", c.max_finger_age_ms, 1, 1000);
+  s.number("torsion_coefficient", c.torsion_coefficient, 1e-4, 0.05);
+  if (s.has("pad_k")) {
+    double k = 0.0;
+    s.number("pad_k", k, 1.0, 1e12);
+    c.pad_k = k;
+  }
+  s.number("pad_n", c.pad_n, 1.0, 3.0);
   s.finish();
 }
 
@@ -829,6 +886,34 @@ std::string to_yaml(const Config& c) {
   out << YAML::Key << "squeeze_max_force" << YAML::Value << num(c.explorer.squeeze_max_force);
   out << YAML::Key << "on_abort" << YAML::Value << str(to_string(c.explorer.on_abort));
   out << YAML::Key << "com_std_bound" << YAML::Value << num(c.explorer.com_std_bound);
+  const ExplorerConfig& x = c.explorer;
+  out << YAML::Key << "approach_speed" << YAML::Value << num(x.approach_speed);
+  out << YAML::Key << "pad_steps" << YAML::Value << x.pad_steps;
+  out << YAML::Key << "pad_step" << YAML::Value << num(x.pad_step);
+  out << YAML::Key << "squeeze_steps" << YAML::Value << x.squeeze_steps;
+  out << YAML::Key << "squeeze_step" << YAML::Value << num(x.squeeze_step);
+  out << YAML::Key << "step_hold" << YAML::Value << num(x.step_hold);
+  out << YAML::Key << "lift_height" << YAML::Value << num(x.lift_height);
+  out << YAML::Key << "rotate_tilt_deg" << YAML::Value << num(x.rotate_tilt_deg);
+  out << YAML::Key << "pose_hold" << YAML::Value << num(x.pose_hold);
+  out << YAML::Key << "grasp_offset" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (double v : x.grasp_offset) {
+    out << num(v);
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "slide_speeds" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (double v : x.slide_speeds) {
+    out << num(v);
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "slide_time" << YAML::Value << num(x.slide_time);
+  out << YAML::Key << "slide_hold" << YAML::Value << num(x.slide_hold);
+  out << YAML::Key << "max_finger_age_ms" << YAML::Value << x.max_finger_age_ms;
+  out << YAML::Key << "torsion_coefficient" << YAML::Value << num(x.torsion_coefficient);
+  if (x.pad_k) {
+    out << YAML::Key << "pad_k" << YAML::Value << num(*x.pad_k);
+  }
+  out << YAML::Key << "pad_n" << YAML::Value << num(x.pad_n);
   out << YAML::EndMap;
   out << YAML::Key << "store" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "database" << YAML::Value << c.store.database.string();

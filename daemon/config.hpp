@@ -140,6 +140,23 @@ struct ExplorerConfig {
   double squeeze_max_force = 12.0;  // N, where `squeeze` stops closing
   AbortAction on_abort = AbortAction::hold;
   double com_std_bound = 0.002;  // m, a COM component with a larger spread is reported as null
+  double approach_speed = 0.001;  // m/s, closing until contact
+  int pad_steps = 10;             // closing steps of pad_calibration
+  double pad_step = 1.25e-4;      // m
+  int squeeze_steps = 10;         // closing steps of squeeze (fewer when squeeze_max_force is near)
+  double squeeze_step = 3e-4;     // m
+  double step_hold = 0.6;         // s averaged after each settled step
+  double lift_height = 0.05;      // m the grasped object is lifted before rotating
+  double rotate_tilt_deg = 40.0;  // tilt of the rotate poses about each axis of the cross
+  double pose_hold = 1.0;         // s averaged at each settled rotate pose
+  std::array<double, 3> grasp_offset{0.0, 0.0, 0.15};  // m, grasp origin in the flange frame
+  std::vector<double> slide_speeds{0.0025, 0.014};     // m/s, alternating directions
+  double slide_time = 2.0;         // s of motion per slide speed
+  double slide_hold = 2.0;         // s held after each slide stops
+  int max_finger_age_ms = 100;     // a fingertip sample older than this aborts the run
+  double torsion_coefficient = 0.004;  // m: torsional friction per finger = this · grip force
+  std::optional<double> pad_k;     // N/mⁿ: a calibrated pad model for the trace header; empty: none
+  double pad_n = 2.0;              // its exponent
 
   bool operator==(const ExplorerConfig&) const = default;
 };

@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <numbers>
+
 #include "daemon/config.hpp"
 #include "daemon/explorer/options.hpp"
 
@@ -43,6 +46,33 @@ ExplorerOptions options_from_config(const Config& config) {
   o.slide_grip_force = config.explorer.slide_grip_force;
   o.squeeze_max_force = config.explorer.squeeze_max_force;
   o.on_abort = config.explorer.on_abort == AbortAction::open ? AbortGripper::kOpen : AbortGripper::kHold;
+  const ExplorerConfig& x = config.explorer;
+  o.approach_speed = x.approach_speed;
+  o.pad_steps = x.pad_steps;
+  o.pad_step = x.pad_step;
+  o.squeeze_steps = x.squeeze_steps;
+  o.squeeze_step = x.squeeze_step;
+  o.step_hold = x.step_hold;
+  o.lift_height = x.lift_height;
+  o.poses.tilt = x.rotate_tilt_deg * std::numbers::pi / 180.0;
+  o.pose_hold = x.pose_hold;
+  o.poses.grasp_offset = Eigen::Vector3d(x.grasp_offset[0], x.grasp_offset[1], x.grasp_offset[2]);
+  o.slide_speeds = x.slide_speeds;
+  o.slide_time = x.slide_time;
+  o.slide_hold = x.slide_hold;
+  o.limits.max_finger_age = x.max_finger_age_ms * 1e-3;
+  o.torsion_coefficient = x.torsion_coefficient;
+  // The planner keeps the gravity moment about the grasp line below what the pads hold at the
+  // rotate grip, with the same margin as the slip detector.
+  o.poses.max_grasp_moment =
+      std::min(o.poses.max_grasp_moment, 0.8 * o.slip_fraction * 2.0 * x.torsion_coefficient * x.rotate_grip_force);
+  if (x.pad_k) {
+    estimation::PadEstimate pad;
+    pad.model = x.pad_n == 2.0 ? "quadratic" : "power";
+    pad.k = *x.pad_k;
+    pad.n = x.pad_n;
+    o.pad = pad;
+  }
   o.estimation.contact_threshold = o.contact_threshold;
   o.estimation.mass_com.com_std_bound = config.explorer.com_std_bound;
   return o;

@@ -105,6 +105,36 @@ TEST(DaemonConfig, AFullFileIsReadAsWritten) {
   EXPECT_EQ(c.explorer.rotate_grip_force, 18.0);
 }
 
+TEST(DaemonConfig, ExplorerMotionKeysAreReadAndDefaulted) {
+  const Config d = parse_config(kMinimal, "/etc/palpa");
+  EXPECT_EQ(d.explorer.slide_speeds, (std::vector<double>{0.0025, 0.014}));
+  EXPECT_EQ(d.explorer.grasp_offset, (std::array<double, 3>{0.0, 0.0, 0.15}));
+  EXPECT_FALSE(d.explorer.pad_k);
+  EXPECT_EQ(d.explorer.squeeze_steps, 10);
+  EXPECT_EQ(d.explorer.max_finger_age_ms, 100);
+  const Config c = parse_config(kMinimal +
+                                    "explorer:\n  slide_speeds: [0.001, 0.01, 0.02]\n"
+                                    "  grasp_offset: [0, 0.01, 0.2]\n  pad_k: 4.8e6\n  pad_n: 1.5\n"
+                                    "  squeeze_steps: 6\n  squeeze_step: 0.0005\n  lift_height: 0.06\n"
+                                    "  rotate_tilt_deg: 30\n  max_finger_age_ms: 50\n"
+                                    "  torsion_coefficient: 0.003\n  slide_time: 1.5\n",
+                                "/etc/palpa");
+  EXPECT_EQ(c.explorer.slide_speeds, (std::vector<double>{0.001, 0.01, 0.02}));
+  EXPECT_EQ(c.explorer.grasp_offset, (std::array<double, 3>{0.0, 0.01, 0.2}));
+  ASSERT_TRUE(c.explorer.pad_k);
+  EXPECT_EQ(*c.explorer.pad_k, 4.8e6);
+  EXPECT_EQ(c.explorer.pad_n, 1.5);
+  EXPECT_EQ(c.explorer.squeeze_steps, 6);
+  EXPECT_EQ(c.explorer.squeeze_step, 0.0005);
+  EXPECT_EQ(c.explorer.lift_height, 0.06);
+  EXPECT_EQ(c.explorer.rotate_tilt_deg, 30.0);
+  EXPECT_EQ(c.explorer.max_finger_age_ms, 50);
+  EXPECT_EQ(c.explorer.torsion_coefficient, 0.003);
+  EXPECT_EQ(c.explorer.slide_time, 1.5);
+  // The effective configuration writes them out and reads back the same.
+  EXPECT_EQ(parse_config(to_yaml(c), "/etc/palpa"), c);
+}
+
 TEST(DaemonConfig, ShippedFilesAreValid) {
   for (const char* name : {"palpad.yaml", "sim.yaml"}) {
     SCOPED_TRACE(name);
@@ -234,6 +264,19 @@ INSTANTIATE_TEST_SUITE_P(
                "explorer.phases[1]: \"rotate\" is listed twice"},
         Broken{kMinimal + "explorer:\n  com_std_bound: -1\n",
                "explorer.com_std_bound: must be 1e-05..0.1, got -1"},
+        Broken{kMinimal + "explorer:\n  slide_speeds: []\n",
+               "explorer.slide_speeds: must be a list of 1..4 speeds, got a list"},
+        Broken{kMinimal + "explorer:\n  slide_speeds: [0.002, 0.5]\n",
+               "explorer.slide_speeds[1]: must be 0.0001..0.05 m/s, got \"0.5\""},
+        Broken{kMinimal + "explorer:\n  grasp_offset: [0, 0]\n",
+               "explorer.grasp_offset: must be a list of 3 numbers, got a list"},
+        Broken{kMinimal + "explorer:\n  grasp_offset: [0, 0, 2]\n",
+               "explorer.grasp_offset[2]: must be -0.5..0.5, got \"2\""},
+        Broken{kMinimal + "explorer:\n  pad_n: 4\n", "explorer.pad_n: must be 1..3, got 4"},
+        Broken{kMinimal + "explorer:\n  squeeze_steps: 0\n",
+               "explorer.squeeze_steps: must be 1..50, got 0"},
+        Broken{kMinimal + "explorer:\n  max_finger_age_ms: 5000\n",
+               "explorer.max_finger_age_ms: must be 1..1000, got 5000"},
         Broken{kMinimal + "tool:\n  R_f_g: [1, 0, 0, 0, 1, 0, 0, 0]\n",
                "tool.R_f_g: must be a list of 9 numbers (row-major), got 8"},
         Broken{kMinimal + "tool:\n  R_f_g: [1, 0, 0, 0, 1, 0, 0, 0, -1]\n",

@@ -18,7 +18,8 @@ std::size_t count(const std::vector<EventKind>& kinds, EventKind k) {
 }
 
 TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
-  const auto wc = world_config_for("denkmit_m", 11);
+  auto wc = world_config_for("denkmit_m", 11);
+  wc.initial_width = wc.object.width - wc.d_offset + 2e-3;  // 2 mm of free air before contact
   ExplorerOptions options = options_for(wc);
   Harness h(wc, options);
   h.cycle();  // the explorer needs one FRI state to plan the motions
@@ -42,6 +43,8 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
   EXPECT_LE(h.max_grip, options.limits.max_grip_force);
 
   const estimation::Trace& trace = h.explorer.trace();
+  std::printf("run of %.1f s (run clock), %zu samples, %zu events\n", trace.samples.back().t,
+              trace.samples.size(), trace.events.size());
   EXPECT_EQ(trace.samples.size(), h.sink.samples);
   EXPECT_EQ(trace.events.size(), h.sink.event_kinds.size());
   EXPECT_EQ(count(h.sink.event_kinds, EventKind::kPhaseStart), 4u);
@@ -52,7 +55,6 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
   for (std::size_t i = 1; i < trace.samples.size(); ++i) {
     ASSERT_GE(trace.samples[i].t, trace.samples[i - 1].t);
   }
-  // The world carried the object through the rotate phase (weight on the fingers).
   const estimation::Estimate e = h.explorer.estimate_now();
   for (const auto& w : e.warnings) std::printf("warning: %s\n", w.c_str());
   const auto& truth = wc.object;

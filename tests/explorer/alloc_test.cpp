@@ -1,0 +1,102 @@
+// cycle() does not allocate: the global operator new/delete are replaced with counting ones and
+// every call of Explorer::cycle() of a whole exploration — all phases, their events, the estimate
+// notifications — and of an aborted one is counted. (The harness's port and sink do not allocate.)
+// GCC 12 at -O3 sees the replaced operator new inlined next to free() and warns of a mismatch
+// that is not one (both sides use malloc/free).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "sim_harness.hpp"
+
+namespace {
+std::atomic<std::uint64_t> g_allocations{0};
+}
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace palpa::daemon::explorer::test {
+namespace {
+
+// A harness whose cycle() counts the allocations made inside Explorer::cycle() only.
+struct CountingHarness : Harness {
+  using Harness::Harness;
+  std::uint64_t in_cycle = 0;
+  std::uint64_t cycles_counted = 0;
+  void step() {
+    ++cycles;
+    world.advance_to(static_cast<double>(cycles) * period);
+    port.report(explorer);
+    CycleInput in = input();
+    if (tamper) tamper(in);
+    const std::uint64_t before = g_allocations.load();
+    last_output = explorer.cycle(in);
+    in_cycle += g_allocations.load() - before;
+    ++cycles_counted;
+    if (last_output.joint_target) world.arm().command(*last_output.joint_target);
+  }
+};
+
+TEST(ExplorerAllocation, NoAllocationInAnyCycleOfAWholeRun) {
+  auto wc = world_config_for("balea", 3);
+  wc.initial_width = wc.object.width - wc.d_offset + 2e-3;
+  // Every phase and every kind of step, with short holds (accuracy is the full-run test's job).
+  ExplorerOptions o = options_for(wc);
+  o.tare_time = 0.2;
+  o.grip_settle = 0.3;
+  o.pose_hold = 0.2;
+  o.step_hold = 0.2;
+  o.squeeze_steps = 3;
+  o.slide_time = 0.5;
+  o.slide_hold = 0.3;
+  o.slide_settle = 0.3;
+  CountingHarness h(wc, o);
+  h.step();
+  ASSERT_TRUE(h.explorer.start({"balea", {}}).ok());
+  while (h.explorer.running() && h.cycles < 40000) h.step();
+  ASSERT_FALSE(h.explorer.running());
+  ASSERT_EQ(h.sink.status, RunStatus::kCompleted);
+  EXPECT_GT(h.cycles_counted, 2000u);
+  EXPECT_EQ(h.sink.ended.size(), 4u);
+  EXPECT_EQ(h.in_cycle, 0u);
+}
+
+TEST(ExplorerAllocation, NoAllocationInTheCycleThatAborts) {
+  auto wc = world_config_for("balea", 3);
+  wc.initial_width = wc.object.width - wc.d_offset + 2e-3;
+  CountingHarness h(wc, options_for(wc));
+  h.step();
+  ASSERT_TRUE(h.explorer.start({"balea", {Phase::kContact, Phase::kSqueeze}}).ok());
+  while (h.explorer.running() && h.explorer.trace().samples.size() < 400) h.step();
+  ASSERT_TRUE(h.explorer.running());
+  // A long reason, beyond any small-string buffer.
+  h.tamper = [](CycleInput& in) { in.fingers[1].ok = false; };
+  h.in_cycle = 0;
+  h.step();
+  EXPECT_FALSE(h.explorer.running());
+  EXPECT_EQ(h.sink.status, RunStatus::kAborted);
+  EXPECT_EQ(h.in_cycle, 0u);
+  ASSERT_TRUE(h.explorer.trace().events.back().reason);
+  EXPECT_EQ(*h.explorer.trace().events.back().reason, "finger 2: no data or faulted");
+}
+
+}  // namespace
+}  // namespace palpa::daemon::explorer::test
