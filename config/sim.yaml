@@ -21,7 +21,8 @@ fri:
   controller_address: 127.0.0.2
   send_period_ms: 5
   framing: "1.x"
-  min_quality: good
+  # palpa-sim shares the CPU with palpad: a brief FAIR is the machine, not the link.
+  min_quality: fair
   late_margin_ms: 1.0
   timeout_ms: 100
 

@@ -199,6 +199,31 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
       });
     }
   }
+  gripper_->on_state([this](const wsg50::GripperState& state, wsg50::StateChange change) {
+    if (change != wsg50::StateChange::kConnection) {
+      return;
+    }
+    if (state.connection != wsg50::ConnectionState::kConnected) {
+      gripper_homed_ = false;
+      return;
+    }
+    if (gripper_homing_) {
+      return;
+    }
+    gripper_homing_ = true;
+    spdlog::info("gripper: connected, homing");
+    gripper_->homing([this](wsg50::GripperResult<void> r) {
+      gripper_homing_ = false;
+      if (r) {
+        gripper_homed_ = true;
+        homing_error_.clear();
+        spdlog::info("gripper: homed");
+      } else {
+        homing_error_ = r.error().describe();
+        spdlog::error("gripper: homing failed: {}", homing_error_);
+      }
+    });
+  });
   // Fingers on the gripper's finger ports arrive inside its 0xB0 responses (protocols.md §1.8).
   gripper_->on_tactile([this](int port, std::span<const std::uint8_t, wsg50::kTactileFrameSize> frame,
                               wsg50::Timestamp received) {
@@ -302,7 +327,12 @@ json Cell::arm_status() const {
 
 json Cell::gripper_status() const {
   const wsg50::GripperState& s = gripper_->state();
-  json j = {{"state", std::string(wsg50::connection_state_name(s.connection))},
+  std::string state(wsg50::connection_state_name(s.connection));
+  if (s.connection == wsg50::ConnectionState::kConnected && !gripper_homed_) {
+    state = gripper_homing_ ? "homing" : "not homed";
+  }
+  json j = {{"state", state},
+            {"homed", gripper_homed_},
             {"connects", s.connects},
             {"fast_stop", s.fast_stop}};
   if (s.width.sequence > 0) {
@@ -316,6 +346,9 @@ json Cell::gripper_status() const {
   }
   if (!s.last_fault.empty()) {
     j["last_fault"] = s.last_fault;
+  }
+  if (!homing_error_.empty()) {
+    j["homing_error"] = homing_error_;
   }
   return j;
 }

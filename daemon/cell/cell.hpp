@@ -56,6 +56,9 @@ class Cell : private fri::ClientSession::DatagramTap {
   tactile::TactileFinger& finger(std::size_t index) { return *fingers_[index]; }
   const tactile::TactileFinger& finger(std::size_t index) const { return *fingers_[index]; }
   const std::string& finger_name(std::size_t index) const;
+  // The WSG 50 refuses motion until it is homed (E_NOT_INITIALIZED): the cell homes it once it is
+  // connected, after every (re)connection.
+  bool gripper_ready() const { return gripper_homed_; }
 
   // Every exchange from now on also goes to this recorder (null: none). The recorder must outlive
   // its use: set_recorder(nullptr) before closing it.
@@ -83,6 +86,9 @@ class Cell : private fri::ClientSession::DatagramTap {
   // steady_clock → system_clock for capture timestamps, fixed at construction.
   std::chrono::system_clock::duration steady_to_system_{};
   bool started_ = false;
+  bool gripper_homed_ = false;
+  bool gripper_homing_ = false;
+  std::string homing_error_;
 };
 
 }  // namespace palpa::daemon

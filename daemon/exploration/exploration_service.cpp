@@ -1,8 +1,11 @@
 #include "daemon/exploration/exploration_service.hpp"
 
+#include <unistd.h>
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <ctime>
 #include <cstring>
 #include <sstream>
 
@@ -133,6 +136,7 @@ Status ExplorationService::start() {
     return s;
   }
   watch_stream();
+  prepare_recorder();
   app_.on_stop([this] { stop("daemon stopping"); });
   return {};
 }
@@ -151,6 +155,14 @@ void ExplorationService::stop(const std::string& reason) {
     jobs_cv_.wait_for(lock, std::chrono::seconds(10), [this] { return jobs_.empty(); });
   }
   cell_->stop();
+  // The capture opened for a next run that will not come.
+  if (spare_recorder_) {
+    const std::filesystem::path unused = spare_recorder_->path();
+    (void)spare_recorder_->close();
+    spare_recorder_.reset();
+    std::error_code remove_error;
+    std::filesystem::remove(unused, remove_error);
+  }
 }
 
 // ---- the cycle -----------------------------------------------------------------------------------
@@ -178,9 +190,17 @@ std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotStat
     }
   }
   in.rotation_base_grasp = state.grasp_rotation.value_or(Eigen::Matrix3d::Identity());
+  // A quality dip below the minimum is tolerated for fri.timeout_ms (the controller itself ends
+  // commanding at POOR); longer, and the explorer stops as for a lost stream.
+  if (quality_rank(state.quality) >= quality_rank(config_.fri.min_quality)) {
+    quality_low_since_.reset();
+  } else if (!quality_low_since_) {
+    quality_low_since_ = clock_;
+  }
+  const bool quality_ok =
+      !quality_low_since_ || clock_ - *quality_low_since_ <= 1e-3 * config_.fri.timeout_ms;
   in.commanding = state.session_state == fri::SessionState::kCommandingActive &&
-                  state.message.measured_joint_position.has_value() &&
-                  quality_rank(state.quality) >= quality_rank(config_.fri.min_quality);
+                  state.message.measured_joint_position.has_value() && quality_ok;
   for (std::size_t i = 0; i < 2; ++i) {
     const tactile::FingerReading& r = cell_->finger(i).latest();
     in.fingers[i].wrench = r.sample.wrench;
@@ -191,7 +211,7 @@ std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotStat
   in.gripper.width = g.width.value;
   in.gripper.force = g.force.value;
   in.gripper.speed = g.speed.value;
-  in.gripper.connected = g.connection == wsg50::ConnectionState::kConnected;
+  in.gripper.connected = g.connection == wsg50::ConnectionState::kConnected && cell_->gripper_ready();
   in.gripper.fault = g.fast_stop || g.connection == wsg50::ConnectionState::kFaulted;
   in.gripper.busy = gripper_busy_ > 0;
   const explorer::CycleOutput out = explorer_->cycle(in);
@@ -297,7 +317,7 @@ void ExplorationService::on_wake() {
     phase_end_pending_ = false;
     estimate_in_background(*run_id_, false, store::RunStatus::kRunning, std::nullopt);
   }
-  if (finished_pending_) {
+  if (finished_pending_ && !starting_) {
     finished_pending_ = false;
     end_run(finished_status_, finished_reason_);
   }
@@ -350,49 +370,122 @@ void ExplorationService::watch_stream() {
 }
 
 void ExplorationService::start_run(const explorer::ExploreRequest& request, Responder respond) {
-  if (explorer_->running() || run_id_) {
+  if (explorer_->running() || run_id_ || starting_) {
     respond(fail(operation_failed("an exploration is already running (run " +
                                   std::to_string(run_id_.value_or(0)) + "); palpactl abort stops it")));
+    return;
+  }
+  if (!cell_->gripper_ready()) {
+    respond(fail(operation_failed("explore: the gripper is not ready (" +
+                                  cell_->gripper_status().value("state", std::string("?")) +
+                                  "); palpactl status shows the devices")));
     return;
   }
   if (auto s = explorer_->start(request); !s) {
     respond(fail(operation_failed("explore: " + s.error().message)));
     return;
   }
+  // The explorer runs from the next cycle on; the store's commit of the new run waits on the disk,
+  // so it happens on the worker and the run's first samples are written once it has its id.
+  starting_ = true;
+  ending_ = false;
+  capture_path_.clear();
+  // The capture was opened ahead (prepare_recorder): opening one zeroes its queue, tens of ms the
+  // cycle cannot wait.
+  if (spare_recorder_) {
+    recorder_ = std::move(spare_recorder_);
+    capture_path_ = recorder_->path().string();
+    cell_->set_recorder(recorder_.get());
+  } else if (config_.store.capture) {
+    spdlog::error("run without a capture: {}", recorder_error_.empty() ? "not ready yet" : recorder_error_);
+  }
   store::RunStart start;
   start.label = request.label;
   start.configuration = to_yaml(config_);
   start.header = explorer_->trace().header;
   start.header.source = std::string("palpad ") + PALPA_VERSION;
-  auto id = store_->begin_run(start);
-  if (!id) {
-    explorer_->abort("store: " + id.error().message);
-    respond(fail(operation_failed("explore: store: " + id.error().message)));
+  start.capture_path = capture_path_;
+  waiting_.push_back(std::move(respond));
+  post_job([this, start] {
+    auto id = store_->begin_run(start);
+    asio::post(app_.io(), [this, id] { on_run_begun(id); });
+  });
+}
+
+void ExplorationService::prepare_recorder() {
+  if (!config_.store.capture || spare_recorder_) {
     return;
   }
-  run_id_ = *id;
-  ending_ = false;
-  capture_path_.clear();
-  if (config_.store.capture) {
+  const std::uint64_t n = ++runs_started_;
+  post_job([this, n] {
+    const auto now = std::chrono::system_clock::now();
+    const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
+    std::tm utc{};
+    gmtime_r(&seconds, &utc);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &utc);
     capture::RecorderOptions ro;
-    ro.path = config_.store.capture_dir / ("run-" + std::to_string(*id) + ".pcapng");
+    ro.path = config_.store.capture_dir /
+              ("run-" + std::string(stamp) + "-" + std::to_string(::getpid()) + "-" +
+               std::to_string(n) + ".pcapng");
     ro.max_bytes = config_.store.capture_max_bytes;
     ro.links = capture_links(config_);
     auto recorder = capture::Recorder::open(ro);
+    std::shared_ptr<capture::Recorder> ready;
+    std::string error;
     if (recorder) {
-      recorder_ = std::move(*recorder);
-      capture_path_ = ro.path.string();
-      cell_->set_recorder(recorder_.get());
+      ready = std::move(*recorder);
     } else {
-      // The run goes on without its capture: the samples are what matters; say so.
-      spdlog::error("run {}: capture {}: {}", *id, ro.path.string(), recorder.error().message);
+      error = ro.path.string() + ": " + recorder.error().message;
+    }
+    asio::post(app_.io(), [this, ready, error] {
+      recorder_error_ = error;
+      if (ready) {
+        spare_recorder_ = ready;
+      } else {
+        spdlog::error("capture {}", error);
+      }
+    });
+  });
+}
+
+void ExplorationService::on_run_begun(const Result<std::int64_t>& id) {
+  starting_ = false;
+  if (!id) {
+    const std::string reason = "store: " + id.error().message;
+    explorer_->abort(reason);
+    cell_->set_recorder(nullptr);
+    recorder_.reset();
+    prepare_recorder();
+    for (auto& respond : waiting_) {
+      respond(fail(operation_failed("explore: " + reason)));
+    }
+    waiting_.clear();
+    finished_pending_ = false;
+    return;
+  }
+  run_id_ = *id;
+  // What the explorer recorded while the run was being created, in its order.
+  const estimation::Trace& trace = explorer_->trace();
+  std::size_t next_sample = 0;
+  for (const estimation::Event& e : trace.events) {
+    while (next_sample < e.sample_index && next_sample < trace.samples.size()) {
+      sample(trace.samples[next_sample++]);
+    }
+    if (!store_->append_event(*run_id_, e)) {
+      ++store_dropped_;
     }
   }
-  waiting_.push_back(std::move(respond));
-  spdlog::info("run {}: exploring{}{}", *id, request.label ? " " + *request.label : std::string(),
+  while (next_sample < trace.samples.size()) {
+    sample(trace.samples[next_sample++]);
+  }
+  spdlog::info("run {}: exploring{}{}", *id, trace.header.label ? " " + *trace.header.label : std::string(),
                capture_path_.empty() ? std::string() : ", capture " + capture_path_);
   publish("run", json{{"run_id", *id}, {"status", "running"}, {"capture", capture_path_}});
   app_.refresh_status();
+  if (finished_pending_ || phase_end_pending_) {
+    wake();
+  }
 }
 
 void ExplorationService::end_run(explorer::RunStatus status, std::string reason) {
@@ -418,8 +511,7 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
   // The completed part of the run, copied here (off the cycle; the arm holds still between
   // phases), estimated on the worker.
   auto trace = std::make_shared<estimation::Trace>(explorer_->completed_trace());
-  auto recorder = final_estimate ? std::shared_ptr<capture::Recorder>(std::move(recorder_))
-                                 : std::shared_ptr<capture::Recorder>();
+  auto recorder = final_estimate ? std::move(recorder_) : std::shared_ptr<capture::Recorder>();
   post_job([this, run_id, final_estimate, status, reason, trace, recorder] {
     const estimation::Estimate e =
         explorer::Explorer::estimate(*trace, options_, "run " + std::to_string(run_id));
@@ -472,6 +564,7 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
                           {"reason", result.value("reason", json())}});
       run_id_.reset();
       ending_ = false;
+      prepare_recorder();
       app_.refresh_status();
     });
   });
@@ -565,7 +658,7 @@ void ExplorationService::register_methods() {
                !(params.is_array() && params.empty())) {
       return fail(invalid_params("abort: params must be {\"reason\": string} or absent"));
     }
-    if (!explorer_->running() || !run_id_) {
+    if (!explorer_->running()) {
       return fail(operation_failed("abort: no exploration is running"));
     }
     if (ctx.peer) {
@@ -573,7 +666,7 @@ void ExplorationService::register_methods() {
       reason += " (pid " + std::to_string(c.pid) + ", uid " + std::to_string(c.uid) + ")";
     }
     explorer_->abort(reason);
-    return json{{"run_id", *run_id_}, {"aborting", true}, {"reason", reason}};
+    return json{{"run_id", run_id_ ? json(*run_id_) : json(nullptr)}, {"aborting", true}, {"reason", reason}};
   });
   m.register_method("subscribe", [this](const json& params, const CallContext& ctx) -> RpcResult {
     if (auto ok = expect_no_params("subscribe", params); !ok) {

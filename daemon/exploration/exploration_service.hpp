@@ -89,6 +89,8 @@ class ExplorationService final : public fri::ExplorerHook,
   void run_gripper_command(const explorer::GripperCommand& command);
   void watch_stream();
   void start_run(const explorer::ExploreRequest& request, Responder respond);
+  void prepare_recorder();
+  void on_run_begun(const Result<std::int64_t>& id);
   void end_run(explorer::RunStatus status, std::string reason);
   void estimate_in_background(std::int64_t run_id, bool final_estimate, store::RunStatus status,
                               std::optional<std::string> reason);
@@ -105,11 +107,15 @@ class ExplorationService final : public fri::ExplorerHook,
 
   // The run in progress, owned by the io_context thread.
   std::optional<std::int64_t> run_id_;
-  std::unique_ptr<capture::Recorder> recorder_;
+  std::shared_ptr<capture::Recorder> recorder_;
+  std::shared_ptr<capture::Recorder> spare_recorder_;  // opened ahead for the next run
+  std::string recorder_error_;
   std::string capture_path_;
   std::vector<Responder> waiting_;  // `explore` calls answered when the run ends
   std::vector<std::weak_ptr<RpcPeer>> subscribers_;
+  bool starting_ = false;           // the run is being created in the store
   bool ending_ = false;             // the run's end is being written
+  std::uint64_t runs_started_ = 0;
   nlohmann::json last_result_;      // of the latest run, for `status`
 
   // Noted on the cycle, taken by on_wake().
@@ -126,6 +132,7 @@ class ExplorationService final : public fri::ExplorerHook,
   explorer::RunStatus finished_status_ = explorer::RunStatus::kCompleted;
   std::string finished_reason_;  // capacity reserved: assigned on the cycle without allocating
   std::uint64_t store_dropped_ = 0;
+  std::optional<double> quality_low_since_;  // run clock since the FRI quality is below the minimum
 
   // Cycle bookkeeping.
   double clock_ = 0.0;  // s, the run clock: the sum of the FRI sample times

@@ -653,7 +653,10 @@ const char* Explorer::Cycle::safety_check() noexcept {
     const Wrench w1 = in_.fingers[0].wrench - s_.tare[0];
     const Wrench w2 = in_.fingers[1].wrench - s_.tare[1];
     const double grasp_moment = w1(5) - w2(5);
-    const double capacity = 2.0 * o_.torsion_coefficient * std::max(0.0, in_.gripper.force);
+    // The grip the pads feel: the fingertips' tared normal force (the gripper's own force reading
+    // may lag or read the motor alone while it holds still).
+    const double grip = std::max(in_.gripper.force, mean_normal());
+    const double capacity = 2.0 * o_.torsion_coefficient * std::max(0.0, grip);
     s_.slip_run = std::abs(grasp_moment) >= o_.slip_fraction * capacity ? s_.slip_run + 1 : 0;
     if (s_.slip_run >= o_.slip_cycles) {
       return "rotational slip: the moment about the grasp line reached the pads' torsional friction";
