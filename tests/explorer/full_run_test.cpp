@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 
 #include "sim_harness.hpp"
 
@@ -54,6 +56,11 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
   EXPECT_EQ(count(h.sink.event_kinds, EventKind::kAbort), 0u);
   for (std::size_t i = 1; i < trace.samples.size(); ++i) {
     ASSERT_GE(trace.samples[i].t, trace.samples[i - 1].t);
+  }
+  // PALPA_TRACE_OUT=<file> keeps the run's trace, to look at it or to replay its estimation.
+  if (const char* out = std::getenv("PALPA_TRACE_OUT")) {
+    std::ofstream file(out);
+    EXPECT_TRUE(estimation::write_trace(file, trace).ok()) << out;
   }
   const estimation::Estimate e = h.explorer.estimate_now();
   for (const auto& w : e.warnings) std::printf("warning: %s\n", w.c_str());
