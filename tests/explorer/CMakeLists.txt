@@ -15,12 +15,6 @@ target_link_libraries(palpa_explorer_test_support PUBLIC palpa_estimation palpa_
 target_compile_definitions(palpa_explorer_test_support PRIVATE PALPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 palpa_add_gtest(NAME explorer_full_run_test SOURCES full_run_test.cpp LIBS palpa_explorer_test_support)
-# Disabled until it is seen passing again: mass and stiffness are within the bounds, but since the
-# estimation changes of 01:00-01:20 (14 Dec) the estimated mu_s/mu_k of this trace are 0.5 high
-# although its samples show the true mu_k * F_n (issue 8 stays open for it). Run the binary to see.
-if(TEST explorer_full_run_test)
-  set_tests_properties(explorer_full_run_test PROPERTIES DISABLED TRUE)
-endif()
 palpa_add_gtest(NAME explorer_abort_rotate_test SOURCES abort_rotate_test.cpp LIBS palpa_explorer_test_support)
 palpa_add_gtest(NAME explorer_abort_test SOURCES abort_test.cpp LIBS palpa_explorer_test_support)
 palpa_add_gtest(NAME explorer_alloc_test SOURCES alloc_test.cpp LIBS palpa_explorer_test_support)
