@@ -381,6 +381,14 @@ void ExplorationService::start_run(const explorer::ExploreRequest& request, Resp
                                   "); palpactl status shows the devices")));
     return;
   }
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!cell_->finger(i).latest().valid) {
+      respond(fail(operation_failed("explore: " + cell_->finger_name(i) + " is not delivering (" +
+                                    tactile::to_string(cell_->finger(i).state()) +
+                                    "); palpactl status shows the devices")));
+      return;
+    }
+  }
   if (auto s = explorer_->start(request); !s) {
     respond(fail(operation_failed("explore: " + s.error().message)));
     return;
