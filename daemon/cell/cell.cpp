@@ -84,6 +84,9 @@ wsg50::SessionConfig gripper_session_config(const Config& config) {
     }
   }
   c.request_timeout = std::chrono::milliseconds(g.timeout_ms);
+  // A contact approach closes slowly on purpose (explorer.approach_speed): a whole stroke at a
+  // few mm/s takes longer than the session's default bound on one motion.
+  c.motion_timeout = std::chrono::seconds(120);
   c.update_period_ms = static_cast<std::uint16_t>(g.auto_update_period_ms);
   // Fingers carried in the gripper's 0xB0 script response are polled by the gripper session.
   for (std::size_t i = 0; i < config.fingers.size(); ++i) {
