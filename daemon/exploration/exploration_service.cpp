@@ -146,7 +146,6 @@ void ExplorationService::stop(const std::string& reason) {
     explorer_->abort(reason);
     end_run(explorer::RunStatus::kAborted, reason);
   }
-  error_code ec;
   stream_watch_.cancel();
   // Wait for the run's end to be written before the devices and the loop go.
   post_job([] {});
@@ -172,13 +171,6 @@ std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotStat
   const double dt = state.sample_time > 0.0 ? state.sample_time
                                             : 1e-3 * static_cast<double>(config_.fri.send_period_ms);
   clock_ += dt;
-  for (std::size_t i = 0; i < 2; ++i) {
-    const tactile::FingerReading& r = cell_->finger(i).latest();
-    if (r.sample.seq != finger_seq_[i]) {
-      finger_seq_[i] = r.sample.seq;
-      finger_seen_[i] = clock_;
-    }
-  }
   // Every cycle, running or not: the explorer plans a run from the latest measured joints.
   explorer::CycleInput in;
   in.t = clock_;
@@ -203,6 +195,10 @@ std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotStat
                   state.message.measured_joint_position.has_value() && quality_ok;
   for (std::size_t i = 0; i < 2; ++i) {
     const tactile::FingerReading& r = cell_->finger(i).latest();
+    if (r.sample.seq != finger_seq_[i]) {  // a new sample: its age counts from this cycle
+      finger_seq_[i] = r.sample.seq;
+      finger_seen_[i] = clock_;
+    }
     in.fingers[i].wrench = r.sample.wrench;
     in.fingers[i].ok = r.valid;
     in.fingers[i].age = clock_ - finger_seen_[i];

@@ -68,8 +68,6 @@ class ExplorationService final : public fri::ExplorerHook,
   void phase_ended(estimation::Phase phase) noexcept override;
   void finished(const explorer::RunOutcome& outcome) noexcept override;
 
-  Cell& cell() { return *cell_; }
-
  private:
   struct WakeHandler {
     ExplorationService* self;
@@ -142,7 +140,6 @@ class ExplorationService final : public fri::ExplorerHook,
   std::uint64_t cycles_ = 0;
   std::uint64_t cycles_at_last_watch_ = 0;
   asio::steady_timer stream_watch_;
-  int stream_silent_ms_ = 0;
 
   // Background work (estimation, finishing a run): one at a time, in order.
   std::deque<std::function<void()>> jobs_;

@@ -5,7 +5,7 @@ file(GLOB palpa_capture_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/daemon/c
 set(palpa_capture_libs palpa_common PkgConfig::LIBPCAP Threads::Threads)
 
 palpa_add_gtest(NAME capture_test SOURCES capture_test.cpp ${palpa_capture_sources} LIBS ${palpa_capture_libs})
-palpa_add_gtest(NAME capture_alloc_test SOURCES alloc_test.cpp ${palpa_capture_sources} LIBS ${palpa_capture_libs})
+palpa_add_gtest(NAME capture_alloc_test SOURCES alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/common/counting_new.cpp ${palpa_capture_sources} LIBS ${palpa_capture_libs})
 if(PALPA_BUILD_TESTS)
   target_include_directories(capture_test PRIVATE ${PROJECT_SOURCE_DIR})
   target_include_directories(capture_alloc_test PRIVATE ${PROJECT_SOURCE_DIR})

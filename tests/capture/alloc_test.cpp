@@ -1,6 +1,8 @@
 // The recorder's tap runs on the FRI cycle path: it must not allocate. Global operator new is
 // replaced in this executable and counts the allocations made on the calling thread.
 #include <gtest/gtest.h>
+
+#include "tests/common/counting_new.hpp"
 #include <unistd.h>
 
 #include <cstdlib>
@@ -10,28 +12,7 @@
 
 #include "daemon/capture/recorder.hpp"
 
-// The replacements pair malloc with free, which GCC cannot see through the inlined operators.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
-namespace {
-thread_local bool counting = false;
-thread_local std::size_t allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (counting) {
-    ++allocations;
-  }
-  if (void* p = std::malloc(n == 0 ? 1 : n)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace palpa::capture {
 namespace {
@@ -47,13 +28,13 @@ TEST(CaptureAlloc, TheTapAllocatesNothingAcceptedOrRefused) {
   ASSERT_TRUE(rec.ok());
   std::vector<std::uint8_t> bytes(3000, 0x5A);
   std::size_t accepted = 0;
-  counting = true;
+  const std::uint64_t allocations_before = palpa::test::thread_allocations();
   for (int i = 0; i < 2000; ++i) {
     const Timestamp t{std::chrono::nanoseconds(i)};
     accepted += (*rec)->record(Device::kFri, Direction::kFromDevice, t, {bytes.data(), 1500}) ? 1U : 0U;
     accepted += (*rec)->record(Device::kWsg50, Direction::kToDevice, t, bytes) ? 1U : 0U;
   }
-  counting = false;
+  const std::uint64_t allocations = palpa::test::thread_allocations() - allocations_before;
   EXPECT_EQ(allocations, 0U);
   ASSERT_TRUE((*rec)->close().ok());
   const RecorderStats st = (*rec)->stats();

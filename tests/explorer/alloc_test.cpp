@@ -1,11 +1,10 @@
 // cycle() does not allocate: the global operator new/delete are replaced with counting ones and
 // every call of Explorer::cycle() of a whole exploration — all phases, their events, the estimate
 // notifications — and of an aborted one is counted. (The harness's port and sink do not allocate.)
-// GCC 12 at -O3 sees the replaced operator new inlined next to free() and warns of a mismatch
-// that is not one (both sides use malloc/free).
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
 #include <gtest/gtest.h>
+
+#include "tests/common/counting_new.hpp"
 
 #include <atomic>
 #include <cstdlib>
@@ -13,25 +12,6 @@
 
 #include "sim_harness.hpp"
 
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace palpa::daemon::explorer::test {
 namespace {
@@ -47,9 +27,9 @@ struct CountingHarness : Harness {
     port.report(explorer);
     CycleInput in = input();
     if (tamper) tamper(in);
-    const std::uint64_t before = g_allocations.load();
+    const std::uint64_t before = palpa::test::allocations();
     last_output = explorer.cycle(in);
-    in_cycle += g_allocations.load() - before;
+    in_cycle += palpa::test::allocations() - before;
     ++cycles_counted;
     if (last_output.joint_target) world.arm().command(*last_output.joint_target);
   }

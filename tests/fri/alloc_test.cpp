@@ -1,10 +1,9 @@
 // The cycle path does not allocate: the global operator new/delete are replaced with counting ones
 // and 10⁵ commanding cycles (receive, decode, hook, guard, FK, encode, send) run between two readings.
-// GCC 12 at -O3 sees the replaced operator new inlined next to free() and warns of a mismatch
-// that is not one (both sides use malloc/free).
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
 #include <gtest/gtest.h>
+
+#include "tests/common/counting_new.hpp"
 
 #include <atomic>
 #include <cmath>
@@ -14,25 +13,6 @@
 #include "drivers/fri/client_session.hpp"
 #include "test_support.hpp"
 
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace palpa::fri {
 namespace {
@@ -100,9 +80,9 @@ TEST(FriAllocation, NoAllocationAcross100000Cycles) {
     }
   };
   run(0, kWarmUp);
-  const std::uint64_t before = g_allocations.load();
+  const std::uint64_t before = palpa::test::allocations();
   run(kWarmUp, kWarmUp + kCycles);
-  const std::uint64_t after = g_allocations.load();
+  const std::uint64_t after = palpa::test::allocations();
 
   EXPECT_EQ(after - before, 0U);
   EXPECT_EQ(wrong_reflection, 0U);

@@ -16,4 +16,4 @@ if(PALPA_BUILD_TESTS)
   target_compile_definitions(store_crash_test PRIVATE
     PALPA_STORE_CRASH_WRITER="$<TARGET_FILE:store_crash_writer>")
 endif()
-palpa_add_gtest(NAME store_alloc_test SOURCES alloc_test.cpp ${palpa_store_sources} LIBS ${palpa_store_libs})
+palpa_add_gtest(NAME store_alloc_test SOURCES alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/common/counting_new.cpp ${palpa_store_sources} LIBS ${palpa_store_libs})

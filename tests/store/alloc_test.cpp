@@ -1,6 +1,8 @@
 // append_sample and append_event run on the FRI cycle path: they must not allocate. Global operator
 // new is replaced in this executable and counts the allocations made on the calling thread.
 #include <gtest/gtest.h>
+
+#include "tests/common/counting_new.hpp"
 #include <unistd.h>
 
 #include <cstdlib>
@@ -9,28 +11,7 @@
 
 #include "daemon/store/store.hpp"
 
-// The replacements pair malloc with free, which GCC cannot see through the inlined operators.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
-namespace {
-thread_local bool counting = false;
-thread_local std::size_t allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (counting) {
-    ++allocations;
-  }
-  if (void* p = std::malloc(n == 0 ? 1 : n)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace palpa::store {
 namespace {
@@ -54,14 +35,14 @@ TEST(StoreAlloc, AppendingSamplesAndEventsAllocatesNothing) {
   e.kind = estimation::EventKind::kAbort;
   e.reason = std::string(300, 'r');  // longer than kMaxReasonBytes: cut, not allocated
   std::size_t accepted = 0;
-  counting = true;
+  const std::uint64_t allocations_before = palpa::test::thread_allocations();
   for (int i = 0; i < 2000; ++i) {
     s.t = 0.001 * i;
     e.t = s.t;
     accepted += (*store)->append_sample(*run, s) ? 1U : 0U;
     accepted += (*store)->append_event(*run, e) ? 1U : 0U;
   }
-  counting = false;
+  const std::uint64_t allocations = palpa::test::thread_allocations() - allocations_before;
   EXPECT_EQ(allocations, 0U);
   ASSERT_TRUE((*store)->flush().ok());
   const StoreStats st = (*store)->stats();

@@ -1,15 +1,15 @@
 // Calibration files of protocols.md §2.7: the linear 6×25 matrix and NET_FILE.txt.
 #if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 at -O3: a false -Wrestrict inside std::string's operator+ (GCC bug 105329), and
-// -Wmismatched-new-delete on the counting operator new/delete below, which pair malloc and free.
+// GCC 12 at -O3: a false -Wrestrict inside std::string's operator+ (GCC bug 105329).
 #pragma GCC diagnostic ignored "-Wrestrict"
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #endif
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/linear_calibration.hpp"
 #include "drivers/tactile/network_calibration.hpp"
 
 #include <gtest/gtest.h>
+
+#include "tests/common/counting_new.hpp"
 #include <unistd.h>
 
 #include <atomic>
@@ -21,19 +21,6 @@
 #include <string>
 #include <vector>
 
-// Counts heap allocations through operator new, to show that evaluation makes none.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -148,16 +135,16 @@ TEST(TactileNetwork, EvaluationAllocatesNothing) {
   Volts v = Volts::LinSpaced(-0.2, 0.3);
   Wrench w;
   {  // the counter does see heap allocations
-    const long start = g_allocations.load();
+    const std::uint64_t start = palpa::test::allocations();
     auto probe = std::make_unique<int>(1);
-    ASSERT_GT(g_allocations.load(), start);
+    ASSERT_GT(palpa::test::allocations(), start);
   }
-  const long before = g_allocations.load();
+  const std::uint64_t before = palpa::test::allocations();
   for (int i = 0; i < 1000; ++i) {
     net->evaluate(v, w);
     lin.evaluate(v, w);
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(palpa::test::allocations(), before);
 }
 
 struct Malformed {
