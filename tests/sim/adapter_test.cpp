@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "tests/sim/world_helpers.hpp"
-#include "tools/sim/world/world_clock.hpp"
 #include "tools/sim/world/world_driver.hpp"
 #include "tools/sim/world/wsg_finger_adapter.hpp"
 
@@ -82,14 +81,6 @@ TEST(SimAdapter, DriverInterpolatesExternalJoints) {
   EXPECT_NEAR(w.arm().position()(0), start(0) + 0.02, 1e-12);
   EXPECT_NEAR(w.arm().velocity()(0), 1.0, 1e-9);
   EXPECT_NEAR(w.time(), 0.03, 1e-12);
-}
-
-TEST(SimAdapter, WorldClockScalesWallTime) {
-  const auto t0 = WorldClock::WallClock::now();
-  const WorldClock clock(20.0, t0);
-  EXPECT_NEAR(clock.world_time(t0 + std::chrono::milliseconds(100)), 2.0, 1e-9);
-  EXPECT_EQ(clock.wall_time(2.0), t0 + std::chrono::milliseconds(100));
-  EXPECT_EQ(clock.wall_duration(1.0), std::chrono::milliseconds(50));
 }
 
 }  // namespace

@@ -34,7 +34,6 @@
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/world/catalog.hpp"
 #include "tools/sim/world/world.hpp"
-#include "tools/sim/world/world_clock.hpp"
 #include "tools/sim/world/world_driver.hpp"
 #include "tools/sim/world/world_tactile_adapter.hpp"
 #include "tools/sim/world/wsg_finger_adapter.hpp"
@@ -59,7 +58,6 @@ constexpr const char* kClientAddress = "127.0.0.1";
 // real controller does from its own address (protocols.md §5).
 constexpr const char* kControllerAddress = "127.0.0.2";
 constexpr double kMaxSpeed = 1000.0;
-constexpr double kMaxCatchUp = 0.05;  // s of world time per sync
 constexpr std::size_t kMaxSocketPath = 107;  // sun_path minus the terminating NUL
 
 struct Options {
@@ -319,14 +317,14 @@ int run(const Options& options) {
   std::signal(SIGPIPE, SIG_IGN);
 
   asio::io_context io;
-  const palpa::sim::WorldClock clock(options.speed);
   palpa::sim::World world(*world_config);
-  // A world that cannot keep up with --speed lags behind the clock rather than catching up in
-  // ever longer steps: every sync advances it by at most kMaxCatchUp, so each handler stays short
-  // and the sockets and signals are still served.
-  auto now = [&clock, &world] {
-    return std::min(clock.world_time(palpa::sim::WorldClock::WallClock::now()), world.time() + kMaxCatchUp);
-  };
+  // The world runs on the controller's clock, as the cell does (its controller is the time
+  // master): every monitoring message is one send period of world time, at --speed times the wall
+  // clock. A tick this process could not make on time (a loaded machine) is world time that does
+  // not pass, so the arm, the object and the fingers never see the jump in the joints that a world
+  // on the wall clock would see — the real controller is never late.
+  double world_now = 0.0;
+  auto now = [&world_now] { return world_now; };
   palpa::sim::WorldDriver driver(world, now);
 
   // FRI: the controller's joints are the world's arm; the world's time is in its timestamps; the
@@ -339,7 +337,9 @@ int run(const Options& options) {
     fri_config.initial_joint_position[j] = world_config->q0(static_cast<Eigen::Index>(j));
   }
   fri_config.timestamp_clock = now;
-  fri_config.on_tick = [&driver](palpa::sim::fri::ControllerEmulator& controller) {
+  const double tick_seconds = 1e-3 * static_cast<double>(setup->send_period_ms);
+  fri_config.on_tick = [&driver, &world_now, tick_seconds](palpa::sim::fri::ControllerEmulator& controller) {
+    world_now += tick_seconds;
     driver.sync();
     // The cell's robot application opens the FRI session and starts the overlay motion; here that
     // happens as soon as the controller can: a session closed by bad quality is reopened, and a
@@ -371,7 +371,7 @@ int run(const Options& options) {
                                     std::make_shared<palpa::sim::SimClock>(options.speed));
   if (auto started = gripper.start(); !started) return error("WSG 50: " + started.error().message);
 
-  auto tactile_clock = std::make_shared<palpa::sim::WorldTactileClock>(clock);
+  auto tactile_clock = std::make_shared<palpa::sim::WorldTactileClock>(world);
   std::vector<std::shared_ptr<palpa::sim::tactile::FingerEmulator>> fingers;
   for (std::size_t i = 0; i < 2; ++i) {
     palpa::sim::tactile::EmulatorOptions fo;

@@ -93,6 +93,9 @@ Status validate(const WorldConfig& c) {
       !(c.share_time_constant > 0.0)) {
     return fail("weight share parameters out of range");
   }
+  if (!(c.object.mass > 0.0) || !(c.pad.shear_stiffness > 0.0) || !(c.shear_damping_ratio >= 0.0)) {
+    return fail("the object's mass, the pads' shear stiffness and shear_damping_ratio must be positive");
+  }
   return {};
 }
 
@@ -120,7 +123,11 @@ World::World(const WorldConfig& config, const Draws& draws)
   update_kinematics();
   previous_position_ = grasp_position_;
   grasp_velocity_.setZero();
-  grasp_acceleration_.setZero();
+  object_position_ = grasp_position_;
+  // The two pads in parallel carry the object; the frequency is bounded so that the explicit
+  // integration stays accurate at the world's step (a very light object is then a little softer).
+  shear_omega_ = std::min(std::sqrt(2.0 * config_.pad.shear_stiffness / config_.object.mass),
+                          0.3 / config_.dt);
   rest_position_ = grasp_position_;  // the object was placed between the open fingers
   gripper_.step(0.0, &contact_);
   update_wrenches(gripper_.force());
@@ -159,10 +166,9 @@ void World::step() {
   ++steps_;
   arm_.step(dt);
   update_kinematics();
-  const Eigen::Vector3d velocity = (grasp_position_ - previous_position_) / dt;
-  grasp_acceleration_ = (velocity - grasp_velocity_) / dt;
-  grasp_velocity_ = velocity;
+  grasp_velocity_ = (grasp_position_ - previous_position_) / dt;
   previous_position_ = grasp_position_;
+  update_object_motion();
 
   const bool between = state_ != ObjectState::kAway;
   gripper_.step(dt, between ? &contact_ : nullptr);
@@ -180,6 +186,22 @@ void World::step() {
   }
   width_reading_ = gripper_.width() + config_.width_noise * normal_(gripper_rng_);
   grip_reading_ = gripper_.force() + config_.grip_noise * normal_(gripper_rng_);
+}
+
+void World::update_object_motion() {
+  if (state_ != ObjectState::kCarried) {
+    object_position_ = grasp_position_;
+    object_velocity_ = grasp_velocity_;
+    object_acceleration_.setZero();
+    return;
+  }
+  const double w = shear_omega_;
+  const double zeta = config_.shear_damping_ratio;
+  object_acceleration_ = w * w * (grasp_position_ - object_position_) +
+                         2.0 * zeta * w * (grasp_velocity_ - object_velocity_);
+  // Semi-implicit Euler, as the arm.
+  object_velocity_ += object_acceleration_ * config_.dt;
+  object_position_ += object_velocity_ * config_.dt;
 }
 
 void World::update_object_state(double grip) {
@@ -202,7 +224,7 @@ void World::update_object_state(double grip) {
       break;
     case ObjectState::kCarried: {
       const Eigen::Vector3d load = config_.object.mass *
-                                   (Eigen::Vector3d(0.0, 0.0, -kGravity) - grasp_acceleration_);
+                                   (Eigen::Vector3d(0.0, 0.0, -kGravity) - object_acceleration_);
       if (grip <= 0.0 || hold_capacity < load.norm()) {
         // The grip opened (or can no longer hold it): the object falls onto its support below.
         state_ = ObjectState::kAway;
@@ -263,7 +285,7 @@ void World::update_wrenches(double grip) {
     // The object's weight (and its inertia while the grasp accelerates) hangs on the pair.
     const Eigen::Vector3d load =
         config_.object.mass *
-        (gravity_in_grasp() - rotation_base_grasp_.transpose() * grasp_acceleration_);
+        (gravity_in_grasp() - rotation_base_grasp_.transpose() * object_acceleration_);
     Eigen::Vector3d r = com_in_grasp();
     Eigen::Vector3d torque = r.cross(load);
     // Torsion about the grasp line is held by friction only: beyond the limit the object pivots

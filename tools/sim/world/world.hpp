@@ -52,6 +52,10 @@ struct WorldConfig {
   double capture_radius = 0.02;  // m: fingers back around an object left on its support
   double torsion_coefficient = 0.004;  // m: torsional friction limit per finger = this · grip force
   double pivot_rate = 1.0;             // rad/s while the object pivots in the grasp
+  // A carried object hangs on the pads' tangential compliance (pad.shear_stiffness per finger): it
+  // follows the grasp point as a damped mass-spring, so what the fingers carry is the object's own
+  // acceleration, not the grasp point's (which the arm's discrete joint updates make jerky).
+  double shear_damping_ratio = 0.7;
   // Uneven weight share between the fingers: mean drawn in 0.5 ± share_spread, varying slowly
   // (Ornstein–Uhlenbeck, σ share_variation, time constant share_time_constant).
   double share_spread = 0.15;
@@ -124,6 +128,7 @@ class World {
   World(const WorldConfig& config, const Draws& draws);
   static std::size_t index(int finger) { return finger == 2 ? 1 : 0; }
   void update_kinematics();
+  void update_object_motion();
   void update_object_state(double grip);
   void update_wrenches(double grip);
   void update_shares();
@@ -144,7 +149,12 @@ class World {
   Eigen::Vector3d grasp_position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d previous_position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d grasp_velocity_ = Eigen::Vector3d::Zero();      // base frame
-  Eigen::Vector3d grasp_acceleration_ = Eigen::Vector3d::Zero();  // base frame
+  // The carried object on the pads' shear compliance (base frame); at rest relative to the grasp
+  // point while it is not carried.
+  Eigen::Vector3d object_position_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d object_velocity_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d object_acceleration_ = Eigen::Vector3d::Zero();
+  double shear_omega_ = 0.0;  // rad/s, natural frequency of that mass-spring
   Eigen::Vector3d slide_velocity_ = Eigen::Vector3d::Zero();
 
   ObjectState state_ = ObjectState::kOnSupport;

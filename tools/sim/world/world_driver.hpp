@@ -1,6 +1,6 @@
-// Runs the world on the wall clock: every emulator asks the driver to bring the world up to the
-// present before it reads or commands it, so that the three devices see one world on one clock
-// (WorldClock, `--speed`). Single-threaded: call it from the io_context's thread only.
+// Runs the world on one clock: every emulator asks the driver to bring the world up to the present
+// before it reads or commands it, so that the three devices see one world at one time (in palpa-sim
+// the FRI controller's clock, `--speed`). Single-threaded: call it from the io_context's thread only.
 #pragma once
 
 #include <functional>
@@ -12,7 +12,7 @@ namespace palpa::sim {
 
 class WorldDriver {
  public:
-  // `now`: the world time the present corresponds to (WorldClock::world_time of the wall clock in
+  // `now`: the world time the present corresponds to (the controller emulator's ticks in
   // palpa-sim, a manual time in tests).
   WorldDriver(World& world, std::function<double()> now);
 

@@ -11,19 +11,18 @@
 #include "tools/sim/tactile/finger_model.hpp"
 #include "tools/sim/tactile/sim_clock.hpp"
 #include "tools/sim/tactile/wrench_source.hpp"
-#include "tools/sim/world/world_clock.hpp"
 #include "tools/sim/world/world_driver.hpp"
 
 namespace palpa::sim {
 
-// World time on the wall clock, as the fingertip emulator reads it.
+// The world's time, as the fingertip emulator reads it.
 class WorldTactileClock final : public tactile::SimClock {
  public:
-  explicit WorldTactileClock(const WorldClock& clock) : clock_(clock) {}
-  double now() const override { return clock_.world_time(WorldClock::WallClock::now()); }
+  explicit WorldTactileClock(const World& world) : world_(world) {}
+  double now() const override { return world_.time(); }
 
  private:
-  const WorldClock& clock_;
+  const World& world_;
 };
 
 // Finger 1 or 2 of the world: brings the world to the driver's present (the emulator's t is the
