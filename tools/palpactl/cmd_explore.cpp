@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "tools/palpactl/command.hpp"
+#include "tools/palpactl/json_field.hpp"
 #include "tools/palpactl/rpc_client.hpp"
 #include "tools/palpactl/run_text.hpp"
 
@@ -84,10 +85,9 @@ class ProgressPrinter {
   void show(const Notification& n) {
     if (n.method == "phase" && n.params.is_object()) {
       end_line();
-      std::cout << "  " << n.params.value("event", std::string()) << " "
-                << n.params.value("phase", std::string());
-      if (n.params.contains("reason") && n.params["reason"].is_string()) {
-        std::cout << ": " << n.params["reason"].get<std::string>();
+      std::cout << "  " << string_or(n.params, "event") << " " << string_or(n.params, "phase");
+      if (const std::string reason = string_or(n.params, "reason"); !reason.empty()) {
+        std::cout << ": " << reason;
       }
       std::cout << "\n" << std::flush;
       return;
@@ -95,13 +95,13 @@ class ProgressPrinter {
     if (n.method != "progress" || !n.params.is_object()) {
       return;
     }
-    const double fraction = n.params.value("fraction", 0.0);
+    const double fraction = number_or(n.params, "fraction", 0.0);
     std::ostringstream line;
     line << "[" << (fraction < 0.1 ? "  " : fraction < 1.0 ? " " : "")
-         << static_cast<int>(fraction * 100.0 + 0.5) << "%] " << n.params.value("phase", std::string())
-         << " step " << n.params.value("step", 0);
-    if (n.params.contains("steps") && n.params["steps"].is_number()) {
-      line << "/" << n.params["steps"].get<int>();
+         << static_cast<int>(fraction * 100.0 + 0.5) << "%] " << string_or(n.params, "phase")
+         << " step " << integer_or(n.params, "step", 0);
+    if (const long long steps = integer_or(n.params, "steps", -1); steps >= 0) {
+      line << "/" << steps;
     }
     const std::string text = line.str();
     if (tty_) {

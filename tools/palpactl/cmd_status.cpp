@@ -4,6 +4,7 @@
 #include <string>
 
 #include "tools/palpactl/command.hpp"
+#include "tools/palpactl/json_field.hpp"
 #include "tools/palpactl/rpc_client.hpp"
 
 namespace palpactl {
@@ -58,26 +59,26 @@ void print_human(const json& s, std::ostream& out) {
   if (s.contains("daemon") && s["daemon"].is_object()) {
     const json& d = s["daemon"];
     out << "palpad " << scalar_text(d.value("version", json())) << ", pid "
-        << scalar_text(d.value("pid", json())) << ", up " << duration_text(d.value("uptime", 0.0))
+        << scalar_text(d.value("pid", json())) << ", up " << duration_text(number_or(d, "uptime", 0.0))
         << "\n";
     out << "  config      " << scalar_text(d.value("config", json())) << "\n";
     out << "  socket      " << scalar_text(d.value("socket", json()))
-        << (d.value("socket_activated", false) ? " (from systemd)" : "") << "\n";
+        << (bool_or(d, "socket_activated", false) ? " (from systemd)" : "") << "\n";
     out << "  clients     " << scalar_text(d.value("clients", json())) << "\n";
     out << "  log level   " << scalar_text(d.value("log_level", json())) << "\n";
     if (d.contains("realtime") && d["realtime"].is_object()) {
       for (const auto& [name, r] : d["realtime"].items()) {
         char head[16];
         std::snprintf(head, sizeof head, "%-11s", name.c_str());
-        const bool bad = r.value("requested", false) && !r.value("ok", false);
+        const bool bad = bool_or(r, "requested", false) && !bool_or(r, "ok", false);
         out << "  " << head << " " << (bad ? "FAILED: " : "")
             << scalar_text(r.value("message", json())) << "\n";
       }
     }
     if (d.contains("systemd") && d["systemd"].is_object()) {
       const json& sd = d["systemd"];
-      const double wd = sd.value("watchdog_interval", 0.0);
-      out << "  systemd     " << (sd.value("notify", false) ? "notify" : "not under systemd")
+      const double wd = number_or(sd, "watchdog_interval", 0.0);
+      out << "  systemd     " << (bool_or(sd, "notify", false) ? "notify" : "not under systemd")
           << (wd > 0 ? ", watchdog ping every " + scalar_text(json(wd)) + " s" : "") << "\n";
     }
   }

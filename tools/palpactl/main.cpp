@@ -3,6 +3,8 @@
 #include <iostream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "tools/palpactl/command.hpp"
 
 namespace palpactl {
@@ -49,7 +51,15 @@ int main(int argc, char** argv) {
   }
   for (auto& [sub, runner] : runners) {
     if (sub->parsed()) {
-      return runner();
+      try {
+        return runner();
+      } catch (const nlohmann::json::exception& e) {
+        // The commands read the daemon's answers defensively; this is the last line for an answer
+        // of a shape no command expected.
+        std::cerr << "palpactl: " << sub->get_name() << ": palpad's answer has an unexpected shape: "
+                  << e.what() << "\n";
+        return kFailed;
+      }
     }
   }
   return kUsage;

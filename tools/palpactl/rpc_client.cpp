@@ -8,14 +8,16 @@
 #include <cerrno>
 #include <cstring>
 
+#include "tools/palpactl/json_field.hpp"
+
 namespace palpactl {
 
 using nlohmann::json;
 using palpa::fail;
 
 namespace {
-// A palpad answer longer than this is not one palpactl can use (the daemon's own limit is far
-// lower).
+// A palpad answer longer than this is not one palpactl can use (the largest, an exported trace,
+// is about 0.7 kB per sample: 64 MiB holds some 90 000 samples, a quarter of an hour at 100 Hz).
 constexpr std::size_t kMaxAnswerBytes = 64u << 20;
 }  // namespace
 
@@ -177,8 +179,8 @@ palpa::Result<json, RpcFailure> RpcClient::call(const std::string& method, const
       // An error without a usable id (a parse error, "too many clients") still ends this call.
       if (m["id"].is_null() && m.contains("error")) {
         const json& e = m["error"];
-        return fail(RpcFailure{RpcFailure::Kind::rpc, e.value("message", std::string("error")),
-                               e.value("code", 0), e.value("data", json(nullptr))});
+        return fail(RpcFailure{RpcFailure::Kind::rpc, string_or(e, "message", "error"),
+                               static_cast<int>(integer_or(e, "code", 0)), e.value("data", json(nullptr))});
       }
       continue;
     }
@@ -188,8 +190,8 @@ palpa::Result<json, RpcFailure> RpcClient::call(const std::string& method, const
         return fail(
             RpcFailure{RpcFailure::Kind::protocol, "palpad sent a malformed error", 0, nullptr});
       }
-      return fail(RpcFailure{RpcFailure::Kind::rpc, e.value("message", std::string("error")),
-                             e.value("code", 0), e.value("data", json(nullptr))});
+      return fail(RpcFailure{RpcFailure::Kind::rpc, string_or(e, "message", "error"),
+                             static_cast<int>(integer_or(e, "code", 0)), e.value("data", json(nullptr))});
     }
     if (!m.contains("result")) {
       return fail(RpcFailure{RpcFailure::Kind::protocol,
