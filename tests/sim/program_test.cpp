@@ -121,6 +121,16 @@ TEST(SimProgram, WritesEndpointsAndAPalpadConfigurationPalpadAccepts) {
   EXPECT_EQ(y["tool"]["R_f_g"].as<std::vector<double>>(), (std::vector<double>{0, 0, 1, -1, 0, 0, 0, -1, 0}));
   EXPECT_DOUBLE_EQ(y["tool"]["d_offset"].as<double>(), -0.008);
 
+  // truth.json: the catalog's object as simulated.
+  const nlohmann::json truth = SimProcess::read_json((sim.rt() / "truth.json").string());
+  EXPECT_EQ(truth["object"], e["object"]);
+  EXPECT_DOUBLE_EQ(truth["mass"].get<double>(), 0.2802);
+  EXPECT_EQ(truth["com"], (nlohmann::json{0.0064, 0.0035, 0.0016}));
+  EXPECT_EQ(truth["stiffness"]["model"], "linear");
+  EXPECT_DOUBLE_EQ(truth["stiffness"]["k"].get<double>(), 3418.0);
+  EXPECT_DOUBLE_EQ(truth["mu_s"].get<double>(), 0.82);
+  EXPECT_DOUBLE_EQ(truth["mu_k"].get<double>(), 0.66);
+
   ASSERT_TRUE(fs::exists(kPalpad)) << "build palpad first: " << kPalpad;
   const auto check = run_to_end(kPalpad, {"--check-config", (sim.rt() / "palpad.yaml").string()});
   EXPECT_EQ(check.exit_code, 0) << check.err;

@@ -1,7 +1,8 @@
 // palpa-sim: the simulated cell (interfaces.md, palpa-sim; docs/sim.md). One physical world behind
 // the KUKA FRI controller (UDP), the WSG 50 (TCP) and the two fingertip sensors (a pty and TCP
 // each), all on loopback and on the world's clock. Once every endpoint listens it writes
-// DIR/endpoints.json and DIR/palpad.yaml and prints "palpa-sim ready: DIR".
+// DIR/endpoints.json, DIR/palpad.yaml and DIR/truth.json (the simulated object's properties) and
+// prints "palpa-sim ready: DIR".
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
@@ -398,6 +399,28 @@ int run(const Options& options) {
     return error(yaml_error(options.config, e));
   }
   if (auto written = write_file(yaml_path, yaml); !written) return error(written.error().message);
+
+  // The simulated object's properties, for a person or a test to hold the estimates against.
+  const palpa::sim::ObjectSpec& object = world_config->object;
+  const bool rigid = object.stiffness.kind == palpa::sim::StiffnessKind::kRigid;
+  const nlohmann::json truth = {
+      {"object", object.name},
+      {"seed", options.seed},
+      {"mass", object.mass},
+      {"com", object.com},
+      {"width", object.width},
+      {"stiffness",
+       {{"model", rigid ? "rigid" : object.stiffness.kind == palpa::sim::StiffnessKind::kLinear ? "linear" : "power"},
+        {"k", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.k)},
+        {"n", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.n)}}},
+      {"mu_s", object.friction.mu_s},
+      {"mu_k", object.friction.mu_k},
+      {"sigma", object.friction.sigma},
+      {"pad", {{"k", world_config->pad.k}, {"n", world_config->pad.n},
+               {"shear_stiffness", world_config->pad.shear_stiffness}}}};
+  if (auto written = write_file(*dir / "truth.json", truth.dump(2) + "\n"); !written) {
+    return error(written.error().message);
+  }
 
   nlohmann::json endpoints = {
       {"version", 1},
