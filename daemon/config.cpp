@@ -21,6 +21,8 @@
 #include <system_error>
 #include <utility>
 
+#include "estimation/recognition/recognizer.hpp"
+
 namespace palpa::daemon {
 namespace {
 
@@ -688,6 +690,21 @@ void read_store(SectionReader s, StoreConfig& c) {
   s.finish();
 }
 
+// The model is loaded here as well as by palpad at start, so that --check-config (and a SIGHUP
+// reload) refuses a missing, corrupt or other-version model file with the reason.
+void read_recognition(SectionReader s, RecognitionConfig& c) {
+  if (s.has("model")) {
+    fs::path model;
+    s.path_value("model", model, true);
+    auto loaded = recognition::Recognizer::load(model.string());
+    if (!loaded) {
+      fail_at(s.key_path("model"), loaded.error().message);
+    }
+    c.model = model;
+  }
+  s.finish();
+}
+
 Config parse_root(const YAML::Node& root, const fs::path& base_dir) {
   if (!root.IsDefined() || root.IsNull()) {
     fail_at("configuration", "is empty");
@@ -717,6 +734,7 @@ Config parse_root(const YAML::Node& root, const fs::path& base_dir) {
   read_tool(top.section("tool"), c.tool);
   read_explorer(top.section("explorer"), c.explorer, c.limits);
   read_store(top.section("store"), c.store);
+  read_recognition(top.section("recognition"), c.recognition);
   top.finish();
   return c;
 }
@@ -921,6 +939,11 @@ std::string to_yaml(const Config& c) {
   out << YAML::Key << "capture" << YAML::Value << c.store.capture;
   out << YAML::Key << "capture_max_bytes" << YAML::Value << c.store.capture_max_bytes;
   out << YAML::EndMap;
+  if (c.recognition.model) {
+    out << YAML::Key << "recognition" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "model" << YAML::Value << c.recognition.model->string();
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -170,6 +170,14 @@ struct StoreConfig {
   bool operator==(const StoreConfig&) const = default;
 };
 
+struct RecognitionConfig {
+  // The model file of `palpactl model train` (docs/recognition.md). Set: palpad recognises the
+  // object after every finished exploration and answers `recognize`; empty: it does neither.
+  std::optional<std::filesystem::path> model;
+
+  bool operator==(const RecognitionConfig&) const = default;
+};
+
 struct Config {
   std::filesystem::path
       source;  // the file it was read from (absolute); empty when parsed from text
@@ -183,6 +191,7 @@ struct Config {
   ToolConfig tool;
   ExplorerConfig explorer;
   StoreConfig store;
+  RecognitionConfig recognition;
 
   bool operator==(const Config&) const = default;
 };

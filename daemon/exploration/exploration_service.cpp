@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "estimation/estimate_json.hpp"
+#include "estimation/recognition/recognition_json.hpp"
 
 namespace palpa::daemon {
 
@@ -58,7 +59,22 @@ json run_result_json(const store::RunInfo& run, const json& estimate) {
   if (!out.contains("warnings")) {
     out["warnings"] = json::array();
   }
+  out["recognition"] = nullptr;
+  if (run.recognition_json) {
+    json r = json::parse(*run.recognition_json, nullptr, false);
+    if (r.is_object()) {
+      out["recognition"] = std::move(r);
+    }
+  }
   return out;
+}
+
+Result<std::int64_t, RpcError> parse_recognize_params(const json& params) {
+  if (!params.is_object() || params.size() != 1 || !params.contains("run") ||
+      !params["run"].is_number_integer()) {
+    return fail(invalid_params("recognize: params must be {\"run\": integer}"));
+  }
+  return params["run"].get<std::int64_t>();
 }
 
 Result<explorer::ExploreRequest, RpcError> parse_explore_params(const json& params) {
@@ -101,6 +117,13 @@ ExplorationService::ExplorationService(App& app)
       options_(explorer::options_from_config(app.config())),
       stream_watch_(app.io()) {
   finished_reason_.reserve(256);
+  if (config_.recognition.model) {
+    auto model = recognition::Recognizer::load(config_.recognition.model->string());
+    if (!model) {
+      throw ConfigError("recognition.model: " + model.error().message);
+    }
+    recognizer_ = std::make_shared<const recognition::Recognizer>(std::move(*model));
+  }
   explorer_ = std::make_unique<explorer::Explorer>(options_, *this, *this);
   cell_ = std::make_unique<Cell>(app_.io(), config_, *this);
   register_methods();
@@ -536,11 +559,29 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
     if (!capture_note.empty()) {
       estimate["warnings"].push_back(capture_note);
     }
+    // Recognition of a finished run, with the same estimate; kept with it in the store. An
+    // aborted run's estimate lacks what was not measured, so it is not recognised.
+    std::optional<std::string> recognition;
+    if (final_estimate && recognizer_ && status == store::RunStatus::kFinished) {
+      auto r = recognition::recognize_estimate(*recognizer_, e);
+      if (r) {
+        recognition = recognition::to_json(*r, "run " + std::to_string(run_id)).dump();
+        if (r->unknown) {
+          spdlog::info("run {}: unknown object (nearest {}, d2 {:.1f} > {:.1f})", run_id, r->nearest,
+                       r->distance2, r->bound2);
+        } else {
+          spdlog::info("run {}: recognised {} (p {:.2f})", run_id, *r->label, r->probability);
+        }
+      } else {
+        estimate["warnings"].push_back("recognition: " + r.error().message);
+        spdlog::warn("run {}: not recognised: {}", run_id, r.error().message);
+      }
+    }
     Status finished;
     if (final_estimate) {
-      finished = store_->finish_run(run_id, status, reason, estimate.dump());
+      finished = store_->finish_run(run_id, status, reason, estimate.dump(), recognition);
     }
-    asio::post(app_.io(), [this, run_id, final_estimate, e, estimate, finished] {
+    asio::post(app_.io(), [this, run_id, final_estimate, e, estimate, finished, recognition] {
       explorer_->set_estimate(e);
       if (!final_estimate) {
         publish("progress", progress_json());
@@ -553,6 +594,8 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
       } else {
         result = estimate;
         result["run_id"] = run_id;
+        result["recognition"] =
+            recognition ? json::parse(*recognition, nullptr, false) : json(nullptr);
       }
       if (!finished) {
         result["warnings"].push_back("store: " + finished.error().message);
@@ -571,6 +614,38 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
       prepare_recorder();
       app_.refresh_status();
     });
+  });
+}
+
+void ExplorationService::recognize_run(std::int64_t run_id, Responder respond) {
+  const std::string what = "recognize: run " + std::to_string(run_id) + ": ";
+  if (!recognizer_) {
+    respond(fail(operation_failed("recognize: no model configured (recognition.model)")));
+    return;
+  }
+  auto info = store_->get_run(run_id);
+  if (!info) {
+    respond(fail(operation_failed(what + info.error().message)));
+    return;
+  }
+  if (!info->estimate_json) {
+    respond(fail(operation_failed(what + "no estimate (the run made none)")));
+    return;
+  }
+  auto estimate = estimation::estimate_from_json(json::parse(*info->estimate_json, nullptr, false));
+  if (!estimate) {
+    respond(fail(operation_failed(what + "stored estimate unreadable: " + estimate.error().message)));
+    return;
+  }
+  // On the worker, where the model is used after each run: one recognition at a time.
+  post_job([this, run_id, what, e = std::move(*estimate), respond] {
+    auto r = recognition::recognize_estimate(*recognizer_, e);
+    RpcResult answer = r ? RpcResult(recognition::to_json(*r, "run " + std::to_string(run_id)))
+                         : RpcResult(fail(operation_failed(what + r.error().message)));
+    if (answer) {
+      (*answer)["run_id"] = run_id;
+    }
+    asio::post(app_.io(), [respond, answer = std::move(answer)]() mutable { respond(std::move(answer)); });
   });
 }
 
@@ -727,6 +802,14 @@ void ExplorationService::register_methods() {
       }
     }
     return run_result_json(*info, estimate);
+  });
+  m.register_async_method("recognize", [this](const json& params, const CallContext&, Responder respond) {
+    auto id = parse_recognize_params(params);
+    if (!id) {
+      respond(fail(id.error()));
+      return;
+    }
+    recognize_run(*id, std::move(respond));
   });
   m.register_method("export", [this, run_id_param](const json& params, const CallContext&) -> RpcResult {
     auto id = run_id_param("export", params);

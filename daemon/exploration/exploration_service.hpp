@@ -31,12 +31,17 @@
 #include "daemon/explorer/explorer.hpp"
 #include "daemon/store/store.hpp"
 #include "drivers/fri/handler_memory.hpp"
+#include "estimation/recognition/recognizer.hpp"
 
 namespace palpa::daemon {
 
 // The run result of interfaces.md (`explore` and `run` with --json): the estimate's members plus
-// run_id, status, reason and capture.
+// run_id, status, reason, capture and recognition (the recognize JSON palpad made after the run,
+// or null: no model configured, the run did not finish, or its estimate lacked a feature).
 nlohmann::json run_result_json(const store::RunInfo& run, const nlohmann::json& estimate);
+
+// Parses the `recognize` parameters: {"run": integer}.
+Result<std::int64_t, RpcError> parse_recognize_params(const nlohmann::json& params);
 
 // Parses the `explore` parameters: {"label": string?, "phases": [names]?}.
 Result<explorer::ExploreRequest, RpcError> parse_explore_params(const nlohmann::json& params);
@@ -92,6 +97,7 @@ class ExplorationService final : public fri::ExplorerHook,
   void end_run(explorer::RunStatus status, std::string reason);
   void estimate_in_background(std::int64_t run_id, bool final_estimate, store::RunStatus status,
                               std::optional<std::string> reason);
+  void recognize_run(std::int64_t run_id, Responder respond);
   void publish(const std::string& method, const nlohmann::json& params);
   nlohmann::json explorer_status() const;
   nlohmann::json progress_json() const;
@@ -102,6 +108,8 @@ class ExplorationService final : public fri::ExplorerHook,
   std::unique_ptr<store::Store> store_;
   std::unique_ptr<explorer::Explorer> explorer_;
   std::unique_ptr<Cell> cell_;
+  // recognition.model, loaded at construction; used on the worker thread only.
+  std::shared_ptr<const recognition::Recognizer> recognizer_;
 
   // The run in progress, owned by the io_context thread.
   std::optional<std::int64_t> run_id_;

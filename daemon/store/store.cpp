@@ -63,6 +63,10 @@ CREATE TABLE estimates (
 );
 CREATE INDEX estimates_by_run ON estimates (run_id);
 )sql",
+    // 2: the recognition palpad made from an estimate (null: no model, or a run before schema 2).
+    R"sql(
+ALTER TABLE estimates ADD COLUMN recognition TEXT;
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -249,6 +253,7 @@ struct Request {
   RunStatus status = RunStatus::kFinished;
   std::optional<std::string> reason;
   std::optional<std::string> estimate_json;
+  std::optional<std::string> recognition_json;
   std::promise<Result<std::int64_t>> done;
 };
 
@@ -309,7 +314,8 @@ struct Store::Impl {
         {&insert_sample, "INSERT INTO samples (run_id, seq, t, line) VALUES (?1, ?2, ?3, ?4)"},
         {&insert_event, "INSERT INTO events (run_id, seq, t, kind, line) VALUES (?1, ?2, ?3, ?4, ?5)"},
         {&update_run, "UPDATE runs SET status=?2, reason=?3, ended=?4 WHERE id=?1 AND status='running'"},
-        {&insert_estimate, "INSERT INTO estimates (run_id, created, json) VALUES (?1, ?2, ?3)"},
+        {&insert_estimate,
+         "INSERT INTO estimates (run_id, created, json, recognition) VALUES (?1, ?2, ?3, ?4)"},
     };
     for (auto& [target, sql] : all) {
       auto s = prepare(db, sql);
@@ -576,6 +582,7 @@ struct Store::Impl {
           sqlite3_bind_int64(s, 1, r.run_id);
           bind_text(s, 2, ended);
           bind_text(s, 3, *r.estimate_json);
+          bind_optional(s, 4, r.recognition_json);
           if (sqlite3_step(s) != SQLITE_DONE) {
             st = fail(sqlite_error(db, "insert estimate"));
             return fail(st.error());
@@ -720,7 +727,8 @@ bool Store::append_line(std::int64_t run_id, std::string line) {
 }
 
 Status Store::finish_run(std::int64_t run_id, RunStatus status, std::optional<std::string> reason,
-                         std::optional<std::string> estimate_json) {
+                         std::optional<std::string> estimate_json,
+                         std::optional<std::string> recognition_json) {
   if (status == RunStatus::kRunning) {
     return fail("finish_run: a run cannot finish as running");
   }
@@ -730,6 +738,7 @@ Status Store::finish_run(std::int64_t run_id, RunStatus status, std::optional<st
   r.status = status;
   r.reason = std::move(reason);
   r.estimate_json = std::move(estimate_json);
+  r.recognition_json = std::move(recognition_json);
   auto answer = impl_->submit(r);
   if (!answer) {
     return fail(answer.error());
@@ -759,11 +768,19 @@ Result<int> Store::mark_interrupted_runs() {
 
 namespace {
 
-constexpr const char* kRunColumns =
-    "SELECT r.id, r.label, r.started, r.ended, r.status, r.reason, r.configuration, r.capture_path, "
-    "(SELECT json FROM estimates e WHERE e.run_id = r.id ORDER BY e.id DESC LIMIT 1), "
-    "(SELECT COUNT(*) FROM samples s WHERE s.run_id = r.id), "
-    "(SELECT COUNT(*) FROM events v WHERE v.run_id = r.id) FROM runs r";
+// The run query for a database of schema `version` (a StoreReader may read an older one).
+std::string run_columns(int version) {
+  return std::string(
+             "SELECT r.id, r.label, r.started, r.ended, r.status, r.reason, r.configuration, "
+             "r.capture_path, "
+             "(SELECT json FROM estimates e WHERE e.run_id = r.id ORDER BY e.id DESC LIMIT 1), "
+             "(SELECT COUNT(*) FROM samples s WHERE s.run_id = r.id), "
+             "(SELECT COUNT(*) FROM events v WHERE v.run_id = r.id), ") +
+         (version >= 2
+              ? "(SELECT recognition FROM estimates e WHERE e.run_id = r.id ORDER BY e.id DESC LIMIT 1)"
+              : "NULL") +
+         " FROM runs r";
+}
 
 RunInfo run_from_row(sqlite3_stmt* s) {
   RunInfo r;
@@ -778,15 +795,12 @@ RunInfo run_from_row(sqlite3_stmt* s) {
   r.estimate_json = column_optional(s, 8);
   r.samples = sqlite3_column_int64(s, 9);
   r.events = sqlite3_column_int64(s, 10);
+  r.recognition_json = column_optional(s, 11);
   return r;
 }
 
-}  // namespace
-
-Result<std::vector<RunInfo>> Store::list_runs() {
-  std::lock_guard lock(impl_->reader_mutex);
-  sqlite3* db = impl_->reader_db.get();
-  auto s = prepare(db, (std::string(kRunColumns) + " ORDER BY r.id").c_str());
+Result<std::vector<RunInfo>> list_runs_on(sqlite3* db, int version) {
+  auto s = prepare(db, (run_columns(version) + " ORDER BY r.id").c_str());
   if (!s) {
     return fail(s.error());
   }
@@ -801,10 +815,8 @@ Result<std::vector<RunInfo>> Store::list_runs() {
   return runs;
 }
 
-Result<RunInfo> Store::get_run(std::int64_t run_id) {
-  std::lock_guard lock(impl_->reader_mutex);
-  sqlite3* db = impl_->reader_db.get();
-  auto s = prepare(db, (std::string(kRunColumns) + " WHERE r.id = ?1").c_str());
+Result<RunInfo> get_run_on(sqlite3* db, int version, std::int64_t run_id) {
+  auto s = prepare(db, (run_columns(version) + " WHERE r.id = ?1").c_str());
   if (!s) {
     return fail(s.error());
   }
@@ -817,6 +829,18 @@ Result<RunInfo> Store::get_run(std::int64_t run_id) {
     return fail("no run " + std::to_string(run_id));
   }
   return fail(sqlite_error(db, "read run " + std::to_string(run_id)));
+}
+
+}  // namespace
+
+Result<std::vector<RunInfo>> Store::list_runs() {
+  std::lock_guard lock(impl_->reader_mutex);
+  return list_runs_on(impl_->reader_db.get(), kSchemaVersion);
+}
+
+Result<RunInfo> Store::get_run(std::int64_t run_id) {
+  std::lock_guard lock(impl_->reader_mutex);
+  return get_run_on(impl_->reader_db.get(), kSchemaVersion, run_id);
 }
 
 Status Store::export_trace(std::int64_t run_id, std::ostream& out) {
@@ -874,6 +898,58 @@ StoreStats Store::stats() const {
   s.write_errors = impl_->write_errors.load();
   s.batches = impl_->batches.load();
   return s;
+}
+
+struct StoreReader::Impl {
+  Db db;
+  int version = 0;
+};
+
+StoreReader::StoreReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+StoreReader::~StoreReader() = default;
+
+Result<std::unique_ptr<StoreReader>> StoreReader::open(const std::filesystem::path& path,
+                                                       std::chrono::milliseconds busy_timeout) {
+  const std::string where = "store " + path.string() + ": ";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return fail(where + "no such file");
+  }
+  sqlite3* raw = nullptr;
+  const int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+  Db db(raw);
+  if (rc != SQLITE_OK) {
+    return fail(where + sqlite_error(raw, "open read-only"));
+  }
+  sqlite3_extended_result_codes(raw, 1);
+  sqlite3_busy_timeout(raw, static_cast<int>(busy_timeout.count()));
+  auto version = user_version(raw);
+  if (!version) {
+    return fail(where + version.error().message);
+  }
+  if (*version == 0) {
+    return fail(where + "not a palpa store (schema version 0: palpad never opened it)");
+  }
+  if (*version < 0 || *version > kSchemaVersion) {
+    return fail(where + "schema version " + std::to_string(*version) +
+                (*version < 0 ? " is not palpa's"
+                              : " is newer than this program knows (" +
+                                    std::to_string(kSchemaVersion) + ")"));
+  }
+  auto impl = std::make_unique<Impl>();
+  impl->db = std::move(db);
+  impl->version = *version;
+  return std::unique_ptr<StoreReader>(new StoreReader(std::move(impl)));
+}
+
+int StoreReader::schema_version() const { return impl_->version; }
+
+Result<std::vector<RunInfo>> StoreReader::list_runs() {
+  return list_runs_on(impl_->db.get(), impl_->version);
+}
+
+Result<RunInfo> StoreReader::get_run(std::int64_t run_id) {
+  return get_run_on(impl_->db.get(), impl_->version, run_id);
 }
 
 }  // namespace palpa::store

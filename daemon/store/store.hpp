@@ -33,7 +33,7 @@ std::optional<RunStatus> run_status_from_string(std::string_view text);
 inline constexpr const char* kInterruptedReason = "daemon stopped while the run was in progress";
 
 // The schema version this build writes; a database with a newer one is refused (docs/store.md).
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 
 struct StoreOptions {
   std::size_t queue_capacity = 8192;                  // rows waiting for the writer: 8 s at 1 kHz, ~5 MB
@@ -60,6 +60,9 @@ struct RunInfo {
   std::string configuration;
   std::string capture_path;
   std::optional<std::string> estimate_json;  // the latest estimate (interfaces.md shape)
+  // The recognition made with that estimate (the recognize JSON of interfaces.md), when palpad had
+  // a model; null otherwise and for runs stored before schema 2.
+  std::optional<std::string> recognition_json;
   std::int64_t samples = 0;
   std::int64_t events = 0;
 };
@@ -101,10 +104,12 @@ class Store {
   bool append_line(std::int64_t run_id, std::string line);
 
   // Off the cycle path: after every row queued before it, ends the run (finished, aborted or
-  // interrupted) with its reason and estimate (interfaces.md JSON, or null when none was made), and
-  // waits until that is durably committed.
+  // interrupted) with its reason and estimate (interfaces.md JSON, or null when none was made) and
+  // the recognition made from that estimate (kept only together with an estimate), and waits until
+  // that is durably committed.
   Status finish_run(std::int64_t run_id, RunStatus status, std::optional<std::string> reason,
-                    std::optional<std::string> estimate_json);
+                    std::optional<std::string> estimate_json,
+                    std::optional<std::string> recognition_json = std::nullopt);
 
   // Waits until every row queued before the call is committed (or lost, see stats()).
   Status flush();
@@ -126,6 +131,30 @@ class Store {
 
  private:
   explicit Store(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// A store file read by another program (palpactl model train --db) while palpad may be writing it:
+// a read-only connection, no migration, no marking of interrupted runs, no writer thread. The file
+// must exist and carry a schema this build knows (an older one is read as it is: its missing
+// columns read as null).
+class StoreReader {
+ public:
+  static Result<std::unique_ptr<StoreReader>> open(const std::filesystem::path& path,
+                                                   std::chrono::milliseconds busy_timeout =
+                                                       std::chrono::milliseconds{5000});
+  ~StoreReader();
+  StoreReader(const StoreReader&) = delete;
+  StoreReader& operator=(const StoreReader&) = delete;
+
+  int schema_version() const;
+  Result<std::vector<RunInfo>> list_runs();
+  Result<RunInfo> get_run(std::int64_t run_id);
+
+  struct Impl;
+
+ private:
+  explicit StoreReader(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 

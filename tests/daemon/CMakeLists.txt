@@ -11,3 +11,10 @@ if(PALPA_BUILD_TESTS)
   add_dependencies(daemon_palpad_test palpad palpactl)
   add_dependencies(daemon_systemd_units_test palpad)
 endif()
+# Recognition in palpad: the recognition.model key, `recognize`, the run result's recognition, and
+# palpactl model train --db.
+palpa_add_gtest(NAME daemon_recognition_test SOURCES recognition_test.cpp process.cpp
+  LIBS palpa_daemon nlohmann_json::nlohmann_json)
+if(PALPA_BUILD_TESTS)
+  add_dependencies(daemon_recognition_test palpad palpactl)
+endif()

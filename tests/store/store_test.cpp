@@ -290,7 +290,8 @@ TEST_F(StoreTest, ANewerSchemaIsRefusedAndLeftUntouched) {
   sqlite3_close(db);
   auto store = Store::open(db_);
   ASSERT_FALSE(store.ok());
-  EXPECT_NE(store.error().message.find("schema version 99 is newer than this program knows (1)"),
+  EXPECT_NE(store.error().message.find("schema version 99 is newer than this program knows (" +
+                                      std::to_string(kSchemaVersion) + ")"),
             std::string::npos)
       << store.error().message;
   EXPECT_EQ(query("PRAGMA user_version"), "99");
@@ -336,6 +337,174 @@ TEST_F(StoreTest, RunsLeftRunningAreMarkedInterruptedAtTheNextOpen) {
   EXPECT_EQ(info->samples, 30);
   EXPECT_EQ(store->get_run(1)->status, RunStatus::kFinished);
   EXPECT_EQ(store->get_run(1)->reason, std::nullopt);
+}
+
+// Schema 1 exactly as palpa 0.x created it (the first migration), with one finished run.
+void make_schema_one_database(const fs::path& db_path) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(db_path.c_str(), &db), SQLITE_OK);
+  const char* sql = R"sql(
+PRAGMA journal_mode=WAL;
+CREATE TABLE runs (
+  id            INTEGER PRIMARY KEY,
+  label         TEXT,
+  started       TEXT NOT NULL,
+  ended         TEXT,
+  status        TEXT NOT NULL CHECK (status IN ('running', 'finished', 'aborted', 'interrupted')),
+  reason        TEXT,
+  configuration TEXT NOT NULL,
+  capture_path  TEXT NOT NULL,
+  trace_header  TEXT NOT NULL
+);
+CREATE INDEX runs_by_status ON runs (status);
+CREATE TABLE samples (
+  run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+  seq    INTEGER NOT NULL,
+  t      REAL NOT NULL,
+  line   TEXT NOT NULL,
+  PRIMARY KEY (run_id, seq)
+) WITHOUT ROWID;
+CREATE TABLE events (
+  run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+  seq    INTEGER NOT NULL,
+  t      REAL NOT NULL,
+  kind   TEXT NOT NULL,
+  line   TEXT NOT NULL,
+  PRIMARY KEY (run_id, seq)
+) WITHOUT ROWID;
+CREATE TABLE estimates (
+  id      INTEGER PRIMARY KEY,
+  run_id  INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+  created TEXT NOT NULL,
+  json    TEXT NOT NULL
+);
+CREATE INDEX estimates_by_run ON estimates (run_id);
+INSERT INTO runs VALUES (1, 'balea', '2026-12-01T10:00:00.000Z', '2026-12-01T10:02:00.000Z',
+  'finished', NULL, 'cfg', '', '{"format":"palpa-trace","version":1}');
+INSERT INTO estimates VALUES (1, 1, '2026-12-01T10:02:00.000Z', '{"mass":{"value":0.3,"std":0.001}}');
+PRAGMA user_version=1;
+)sql";
+  char* error = nullptr;
+  ASSERT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, &error), SQLITE_OK) << (error ? error : "");
+  sqlite3_close(db);
+}
+
+TEST_F(StoreTest, ASchemaOneDatabaseIsMigratedAndKeepsItsRuns) {
+  make_schema_one_database(db_);
+  auto store = open();
+  ASSERT_TRUE(store);
+  EXPECT_EQ(query("PRAGMA user_version"), "2");
+  EXPECT_EQ(query("PRAGMA integrity_check"), "ok");
+  auto old = store->get_run(1);
+  ASSERT_TRUE(old.ok()) << old.error().message;
+  EXPECT_EQ(old->label, "balea");
+  EXPECT_EQ(old->status, RunStatus::kFinished);
+  EXPECT_EQ(old->estimate_json, R"({"mass":{"value":0.3,"std":0.001}})");
+  EXPECT_EQ(old->recognition_json, std::nullopt);
+  // The migrated file takes new runs with their recognition.
+  auto run = store->begin_run(RunStart{"finish", "cfg", "", make_header()});
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  ASSERT_TRUE(store->finish_run(*run, RunStatus::kFinished, std::nullopt, "{}", R"({"label":"finish"})").ok());
+  EXPECT_EQ(store->get_run(*run)->recognition_json, R"({"label":"finish"})");
+}
+
+TEST_F(StoreTest, TheRecognitionIsKeptWithTheLatestEstimate) {
+  auto store = open();
+  ASSERT_TRUE(store);
+  auto run = store->begin_run(RunStart{"balea", "cfg", "", make_header()});
+  ASSERT_TRUE(run.ok());
+  const std::string recognition = R"({"trace":"run 1","label":"balea","probability":1.0,"unknown":false})";
+  ASSERT_TRUE(store->finish_run(*run, RunStatus::kFinished, std::nullopt, R"({"mass":null})", recognition).ok());
+  auto info = store->get_run(*run);
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->recognition_json, recognition);
+  EXPECT_EQ(query("SELECT recognition FROM estimates WHERE run_id = " + std::to_string(*run)), recognition);
+  auto listed = store->list_runs();
+  ASSERT_TRUE(listed.ok());
+  ASSERT_EQ(listed->size(), 1U);
+  EXPECT_EQ(listed->front().recognition_json, recognition);
+
+  // Without an estimate there is nothing to keep a recognition with; without a model it is null.
+  auto bare = store->begin_run(RunStart{"x", "cfg", "", make_header()});
+  ASSERT_TRUE(bare.ok());
+  ASSERT_TRUE(store->finish_run(*bare, RunStatus::kAborted, "stop", std::nullopt, recognition).ok());
+  EXPECT_EQ(store->get_run(*bare)->recognition_json, std::nullopt);
+  auto no_model = store->begin_run(RunStart{"y", "cfg", "", make_header()});
+  ASSERT_TRUE(no_model.ok());
+  ASSERT_TRUE(store->finish_run(*no_model, RunStatus::kFinished, std::nullopt, "{}").ok());
+  EXPECT_EQ(store->get_run(*no_model)->recognition_json, std::nullopt);
+}
+
+TEST_F(StoreTest, AReaderReadsALiveStoreWithoutWritingToIt) {
+  auto store = open();
+  ASSERT_TRUE(store);
+  auto run = store->begin_run(RunStart{"balea", "cfg", "", make_header()});
+  ASSERT_TRUE(run.ok());
+  ASSERT_TRUE(store->finish_run(*run, RunStatus::kFinished, std::nullopt, R"({"mass":null})", R"({"label":"balea"})").ok());
+  auto running = store->begin_run(RunStart{"box_1", "cfg", "", make_header()});
+  ASSERT_TRUE(running.ok());
+
+  auto reader = StoreReader::open(db_);
+  ASSERT_TRUE(reader.ok()) << reader.error().message;
+  EXPECT_EQ((*reader)->schema_version(), kSchemaVersion);
+  auto runs = (*reader)->list_runs();
+  ASSERT_TRUE(runs.ok()) << runs.error().message;
+  ASSERT_EQ(runs->size(), 2U);
+  EXPECT_EQ((*runs)[0].label, "balea");
+  EXPECT_EQ((*runs)[0].estimate_json, R"({"mass":null})");
+  EXPECT_EQ((*runs)[0].recognition_json, R"({"label":"balea"})");
+  // A reader never marks a live daemon's run interrupted.
+  EXPECT_EQ((*runs)[1].status, RunStatus::kRunning);
+  EXPECT_EQ((*reader)->get_run(*running)->label, "box_1");
+  EXPECT_FALSE((*reader)->get_run(99).ok());
+  // It sees what the writer commits after it opened.
+  ASSERT_TRUE(store->finish_run(*running, RunStatus::kFinished, std::nullopt, "{}").ok());
+  EXPECT_EQ((*reader)->get_run(*running)->status, RunStatus::kFinished);
+}
+
+TEST_F(StoreTest, AReaderReadsASchemaOneFileAsItIs) {
+  make_schema_one_database(db_);
+  auto reader = StoreReader::open(db_);
+  ASSERT_TRUE(reader.ok()) << reader.error().message;
+  EXPECT_EQ((*reader)->schema_version(), 1);
+  auto runs = (*reader)->list_runs();
+  ASSERT_TRUE(runs.ok()) << runs.error().message;
+  ASSERT_EQ(runs->size(), 1U);
+  EXPECT_EQ((*runs)[0].label, "balea");
+  EXPECT_EQ((*runs)[0].recognition_json, std::nullopt);
+  reader->reset();
+  EXPECT_EQ(query("PRAGMA user_version"), "1");  // not migrated
+}
+
+TEST_F(StoreTest, AReaderRefusesWhatIsNotAStoreItKnows) {
+  auto missing = StoreReader::open(dir_ / "nothing.db");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("no such file"), std::string::npos) << missing.error().message;
+  EXPECT_FALSE(fs::exists(dir_ / "nothing.db"));
+
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(db_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE other (x);", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  auto empty = StoreReader::open(db_);
+  ASSERT_FALSE(empty.ok());
+  EXPECT_NE(empty.error().message.find("not a palpa store"), std::string::npos) << empty.error().message;
+
+  ASSERT_EQ(query("PRAGMA user_version=7"), "");
+  auto newer = StoreReader::open(db_);
+  ASSERT_FALSE(newer.ok());
+  EXPECT_NE(newer.error().message.find("schema version 7 is newer"), std::string::npos)
+      << newer.error().message;
+
+  {
+    std::ofstream f(dir_ / "garbage.db");
+    f << "this is not an SQLite database, it is long enough to have a header of sorts........";
+  }
+  auto garbage = StoreReader::open(dir_ / "garbage.db");
+  ASSERT_FALSE(garbage.ok());
+  EXPECT_NE(garbage.error().message.find("garbage.db"), std::string::npos) << garbage.error().message;
 }
 
 }  // namespace

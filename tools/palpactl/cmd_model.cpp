@@ -1,8 +1,7 @@
-// palpactl model train (--traces DIR | --db) -o MODEL and palpactl model evaluate --traces DIR:
-// the recogniser (estimation/recognition, docs/recognition.md) trained and cross-validated on
-// labelled explorations, offline.
-#include <sqlite3.h>
-
+// palpactl model train (--traces DIR | --db [STORE]) -o MODEL, palpactl model evaluate --traces DIR
+// and palpactl model features (--traces DIR | --db [STORE]): the recogniser
+// (estimation/recognition, docs/recognition.md) trained and cross-validated on labelled
+// explorations, offline, and the feature vectors it sees (for tools/bench/recognition_sklearn.py).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "daemon/config.hpp"
+#include "daemon/store/store.hpp"
+#include "estimation/estimate_json.hpp"
 #include "estimation/recognition/evaluation.hpp"
 #include "estimation/recognition/from_estimate.hpp"
 #include "estimation/recognition/recognizer.hpp"
@@ -25,12 +27,13 @@ namespace fs = std::filesystem;
 namespace rec = palpa::recognition;
 using nlohmann::json;
 
-constexpr const char* kDefaultStore = "/var/lib/palpa/palpa.db";
+constexpr const char* kDefaultConfig = "/etc/palpa/palpad.yaml";
 
 struct ModelOptions {
   std::string traces;
   bool db = false;
-  std::string db_path = kDefaultStore;
+  std::string db_path;  // empty: the store of the configuration
+  std::string config;   // empty: kDefaultConfig when it exists, else palpad's default store
   std::string output;
   std::string method = "palpa";
   bool open_set = false;
@@ -77,7 +80,8 @@ void add_config_options(CLI::App& app, ModelOptions& o) {
 // through the estimators. Traces without a label or without the features recognition needs are
 // skipped with the reason in `skipped`.
 palpa::Result<std::vector<rec::LabelledFeatures>> load_traces(const std::string& dir,
-                                                              std::vector<std::string>& skipped) {
+                                                              std::vector<std::string>& skipped,
+                                                              std::vector<std::string>* names = nullptr) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
     return palpa::fail(dir + ": not a directory");
@@ -114,6 +118,9 @@ palpa::Result<std::vector<rec::LabelledFeatures>> load_traces(const std::string&
       continue;
     }
     out.push_back({*tf.label, tf.features});
+    if (names != nullptr) {
+      names->push_back(fs::relative(p, dir, ec).string());
+    }
   }
   if (out.empty()) {
     return palpa::fail(dir + ": no labelled trace with the features recognition needs");
@@ -121,32 +128,85 @@ palpa::Result<std::vector<rec::LabelledFeatures>> load_traces(const std::string&
   return out;
 }
 
-// The daemon's store: runs are read from there once the store keeps them. Until a store with a
-// `runs` table exists this says clearly what it found.
-palpa::Result<std::vector<rec::LabelledFeatures>> load_store(const std::string& path) {
+// The store --db names: the path given, else store.database of --config FILE, else of the default
+// configuration when it exists, else palpad's default store.
+palpa::Result<std::string> store_path(const ModelOptions& o) {
+  if (!o.db_path.empty()) {
+    return o.db_path;
+  }
   std::error_code ec;
-  if (!fs::exists(path, ec)) {
-    return palpa::fail("no store at " + path + " (palpad has recorded no runs there; use --traces DIR)");
+  const std::string config = o.config.empty() ? kDefaultConfig : o.config;
+  if (o.config.empty() && !fs::exists(config, ec)) {
+    return palpa::daemon::StoreConfig{}.database.string();
   }
-  sqlite3* db = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
-  std::unique_ptr<sqlite3, decltype(&sqlite3_close)> guard(db, &sqlite3_close);
-  if (rc != SQLITE_OK) {
-    return palpa::fail("cannot open the store " + path + ": " + (db ? sqlite3_errmsg(db) : "out of memory"));
+  try {
+    return palpa::daemon::load_config(config).store.database.string();
+  } catch (const palpa::daemon::ConfigError& e) {
+    return palpa::fail(config + ": " + e.what());
   }
-  sqlite3_stmt* stmt = nullptr;
-  if (sqlite3_prepare_v2(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'runs'",
-                         -1, &stmt, nullptr) != SQLITE_OK) {
-    return palpa::fail(path + ": not a readable SQLite store: " + sqlite3_errmsg(db));
+}
+
+// The finished, labelled runs of palpad's store, read-only (palpad may be writing it), each with
+// the estimate palpad stored for it. Runs that are not finished, have no label, no estimate or lack
+// a feature are skipped with the reason in `skipped`.
+palpa::Result<std::vector<rec::LabelledFeatures>> load_store(const std::string& path,
+                                                             std::vector<std::string>& skipped,
+                                                             std::vector<std::string>* names = nullptr) {
+  auto reader = palpa::store::StoreReader::open(path);
+  if (!reader) {
+    return palpa::fail(reader.error().message);
   }
-  std::unique_ptr<sqlite3_stmt, decltype(&sqlite3_finalize)> sguard(stmt, &sqlite3_finalize);
-  const bool has_runs = sqlite3_step(stmt) == SQLITE_ROW && sqlite3_column_int(stmt, 0) > 0;
-  if (!has_runs) {
-    return palpa::fail("the store " + path + " has no runs (no 'runs' table); use --traces DIR");
+  auto runs = (*reader)->list_runs();
+  if (!runs) {
+    return palpa::fail("store " + path + ": " + runs.error().message);
   }
-  return palpa::fail("the store " + path +
-                     " keeps runs in a layout this palpactl cannot read; export them with "
-                     "'palpactl export ID' into a folder and use --traces DIR");
+  std::vector<rec::LabelledFeatures> out;
+  for (const auto& run : *runs) {
+    const std::string name = "run " + std::to_string(run.id);
+    if (run.status != palpa::store::RunStatus::kFinished) {
+      skipped.push_back(name + ": " + palpa::store::to_string(run.status));
+      continue;
+    }
+    if (!run.label || run.label->empty()) {
+      skipped.push_back(name + ": no label (explore --label NAME)");
+      continue;
+    }
+    if (!run.estimate_json) {
+      skipped.push_back(name + ": no estimate");
+      continue;
+    }
+    auto estimate = palpa::estimation::estimate_from_json(json::parse(*run.estimate_json, nullptr, false));
+    if (!estimate) {
+      skipped.push_back(name + ": stored estimate unreadable: " + estimate.error().message);
+      continue;
+    }
+    const auto features = rec::features_from(*estimate);
+    if (auto s = rec::scale(features); !s) {
+      skipped.push_back(name + ": " + s.error().message);
+      continue;
+    }
+    out.push_back({*run.label, features});
+    if (names != nullptr) {
+      names->push_back(name);
+    }
+  }
+  if (out.empty()) {
+    return palpa::fail("store " + path + ": no finished, labelled run with the features recognition needs");
+  }
+  return out;
+}
+
+palpa::Result<std::vector<rec::LabelledFeatures>> load_examples(const ModelOptions& o,
+                                                                std::vector<std::string>& skipped,
+                                                                std::vector<std::string>* names = nullptr) {
+  if (!o.db) {
+    return load_traces(o.traces, skipped, names);
+  }
+  auto path = store_path(o);
+  if (!path) {
+    return palpa::fail(path.error());
+  }
+  return load_store(*path, skipped, names);
 }
 
 void print_skipped(const std::vector<std::string>& skipped) {
@@ -205,7 +265,7 @@ json closed_json(const rec::ClosedSetEvaluation& ev, const std::string& method) 
 
 int run_train(const ModelOptions& o, const palpactl::GlobalOptions& global) {
   std::vector<std::string> skipped;
-  auto data = o.db ? load_store(o.db_path) : load_traces(o.traces, skipped);
+  auto data = load_examples(o, skipped);
   print_skipped(skipped);
   if (!data) {
     std::cerr << "palpactl model train: " << data.error().message << '\n';
@@ -348,6 +408,60 @@ int run_evaluate(const ModelOptions& o, const palpactl::GlobalOptions& global) {
   return palpactl::kOk;
 }
 
+json config_json(const rec::RecognitionConfig& c) {
+  return {{"method", rec::method_name(c.method)},
+          {"n_trees", c.forest.n_trees},
+          {"max_depth", c.forest.max_depth},
+          {"min_sample_count", c.forest.min_sample_count},
+          {"active_var_count", c.forest.active_var_count},
+          {"samples_per_estimate", c.samples_per_estimate},
+          {"thesis_samples_per_estimate", c.thesis_samples_per_estimate},
+          {"thesis_relative_noise", c.thesis_relative_noise},
+          {"open_set_quantile", c.open_set_quantile},
+          {"min_spread_log_mass", c.min_spread_log_mass},
+          {"min_spread_log_stiffness", c.min_spread_log_stiffness},
+          {"min_spread_mu", c.min_spread_mu},
+          {"seed", c.seed}};
+}
+
+// One JSON object (docs/recognition.md, "Feature export"): the scaled feature vectors with their
+// spreads and the hyperparameters of both methods, so that another implementation (the
+// scikit-learn comparison in tools/bench) trains on exactly what palpa's forest sees.
+int run_features(const ModelOptions& o) {
+  std::vector<std::string> skipped;
+  std::vector<std::string> names;
+  auto data = load_examples(o, skipped, &names);
+  print_skipped(skipped);
+  if (!data) {
+    std::cerr << "palpactl model features: " << data.error().message << '\n';
+    return palpactl::kFailed;
+  }
+  json rows = json::array();
+  for (std::size_t i = 0; i < data->size(); ++i) {
+    auto x = rec::scale((*data)[i].features);  // checked by the loader
+    json value = json::array();
+    json spread = json::array();
+    for (int j = 0; j < rec::kFeatureCount; ++j) {
+      value.push_back(x->value[j]);
+      spread.push_back(x->std[j]);
+    }
+    rows.push_back({{"name", names[i]}, {"label", (*data)[i].label}, {"value", value}, {"std", spread}});
+  }
+  json features = json::array();
+  for (auto n : rec::kFeatureNames) {
+    features.push_back(std::string(n));
+  }
+  std::cout << json{{"features", features},
+                    {"rigid_log_stiffness", rec::kRigidLogStiffness},
+                    {"palpa", config_json(palpa_config(o))},
+                    {"thesis", config_json(thesis_config(o))},
+                    {"explorations", rows},
+                    {"skipped", skipped}}
+                   .dump()
+            << '\n';
+  return palpactl::kOk;
+}
+
 std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global) {
   auto o = std::make_shared<ModelOptions>();
   app.description("offline: train the recogniser, or cross-validate it on labelled traces");
@@ -355,11 +469,21 @@ std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global)
 
   auto* train = app.add_subcommand("train", "train the recogniser and write the model file");
   train->fallthrough();  // --json after the subcommand belongs to `model`
-  auto* traces = train->add_option("--traces", o->traces, "folder of labelled palpa-trace v1 files");
-  auto* db = train->add_flag("--db", o->db, "the runs stored by palpad");
-  traces->excludes(db);
-  train->add_option("--db-path", o->db_path, std::string("the store (default ") + kDefaultStore + ")")
-      ->needs(db);
+  // --db [STORE]: the finished, labelled runs of palpad's store (read-only).
+  auto add_sources = [&o](CLI::App& cmd) {
+    auto* traces = cmd.add_option("--traces", o->traces, "folder of labelled palpa-trace v1 files");
+    auto* db = cmd.add_option("--db", o->db_path,
+                              "palpad's store: the finished runs with a label (default: store.database "
+                              "of --config)")
+                   ->expected(0, 1);
+    traces->excludes(db);
+    cmd.add_option("--config", o->config,
+                   std::string("palpad configuration naming the store (default ") + kDefaultConfig +
+                       " when it exists, else /var/lib/palpa/palpa.db)")
+        ->needs(db);
+    return db;
+  };
+  auto* train_db = add_sources(*train);
   train->add_option("-o,--output", o->output, "the model file to write")->required();
   train->add_option("--method", o->method, "palpa (default) or thesis (the baseline)")
       ->check(CLI::IsMember({"palpa", "thesis"}));
@@ -375,13 +499,23 @@ std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global)
                      "also leave each object out: how often it comes back unknown");
   add_config_options(*evaluate, *o);
 
-  return [o, train, evaluate, &global]() -> int {
-    if (train->parsed()) {
+  auto* features = app.add_subcommand(
+      "features", "the scaled feature vectors and hyperparameters as one JSON object (for comparisons)");
+  features->fallthrough();
+  auto* features_db = add_sources(*features);
+  add_config_options(*features, *o);
+
+  return [o, train, evaluate, features, train_db, features_db, &global]() -> int {
+    for (auto [cmd, db] : {std::pair{train, train_db}, std::pair{features, features_db}}) {
+      if (!cmd->parsed()) {
+        continue;
+      }
+      o->db = db->count() > 0;
       if (o->traces.empty() && !o->db) {
-        std::cerr << "palpactl model train: give --traces DIR or --db\n";
+        std::cerr << "palpactl model " << cmd->get_name() << ": give --traces DIR or --db [STORE]\n";
         return palpactl::kUsage;
       }
-      return run_train(*o, global);
+      return cmd == train ? run_train(*o, global) : run_features(*o);
     }
     if (evaluate->parsed()) {
       return run_evaluate(*o, global);

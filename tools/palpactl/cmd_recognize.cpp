@@ -1,6 +1,5 @@
 // palpactl recognize --model MODEL TRACE... [--json]: which object each trace explored, with the
 // class probabilities, or "unknown" (interfaces.md, "Result of recognize"). Offline.
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -10,6 +9,7 @@
 #include <vector>
 
 #include "estimation/recognition/from_estimate.hpp"
+#include "estimation/recognition/recognition_json.hpp"
 #include "estimation/recognition/recognizer.hpp"
 #include "estimation/trace.hpp"
 #include "tools/palpactl/command.hpp"
@@ -40,31 +40,11 @@ palpa::Result<rec::Recognition> recognize_trace(const rec::Recognizer& model, co
     return palpa::fail(trace.error().message);
   }
   auto tf = rec::features_of_trace(*trace, path);
-  auto r = model.recognize(tf.features);
+  auto r = rec::recognize_estimate(model, tf.estimate);
   if (!r) {
-    // Say why the estimate lacks the feature where the estimators said so.
-    std::string why = r.error().message;
-    for (const auto& w : tf.estimate.warnings) {
-      why += "; " + w;
-    }
-    return palpa::fail("cannot recognise: " + why);
+    return palpa::fail("cannot recognise: " + r.error().message);
   }
   return r;
-}
-
-json to_json(const std::string& path, const rec::Recognition& r) {
-  json candidates = json::array();
-  for (const auto& c : r.candidates) {
-    candidates.push_back({{"label", c.label}, {"probability", c.probability}});
-  }
-  return {{"trace", path},
-          {"label", r.label ? json(*r.label) : json(nullptr)},
-          {"probability", r.unknown ? json(nullptr) : json(r.probability)},
-          {"unknown", r.unknown},
-          {"candidates", candidates},
-          {"open_set", {{"nearest", r.nearest.empty() ? json(nullptr) : json(r.nearest)},
-                        {"distance2", std::isfinite(r.distance2) ? json(r.distance2) : json(nullptr)},
-                        {"bound2", std::isfinite(r.bound2) ? json(r.bound2) : json(nullptr)}}}};
 }
 
 void print_human(std::ostream& out, const std::string& path, const rec::Recognition& r) {
@@ -111,7 +91,7 @@ std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global)
         continue;
       }
       if (global.json) {
-        std::cout << to_json(path, *r).dump() << '\n';
+        std::cout << rec::to_json(*r, path).dump() << '\n';
       } else {
         print_human(std::cout, path, *r);
       }

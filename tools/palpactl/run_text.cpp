@@ -1,5 +1,6 @@
 #include "tools/palpactl/run_text.hpp"
 
+#include <cstdio>
 #include <iostream>
 #include <string>
 
@@ -27,10 +28,51 @@ bool print_run_result(std::ostream& out, const nlohmann::json& result) {
   auto estimate = palpa::estimation::estimate_from_json(result);
   if (!estimate) {
     out << "  no estimate: " << estimate.error().message << "\n";
-    return true;
+  } else {
+    print_estimate(out, *estimate);
   }
-  print_estimate(out, *estimate);
+  if (result.contains("recognition") && result["recognition"].is_object()) {
+    print_recognition(out, result["recognition"]);
+  }
   return true;
+}
+
+void print_recognition(std::ostream& out, const nlohmann::json& r) {
+  auto number = [](const nlohmann::json& j, int decimals) {
+    if (!j.is_number()) {
+      return std::string("?");
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, j.get<double>());
+    return std::string(buf);
+  };
+  out << "  object       ";
+  // Read without trusting member types (a null where a bool is expected must not throw).
+  const auto unknown = r.find("unknown");
+  if (unknown != r.end() && unknown->is_boolean() && unknown->get<bool>()) {
+    out << "unknown";
+  } else if (r.contains("label") && r["label"].is_string()) {
+    out << r["label"].get<std::string>() << " (p " << number(r.value("probability", nlohmann::json()), 2)
+        << ")";
+  } else {
+    out << "?";
+  }
+  const auto& os = r.value("open_set", nlohmann::json::object());
+  if (os.is_object() && os.contains("nearest") && os["nearest"].is_string()) {
+    out << ", nearest " << os["nearest"].get<std::string>() << " d2 "
+        << number(os.value("distance2", nlohmann::json()), 1) << " (bound "
+        << number(os.value("bound2", nlohmann::json()), 1) << ")";
+  }
+  out << "\n";
+  if (r.contains("candidates") && r["candidates"].is_array() && !r["candidates"].empty()) {
+    out << "  candidates  ";
+    for (const auto& c : r["candidates"]) {
+      if (c.is_object() && c.contains("label") && c["label"].is_string()) {
+        out << ' ' << c["label"].get<std::string>() << ' ' << number(c.value("probability", nlohmann::json()), 2);
+      }
+    }
+    out << "\n";
+  }
 }
 
 int run_exit_code(const nlohmann::json& result) {
