@@ -159,10 +159,19 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     r.plateau = method == Method::kThesis ? mean_of(plateau_begin, st.end, magnitude_ratio)
                                           : mean_of(plateau_begin, st.end, ratio);
     if (plateau_begin < st.end) r.t_plateau = 0.5 * (s[plateau_begin].t + s[st.end - 1].t);
-    // Break-away: the peak of the ratio while moving.
+    // Break-away: the first peak of the ratio while moving, the one that rises from rest. A motion
+    // that falters re-sticks the sliding contact and a later peak rises from the sliding level
+    // (seen through palpa-sim when an FRI cycle holds the arm for a tick); its short ramp is not
+    // the stick ramp, so the search ends at the first drop well beyond the noise.
+    const double shear_sd = std::sqrt(static_cast<double>(tare_x.n) * std::max(tare_x.var, tare_y.var));
+    const double drop = std::max(options.breakaway_drop, 8.0 * shear_sd / std::max(r.normal, 1e-9));
     std::size_t peak = motion_begin;
     for (std::size_t i = motion_begin; i < stop; ++i) {
-      if (ratio(i) > ratio(peak)) peak = i;
+      if (ratio(i) > ratio(peak)) {
+        peak = i;
+      } else if (ratio(i) < ratio(peak) - drop) {
+        break;
+      }
     }
     const double r_peak = ratio(peak);
     // Stick ramp: the contiguous samples before the peak above ramp_low·peak, fitted by a line in

@@ -294,6 +294,36 @@ TEST(EstimationMonteCarlo, FrictionStdMatchesScatter) {
   }
 }
 
+// A motion that falters after the break-away (the arm held for a moment) re-sticks the sliding
+// contact: the force rises again from the sliding level, here to a peak above the first one. μ_s is
+// the break-away from rest, not that later peak with its short ramp.
+TEST(EstimationMonteCarlo, AReStickAfterTheBreakAwayIsNotTakenForIt) {
+  Scatter mu_s;
+  for (int seed = 0; seed < std::min(trials(), 200); ++seed) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 9000);
+    auto samples = slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045, 0.0, 0.0);
+    // The first sample of step 0 at the sliding level: the break-away just happened.
+    std::size_t broke = 0;
+    for (std::size_t i = 1; i < samples.size(); ++i) {
+      if (samples[i].step == 0 && samples[i].tangential.y() < samples[i - 1].tangential.y() - 0.6) {
+        broke = i;
+        break;
+      }
+    }
+    ASSERT_GT(broke, 0u);
+    // 0.6 s later: a re-stick ramp from 0.66 up to 0.86 over 8 samples, then sliding again.
+    const std::size_t restick = broke + 60;
+    for (std::size_t k = 0; k < 8; ++k) {
+      samples[restick + k].tangential.y() += (0.86 - 0.66) * 8.2 * static_cast<double>(k + 1) / 8.0;
+    }
+    auto f = estimate_friction(samples, Method::kPalpa, FrictionOptions{});
+    ASSERT_TRUE(f) << f.error().message;
+    ASSERT_TRUE(f->mu_s && f->mu_s_std);
+    mu_s.add(*f->mu_s - 0.82, *f->mu_s_std);
+  }
+  mu_s.expect_consistent("mu_s with a re-stick");
+}
+
 TEST(EstimationMonteCarlo, ThesisFrictionReadsTheKineticLevel) {
   std::mt19937_64 rng(5);
   const auto samples = slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045, 0.0, 0.0);
