@@ -35,6 +35,7 @@ enum class Stage {
   kPoseMove,
   kPoseHold,
   kPutDown,      // rotate: back onto the support (not sampled)
+  kSlideOpen,    // slide: fingers off the object before the light grip (not sampled)
   kSlideSettle,  // slide: light grip, arm still
   kSlideMove,
   kSlideStop,  // motion ended, waiting for the arm to stand still
@@ -701,10 +702,8 @@ void Explorer::Cycle::begin_phase() noexcept {
       start_step(0);
       break;
     case Phase::kSlide:
-      send(GripperCommandKind::kGrasp, s_.contact_width, o_.step_speed, o_.slide_grip_force, true);
-      s_.after_grip = Stage::kSlideSettle;
-      s_.grip_done_at = -1.0;
-      enter(Stage::kGrip);
+      send(GripperCommandKind::kMove, s_.contact_width + o_.slide_open_margin, o_.step_speed, 0.0, true);
+      enter(Stage::kSlideOpen);
       break;
   }
 }
@@ -833,6 +832,17 @@ void Explorer::Cycle::step_stage() noexcept {
         } else {
           start_step(s_.step + 1);
         }
+      }
+      return;
+
+    case Stage::kSlideOpen:
+      if (s_.awaited_done) {
+        send(GripperCommandKind::kGrasp, s_.contact_width, o_.step_speed, o_.slide_grip_force, true);
+        s_.after_grip = Stage::kSlideSettle;
+        s_.grip_done_at = -1.0;
+        enter(Stage::kGrip);
+      } else if (in_stage() > o_.step_timeout) {
+        do_abort("the gripper did not open before the slide within step_timeout");
       }
       return;
 
@@ -1045,6 +1055,7 @@ double Explorer::Cycle::fraction() const noexcept {
     case Stage::kStepHold:
       within = part(s_.step, static_cast<std::size_t>(std::max(1, s_.steps_total)) + 1);
       break;
+    case Stage::kSlideOpen:
     case Stage::kGrip:
       within = 0.05;
       break;

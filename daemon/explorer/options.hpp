@@ -91,6 +91,11 @@ struct ExplorerOptions {
   double slide_time = 2.0;        // s of constant-speed motion per speed
   double slide_hold = 2.0;        // s after each stop
   double slide_settle = 1.0;      // s after setting the light grip before the first motion
+  // Before the slide's grip the fingers open this far beyond the contact width and leave the
+  // object: a pad that stayed in contact keeps the shear of earlier motions, which the still hold
+  // before the first slide would tare away as if it were an offset (μ_s then comes out low by
+  // that shear over the normal force: 0.02-0.12 seen through palpa-sim).
+  double slide_open_margin = 0.002;  // m
 
   AbortGripper on_abort = AbortGripper::kHold;
   double open_width = 0.1;   // m, where on_abort: open and the end of the run open to
