@@ -1,6 +1,14 @@
 // Client against the emulator for 60 s at a 1 ms send period (the long run; label "long"):
 // every monitoring message answered, the reflected counters right, COMMANDING_ACTIVE reached and a
-// commanded joint trajectory followed.
+// commanded joint trajectory followed; then the client made late on purpose: the emulator drops the
+// quality and ends commanding, and the client reports it.
+//
+// Both threads run SCHED_FIFO where the system allows it (palpad's cycle does, config
+// realtime.priority; so does the controller's real-time side): on a loaded 2-core machine a
+// normal-priority thread is held up for tens of milliseconds, which is the scheduler's doing, not the
+// client's. Both are pinned to one CPU, the emulator above the client (see IoThread::pin): then the
+// emulator's own lateness (overruns, late sends, held-up ticks; counted apart and printed) covers
+// every stall that also held the client, and is never counted as the client's miss.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -8,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 #include <thread>
 
 #include "drivers/fri/client_session.hpp"
@@ -25,6 +34,9 @@ using sim::fri::EmulatorStats;
 class TrajectoryHook : public ExplorerHook {
  public:
   std::optional<JointArray> on_cycle(const RobotState& s) noexcept override {
+    if (s.session_state == SessionState::kCommandingActive && delay_us.load() > 0) {
+      std::this_thread::sleep_for(std::chrono::microseconds(delay_us.load()));  // a late client
+    }
     if (s.session_state != SessionState::kCommandingActive || !s.message.ipo_joint_position ||
         s.guard_stop != GuardStop::kNone) {
       start_.reset();
@@ -64,6 +76,7 @@ class TrajectoryHook : public ExplorerHook {
   std::atomic<double> max_tracking_error{0.0};
   std::atomic<double> max_excursion{0.0};
   std::atomic<std::uint64_t> commanded{0};
+  std::atomic<int> delay_us{0};
 
  private:
   std::optional<JointArray> start_;
@@ -71,7 +84,7 @@ class TrajectoryHook : public ExplorerHook {
   std::size_t cycle_ = 0;
 };
 
-TEST(FriEmulatorLong, SixtySecondsAt1ms) {
+TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
   test::IoThread client_io;
   test::IoThread emulator_io;
   TrajectoryHook hook;
@@ -87,9 +100,16 @@ TEST(FriEmulatorLong, SixtySecondsAt1ms) {
   emulator.start();
   client_io.start();
   emulator_io.start();
+  const bool realtime = client_io.make_realtime(80) && emulator_io.make_realtime(81);
+  const int cpu = test::last_allowed_cpu();
+  const bool pinned = client_io.pin(cpu) && emulator_io.pin(cpu);
+  std::printf("threads: %s, %s\n",
+              realtime ? "SCHED_FIFO (client 80, emulator 81)"
+                       : "normal policy (SCHED_FIFO refused): the run depends on the machine's load",
+              pinned ? ("both on CPU " + std::to_string(cpu)).c_str() : "not pinned (affinity refused)");
 
-  // The robot application keeps asking for motion; should bad quality close the session (a loaded
-  // machine), it opens a new one, as an application would.
+  // The robot application keeps asking for motion; should bad quality close the session (then the
+  // test fails below), it opens a new one, as an application would, so the figures go on.
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < end) {
     emulator_io.call([&] {
@@ -99,51 +119,97 @@ TEST(FriEmulatorLong, SixtySecondsAt1ms) {
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  // The last answers arrive; then the emulator stops (its io_context then runs out of work, so
-  // the statistics are taken in the same call).
-  emulator_io.call([&] { emulator.end_motion(); return 0; });
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  const EmulatorStats es = emulator_io.call([&] {
-    emulator.stop();
-    return emulator.stats();
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the client drains what was sent
-  const CycleStats cs = client_io.call([&] { client.stop(); return client.stats(); });
-  emulator_io.join();
-  client_io.join();
+  // The 60 s verdict: the emulator's counters and the tracking, taken before the client is made late.
+  const EmulatorStats es = emulator_io.call([&] { return emulator.stats(); });
+  const double tracking_error = hook.max_tracking_error.load();
+  const CycleStats cs = client_io.call([&] { return client.stats(); });
 
-  std::printf("emulator: sent %llu answers %llu prompt %llu slow %llu late %llu missed %llu aborted %llu overruns %llu "
+  std::printf("emulator: sent %llu answers %llu prompt %llu slow %llu late %llu missed %llu answered after missed %llu "
+              "aborted %llu; its own lateness: overruns %llu late sends %llu held-up sends %llu deferred checks %llu "
+              "held-up ticks %llu stalled answers %llu; "
               "round trip p50 %.1f us p99.9 %.1f us max %.1f us\n",
               static_cast<unsigned long long>(es.sent), static_cast<unsigned long long>(es.answers),
               static_cast<unsigned long long>(es.prompt), static_cast<unsigned long long>(es.slow),
               static_cast<unsigned long long>(es.late), static_cast<unsigned long long>(es.missed),
+              static_cast<unsigned long long>(es.answered_after_missed),
               static_cast<unsigned long long>(es.sessions_aborted), static_cast<unsigned long long>(es.overruns),
+              static_cast<unsigned long long>(es.late_sends), static_cast<unsigned long long>(es.held_up_sends),
+              static_cast<unsigned long long>(es.deferred_checks), static_cast<unsigned long long>(es.held_up_ticks),
+              static_cast<unsigned long long>(es.stalled_answers),
               1e-3 * static_cast<double>(es.round_trip.quantile_ns(0.5)),
               1e-3 * static_cast<double>(es.round_trip.quantile_ns(0.999)), 1e-3 * static_cast<double>(es.round_trip.max_ns()));
-  std::printf("client: cycles %llu replies %llu commands %llu late handler %llu late arrival %llu tracking error %.3g rad\n",
+  std::printf("client: cycles %llu replies %llu commands %llu late handler %llu late arrival %llu "
+              "handler p99.9 %.1f us max %.1f us tracking error %.3g rad\n",
               static_cast<unsigned long long>(cs.cycles), static_cast<unsigned long long>(cs.replies),
               static_cast<unsigned long long>(cs.commands_sent), static_cast<unsigned long long>(cs.late_handler),
-              static_cast<unsigned long long>(cs.late_arrival), hook.max_tracking_error.load());
+              static_cast<unsigned long long>(cs.late_arrival), 1e-3 * static_cast<double>(cs.handler.quantile_ns(0.999)),
+              1e-3 * static_cast<double>(cs.handler.max_ns()), tracking_error);
 
   EXPECT_GT(es.sent, 50'000U);  // ≈ 60 000; fewer only if the emulator thread was starved
-  // Every monitoring message answered (IDLE ones are not to be answered, §3.7).
-  // (The last message or answer may still be in flight when the statistics are taken.)
-  EXPECT_LE(cs.cycles, es.sent);
-  EXPECT_GE(cs.cycles + 1, es.sent);
-  EXPECT_EQ(cs.replies, cs.cycles - cs.idle_cycles);
-  EXPECT_LE(es.answers, cs.replies);
-  EXPECT_GE(es.answers + 1, cs.replies);
+  // Every monitoring message answered in time: no answer the emulator missed or got late, so the
+  // session was never ended.
+  EXPECT_EQ(es.missed, 0U);
+  EXPECT_EQ(es.late, 0U);
+  EXPECT_EQ(es.answered_after_missed, 0U);
+  EXPECT_EQ(es.sessions_aborted, 0U);
   EXPECT_EQ(es.reflected_errors, 0U);
   EXPECT_EQ(es.client_sequence_gaps, 0U);
   EXPECT_EQ(es.undecodable, 0U);
-  EXPECT_EQ(cs.sequence_gaps, 0U);
-  // Commanding reached and the trajectory followed.
-  EXPECT_GE(cs.commanding_sessions, 1U);
-  EXPECT_GT(hook.commanded.load(), 30'000U);
-  EXPECT_GT(es.commands_applied, 30'000U);
+  // Commanding reached once and the trajectory followed.
+  EXPECT_EQ(cs.commanding_sessions, 1U);
+  EXPECT_EQ(cs.commanding_ended, 0U);
+  EXPECT_GT(hook.commanded.load(), 50'000U);
+  EXPECT_GT(es.commands_applied, 50'000U);
   EXPECT_GT(hook.max_excursion.load(), 0.3);  // the trajectory really moved (2A = 0.4 rad)
-  EXPECT_LT(hook.max_tracking_error.load(), 1e-9);
+  EXPECT_LT(tracking_error, 1e-9);
   EXPECT_EQ(cs.guard_stop, GuardStop::kNone);
+
+  // The client made late on purpose: 3 ms in every COMMANDING_ACTIVE cycle.
+  hook.delay_us = 3000;
+  const bool aborted = test::eventually([&] {
+    return emulator_io.call([&] { return emulator.stats().sessions_aborted; }) > 0;
+  });
+  hook.delay_us = 0;
+  ASSERT_TRUE(aborted) << "the emulator did not end commanding for a client 3 ms late";
+  EXPECT_EQ(emulator_io.call([&] { return emulator.state(); }), SessionState::kIdle);
+  ASSERT_TRUE(test::eventually([&] {
+    return client_io.call([&] { return client.stats().session_state; }) == SessionState::kIdle;
+  }));
+  const CycleStats late = client_io.call([&] { return client.stats(); });  // the client reports it
+  EXPECT_EQ(late.commanding_ended, 1U);
+  EXPECT_EQ(late.commanding_ended_to, SessionState::kIdle);
+  EXPECT_EQ(late.commanding_ended_quality, Quality::kPoor);
+  EXPECT_GE(late.quality_drops, 1U);
+  EXPECT_GT(late.late_handler, cs.late_handler);
+
+  // The last answers arrive; then the emulator stops (its io_context then runs out of work, so
+  // the statistics are taken in the same call).
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const EmulatorStats fs = emulator_io.call([&] {
+    emulator.stop();
+    return emulator.stats();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the client drains what was sent
+  const CycleStats fc = client_io.call([&] { client.stop(); return client.stats(); });
+  emulator_io.join();
+  client_io.join();
+  std::printf("after the late phase: emulator late %llu missed %llu aborted %llu; client late handler %llu, "
+              "commanding ended to %s at quality %s\n",
+              static_cast<unsigned long long>(fs.late - es.late), static_cast<unsigned long long>(fs.missed - es.missed),
+              static_cast<unsigned long long>(fs.sessions_aborted), static_cast<unsigned long long>(fc.late_handler),
+              late.commanding_ended_to == SessionState::kIdle ? "IDLE" : "another state",
+              late.commanding_ended_quality == Quality::kPoor ? "POOR" : "another");
+  // Over the whole run every non-IDLE message was answered once (IDLE ones are not to be answered,
+  // §3.7), with the right reflected counters; the last message may still be in flight.
+  EXPECT_LE(fc.cycles, fs.sent);
+  EXPECT_GE(fc.cycles + 1, fs.sent);
+  EXPECT_EQ(fc.replies, fc.cycles - fc.idle_cycles);
+  EXPECT_LE(fs.answers, fc.replies);
+  EXPECT_GE(fs.answers + 1, fc.replies);
+  EXPECT_EQ(fs.reflected_errors, 0U);
+  EXPECT_EQ(fs.client_sequence_gaps, 0U);
+  EXPECT_EQ(fc.sequence_gaps, 0U);
+  EXPECT_EQ(fc.guard_stop, GuardStop::kNone);
 }
 
 }  // namespace

@@ -46,6 +46,9 @@ struct Rig {
     emulator->start();
     client_io.start();
     emulator_io.start();
+    // As in the long test: where allowed, a loaded machine does not hold the threads up for long.
+    client_io.make_realtime(80);
+    emulator_io.make_realtime(81);
   }
   ~Rig() {
     emulator_io.call([this] { emulator->stop(); return 0; });

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <chrono>
 #include <functional>
@@ -24,6 +26,24 @@ class IoThread {
   void start() {
     thread_ = std::thread([this] { io.run(); });
   }
+  // Runs the thread SCHED_FIFO at `priority`, as palpad runs its cycle (config realtime.priority)
+  // and as the controller's real-time side runs; false where the system refuses (no CAP_SYS_NICE,
+  // RLIMIT_RTPRIO 0): the thread then keeps the normal policy.
+  bool make_realtime(int priority) {
+    sched_param p{};
+    p.sched_priority = priority;
+    return thread_.joinable() && ::pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &p) == 0;
+  }
+  // Keeps the thread on one CPU. The client and the emulator on the same CPU, the emulator at the
+  // higher priority: whenever the emulator's own thread is held up, so is the client, which makes
+  // the emulator's account of its own lateness (held-up ticks) cover the client's too; and no
+  // message needs a cross-CPU wake-up, whose latency on a loaded 2-core VM is the machine's.
+  bool pin(int cpu) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<unsigned>(cpu), &set);
+    return thread_.joinable() && ::pthread_setaffinity_np(thread_.native_handle(), sizeof set, &set) == 0;
+  }
   void join() {
     io.stop();
     if (thread_.joinable()) thread_.join();
@@ -42,6 +62,18 @@ class IoThread {
  private:
   std::thread thread_;
 };
+
+// The highest-numbered CPU this process may run on (0 if that cannot be read).
+inline int last_allowed_cpu() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) != 0) return 0;
+  int last = 0;
+  for (int i = 0; i < CPU_SETSIZE; ++i) {
+    if (CPU_ISSET(static_cast<unsigned>(i), &set)) last = i;
+  }
+  return last;
+}
 
 // Polls pred every 5 ms until it holds or the bound passes (a bound on a hang, not a timing check).
 inline bool eventually(const std::function<bool()>& pred, std::chrono::seconds bound = std::chrono::seconds(20)) {

@@ -1,15 +1,27 @@
 // FRI reply latency: the client against the controller emulator at 1 kHz, beside a plain UDP echo of
 // the same message size measured in the same run; idle, then with a competing CPU load on every core.
 // Prints p50/p99/p99.9/max of: receive → send inside the client, the emulator-measured round trip,
-// and the echo round trip, with the ratio of the FRI round trip to the echo's.
+// and the echo round trip, with the ratio of the FRI round trip to the echo's. Both round trips are
+// measured the same way: from just before send_to to the kernel's arrival stamp (SO_TIMESTAMPNS) of
+// the answer. The client and the echo server run SCHED_FIFO 80 (palpad's realtime.priority), the
+// emulator and the pinger SCHED_FIFO 81, all four on the last CPU, where the system allows it
+// (printed); the competing load runs at the normal policy on every CPU, as other work does.
 //
 //   bench_fri [seconds per phase, default 60] [idle|load|both, default both]
+#include <pthread.h>
+#include <sched.h>
+#include <sys/socket.h>
+#include <time.h>
+
 #include <array>
 #include <atomic>
+#include <cstring>
+#include <functional>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -48,12 +60,64 @@ class BenchHook : public ExplorerHook {
   double t_ = 0.0;
 };
 
+// SCHED_FIFO for a thread, pinned to `cpu`; false where refused (no CAP_SYS_NICE, RLIMIT_RTPRIO 0).
+// All four threads share one CPU, the senders above the answerers, as in fri_emulator_long_test:
+// no answer needs a cross-CPU wake-up, and the emulator's own stalls cover the client's.
+bool make_realtime(std::thread& t, int priority, int cpu) {
+  sched_param p{};
+  p.sched_priority = priority;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(static_cast<unsigned>(cpu), &set);
+  return ::pthread_setschedparam(t.native_handle(), SCHED_FIFO, &p) == 0 &&
+         ::pthread_setaffinity_np(t.native_handle(), sizeof set, &set) == 0;
+}
+
+// Receives one datagram on a blocking socket and returns the kernel's arrival time on the steady
+// clock (SO_TIMESTAMPNS must be on), or nullopt on an error.
+std::optional<Clock::time_point> receive_stamped(int fd, std::span<std::uint8_t> buffer) {
+  iovec iov{buffer.data(), buffer.size()};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  msghdr msg{};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control;
+  msg.msg_controllen = sizeof control;
+  if (::recvmsg(fd, &msg, 0) < 0) return std::nullopt;
+  const auto now = Clock::now();
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec stamp{};
+      std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
+      timespec real{};
+      ::clock_gettime(CLOCK_REALTIME, &real);
+      const auto ago = std::chrono::seconds(real.tv_sec - stamp.tv_sec) + std::chrono::nanoseconds(real.tv_nsec - stamp.tv_nsec);
+      if (ago.count() >= 0) return now - std::chrono::duration_cast<Clock::duration>(ago);
+    }
+  }
+  return now;
+}
+
+double load_average() {
+  double l = 0.0;
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = 0.0;
+    std::fclose(f);
+  }
+  return l;
+}
+
 struct Figures {
   Histogram<1000> client_handler{1000};
   Histogram<5000> fri_round_trip{1000};
   EchoHistogram echo{1000};
   std::uint64_t sent = 0, answers = 0, missed = 0, late = 0, aborted = 0, overruns = 0;
+  std::uint64_t late_sends = 0, held_up_sends = 0, deferred_checks = 0, held_up_ticks = 0, stalled_answers = 0;
+  std::uint64_t answered_after_missed = 0;
+  bool realtime = false;
+  double load_before = 0.0, load_after = 0.0;
   std::uint64_t client_missed = 0, client_late = 0, echo_lost = 0;
+  std::uint64_t echo_over_period = 0;  // echo round trips above the 1 ms send period
   bool reached_active = false;
 };
 
@@ -95,6 +159,19 @@ Figures run_phase(int seconds, bool load) {
   sim::fri::ControllerEmulator emulator(emulator_io, ec);
   emulator.start();
   emulator.request_motion();
+  // The robot application: a session that bad quality closed is opened again and motion requested,
+  // so that one stall does not end the measurement (sessions aborted are counted).
+  asio::steady_timer application(emulator_io);
+  std::function<void()> keep_commanding = [&] {
+    application.expires_after(std::chrono::milliseconds(100));
+    application.async_wait([&](const error_code& e) {
+      if (e) return;
+      if (emulator.state() == SessionState::kIdle) emulator.open_session();
+      emulator.request_motion();
+      keep_commanding();
+    });
+  };
+  keep_commanding();
 
   // The echo: a blocking server thread, and a pinger sending a datagram of the monitoring message's
   // size every 1 ms, offset by half a period from the emulator's grid.
@@ -121,29 +198,38 @@ Figures run_phase(int seconds, bool load) {
       echo_server.send_to(asio::buffer(buffer.data(), n), from, 0, e);
     }
   });
+  const int on = 1;
+  ::setsockopt(pinger.native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
   std::thread ping_thread([&] {
     std::array<std::uint8_t, kMaxDatagramSize> buffer{};
-    asio::ip::udp::endpoint from;
     auto next = Clock::now() + std::chrono::microseconds(500);
     while (!stop.load()) {
       std::this_thread::sleep_until(next);
       next += std::chrono::milliseconds(1);
+      if (const auto now = Clock::now(); now > next) next = now + std::chrono::microseconds(500);
       const auto t0 = Clock::now();
       error_code e;
       pinger.send_to(asio::buffer(sample.data(), echo_size), echo_endpoint, 0, e);
       if (e) continue;
-      pinger.receive_from(asio::buffer(buffer), from, 0, e);
-      if (e) {
+      const auto arrived = receive_stamped(pinger.native_handle(), buffer);
+      if (!arrived) {
         ++f.echo_lost;
         continue;
       }
-      f.echo.add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
+      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(*arrived - t0).count();
+      f.echo.add(ns);
+      if (ns > 1'000'000) ++f.echo_over_period;  // what the emulator would rate late or missed
     }
   });
 
+  f.load_before = load_average();
   std::thread client_thread([&] { client_io.run(); });
   std::thread emulator_thread([&] { emulator_io.run_for(std::chrono::seconds(seconds)); });
+  const int cpu = static_cast<int>(std::max(1U, std::thread::hardware_concurrency())) - 1;
+  f.realtime = make_realtime(client_thread, 80, cpu) && make_realtime(echo_thread, 80, cpu) &&
+               make_realtime(emulator_thread, 81, cpu) && make_realtime(ping_thread, 81, cpu);
   emulator_thread.join();
+  f.load_after = load_average();
   // The emulator's io_context ran out of time: its state is safe to read from here.
   const auto& es = emulator.stats();
   f.fri_round_trip = es.round_trip;
@@ -153,6 +239,12 @@ Figures run_phase(int seconds, bool load) {
   f.late = es.late;
   f.aborted = es.sessions_aborted;
   f.overruns = es.overruns;
+  f.late_sends = es.late_sends;
+  f.held_up_sends = es.held_up_sends;
+  f.deferred_checks = es.deferred_checks;
+  f.held_up_ticks = es.held_up_ticks;
+  f.stalled_answers = es.stalled_answers;
+  f.answered_after_missed = es.answered_after_missed;
   f.reached_active = es.commands_applied > 0;
   emulator.stop();
 
@@ -174,13 +266,21 @@ Figures run_phase(int seconds, bool load) {
 }
 
 void report(const char* phase, const Figures& f) {
-  std::printf("\n%s: %llu monitoring messages, %llu answers, missed %llu, late %llu, sessions aborted %llu, "
-              "emulator overruns %llu, client missed cycles %llu, client late cycles %llu, echo lost %llu%s\n",
-              phase, static_cast<unsigned long long>(f.sent), static_cast<unsigned long long>(f.answers),
+  std::printf("\n%s: threads %s, load average %.2f at the start, %.2f at the end\n", phase,
+              f.realtime ? "SCHED_FIFO" : "normal policy (SCHED_FIFO refused)", f.load_before, f.load_after);
+  std::printf("  %llu monitoring messages, %llu answers; the client's: missed %llu, late %llu, sessions aborted %llu%s\n",
+              static_cast<unsigned long long>(f.sent), static_cast<unsigned long long>(f.answers),
               static_cast<unsigned long long>(f.missed), static_cast<unsigned long long>(f.late),
-              static_cast<unsigned long long>(f.aborted), static_cast<unsigned long long>(f.overruns),
+              static_cast<unsigned long long>(f.aborted), f.reached_active ? "" : " (COMMANDING_ACTIVE not reached)");
+  std::printf("  the emulator's own: overruns %llu, late sends %llu, held-up sends %llu, deferred checks %llu, "
+              "held-up ticks %llu, stalled answers %llu; answered after missed %llu; "
+              "client missed cycles %llu, client late cycles %llu; echo lost %llu, echo over 1 ms %llu\n",
+              static_cast<unsigned long long>(f.overruns), static_cast<unsigned long long>(f.late_sends),
+              static_cast<unsigned long long>(f.held_up_sends), static_cast<unsigned long long>(f.deferred_checks),
+              static_cast<unsigned long long>(f.held_up_ticks), static_cast<unsigned long long>(f.stalled_answers),
+              static_cast<unsigned long long>(f.answered_after_missed),
               static_cast<unsigned long long>(f.client_missed), static_cast<unsigned long long>(f.client_late),
-              static_cast<unsigned long long>(f.echo_lost), f.reached_active ? "" : " (COMMANDING_ACTIVE not reached)");
+              static_cast<unsigned long long>(f.echo_lost), static_cast<unsigned long long>(f.echo_over_period));
   std::printf("  %-34s %9s %9s %9s %9s   (µs)\n", "", "p50", "p99", "p99.9", "max");
   print_histogram("client receive → send", f.client_handler);
   print_histogram("FRI round trip (emulator)", f.fri_round_trip);

@@ -69,6 +69,8 @@ void ControllerEmulator::start() {
   open_session();
   arm_receive();
   next_tick_ = clock_.real_now();
+  tick_scheduled_ = next_tick_;
+  last_tick_end_ = next_tick_;
   tick();
 }
 
@@ -92,10 +94,14 @@ void ControllerEmulator::open_session() noexcept {
 void ControllerEmulator::schedule() noexcept {
   next_tick_ += real_period_;
   const auto now = clock_.real_now();
-  if (now > next_tick_ + real_period_) {  // this thread was held up: resume the grid from now
+  if (now > next_tick_ + real_period_) {
+    // This thread was held up: resume the grid one period after the message just sent. Ticking at
+    // once would leave the client microseconds to answer it and count the emulator's lateness as
+    // the client's miss.
     ++stats_.overruns;
-    next_tick_ = now;
+    next_tick_ = now + real_period_;
   }
+  tick_scheduled_ = next_tick_;
   timer_.expires_at(next_tick_);
   timer_.async_wait([this](const error_code& ec) {
     if (!ec && running_) tick();
@@ -103,15 +109,37 @@ void ControllerEmulator::schedule() noexcept {
 }
 
 void ControllerEmulator::tick() noexcept {
+  // A tick that runs over D/10 late shows this thread could not run in the meantime (its timer
+  // wake-up is otherwise within tens of microseconds): on a shared machine the client (at no higher
+  // priority, on the same core) could not either, so that time is not held against it. When the
+  // stall began after the previous tick ended cannot be seen from here; the client is given the
+  // whole gap.
+  const auto started = clock_.real_now();
+  const bool held_up = started - tick_scheduled_ > real_period_ * config_.receive_multiplier / 10;
+  if (held_up) {
+    ++stats_.held_up_ticks;
+    note_stall(std::min(last_tick_end_, tick_scheduled_), started);
+  }
   // Answers that arrived before this tick count as answered, whichever handler the loop ran first.
   drain_answers();
   // An answer is due once per receiveMultiplier messages while a session is open (§3.7).
   if (state_ != SessionState::kIdle) {
     if (ticks_since_answer_ >= config_.receive_multiplier) {
-      rating_.add(Answer::kMissed);
-      ++stats_.missed;
-      ticks_since_answer_ = 0;
-      if (sequence_ != 0) missed_through_ = sequence_ - 1;
+      // The client is owed the whole deadline D from the moment the first unanswered message really
+      // left: until then the check waits for the next tick (and an answer that comes meanwhile is
+      // rated by its own latency, late if above D). So a tick of this thread that comes early after
+      // a late one never turns the emulator's lateness into the client's miss.
+      const std::uint32_t first = sequence_ - ticks_since_answer_;
+      const Sent& slot = sent_[first % kSentRing];
+      if (held_up || (slot.valid && slot.sequence == first &&
+                      clock_.real_now() - slot.at < real_period_ * config_.receive_multiplier)) {
+        ++stats_.deferred_checks;
+      } else {
+        rating_.add(Answer::kMissed);
+        ++stats_.missed;
+        ticks_since_answer_ = 0;
+        if (sequence_ != 0) missed_through_ = sequence_ - 1;
+      }
     }
   }
   update_state();
@@ -120,6 +148,27 @@ void ControllerEmulator::tick() noexcept {
   send_monitoring();
   if (state_ != SessionState::kIdle) ++ticks_since_answer_;
   schedule();
+  // Held up after the send (the client, below this thread on the same core, waited too).
+  last_tick_end_ = clock_.real_now();
+  if (last_tick_end_ - last_sent_ > real_period_ * config_.receive_multiplier / 10) {
+    ++stats_.held_up_ticks;
+    note_stall(last_sent_, last_tick_end_);
+  }
+}
+
+void ControllerEmulator::note_stall(EmulatorClock::Real::time_point from, EmulatorClock::Real::time_point to) noexcept {
+  stalls_[next_stall_] = Stall{from, to};
+  next_stall_ = (next_stall_ + 1) % stalls_.size();
+}
+
+EmulatorClock::Real::duration ControllerEmulator::stalled_within(EmulatorClock::Real::time_point from,
+                                                                 EmulatorClock::Real::time_point to) const noexcept {
+  EmulatorClock::Real::duration total{};
+  for (const Stall& s : stalls_) {
+    const auto overlap = std::min(s.to, to) - std::max(s.from, from);
+    if (overlap > EmulatorClock::Real::duration::zero()) total += overlap;
+  }
+  return total;
 }
 
 void ControllerEmulator::update_state() noexcept {
@@ -218,9 +267,14 @@ void ControllerEmulator::send_monitoring() noexcept {
     return;
   }
   Sent& slot = sent_[sequence_ % kSentRing];
-  slot = Sent{sequence_, clock_.real_now(), true};
+  const auto before = clock_.real_now();
   error_code ec;
   socket_.send_to(asio::buffer(tx_.data(), *encoded), config_.client, 0, ec);
+  const auto after = clock_.real_now();
+  last_sent_ = after;
+  const auto half_deadline = real_period_ * config_.receive_multiplier / 2;
+  slot = Sent{sequence_, before, true, after - before > half_deadline};
+  if (before - tick_scheduled_ > half_deadline) ++stats_.late_sends;
   if (ec) {
     ++stats_.send_errors;
   } else {
@@ -297,12 +351,23 @@ void ControllerEmulator::on_answer(std::size_t bytes, std::chrono::steady_clock:
     stats_.round_trip.add(std::chrono::duration_cast<std::chrono::nanoseconds>(latency).count());
     if (missed_through_ && reflected <= *missed_through_) {
       ++stats_.answered_after_missed;  // already counted as missed
+    } else if (slot.held_up) {
+      ++stats_.held_up_sends;  // this thread stalled inside send_to: the latency is not the client's
+      ticks_since_answer_ = 0;
     } else if (state_ != SessionState::kIdle) {
       const double deadline = 1e-3 * config_.send_period_ms * config_.receive_multiplier;
       const double seconds = clock_.emulated(latency);
       const Answer a = seconds <= deadline / 2 ? Answer::kPrompt : seconds <= deadline ? Answer::kSlow : Answer::kLate;
-      rating_.add(a);
-      ++(a == Answer::kPrompt ? stats_.prompt : a == Answer::kSlow ? stats_.slow : stats_.late);
+      // Late only because of a stall of this thread while the answer was on its way: without the
+      // stall's overlap the answer would have been in time.
+      const auto overlap = a == Answer::kLate ? stalled_within(slot.at, now) : EmulatorClock::Real::duration{};
+      if (a == Answer::kLate && overlap > EmulatorClock::Real::duration::zero() &&
+          clock_.emulated(latency - overlap) <= deadline) {
+        ++stats_.stalled_answers;
+      } else {
+        rating_.add(a);
+        ++(a == Answer::kPrompt ? stats_.prompt : a == Answer::kSlow ? stats_.slow : stats_.late);
+      }
       ticks_since_answer_ = 0;
     }
   }

@@ -79,7 +79,17 @@ struct EmulatorStats {
   std::uint64_t commands_applied = 0;      // joint positions taken in COMMANDING_ACTIVE
   std::uint64_t commands_rejected = 0;     // non-finite joint positions, ignored
   std::uint64_t sessions_aborted = 0;      // commanding ended because the quality fell to POOR
-  std::uint64_t overruns = 0;              // ticks more than one period late (emulator scheduling)
+  // The emulator's own lateness, counted apart from the client's (a loaded machine can hold up the
+  // emulator's thread; the client is not blamed for that):
+  std::uint64_t overruns = 0;         // ticks more than one period late: the grid restarts
+  std::uint64_t late_sends = 0;       // messages sent more than D/2 after their tick was due
+  std::uint64_t held_up_sends = 0;    // answers not rated because send_to itself took over D/2
+  std::uint64_t deferred_checks = 0;  // due answers checked a tick later: D had not yet passed since
+                                      // the first unanswered message left, or this tick was held up
+  std::uint64_t held_up_ticks = 0;    // ticks that started more than D/10 after they were due, or
+                                      // took over D/10 from the send to their end
+  std::uint64_t stalled_answers = 0;  // answers after D not rated late: in time but for a stall of
+                                      // this thread (a held-up tick) while the answer was on its way
   double max_joint_speed_seen = 0.0;       // max |Δq| / Δt over all joints, rad/s (emulated time)
   pf::Histogram<5000> round_trip{1000};    // send → answer, real time, 1 µs bins up to 5 ms
 };
@@ -113,8 +123,9 @@ class ControllerEmulator {
  private:
   struct Sent {
     std::uint32_t sequence = 0;
-    EmulatorClock::Real::time_point at;
+    EmulatorClock::Real::time_point at;  // just before send_to: what the round trip is measured from
     bool valid = false;
+    bool held_up = false;  // after − at above D/2: the client's answer time cannot be judged
   };
   static constexpr std::size_t kSentRing = 1024;
 
@@ -134,6 +145,19 @@ class ControllerEmulator {
   asio::ip::udp::socket socket_;
   asio::steady_timer timer_;
   EmulatorClock::Real::time_point next_tick_;
+  EmulatorClock::Real::time_point tick_scheduled_;  // when the running tick was due
+  // The last intervals this thread was held up: up to a held-up tick from the end of the one
+  // before, or from a message's send to the end of its tick.
+  struct Stall {
+    EmulatorClock::Real::time_point from{}, to{};
+  };
+  void note_stall(EmulatorClock::Real::time_point from, EmulatorClock::Real::time_point to) noexcept;
+  EmulatorClock::Real::duration stalled_within(EmulatorClock::Real::time_point from,
+                                               EmulatorClock::Real::time_point to) const noexcept;
+  std::array<Stall, 8> stalls_{};
+  std::size_t next_stall_ = 0;
+  EmulatorClock::Real::time_point last_sent_{};      // send_to of this tick's message returned
+  EmulatorClock::Real::time_point last_tick_end_{};  // the previous tick finished
   EmulatorClock::Real::duration real_period_{};
   bool running_ = false;
 
