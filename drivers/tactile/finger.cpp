@@ -1,5 +1,6 @@
 #include "drivers/tactile/finger.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace palpa::tactile {
@@ -46,8 +47,12 @@ void TactileFinger::stop() {
 }
 
 void TactileFinger::arm_watchdog() {
-  // Checked four times per fault_after: silence is reported at most 1.25 × fault_after late.
-  watchdog_.expires_after(options_.fault_after / 4);
+  // Checked four times per fault_after: silence is reported at most 1.25 × fault_after late. The
+  // checks fall on whole multiples of that interval of the steady clock, so that the watchdogs of
+  // the fingers on one io_context wake the thread together.
+  const auto interval = std::max<Clock::duration>(options_.fault_after / 4, Clock::duration(1));
+  const auto now = Clock::now();
+  watchdog_.expires_at(Clock::time_point((now.time_since_epoch() / interval + 1) * interval));
   watchdog_.async_wait([self = shared_from_this()](error_code ec) {
     if (ec || !self->running_) {
       return;

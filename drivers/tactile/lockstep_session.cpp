@@ -1,5 +1,6 @@
 #include "drivers/tactile/lockstep_session.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace palpa::tactile {
@@ -25,7 +26,14 @@ LockstepSession::LockstepSession(asio::io_context& io, std::shared_ptr<TactileFi
       link_(std::move(link)),
       options_(options),
       pace_(io),
-      deadline_(io) {}
+      deadline_(io) {
+  if (options_.rate > 0.0) {
+    period_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.rate));
+    if (period_ <= Clock::duration::zero()) {
+      period_ = Clock::duration(1);
+    }
+  }
+}
 
 void LockstepSession::start() {
   if (running_) {
@@ -70,7 +78,7 @@ void LockstepSession::open() {
       return;
     }
     self->finger_->link_up();
-    self->next_request_ = Clock::now();
+    self->restart_grid(Clock::now());
     if (self->options_.handshake_on_open) {
       self->handshake();
     } else {
@@ -80,9 +88,10 @@ void LockstepSession::open() {
 }
 
 void LockstepSession::schedule_reopen() {
+  const std::uint64_t generation = ++pace_generation_;
   pace_.expires_after(options_.reconnect_interval);
-  pace_.async_wait([self = shared_from_this()](error_code ec) {
-    if (!ec && self->running_) {
+  pace_.async_wait([self = shared_from_this(), generation](error_code ec) {
+    if (!ec && self->running_ && generation == self->pace_generation_) {
       self->open();
     }
   });
@@ -138,7 +147,10 @@ void LockstepSession::read_handshake() {
       self->on_deadline(generation);
     }
   });
-  // One byte at a time: anything but 'x' (a late frame's tail) is skipped.
+  // The reply is the last byte the finger sends: bytes before it (a late frame's tail) are
+  // skipped, and an 'x' inside such a tail (a count's low byte can be 0x78) is not taken for it
+  // unless nothing follows it in the same read. A whole frame never ends in 'x': its last byte is
+  // a high byte, 0x00…0x0F (§2.3).
   struct Step {
     std::shared_ptr<LockstepSession> self;
     void operator()(error_code ec, std::size_t n) const {
@@ -146,9 +158,9 @@ void LockstepSession::read_handshake() {
       if (!s.running_) {
         return;
       }
-      if (n == 1) {
-        s.tap(TapDirection::kFromFinger, s.reply_);
-        if (s.reply_[0] == kHandshakeReply) {
+      if (n > 0) {
+        s.tap(TapDirection::kFromFinger, std::span<const std::uint8_t>(s.reply_).first(n));
+        if (s.reply_[n - 1] == kHandshakeReply) {
           ++s.generation_;
           s.deadline_.cancel();
           ++s.finger_->counters().handshakes;
@@ -173,27 +185,61 @@ void LockstepSession::read_handshake() {
   link_->async_read_some(reply_, Step{shared_from_this()});
 }
 
-void LockstepSession::schedule_request() {
-  phase_ = Phase::kRequest;
-  if (options_.rate <= 0.0) {
+void LockstepSession::restart_grid(Clock::time_point now) {
+  // The grid point at or before now: the next request goes out one period later, on the grid.
+  next_request_ = period_ > Clock::duration::zero()
+                      ? Clock::time_point((now.time_since_epoch() / period_) * period_)
+                      : now;
+}
+
+void LockstepSession::advance_grid() {
+  // A fixed schedule (next = previous + period) keeps the average rate when one frame is late;
+  // after a long stall it restarts from the grid instead of bursting to catch up.
+  next_request_ += period_;
+  const auto now = Clock::now();
+  if (next_request_ + period_ < now) {
+    restart_grid(now);
+    next_request_ += period_;
+  }
+}
+
+void LockstepSession::arm_pace(Clock::time_point at) {
+  pace_target_ = at;
+  const std::uint64_t generation = ++pace_generation_;
+  pace_.expires_at(at);
+  pace_.async_wait([self = shared_from_this(), generation](error_code ec) {
+    if (!ec && self->running_ && generation == self->pace_generation_) {
+      self->on_pace();
+    }
+  });
+}
+
+void LockstepSession::on_pace() {
+  if (phase_ == Phase::kRequest) {
     request();
     return;
   }
-  // A fixed schedule (next = previous + period) keeps the average rate when one frame is late;
-  // after a long stall it restarts from now instead of bursting to catch up.
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(1.0 / options_.rate));
-  const auto now = Clock::now();
-  next_request_ += period;
-  if (next_request_ + period < now) {
-    next_request_ = now;
+  if (phase_ != Phase::kWaiting) {
+    return;
   }
-  pace_.expires_at(next_request_);
-  pace_.async_wait([self = shared_from_this()](error_code ec) {
-    if (!ec && self->running_) {
-      self->request();
-    }
-  });
+  if (Clock::now() >= frame_due_) {
+    timed_out_ = true;  // the read handler sees it once the cancelled read completes
+    link_->cancel();
+    return;
+  }
+  // The next grid point came before the frame: request as soon as it is in, and keep the deadline.
+  request_on_frame_ = true;
+  arm_pace(frame_due_);
+}
+
+void LockstepSession::schedule_request() {
+  phase_ = Phase::kRequest;
+  if (period_ == Clock::duration::zero()) {
+    request();
+    return;
+  }
+  advance_grid();
+  arm_pace(next_request_);
 }
 
 void LockstepSession::request() {
@@ -201,17 +247,37 @@ void LockstepSession::request() {
   write(kRequestBytes, [this] { read_frame(); });
 }
 
+void LockstepSession::frame_complete() {
+  if (period_ == Clock::duration::zero() || request_on_frame_) {
+    schedule_request();
+    return;
+  }
+  // The pace timer already waits for the next grid point (armed with the request); re-armed only
+  // when it was set for an earlier deadline (a deadline shorter than the period).
+  phase_ = Phase::kRequest;
+  next_request_ += period_;
+  if (pace_target_ != next_request_) {
+    arm_pace(next_request_);
+  }
+}
+
 void LockstepSession::read_frame() {
   phase_ = Phase::kWaiting;
   got_ = 0;
   timed_out_ = false;
   const std::uint64_t generation = ++generation_;
-  deadline_.expires_after(options_.frame_deadline);
-  deadline_.async_wait([self = shared_from_this(), generation](error_code ec) {
-    if (!ec) {
-      self->on_deadline(generation);
-    }
-  });
+  if (period_ > Clock::duration::zero()) {
+    frame_due_ = Clock::now() + options_.frame_deadline;
+    request_on_frame_ = false;
+    arm_pace(std::min(next_request_ + period_, frame_due_));
+  } else {
+    deadline_.expires_after(options_.frame_deadline);
+    deadline_.async_wait([self = shared_from_this(), generation](error_code ec) {
+      if (!ec) {
+        self->on_deadline(generation);
+      }
+    });
+  }
   struct Step {
     std::shared_ptr<LockstepSession> self;
     void operator()(error_code ec, std::size_t n) const {
@@ -225,13 +291,15 @@ void LockstepSession::read_frame() {
       }
       if (s.got_ == kFrameSize) {
         ++s.generation_;
-        s.deadline_.cancel();
+        if (s.period_ == Clock::duration::zero()) {
+          s.deadline_.cancel();
+        }
         const auto bad_before = s.finger_->stats().bad_frames;
         s.finger_->accept_frame(s.frame_, Clock::now());
         if (s.finger_->stats().bad_frames != bad_before) {
           s.recover();  // out of step: bytes of two answers, or line noise
         } else {
-          s.schedule_request();
+          s.frame_complete();
         }
         return;
       }
@@ -256,13 +324,14 @@ void LockstepSession::read_frame() {
 
 void LockstepSession::recover() {
   link_->flush();
+  const std::uint64_t generation = ++pace_generation_;
   pace_.expires_after(kSettle);
-  pace_.async_wait([self = shared_from_this()](error_code ec) {
-    if (ec || !self->running_) {
+  pace_.async_wait([self = shared_from_this(), generation](error_code ec) {
+    if (ec || !self->running_ || generation != self->pace_generation_) {
       return;
     }
     self->link_->flush();
-    self->next_request_ = Clock::now();
+    self->restart_grid(Clock::now());
     if (self->options_.handshake_on_recovery) {
       self->handshake();
     } else {

@@ -2,6 +2,10 @@
 // before a deadline, hand them to the TactileFinger, repeat at the configured rate. On a timeout, a
 // short read or a bad frame: flush, optionally re-handshake 'z' → 'x', and go on. A lost link is
 // reopened every reconnect_interval. Every byte both ways can be seen through the tap.
+//
+// At a fixed rate, requests go out on a grid of whole periods of the steady clock, so that the
+// sessions of one io_context (both fingers) wake together; one timer per session serves as both the
+// pace and the frame deadline (one wait per frame instead of three timer operations).
 #pragma once
 
 #include "drivers/tactile/finger.hpp"
@@ -61,6 +65,11 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   void request();
   void read_frame();
   void on_deadline(std::uint64_t generation);
+  void arm_pace(Clock::time_point at);
+  void on_pace();
+  void restart_grid(Clock::time_point now);
+  void advance_grid();
+  void frame_complete();
   void recover();
   void lost(const std::string& reason);
   void write(std::span<const std::uint8_t> bytes, std::function<void()> then);
@@ -76,11 +85,16 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   bool running_ = false;
   bool timed_out_ = false;
   std::uint64_t generation_ = 0;  // tells a stale deadline from the current one
+  std::uint64_t pace_generation_ = 0;  // tells a stale pace wait from the current one
+  Clock::duration period_{};           // 1 / rate; zero: as fast as the finger answers
+  Clock::time_point frame_due_{};      // the running request's deadline (rate > 0)
+  Clock::time_point pace_target_{};    // when the pace timer is armed to fire
+  bool request_on_frame_ = false;      // the grid point passed while the frame was outstanding
   Phase phase_ = Phase::kIdle;
   Clock::time_point next_request_{};
   Frame frame_{};
   std::size_t got_ = 0;
-  std::array<std::uint8_t, 1> reply_{};
+  std::array<std::uint8_t, 64> reply_{};
   std::string last_error_;
 };
 

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -26,18 +27,22 @@ struct SimFinger {
   std::shared_ptr<st::FingerEmulator> emulator;
   std::vector<tt::Wrench> inputs{tt::Wrench::Zero()};  // inputs[n] = true wrench of frame n
   bool armed = false;
-  double t0 = 0.0;
+  std::size_t first = 0;  // the frame the motion starts at
 };
 
 // Zero until the session's bias window (10 + 100 frames) is surely over, then a smooth wrench of
-// catalog-like size, slow enough for the logic filter (≪ 0.05 V per frame).
+// catalog-like size, slow enough for the logic filter (≪ 0.05 V per frame). It advances per frame
+// served, not with the clock: a stall of a loaded machine (a pty exchange took 576 ms under a
+// parallel build) then never makes two consecutive frames jump apart, which the filter would
+// rightly drop as glitches.
 std::shared_ptr<st::WrenchSource> scripted(SimFinger& f) {
-  return std::make_shared<st::FunctionWrenchSource>([&f](double t) {
+  return std::make_shared<st::FunctionWrenchSource>([&f](double) {
     if (!f.armed) {
       return tt::Wrench::Zero().eval();
     }
-    // 0.1 Hz: even a 0.3 s stall of a loaded machine moves no taxel by the filter's 0.05 V.
-    const double s = (1.0 - std::cos(2.0 * M_PI * 0.1 * (t - f.t0))) / 2.0;
+    // 0.1 Hz at the nominal 500 frames/s.
+    const double cycles = 0.1 * static_cast<double>(f.inputs.size() - f.first) / 500.0;
+    const double s = (1.0 - std::cos(2.0 * M_PI * cycles)) / 2.0;
     tt::Wrench w;
     w << 2.0 * s, -1.5 * s, -8.0 * s, 0.1 * s, -0.1 * s, 0.02 * s;
     return w;
@@ -62,12 +67,12 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
     ASSERT_TRUE(emulator.ok()) << emulator.error().message;
     sim[i].emulator = *emulator;
     SimFinger* f = &sim[i];
-    f->emulator->on_frame([f, clock](std::uint64_t n, const tt::Wrench& w, const tt::Counts&) {
+    f->emulator->on_frame([f](std::uint64_t n, const tt::Wrench& w, const tt::Counts&) {
       EXPECT_EQ(n, f->inputs.size());
       f->inputs.push_back(w);
       if (n == 150) {
         f->armed = true;
-        f->t0 = clock->now();
+        f->first = f->inputs.size();
       }
     });
   }
@@ -93,9 +98,14 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
   }
 
   tt::LockstepOptions options;  // 500 Hz, handshake on open
-  // Generous: this test is about losing nothing; deadlines and recovery are tested elsewhere, and a
-  // loaded CI machine can stall the process for longer than the 20 ms default.
-  options.frame_deadline = std::chrono::milliseconds(500);
+  // Generous: this test is about losing nothing; deadlines and recovery are tested elsewhere
+  // (session_test). On a loaded machine a pty exchange can take far longer than the 20 ms default:
+  // every write to a pty is handed on by a kernel worker thread (tty_flip_buffer_push queues work),
+  // which runs at the normal policy behind whatever else the machine runs; the 500 ms deadline this
+  // test had timed out under parallel builds. A timed-out request is flushed, and its frame is lost.
+  // The slowest pty exchange is printed.
+  options.frame_deadline = std::chrono::seconds(5);
+  options.handshake_deadline = std::chrono::seconds(5);
   auto serial = std::make_unique<tt::SerialFingerLink>(
       io, palpa::transport::SerialLineOptions{sim[0].emulator->pty_path(), 1'000'000, 1, true});
   auto tcp = std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", sim[1].emulator->tcp_port());
@@ -104,9 +114,18 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
       tt::LockstepSession::create(io, fingers[1], std::move(tcp), options)};
 
   std::uint64_t tap_in = 0, tap_out = 0;
+  tt::Clock::time_point requested{};
+  std::uint64_t frame_bytes = 0;
+  tt::Clock::duration slowest{};
   sessions[0]->set_tap([&](tt::TapDirection d, std::span<const std::uint8_t> bytes,
-                           tt::Clock::time_point) {
+                           tt::Clock::time_point at) {
     (d == tt::TapDirection::kToFinger ? tap_out : tap_in) += bytes.size();
+    if (d == tt::TapDirection::kToFinger && bytes.size() == 1 && bytes[0] == tt::kRequestFrame) {
+      requested = at;
+      frame_bytes = 0;
+    } else if (d == tt::TapDirection::kFromFinger && (frame_bytes += bytes.size()) == tt::kFrameSize) {
+      slowest = std::max(slowest, at - requested);
+    }
   });
 
   const auto start = std::chrono::steady_clock::now();
@@ -146,6 +165,8 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
       EXPECT_LE(worst[i](a), bound[i](a) + 1e-6) << "finger " << i + 1 << " axis " << a;
     }
   }
+  std::printf("finger1 (pty): slowest request -> frame %.1f ms\n",
+              std::chrono::duration<double, std::milli>(slowest).count());
   // The tap saw every byte of finger 1 both ways: 'z' + one 'a' per request; 'x' + 50 per frame.
   EXPECT_EQ(tap_out, fingers[0]->stats().requests + 1);
   EXPECT_EQ(tap_in, 50 * fingers[0]->stats().frames + 1);

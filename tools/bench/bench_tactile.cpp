@@ -16,7 +16,9 @@
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <time.h>
 
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <optional>
@@ -68,11 +70,29 @@ std::shared_ptr<const Calibration> network_30_20() {
   return std::make_shared<NetworkCalibration>(std::move(net).value());
 }
 
-void per_frame_counters(benchmark::State& state) {
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+struct CpuSplit {
+  double user = 0.0, system = 0.0;
+};
+
+CpuSplit thread_rusage() {
+  rusage u{};
+  getrusage(RUSAGE_THREAD, &u);
+  return {static_cast<double>(u.ru_utime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec),
+          static_cast<double>(u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_stime.tv_usec)};
+}
+
+void per_frame_counters(benchmark::State& state, double cpu_seconds) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
-  // cpu s per frame × 1000 frames/s × 100 %
-  state.counters["pct_core_2x500Hz"] =
-      benchmark::Counter(1e-5, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  const double per_frame = cpu_seconds / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
+  state.counters["cpu_ns_per_frame"] = 1e9 * per_frame;
+  // cpu s per frame × 1000 frames/s (two fingers at 500 Hz) × 100 %
+  state.counters["pct_core_2x500Hz"] = per_frame * 1000.0 * 100.0;
 }
 
 void BM_Decode(benchmark::State& state) {
@@ -98,11 +118,12 @@ void BM_Pipeline(benchmark::State& state, const std::shared_ptr<const Calibratio
     (void)pipeline.process(f[static_cast<std::size_t>(i) & 1U], w);
   }
   std::size_t i = 0;
+  const double cpu0 = thread_cpu_seconds();
   for (auto _ : state) {
     benchmark::DoNotOptimize(pipeline.process(f[i++ & 1U], w));
     benchmark::DoNotOptimize(w);
   }
-  per_frame_counters(state);
+  per_frame_counters(state, thread_cpu_seconds() - cpu0);
 }
 
 std::shared_ptr<const Calibration> from_file(const std::string& name) {
@@ -113,13 +134,6 @@ std::shared_ptr<const Calibration> from_file(const std::string& name) {
 BENCHMARK_CAPTURE(BM_Pipeline, linear, from_file("sim1/K_sim1.txt"));
 BENCHMARK_CAPTURE(BM_Pipeline, sim2_net, from_file("sim2/NET_FILE.txt"));
 BENCHMARK_CAPTURE(BM_Pipeline, net_30_20, network_30_20());
-
-double thread_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_THREAD, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 FingerOptions named(const char* name) {
   FingerOptions o;
@@ -150,7 +164,13 @@ void BM_TwoSessions500Hz(benchmark::State& state) {
     }
     std::optional work(palpa::asio::require(sim_io.get_executor(),
                                             palpa::asio::execution::outstanding_work.tracked));
-    std::thread sim_thread([&] { sim_io.run(); });
+    CpuSplit sim_cpu;
+    std::thread sim_thread([&] {
+      const CpuSplit c0 = thread_rusage();
+      sim_io.run();
+      const CpuSplit c1 = thread_rusage();
+      sim_cpu = {c1.user - c0.user, c1.system - c0.system};
+    });
 
     std::shared_ptr<TactileFinger> fingers[2] = {
         TactileFinger::create(io, from_file("sim1/K_sim1.txt"), named("finger1")),
@@ -164,11 +184,12 @@ void BM_TwoSessions500Hz(benchmark::State& state) {
         io, fingers[1], std::make_unique<TcpFingerLink>(io, "127.0.0.1", emulators[1]->tcp_port()), {});
     s1->start();
     s2->start();
-    const double cpu0 = thread_cpu_seconds();
+    const CpuSplit c0 = thread_rusage();
     const auto t0 = std::chrono::steady_clock::now();
     io.run_for(std::chrono::seconds(5));
-    const double cpu = thread_cpu_seconds() - cpu0;
+    const CpuSplit c1 = thread_rusage();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double user = c1.user - c0.user, system = c1.system - c0.system;
     s1->stop();
     s2->stop();
     io.poll();
@@ -177,7 +198,14 @@ void BM_TwoSessions500Hz(benchmark::State& state) {
       work.reset();
     });
     sim_thread.join();
-    state.counters["session_thread_pct_core"] = 100.0 * cpu / wall;
+    const double frames = static_cast<double>(fingers[0]->stats().frames + fingers[1]->stats().frames);
+    state.counters["session_thread_pct_core"] = 100.0 * (user + system) / wall;
+    state.counters["session_user_pct"] = 100.0 * user / wall;
+    state.counters["session_sys_pct"] = 100.0 * system / wall;
+    // The cost at the nominal 1000 frames/s, from the cost per frame actually received.
+    state.counters["session_us_per_frame"] = frames > 0 ? 1e6 * (user + system) / frames : 0.0;
+    state.counters["pct_core_at_2x500Hz"] = frames > 0 ? 100.0 * 1000.0 * (user + system) / frames : 0.0;
+    state.counters["emulator_thread_pct_core"] = 100.0 * (sim_cpu.user + sim_cpu.system) / wall;
     state.counters["finger1_frames_per_s"] = static_cast<double>(fingers[0]->stats().frames) / wall;
     state.counters["finger2_frames_per_s"] = static_cast<double>(fingers[1]->stats().frames) / wall;
     state.counters["timeouts"] =
