@@ -15,6 +15,7 @@
 
 #include "drivers/transport/capture_packet.hpp"
 #include "drivers/transport/capture_pcapng.hpp"
+#include "daemon/background_thread.hpp"
 #include "daemon/store/bounded_queue.hpp"
 
 namespace palpa::capture {
@@ -244,7 +245,10 @@ Result<std::unique_ptr<Recorder>> Recorder::open(RecorderOptions options) {
   // The header is written by the writer thread with everything else: a full disk is then one
   // counted error, the same at the start of a run as in its middle.
   Impl* raw = impl.get();
-  impl->writer = std::thread([raw] { raw->run(); });
+  impl->writer = std::thread([raw] {
+    palpa::daemon::leave_realtime();
+    raw->run();
+  });
   return std::unique_ptr<Recorder>(new Recorder(std::move(impl)));
 }
 

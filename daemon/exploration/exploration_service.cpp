@@ -9,6 +9,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "daemon/background_thread.hpp"
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/recognition_json.hpp"
 
@@ -127,7 +128,10 @@ ExplorationService::ExplorationService(App& app)
   explorer_ = std::make_unique<explorer::Explorer>(options_, *this, *this);
   cell_ = std::make_unique<Cell>(app_.io(), config_, *this);
   register_methods();
-  worker_ = std::thread([this] { worker_loop(); });
+  worker_ = std::thread([this] {
+    leave_realtime();
+    worker_loop();
+  });
 }
 
 ExplorationService::~ExplorationService() {
