@@ -220,6 +220,7 @@ void App::reload() {
   note(next.tool != config_.tool, "tool");
   note(next.explorer != config_.explorer, "explorer");
   note(next.store != config_.store, "store");
+  note(next.recognition != config_.recognition, "recognition");
   const Config before = config_;
   config_.logging = next.logging;
   for (const auto& handler : reload_handlers_) {

@@ -11,6 +11,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <thread>
 
 #include "daemon/config.hpp"
 #include "daemon/store/store.hpp"
@@ -118,6 +119,22 @@ class Palpad {
   std::optional<int> stop() {
     child_->signal(SIGTERM);
     return child_->wait(30s);
+  }
+  void signal(int signo) { child_->signal(signo); }
+  void set_extra(const std::string& extra) {
+    config_extra_ = extra;
+    write_file(config(), test_config(socket(), "", config_extra_));
+  }
+  // Polls the log for `needle`.
+  bool log_shows(const std::string& needle, std::chrono::milliseconds timeout = 30s) const {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      if (log().find(needle) != std::string::npos) {
+        return true;
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
   }
   fs::path socket() const { return dir_ / "palpad.sock"; }
   fs::path config() const { return dir_ / "palpad.yaml"; }
@@ -253,6 +270,24 @@ TEST(DaemonRecognition, WithoutAModelRecognizeSaysSo) {
   EXPECT_EQ(a["error"]["code"], -32001) << a.dump();
   EXPECT_EQ(a["error"]["message"], "recognize: no model configured (recognition.model)");
   EXPECT_EQ(call(c, 2, "run", R"({"id":1})")["result"]["recognition"], nullptr);
+  EXPECT_EQ(d.stop(), 0);
+}
+
+TEST(DaemonRecognition, SighupSaysAnotherModelTakesARestartAndRefusesABrokenOne) {
+  TempDir models;
+  write_model(models / "a.yaml");
+  write_model(models / "b.yaml");
+  Palpad d("recognition:\n  model: " + (models / "a.yaml").string() + "\n");
+  d.start();
+  ASSERT_TRUE(d.ready()) << d.log();
+  d.set_extra("recognition:\n  model: " + (models / "missing.yaml").string() + "\n");
+  d.signal(SIGHUP);
+  EXPECT_TRUE(d.log_shows("recognition.model: " + (models / "missing.yaml").string() +
+                          ": cannot open the model file; keeping the running configuration"))
+      << d.log();
+  d.set_extra("recognition:\n  model: " + (models / "b.yaml").string() + "\n");
+  d.signal(SIGHUP);
+  EXPECT_TRUE(d.log_shows("changes in recognition take effect after a restart")) << d.log();
   EXPECT_EQ(d.stop(), 0);
 }
 
