@@ -3,6 +3,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <stdlib.h>
+
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -10,9 +12,152 @@
 #include <string>
 
 #include "daemon/app.hpp"
+#include "daemon/cell/run_note.hpp"
+#include "daemon/cell/cell.hpp"
 #include "daemon/config.hpp"
 #include "daemon/exploration/exploration_service.hpp"
 #include "daemon/logging.hpp"
+#include "drivers/transport/replay_session.hpp"
+
+namespace {
+
+using namespace palpa;
+using namespace palpa::daemon;
+
+// Records more than this apart are brought this close for a paced replay: the idle time between
+// the connection prologues and the run (docs/capture.md) holds nothing to replay.
+constexpr auto kMaxPacedGap = std::chrono::seconds(1);
+
+// palpad --config FILE --replay CAPTURE (interfaces.md): the explorer against the capture instead
+// of the devices; the run's result on stdout; 0 when the replay followed the capture to its end,
+// 1 with the first divergence (or why it stopped) on stderr.
+int run_replay(Config config, const std::string& capture_file, double speed) {
+  char dir_template[] = "/tmp/palpad-replay.XXXXXX";
+  if (::mkdtemp(dir_template) == nullptr) {
+    std::cerr << "palpad: --replay: cannot create a temporary folder under /tmp\n";
+    return 1;
+  }
+  const std::filesystem::path dir(dir_template);
+  struct Cleanup {
+    std::filesystem::path dir;
+    ~Cleanup() {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  } cleanup{dir};
+  // The run goes into a store of its own that goes with the replay; nothing is recorded.
+  config.store.database = dir / "replay.db";
+  config.store.capture = false;
+  AppOptions options;
+  options.socket = dir / "palpad.sock";
+
+  const std::vector<capture::DeviceLink> links = capture_links(config);
+  auto loaded = capture::load_capture(capture_file, {links});
+  if (!loaded) {
+    std::cerr << "palpad: " << loaded.error().describe() << "\n";
+    return 1;
+  }
+  auto note = find_run_note(loaded->comments);
+  if (!note) {
+    std::cerr << "palpad: capture " << capture_file << ": " << note.error().message << "\n";
+    return 1;
+  }
+  transport::ReplayOptions ro;
+  ro.links = links;
+  if (speed > 0.0) {
+    ro.pacing = transport::Pacing::kRecorded;
+    ro.speed = speed;
+    auto shift = std::chrono::nanoseconds(0);
+    for (std::size_t i = 1; i < loaded->records.size(); ++i) {
+      const auto gap = loaded->records[i].time + shift - loaded->records[i - 1].time;
+      if (gap > kMaxPacedGap) {
+        shift -= gap - kMaxPacedGap;
+      }
+      loaded->records[i].time += shift;
+    }
+  }
+  App app(std::move(config), options);
+  auto replay = transport::open_replay(app.io(), std::move(*loaded), ro, capture_file);
+  if (!replay) {
+    std::cerr << "palpad: " << replay.error().describe() << "\n";
+    return 1;
+  }
+  transport::ReplaySet handle = *replay;
+  std::unique_ptr<ExplorationService> service;
+  try {
+    service = std::make_unique<ExplorationService>(app, handle);
+  } catch (const ConfigError& e) {
+    std::cerr << "palpad: " << e.what() << "\n";
+    return 1;
+  }
+  app.on_start([&service] { return service->start(); });
+  if (auto s = app.start(); !s) {
+    std::cerr << "palpad: cannot start: " << s.error().message << "\n";
+    return 1;
+  }
+
+  std::optional<nlohmann::json> result;
+  std::optional<std::string> refused;
+  bool settling = false;
+  asio::steady_timer settle(app.io());
+  auto check = [&] {
+    if (handle.first_divergence()) {
+      app.request_stop("replay diverged");
+      return;
+    }
+    if ((result || refused) && (handle.finished() || !settling)) {
+      if (handle.finished()) {
+        app.request_stop("replay done");
+        return;
+      }
+      // The run ended; what the capture still holds after it comes at once, or never.
+      settling = true;
+      settle.expires_after(std::chrono::seconds(2));
+      settle.async_wait([&app](palpa::error_code ec) {
+        if (!ec) {
+          app.request_stop("replay done");
+        }
+      });
+    }
+    // The capture ended before the run did: the run ends when the FRI stream is missed
+    // (fri.timeout_ms), and its result comes here then.
+  };
+  service->replay_run(*note, Responder([&](RpcResult r) {
+                        if (r) {
+                          result = std::move(*r);
+                        } else {
+                          refused = r.error().message;
+                        }
+                        check();
+                      }));
+  handle.on_end(check);
+  (void)app.run();
+
+  if (result) {
+    std::cout << result->dump() << "\n";
+  }
+  if (auto d = handle.first_divergence()) {
+    std::cerr << "palpad: replay diverged from " << capture_file << ": " << d->describe() << " ("
+              << handle.progress().describe() << ")\n";
+    return 1;
+  }
+  if (refused) {
+    std::cerr << "palpad: replay of " << capture_file << ": " << *refused << "\n";
+    return 1;
+  }
+  if (!handle.finished()) {
+    std::cerr << "palpad: replay of " << capture_file << " stopped before the capture's end: "
+              << handle.progress().describe() << "\n";
+    return 1;
+  }
+  if (!result) {
+    std::cerr << "palpad: replay of " << capture_file << ": the capture ended before the run did\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace palpa::daemon;
@@ -21,11 +166,23 @@ int main(int argc, char** argv) {
   std::string config_file;
   std::string check_file;
   std::string socket;
+  std::string replay_file;
+  double speed = 0.0;
   cli.set_version_flag("--version", std::string("palpad ") + PALPA_VERSION);
   auto* run_opt = cli.add_option("--config", config_file, "run with this configuration file");
   auto* check_opt = cli.add_option("--check-config", check_file,
                                    "validate a configuration file and exit (0 valid, 1 not)");
   cli.add_option("--socket", socket, "API socket path, overriding api.socket")->needs(run_opt);
+  auto* replay_opt = cli.add_option("--replay", replay_file,
+                                    "run the explorer against this capture (palpad's own, of a run) instead of "
+                                    "the devices, print the run's result and exit (0: the replay followed the "
+                                    "capture to its end, 1: it did not)")
+                         ->needs(run_opt);
+  cli.add_option("--speed", speed,
+                 "with --replay: pace by the recorded times, this many capture seconds per second "
+                 "(default: as fast as possible)")
+      ->needs(replay_opt)
+      ->check(CLI::PositiveNumber);
   run_opt->excludes(check_opt);
   try {
     cli.parse(argc, argv);
@@ -59,6 +216,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   set_log_level(config.logging.level);
+  if (!replay_file.empty()) {
+    const int rc = run_replay(std::move(config), replay_file, speed);
+    flush_log();
+    return rc;
+  }
   AppOptions options;
   if (!socket.empty()) {
     options.socket = std::filesystem::absolute(socket).lexically_normal();

@@ -58,6 +58,7 @@ struct Recorder::Impl {
   std::mutex wake_mutex;
   std::condition_variable wake;
   bool stopping = false;  // under wake_mutex
+  std::string note;       // under wake_mutex: annotate()'s comment, not taken yet
   bool closed = false;    // close() already ran (caller's thread)
   std::atomic<bool> accepting{true};  // false from close() on: record() refuses
   std::optional<Error> first_error;  // writer thread until joined
@@ -69,6 +70,7 @@ struct Recorder::Impl {
   std::uint64_t out_packets = 0;     // packets in `out`
   bool failed = false;
   std::int64_t last_time_ns = 0;
+  std::string comment;  // for the next packet written
   std::array<std::optional<DeviceLink>, kDeviceCount> links{};
   std::array<TcpState, kDeviceCount> tcp{};
   std::array<std::array<std::uint16_t, 2>, kDeviceCount> ip_id{};
@@ -76,12 +78,14 @@ struct Recorder::Impl {
 
   // Appends a packet block unless it would pass max_bytes; false once the limit is reached.
   bool add_packet(std::uint32_t interface_id, std::int64_t time_ns, std::span<const std::uint8_t> data) {
-    const std::uint64_t size = pcapng::packet_block_size(data.size());
+    const std::size_t comment_bytes = std::min<std::size_t>(comment.size(), 0xFFFF);
+    const std::uint64_t size = pcapng::packet_block_size(data.size(), comment_bytes);
     if (committed + out.size() + size > options.max_bytes) {
       size_limit_reached = true;
       return false;
     }
-    pcapng::append_packet_block(out, interface_id, static_cast<std::uint64_t>(time_ns), data);
+    pcapng::append_packet_block(out, interface_id, static_cast<std::uint64_t>(time_ns), data, comment);
+    comment.clear();
     ++out_packets;
     return true;
   }
@@ -187,6 +191,13 @@ struct Recorder::Impl {
   }
 
   void drain() {
+    {
+      std::lock_guard lock(wake_mutex);
+      if (!note.empty()) {
+        comment = std::move(note);
+        note.clear();
+      }
+    }
     while (queue.try_pop([&](const Slot& s) { write_slot(s); })) {
       if (out.size() > (std::size_t{1} << 20)) {
         flush_out();
@@ -309,6 +320,11 @@ Status Recorder::close() {
     m.fd = -1;
   }
   return m.first_error ? Status(fail(*m.first_error)) : Status();
+}
+
+void Recorder::annotate(std::string comment) {
+  std::lock_guard lock(impl_->wake_mutex);
+  impl_->note = std::move(comment);
 }
 
 RecorderStats Recorder::stats() const {

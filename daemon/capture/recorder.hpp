@@ -64,6 +64,10 @@ class Recorder {
   // Writes what is queued and closes the file; the first write error if there was one. Idempotent.
   Status close();
 
+  // A comment (palpad's run note, docs/capture.md) for the first packet written after this call,
+  // as its pcapng opt_comment (at most 65535 bytes). Not for the cycle: it takes a lock.
+  void annotate(std::string comment);
+
   RecorderStats stats() const;
   const std::filesystem::path& path() const;
 

@@ -2,6 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <utility>
+
 #include "drivers/fri/stats_json.hpp"
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/link.hpp"
@@ -148,6 +151,16 @@ std::vector<capture::DeviceLink> capture_links(const Config& config) {
 
 Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
     : io_(io), config_(config) {
+  build(std::nullopt, hook);
+}
+
+Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook, transport::ReplaySet replay)
+    : io_(io), config_(config) {
+  build(std::move(replay), hook);
+}
+
+void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& hook) {
+  replay_ = std::move(replay);
   steady_to_system_ = std::chrono::system_clock::now().time_since_epoch() -
                       std::chrono::duration_cast<std::chrono::system_clock::duration>(
                           std::chrono::steady_clock::now().time_since_epoch());
@@ -157,13 +170,13 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
     throw ConfigError(std::string("fri: ") + e.what());
   }
   arm_->set_tap(this);
-  gripper_ = std::make_unique<wsg50::Session>(io_, gripper_session_config(config_));
+  gripper_ = std::make_unique<wsg50::Session>(
+      io_, gripper_session_config(config_), replay_ ? replay_->stream(capture::Device::kWsg50) : nullptr);
   gripper_->set_tap([this](transport::Direction d, std::span<const std::uint8_t> bytes,
                            transport::Clock::time_point when) {
-    record(capture::Device::kWsg50,
-           d == transport::Direction::kSent ? capture::Direction::kToDevice
-                                            : capture::Direction::kFromDevice,
-           when, bytes);
+    gated(gripper_gate_,
+          d == transport::Direction::kSent ? capture::Direction::kToDevice : capture::Direction::kFromDevice,
+          when, bytes);
   });
 
   for (std::size_t i = 0; i < fingers_.size(); ++i) {
@@ -176,6 +189,10 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
     std::unique_ptr<tactile::FingerLink> link;
     switch (f.transport) {
       case FingerTransport::serial: {
+        if (replay_) {
+          link = replay_->finger_link(device);
+          break;
+        }
         transport::SerialLineOptions s;
         s.device = f.device;
         s.baud = f.baud;
@@ -183,7 +200,8 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
         break;
       }
       case FingerTransport::tcp:
-        link = std::make_unique<tactile::TcpFingerLink>(io_, f.host, f.port);
+        link = replay_ ? replay_->finger_link(device)
+                       : std::make_unique<tactile::TcpFingerLink>(io_, f.host, f.port);
         break;
       case FingerTransport::wsg_script:
         break;
@@ -192,13 +210,17 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
       tactile::LockstepOptions lockstep;
       lockstep.frame_deadline = std::chrono::milliseconds(f.timeout_ms);
       lockstep_[i] = tactile::LockstepSession::create(io_, fingers_[i], std::move(link), lockstep);
-      lockstep_[i]->set_tap([this, device](tactile::TapDirection d,
-                                           std::span<const std::uint8_t> bytes,
-                                           tactile::Clock::time_point when) {
-        record(device,
-               d == tactile::TapDirection::kToFinger ? capture::Direction::kToDevice
-                                                     : capture::Direction::kFromDevice,
-               when, bytes);
+      lockstep_[i]->set_tap([this, i](tactile::TapDirection d, std::span<const std::uint8_t> bytes,
+                                      tactile::Clock::time_point when) {
+        gated(finger_gates_[i],
+              d == tactile::TapDirection::kToFinger ? capture::Direction::kToDevice
+                                                    : capture::Direction::kFromDevice,
+              when, bytes);
+        // The request whose answer is the first frame of the run's bias (and of its capture).
+        if (finger_gates_[i].take_request_started()) {
+          fingers_[i]->request_bias();
+          bias_pending_[i] = false;
+        }
       });
     }
   }
@@ -208,6 +230,7 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
     }
     if (state.connection != wsg50::ConnectionState::kConnected) {
       gripper_homed_ = false;
+      gripper_gate_.connection_lost();
       return;
     }
     if (gripper_homing_) {
@@ -219,6 +242,7 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
       gripper_homing_ = false;
       if (r) {
         gripper_homed_ = true;
+        gripper_gate_.session_ready();
         homing_error_.clear();
         spdlog::info("gripper: homed");
       } else {
@@ -247,8 +271,14 @@ Status Cell::start() {
   if (started_) {
     return {};
   }
+  if (replay_) {
+    // No socket: the replay delivers the monitoring datagrams and takes the answers.
+    replay_->attach_fri(*arm_);
+  }
   try {
-    arm_->start();
+    if (!replay_) {
+      arm_->start();
+    }
   } catch (const boost::system::system_error& e) {
     return fail("fri: cannot bind " + config_.fri.local_address + ":" +
                 std::to_string(config_.fri.port) + ": " + e.code().message());
@@ -274,6 +304,10 @@ void Cell::stop() {
   }
   started_ = false;
   set_recorder(nullptr);
+  if (replay_) {
+    // The sessions' goodbyes (the WSG 50's disconnect, §1.11) were not recorded.
+    replay_->close();
+  }
   arm_->stop();
   for (std::size_t i = 0; i < fingers_.size(); ++i) {
     if (lockstep_[i]) {
@@ -285,6 +319,71 @@ void Cell::stop() {
   gripper_->shutdown();
 }
 
+void Cell::set_recorder(capture::Recorder* recorder) {
+  if (recorder == nullptr) {
+    if (replay_) {
+      replay_->recording_ended();  // where the recorded run's capture was closed
+    }
+    recorder_.store(nullptr);
+    gripper_gate_.disarm();
+    for (CaptureGate& g : finger_gates_) {
+      g.disarm();
+    }
+    return;
+  }
+  // The prologues first, in time order across the devices, then the run.
+  std::vector<std::pair<const CaptureGate*, const CaptureGate::Entry*>> prologue;
+  for (const CaptureGate* g : {&gripper_gate_, &finger_gates_[0], &finger_gates_[1]}) {
+    if (g->prologue_overflowed()) {
+      spdlog::warn("capture: the {} connection prologue exceeded {} bytes; a replay of this run will diverge",
+                   capture::to_string(g->device()), CaptureGate::kPrologueBytes);
+    }
+    for (const CaptureGate::Entry& e : g->prologue()) {
+      prologue.emplace_back(g, &e);
+    }
+  }
+  std::stable_sort(prologue.begin(), prologue.end(),
+                   [](const auto& a, const auto& b) { return a.second->time < b.second->time; });
+  for (const auto& [g, e] : prologue) {
+    recorder->record(g->device(), e->direction, e->time, g->bytes(*e));
+  }
+  gripper_gate_.arm();
+  for (CaptureGate& g : finger_gates_) {
+    g.arm();
+  }
+  recorder_.store(recorder);
+}
+
+void Cell::restart_biases() {
+  for (std::size_t i = 0; i < fingers_.size(); ++i) {
+    if (lockstep_[i]) {
+      bias_pending_[i] = true;
+      finger_gates_[i].arm_request();
+    } else {
+      fingers_[i]->request_bias();
+      bias_pending_[i] = false;
+    }
+  }
+}
+
+bool Cell::bias_fresh(std::size_t index) const {
+  const tactile::BiasRemover& bias = fingers_[index]->pipeline().bias();
+  return !bias_pending_[index] && bias.ready() && !bias.collecting();
+}
+
+capture::Timestamp Cell::wall(std::chrono::steady_clock::time_point when) const noexcept {
+  return capture::Timestamp(std::chrono::duration_cast<std::chrono::nanoseconds>(when.time_since_epoch() +
+                                                                                 steady_to_system_));
+}
+
+void Cell::gated(CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
+                 std::span<const std::uint8_t> bytes) noexcept {
+  const std::span<const std::uint8_t> run = gate.observe(direction, wall(when), bytes);
+  if (!run.empty()) {
+    record(gate.device(), direction, when, run);
+  }
+}
+
 void Cell::record(capture::Device device, capture::Direction direction,
                   std::chrono::steady_clock::time_point when,
                   std::span<const std::uint8_t> bytes) noexcept {
@@ -292,9 +391,7 @@ void Cell::record(capture::Device device, capture::Direction direction,
   if (recorder == nullptr) {
     return;
   }
-  const auto wall = std::chrono::duration_cast<std::chrono::nanoseconds>(when.time_since_epoch() +
-                                                                          steady_to_system_);
-  recorder->record(device, direction, capture::Timestamp(wall), bytes);
+  recorder->record(device, direction, wall(when), bytes);
 }
 
 void Cell::datagram(bool sent, std::span<const std::uint8_t> bytes,

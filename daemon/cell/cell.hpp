@@ -3,7 +3,12 @@
 // absent or fails keeps reconnecting and shows its state in `status`; it never stops the daemon.
 //
 // Every byte each device exchanges can be handed to a capture recorder (set_recorder), from the
-// sessions' taps, on their own thread, without allocating.
+// sessions' taps, on their own thread, without allocating. A run's capture begins with the WSG 50's
+// and the fingertips' connection prologues and the run from a frame boundary on (capture_gate.hpp),
+// so that `palpad --replay` can start the sessions from scratch on it.
+//
+// The replay seam: the second constructor builds the same sessions over a transport::ReplaySet's
+// endpoints instead of the devices (docs/capture.md, "palpad --replay").
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -17,10 +22,12 @@
 #include <vector>
 
 #include "daemon/capture/recorder.hpp"
+#include "daemon/cell/capture_gate.hpp"
 #include "daemon/config.hpp"
 #include "drivers/fri/client_session.hpp"
 #include "drivers/tactile/finger.hpp"
 #include "drivers/tactile/lockstep_session.hpp"
+#include "drivers/transport/replay_session.hpp"
 #include "drivers/wsg50/session.hpp"
 #include "palpa/asio.hpp"
 
@@ -40,6 +47,9 @@ class Cell : private fri::ClientSession::DatagramTap {
  public:
   // Builds every session from the configuration; throws ConfigError (start-up only).
   Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook);
+  // The same cell on a replay (palpad --replay): no socket, no device; start() attaches the FRI
+  // session to the replay and connects the others to its streams.
+  Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook, transport::ReplaySet replay);
   ~Cell() override;
   Cell(const Cell&) = delete;
   Cell& operator=(const Cell&) = delete;
@@ -60,9 +70,22 @@ class Cell : private fri::ClientSession::DatagramTap {
   // connected, after every (re)connection.
   bool gripper_ready() const { return gripper_homed_; }
 
-  // Every exchange from now on also goes to this recorder (null: none). The recorder must outlive
-  // its use: set_recorder(nullptr) before closing it.
-  void set_recorder(capture::Recorder* recorder) noexcept { recorder_.store(recorder); }
+  // A run's capture: the WSG 50's and the fingertips' connection prologues go to this recorder at
+  // once, then every exchange from the next frame boundary on (null: none). Call it between two
+  // cycles (io_context thread). The recorder must outlive its use: set_recorder(nullptr) before
+  // closing it.
+  void set_recorder(capture::Recorder* recorder);
+
+  // Both fingertips re-estimate their bias (protocols.md §2.6: discard 10, average 100) from the
+  // frame answering their next request on; a wsg_script finger from its next frame.
+  void restart_biases();
+  // The bias restarted by restart_biases() is complete (a new finger: its first bias).
+  bool bias_fresh(std::size_t index) const;
+
+  // What the FRI session's answers depend on at this point (for the capture's run note), and its
+  // restoration before a replay starts.
+  fri::ClientSession::ResumePoint fri_resume_point() const { return arm_->resume_point(); }
+  void resume_fri(const fri::ClientSession::ResumePoint& point) { arm_->resume(point); }
 
   // Device sections of `status` (off the cycle path).
   nlohmann::json arm_status() const;
@@ -75,6 +98,10 @@ class Cell : private fri::ClientSession::DatagramTap {
   void record(capture::Device device, capture::Direction direction,
               std::chrono::steady_clock::time_point when,
               std::span<const std::uint8_t> bytes) noexcept;
+  void gated(CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
+             std::span<const std::uint8_t> bytes) noexcept;
+  void build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& hook);
+  capture::Timestamp wall(std::chrono::steady_clock::time_point when) const noexcept;
 
   asio::io_context& io_;
   Config config_;
@@ -83,6 +110,12 @@ class Cell : private fri::ClientSession::DatagramTap {
   std::array<std::shared_ptr<tactile::TactileFinger>, 2> fingers_;
   std::array<std::shared_ptr<tactile::LockstepSession>, 2> lockstep_;  // null for wsg_script fingers
   std::atomic<capture::Recorder*> recorder_{nullptr};
+  // The WSG 50 and the two fingertips: their prologues and run gates.
+  CaptureGate gripper_gate_{capture::Device::kWsg50, GateKind::kWsg50};
+  std::array<CaptureGate, 2> finger_gates_{CaptureGate{capture::Device::kFinger1, GateKind::kFinger},
+                                           CaptureGate{capture::Device::kFinger2, GateKind::kFinger}};
+  std::array<bool, 2> bias_pending_{};
+  std::optional<transport::ReplaySet> replay_;
   // steady_clock → system_clock for capture timestamps, fixed at construction.
   std::chrono::system_clock::duration steady_to_system_{};
   bool started_ = false;

@@ -116,7 +116,21 @@ ExplorationService::ExplorationService(App& app)
     : app_(app),
       config_(app.config()),
       options_(explorer::options_from_config(app.config())),
+      bias_timer_(app.io()),
       stream_watch_(app.io()) {
+  init(std::nullopt);
+}
+
+ExplorationService::ExplorationService(App& app, transport::ReplaySet replay)
+    : app_(app),
+      config_(app.config()),
+      options_(explorer::options_from_config(app.config())),
+      bias_timer_(app.io()),
+      stream_watch_(app.io()) {
+  init(std::move(replay));
+}
+
+void ExplorationService::init(std::optional<transport::ReplaySet> replay) {
   finished_reason_.reserve(256);
   if (config_.recognition.model) {
     auto model = recognition::Recognizer::load(config_.recognition.model->string());
@@ -126,7 +140,12 @@ ExplorationService::ExplorationService(App& app)
     recognizer_ = std::make_shared<const recognition::Recognizer>(std::move(*model));
   }
   explorer_ = std::make_unique<explorer::Explorer>(options_, *this, *this);
-  cell_ = std::make_unique<Cell>(app_.io(), config_, *this);
+  cell_ = replay ? std::make_unique<Cell>(app_.io(), config_, *this, std::move(*replay))
+                 : std::make_unique<Cell>(app_.io(), config_, *this);
+  // A run waiting for the fingertips' fresh bias starts on the frame that completes it.
+  for (std::size_t i = 0; i < 2; ++i) {
+    cell_->finger(i).on_sample([this](const tactile::FingerSample&) { on_finger_sample(); });
+  }
   register_methods();
   worker_ = std::thread([this] {
     leave_realtime();
@@ -169,6 +188,9 @@ Status ExplorationService::start() {
 }
 
 void ExplorationService::stop(const std::string& reason) {
+  if (biasing_) {
+    cancel_biasing("explore: " + reason);
+  }
   if (explorer_->running() || run_id_) {
     explorer_->abort(reason);
     end_run(explorer::RunStatus::kAborted, reason);
@@ -259,6 +281,9 @@ void ExplorationService::wake() noexcept {
 void ExplorationService::command(const explorer::GripperCommand& command) noexcept {
   if (gripper_queued_ < gripper_queue_.size()) {
     gripper_queue_[gripper_queued_++] = command;
+    // Busy from the commanding cycle on, not from when the posted handler sends it: the next
+    // cycles' input then does not depend on the handler's turn, and a replay reproduces it.
+    ++gripper_busy_;
   } else {
     ++gripper_dropped_;
   }
@@ -313,6 +338,11 @@ void ExplorationService::finished(const explorer::RunOutcome& outcome) noexcept 
 
 void ExplorationService::on_wake() {
   wake_posted_ = false;
+  if (finished_pending_ && !starting_) {
+    // The run's capture ends with its last cycle: what the run's end sends (the gripper opening)
+    // is not part of it, whenever the writes complete; a replay stops comparing at the same point.
+    cell_->set_recorder(nullptr);
+  }
   for (std::size_t i = 0; i < gripper_queued_; ++i) {
     run_gripper_command(gripper_queue_[i]);
   }
@@ -348,7 +378,6 @@ void ExplorationService::on_wake() {
 
 void ExplorationService::run_gripper_command(const explorer::GripperCommand& c) {
   wsg50::Session& g = cell_->gripper();
-  ++gripper_busy_;
   auto done = [this, id = c.id](wsg50::GripperResult<void> r) {
     --gripper_busy_;
     explorer_->on_gripper_done(id, static_cast<bool>(r), r ? std::string() : r.error().describe());
@@ -393,7 +422,7 @@ void ExplorationService::watch_stream() {
 }
 
 void ExplorationService::start_run(const explorer::ExploreRequest& request, Responder respond) {
-  if (explorer_->running() || run_id_ || starting_) {
+  if (explorer_->running() || run_id_ || starting_ || biasing_) {
     respond(fail(operation_failed("an exploration is already running (run " +
                                   std::to_string(run_id_.value_or(0)) + "); palpactl abort stops it")));
     return;
@@ -412,31 +441,102 @@ void ExplorationService::start_run(const explorer::ExploreRequest& request, Resp
       return;
     }
   }
+  if (gripper_busy_ > 0) {
+    // Its answer would come inside the new run's capture, to a request a replay never sent.
+    respond(fail(operation_failed("explore: the gripper is still carrying out a command; try again")));
+    return;
+  }
+  begin_biasing(request, std::move(respond));
+}
+
+// Every run re-estimates the fingertip bias at its start (protocols.md §2.6; the fingers are open
+// and touch nothing between runs, and the bias drifts), and its capture holds those frames: a
+// replay of the run alone then reproduces the wrenches. The explorer starts on the frame that
+// completes both biases (on_finger_sample), in a replay on the same frame.
+void ExplorationService::begin_biasing(const explorer::ExploreRequest& request, Responder respond) {
+  biasing_ = true;
+  biasing_request_ = request;
+  waiting_.push_back(std::move(respond));
+  ending_ = false;
+  capture_path_.clear();
+  // The capture was opened ahead (prepare_recorder): opening one zeroes its queue, tens of ms the
+  // cycle cannot wait. It starts here, between two cycles, with the run note a replay starts from.
+  if (spare_recorder_) {
+    recorder_ = std::move(spare_recorder_);
+    capture_path_ = recorder_->path().string();
+    RunNote note;
+    note.request = request;
+    note.clock = clock_;
+    note.quality_low_since = quality_low_since_;
+    note.fri = cell_->fri_resume_point();
+    recorder_->annotate(to_comment(note));
+    cell_->set_recorder(recorder_.get());
+  } else if (config_.store.capture) {
+    spdlog::error("run without a capture: {}", recorder_error_.empty() ? "not ready yet" : recorder_error_);
+  }
+  cell_->restart_biases();
+  bias_timer_.expires_after(std::chrono::seconds(3));
+  bias_timer_.async_wait([this](error_code ec) {
+    if (ec || !biasing_) {
+      return;
+    }
+    cancel_biasing("explore: the fingertip bias was not re-estimated within 3 s (" + cell_->finger_name(0) +
+                   " " + tactile::to_string(cell_->finger(0).state()) + ", " + cell_->finger_name(1) + " " +
+                   tactile::to_string(cell_->finger(1).state()) + ")");
+  });
+}
+
+void ExplorationService::replay_run(const RunNote& note, Responder respond) {
+  clock_ = note.clock;
+  quality_low_since_ = note.quality_low_since;
+  cell_->resume_fri(note.fri);
+  begin_biasing(note.request, std::move(respond));
+}
+
+void ExplorationService::on_finger_sample() {
+  if (biasing_ && cell_->bias_fresh(0) && cell_->bias_fresh(1)) {
+    begin_explorer();
+  }
+}
+
+void ExplorationService::cancel_biasing(const std::string& reason) {
+  biasing_ = false;
+  bias_timer_.cancel();
+  cell_->set_recorder(nullptr);
+  if (recorder_) {
+    post_job([recorder = std::move(recorder_)] {
+      const std::filesystem::path unused = recorder->path();
+      (void)recorder->close();
+      std::error_code ignored;
+      std::filesystem::remove(unused, ignored);
+    });
+    capture_path_.clear();
+  }
+  prepare_recorder();
+  spdlog::warn("{}", reason);
+  for (auto& respond : waiting_) {
+    respond(fail(operation_failed(reason)));
+  }
+  waiting_.clear();
+}
+
+void ExplorationService::begin_explorer() {
+  biasing_ = false;
+  bias_timer_.cancel();
+  const explorer::ExploreRequest request = biasing_request_;
   if (auto s = explorer_->start(request); !s) {
-    respond(fail(operation_failed("explore: " + s.error().message)));
+    cancel_biasing("explore: " + s.error().message);
     return;
   }
   // The explorer runs from the next cycle on; the store's commit of the new run waits on the disk,
   // so it happens on the worker and the run's first samples are written once it has its id.
   starting_ = true;
-  ending_ = false;
-  capture_path_.clear();
-  // The capture was opened ahead (prepare_recorder): opening one zeroes its queue, tens of ms the
-  // cycle cannot wait.
-  if (spare_recorder_) {
-    recorder_ = std::move(spare_recorder_);
-    capture_path_ = recorder_->path().string();
-    cell_->set_recorder(recorder_.get());
-  } else if (config_.store.capture) {
-    spdlog::error("run without a capture: {}", recorder_error_.empty() ? "not ready yet" : recorder_error_);
-  }
   store::RunStart start;
   start.label = request.label;
   start.configuration = to_yaml(config_);
   start.header = explorer_->trace().header;
   start.header.source = std::string("palpad ") + PALPA_VERSION;
   start.capture_path = capture_path_;
-  waiting_.push_back(std::move(respond));
   post_job([this, start] {
     auto id = store_->begin_run(start);
     asio::post(app_.io(), [this, id] { on_run_begun(id); });
@@ -740,6 +840,10 @@ void ExplorationService::register_methods() {
     } else if (!params.is_null() && !(params.is_object() && params.empty()) &&
                !(params.is_array() && params.empty())) {
       return fail(invalid_params("abort: params must be {\"reason\": string} or absent"));
+    }
+    if (biasing_) {
+      cancel_biasing("explore: aborted before the start: " + reason);
+      return json{{"run_id", nullptr}, {"aborting", true}, {"reason", reason}};
     }
     if (!explorer_->running()) {
       return fail(operation_failed("abort: no exploration is running"));

@@ -27,6 +27,7 @@
 
 #include "daemon/app.hpp"
 #include "daemon/capture/recorder.hpp"
+#include "daemon/cell/run_note.hpp"
 #include "daemon/cell/cell.hpp"
 #include "daemon/explorer/explorer.hpp"
 #include "daemon/store/store.hpp"
@@ -53,6 +54,8 @@ class ExplorationService final : public fri::ExplorerHook,
   // Builds the cell and the explorer from app.config() and registers the methods and status
   // sections. Throws ConfigError for what the configuration cannot give (start-up only).
   explicit ExplorationService(App& app);
+  // palpad --replay: the cell on the replay's endpoints instead of the devices.
+  ExplorationService(App& app, transport::ReplaySet replay);
   ~ExplorationService() override;
   ExplorationService(const ExplorationService&) = delete;
   ExplorationService& operator=(const ExplorationService&) = delete;
@@ -61,6 +64,10 @@ class ExplorationService final : public fri::ExplorerHook,
   Status start();
   // Aborts a running exploration (reason given), ends its run in the store, stops the devices.
   void stop(const std::string& reason);
+
+  // palpad --replay: starts the recorded run as the capture's run note says, before the replay's
+  // first record (call it after start(), before the loop runs); `respond` gets the run's result.
+  void replay_run(const RunNote& note, Responder respond);
 
   // fri::ExplorerHook: the cycle.
   std::optional<fri::JointArray> on_cycle(const fri::RobotState& state) noexcept override;
@@ -86,12 +93,17 @@ class ExplorationService final : public fri::ExplorerHook,
     std::array<char, 160> reason{};  // abort events
   };
 
+  void init(std::optional<transport::ReplaySet> replay);
   void register_methods();
   void wake() noexcept;
   void on_wake();
   void run_gripper_command(const explorer::GripperCommand& command);
   void watch_stream();
   void start_run(const explorer::ExploreRequest& request, Responder respond);
+  void begin_biasing(const explorer::ExploreRequest& request, Responder respond);
+  void on_finger_sample();
+  void begin_explorer();
+  void cancel_biasing(const std::string& reason);
   void prepare_recorder();
   void on_run_begun(const Result<std::int64_t>& id);
   void end_run(explorer::RunStatus status, std::string reason);
@@ -120,6 +132,10 @@ class ExplorationService final : public fri::ExplorerHook,
   std::vector<Responder> waiting_;  // `explore` calls answered when the run ends
   std::vector<std::weak_ptr<RpcPeer>> subscribers_;
   bool starting_ = false;           // the run is being created in the store
+  // Between `explore` and the explorer's start: the fingertips re-estimate their bias.
+  bool biasing_ = false;
+  explorer::ExploreRequest biasing_request_;
+  asio::steady_timer bias_timer_;
   bool ending_ = false;             // the run's end is being written
   std::uint64_t runs_started_ = 0;
   nlohmann::json last_result_;      // of the latest run, for `status`

@@ -35,6 +35,17 @@ void ClientSession::stop() noexcept {
 
 asio::ip::udp::endpoint ClientSession::local_endpoint() const { return socket_.local_endpoint(); }
 
+ClientSession::ResumePoint ClientSession::resume_point() const noexcept {
+  return {sequence_, send_counter_, stats_.session_state, guard_.last_safe()};
+}
+
+void ClientSession::resume(const ResumePoint& point) noexcept {
+  sequence_ = point.sequence;
+  send_counter_ = point.send_counter;
+  stats_.session_state = point.state;  // no "entering COMMANDING_ACTIVE" on the first datagram
+  guard_.track(point.reference);
+}
+
 void ClientSession::arm() noexcept {
   socket_.async_receive_from(asio::buffer(rx_), sender_, ReceiveHandler{this});
 }

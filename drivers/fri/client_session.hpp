@@ -90,6 +90,19 @@ class ClientSession {
   };
   void set_tap(DatagramTap* tap) noexcept { tap_ = tap; }
 
+  // Replay of a capture that begins in the middle of a session (a run's capture): what the
+  // session's answers depend on besides the datagrams, taken between two cycles when recording
+  // starts and restored before the first injected datagram, so the replayed answers are the
+  // recorded ones byte for byte.
+  struct ResumePoint {
+    std::uint32_t sequence = 0;      // the next own sequenceCounter
+    std::uint32_t send_counter = 0;  // messages since the last answer (receiveMultiplier)
+    SessionState state = SessionState::kIdle;
+    JointArray reference{};          // the guard's last safe command
+  };
+  ResumePoint resume_point() const noexcept;
+  void resume(const ResumePoint& point) noexcept;
+
   const CycleStats& stats() const noexcept { return stats_; }
   CommandGuard& guard() noexcept { return guard_; }
   const CommandGuard& guard() const noexcept { return guard_; }

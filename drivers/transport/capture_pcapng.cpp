@@ -72,10 +72,13 @@ void append_header(std::vector<std::uint8_t>& out) {
                   "serial links; 4-byte header: version 1, device, direction, 0 (docs/capture.md)");
 }
 
-std::uint64_t packet_block_size(std::size_t captured) { return 32 + ((captured + 3) / 4) * 4; }
+std::uint64_t packet_block_size(std::size_t captured, std::size_t comment_bytes) {
+  const std::uint64_t options = comment_bytes == 0 ? 0 : 4 + ((comment_bytes + 3) / 4) * 4 + 4;
+  return 32 + ((captured + 3) / 4) * 4 + options;
+}
 
 void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
-                         std::span<const std::uint8_t> data) {
+                         std::span<const std::uint8_t> data, std::string_view comment) {
   const std::size_t start = out.size();
   u32(out, kBlockEnhancedPacket);
   u32(out, 0);
@@ -86,6 +89,10 @@ void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface
   u32(out, static_cast<std::uint32_t>(data.size()));
   out.insert(out.end(), data.begin(), data.end());
   pad4(out);
+  if (!comment.empty()) {
+    option(out, 1, comment.substr(0, 0xFFFF));  // opt_comment
+    end_of_options(out);
+  }
   close_block(out, start);
 }
 

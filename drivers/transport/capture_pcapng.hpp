@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 namespace palpa::capture::pcapng {
@@ -24,8 +25,11 @@ inline constexpr std::uint32_t kSerialInterface = 1;   // LINKTYPE_USER0, packet
 // Section header block and the two interface description blocks (if_tsresol = 9: nanoseconds).
 void append_header(std::vector<std::uint8_t>& out);
 
-std::uint64_t packet_block_size(std::size_t captured);
+// The pcapng size of a packet block, with an opt_comment of `comment_bytes` bytes when not 0.
+std::uint64_t packet_block_size(std::size_t captured, std::size_t comment_bytes = 0);
+// An enhanced packet block; a non-empty `comment` becomes its opt_comment (Wireshark shows it as the
+// packet's comment; palpad puts its run note there, docs/capture.md). At most 65535 bytes.
 void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
-                         std::span<const std::uint8_t> data);
+                         std::span<const std::uint8_t> data, std::string_view comment = {});
 
 }  // namespace palpa::capture::pcapng

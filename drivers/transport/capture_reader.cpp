@@ -103,6 +103,8 @@ class Assembler {
     return {};
   }
 
+  void comment(std::size_t number, std::string text) { out_.comments.push_back({number, std::move(text)}); }
+
   Result<Capture, CaptureError> finish() {
     for (const auto& [key, s] : streams_) {
       if (!s.pending.empty()) {
@@ -357,6 +359,25 @@ class PcapngReader {
       ns = static_cast<std::int64_t>(ts / scale);
     }
     ns += i.offset_s * 1000000000LL;
+    // Options after the padded data: opt_comment (1) is kept, the rest skipped.
+    if (type == pcapng::kBlockEnhancedPacket) {
+      std::size_t off = 20 + ((std::size_t{captured} + 3u) & ~std::size_t{3});
+      while (off + 4 <= b.size()) {
+        const std::uint16_t code = get16(b.data() + off);
+        const std::uint16_t len = get16(b.data() + off + 2);
+        off += 4;
+        if (code == 0) {
+          break;
+        }
+        if (off + len > b.size()) {
+          return error_at(number, "corrupted packet: an option runs past its block");
+        }
+        if (code == 1) {
+          out_.comment(number, std::string(reinterpret_cast<const char*>(b.data() + off), len));
+        }
+        off += (len + 3u) & ~3u;
+      }
+    }
     return out_.packet(number, i.linktype, ns, b.subspan(20, captured), original);
   }
 

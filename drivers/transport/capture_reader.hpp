@@ -45,6 +45,13 @@ Result<std::vector<Record>, CaptureError> read_capture(const std::filesystem::pa
 struct Capture {
   std::vector<Record> records;
   std::vector<std::size_t> packets;  // packets[i]: 1-based packet number of records[i]
+  // pcapng packet comments (opt_comment) of every packet, the devices' or not, in file order: where
+  // palpad's run note is (docs/capture.md).
+  struct Comment {
+    std::size_t packet = 0;
+    std::string text;
+  };
+  std::vector<Comment> comments;
 };
 Result<Capture, CaptureError> load_capture(const std::filesystem::path& path, const ReadOptions& options);
 // A capture file's bytes already in memory (the fuzzer, edited captures); `name` goes into errors.

@@ -14,7 +14,6 @@ namespace palpa::transport {
 namespace {
 
 constexpr std::size_t kShownBytes = 16;    // bytes shown either side of a divergence
-constexpr std::size_t kDeliveriesPerPump = 64;  // then other handlers (the sessions' timers) get a turn
 
 std::size_t index_of(capture::Device d) { return static_cast<std::size_t>(d); }
 
@@ -205,6 +204,8 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     schedule_pump();
   }
 
+  void end_of_recording() { recording_ended_ = true; }
+
   void cancel_read(capture::Device d) {
     Lane& l = lane(d);
     if (l.reading) {
@@ -222,6 +223,9 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     }
     Lane& l = lane(d);
     ++l.writes;
+    if (recording_ended_) {
+      return true;  // sent after the recording stopped: nothing to compare with
+    }
     const bool ok = l.datagram ? write_datagram(d, l, bytes) : write_stream(d, l, bytes);
     if (!ok) {
       return false;
@@ -375,57 +379,50 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     return l.to_pos == l.to.size() || l.to[l.to_pos] > i;
   }
 
-  // Delivers what may be delivered; arms the pacing timer for the first record that must wait.
+  // Delivers the next record that may be delivered, or arms the pacing timer for the first one that
+  // must wait. One delivery per pump: what the session's handler does with it (and posts) runs
+  // before the next record is delivered, as it did when the capture was taken; other handlers (the
+  // sessions' timers) get their turn in between.
   void pump() {
     if (stopped() || !started_) {
       return;
     }
-    std::size_t delivered = 0;
     std::optional<Clock::time_point> wake;
-    bool progress = true;
-    while (progress && delivered < kDeliveriesPerPump && !stopped()) {
-      progress = false;
-      for (std::size_t di = 0; di < lanes_.size() && !stopped(); ++di) {
-        Lane& l = lanes_[di];
-        if (!l.configured || l.from_pos == l.from.size()) {
-          continue;
-        }
-        const std::size_t i = l.from[l.from_pos];
-        if (!ordered(i, l)) {
-          continue;
-        }
-        if (options_.pacing == Pacing::kRecorded) {
-          const auto due = start_steady_ + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(
-                                                   std::chrono::duration<double>(entries_[i].rec.time - first_time()).count() /
-                                                   options_.speed));
-          if (Clock::now() < due) {
-            wake = wake ? std::min(*wake, due) : due;
-            continue;
-          }
-        }
-        if (l.fri) {
-          if (!l.fri->receiver()) {
-            continue;
-          }
-          deliver_datagram(static_cast<capture::Device>(di), l, i);
-        } else {
-          if (!l.reading) {
-            continue;
-          }
-          deliver_bytes(l, i);
-        }
-        ++delivered;
-        progress = true;
-        advance();
+    for (std::size_t di = 0; di < lanes_.size() && !stopped(); ++di) {
+      Lane& l = lanes_[di];
+      if (!l.configured || l.from_pos == l.from.size()) {
+        continue;
       }
-    }
-    if (stopped()) {
+      const std::size_t i = l.from[l.from_pos];
+      if (!ordered(i, l)) {
+        continue;
+      }
+      if (options_.pacing == Pacing::kRecorded) {
+        const auto due = start_steady_ + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(
+                                                 std::chrono::duration<double>(entries_[i].rec.time - first_time()).count() /
+                                                 options_.speed));
+        if (Clock::now() < due) {
+          wake = wake ? std::min(*wake, due) : due;
+          continue;
+        }
+      }
+      if (l.fri) {
+        if (!l.fri->receiver()) {
+          continue;
+        }
+        deliver_datagram(static_cast<capture::Device>(di), l, i);
+      } else {
+        if (!l.reading) {
+          continue;
+        }
+        deliver_bytes(l, i);
+      }
+      advance();
+      schedule_pump();
       return;
     }
-    if (delivered == kDeliveriesPerPump) {
-      schedule_pump();
-    } else if (wake) {
+    if (!stopped() && wake) {
       timer_.expires_at(*wake);
       timer_.async_wait([self = shared_from_this()](error_code ec) {
         if (!ec) {
@@ -486,6 +483,7 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
   std::size_t done_count_ = 0;
   bool started_ = false;
   bool pump_posted_ = false;
+  bool recording_ended_ = false;
   bool closed_ = false;
   bool ended_ = false;
   bool finished_ = false;
@@ -610,6 +608,7 @@ std::unique_ptr<tactile::FingerLink> ReplaySet::finger_link(capture::Device devi
 ReplayDatagrams* ReplaySet::fri() const { return engine_->lane(capture::Device::kFri).fri.get(); }
 void ReplaySet::start() { engine_->start(); }
 void ReplaySet::close() { engine_->close(); }
+void ReplaySet::recording_ended() { engine_->end_of_recording(); }
 void ReplaySet::on_end(std::function<void()> handler) { engine_->on_end(std::move(handler)); }
 bool ReplaySet::finished() const { return engine_->finished(); }
 const std::optional<Divergence>& ReplaySet::first_divergence() const { return engine_->divergence(); }

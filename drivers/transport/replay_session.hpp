@@ -115,6 +115,10 @@ class ReplaySet {
   void start();
   // Ends the replay without a divergence: later operations fail with operation_aborted. Idempotent.
   void close();
+  // The point where the recording stopped (palpad: the end of the run, Cell::set_recorder(nullptr)):
+  // from here on what the daemon sends is taken without comparing (it was not recorded, e.g. the
+  // gripper opening after the run); the records still due are delivered as before.
+  void recording_ended();
   // Runs once, posted, when the replay ends: every record replayed, a divergence, or close().
   void on_end(std::function<void()> handler);
 

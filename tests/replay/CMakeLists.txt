@@ -4,3 +4,15 @@ palpa_add_gtest(NAME replay_test
   SOURCES replay_test.cpp ${PROJECT_SOURCE_DIR}/daemon/capture/recorder.cpp
   LIBS palpa_sim_wsg50 palpa_sim_tactile palpa_fri Threads::Threads
   TIMEOUT 120)
+
+# palpad --replay end to end on the captures tools/make_test_captures recorded with palpa-sim
+# (tests/data/captures/), and tshark's view of one (skipped where tshark is absent).
+palpa_add_gtest(NAME palpad_replay_test
+  SOURCES palpad_replay_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  TIMEOUT 300)
+add_dependencies(palpad_replay_test palpad)
+
+palpa_add_gtest(NAME capture_gate_test
+  SOURCES capture_gate_test.cpp ${PROJECT_SOURCE_DIR}/daemon/cell/capture_gate.cpp
+  LIBS palpa_wsg50 palpa_tactile)

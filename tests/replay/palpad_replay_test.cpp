@@ -1,0 +1,314 @@
+// `palpad --config FILE --replay CAPTURE` end to end (issue 10): the captures tools/make_test_captures
+// recorded with palpa-sim (tests/data/captures/), replayed by the palpad binary, reproduce the
+// stored outcome; edited captures give a clear error; tshark dissects a recording.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const fs::path kCaptures = fs::path(PALPA_SOURCE_DIR) / "tests/data/captures";
+const fs::path kPalpad = fs::path(PALPA_BINARY_DIR) / "daemon/palpad";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::vector<std::uint8_t> bytes_of(const fs::path& p) {
+  const std::string s = slurp(p);
+  return {s.begin(), s.end()};
+}
+
+void write_bytes(const fs::path& p, const std::vector<std::uint8_t>& b) {
+  std::ofstream out(p, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+struct Outcome {
+  int exit_code = -1;  // -1: killed by a signal
+  std::string out;
+  std::string err;
+};
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string t = (fs::temp_directory_path() / "palpad-replay-test.XXXXXX").string();
+    path_ = ::mkdtemp(t.data());
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+Outcome run(const std::string& command, const TempDir& dir) {
+  const fs::path out = dir.path() / "stdout";
+  const fs::path err = dir.path() / "stderr";
+  const int status = std::system((command + " >" + out.string() + " 2>" + err.string()).c_str());
+  Outcome o;
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.out = slurp(out);
+  o.err = slurp(err);
+  return o;
+}
+
+Outcome replay(const fs::path& config, const fs::path& capture, const TempDir& dir) {
+  return run(kPalpad.string() + " --config " + config.string() + " --replay " + capture.string(), dir);
+}
+
+// The configuration checked in beside a capture, written elsewhere with absolute calibration paths
+// and `edit` applied (a regex replacement).
+fs::path config_copy(const std::string& name, const TempDir& dir, const std::string& pattern = {},
+                     const std::string& replacement = {}) {
+  std::string text = slurp(kCaptures / (name + ".yaml"));
+  text = std::regex_replace(text, std::regex("file: \\.\\./\\.\\./\\.\\./config/"),
+                            "file: " + (fs::path(PALPA_SOURCE_DIR) / "config").string() + "/");
+  if (!pattern.empty()) {
+    const std::string before = text;
+    text = std::regex_replace(text, std::regex(pattern), replacement);
+    EXPECT_NE(text, before) << "the edit " << pattern << " changed nothing";
+  }
+  const fs::path p = dir.path() / (name + ".yaml");
+  std::ofstream(p) << text;
+  return p;
+}
+
+// The members of a run's result that a replay must reproduce (not its run id, times or capture).
+void expect_same_outcome(const json& recorded, const json& replayed) {
+  for (const char* key : {"status", "reason", "label", "mass", "com", "pad", "stiffness", "friction", "warnings"}) {
+    EXPECT_EQ(recorded.at(key), replayed.at(key)) << key;
+  }
+}
+
+json recorded_result(const std::string& name) { return json::parse(slurp(kCaptures / (name + ".json"))); }
+
+// pcapng blocks of a capture (palpa writes little-endian): offset and type of each.
+struct Block {
+  std::size_t offset;
+  std::uint32_t type;
+  std::uint32_t length;
+};
+std::uint32_t get32(const std::vector<std::uint8_t>& b, std::size_t at) {
+  return static_cast<std::uint32_t>(b[at]) | (static_cast<std::uint32_t>(b[at + 1]) << 8) |
+         (static_cast<std::uint32_t>(b[at + 2]) << 16) | (static_cast<std::uint32_t>(b[at + 3]) << 24);
+}
+void put32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) {
+    b[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
+  }
+}
+std::vector<Block> blocks(const std::vector<std::uint8_t>& b) {
+  std::vector<Block> out;
+  for (std::size_t at = 0; at + 12 <= b.size();) {
+    const std::uint32_t length = get32(b, at + 4);
+    out.push_back({at, get32(b, at), length});
+    at += length;
+  }
+  return out;
+}
+// The enhanced packet blocks, numbered from 1 as Wireshark numbers the packets.
+std::vector<Block> packets(const std::vector<std::uint8_t>& b) {
+  std::vector<Block> out;
+  for (const Block& k : blocks(b)) {
+    if (k.type == 6) {
+      out.push_back(k);
+    }
+  }
+  return out;
+}
+
+TEST(PalpadReplay, FullRunReproducesTheEstimates) {
+  TempDir dir;
+  const Outcome o = replay(config_copy("full", dir), kCaptures / "full.pcapng", dir);
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const json result = json::parse(o.out);
+  const json recorded = recorded_result("full");
+  ASSERT_EQ(recorded.at("status"), "finished");
+  ASSERT_TRUE(recorded.at("stiffness").is_object());
+  expect_same_outcome(recorded, result);
+}
+
+TEST(PalpadReplay, FriQualityDropReproducesTheAbortAndItsReason) {
+  TempDir dir;
+  const Outcome o = replay(config_copy("quality_drop", dir), kCaptures / "quality_drop.pcapng", dir);
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const json result = json::parse(o.out);
+  const json recorded = recorded_result("quality_drop");
+  ASSERT_EQ(recorded.at("status"), "aborted");
+  ASSERT_NE(recorded.at("reason").get<std::string>().find("FRI commanding lost"), std::string::npos);
+  expect_same_outcome(recorded, result);
+}
+
+// Another explorer setting makes palpad command the gripper differently from the recording: the
+// replay stops at the first difference and names it.
+TEST(PalpadReplay, ADifferentSessionStopsAtTheFirstDifference) {
+  TempDir dir;
+  const fs::path config = config_copy("full", dir, "squeeze_step: 0\\.0003", "squeeze_step: 0.0004");
+  const Outcome o = replay(config, kCaptures / "full.pcapng", dir);
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.err.find("replay diverged from " + (kCaptures / "full.pcapng").string() + ": wsg50 to device: packet "),
+            std::string::npos)
+      << o.err;
+  EXPECT_NE(o.err.find("expected "), std::string::npos) << o.err;
+}
+
+TEST(PalpadReplay, TruncatedCaptureIsAClearError) {
+  TempDir dir;
+  std::vector<std::uint8_t> b = bytes_of(kCaptures / "quality_drop.pcapng");
+  b.resize(b.size() / 2 + 3);  // inside a block
+  const fs::path edited = dir.path() / "truncated.pcapng";
+  write_bytes(edited, b);
+  const Outcome o = replay(config_copy("quality_drop", dir), edited, dir);
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.err.find("capture " + edited.string() + ": packet "), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("truncated file"), std::string::npos) << o.err;
+  EXPECT_TRUE(o.out.empty());
+}
+
+TEST(PalpadReplay, CorruptedPacketIsAClearError) {
+  TempDir dir;
+  std::vector<std::uint8_t> b = bytes_of(kCaptures / "quality_drop.pcapng");
+  const std::vector<Block> p = packets(b);
+  ASSERT_GT(p.size(), 100u);
+  // Packet 100's IPv4 TTL (Ethernet header 14 bytes, TTL at 8): its header checksum no longer fits.
+  const std::size_t data = p[99].offset + 28;
+  ASSERT_EQ(get32(b, p[99].offset + 8), 0u) << "packet 100 is not on the network interface";
+  b[data + 14 + 8] ^= 0x01;
+  const fs::path edited = dir.path() / "corrupted.pcapng";
+  write_bytes(edited, b);
+  const Outcome o = replay(config_copy("quality_drop", dir), edited, dir);
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.err.find("capture " + edited.string() + ": packet 100: "), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("checksum"), std::string::npos) << o.err;
+}
+
+TEST(PalpadReplay, OutOfOrderTimestampsAreAClearError) {
+  TempDir dir;
+  std::vector<std::uint8_t> b = bytes_of(kCaptures / "quality_drop.pcapng");
+  const std::vector<Block> p = packets(b);
+  ASSERT_GT(p.size(), 200u);
+  // Packet 200 one second before packet 199.
+  const auto ts = [&](const Block& k) {
+    return (std::uint64_t{get32(b, k.offset + 12)} << 32) | get32(b, k.offset + 16);
+  };
+  const std::uint64_t earlier = ts(p[198]) - 1'000'000'000ULL;
+  put32(b, p[199].offset + 12, static_cast<std::uint32_t>(earlier >> 32));
+  put32(b, p[199].offset + 16, static_cast<std::uint32_t>(earlier));
+  const fs::path edited = dir.path() / "reordered.pcapng";
+  write_bytes(edited, b);
+  const Outcome o = replay(config_copy("quality_drop", dir), edited, dir);
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.err.find("packet 200: timestamp"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("is earlier than packet 199"), std::string::npos) << o.err;
+}
+
+TEST(PalpadReplay, CaptureWithoutARunNoteIsRefused) {
+  TempDir dir;
+  std::vector<std::uint8_t> b = bytes_of(kCaptures / "quality_drop.pcapng");
+  // The note is the opt_comment of the first packet: turn its option code into one nobody reads
+  // (pcapng custom-option range), the block stays well-formed.
+  const std::vector<Block> p = packets(b);
+  const std::size_t caplen = get32(b, p[0].offset + 20);
+  const std::size_t options = p[0].offset + 28 + ((caplen + 3) / 4) * 4;
+  ASSERT_EQ(b[options], 1) << "the first packet carries no comment";
+  b[options] = 0x99;
+  const fs::path edited = dir.path() / "no_note.pcapng";
+  write_bytes(edited, b);
+  const Outcome o = replay(config_copy("quality_drop", dir), edited, dir);
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.err.find("no palpad run note"), std::string::npos) << o.err;
+}
+
+std::optional<std::string> tshark() {
+  if (std::system("command -v tshark >/dev/null 2>&1") != 0) {
+    return std::nullopt;
+  }
+  return "tshark";
+}
+
+int yaml_port(const std::string& name, const std::string& section) {
+  const std::string text = slurp(kCaptures / (name + ".yaml"));
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(text, m, std::regex("\\n" + section + ":\\n(?:  .*\\n)*?  port: ([0-9]+)")))
+      << section;
+  return std::stoi(m[1].str());
+}
+
+// Wireshark's dissectors see the FRI datagrams as UDP on their port and the WSG 50 stream as TCP on
+// its port (docs/capture.md).
+TEST(PalpadReplay, TsharkListsFriOnItsUdpPortAndTheWsg50OnItsTcpPort) {
+  const auto t = tshark();
+  if (!t) {
+    GTEST_SKIP() << "tshark is not installed (Debian package tshark): the dissection check is skipped";
+  }
+  TempDir dir;
+  const fs::path capture = kCaptures / "full.pcapng";
+  const int fri_port = yaml_port("full", "fri");
+  const int wsg_port = yaml_port("full", "gripper");
+  const Outcome fri = run(*t + " -r " + capture.string() + " -Y 'udp.port==" + std::to_string(fri_port) +
+                              "' -T fields -e udp.srcport -e udp.dstport -e ip.src",
+                          dir);
+  ASSERT_EQ(fri.exit_code, 0) << fri.err;
+  std::size_t from_controller = 0;
+  std::size_t to_controller = 0;
+  std::istringstream fri_lines(fri.out);
+  for (std::string line; std::getline(fri_lines, line);) {
+    const std::string port = std::to_string(fri_port);
+    EXPECT_EQ(line.rfind(port + "\t" + port + "\t", 0), 0u) << line;  // both ends on the FRI port (§3.1)
+    if (line.find("\t127.0.0.2") != std::string::npos) {
+      ++from_controller;
+    } else {
+      ++to_controller;
+    }
+  }
+  EXPECT_GT(from_controller, 100u);
+  EXPECT_EQ(from_controller, to_controller);  // every monitoring message answered
+  const Outcome wsg = run(*t + " -r " + capture.string() + " -Y 'tcp.port==" + std::to_string(wsg_port) +
+                              " && tcp.len>0' -T fields -e tcp.dstport -e tcp.payload",
+                          dir);
+  ASSERT_EQ(wsg.exit_code, 0) << wsg.err;
+  std::istringstream wsg_lines(wsg.out);
+  std::size_t commands = 0;
+  std::size_t lines = 0;
+  for (std::string line; std::getline(wsg_lines, line); ++lines) {
+    // Every segment carries WSG 50 frames (preamble AA AA AA, protocols.md §1.2).
+    EXPECT_NE(line.find("\taaaaaa"), std::string::npos) << line;
+    if (line.rfind(std::to_string(wsg_port) + "\t", 0) == 0) {
+      ++commands;
+    }
+  }
+  EXPECT_GT(commands, 5u);
+  EXPECT_GT(lines, commands);
+  // (The fingertips' raw bytes are no protocol Wireshark knows; a heuristic dissector may take one
+  // for its own and call it malformed, so only the FRI and WSG 50 packets are judged.)
+  const Outcome bad = run(*t + " -r " + capture.string() + " -Y '(udp.port==" + std::to_string(fri_port) +
+                              " || tcp.port==" + std::to_string(wsg_port) +
+                              ") && (_ws.malformed || tcp.analysis.flags)' -T fields -e frame.number",
+                          dir);
+  ASSERT_EQ(bad.exit_code, 0) << bad.err;
+  EXPECT_EQ(bad.out, "") << "malformed or flagged packets";
+}
+
+}  // namespace
