@@ -1,26 +1,45 @@
 // palpad against palpa-sim, as a person runs them: the simulator in a private runtime folder,
-// palpad with the configuration it wrote, palpactl on the socket. A whole exploration gives
-// estimates near the catalog's truth and is kept in the store with its capture; an abort stops the
-// run with its reason and keeps what was measured.
+// palpad with the configuration it wrote, palpactl on the socket. Whole explorations of catalog
+// objects give estimates within the issue's bounds of the simulator's truth and are kept in the
+// store with their capture; an abort in any phase, a fingertip unplugged, the gripper lost, FRI
+// answers made late and palpad killed with SIGKILL each end the run safely with the right reason.
+//
+// The simulator and palpad (and the test's cable relays) run under SCHED_FIFO where the test may set
+// it, as palpad does on a real cell with realtime.priority.
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sqlite3.h>
+#include <sys/socket.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iostream>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
 #include "estimation/trace.hpp"
 #include "tests/daemon/process.hpp"
-#include "tools/sim/world/catalog.hpp"
 
 namespace palpa::test {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+// Real time: the FRI deadline is then the cell's 5 ms, and the test machine's other work (ctest
+// runs these alone, but a developer's machine may be building) rarely makes palpad miss it.
+constexpr double kSpeed = 1.0;
 
 fs::path sim_binary() { return fs::path(PALPA_BINARY_DIR) / "tools" / "sim" / "palpa-sim"; }
 fs::path catalog_file() { return fs::path(PALPA_SOURCE_DIR) / "config" / "catalog.yaml"; }
@@ -36,29 +55,135 @@ bool wait_for_file(const fs::path& file, std::chrono::milliseconds timeout) {
   return false;
 }
 
-// The simulator and palpad on it, stopped (SIGTERM) at the end.
+// `chrt -f 20` when this process may use SCHED_FIFO, nothing otherwise.
+std::vector<std::string> realtime_prefix() {
+  static const std::vector<std::string> prefix = [] {
+    sched_param p{};
+    p.sched_priority = 20;
+    if (!fs::exists("/usr/bin/chrt") || ::sched_setscheduler(0, SCHED_FIFO, &p) != 0) {
+      return std::vector<std::string>{};
+    }
+    p.sched_priority = 0;
+    ::sched_setscheduler(0, SCHED_OTHER, &p);
+    return std::vector<std::string>{"/usr/bin/chrt", "-f", "20"};
+  }();
+  return prefix;
+}
+
+// A TCP relay on loopback standing in for a cable: palpad connects to it instead of the device;
+// cut() unplugs it (every connection closed, new ones refused).
+class Cable {
+ public:
+  explicit Cable(int target_port) : target_port_(target_port) {
+    listener_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t len = sizeof a;
+    if (::bind(listener_, reinterpret_cast<sockaddr*>(&a), len) != 0 || ::listen(listener_, 4) != 0 ||
+        ::getsockname(listener_, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+      ADD_FAILURE() << "cable: cannot listen on loopback";
+      return;
+    }
+    port_ = ntohs(a.sin_port);
+    thread_ = std::thread([this] { relay(); });
+  }
+  ~Cable() {
+    cut();
+    if (thread_.joinable()) {
+      thread_.join();
+    }
+  }
+  int port() const { return port_; }
+  void cut() { cut_ = true; }
+
+ private:
+  void relay() {
+    // A cable does not add latency: the relay runs at the priority palpad and the simulator get.
+    if (!realtime_prefix().empty()) {
+      sched_param p{};
+      p.sched_priority = 20;
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+    }
+    std::vector<std::pair<int, int>> pairs;  // (from palpad, to the device)
+    while (!cut_) {
+      std::vector<pollfd> fds{{listener_, POLLIN, 0}};
+      for (const auto& [a, b] : pairs) {
+        fds.push_back({a, POLLIN, 0});
+        fds.push_back({b, POLLIN, 0});
+      }
+      if (::poll(fds.data(), fds.size(), 20) <= 0) {
+        continue;
+      }
+      if (fds[0].revents & POLLIN) {
+        const int in = ::accept4(listener_, nullptr, nullptr, SOCK_CLOEXEC);
+        const int out = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        a.sin_port = htons(static_cast<std::uint16_t>(target_port_));
+        if (in >= 0 && out >= 0 && ::connect(out, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+          pairs.emplace_back(in, out);
+        } else {
+          ::close(in);
+          ::close(out);
+        }
+        continue;
+      }
+      for (std::size_t i = 0; i < pairs.size(); ++i) {
+        for (std::size_t side = 0; side < 2; ++side) {
+          if (!(fds[1 + 2 * i + side].revents & (POLLIN | POLLHUP | POLLERR))) {
+            continue;
+          }
+          const int from = side == 0 ? pairs[i].first : pairs[i].second;
+          const int to = side == 0 ? pairs[i].second : pairs[i].first;
+          char buf[4096];
+          const ssize_t n = ::read(from, buf, sizeof buf);
+          if (n <= 0 || ::send(to, buf, static_cast<std::size_t>(n), MSG_NOSIGNAL) != n) {
+            ::shutdown(pairs[i].first, SHUT_RDWR);
+            ::shutdown(pairs[i].second, SHUT_RDWR);
+          }
+        }
+      }
+    }
+    for (const auto& [a, b] : pairs) {
+      ::close(a);
+      ::close(b);
+    }
+    ::close(listener_);
+  }
+
+  int target_port_;
+  int listener_ = -1;
+  int port_ = 0;
+  std::atomic<bool> cut_{false};
+  std::thread thread_;
+};
+
+// The simulator and palpad on it, both stopped (SIGTERM) at the end. `edit` may change palpad's
+// configuration before palpad starts (e.g. to put a Cable between it and a device).
 class SimulatedCell {
  public:
-  explicit SimulatedCell(const std::string& object, double speed = 1.0) {
+  explicit SimulatedCell(const std::string& object,
+                         const std::function<void(YAML::Node&)>& edit = nullptr) {
     ChildOptions sim_options;
     sim_options.stdout_file = dir_ / "sim.log";
     sim_options.stderr_file = dir_ / "sim.err";
-    sim_ = std::make_unique<Child>(
-        std::vector<std::string>{sim_binary().string(), "--catalog", catalog_file().string(),
-                                 "--object", object, "--seed", "3", "--speed",
-                                 std::to_string(speed), "--runtime-dir", dir_.path().string()},
-        sim_options);
-    if (!wait_for_file(dir_ / "palpad.yaml", 30s)) {
+    std::vector<std::string> argv = realtime_prefix();
+    argv.insert(argv.end(), {sim_binary().string(), "--catalog", catalog_file().string(), "--object",
+                             object, "--seed", "3", "--speed", std::to_string(kSpeed), "--runtime-dir",
+                             dir_.path().string()});
+    sim_ = std::make_unique<Child>(argv, sim_options);
+    if (!wait_for_file(dir_ / "endpoints.json", 30s)) {
       return;
     }
-    ChildOptions options;
-    options.stdout_file = dir_ / "palpad.log";
-    options.stderr_file = dir_ / "palpad.log";
-    palpad_ = std::make_unique<Child>(
-        std::vector<std::string>{palpad_binary().string(), "--config",
-                                 (dir_ / "palpad.yaml").string()},
-        options);
-    ready_ = wait_for_file(dir_ / "palpad.sock", 30s) && wait_for_devices();
+    if (edit) {
+      YAML::Node config = YAML::LoadFile((dir_ / "palpad.yaml").string());
+      edit(config);
+      std::ofstream(dir_ / "palpad.yaml") << config << "\n";
+    }
+    truth_ = json::parse(read_file(dir_ / "truth.json"));
+    ready_ = start_palpad();
   }
   ~SimulatedCell() {
     if (palpad_) {
@@ -70,22 +195,59 @@ class SimulatedCell {
       sim_->wait(30s);
     }
   }
+
+  // Starts palpad; true once its socket is there and (with `devices`) every device is up.
+  bool start_palpad(bool devices = true) {
+    ChildOptions options;
+    options.stdout_file = dir_ / "palpad.log";
+    options.stderr_file = dir_ / "palpad.err";
+    std::vector<std::string> argv = realtime_prefix();
+    argv.insert(argv.end(), {palpad_binary().string(), "--config", (dir_ / "palpad.yaml").string()});
+    palpad_ = std::make_unique<Child>(argv, options);
+    return wait_for_file(dir_ / "palpad.sock", 30s) && (!devices || wait_for_devices());
+  }
+  void kill_palpad() {
+    palpad_->signal(SIGKILL);
+    palpad_->wait(10s);
+    palpad_.reset();
+    fs::remove(dir_ / "palpad.sock");
+  }
+
   bool ready() const { return ready_; }
-  fs::path socket() const { return dir_ / "palpad.sock"; }
-  std::string log() const { return read_file(dir_ / "palpad.log"); }
+  const json& truth() const { return truth_; }
+  pid_t palpad_pid() const { return palpad_->pid(); }
+  fs::path path(const std::string& name) const { return dir_ / name; }
+  std::string log() const {
+    return "palpad:\n" + read_file(dir_ / "palpad.err") + "\npalpa-sim:\n" + read_file(dir_ / "sim.err");
+  }
   RunResult ctl(std::vector<std::string> args, std::chrono::milliseconds timeout = 60s) const {
-    std::vector<std::string> argv{palpactl_binary().string(), "--socket", socket().string()};
+    std::vector<std::string> argv{palpactl_binary().string(), "--socket", (dir_ / "palpad.sock").string()};
     argv.insert(argv.end(), args.begin(), args.end());
     return run(argv, {}, timeout);
   }
   json status() const {
-    const RunResult r = ctl({"--json", "status"});
+    const RunResult r = ctl({"--json", "status"}, 5s);
     return r.exit_code == 0 ? json::parse(r.out, nullptr, false) : json();
+  }
+  // Waits until the running exploration is in `phase` (and `min_fraction` of the run is done);
+  // false at once when `ended` says the exploration is over.
+  bool wait_for_phase(const std::string& phase, double min_fraction,
+                      const std::function<bool()>& ended, std::chrono::milliseconds timeout = 300s) const {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end && !ended()) {
+      const json s = status();
+      if (s.is_object() && s["explorer"].is_object() && s["explorer"]["running"] == true &&
+          s["explorer"]["phase"] == phase && s["explorer"].value("fraction", 0.0) >= min_fraction) {
+        return true;
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
   }
 
  private:
   bool wait_for_devices() {
-    const auto end = std::chrono::steady_clock::now() + 30s;
+    const auto end = std::chrono::steady_clock::now() + 60s;
     while (std::chrono::steady_clock::now() < end) {
       const json s = status();
       if (s.is_object() && s["devices"]["arm"].value("state", "") == "commanding" &&
@@ -102,37 +264,134 @@ class SimulatedCell {
   TempDir dir_;
   std::unique_ptr<Child> sim_;
   std::unique_ptr<Child> palpad_;
+  json truth_;
   bool ready_ = false;
 };
 
-sim::ObjectSpec truth(const std::string& name) {
-  auto catalog = sim::load_catalog(catalog_file().string());
-  EXPECT_TRUE(catalog) << catalog.error().message;
-  auto object = catalog->object(name);
-  EXPECT_TRUE(object) << object.error().message;
-  return *object;
+// An exploration running in the background through `palpactl --json explore`.
+class Exploration {
+ public:
+  explicit Exploration(const SimulatedCell& cell, const std::string& label = "")
+      : thread_([this, &cell, label] {
+          std::vector<std::string> args{"--json", "explore"};
+          if (!label.empty()) {
+            args.insert(args.end(), {"--label", label});
+          }
+          result_ = cell.ctl(args, 600s);
+          done_ = true;
+        }) {}
+  bool done() const { return done_; }
+  // Waits for palpactl to end; its JSON result.
+  json result() {
+    if (thread_.joinable()) {
+      thread_.join();
+    }
+    return json::parse(result_.out.substr(0, result_.out.find('\n')), nullptr, false);
+  }
+  const RunResult& process() const { return result_; }
+  ~Exploration() {
+    if (thread_.joinable()) {
+      thread_.join();
+    }
+  }
+
+ private:
+  RunResult result_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+std::vector<json> exported_rows(const SimulatedCell& cell, std::int64_t run_id) {
+  const RunResult r = cell.ctl({"export", std::to_string(run_id)});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::vector<json> rows;
+  std::istringstream in(r.out);
+  for (std::string line; std::getline(in, line);) {
+    rows.push_back(json::parse(line, nullptr, false));
+  }
+  return rows;
 }
 
-TEST(IntegrationExploration, AWholeExplorationEstimatesTheObjectAndKeepsTheRun) {
-  SimulatedCell cell("denkmit_m");
-  ASSERT_TRUE(cell.ready()) << cell.log();
-  const RunResult r = cell.ctl({"--json", "explore", "--label", "denkmit_m"}, 600s);
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err << cell.log();
-  const json result = json::parse(r.out);
+// An aborted run as the issue wants it: stored aborted with the reason, its samples kept, the
+// abort event in its trace in `phase`, and no sample taken after it (the explorer stopped).
+void expect_safe_abort(const SimulatedCell& cell, const json& result, const std::string& phase,
+                       const std::string& reason_part) {
+  ASSERT_TRUE(result.is_object()) << cell.log();
+  EXPECT_EQ(result["status"], "aborted") << result.dump(2);
+  ASSERT_TRUE(result["reason"].is_string()) << result.dump(2);
+  EXPECT_NE(result["reason"].get<std::string>().find(reason_part), std::string::npos)
+      << result["reason"] << " should name " << reason_part;
+  const std::int64_t id = result["run_id"].get<std::int64_t>();
+  const RunResult stored = cell.ctl({"--json", "run", std::to_string(id)});
+  ASSERT_EQ(stored.exit_code, 0) << stored.err;
+  EXPECT_EQ(json::parse(stored.out)["status"], "aborted");
+  const std::vector<json> rows = exported_rows(cell, id);
+  ASSERT_GT(rows.size(), 10u);
+  std::size_t abort_row = 0;
+  std::size_t samples = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (rows[i].value("event", "") == "abort") {
+      abort_row = i;
+    } else if (!rows[i].contains("event")) {
+      ++samples;
+    }
+  }
+  ASSERT_GT(abort_row, 0u) << "no abort event in the exported trace";
+  EXPECT_EQ(rows[abort_row]["phase"], phase) << rows[abort_row].dump();
+  EXPECT_GT(samples, 10u);
+  for (std::size_t i = abort_row + 1; i < rows.size(); ++i) {
+    EXPECT_TRUE(rows[i].contains("event")) << "a sample after the abort: " << rows[i].dump();
+  }
+}
+
+// These runs need palpad's FRI answers in time. On a machine too busy for that the controller
+// ends commanding and the run aborts with that reason before the test's own event: such an attempt
+// says nothing about what the test checks, so it is made again (at most three attempts, each
+// reported). `attempt` returns true when the attempt counted (its checks were made).
+bool lost_commanding(const json& result) {
+  return result.is_object() && result.value("status", "") == "aborted" && result["reason"].is_string() &&
+         result["reason"].get<std::string>().find("FRI commanding lost") != std::string::npos;
+}
+
+void with_attempts(const std::function<bool()>& attempt) {
+  for (int n = 1; n <= 3; ++n) {
+    if (attempt()) {
+      return;
+    }
+    std::cout << "attempt " << n << ": the run lost FRI commanding before the test's event (the"
+              << " machine too busy for the FRI deadline); " << (n < 3 ? "repeating" : "giving up")
+              << std::endl;
+  }
+  ADD_FAILURE() << "three attempts lost FRI commanding";
+}
+
+// ---- whole explorations -----------------------------------------------------------------------
+
+class WholeExploration : public ::testing::TestWithParam<std::string> {};
+
+void check_whole_run(const SimulatedCell& cell, const Exploration& exploration, const json& result,
+                     const std::string& object) {
+  ASSERT_EQ(exploration.process().exit_code, 0)
+      << exploration.process().out << exploration.process().err << cell.log();
   EXPECT_EQ(result["status"], "finished");
   EXPECT_TRUE(result["reason"].is_null());
-  EXPECT_EQ(result["label"], "denkmit_m");
-  const sim::ObjectSpec t = truth("denkmit_m");
-  ASSERT_TRUE(result["mass"].is_object()) << result.dump(2);
-  EXPECT_NEAR(result["mass"]["value"].get<double>(), t.mass, 0.05 * t.mass) << result.dump(2);
-  ASSERT_TRUE(result["stiffness"].is_object()) << result.dump(2);
-  EXPECT_EQ(result["stiffness"]["model"], "linear") << result.dump(2);
-  EXPECT_NEAR(result["stiffness"]["k"].get<double>(), t.stiffness.k, 0.15 * t.stiffness.k);
-  ASSERT_TRUE(result["friction"].is_object()) << result.dump(2);
-  EXPECT_NEAR(result["friction"]["mu_s"].get<double>(), t.friction.mu_s, 0.1);
-  EXPECT_NEAR(result["friction"]["mu_k"].get<double>(), t.friction.mu_k, 0.1);
+  EXPECT_EQ(result["label"], object);
 
-  // The run is stored, with its capture, and exports as a trace that reads back.
+  const json& t = cell.truth();
+  ASSERT_TRUE(result["mass"].is_object()) << result.dump(2);
+  EXPECT_NEAR(result["mass"]["value"].get<double>(), t["mass"].get<double>(), 0.02 * t["mass"].get<double>())
+      << result.dump(2);
+  ASSERT_TRUE(result["stiffness"].is_object()) << result.dump(2);
+  EXPECT_EQ(result["stiffness"]["model"], t["stiffness"]["model"]) << result.dump(2);
+  if (t["stiffness"]["k"].is_number()) {
+    const double k = t["stiffness"]["k"].get<double>();
+    EXPECT_NEAR(result["stiffness"]["k"].get<double>(), k, 0.05 * k) << result.dump(2);
+  }
+  ASSERT_TRUE(result["friction"].is_object()) << result.dump(2);
+  EXPECT_NEAR(result["friction"]["mu_s"].get<double>(), t["mu_s"].get<double>(), 0.05) << result.dump(2);
+  EXPECT_NEAR(result["friction"]["mu_k"].get<double>(), t["mu_k"].get<double>(), 0.05) << result.dump(2);
+
+  // Stored with its capture; the exported trace re-estimates to the numbers the run stored.
   const std::int64_t id = result["run_id"].get<std::int64_t>();
   const RunResult stored = cell.ctl({"--json", "run", std::to_string(id)});
   ASSERT_EQ(stored.exit_code, 0) << stored.err;
@@ -141,45 +400,202 @@ TEST(IntegrationExploration, AWholeExplorationEstimatesTheObjectAndKeepsTheRun) 
   EXPECT_GT(fs::file_size(result["capture"].get<std::string>()), 1000u);
   const RunResult exported = cell.ctl({"export", std::to_string(id)});
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
-  std::istringstream in(exported.out);
-  auto trace = estimation::read_trace(in);
-  ASSERT_TRUE(trace) << trace.error().message;
-  EXPECT_GT(trace->samples.size(), 1000u);
-  EXPECT_EQ(trace->header.label, std::optional<std::string>("denkmit_m"));
+  const fs::path trace_file = cell.path("run.trace");
+  std::ofstream(trace_file) << exported.out;
+  const RunResult again = run({palpactl_binary().string(), "--json", "estimate", trace_file.string()}, {}, 120s);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const json e = json::parse(again.out);
+  for (const char* key : {"mass", "com", "stiffness", "friction"}) {
+    EXPECT_EQ(e[key], result[key]) << key << ": re-estimated " << e[key].dump() << ", stored "
+                                   << result[key].dump();
+  }
 }
 
-TEST(IntegrationExploration, AbortStopsTheRunWithItsReasonAndKeepsTheSamples) {
-  SimulatedCell cell("box_1");
-  ASSERT_TRUE(cell.ready()) << cell.log();
-  RunResult explore;
-  std::thread explorer([&] { explore = cell.ctl({"--json", "explore"}, 600s); });
-  // Abort once the run is in its second phase.
-  const auto end = std::chrono::steady_clock::now() + 120s;
-  bool aborted = false;
-  while (std::chrono::steady_clock::now() < end && !aborted) {
-    const json s = cell.status();
-    if (s.is_object() && s["explorer"].value("phase_index", 0) >= 1 && s["explorer"].value("running", false)) {
-      const RunResult a = cell.ctl({"abort"});
-      EXPECT_EQ(a.exit_code, 0) << a.out << a.err;
-      aborted = true;
+TEST_P(WholeExploration, EstimatesWithinTheBoundsAndKeepsARunThatReEstimatesToItsNumbers) {
+  const std::string object = GetParam();
+  with_attempts([&] {
+    SimulatedCell cell(object);
+    EXPECT_TRUE(cell.ready()) << cell.log();
+    if (!cell.ready()) {
+      return true;
     }
-    std::this_thread::sleep_for(50ms);
-  }
-  explorer.join();
-  ASSERT_TRUE(aborted) << cell.log();
-  EXPECT_EQ(explore.exit_code, 1) << explore.out << explore.err;
-  const json result = json::parse(explore.out);
-  EXPECT_EQ(result["status"], "aborted");
-  ASSERT_TRUE(result["reason"].is_string());
-  EXPECT_NE(result["reason"].get<std::string>().find("palpactl abort"), std::string::npos);
-  // The arm holds: no further commanded motion after the abort (the guard holds the last command).
-  const RunResult runs = cell.ctl({"--json", "runs"});
-  ASSERT_EQ(runs.exit_code, 0);
-  const json last = json::parse(runs.out.substr(runs.out.rfind('{')));
-  EXPECT_EQ(last["status"], "aborted");
-  EXPECT_GT(last["samples"].get<int>(), 100);
-  const RunResult exported = cell.ctl({"export", std::to_string(last["run_id"].get<int>())});
-  EXPECT_NE(exported.out.find("\"event\":\"abort\""), std::string::npos);
+    Exploration exploration(cell, object);
+    const json result = exploration.result();
+    if (lost_commanding(result)) {
+      return false;
+    }
+    check_whole_run(cell, exploration, result, object);
+    return true;
+  });
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalog, WholeExploration,
+                         ::testing::Values("denkmit_m", "finish", "box_1", "ycb_003_cracker_box",
+                                           "ycb_005_tomato_soup_can"));
+
+// ---- aborts and faults ------------------------------------------------------------------------
+
+class AbortInPhase : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(AbortInPhase, StopsTheRunWithTheReasonAndKeepsTheSamples) {
+  const std::string phase = GetParam();
+  with_attempts([&] {
+    SimulatedCell cell("box_1");
+    EXPECT_TRUE(cell.ready()) << cell.log();
+    if (!cell.ready()) {
+      return true;
+    }
+    Exploration exploration(cell, "box_1");
+    if (!cell.wait_for_phase(phase, 0.0, [&] { return exploration.done(); })) {
+      const json result = exploration.result();
+      EXPECT_TRUE(lost_commanding(result)) << "never in " << phase << ": " << result.dump() << cell.log();
+      return !lost_commanding(result);
+    }
+    std::this_thread::sleep_for(500ms);  // into the phase's motion
+    const RunResult a = cell.ctl({"abort"});
+    EXPECT_EQ(a.exit_code, 0) << a.out << a.err;
+    const json result = exploration.result();
+    if (lost_commanding(result)) {
+      return false;
+    }
+    EXPECT_EQ(exploration.process().exit_code, 1);
+    expect_safe_abort(cell, result, phase, "palpactl abort");
+    // No estimate made up for what was not measured.
+    if (phase == "contact" || phase == "rotate") {
+      EXPECT_TRUE(result["mass"].is_null()) << result.dump(2);
+    }
+    if (phase != "slide") {
+      EXPECT_TRUE(result["friction"].is_null()) << result.dump(2);
+    }
+    return true;
+  });
+}
+
+INSTANTIATE_TEST_SUITE_P(Phases, AbortInPhase, ::testing::Values("contact", "rotate", "squeeze", "slide"));
+
+// A fault made by `inject` once the run is in `phase` (past `fraction` of the run) must end it
+// safely with a reason naming `reason_part`.
+void fault_test(const std::string& phase, double fraction, const std::string& reason_part,
+                const std::function<void(YAML::Node&)>& edit,
+                const std::function<void(const SimulatedCell&)>& inject) {
+  with_attempts([&] {
+    SimulatedCell cell("box_1", edit);
+    EXPECT_TRUE(cell.ready()) << cell.log();
+    if (!cell.ready()) {
+      return true;
+    }
+    Exploration exploration(cell, "box_1");
+    if (!cell.wait_for_phase(phase, fraction, [&] { return exploration.done(); })) {
+      const json result = exploration.result();
+      EXPECT_TRUE(lost_commanding(result)) << "never in " << phase << ": " << result.dump() << cell.log();
+      return !lost_commanding(result);
+    }
+    inject(cell);
+    const json result = exploration.result();
+    if (reason_part != "FRI" && lost_commanding(result)) {
+      return false;
+    }
+    expect_safe_abort(cell, result, phase, reason_part);
+    return true;
+  });
+}
+
+TEST(IntegrationFaults, AFingertipUnpluggedMidRotateEndsTheRun) {
+  std::unique_ptr<Cable> cable;
+  fault_test(
+      "rotate", 0.3, "finger 1",
+      [&](YAML::Node& config) {
+        cable = std::make_unique<Cable>(config["fingers"][0]["port"].as<int>());
+        config["fingers"][0]["port"] = cable->port();
+      },
+      [&](const SimulatedCell&) { cable->cut(); });
+}
+
+TEST(IntegrationFaults, TheGripperLostMidSqueezeEndsTheRun) {
+  std::unique_ptr<Cable> cable;
+  fault_test(
+      "squeeze", 0.0, "gripper",
+      [&](YAML::Node& config) {
+        cable = std::make_unique<Cable>(config["gripper"]["port"].as<int>());
+        config["gripper"]["port"] = cable->port();
+      },
+      [&](const SimulatedCell&) {
+        std::this_thread::sleep_for(1s);
+        cable->cut();
+      });
+}
+
+TEST(IntegrationFaults, FriAnswersMadeLateUntilTheQualityDropsEndTheRun) {
+  fault_test("rotate", 0.3, "FRI", nullptr, [](const SimulatedCell& cell) {
+    // palpad held up 15 ms of every 20: its answers arrive late, the controller rates the
+    // connection down and ends commanding.
+    const pid_t pid = cell.palpad_pid();
+    for (int i = 0; i < 100; ++i) {
+      ::kill(pid, SIGSTOP);
+      std::this_thread::sleep_for(15ms);
+      ::kill(pid, SIGCONT);
+      std::this_thread::sleep_for(5ms);
+    }
+    ::kill(pid, SIGCONT);
+  });
+}
+
+TEST(IntegrationFaults, KillNineMidRunLeavesAnIntactStoreWithTheRunInterrupted) {
+  with_attempts([&] {
+    SimulatedCell cell("box_1");
+    EXPECT_TRUE(cell.ready()) << cell.log();
+    if (!cell.ready()) {
+      return true;
+    }
+    {
+      Exploration exploration(cell, "box_1");
+      if (!cell.wait_for_phase("rotate", 0.3, [&] { return exploration.done(); })) {
+        const json result = exploration.result();
+        EXPECT_TRUE(lost_commanding(result)) << "never in rotate: " << result.dump() << cell.log();
+        return !lost_commanding(result);
+      }
+      cell.kill_palpad();
+      exploration.result();
+      EXPECT_NE(exploration.process().exit_code, 0);
+    }
+    // The database as the killed daemon left it: intact.
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open_v2(cell.path("palpa.db").c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    std::string integrity;
+    sqlite3_exec(
+        db, "PRAGMA integrity_check",
+        [](void* out, int, char** values, char**) {
+          *static_cast<std::string*>(out) += values[0] != nullptr ? values[0] : "";
+          return 0;
+        },
+        &integrity, nullptr);
+    sqlite3_close(db);
+    EXPECT_EQ(integrity, "ok");
+
+    // The devices need not come back for this: the WSG 50 went into FAST STOP when its connection
+    // dropped without the disconnect announcement, and palpad does not acknowledge that by itself.
+    EXPECT_TRUE(cell.start_palpad(false)) << cell.log();
+    const RunResult runs = cell.ctl({"--json", "runs"});
+    EXPECT_EQ(runs.exit_code, 0) << runs.err;
+    std::string last_line;
+    std::istringstream lines(runs.out);
+    for (std::string line; std::getline(lines, line);) {
+      if (!line.empty()) {
+        last_line = line;
+      }
+    }
+    const json last = json::parse(last_line, nullptr, false);
+    EXPECT_TRUE(last.is_object()) << runs.out;
+    if (!last.is_object()) {
+      return true;
+    }
+    EXPECT_EQ(last["status"], "interrupted") << runs.out;
+    const RunResult stored = cell.ctl({"--json", "run", std::to_string(last["run_id"].get<int>())});
+    EXPECT_EQ(stored.exit_code, 0) << stored.err;
+    EXPECT_EQ(json::parse(stored.out, nullptr, false)["status"], "interrupted");
+    EXPECT_GT(last["samples"].get<int>(), 10) << "the samples taken before the kill are kept";
+    return true;
+  });
 }
 
 }  // namespace
