@@ -11,7 +11,10 @@ palpa_add_gtest(NAME palpad_replay_test
   SOURCES palpad_replay_test.cpp
   LIBS nlohmann_json::nlohmann_json
   TIMEOUT 300)
-add_dependencies(palpad_replay_test palpad)
+# The fuzz-only configure has neither the test nor palpad.
+if(TARGET palpad_replay_test AND TARGET palpad)
+  add_dependencies(palpad_replay_test palpad)
+endif()
 
 palpa_add_gtest(NAME capture_gate_test
   SOURCES capture_gate_test.cpp ${PROJECT_SOURCE_DIR}/daemon/cell/capture_gate.cpp
