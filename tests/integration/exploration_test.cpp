@@ -25,6 +25,7 @@
 #include <functional>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -365,6 +366,19 @@ void with_attempts(const std::function<bool()>& attempt) {
   ADD_FAILURE() << "three attempts lost FRI commanding";
 }
 
+// Waits until the exploration is in `phase`. Nothing when it got there; when the run ended before,
+// the attempt's verdict for with_attempts: repeat (false) if it lost FRI commanding, otherwise a
+// failure that counts (true).
+std::optional<bool> missed_phase(const SimulatedCell& cell, Exploration& exploration, const std::string& phase,
+                                 double min_fraction) {
+  if (cell.wait_for_phase(phase, min_fraction, [&] { return exploration.done(); })) {
+    return std::nullopt;
+  }
+  const json result = exploration.result();
+  EXPECT_TRUE(lost_commanding(result)) << "never in " << phase << ": " << result.dump() << cell.log();
+  return !lost_commanding(result);
+}
+
 // ---- whole explorations -----------------------------------------------------------------------
 
 class WholeExploration : public ::testing::TestWithParam<std::string> {};
@@ -446,10 +460,8 @@ TEST_P(AbortInPhase, StopsTheRunWithTheReasonAndKeepsTheSamples) {
       return true;
     }
     Exploration exploration(cell, "box_1");
-    if (!cell.wait_for_phase(phase, 0.0, [&] { return exploration.done(); })) {
-      const json result = exploration.result();
-      EXPECT_TRUE(lost_commanding(result)) << "never in " << phase << ": " << result.dump() << cell.log();
-      return !lost_commanding(result);
+    if (const auto verdict = missed_phase(cell, exploration, phase, 0.0)) {
+      return *verdict;
     }
     std::this_thread::sleep_for(500ms);  // into the phase's motion
     const RunResult a = cell.ctl({"abort"});
@@ -485,10 +497,8 @@ void fault_test(const std::string& phase, double fraction, const std::string& re
       return true;
     }
     Exploration exploration(cell, "box_1");
-    if (!cell.wait_for_phase(phase, fraction, [&] { return exploration.done(); })) {
-      const json result = exploration.result();
-      EXPECT_TRUE(lost_commanding(result)) << "never in " << phase << ": " << result.dump() << cell.log();
-      return !lost_commanding(result);
+    if (const auto verdict = missed_phase(cell, exploration, phase, fraction)) {
+      return *verdict;
     }
     inject(cell);
     const json result = exploration.result();
@@ -549,10 +559,8 @@ TEST(IntegrationFaults, KillNineMidRunLeavesAnIntactStoreWithTheRunInterrupted) 
     }
     {
       Exploration exploration(cell, "box_1");
-      if (!cell.wait_for_phase("rotate", 0.3, [&] { return exploration.done(); })) {
-        const json result = exploration.result();
-        EXPECT_TRUE(lost_commanding(result)) << "never in rotate: " << result.dump() << cell.log();
-        return !lost_commanding(result);
+      if (const auto verdict = missed_phase(cell, exploration, "rotate", 0.3)) {
+        return *verdict;
       }
       cell.kill_palpad();
       exploration.result();
