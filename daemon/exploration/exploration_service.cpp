@@ -217,6 +217,7 @@ void ExplorationService::stop(const std::string& reason) {
 
 std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotState& state) noexcept {
   ++cycles_;
+  session_state_ = state.session_state;
   const double dt = state.sample_time > 0.0 ? state.sample_time
                                             : 1e-3 * static_cast<double>(config_.fri.send_period_ms);
   clock_ += dt;
@@ -409,6 +410,7 @@ void ExplorationService::watch_stream() {
     }
     const bool silent = cycles_ == cycles_at_last_watch_;
     cycles_at_last_watch_ = cycles_;
+    stream_silent_ = silent;
     if (silent && explorer_->running() && run_id_ && !ending_) {
       // No monitoring message, hence no cycle: the explorer cannot see it, so the service ends the
       // run (the controller stops the arm itself when its client goes quiet, protocols.md §3.7).
@@ -425,6 +427,22 @@ void ExplorationService::start_run(const explorer::ExploreRequest& request, Resp
   if (explorer_->running() || run_id_ || starting_ || biasing_) {
     respond(fail(operation_failed("an exploration is already running (run " +
                                   std::to_string(run_id_.value_or(0)) + "); palpactl abort stops it")));
+    return;
+  }
+  // A run needs the arm: without the controller's stream, or with its FRI session closed, the
+  // explorer could only wait for it and abort; the request is refused instead. (A session on its
+  // way to commanding is waited for, up to explorer.start_timeout.)
+  if (cycles_ == 0 || stream_silent_) {
+    respond(fail(operation_failed(
+        "explore: no FRI monitoring message from the robot controller " +
+        std::string(cycles_ == 0 ? "yet" : "for " + std::to_string(config_.fri.timeout_ms) + " ms") +
+        " (is the robot application's FRI session open towards this PC?); palpactl status shows the devices")));
+    return;
+  }
+  if (session_state_ == fri::SessionState::kIdle) {
+    respond(fail(operation_failed(
+        "explore: the robot controller's FRI session is IDLE (closed); the robot application must "
+        "open it in commanding mode")));
     return;
   }
   if (!cell_->gripper_ready()) {
@@ -639,13 +657,15 @@ void ExplorationService::end_run(explorer::RunStatus status, std::string reason)
 void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_estimate,
                                                 store::RunStatus status,
                                                 std::optional<std::string> reason) {
-  // The completed part of the run, copied here (off the cycle; the arm holds still between
-  // phases), estimated on the worker.
-  auto trace = std::make_shared<estimation::Trace>(explorer_->completed_trace());
+  // The completed part of the run, estimated on the worker. Its samples are copied there too: on
+  // this thread, which also answers the FRI controller, a copy of megabytes (and the page faults
+  // of its new storage) took longer than a cycle at a phase end, and the controller ended
+  // commanding. The view stays valid: no run starts before this job's answer has come back.
+  auto view = std::make_shared<explorer::Explorer::CompletedTraceView>(explorer_->completed_trace_view());
   auto recorder = final_estimate ? std::move(recorder_) : std::shared_ptr<capture::Recorder>();
-  post_job([this, run_id, final_estimate, status, reason, trace, recorder] {
+  post_job([this, run_id, final_estimate, status, reason, view, recorder] {
     const estimation::Estimate e =
-        explorer::Explorer::estimate(*trace, options_, "run " + std::to_string(run_id));
+        explorer::Explorer::estimate(view->build(), options_, "run " + std::to_string(run_id));
     json estimate = estimation::to_json(e);
     std::string capture_note;
     if (recorder) {

@@ -163,6 +163,8 @@ class ExplorationService final : public fri::ExplorerHook,
   int gripper_busy_ = 0;
   std::uint64_t cycles_ = 0;
   std::uint64_t cycles_at_last_watch_ = 0;
+  bool stream_silent_ = false;  // the stream watch saw no monitoring message for fri.timeout_ms
+  fri::SessionState session_state_ = fri::SessionState::kIdle;  // of the latest monitoring message
   asio::steady_timer stream_watch_;
 
   // Background work (estimation, finishing a run): one at a time, in order.

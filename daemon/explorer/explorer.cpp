@@ -367,28 +367,42 @@ Progress Explorer::progress() const {
   return p;
 }
 
-estimation::Trace Explorer::completed_trace() const {
-  const std::vector<Phase>& done = state_->outcome.completed;
+Explorer::CompletedTraceView Explorer::completed_trace_view() const {
+  CompletedTraceView v;
+  v.header_ = trace_.header;
+  v.events_ = trace_.events;
+  v.done_ = state_->outcome.completed;
+  v.samples_ = trace_.samples.data();
+  v.count_ = trace_.samples.size();
+  return v;
+}
+
+estimation::Trace Explorer::CompletedTraceView::build() const {
   estimation::Trace out;
-  out.header = trace_.header;
+  out.header = header_;
   // prefix[i]: how many kept samples come before sample i.
-  std::vector<std::size_t> prefix(trace_.samples.size() + 1, 0);
-  for (std::size_t i = 0; i < trace_.samples.size(); ++i) {
-    const bool keep = has(done, trace_.samples[i].phase);
+  std::vector<std::size_t> prefix(count_ + 1, 0);
+  for (std::size_t i = 0; i < count_; ++i) {
+    const bool keep = has(done_, samples_[i].phase);
     prefix[i + 1] = prefix[i] + (keep ? 1 : 0);
-    if (keep) {
-      out.samples.push_back(trace_.samples[i]);
+  }
+  out.samples.reserve(prefix[count_]);
+  for (std::size_t i = 0; i < count_; ++i) {
+    if (prefix[i + 1] != prefix[i]) {
+      out.samples.push_back(samples_[i]);
     }
   }
-  for (const Event& e : trace_.events) {
-    if (e.phase && has(done, *e.phase) && e.kind != EventKind::kAbort) {
+  for (const Event& e : events_) {
+    if (e.phase && has(done_, *e.phase) && e.kind != EventKind::kAbort) {
       Event copy = e;
-      copy.sample_index = prefix[std::min(e.sample_index, trace_.samples.size())];
+      copy.sample_index = prefix[std::min(e.sample_index, count_)];
       out.events.push_back(copy);
     }
   }
   return out;
 }
+
+estimation::Trace Explorer::completed_trace() const { return completed_trace_view().build(); }
 
 estimation::Estimate Explorer::estimate(const estimation::Trace& trace, const ExplorerOptions& options,
                                         const std::string& name) {

@@ -166,6 +166,25 @@ class Explorer {
   const estimation::Trace& trace() const { return trace_; }
   // The header, samples and events of the phases that ended normally (what may be estimated).
   estimation::Trace completed_trace() const;
+  // completed_trace() in two steps, so that the copy of the samples (megabytes after a long run)
+  // stays off the thread that runs the cycle: completed_trace_view() takes the header, the events
+  // and the samples' storage (small; the owning thread), CompletedTraceView::build() copies the
+  // completed phases' samples on any thread. Valid while the explorer lives and until the next
+  // start(): cycle() only appends to the samples, which start() reserved, so the ones the view
+  // covers neither move nor change.
+  class CompletedTraceView {
+   public:
+    estimation::Trace build() const;
+
+   private:
+    friend class Explorer;
+    estimation::TraceHeader header_;
+    std::vector<estimation::Event> events_;
+    std::vector<estimation::Phase> done_;
+    const estimation::Sample* samples_ = nullptr;
+    std::size_t count_ = 0;
+  };
+  CompletedTraceView completed_trace_view() const;
   // estimation::estimate_trace with the options' estimation settings. Pure; any thread.
   static estimation::Estimate estimate(const estimation::Trace& trace, const ExplorerOptions& options,
                                        const std::string& name = "run");

@@ -540,5 +540,20 @@ TEST(DaemonPalpactl, ExitsThreeWhenTheDaemonIsNotReachable) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+// Nothing answers on the configured FRI port: the run is refused at once with the reason, and
+// nothing is started (the daemon stays idle).
+TEST(DaemonPalpactl, ExploreIsRefusedWithoutTheRobotControllersStream) {
+  Palpad d;
+  ASSERT_TRUE(d.ready()) << d.log();
+  auto r = run({palpactl_binary().string(), "--socket", d.socket().string(), "explore", "--label", "x"});
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("no FRI monitoring message from the robot controller"), std::string::npos) << r.err;
+  r = run({palpactl_binary().string(), "--socket", d.socket().string(), "status", "--json"});
+  const json j = json::parse(r.out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << r.out;
+  EXPECT_EQ(j["phase"], "idle");
+  EXPECT_EQ(d.stop(), 0);
+}
+
 }  // namespace
 }  // namespace palpa::test

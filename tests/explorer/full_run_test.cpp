@@ -81,5 +81,38 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
   EXPECT_DOUBLE_EQ(h.explorer.progress().estimate->mass->value, e.mass->value);
 }
 
+// The daemon takes the completed trace's view at a phase end on the cycle's thread and builds the
+// trace on its worker while the run goes on: what it builds is the trace as it was when the view
+// was taken, however many cycles came in between.
+TEST(ExplorerFullRun, ACompletedTraceViewBuildsTheTraceOfItsMoment) {
+  auto wc = world_config_for("denkmit_m", 12);
+  ExplorerOptions options = options_for(wc);
+  Harness h(wc, options);
+  h.cycle();
+  ASSERT_TRUE(h.explorer.start({"denkmit_m", {}}).ok());
+  ASSERT_TRUE(h.run_until([&] { return h.sink.ended.size() >= 1; }, 100.0)) << "no phase ended";
+  const Explorer::CompletedTraceView view = h.explorer.completed_trace_view();
+  const estimation::Trace then = h.explorer.completed_trace();
+  const std::size_t samples_then = h.explorer.trace().samples.size();
+  ASSERT_GT(then.samples.size(), 0u);
+  ASSERT_TRUE(h.run_until([&] { return h.sink.ended.size() >= 2; }, 150.0)) << "no second phase ended";
+  ASSERT_GT(h.explorer.trace().samples.size(), samples_then);
+  const estimation::Trace built = view.build();
+  const estimation::Trace now = h.explorer.completed_trace();
+  ASSERT_EQ(built.samples.size(), then.samples.size());
+  EXPECT_GT(now.samples.size(), built.samples.size());
+  for (std::size_t i = 0; i < built.samples.size(); ++i) {
+    ASSERT_EQ(built.samples[i].t, then.samples[i].t) << "sample " << i;
+    ASSERT_EQ(built.samples[i].phase, then.samples[i].phase) << "sample " << i;
+    ASSERT_EQ(built.samples[i].f1, then.samples[i].f1) << "sample " << i;
+  }
+  ASSERT_EQ(built.events.size(), then.events.size());
+  for (std::size_t i = 0; i < built.events.size(); ++i) {
+    EXPECT_EQ(built.events[i].kind, then.events[i].kind) << "event " << i;
+    EXPECT_EQ(built.events[i].sample_index, then.events[i].sample_index) << "event " << i;
+  }
+  h.explorer.abort("test over");
+}
+
 }  // namespace
 }  // namespace palpa::daemon::explorer::test
