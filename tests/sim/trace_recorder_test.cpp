@@ -60,8 +60,12 @@ TEST(SimTraceRecorder, LinearObjectTraceHasThePhasesAndThePhysics) {
       ASSERT_TRUE(s.rotation.has_value());
       const Eigen::Vector3d g = s.rotation->transpose() * Eigen::Vector3d(0, 0, -9.81);
       max_tilt = std::max(max_tilt, std::acos(std::clamp(-g.y() / 9.81, -1.0, 1.0)));
-      // Force control: the grip holds at 8 N.
-      EXPECT_LT(s.f1(2), -7.0);
+      // Force control: the grip holds at 8 N (the gripper's reading, σ 0.05 N); both sensors see it
+      // as Fz < 0, each with its share of the weight along the grasp line (up to 1.8 N at 40°).
+      ASSERT_TRUE(s.grip.has_value());
+      EXPECT_NEAR(*s.grip, 8.0, 0.3);
+      EXPECT_LT(s.f1(2), -5.0);
+      EXPECT_LT(s.f2(2), -5.0);
     }
     if (s.phase == Phase::kSlide) {
       ASSERT_TRUE(s.v.has_value());

@@ -90,7 +90,7 @@ Status validate(const WorldConfig& c) {
     return fail("lift_height must exceed place_tolerance");
   }
   if (c.share_spread < 0.0 || c.share_spread > 0.4 || c.share_variation < 0.0 ||
-      !(c.share_time_constant > 0.0)) {
+      !(c.share_angle > 0.0)) {
     return fail("weight share parameters out of range");
   }
   if (!(c.object.mass > 0.0) || !(c.pad.shear_stiffness > 0.0) || !(c.shear_damping_ratio >= 0.0)) {
@@ -122,6 +122,7 @@ World::World(const WorldConfig& config, const Draws& draws)
       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (config_.sensor.rate * config_.dt))));
   update_kinematics();
   previous_position_ = grasp_position_;
+  previous_rotation_ = rotation_base_grasp_;
   grasp_velocity_.setZero();
   object_position_ = grasp_position_;
   // The two pads in parallel carry the object; the frequency is bounded so that the explicit
@@ -168,13 +169,15 @@ void World::step() {
   update_kinematics();
   grasp_velocity_ = (grasp_position_ - previous_position_) / dt;
   previous_position_ = grasp_position_;
+  const double turned = Eigen::AngleAxisd(previous_rotation_.transpose() * rotation_base_grasp_).angle();
+  previous_rotation_ = rotation_base_grasp_;
   update_object_motion();
 
   const bool between = state_ != ObjectState::kAway;
   gripper_.step(dt, between ? &contact_ : nullptr);
   const double grip = gripper_.force();
   update_object_state(grip);
-  update_shares();
+  update_shares(turned);
   update_wrenches(state_ == ObjectState::kAway ? 0.0 : grip);
 
   if (steps_ % frame_period_steps_ == 0) {
@@ -248,14 +251,16 @@ void World::update_object_state(double grip) {
   }
 }
 
-void World::update_shares() {
-  // Ornstein–Uhlenbeck around the drawn means: the split of the weight between the fingers wanders
-  // slowly (only the sum is determined by the physics).
-  const double dt = config_.dt;
-  const double tau = config_.share_time_constant;
-  const double kick = config_.share_variation * std::sqrt(2.0 * dt / tau);
-  share_force_ += (share_force_mean_ - share_force_) * dt / tau + kick * normal_(share_rng_);
-  share_moment_ += (share_moment_mean_ - share_moment_) * dt / tau + kick * normal_(share_rng_);
+void World::update_shares(double turned) {
+  // Ornstein–Uhlenbeck around the drawn means in the angle the grasp turned (only the sum is
+  // determined by the physics): the split changes as the object's weight turns in the grasp and
+  // stays while the grasp holds still. (A split wandering in time put a load fluctuation of up to
+  // 0.04 N and 0.4 mN·m into the still holds of a recorded trace, beside 0.03 N and 0.5 mN·m of
+  // sensor noise; the shared traces' holds show the sensor noise alone.)
+  const double a = turned / config_.share_angle;
+  const double kick = config_.share_variation * std::sqrt(2.0 * a);
+  share_force_ += (share_force_mean_ - share_force_) * a + kick * normal_(share_rng_);
+  share_moment_ += (share_moment_mean_ - share_moment_) * a + kick * normal_(share_rng_);
   share_force_ = std::clamp(share_force_, 0.05, 0.95);
   share_moment_ = std::clamp(share_moment_, 0.05, 0.95);
 }

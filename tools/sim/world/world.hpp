@@ -56,11 +56,13 @@ struct WorldConfig {
   // follows the grasp point as a damped mass-spring, so what the fingers carry is the object's own
   // acceleration, not the grasp point's (which the arm's discrete joint updates make jerky).
   double shear_damping_ratio = 0.7;
-  // Uneven weight share between the fingers: mean drawn in 0.5 ± share_spread, varying slowly
-  // (Ornstein–Uhlenbeck, σ share_variation, time constant share_time_constant).
+  // Uneven weight share between the fingers: mean drawn in 0.5 ± share_spread; it is redistributed
+  // as the grasp turns and stays while the grasp holds still (Ornstein–Uhlenbeck in the angle
+  // turned: σ share_variation, correlation angle share_angle), so every pose has its own split and
+  // a still hold carries no load fluctuation, as in the shared traces.
   double share_spread = 0.15;
-  double share_variation = 0.04;
-  double share_time_constant = 5.0;
+  double share_variation = 0.1;
+  double share_angle = 0.5;  // rad
   double width_noise = 2e-6;  // m, σ of the width encoder reading
   double grip_noise = 0.05;   // N, σ of the gripper's own force reading
 };
@@ -131,7 +133,7 @@ class World {
   void update_object_motion();
   void update_object_state(double grip);
   void update_wrenches(double grip);
-  void update_shares();
+  void update_shares(double turned);
 
   WorldConfig config_;
   ContactModel contact_;
@@ -146,6 +148,7 @@ class World {
   std::uint64_t frame_period_steps_ = 1;
 
   Eigen::Matrix3d rotation_base_grasp_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d previous_rotation_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d grasp_position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d previous_position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d grasp_velocity_ = Eigen::Vector3d::Zero();      // base frame
