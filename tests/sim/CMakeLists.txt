@@ -8,3 +8,6 @@ palpa_add_gtest(NAME sim_program_test SOURCES program_test.cpp
 if(TARGET sim_program_test AND TARGET palpa-sim)
   add_dependencies(sim_program_test palpa-sim)
 endif()
+# A trace recorded from the world against the shared trace of the same object (tests/data/traces).
+palpa_add_gtest(NAME sim_trace_similarity_test SOURCES trace_similarity_test.cpp
+  LIBS palpa_sim_world nlohmann_json::nlohmann_json)

@@ -8,12 +8,15 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -27,6 +30,7 @@
 #include "drivers/tactile/link.hpp"
 #include "drivers/tactile/lockstep_session.hpp"
 #include "drivers/wsg50/session.hpp"
+#include "estimation/trace.hpp"
 #include "palpa/asio.hpp"
 #include "tools/sim/sim_process.hpp"
 #include "tools/sim/world/catalog.hpp"
@@ -367,9 +371,37 @@ TEST(SimProgram, BadCommandLinesFailWithAMessage) {
 
   r = run_to_end(kSim, {"--help"});
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* option : {"--catalog", "--object", "--seed", "--speed", "--runtime-dir"}) {
+  for (const char* option : {"--catalog", "--object", "--seed", "--speed", "--runtime-dir", "--record-trace"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
+}
+
+// --record-trace FILE: no endpoints, a palpa-trace and its truth beside it (docs/sim.md), for
+// `palpactl estimate FILE`.
+TEST(SimProgram, RecordTraceWritesATraceAndItsTruth) {
+  TempDir dir;
+  const fs::path file = dir.path / "box_1.sim.s7.jsonl";
+  auto r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "box_1", "--seed", "7", "--record-trace",
+                             file.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find(file.string()), std::string::npos) << r.out;
+  std::ifstream in(file);
+  auto trace = estimation::read_trace(in);
+  ASSERT_TRUE(trace.ok()) << trace.error().message;
+  EXPECT_EQ(trace->header.label, "box_1");
+  ASSERT_TRUE(trace->header.pad.has_value());
+  EXPECT_GT(trace->samples.size(), 3000u);
+  std::ifstream truth_in(dir.path / "box_1.sim.s7.truth.json");
+  const auto truth = nlohmann::json::parse(truth_in);
+  EXPECT_DOUBLE_EQ(truth["mass"].get<double>(), 0.215);
+  EXPECT_EQ(truth["stiffness"]["model"], "linear");
+  EXPECT_EQ(truth["seed"], 7);
+  EXPECT_EQ(truth["sensors"].size(), 2u);
+  EXPECT_FALSE(fs::exists(dir.path / "endpoints.json"));
+
+  r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "box_1", "--record-trace", "/proc/palpa-sim.jsonl"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("palpa-sim: cannot write /proc/palpa-sim.jsonl"), std::string::npos) << r.err;
 }
 
 }  // namespace

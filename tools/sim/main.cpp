@@ -2,7 +2,9 @@
 // the KUKA FRI controller (UDP), the WSG 50 (TCP) and the two fingertip sensors (a pty and TCP
 // each), all on loopback and on the world's clock. Once every endpoint listens it writes
 // DIR/endpoints.json, DIR/palpad.yaml and DIR/truth.json (the simulated object's properties) and
-// prints "palpa-sim ready: DIR".
+// prints "palpa-sim ready: DIR". With --record-trace FILE it serves nothing: it runs the scripted
+// exploration of the world (trace_recorder.hpp), writes it as a palpa-trace with its truth beside it
+// and exits.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
@@ -34,6 +36,7 @@
 #include "tools/sim/fri/controller_emulator.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/world/catalog.hpp"
+#include "tools/sim/world/trace_recorder.hpp"
 #include "tools/sim/world/world.hpp"
 #include "tools/sim/world/world_driver.hpp"
 #include "tools/sim/world/world_tactile_adapter.hpp"
@@ -68,6 +71,7 @@ struct Options {
   double speed = 1.0;
   std::string runtime_dir;
   std::string config = PALPA_SIM_DEFAULT_CONFIG;
+  std::string record_trace;  // FILE: record an exploration of the world instead of serving
 };
 
 // What palpa-sim takes from the palpad configuration it starts from (config/sim.yaml).
@@ -280,6 +284,69 @@ std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_p
   return std::string(out.c_str()) + "\n";
 }
 
+// The simulated object's properties, for a person or a test to hold the estimates against
+// (DIR/truth.json; beside a recorded trace, the "Ground truth" of trace-v1.md).
+nlohmann::json truth_json(const palpa::sim::WorldConfig& config, std::uint64_t seed) {
+  const palpa::sim::ObjectSpec& object = config.object;
+  const bool rigid = object.stiffness.kind == palpa::sim::StiffnessKind::kRigid;
+  return {
+      {"object", object.name},
+      {"seed", seed},
+      {"mass", object.mass},
+      {"com", object.com},
+      {"width", object.width},
+      {"stiffness",
+       {{"model", rigid ? "rigid" : object.stiffness.kind == palpa::sim::StiffnessKind::kLinear ? "linear" : "power"},
+        {"k", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.k)},
+        {"n", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.n)}}},
+      {"mu_s", object.friction.mu_s},
+      {"mu_k", object.friction.mu_k},
+      {"sigma", object.friction.sigma},
+      {"pad", {{"k", config.pad.k}, {"n", config.pad.n}, {"shear_stiffness", config.pad.shear_stiffness}}}};
+}
+
+// --record-trace FILE: the scripted exploration of a fresh world as a palpa-trace, and its truth in
+// FILE's name with .jsonl (if it ends so) replaced by .truth.json, with each finger's drawn sensor
+// parameters ("sensors", as in the shared truth files).
+int record_trace(const Options& options, const palpa::sim::WorldConfig& config) {
+  palpa::sim::World world(config);
+  auto trace = palpa::sim::record_exploration(world);
+  if (!trace) {
+    std::cerr << "palpa-sim: --record-trace: " << trace.error().message << std::endl;
+    return 1;
+  }
+  std::ostringstream text;
+  if (auto written = palpa::estimation::write_trace(text, *trace); !written) {
+    std::cerr << "palpa-sim: --record-trace: " << written.error().message << std::endl;
+    return 1;
+  }
+  const fs::path path = options.record_trace;
+  std::string stem = path.string();
+  if (stem.ends_with(".jsonl")) stem.resize(stem.size() - 6);
+  const fs::path truth_path = stem + ".truth.json";
+  nlohmann::json truth = truth_json(config, options.seed);
+  truth["label"] = config.object.name;
+  truth["sensors"] = nlohmann::json::array();
+  for (int f = 1; f <= 2; ++f) {
+    const palpa::sim::SensorParams& p = world.sensor_params(f);
+    truth["sensors"].push_back({{"noise_force", p.noise_force},
+                                {"noise_moment", p.noise_moment},
+                                {"bias", std::vector<double>(p.bias.data(), p.bias.data() + 6)},
+                                {"crosstalk_xy", {p.crosstalk_xy.x(), p.crosstalk_xy.y()}},
+                                {"drift_force_per_sqrt_min", p.drift_per_sqrt_min}});
+  }
+  for (const auto& [file, content] : {std::pair{path, text.str()}, std::pair{truth_path, truth.dump(1) + "\n"}}) {
+    if (auto written = write_file(file, content); !written) {
+      std::cerr << "palpa-sim: " << written.error().message << std::endl;
+      return 1;
+    }
+  }
+  std::cout << "palpa-sim: recorded " << config.object.name << " (seed " << options.seed << "): "
+            << trace->samples.size() << " samples, " << format_number(world.time()) << " s of world time, in "
+            << path.string() << "; truth in " << truth_path.string() << std::endl;
+  return 0;
+}
+
 int run(const Options& options) {
   auto error = [](const std::string& message) {
     std::cerr << "palpa-sim: " << message << std::endl;
@@ -294,6 +361,7 @@ int run(const Options& options) {
   auto world_config = palpa::sim::world_config(*catalog, options.object, options.seed);
   if (!world_config) return error(world_config.error().message);
   if (auto valid = palpa::sim::validate(*world_config); !valid) return error(valid.error().message);
+  if (!options.record_trace.empty()) return record_trace(options, *world_config);
   auto setup = load_setup(options.config);
   if (!setup) return error(setup.error().message);
 
@@ -400,24 +468,7 @@ int run(const Options& options) {
   }
   if (auto written = write_file(yaml_path, yaml); !written) return error(written.error().message);
 
-  // The simulated object's properties, for a person or a test to hold the estimates against.
-  const palpa::sim::ObjectSpec& object = world_config->object;
-  const bool rigid = object.stiffness.kind == palpa::sim::StiffnessKind::kRigid;
-  const nlohmann::json truth = {
-      {"object", object.name},
-      {"seed", options.seed},
-      {"mass", object.mass},
-      {"com", object.com},
-      {"width", object.width},
-      {"stiffness",
-       {{"model", rigid ? "rigid" : object.stiffness.kind == palpa::sim::StiffnessKind::kLinear ? "linear" : "power"},
-        {"k", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.k)},
-        {"n", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.n)}}},
-      {"mu_s", object.friction.mu_s},
-      {"mu_k", object.friction.mu_k},
-      {"sigma", object.friction.sigma},
-      {"pad", {{"k", world_config->pad.k}, {"n", world_config->pad.n},
-               {"shear_stiffness", world_config->pad.shear_stiffness}}}};
+  const nlohmann::json truth = truth_json(*world_config, options.seed);
   if (auto written = write_file(*dir / "truth.json", truth.dump(2) + "\n"); !written) {
     return error(written.error().message);
   }
@@ -492,6 +543,11 @@ int main(int argc, char** argv) {
                  "(default: a fresh folder under $XDG_RUNTIME_DIR or /tmp)");
   app.add_option("--config", options.config, "the palpad configuration the simulator starts from")
       ->capture_default_str();
+  app.add_option("--record-trace", options.record_trace,
+                 "serve nothing: run a scripted exploration of the world, write it to FILE as a "
+                 "palpa-trace (for `palpactl estimate FILE`) and its truth beside it (FILE's .jsonl "
+                 "replaced by .truth.json), and exit")
+      ->type_name("FILE");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,6 +15,10 @@ using estimation::Event;
 using estimation::EventKind;
 using estimation::Phase;
 
+bool calibrates_pads(const World& w, const RecordingPlan& plan) {
+  return plan.pad_calibration.value_or(w.config().object.stiffness.kind == StiffnessKind::kRigid);
+}
+
 class Recorder {
  public:
   Recorder(World& w, const RecordingPlan& plan) : w_(w), plan_(plan) {
@@ -22,8 +26,8 @@ class Recorder {
     trace_.header.label = w.config().object.name;
     trace_.header.rotation_flange_grasp = w.config().rotation_flange_grasp;
     trace_.header.source = "palpa-sim world seed " + std::to_string(w.config().seed);
-    if (w.config().object.stiffness.kind != StiffnessKind::kRigid) {
-      // The gripper's calibrated pad (every trace but the rigid object's, as in the shared data).
+    if (!calibrates_pads(w, plan)) {
+      // The gripper's calibrated pad (every trace but a pad calibration's, as in the shared data).
       estimation::PadEstimate pad;
       pad.model = w.config().pad.n == 2.0 ? "quadratic" : "power";
       pad.k = w.config().pad.k;
@@ -145,12 +149,16 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
   Recorder r(w, plan);
   Gripper& g = w.gripper();
   const bool rigid = w.config().object.stiffness.kind == StiffnessKind::kRigid;
+  const bool pad_calibration = calibrates_pads(w, plan);
+  if (pad_calibration && !rigid) {
+    return fail("a pad calibration needs a rigid object, '" + w.config().object.name + "' is not");
+  }
   if (w.object_state() != ObjectState::kOnSupport || g.force() > 0.0) {
     return fail("record_exploration needs a fresh world: object on its support, fingers open");
   }
 
-  // Contact (pad_calibration for the rigid object): free air, then close slowly.
-  r.begin(rigid ? Phase::kPadCalibration : Phase::kContact);
+  // Contact (or pad_calibration on a rigid object): free air, then close slowly.
+  r.begin(pad_calibration ? Phase::kPadCalibration : Phase::kContact);
   g.set_force_limit(plan.squeeze_force_limit);
   r.run(0.5);
   g.move(0.0, plan.approach_speed);
@@ -176,19 +184,22 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
       r.run(plan.step_hold);
     }
   };
-  if (rigid) {
+  if (pad_calibration) {
     closing_steps(plan.pad_steps, plan.pad_step);
   }
   r.end();
 
   // Squeeze: back to the contact position, step 0 is the hold there.
-  if (!rigid) {
+  if (!pad_calibration) {
     r.begin(Phase::kSqueeze);
     g.move(contact_width, 0.005);
     r.run(2.0, [&] { return !g.moving(); });
     r.event(EventKind::kSettled);
     r.run(plan.step_hold);
-    closing_steps(plan.squeeze_steps, plan.squeeze_step);
+    // On a rigid object the pads alone take the displacement (f ∝ Δ²): steps of the pad calibration's
+    // size give 10 steps below the force limit where 0.3 mm steps gave 4 (the shared traces squeeze
+    // their rigid tomato soup can in 0.1 mm steps).
+    closing_steps(plan.squeeze_steps, rigid ? plan.pad_step : plan.squeeze_step);
     r.end();
   }
 
@@ -228,8 +239,21 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
       !r.settle_arm() || w.object_state() != ObjectState::kOnSupport) {
     return fail("could not put the object down");
   }
+  // The fingers leave the object before the slide's light grip, as palpad's explorer does
+  // (explorer.slide_open_margin): the last millimetre of the descent slides the pads along grasp y
+  // (gravity's direction) and leaves them sheared at the Coulomb level, which the still hold before
+  // the first slide would tare away (μ_s came out 0.02–0.27 for 0.5–0.9).
+  g.move(contact_width + plan.slide_open_margin, 0.01);
+  r.run(2.0, [&] { return !g.moving(); });
+  if (g.force() > 0.0) {
+    return fail("the fingers did not leave the object before the slide");
+  }
   g.set_force_limit(plan.slide_grip);
-  r.run(1.0);
+  g.grasp(0.005);
+  r.run(1.5);
+  if (w.object_state() != ObjectState::kOnSupport || g.force() <= 0.0) {
+    return fail("no slide grip on the object");
+  }
   r.begin(Phase::kSlide);
   r.run(1.0);
   double direction = -1.0;
