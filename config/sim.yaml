@@ -12,7 +12,9 @@ logging:
 
 realtime:
   priority: off
-  mlockall: false
+  # Locked as on the cell: a page of palpad paged out while idle (proactive reclaim) is a disk read
+  # in the middle of a cycle when it is next run. Where refused, palpad says so and runs on.
+  mlockall: true
 
 fri:
   local_address: 127.0.0.1

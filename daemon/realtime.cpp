@@ -7,16 +7,10 @@
 #include <cerrno>
 #include <cstring>
 
+#include "common/palpa/memory_lock.hpp"
+
 namespace palpa::daemon {
 namespace {
-
-std::string rlimit_text(int resource) {
-  rlimit rl{};
-  if (getrlimit(resource, &rl) != 0) {
-    return "unknown";
-  }
-  return rl.rlim_cur == RLIM_INFINITY ? std::string("unlimited") : std::to_string(rl.rlim_cur);
-}
 
 nlohmann::json outcome_json(const RealtimeOutcome& o) {
   return {{"requested", o.requested}, {"ok", o.ok}, {"message", o.message}};
@@ -50,15 +44,12 @@ RealtimeReport apply_realtime(const RealtimeConfig& config) {
   }
   if (config.mlockall) {
     r.memory_lock.requested = true;
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    const std::string refused = lock_all_memory();
+    if (refused.empty()) {
       r.memory_lock.ok = true;
       r.memory_lock.message = "all memory locked";
     } else {
-      const int e = errno;
-      r.memory_lock.message =
-          std::string("mlockall refused: ") + std::strerror(e) + " (RLIMIT_MEMLOCK is " +
-          rlimit_text(RLIMIT_MEMLOCK) +
-          " bytes; needs CAP_IPC_LOCK or a large enough limit; under systemd: LimitMEMLOCK=)";
+      r.memory_lock.message = refused + (kAddressSanitizer ? "" : "; under systemd: LimitMEMLOCK=");
     }
   } else {
     r.memory_lock.message = "off (realtime.mlockall)";

@@ -33,6 +33,7 @@
 #include "drivers/tactile/calibration.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/result.hpp"
+#include "common/palpa/memory_lock.hpp"
 #include "tools/sim/fri/controller_emulator.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/world/catalog.hpp"
@@ -552,6 +553,11 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  }
+  // The emulators answer palpad on deadlines of milliseconds: no page of theirs may wait for the
+  // disk (common/palpa/memory_lock.hpp). Where refused the simulator runs on, and says so.
+  if (const std::string refused = palpa::lock_all_memory(); !refused.empty() && !palpa::kAddressSanitizer) {
+    std::cerr << "palpa-sim: memory not locked: " << refused << "\n";
   }
   try {
     return run(options);
