@@ -30,7 +30,7 @@ const char* to_string(FingerState state) noexcept;
 
 struct FingerSample {
   Wrench wrench = Wrench::Zero();
-  Clock::time_point stamp{};  // when the frame's last byte arrived
+  Clock::time_point stamp{};  // when the frame's last byte was read (LockstepOptions::collect_on_next_request)
   std::uint64_t seq = 0;      // frames received on this finger so far, this one included
   bool forced = false;        // accepted by the logic filter after a run of rejections
 };

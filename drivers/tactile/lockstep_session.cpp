@@ -111,6 +111,19 @@ void LockstepSession::lost(const std::string& reason) {
 
 void LockstepSession::write(std::span<const std::uint8_t> bytes, std::function<void()> then) {
   tap(TapDirection::kToFinger, bytes);
+  // A request is one byte and the link's send buffer is empty in lock-step: it goes out at once,
+  // and the read starts in this handler instead of one reactor turn later.
+  error_code now_ec;
+  const std::size_t n = link_->try_write(bytes, now_ec);
+  if (now_ec) {
+    lost("write: " + now_ec.message());
+    return;
+  }
+  if (n == bytes.size()) {
+    then();
+    return;
+  }
+  bytes = bytes.subspan(n);
   link_->async_write(bytes, [self = shared_from_this(), then = std::move(then)](error_code ec,
                                                                                  std::size_t) {
     if (!self->running_) {
@@ -222,13 +235,17 @@ void LockstepSession::on_pace() {
   if (phase_ != Phase::kWaiting) {
     return;
   }
+  if (!reading_) {
+    collect();  // the grid point after the request: the answer is normally in
+    return;
+  }
   if (Clock::now() >= frame_due_) {
     timed_out_ = true;  // the read handler sees it once the cancelled read completes
     link_->cancel();
     return;
   }
-  // The next grid point came before the frame: request as soon as it is in, and keep the deadline.
-  request_on_frame_ = true;
+  // The next grid point came before the frame: request as soon as it is in (frame_complete), and
+  // keep the deadline.
   arm_pace(frame_due_);
 }
 
@@ -244,40 +261,101 @@ void LockstepSession::schedule_request() {
 
 void LockstepSession::request() {
   ++finger_->counters().requests;
-  write(kRequestBytes, [this] { read_frame(); });
+  write(kRequestBytes, [this] { await_frame(); });
 }
 
-void LockstepSession::frame_complete() {
-  if (period_ == Clock::duration::zero() || request_on_frame_) {
+void LockstepSession::frame_complete(bool on_grid) {
+  if (period_ == Clock::duration::zero()) {
     schedule_request();
     return;
   }
-  // The pace timer already waits for the next grid point (armed with the request); re-armed only
-  // when it was set for an earlier deadline (a deadline shorter than the period).
   phase_ = Phase::kRequest;
   next_request_ += period_;
-  if (pace_target_ != next_request_) {
-    arm_pace(next_request_);
+  const auto now = Clock::now();
+  if (next_request_ > now) {
+    // The pace timer already waits for the next grid point (armed with the request); re-armed
+    // only when it was set for an earlier deadline (shorter than the period) or a late frame's.
+    if (pace_target_ != next_request_) {
+      arm_pace(next_request_);
+    }
+    return;
   }
+  // Its grid point has come. The answer was collected on it: request now, however late the pace
+  // timer fired (as a request on the grid does). Or the answer came late: request now, unless
+  // more than a period behind: then back onto the grid instead of bursting to catch up.
+  if (!on_grid && next_request_ + period_ < now) {
+    restart_grid(now);
+    next_request_ += period_;
+    arm_pace(next_request_);
+    return;
+  }
+  request();
 }
 
-void LockstepSession::read_frame() {
+void LockstepSession::await_frame() {
   phase_ = Phase::kWaiting;
   got_ = 0;
   timed_out_ = false;
+  reading_ = false;
   const std::uint64_t generation = ++generation_;
-  if (period_ > Clock::duration::zero()) {
-    frame_due_ = Clock::now() + options_.frame_deadline;
-    request_on_frame_ = false;
-    arm_pace(std::min(next_request_ + period_, frame_due_));
-  } else {
+  if (period_ == Clock::duration::zero()) {
     deadline_.expires_after(options_.frame_deadline);
     deadline_.async_wait([self = shared_from_this(), generation](error_code ec) {
       if (!ec) {
         self->on_deadline(generation);
       }
     });
+    read_frame();
+    return;
   }
+  frame_due_ = Clock::now() + options_.frame_deadline;
+  arm_pace(std::min(next_request_ + period_, frame_due_));
+  // Collected at the next grid point (on_pace → collect) when that comes before the deadline;
+  // otherwise read as it arrives.
+  if (!options_.collect_on_next_request || frame_due_ < next_request_ + period_) {
+    read_frame();
+    return;
+  }
+  link_->idle();  // the answer must not wake the thread on its own
+}
+
+void LockstepSession::collect() {
+  error_code ec;
+  const std::size_t n = link_->try_read(std::span<std::uint8_t>(frame_).subspan(got_), ec);
+  if (ec) {
+    lost("read: " + ec.message());
+    return;
+  }
+  if (n > 0) {
+    tap(TapDirection::kFromFinger, std::span<const std::uint8_t>(frame_).subspan(got_, n));
+    got_ += n;
+  }
+  if (got_ == kFrameSize) {
+    frame_received(true);
+    return;
+  }
+  // Late, or a link that cannot read without waiting: read the rest as it arrives, up to its
+  // deadline (not before this grid point, see await_frame); the next request waits for it.
+  read_frame();
+  arm_pace(frame_due_);
+}
+
+void LockstepSession::frame_received(bool on_grid) {
+  ++generation_;
+  if (period_ == Clock::duration::zero()) {
+    deadline_.cancel();
+  }
+  const auto bad_before = finger_->stats().bad_frames;
+  finger_->accept_frame(frame_, Clock::now());
+  if (finger_->stats().bad_frames != bad_before) {
+    recover();  // out of step: bytes of two answers, or line noise
+  } else {
+    frame_complete(on_grid);
+  }
+}
+
+void LockstepSession::read_frame() {
+  reading_ = true;
   struct Step {
     std::shared_ptr<LockstepSession> self;
     void operator()(error_code ec, std::size_t n) const {
@@ -290,20 +368,12 @@ void LockstepSession::read_frame() {
         s.got_ += n;
       }
       if (s.got_ == kFrameSize) {
-        ++s.generation_;
-        if (s.period_ == Clock::duration::zero()) {
-          s.deadline_.cancel();
-        }
-        const auto bad_before = s.finger_->stats().bad_frames;
-        s.finger_->accept_frame(s.frame_, Clock::now());
-        if (s.finger_->stats().bad_frames != bad_before) {
-          s.recover();  // out of step: bytes of two answers, or line noise
-        } else {
-          s.frame_complete();
-        }
+        s.reading_ = false;
+        s.frame_received(false);
         return;
       }
       if (s.timed_out_) {
+        s.reading_ = false;
         if (s.got_ == 0) {
           ++s.finger_->counters().timeouts;
         } else {
@@ -313,13 +383,14 @@ void LockstepSession::read_frame() {
         return;
       }
       if (ec) {
+        s.reading_ = false;
         s.lost("read: " + ec.message());
         return;
       }
       s.link_->async_read_some(std::span<std::uint8_t>(s.frame_).subspan(s.got_), *this);
     }
   };
-  link_->async_read_some(frame_, Step{shared_from_this()});
+  link_->async_read_some(std::span<std::uint8_t>(frame_).subspan(got_), Step{shared_from_this()});
 }
 
 void LockstepSession::recover() {

@@ -5,7 +5,9 @@
 //
 // At a fixed rate, requests go out on a grid of whole periods of the steady clock, so that the
 // sessions of one io_context (both fingers) wake together; one timer per session serves as both the
-// pace and the frame deadline (one wait per frame instead of three timer operations).
+// pace and the frame deadline (one wait per frame instead of three timer operations). The answer is
+// collected on the next grid point, with the next request (collect_on_next_request): one wake-up
+// per period for all fingers, the links out of the reactor in between (FingerLink::idle).
 #pragma once
 
 #include "drivers/tactile/finger.hpp"
@@ -33,6 +35,12 @@ struct LockstepOptions {
   Clock::duration reconnect_interval = std::chrono::milliseconds(200);
   bool handshake_on_open = true;      // 'z' → 'x' before the first request (the Lua script does)
   bool handshake_on_recovery = true;  // and after a timeout, short read or bad frame
+  // At a fixed rate, with a frame deadline no shorter than the period: the answer is read when the
+  // next request is due (with a read that does not wait), not when it arrives, so that one
+  // wake-up per period serves the answers and the requests of all fingers on the io_context
+  // (issue 5: the wake-ups are the cost). The wrench is then up to a period later and stamped when
+  // read. An answer not complete by then is read as it arrives, up to its deadline.
+  bool collect_on_next_request = true;
 };
 
 class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
@@ -63,13 +71,16 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   void read_handshake();
   void schedule_request();
   void request();
+  void await_frame();
+  void collect();
   void read_frame();
+  void frame_received(bool on_grid);  // on_grid: collected when the pace timer fired
   void on_deadline(std::uint64_t generation);
   void arm_pace(Clock::time_point at);
   void on_pace();
   void restart_grid(Clock::time_point now);
   void advance_grid();
-  void frame_complete();
+  void frame_complete(bool on_grid);
   void recover();
   void lost(const std::string& reason);
   void write(std::span<const std::uint8_t> bytes, std::function<void()> then);
@@ -89,7 +100,7 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   Clock::duration period_{};           // 1 / rate; zero: as fast as the finger answers
   Clock::time_point frame_due_{};      // the running request's deadline (rate > 0)
   Clock::time_point pace_target_{};    // when the pace timer is armed to fire
-  bool request_on_frame_ = false;      // the grid point passed while the frame was outstanding
+  bool reading_ = false;               // an async read of the frame is outstanding
   Phase phase_ = Phase::kIdle;
   Clock::time_point next_request_{};
   Frame frame_{};

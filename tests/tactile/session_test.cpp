@@ -6,12 +6,16 @@
 
 #include <gtest/gtest.h>
 #include <fcntl.h>
+#include <pty.h>
+#include <sys/resource.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -91,11 +95,15 @@ TEST_P(TactileUnplug, ClosingGivesAFaultAndRestartingResumes) {
               finger->fault_reason().c_str());
   EXPECT_FALSE(finger->latest().valid);
   EXPECT_FALSE(finger->fault_reason().empty());
+  // At most the answer sent before the unplug and read after it (an answer is collected at the
+  // next grid point, LockstepOptions::collect_on_next_request) came in since.
+  const std::uint64_t seq_at_fault = finger->latest().sample.seq;
+  EXPECT_LE(seq_at_fault, seq_before + 1);
   // It stays a fault while nothing answers, and the last good sample is not replaced.
   (void)run_until(io, [] { return false; }, 300ms);
   EXPECT_EQ(finger->state(), tt::FingerState::kFault);
   EXPECT_FALSE(finger->latest().valid);
-  EXPECT_EQ(finger->latest().sample.seq, seq_before);
+  EXPECT_EQ(finger->latest().sample.seq, seq_at_fault);
 
   auto restarted = st::FingerEmulator::create(io, sim1_model(), free_air(), clock, eo);
   ASSERT_TRUE(restarted.ok()) << restarted.error().message;
@@ -124,9 +132,28 @@ INSTANTIATE_TEST_SUITE_P(Links, TactileUnplug,
                          ::testing::Values(Transport{"pty", true}, Transport{"tcp", false}),
                          [](const auto& p) { return std::string(p.param.name); });
 
+// A session on the tty at `path`, 500 Hz, 10 ms frame deadline, reading the answers as `collect`.
+std::shared_ptr<tt::LockstepSession> pty_session(palpa::asio::io_context& io,
+                                                 std::shared_ptr<tt::TactileFinger> finger,
+                                                 const std::string& path, bool collect) {
+  tt::LockstepOptions lo;
+  lo.frame_deadline = 10ms;
+  lo.collect_on_next_request = collect;
+  return tt::LockstepSession::create(
+      io, std::move(finger),
+      std::make_unique<tt::SerialFingerLink>(
+          io, palpa::transport::SerialLineOptions{path, 1'000'000, 1, true}),
+      lo);
+}
+
+// Both ways of reading the answer (LockstepOptions::collect_on_next_request).
+class TactileReading : public ::testing::TestWithParam<bool> {};
+INSTANTIATE_TEST_SUITE_P(Modes, TactileReading, ::testing::Values(true, false),
+                         [](const auto& p) { return std::string(p.param ? "collect" : "prompt"); });
+
 // A finger that stays connected but stops answering: timeouts, then a fault; answering again
 // resumes without a reconnect.
-TEST(TactileSession, SilentFingerTimesOutFaultsAndResumes) {
+TEST_P(TactileReading, SilentFingerTimesOutFaultsAndResumes) {
   palpa::asio::io_context io;
   auto clock = std::make_shared<st::RealTimeClock>();
   st::EmulatorOptions eo;
@@ -134,13 +161,7 @@ TEST(TactileSession, SilentFingerTimesOutFaultsAndResumes) {
   auto emulator = st::FingerEmulator::create(io, sim1_model(), free_air(), clock, eo);
   ASSERT_TRUE(emulator.ok());
   auto finger = sim1_finger(io);
-  tt::LockstepOptions lo;
-  lo.frame_deadline = 10ms;
-  auto session = tt::LockstepSession::create(
-      io, finger,
-      std::make_unique<tt::SerialFingerLink>(
-          io, palpa::transport::SerialLineOptions{(*emulator)->pty_path(), 1'000'000, 1, true}),
-      lo);
+  auto session = pty_session(io, finger, (*emulator)->pty_path(), GetParam());
   session->start();
   ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= 10; }, 10s));
 
@@ -180,6 +201,154 @@ TEST(TactileSession, MissingDeviceIsAFaultThatNamesIt) {
   EXPECT_FALSE(finger->latest().valid);
   session->stop();
   io.poll();
+}
+
+// A finger played by hand on a pseudo-terminal: 'z' → 'x', and the n-th 'a' → answers[n] (the
+// last one repeated); an answer shorter than 50 bytes is one cut short, followed by silence.
+class HandFinger {
+ public:
+  explicit HandFinger(palpa::asio::io_context& io) : master_(io) {
+    termios raw{};
+    ::cfmakeraw(&raw);
+    int master = -1;
+    if (::openpty(&master, &slave_, nullptr, &raw, nullptr) == 0) {
+      path_ = ::ttyname(slave_);
+      master_.assign(master);
+    }
+  }
+  ~HandFinger() {
+    if (slave_ >= 0) ::close(slave_);
+  }
+  const std::string& path() const { return path_; }
+  std::vector<std::vector<std::uint8_t>> answers;
+  std::size_t requests = 0;
+
+  void start() {
+    master_.async_read_some(palpa::asio::buffer(in_), [this](palpa::error_code ec, std::size_t n) {
+      if (ec) {
+        return;
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        if (in_[i] == tt::kRequestHandshake) {
+          send({tt::kHandshakeReply});
+        } else if (in_[i] == tt::kRequestFrame && !answers.empty()) {
+          send(answers[std::min(requests, answers.size() - 1)]);
+          ++requests;
+        }
+      }
+      start();
+    });
+  }
+
+ private:
+  void send(const std::vector<std::uint8_t>& bytes) {
+    ASSERT_EQ(::write(master_.native_handle(), bytes.data(), bytes.size()),
+              static_cast<ssize_t>(bytes.size()));
+  }
+  palpa::asio::posix::stream_descriptor master_;
+  int slave_ = -1;
+  std::string path_;
+  std::array<std::uint8_t, 64> in_{};
+};
+
+// An answer cut short is read out and counted as a short read once its deadline has passed (not as
+// a timeout, and not as a frame), the session recovers with a handshake and goes on; every byte is
+// accounted for.
+TEST_P(TactileReading, AnswerCutShortIsCountedAfterItsDeadline) {
+  palpa::asio::io_context io;
+  HandFinger hand(io);
+  ASSERT_FALSE(hand.path().empty());
+  std::vector<std::uint8_t> frame(tt::kFrameSize);
+  for (std::size_t k = 0; k < tt::kTaxelCount; ++k) {
+    frame[2 * k] = static_cast<std::uint8_t>(k);  // count 2048 + k
+    frame[2 * k + 1] = 0x08;
+  }
+  for (int i = 0; i < 5; ++i) hand.answers.push_back(frame);
+  hand.answers.emplace_back(frame.begin(), frame.begin() + 30);
+  hand.answers.push_back(frame);
+  hand.start();
+
+  auto finger = sim1_finger(io);
+  auto session = pty_session(io, finger, hand.path(), GetParam());
+  session->start();
+  ASSERT_TRUE(run_until(io, [&] { return finger->stats().frames >= 20; }, 10s))
+      << session->last_error();
+  session->stop();
+  io.poll();
+  const tt::FingerStats& st = finger->stats();
+  EXPECT_EQ(st.short_reads, 1U);
+  EXPECT_EQ(st.timeouts, 0U);
+  EXPECT_EQ(st.bad_frames, 0U);
+  EXPECT_EQ(st.handshakes, 2U);  // on open and after the short read
+  EXPECT_EQ(st.disconnects, 0U);
+  EXPECT_EQ(st.bytes_in, 50 * st.frames + 30 + st.handshakes);
+  // The short one, and at most one outstanding at the stop (which the finger may not have read).
+  EXPECT_LE(st.requests - st.frames, 2U);
+  EXPECT_LE(hand.requests, st.requests);
+  EXPECT_LE(st.requests - hand.requests, 1U);
+}
+
+// Voluntary context switches of the calling thread: the times it slept and was woken again.
+long wakeups_of_this_thread() {
+  rusage u{};
+  getrusage(RUSAGE_THREAD, &u);
+  return u.ru_nvcsw;
+}
+
+// Bytes arriving at a link the reactor watches wake the io_context's thread each time, wanted or
+// not; an idle link (LockstepSession collects answers with try_read) does not, and nothing is lost.
+TEST(TactileLink, AnIdleSerialLinkDoesNotWakeTheThreadForArrivingBytes) {
+  int master = -1, slave = -1;
+  termios raw{};
+  ::cfmakeraw(&raw);
+  ASSERT_EQ(::openpty(&master, &slave, nullptr, &raw, nullptr), 0);
+  palpa::asio::io_context io;
+  tt::SerialFingerLink link(io, {::ttyname(slave), 1'000'000, 1, false});
+  bool opened = false;
+  link.async_open([&](palpa::Status s) { opened = s.ok(); });
+  ASSERT_TRUE(run_until(io, [&] { return opened; }, 5s));
+  // One asynchronous read: the link is now watched.
+  std::array<std::uint8_t, 64> buf{};
+  std::size_t got = 0;
+  ASSERT_EQ(::write(master, "a", 1), 1);
+  link.async_read_some(buf, [&](palpa::error_code, std::size_t n) { got = n; });
+  ASSERT_TRUE(run_until(io, [&] { return got == 1; }, 5s));
+
+  constexpr int kBytes = 20;
+  const auto wakeups_while_bytes_arrive = [&] {
+    std::thread writer([master] {
+      for (int i = 0; i < kBytes; ++i) {
+        std::this_thread::sleep_for(10ms);
+        (void)::write(master, "b", 1);
+      }
+    });
+    palpa::asio::steady_timer end(io);
+    end.expires_after(10ms * kBytes + 100ms);
+    end.async_wait([](palpa::error_code) {});
+    io.restart();
+    const long before = wakeups_of_this_thread();
+    io.run();
+    const long wakeups = wakeups_of_this_thread() - before;
+    writer.join();
+    return wakeups;
+  };
+  const long watched = wakeups_while_bytes_arrive();
+  palpa::error_code ec;
+  EXPECT_EQ(link.try_read(buf, ec), static_cast<std::size_t>(kBytes));
+  EXPECT_FALSE(ec);
+
+  link.idle();
+  const long idle = wakeups_while_bytes_arrive();
+  std::printf("wake-ups for %d bytes: watched %ld, idle %ld\n", kBytes, watched, idle);
+  EXPECT_GE(watched, kBytes / 4);  // a pty hands bytes on one write at a time
+  EXPECT_LE(idle, 3);              // the end timer (and at most a stray one or two)
+  EXPECT_EQ(link.try_read(buf, ec), static_cast<std::size_t>(kBytes));
+  EXPECT_FALSE(ec);
+  EXPECT_EQ(link.try_read(buf, ec), 0U);  // nothing more, and no error: would block
+  EXPECT_FALSE(ec);
+  link.close();
+  ::close(master);
+  ::close(slave);
 }
 
 // Frames carried in the WSG 50's 0xB0 script response (protocols.md §1.8/§1.9) go straight to

@@ -4,8 +4,11 @@
 //   BM_Pipeline/sim2_net     same with config/fingers/sim2/NET_FILE.txt (25 → 6 linear layer)
 //   BM_Pipeline/net_30_20    same with a network as gen_net_files.m makes them
 //                            (map-min-max → 30 tansig → 20 tansig → 6 linear → reverse)
-//   BM_TwoSessions500Hz      two lock-step sessions (pty + TCP) at 500 Hz for 5 s against the
-//                            emulator running in another thread: CPU of the session thread
+//   BM_TwoSessions500Hz/collect  two lock-step sessions (pty + TCP) at 500 Hz for 5 s against the
+//                            emulator running in another thread: CPU of the session thread, its
+//                            wake-ups (voluntary context switches) per period; answers collected
+//                            at the next grid point (LockstepOptions::collect_on_next_request)
+//   BM_TwoSessions500Hz/prompt   the same with each answer read as it arrives
 // Counter pct_core_2x500Hz: the share of one core that two fingers at 500 frames/s cost.
 #include "drivers/tactile/finger_pipeline.hpp"
 #include "drivers/tactile/frame_codec.hpp"
@@ -20,6 +23,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <random>
@@ -78,13 +82,15 @@ double thread_cpu_seconds() {
 
 struct CpuSplit {
   double user = 0.0, system = 0.0;
+  double voluntary = 0.0, involuntary = 0.0;  // context switches: sleeps (wake-ups), preemptions
 };
 
 CpuSplit thread_rusage() {
   rusage u{};
   getrusage(RUSAGE_THREAD, &u);
   return {static_cast<double>(u.ru_utime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec),
-          static_cast<double>(u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_stime.tv_usec)};
+          static_cast<double>(u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_stime.tv_usec),
+          static_cast<double>(u.ru_nvcsw), static_cast<double>(u.ru_nivcsw)};
 }
 
 void per_frame_counters(benchmark::State& state, double cpu_seconds) {
@@ -141,7 +147,7 @@ FingerOptions named(const char* name) {
   return o;
 }
 
-void BM_TwoSessions500Hz(benchmark::State& state) {
+void BM_TwoSessions500Hz(benchmark::State& state, bool collect) {
   for (auto _ : state) {
     palpa::asio::io_context sim_io;
     palpa::asio::io_context io;
@@ -175,13 +181,15 @@ void BM_TwoSessions500Hz(benchmark::State& state) {
     std::shared_ptr<TactileFinger> fingers[2] = {
         TactileFinger::create(io, from_file("sim1/K_sim1.txt"), named("finger1")),
         TactileFinger::create(io, from_file("sim2/NET_FILE.txt"), named("finger2"))};
+    LockstepOptions lo;
+    lo.collect_on_next_request = collect;
     auto s1 = LockstepSession::create(
         io, fingers[0],
         std::make_unique<SerialFingerLink>(
             io, palpa::transport::SerialLineOptions{emulators[0]->pty_path(), 1'000'000, 1, true}),
-        {});
+        lo);
     auto s2 = LockstepSession::create(
-        io, fingers[1], std::make_unique<TcpFingerLink>(io, "127.0.0.1", emulators[1]->tcp_port()), {});
+        io, fingers[1], std::make_unique<TcpFingerLink>(io, "127.0.0.1", emulators[1]->tcp_port()), lo);
     s1->start();
     s2->start();
     const CpuSplit c0 = thread_rusage();
@@ -205,6 +213,13 @@ void BM_TwoSessions500Hz(benchmark::State& state) {
     // The cost at the nominal 1000 frames/s, from the cost per frame actually received.
     state.counters["session_us_per_frame"] = frames > 0 ? 1e6 * (user + system) / frames : 0.0;
     state.counters["pct_core_at_2x500Hz"] = frames > 0 ? 100.0 * 1000.0 * (user + system) / frames : 0.0;
+    // Per period of 2 ms (both fingers): how often the session thread slept and was woken again,
+    // and how often it was preempted (load, not the sessions' doing).
+    const double periods = 500.0 * wall;
+    double load[1] = {0.0};
+    state.counters["load_avg_1min"] = getloadavg(load, 1) == 1 ? load[0] : -1.0;
+    state.counters["session_wakeups_per_period"] = (c1.voluntary - c0.voluntary) / periods;
+    state.counters["session_preempted_per_period"] = (c1.involuntary - c0.involuntary) / periods;
     state.counters["emulator_thread_pct_core"] = 100.0 * (sim_cpu.user + sim_cpu.system) / wall;
     state.counters["finger1_frames_per_s"] = static_cast<double>(fingers[0]->stats().frames) / wall;
     state.counters["finger2_frames_per_s"] = static_cast<double>(fingers[1]->stats().frames) / wall;
@@ -212,7 +227,8 @@ void BM_TwoSessions500Hz(benchmark::State& state) {
         static_cast<double>(fingers[0]->stats().timeouts + fingers[1]->stats().timeouts);
   }
 }
-BENCHMARK(BM_TwoSessions500Hz)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_TwoSessions500Hz, collect, true)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_TwoSessions500Hz, prompt, false)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 
