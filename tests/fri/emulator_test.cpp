@@ -1,15 +1,20 @@
 // The FRI client against the controller emulator, each on its own thread: the session state machine,
 // the quality rule, reflected counters, 2.7 framing, receiveMultiplier, the §5 loopback addressing,
-// and a client made late on purpose.
+// and a client made late on purpose; the kernel arrival time both the emulator and bench_fri use.
 #include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <time.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <thread>
 
 #include "drivers/fri/client_session.hpp"
 #include "test_support.hpp"
 #include "tools/sim/fri/controller_emulator.hpp"
+#include "tools/sim/fri/kernel_timestamp.hpp"
 
 namespace palpa::fri {
 namespace {
@@ -180,6 +185,79 @@ TEST(FriEmulator, RejectsBadConfiguration) {
   e = EmulatorConfig{};
   e.quality.window = 0;
   EXPECT_THROW(ControllerEmulator(io, e), std::invalid_argument);
+}
+
+// ---- the kernel's arrival stamp (kernel_timestamp.hpp) -----------------------------------------
+
+using namespace std::chrono_literals;
+using Steady = std::chrono::steady_clock;
+
+// A datagram's stamp on CLOCK_REALTIME, `offset` from the realtime clock now, as recvmsg leaves it.
+struct StampedMessage {
+  explicit StampedMessage(std::chrono::nanoseconds offset) {
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    cmsghdr* c = CMSG_FIRSTHDR(&msg);
+    c->cmsg_level = SOL_SOCKET;
+    c->cmsg_type = SCM_TIMESTAMPNS;
+    c->cmsg_len = CMSG_LEN(sizeof(timespec));
+    timespec real{};
+    ::clock_gettime(CLOCK_REALTIME, &real);
+    const auto ns = std::chrono::seconds(real.tv_sec) + std::chrono::nanoseconds(real.tv_nsec) + offset;
+    const timespec stamp{static_cast<time_t>(ns.count() / 1'000'000'000), static_cast<long>(ns.count() % 1'000'000'000)};
+    std::memcpy(CMSG_DATA(c), &stamp, sizeof stamp);
+  }
+  alignas(cmsghdr) char control[sim::fri::kTimestampControlSize]{};
+  msghdr msg{};
+};
+
+TEST(KernelArrival, AStampIsMovedOntoTheSteadyClockByItsAge) {
+  const auto before = Steady::now();
+  const StampedMessage m(-2s);
+  const auto now = Steady::now();
+  const auto arrival = sim::fri::kernel_arrival(m.msg, now);
+  const auto after = Steady::now();
+  // 2 s before `now`, and earlier only by the time that passed between the stamp and its reading.
+  EXPECT_LE(arrival, now - 2s);
+  EXPECT_GE(arrival, now - 2s - (after - before));
+}
+
+TEST(KernelArrival, WithoutAStampOrWithOneAheadOfTheClockItIsTheReadingTime) {
+  const auto now = Steady::now();
+  msghdr none{};
+  EXPECT_EQ(sim::fri::kernel_arrival(none, now), now);
+  StampedMessage other(-2s);
+  CMSG_FIRSTHDR(&other.msg)->cmsg_type = SCM_TIMESTAMP;  // not the nanosecond stamp
+  EXPECT_EQ(sim::fri::kernel_arrival(other.msg, now), now);
+  StampedMessage short_one(-2s);
+  CMSG_FIRSTHDR(&short_one.msg)->cmsg_len = CMSG_LEN(sizeof(timespec) - 1);
+  EXPECT_EQ(sim::fri::kernel_arrival(short_one.msg, now), now);
+  // The realtime clock stepped back after the datagram came: its age is unknown.
+  const StampedMessage ahead(10s);
+  EXPECT_EQ(sim::fri::kernel_arrival(ahead.msg, now), now);
+}
+
+TEST(KernelArrival, ALoopbackDatagramReadLateKeepsTheTimeItArrived) {
+  asio::io_context io;
+  asio::ip::udp::socket receiver(io, {kLoopback, 0});
+  asio::ip::udp::socket sender(io, {kLoopback, 0});
+  const int on = 1;
+  ASSERT_EQ(::setsockopt(receiver.native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on), 0);
+  const std::array<std::uint8_t, 8> bytes{1, 2, 3, 4, 5, 6, 7, 8};
+  const auto sent = Steady::now();
+  sender.send_to(asio::buffer(bytes), receiver.local_endpoint());
+  std::this_thread::sleep_for(200ms);  // read late, as a held-up thread would
+
+  std::array<std::uint8_t, 64> buffer{};
+  const auto before = Steady::now();
+  const auto d = sim::fri::receive_stamped(receiver.native_handle(), buffer);
+  const auto after = Steady::now();
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->size, 8U);
+  // Loopback delivers (and stamps) the datagram as it is sent: the arrival is near the send, not
+  // the reading 200 ms later (half of that is left for a loaded machine deferring the delivery).
+  EXPECT_LT(d->arrival, before - 100ms);
+  EXPECT_GE(d->arrival, sent - (after - before));
 }
 
 }  // namespace

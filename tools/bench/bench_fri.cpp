@@ -11,17 +11,14 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/socket.h>
-#include <time.h>
 
 #include <array>
 #include <atomic>
-#include <cstring>
 #include <functional>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
-#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -29,6 +26,7 @@
 #include "drivers/fri/client_session.hpp"
 #include "drivers/fri/codec.hpp"
 #include "tools/sim/fri/controller_emulator.hpp"
+#include "tools/sim/fri/kernel_timestamp.hpp"
 
 namespace {
 
@@ -71,31 +69,6 @@ bool make_realtime(std::thread& t, int priority, int cpu) {
   CPU_SET(static_cast<unsigned>(cpu), &set);
   return ::pthread_setschedparam(t.native_handle(), SCHED_FIFO, &p) == 0 &&
          ::pthread_setaffinity_np(t.native_handle(), sizeof set, &set) == 0;
-}
-
-// Receives one datagram on a blocking socket and returns the kernel's arrival time on the steady
-// clock (SO_TIMESTAMPNS must be on), or nullopt on an error.
-std::optional<Clock::time_point> receive_stamped(int fd, std::span<std::uint8_t> buffer) {
-  iovec iov{buffer.data(), buffer.size()};
-  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
-  msghdr msg{};
-  msg.msg_iov = &iov;
-  msg.msg_iovlen = 1;
-  msg.msg_control = control;
-  msg.msg_controllen = sizeof control;
-  if (::recvmsg(fd, &msg, 0) < 0) return std::nullopt;
-  const auto now = Clock::now();
-  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-      timespec stamp{};
-      std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
-      timespec real{};
-      ::clock_gettime(CLOCK_REALTIME, &real);
-      const auto ago = std::chrono::seconds(real.tv_sec - stamp.tv_sec) + std::chrono::nanoseconds(real.tv_nsec - stamp.tv_nsec);
-      if (ago.count() >= 0) return now - std::chrono::duration_cast<Clock::duration>(ago);
-    }
-  }
-  return now;
 }
 
 double load_average() {
@@ -211,12 +184,12 @@ Figures run_phase(int seconds, bool load) {
       error_code e;
       pinger.send_to(asio::buffer(sample.data(), echo_size), echo_endpoint, 0, e);
       if (e) continue;
-      const auto arrived = receive_stamped(pinger.native_handle(), buffer);
+      const auto arrived = sim::fri::receive_stamped(pinger.native_handle(), buffer);
       if (!arrived) {
         ++f.echo_lost;
         continue;
       }
-      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(*arrived - t0).count();
+      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(arrived->arrival - t0).count();
       f.echo.add(ns);
       if (ns > 1'000'000) ++f.echo_over_period;  // what the emulator would rate late or missed
     }

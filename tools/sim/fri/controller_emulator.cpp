@@ -2,7 +2,6 @@
 
 #include <sys/socket.h>
 #include <sys/types.h>
-#include <time.h>
 
 #include <cstring>
 
@@ -12,6 +11,7 @@
 #include <stdexcept>
 
 #include "drivers/fri/codec.hpp"
+#include "tools/sim/fri/kernel_timestamp.hpp"
 
 namespace palpa::sim::fri {
 
@@ -295,33 +295,11 @@ void ControllerEmulator::drain_answers() noexcept {
   if (!running_) return;
   for (;;) {
     sockaddr_storage from{};
-    iovec iov{rx_.data(), rx_.size()};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
-    msghdr msg{};
-    msg.msg_name = &from;
-    msg.msg_namelen = sizeof from;
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof control;
-    const ssize_t n = ::recvmsg(socket_.native_handle(), &msg, MSG_DONTWAIT);
-    if (n < 0) return;  // EAGAIN: nothing more waiting
-    const auto now = clock_.real_now();
-    std::chrono::steady_clock::time_point arrived = now;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-        timespec stamp{};
-        std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
-        timespec real{};
-        ::clock_gettime(CLOCK_REALTIME, &real);
-        const auto ago = std::chrono::seconds(real.tv_sec - stamp.tv_sec) +
-                         std::chrono::nanoseconds(real.tv_nsec - stamp.tv_nsec);
-        if (ago.count() >= 0) arrived = now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(ago);
-      }
-    }
-    std::memcpy(sender_.data(), &from, std::min<std::size_t>(msg.msg_namelen, sizeof from));
-    sender_.resize(msg.msg_namelen);
-    on_answer(static_cast<std::size_t>(n), arrived);
+    const auto d = receive_stamped(socket_.native_handle(), rx_, MSG_DONTWAIT, &from);
+    if (!d) return;  // EAGAIN: nothing more waiting
+    std::memcpy(sender_.data(), &from, std::min<std::size_t>(d->sender_size, sizeof from));
+    sender_.resize(d->sender_size);
+    on_answer(d->size, d->arrival);
   }
 }
 
