@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -132,12 +133,15 @@ INSTANTIATE_TEST_SUITE_P(Links, TactileUnplug,
                          ::testing::Values(Transport{"pty", true}, Transport{"tcp", false}),
                          [](const auto& p) { return std::string(p.param.name); });
 
-// A session on the tty at `path`, 500 Hz, 10 ms frame deadline, reading the answers as `collect`.
+// A session on the tty at `path`, 500 Hz, reading the answers as `collect`, with these deadlines.
 std::shared_ptr<tt::LockstepSession> pty_session(palpa::asio::io_context& io,
                                                  std::shared_ptr<tt::TactileFinger> finger,
-                                                 const std::string& path, bool collect) {
+                                                 const std::string& path, bool collect,
+                                                 tt::Clock::duration frame_deadline,
+                                                 tt::Clock::duration handshake_deadline = 20ms) {
   tt::LockstepOptions lo;
-  lo.frame_deadline = 10ms;
+  lo.frame_deadline = frame_deadline;
+  lo.handshake_deadline = handshake_deadline;
   lo.collect_on_next_request = collect;
   return tt::LockstepSession::create(
       io, std::move(finger),
@@ -161,7 +165,7 @@ TEST_P(TactileReading, SilentFingerTimesOutFaultsAndResumes) {
   auto emulator = st::FingerEmulator::create(io, sim1_model(), free_air(), clock, eo);
   ASSERT_TRUE(emulator.ok());
   auto finger = sim1_finger(io);
-  auto session = pty_session(io, finger, (*emulator)->pty_path(), GetParam());
+  auto session = pty_session(io, finger, (*emulator)->pty_path(), GetParam(), 10ms);
   session->start();
   ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= 10; }, 10s));
 
@@ -204,10 +208,11 @@ TEST(TactileSession, MissingDeviceIsAFaultThatNamesIt) {
 }
 
 // A finger played by hand on a pseudo-terminal: 'z' → 'x', and the n-th 'a' → answers[n] (the
-// last one repeated); an answer shorter than 50 bytes is one cut short, followed by silence.
+// last one repeated); an answer shorter than 50 bytes is one cut short, followed by silence. The
+// answer to request `late` sends its first `late_split` bytes at once and the rest `late_by` later.
 class HandFinger {
  public:
-  explicit HandFinger(palpa::asio::io_context& io) : master_(io) {
+  explicit HandFinger(palpa::asio::io_context& io) : master_(io), timer_(io) {
     termios raw{};
     ::cfmakeraw(&raw);
     int master = -1;
@@ -222,6 +227,9 @@ class HandFinger {
   const std::string& path() const { return path_; }
   std::vector<std::vector<std::uint8_t>> answers;
   std::size_t requests = 0;
+  std::size_t late = SIZE_MAX;
+  std::size_t late_split = 0;
+  std::chrono::milliseconds late_by{0};
 
   void start() {
     master_.async_read_some(palpa::asio::buffer(in_), [this](palpa::error_code ec, std::size_t n) {
@@ -232,7 +240,17 @@ class HandFinger {
         if (in_[i] == tt::kRequestHandshake) {
           send({tt::kHandshakeReply});
         } else if (in_[i] == tt::kRequestFrame && !answers.empty()) {
-          send(answers[std::min(requests, answers.size() - 1)]);
+          const auto& answer = answers[std::min(requests, answers.size() - 1)];
+          if (requests == late) {
+            send({answer.begin(), answer.begin() + static_cast<std::ptrdiff_t>(late_split)});
+            rest_.assign(answer.begin() + static_cast<std::ptrdiff_t>(late_split), answer.end());
+            timer_.expires_after(late_by);
+            timer_.async_wait([this](palpa::error_code e) {
+              if (!e) send(rest_);
+            });
+          } else {
+            send(answer);
+          }
           ++requests;
         }
       }
@@ -246,6 +264,8 @@ class HandFinger {
               static_cast<ssize_t>(bytes.size()));
   }
   palpa::asio::posix::stream_descriptor master_;
+  palpa::asio::steady_timer timer_;
+  std::vector<std::uint8_t> rest_;
   int slave_ = -1;
   std::string path_;
   std::array<std::uint8_t, 64> in_{};
@@ -254,28 +274,60 @@ class HandFinger {
 // An answer cut short is read out and counted as a short read once its deadline has passed (not as
 // a timeout, and not as a frame), the session recovers with a handshake and goes on; every byte is
 // accounted for.
-TEST_P(TactileReading, AnswerCutShortIsCountedAfterItsDeadline) {
-  palpa::asio::io_context io;
-  HandFinger hand(io);
-  ASSERT_FALSE(hand.path().empty());
+std::vector<std::uint8_t> hand_frame() {
   std::vector<std::uint8_t> frame(tt::kFrameSize);
   for (std::size_t k = 0; k < tt::kTaxelCount; ++k) {
     frame[2 * k] = static_cast<std::uint8_t>(k);  // count 2048 + k
     frame[2 * k + 1] = 0x08;
   }
-  for (int i = 0; i < 5; ++i) hand.answers.push_back(frame);
-  hand.answers.emplace_back(frame.begin(), frame.begin() + 30);
-  hand.answers.push_back(frame);
-  hand.start();
+  return frame;
+}
 
+// Runs a session against `hand` (deadlines `deadline`) until 20 frames are in: the counters.
+tt::FingerStats twenty_frames(palpa::asio::io_context& io, HandFinger& hand, bool collect,
+                              tt::Clock::duration deadline) {
+  hand.start();
   auto finger = sim1_finger(io);
-  auto session = pty_session(io, finger, hand.path(), GetParam());
+  auto session = pty_session(io, finger, hand.path(), collect, deadline, deadline);
   session->start();
-  ASSERT_TRUE(run_until(io, [&] { return finger->stats().frames >= 20; }, 10s))
+  EXPECT_TRUE(run_until(io, [&] { return finger->stats().frames >= 20; }, 30s))
       << session->last_error();
   session->stop();
   io.poll();
-  const tt::FingerStats& st = finger->stats();
+  return finger->stats();
+}
+
+// An answer that has only begun at the next grid point (20 bytes, the other 30 come 10 ms later,
+// before the deadline) is read to its end and taken: no timeout, no short read, no handshake, and
+// the requests go on after it. The deadlines are long: a pty exchange can take 100s of ms on a
+// loaded machine (end_to_end_test.cpp).
+TEST_P(TactileReading, AnswerCompletedAfterTheNextGridPointIsTaken) {
+  palpa::asio::io_context io;
+  HandFinger hand(io);
+  ASSERT_FALSE(hand.path().empty());
+  hand.answers.push_back(hand_frame());
+  hand.late = 5;
+  hand.late_split = 20;
+  hand.late_by = 10ms;
+  const tt::FingerStats st = twenty_frames(io, hand, GetParam(), 2s);
+  EXPECT_EQ(st.short_reads, 0U);
+  EXPECT_EQ(st.timeouts, 0U);
+  EXPECT_EQ(st.bad_frames, 0U);
+  EXPECT_EQ(st.handshakes, 1U);
+  EXPECT_EQ(st.bytes_in, 50 * st.frames + st.handshakes);
+  EXPECT_LE(st.requests - st.frames, 1U);
+}
+
+TEST_P(TactileReading, AnswerCutShortIsCountedAfterItsDeadline) {
+  palpa::asio::io_context io;
+  HandFinger hand(io);
+  ASSERT_FALSE(hand.path().empty());
+  const std::vector<std::uint8_t> frame = hand_frame();
+  for (int i = 0; i < 5; ++i) hand.answers.push_back(frame);
+  hand.answers.emplace_back(frame.begin(), frame.begin() + 30);
+  hand.answers.push_back(frame);
+  // The deadline is what the short answer waits for; long for the reason given above.
+  const tt::FingerStats st = twenty_frames(io, hand, GetParam(), 1s);
   EXPECT_EQ(st.short_reads, 1U);
   EXPECT_EQ(st.timeouts, 0U);
   EXPECT_EQ(st.bad_frames, 0U);
