@@ -27,6 +27,7 @@ struct Slot {
   std::uint16_t size = 0;
   Device device = Device::kFri;
   Direction direction = Direction::kToDevice;
+  LinkEnd end = LinkEnd::kNone;  // not kNone: the link's end (size 0)
   std::array<std::uint8_t, kSlotBytes> data;
 };
 
@@ -35,9 +36,14 @@ struct Slot {
 constexpr std::uint32_t kIsnLocal = 0x10000000;
 constexpr std::uint32_t kIsnRemote = 0x20000000;
 
+// One synthetic TCP connection at a time per device; after its end (FIN, RST) the next bytes open
+// another. Index 0: palpad → device (palpad's sequence numbers), 1: device → palpad.
 struct TcpState {
   bool open = false;
-  std::uint64_t end[2] = {0, 0};  // stream offset after the last byte written, per direction
+  std::uint64_t end[2] = {0, 0};   // stream offset after the last byte written, per direction
+  std::uint32_t base[2] = {0, 0};  // this connection's sequence number of stream offset 0
+  std::uint32_t fin[2] = {0, 0};   // 1 once this direction's FIN went out (it takes a number)
+  bool used = false;               // a connection was opened before
 };
 
 }  // namespace
@@ -111,8 +117,11 @@ struct Recorder::Impl {
     const std::optional<DeviceLink>& link = links[dev];
     bool ok = true;
     if (!link || link->link == Link::kSerial) {
-      const std::size_t n = build_serial_record(frame, s.device, s.direction, payload);
+      const std::size_t n = s.end != LinkEnd::kNone ? build_serial_close(frame, s.device, s.direction, s.end)
+                                                    : build_serial_record(frame, s.device, s.direction, payload);
       ok = add_packet(pcapng::kSerialInterface, t, {frame.data(), n});
+    } else if (link->link == Link::kUdp && s.end != LinkEnd::kNone) {
+      // A datagram link has no end to write (record_end() does not queue one).
     } else {
       const bool to_device = s.direction == Direction::kToDevice;
       const Endpoint& src = to_device ? link->local : link->remote;
@@ -122,34 +131,85 @@ struct Recorder::Impl {
         ok = add_packet(pcapng::kNetworkInterface, t, {frame.data(), n});
       } else {
         TcpState& st = tcp[dev];
-        if (!st.open) {
-          // A synthetic handshake, so that Wireshark sees the connection from its start and
-          // follows the stream (palpad is the client: protocols.md §1.1).
-          st.open = true;
-          const std::size_t n1 = build_tcp_frame(frame, link->local, link->remote, ip_id[dev][0]++,
-                                                 {kIsnLocal, 0, kTcpSyn}, {});
-          ok = add_packet(pcapng::kNetworkInterface, t, {frame.data(), n1});
-          const std::size_t n2 = build_tcp_frame(frame, link->remote, link->local, ip_id[dev][1]++,
-                                                 {kIsnRemote, kIsnLocal + 1, kTcpSyn | kTcpAck}, {});
-          ok = ok && add_packet(pcapng::kNetworkInterface, t, {frame.data(), n2});
-          const std::size_t n3 = build_tcp_frame(frame, link->local, link->remote, ip_id[dev][0]++,
-                                                 {kIsnLocal + 1, kIsnRemote + 1, kTcpAck}, {});
-          ok = ok && add_packet(pcapng::kNetworkInterface, t, {frame.data(), n3});
+        if (s.end != LinkEnd::kNone) {
+          ok = write_tcp_end(st, *link, dev, dir, t, s.end);
+        } else {
+          if (!st.open) {
+            ok = write_tcp_open(st, *link, dev, t);
+          }
+          TcpFields f;
+          f.seq = st.base[dir] + static_cast<std::uint32_t>(s.stream_offset);
+          f.ack = ack_of(st, 1 - dir);
+          f.flags = kTcpAck | kTcpPsh;
+          st.end[dir] = std::max(st.end[dir], s.stream_offset + s.size);
+          const std::size_t n = build_tcp_frame(frame, src, dst, ip_id[dev][dir]++, f, payload);
+          ok = ok && add_packet(pcapng::kNetworkInterface, t, {frame.data(), n});
         }
-        const std::uint32_t isn_src = to_device ? kIsnLocal : kIsnRemote;
-        const std::uint32_t isn_dst = to_device ? kIsnRemote : kIsnLocal;
-        TcpFields f;
-        f.seq = isn_src + 1 + static_cast<std::uint32_t>(s.stream_offset);
-        f.ack = isn_dst + 1 + static_cast<std::uint32_t>(st.end[1 - dir]);
-        f.flags = kTcpAck | kTcpPsh;
-        st.end[dir] = std::max(st.end[dir], s.stream_offset + s.size);
-        const std::size_t n = build_tcp_frame(frame, src, dst, ip_id[dev][dir]++, f, payload);
-        ok = ok && add_packet(pcapng::kNetworkInterface, t, {frame.data(), n});
       }
     }
     if (!ok) {
       ++dropped_size_limit;
     }
+  }
+
+  // What a segment from the other side acknowledges: everything of direction `d` (and its FIN).
+  static std::uint32_t ack_of(const TcpState& st, std::size_t d) {
+    return st.base[d] + static_cast<std::uint32_t>(st.end[d]) + st.fin[d];
+  }
+
+  // A synthetic handshake, so that Wireshark sees the connection from its start and follows the
+  // stream (palpad is the client: protocols.md §1.1). A later connection's sequence numbers start
+  // past the previous one's, so the stream offsets keep counting across reconnections.
+  bool write_tcp_open(TcpState& st, const DeviceLink& link, std::size_t dev, std::int64_t t) {
+    std::uint32_t isn[2] = {kIsnLocal, kIsnRemote};
+    if (st.used) {
+      for (std::size_t d = 0; d < 2; ++d) {
+        isn[d] = ack_of(st, d);
+      }
+    }
+    st.used = true;
+    st.open = true;
+    for (std::size_t d = 0; d < 2; ++d) {
+      st.base[d] = isn[d] + 1 - static_cast<std::uint32_t>(st.end[d]);
+      st.fin[d] = 0;
+    }
+    const std::size_t n1 = build_tcp_frame(frame, link.local, link.remote, ip_id[dev][0]++, {isn[0], 0, kTcpSyn}, {});
+    bool ok = add_packet(pcapng::kNetworkInterface, t, {frame.data(), n1});
+    const std::size_t n2 = build_tcp_frame(frame, link.remote, link.local, ip_id[dev][1]++,
+                                           {isn[1], isn[0] + 1, kTcpSyn | kTcpAck}, {});
+    ok = ok && add_packet(pcapng::kNetworkInterface, t, {frame.data(), n2});
+    const std::size_t n3 = build_tcp_frame(frame, link.local, link.remote, ip_id[dev][0]++,
+                                           {isn[0] + 1, isn[1] + 1, kTcpAck}, {});
+    return ok && add_packet(pcapng::kNetworkInterface, t, {frame.data(), n3});
+  }
+
+  // The end of the connection from side `dir`: an RST, or a FIN. After the device's FIN palpad's
+  // session closes its end at once (wsg50 and fingertip sessions both do), so its FIN and the
+  // device's last ACK follow at the same time and Wireshark sees the connection closed.
+  bool write_tcp_end(TcpState& st, const DeviceLink& link, std::size_t dev, std::size_t dir, std::int64_t t,
+                     LinkEnd end) {
+    if (!st.open) {
+      return true;  // no connection (nothing was written on it): nothing to end
+    }
+    st.open = false;
+    const Endpoint* ends[2] = {&link.local, &link.remote};  // the sender of direction 0, 1
+    auto segment = [&](std::size_t d, std::uint8_t flags) {
+      TcpFields f{st.base[d] + static_cast<std::uint32_t>(st.end[d]) + st.fin[d], ack_of(st, 1 - d), flags};
+      if ((flags & kTcpFin) != 0) {
+        st.fin[d] = 1;
+      }
+      const std::size_t n = build_tcp_frame(frame, *ends[d], *ends[1 - d], ip_id[dev][d]++, f, {});
+      return add_packet(pcapng::kNetworkInterface, t, {frame.data(), n});
+    };
+    if (end == LinkEnd::kReset) {
+      return segment(dir, kTcpRst | kTcpAck);
+    }
+    bool ok = segment(dir, kTcpFin | kTcpAck);
+    if (dir == 1) {
+      ok = ok && segment(0, kTcpFin | kTcpAck);
+      ok = ok && segment(1, kTcpAck);
+    }
+    return ok;
   }
 
   void note_error(std::string message, int err) {
@@ -285,6 +345,7 @@ bool Recorder::record(Device device, Direction direction, Timestamp time,
       s.size = static_cast<std::uint16_t>(n);
       s.device = device;
       s.direction = direction;
+      s.end = LinkEnd::kNone;
       if (n > 0) {
         std::memcpy(s.data.data(), bytes.data() + done, n);
       }
@@ -293,6 +354,33 @@ bool Recorder::record(Device device, Direction direction, Timestamp time,
   } while (done < bytes.size());
   ++(all ? m.records : m.dropped_queue_full);
   return all;
+}
+
+bool Recorder::record_end(Device device, Direction direction, Timestamp time, LinkEnd end) noexcept {
+  Impl& m = *impl_;
+  const auto dev = static_cast<std::size_t>(device);
+  const auto dir = static_cast<std::size_t>(direction);
+  if (end == LinkEnd::kNone || dev >= kDeviceCount || dir > 1) {
+    return false;
+  }
+  if (m.links[dev] && m.links[dev]->link == Link::kUdp) {
+    return false;
+  }
+  if (!m.accepting.load(std::memory_order_relaxed)) {
+    ++m.dropped_queue_full;
+    return false;
+  }
+  const std::uint64_t offset = m.stream_offset[dev][dir].load(std::memory_order_relaxed);
+  const bool ok = m.queue.try_push([&](Slot& s) {
+    s.time_ns = time.time_since_epoch().count();
+    s.stream_offset = offset;
+    s.size = 0;
+    s.device = device;
+    s.direction = direction;
+    s.end = end;
+  });
+  ++(ok ? m.records : m.dropped_queue_full);
+  return ok;
 }
 
 Status Recorder::close() {

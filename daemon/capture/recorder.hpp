@@ -60,6 +60,12 @@ class Recorder {
   // Cycle-safe. Calls for one device and direction come from one thread at a time (its session's).
   // False when the bytes could not all be queued, or after close() (counted in dropped_queue_full).
   bool record(Device device, Direction direction, Timestamp time, std::span<const std::uint8_t> bytes) noexcept;
+  // The end of a device's link, seen by its session at `time` (cycle-safe as record()): from the
+  // device (kFromDevice: its FIN or RST, a tty hang-up) or palpad's own. A TCP link gets a FIN (and,
+  // for the device's FIN, palpad's FIN and the last ACK: the sessions close at once) or an RST
+  // segment with the connection's sequence numbers, and its next bytes a new handshake; a serial
+  // link a close record; UDP nothing (false, not counted as a drop).
+  bool record_end(Device device, Direction direction, Timestamp time, LinkEnd end) noexcept;
 
   // Writes what is queued and closes the file; the first write error if there was one. Idempotent.
   Status close();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "daemon/capture/link_end.hpp"
 #include "drivers/fri/stats_json.hpp"
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/link.hpp"
@@ -178,6 +179,9 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
           d == transport::Direction::kSent ? capture::Direction::kToDevice : capture::Direction::kFromDevice,
           when, bytes);
   });
+  gripper_->set_end_tap([this](const error_code& ec, transport::Clock::time_point when) {
+    record_end(capture::Device::kWsg50, capture::link_end_of(ec), when);
+  });
 
   for (std::size_t i = 0; i < fingers_.size(); ++i) {
     const FingerConfig& f = config_.fingers[i];
@@ -205,6 +209,12 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
         break;
       case FingerTransport::wsg_script:
         break;
+    }
+    if (link && !replay_) {
+      link = std::make_unique<capture::EndWatchFingerLink>(
+          std::move(link), [this, device](capture::LinkEnd end, tactile::Clock::time_point when) {
+            record_end(device, end, when);
+          });
     }
     if (link) {
       tactile::LockstepOptions lockstep;
@@ -236,20 +246,8 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     if (gripper_homing_) {
       return;
     }
-    gripper_homing_ = true;
     spdlog::info("gripper: connected, homing");
-    gripper_->homing([this](wsg50::GripperResult<void> r) {
-      gripper_homing_ = false;
-      if (r) {
-        gripper_homed_ = true;
-        gripper_gate_.session_ready();
-        homing_error_.clear();
-        spdlog::info("gripper: homed");
-      } else {
-        homing_error_ = r.error().describe();
-        spdlog::error("gripper: homing failed: {}", homing_error_);
-      }
-    });
+    home_gripper({});
   });
   // Fingers on the gripper's finger ports arrive inside its 0xB0 responses (protocols.md §1.8).
   gripper_->on_tactile([this](int port, std::span<const std::uint8_t, wsg50::kTactileFrameSize> frame,
@@ -394,6 +392,15 @@ void Cell::record(capture::Device device, capture::Direction direction,
   recorder->record(device, direction, wall(when), bytes);
 }
 
+void Cell::record_end(capture::Device device, capture::LinkEnd end,
+                      std::chrono::steady_clock::time_point when) noexcept {
+  capture::Recorder* recorder = recorder_.load(std::memory_order_acquire);
+  if (recorder == nullptr || end == capture::LinkEnd::kNone) {
+    return;
+  }
+  recorder->record_end(device, capture::Direction::kFromDevice, wall(when), end);
+}
+
 void Cell::datagram(bool sent, std::span<const std::uint8_t> bytes,
                     std::chrono::steady_clock::time_point when) noexcept {
   record(capture::Device::kFri, sent ? capture::Direction::kToDevice : capture::Direction::kFromDevice,
@@ -423,6 +430,41 @@ json Cell::arm_status() const {
     j["guard_stop"] = fri::to_string(arm_->guard().stop_reason());
   }
   return j;
+}
+
+void Cell::home_gripper(std::function<void(Status)> done) {
+  gripper_homing_ = true;
+  gripper_->homing([this, done = std::move(done)](wsg50::GripperResult<void> r) {
+    gripper_homing_ = false;
+    if (r) {
+      gripper_homed_ = true;
+      gripper_gate_.session_ready();
+      homing_error_.clear();
+      spdlog::info("gripper: homed");
+    } else {
+      homing_error_ = r.error().describe();
+      spdlog::error("gripper: homing failed: {}", homing_error_);
+    }
+    if (done) {
+      done(r ? Status{} : Status(fail("gripper: homing failed: " + homing_error_)));
+    }
+  });
+}
+
+void Cell::acknowledge_gripper_fault(std::function<void(Status)> done) {
+  gripper_->acknowledge_fast_stop([this, done = std::move(done)](wsg50::GripperResult<void> r) mutable {
+    if (!r) {
+      done(fail("gripper: the FAST STOP acknowledgement was refused: " + r.error().describe()));
+      return;
+    }
+    spdlog::warn("gripper: FAST STOP / fault acknowledged");
+    if (gripper_homed_ || gripper_homing_) {
+      done({});
+      return;
+    }
+    spdlog::info("gripper: homing after the acknowledgement");
+    home_gripper(std::move(done));
+  });
 }
 
 json Cell::gripper_status() const {

@@ -69,6 +69,10 @@ class Cell : private fri::ClientSession::DatagramTap {
   // The WSG 50 refuses motion until it is homed (E_NOT_INITIALIZED): the cell homes it once it is
   // connected, after every (re)connection.
   bool gripper_ready() const { return gripper_homed_; }
+  // Acknowledges the WSG 50's FAST STOP or fault (command 0x24) and then, if it is not homed, homes
+  // it as after a connection (homing opens the fingers: the caller checks that nothing is held).
+  // `done` hears the outcome, with the gripper's error where one step failed.
+  void acknowledge_gripper_fault(std::function<void(Status)> done);
 
   // A run's capture: the WSG 50's and the fingertips' connection prologues go to this recorder at
   // once, then every exchange from the next frame boundary on (null: none). Call it between two
@@ -100,6 +104,8 @@ class Cell : private fri::ClientSession::DatagramTap {
               std::span<const std::uint8_t> bytes) noexcept;
   void gated(CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
              std::span<const std::uint8_t> bytes) noexcept;
+  // The device ended the link (EOF, reset) under its session: into the run's capture.
+  void record_end(capture::Device device, capture::LinkEnd end, std::chrono::steady_clock::time_point when) noexcept;
   void build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& hook);
   capture::Timestamp wall(std::chrono::steady_clock::time_point when) const noexcept;
 
@@ -121,6 +127,7 @@ class Cell : private fri::ClientSession::DatagramTap {
   bool started_ = false;
   bool gripper_homed_ = false;
   bool gripper_homing_ = false;
+  void home_gripper(std::function<void(Status)> done);
   std::string homing_error_;
 };
 

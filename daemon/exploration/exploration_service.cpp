@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <cstring>
 #include <sstream>
@@ -828,6 +829,54 @@ json ExplorationService::explorer_status() const {
   return j;
 }
 
+// A WSG 50 in FAST STOP (a TCP drop without the disconnect announcement, e.g. palpad killed, puts
+// it there, protocols.md §1.11) refuses every motion, homing too, until it is acknowledged. After
+// the acknowledgement the cell homes it, which opens the fingers: with a grip force measured, an
+// object may be held and would fall, so the operator must say that it is supported (release).
+void ExplorationService::acknowledge_gripper_fault(bool release, const CallContext& ctx, Responder respond) {
+  if (explorer_->running() || run_id_ || starting_ || biasing_) {
+    respond(fail(operation_failed("ack_fault: an exploration is running; palpactl abort stops it first")));
+    return;
+  }
+  const wsg50::GripperState& g = cell_->gripper().state();
+  if (g.connection != wsg50::ConnectionState::kConnected) {
+    respond(fail(operation_failed("ack_fault: the gripper is not connected (" +
+                                  cell_->gripper_status().value("state", std::string("?")) + ")")));
+    return;
+  }
+  if (!g.fast_stop && cell_->gripper_ready()) {
+    respond(json{{"acknowledged", false}, {"homed", true},
+                 {"message", "the gripper has no FAST STOP or fault to acknowledge"}});
+    return;
+  }
+  const double force = g.force.sequence > 0 ? std::abs(g.force.value) : 0.0;
+  if (force > kHeldForce && !release) {
+    respond(fail(operation_failed(
+        "ack_fault: the gripper measures a grip force of " + fmt::format("{:.1f}", force) +
+        " N: it may hold an object, and homing after the acknowledgement opens the fingers. Support "
+        "or remove the object, then acknowledge with release (palpactl ack-fault --release)")));
+    return;
+  }
+  std::string who;
+  if (ctx.peer) {
+    const auto c = ctx.peer->credentials();
+    who = " by pid " + std::to_string(c.pid) + ", uid " + std::to_string(c.uid);
+  }
+  spdlog::warn("gripper: acknowledging FAST STOP / fault{} (grip force {:.1f} N{})", who, force,
+               release ? ", release confirmed" : "");
+  cell_->acknowledge_gripper_fault([this, respond](Status s) {
+    if (!s) {
+      respond(fail(operation_failed("ack_fault: " + s.error().message)));
+      return;
+    }
+    app_.refresh_status();
+    const bool homed = cell_->gripper_ready();
+    respond(json{{"acknowledged", true}, {"homed", homed},
+                 {"message", std::string("FAST STOP acknowledged; the gripper is ") +
+                                 (homed ? "homed" : "homing")}});
+  });
+}
+
 // ---- the socket methods --------------------------------------------------------------------------
 
 void ExplorationService::register_methods() {
@@ -850,6 +899,21 @@ void ExplorationService::register_methods() {
                             request.phases = {estimation::Phase::kPadCalibration};
                             start_run(request, std::move(respond));
                           });
+  m.register_async_method("ack_fault", [this](const json& params, const CallContext& ctx, Responder respond) {
+    bool release = false;
+    if (params.is_object() && params.contains("release")) {
+      if (!params["release"].is_boolean()) {
+        respond(fail(invalid_params("ack_fault: release must be true or false")));
+        return;
+      }
+      release = params["release"].get<bool>();
+    } else if (!params.is_null() && !(params.is_object() && params.empty()) &&
+               !(params.is_array() && params.empty())) {
+      respond(fail(invalid_params("ack_fault: params must be {\"release\": bool} or absent")));
+      return;
+    }
+    acknowledge_gripper_fault(release, ctx, std::move(respond));
+  });
   m.register_method("abort", [this](const json& params, const CallContext& ctx) -> RpcResult {
     std::string reason = "requested over the socket";
     if (params.is_object() && params.contains("reason")) {

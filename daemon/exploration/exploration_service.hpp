@@ -111,6 +111,9 @@ class ExplorationService final : public fri::ExplorerHook,
                               std::optional<std::string> reason);
   void recognize_run(std::int64_t run_id, Responder respond);
   void publish(const std::string& method, const nlohmann::json& params);
+  void acknowledge_gripper_fault(bool release, const CallContext& ctx, Responder respond);
+  // N: above this grip force the gripper may hold an object (the open fingers measure < 0.1 N).
+  static constexpr double kHeldForce = 1.0;
   nlohmann::json explorer_status() const;
   nlohmann::json progress_json() const;
 

@@ -27,6 +27,12 @@ enum class Direction : std::uint8_t { kReceived, kSent };
 // maps them with one offset taken when it starts.
 using Tap = std::function<void(Direction, std::span<const std::uint8_t>, Clock::time_point)>;
 
+// Called once per connection when the link ends under the session: a read or write completing with
+// end of file or another failure (connection reset, broken pipe, an I/O error) while the transport
+// is open — not with operation_aborted, and not after the session's own close(). For a recorder,
+// which writes the end into the capture (docs/capture.md).
+using EndTap = std::function<void(const error_code&, Clock::time_point)>;
+
 using ConnectHandler = std::function<void(error_code)>;
 using IoHandler = std::function<void(error_code, std::size_t)>;
 
@@ -53,6 +59,7 @@ class ByteTransport : public std::enable_shared_from_this<ByteTransport> {
   virtual std::string describe() const = 0;
 
   void set_tap(Tap tap) { tap_ = std::move(tap); }
+  void set_end_tap(EndTap tap) { end_tap_ = std::move(tap); }
 
  protected:
   ByteTransport() = default;
@@ -61,7 +68,11 @@ class ByteTransport : public std::enable_shared_from_this<ByteTransport> {
   virtual void do_write(std::span<const std::uint8_t> bytes, IoHandler handler) = 0;
 
  private:
+  void ended(const error_code& ec);
+
   Tap tap_;
+  EndTap end_tap_;
+  bool ended_ = false;  // end_tap_ ran for this connection
 };
 
 }  // namespace palpa::transport

@@ -51,12 +51,22 @@ struct DeviceLink {
 
 using Timestamp = std::chrono::time_point<std::chrono::system_clock, std::chrono::nanoseconds>;
 
-// One exchange: a datagram, or a chunk of a byte stream as it was read or written.
+// The end of a byte-stream link (TCP, serial), recorded where a session saw it: a read or write
+// that ended with end of file (kClosed) or failed (kReset: connection reset, broken pipe, an I/O
+// error — an unplugged USB serial adapter). In a capture a TCP FIN or RST segment, or a serial
+// close record (docs/capture.md). The direction says whose end: kFromDevice, the device's (palpad
+// saw it), kToDevice, palpad's. UDP has no end.
+enum class LinkEnd : std::uint8_t { kNone = 0, kClosed = 1, kReset = 2 };
+const char* to_string(LinkEnd end);
+
+// One exchange: a datagram, or a chunk of a byte stream as it was read or written; or, with no
+// bytes, the end of the link (`end` not kNone).
 struct Record {
   Device device = Device::kFri;
   Direction direction = Direction::kToDevice;
   Timestamp time{};
   std::vector<std::uint8_t> bytes;
+  LinkEnd end = LinkEnd::kNone;
 
   bool operator==(const Record&) const = default;
 };

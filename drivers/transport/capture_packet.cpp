@@ -139,6 +139,14 @@ std::size_t build_serial_record(std::span<std::uint8_t> out, Device device, Dire
   return total;
 }
 
+std::size_t build_serial_close(std::span<std::uint8_t> out, Device device, Direction direction, LinkEnd end) {
+  const std::size_t n = build_serial_record(out, device, direction, {});
+  if (n != 0) {
+    out[3] = static_cast<std::uint8_t>(end);
+  }
+  return n;
+}
+
 Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::span<const std::uint8_t> f) {
   using Out = std::optional<TransportPacket>;
   std::size_t off = 0;
@@ -265,7 +273,16 @@ Result<SerialPacket> parse_serial_record(std::span<const std::uint8_t> f) {
   if (f[2] > 1) {
     return fail("malformed packet: serial record direction " + std::to_string(f[2]) + " unknown");
   }
-  return SerialPacket{static_cast<Device>(f[1]), static_cast<Direction>(f[2]), f.subspan(kSerialHeaderBytes)};
+  if (f[3] > static_cast<std::uint8_t>(LinkEnd::kReset)) {
+    return fail("malformed packet: serial record byte 3 is " + std::to_string(f[3]) +
+                ", expected 0 (bytes), 1 or 2 (the link ended)");
+  }
+  const auto end = static_cast<LinkEnd>(f[3]);
+  if (end != LinkEnd::kNone && f.size() > kSerialHeaderBytes) {
+    return fail("malformed packet: a serial close record with " + std::to_string(f.size() - kSerialHeaderBytes) +
+                " bytes (it carries none)");
+  }
+  return SerialPacket{static_cast<Device>(f[1]), static_cast<Direction>(f[2]), f.subspan(kSerialHeaderBytes), end};
 }
 
 const char* to_string(Device device) {
@@ -274,6 +291,15 @@ const char* to_string(Device device) {
     case Device::kWsg50: return "wsg50";
     case Device::kFinger1: return "finger1";
     case Device::kFinger2: return "finger2";
+  }
+  return "unknown";
+}
+
+const char* to_string(LinkEnd end) {
+  switch (end) {
+    case LinkEnd::kNone: return "none";
+    case LinkEnd::kClosed: return "closed";
+    case LinkEnd::kReset: return "reset";
   }
   return "unknown";
 }

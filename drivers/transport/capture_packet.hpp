@@ -26,7 +26,8 @@ inline constexpr std::uint16_t kLinktypeLinuxSll2 = 276; // tcpdump -i any (libp
 //   byte 0: header version, 1
 //   byte 1: device (capture::Device: 0 FRI, 1 WSG 50, 2 fingertip 1, 3 fingertip 2)
 //   byte 2: direction (0 palpad → device, 1 device → palpad)
-//   byte 3: 0
+//   byte 3: 0 for bytes; a close record (no bytes) says the link ended there: 1 closed (end of
+//           file, a hang-up), 2 broken (an I/O error) — capture::LinkEnd
 inline constexpr std::size_t kSerialHeaderBytes = 4;
 inline constexpr std::uint8_t kSerialHeaderVersion = 1;
 
@@ -60,6 +61,8 @@ std::size_t build_tcp_frame(std::span<std::uint8_t> out, const Endpoint& src, co
                             std::uint16_t ip_id, const TcpFields& tcp, std::span<const std::uint8_t> payload);
 std::size_t build_serial_record(std::span<std::uint8_t> out, Device device, Direction direction,
                                 std::span<const std::uint8_t> payload);
+// A serial close record: the header with `end` in byte 3, no bytes.
+std::size_t build_serial_close(std::span<std::uint8_t> out, Device device, Direction direction, LinkEnd end);
 
 // An IPv4 UDP or TCP packet found in a frame; payload points into the frame.
 struct TransportPacket {
@@ -80,6 +83,7 @@ struct SerialPacket {
   Device device = Device::kFri;
   Direction direction = Direction::kToDevice;
   std::span<const std::uint8_t> payload;
+  LinkEnd end = LinkEnd::kNone;  // a close record (then no payload)
 };
 Result<SerialPacket> parse_serial_record(std::span<const std::uint8_t> frame);
 

@@ -2,6 +2,7 @@
 
 #include <pcap/pcap.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -57,7 +58,7 @@ class Assembler {
       if (!s) {
         return error_at(number, s.error().message);
       }
-      emit(number, s->device, s->direction, time, s->payload);
+      emit(number, s->device, s->direction, time, s->payload, s->end);
       return {};
     }
     auto parsed = parse_frame(linktype, data);
@@ -95,10 +96,9 @@ class Assembler {
       }
       if (!p.tcp) {
         emit(number, link.device, *dir, time, p.payload);
-      } else {
-        segment(streams_[{i, *dir}], link.device, *dir, number, time, p);
+        return {};
       }
-      return {};
+      return segment(streams_[{i, *dir}], link.device, *dir, number, time, p);
     }
     return {};
   }
@@ -128,30 +128,68 @@ class Assembler {
     std::uint32_t base = 0;  // sequence number of stream offset 0
     std::uint64_t next = 0;  // offset of the next byte to deliver
     std::map<std::uint64_t, Pending> pending;
+    bool ended = false;                   // this connection's FIN or RST was delivered
+    const char* end_what = "";            // "FIN" or "RST": the first seen of this connection
+    std::size_t end_packet = 0;           // and its packet
+    std::optional<std::uint64_t> fin_at;  // a FIN's offset, delivered once the bytes before it are
+    std::size_t fin_packet = 0;
   };
 
-  void emit(std::size_t number, Device device, Direction dir, Timestamp time, std::span<const std::uint8_t> bytes) {
-    out_.records.push_back(Record{device, dir, time, {bytes.begin(), bytes.end()}});
+  void emit(std::size_t number, Device device, Direction dir, Timestamp time, std::span<const std::uint8_t> bytes,
+            LinkEnd end = LinkEnd::kNone) {
+    out_.records.push_back(Record{device, dir, time, {bytes.begin(), bytes.end()}, end});
     out_.packets.push_back(number);
   }
 
-  void segment(Stream& s, Device device, Direction dir, std::size_t number, Timestamp time,
-               const TransportPacket& p) {
+  // A FIN whose bytes before it have all been delivered ends the stream there (once).
+  void deliver_fin(Stream& s, Device device, Direction dir, Timestamp time) {
+    if (!s.ended && s.fin_at && *s.fin_at <= s.next) {
+      s.ended = true;
+      emit(s.fin_packet, device, dir, time, {}, LinkEnd::kClosed);
+    }
+  }
+
+  Out segment(Stream& s, Device device, Direction dir, std::size_t number, Timestamp time,
+             const TransportPacket& p) {
     std::uint32_t seq = p.tcp_fields.seq;
-    if ((p.tcp_fields.flags & kTcpSyn) != 0) {
+    const std::uint8_t flags = p.tcp_fields.flags;
+    if ((flags & kTcpSyn) != 0) {
       // A new connection (the first, or a reconnect): its stream starts after the SYN.
       s = Stream{};
       s.started = true;
       s.base = seq + 1;
       seq += 1;
     }
-    if (p.payload.empty()) {
-      return;
+    if ((flags & kTcpRst) != 0) {
+      // The connection is gone at once (bytes still missing before it are reported by finish()).
+      if (!s.ended) {
+        s.ended = true;
+        if (s.end_packet == 0) {
+          s.end_what = "RST";
+          s.end_packet = number;
+        }
+        emit(number, device, dir, time, {}, LinkEnd::kReset);
+      }
+      return {};
     }
-    if (!s.started) {
+    if (!s.started && (!p.payload.empty() || (flags & kTcpFin) != 0)) {
       // The capture began mid-connection: the stream starts at the first byte seen.
       s.started = true;
       s.base = seq;
+    }
+    if ((flags & kTcpFin) != 0 && !s.fin_at) {
+      const auto fin_delta = static_cast<std::int32_t>(seq + static_cast<std::uint32_t>(p.payload.size()) -
+                                                       (s.base + static_cast<std::uint32_t>(s.next)));
+      s.fin_at = static_cast<std::uint64_t>(std::max<std::int64_t>(0, static_cast<std::int64_t>(s.next) + fin_delta));
+      s.fin_packet = number;
+      if (s.end_packet == 0) {
+        s.end_what = "FIN";
+        s.end_packet = number;
+      }
+    }
+    if (p.payload.empty()) {
+      deliver_fin(s, device, dir, time);
+      return {};
     }
     // Offsets relative to what is expected next, within ±2 GiB as TCP's own window rules allow.
     const auto delta = static_cast<std::int32_t>(seq - (s.base + static_cast<std::uint32_t>(s.next)));
@@ -159,14 +197,21 @@ class Assembler {
     const std::int64_t end = start + static_cast<std::int64_t>(p.payload.size());
     const auto next = static_cast<std::int64_t>(s.next);
     if (end <= next) {
-      return;  // a retransmission of bytes already delivered
+      deliver_fin(s, device, dir, time);
+      return {};  // a retransmission of bytes already delivered
+    }
+    if (s.ended || (s.fin_at && end > static_cast<std::int64_t>(*s.fin_at))) {
+      // A connection carries nothing after its end; a new one starts with a SYN.
+      return error_at(number, std::string("TCP stream of ") + to_string(device) + " (" + to_string(dir) +
+                                  "): bytes after the end of its connection (the " + s.end_what + " of packet " +
+                                  std::to_string(s.end_packet) + ")");
     }
     if (start > next) {
       auto& slot = s.pending[static_cast<std::uint64_t>(start)];
       if (slot.bytes.size() < p.payload.size()) {
         slot = Pending{number, {p.payload.begin(), p.payload.end()}};
       }
-      return;
+      return {};
     }
     emit(number, device, dir, time, p.payload.subspan(static_cast<std::size_t>(next - start)));
     s.next = static_cast<std::uint64_t>(end);
@@ -178,6 +223,8 @@ class Assembler {
         s.next = pend;
       }
     }
+    deliver_fin(s, device, dir, time);
+    return {};
   }
 
   const ReadOptions& options_;

@@ -1,6 +1,7 @@
 #include "drivers/transport/replay_session.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -98,12 +99,17 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
   struct Lane {
     bool configured = false;
     bool datagram = false;
+    bool serial = false;
     std::vector<std::size_t> to;  // entry indices, palpad → device
     std::size_t to_pos = 0;
     std::size_t to_off = 0;
     std::vector<std::size_t> from;  // entry indices, device → palpad
     std::size_t from_pos = 0;
     std::uint64_t writes = 0;
+    std::uint64_t after_capture_writes = 0;  // writes after the device's whole exchange (not compared)
+    // The recorded end of the link was delivered: reads fail with it until the session connects
+    // again (which the replay allows only when the capture holds more of this device).
+    error_code ended;
     bool reading = false;
     std::span<std::uint8_t> buffer;
     IoHandler handler;
@@ -198,6 +204,10 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
       asio::post(io_, [h = std::move(handler)] { h(asio::error::in_progress, 0); });
       return;
     }
+    if (l.ended) {
+      asio::post(io_, [h = std::move(handler), ec = l.ended] { h(ec, 0); });
+      return;
+    }
     l.reading = true;
     l.buffer = buffer;
     l.handler = std::move(handler);
@@ -205,6 +215,20 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
   }
 
   void end_of_recording() { recording_ended_ = true; }
+
+  // A session (re)connecting its stream. After the recorded end of the link a connection is
+  // refused unless the capture holds more of this device (a reconnection that was recorded).
+  error_code connect(capture::Device d) {
+    Lane& l = lane(d);
+    if (l.ended) {
+      skip_empty(l);
+      if (l.from_pos == l.from.size() && l.to_pos == l.to.size()) {
+        return asio::error::connection_refused;
+      }
+      l.ended = {};
+    }
+    return {};
+  }
 
   void cancel_read(capture::Device d) {
     Lane& l = lane(d);
@@ -237,6 +261,14 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
 
  private:
   bool write_stream(capture::Device d, Lane& l, std::span<const std::uint8_t> bytes) {
+    skip_empty(l);
+    if (l.to_pos == l.to.size() && l.from_pos == l.from.size() && !bytes.empty()) {
+      // The device's whole recorded exchange is replayed and a new message starts: it went out after
+      // the capture closed. (The sessions' timers run on real time: a fingertip's next request may
+      // come before the replay has delivered the last records of the other devices.) Not compared.
+      ++l.after_capture_writes;
+      return true;
+    }
     for (std::size_t i = 0; i < bytes.size(); ++i) {
       skip_empty(l);
       if (l.to_pos == l.to.size()) {
@@ -434,6 +466,21 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
 
   void deliver_bytes(Lane& l, std::size_t i) {
     Entry& e = entries_[i];
+    if (e.rec.end != capture::LinkEnd::kNone) {
+      // The link ended here: the pending read fails as the session's read failed when recorded.
+      complete(e);
+      ++l.from_pos;
+      if (e.rec.end == capture::LinkEnd::kClosed) {
+        l.ended = asio::error::eof;
+      } else if (l.serial) {
+        l.ended = error_code(EIO, asio::error::get_system_category());
+      } else {
+        l.ended = asio::error::connection_reset;
+      }
+      l.reading = false;
+      asio::post(io_, [h = std::move(l.handler), ec = l.ended] { h(ec, 0); });
+      return;
+    }
     const std::size_t left = e.rec.bytes.size() - e.consumed;
     const std::size_t n = std::min(left, l.buffer.size());
     if (n > 0) {
@@ -514,8 +561,13 @@ void ReplayStream::do_connect(ConnectHandler handler) {
     return;
   }
   e->cancel_read(device_);
-  open_ = true;
   e->start();
+  if (const error_code refused = e->connect(device_)) {
+    open_ = false;
+    asio::post(io_, [h = std::move(handler), refused] { h(refused); });
+    return;
+  }
+  open_ = true;
   asio::post(io_, [h = std::move(handler)] { h(error_code{}); });
 }
 
@@ -636,6 +688,7 @@ Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, captu
     }
     lane.configured = true;
     lane.datagram = link.link == capture::Link::kUdp;
+    lane.serial = link.link == capture::Link::kSerial;
     if (link.device == capture::Device::kFri) {
       if (link.link != capture::Link::kUdp) {
         return bad("replay: FRI runs over UDP (protocols.md §3.1)");

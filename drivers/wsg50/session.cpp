@@ -165,6 +165,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     }
     auto t = transport_override ? transport_override : make_transport(io, config.transport);
     t->set_tap(tap);
+    t->set_end_tap(end_tap);
     link = std::make_shared<Link>();
     link->transport = t;
     link->keep_alive = link;
@@ -592,6 +593,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   StateHandler state_handler;
   TactileHandler tactile_handler;
   transport::Tap tap;
+  transport::EndTap end_tap;
   bool started = false;
   bool shutting_down = false;
   bool shutdown_finished = false;
@@ -650,6 +652,13 @@ void Session::set_tap(transport::Tap tap) {
   impl_->tap = tap;
   if (impl_->link) {
     impl_->link->transport->set_tap(std::move(tap));
+  }
+}
+
+void Session::set_end_tap(transport::EndTap tap) {
+  impl_->end_tap = tap;
+  if (impl_->link) {
+    impl_->link->transport->set_end_tap(std::move(tap));
   }
 }
 

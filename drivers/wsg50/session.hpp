@@ -133,6 +133,8 @@ class Session {
   void on_tactile(TactileHandler handler);
   // Taps every byte of the link (recorders); kept across reconnects.
   void set_tap(transport::Tap tap);
+  // Tells where each connection's link ended under the session (EOF, reset: recorders).
+  void set_end_tap(transport::EndTap tap);
 
   // Motion commands complete with the final status (after E_CMD_PENDING).
   void homing(Done done);

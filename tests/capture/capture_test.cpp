@@ -330,6 +330,75 @@ TEST_F(CaptureTest, ABadSerialHeaderIsAnError) {
   EXPECT_EQ(back.error().message, "packet 1: malformed packet: serial record device 9 unknown");
 }
 
+TEST_F(CaptureTest, ASerialCloseRecordWithBytesOrAnUnknownEndIsAnError) {
+  Bytes b;
+  pcapng::append_header(b);
+  pcapng::append_packet_block(b, pcapng::kSerialInterface, 1000, Bytes{1, 2, 1, 1});     // a close: fine
+  pcapng::append_packet_block(b, pcapng::kSerialInterface, 2000, Bytes{1, 2, 1, 2, 'x'});  // a close with bytes
+  write_file(b);
+  auto back = read_capture(file_, ReadOptions{});
+  ASSERT_FALSE(back.ok());
+  EXPECT_EQ(back.error().message, "packet 2: malformed packet: a serial close record with 1 bytes (it carries none)");
+  b.clear();
+  pcapng::append_header(b);
+  pcapng::append_packet_block(b, pcapng::kSerialInterface, 1000, Bytes{1, 2, 1, 3});
+  write_file(b);
+  back = read_capture(file_, ReadOptions{});
+  ASSERT_FALSE(back.ok());
+  EXPECT_EQ(back.error().message,
+            "packet 1: malformed packet: serial record byte 3 is 3, expected 0 (bytes), 1 or 2 (the link ended)");
+}
+
+// The end of a link (docs/capture.md): the WSG 50 closed by the device (FIN), reconnected, then
+// reset (RST); fingertip 1's tty broken (a close record); fingertip 2's bridge closed (FIN).
+std::vector<Record> links_ending() {
+  std::vector<Record> r;
+  r.push_back({Device::kWsg50, Direction::kToDevice, at_ns(1000), pattern(8, 1)});
+  r.push_back({Device::kWsg50, Direction::kFromDevice, at_ns(2000), pattern(17, 2)});
+  r.push_back({Device::kFinger1, Direction::kToDevice, at_ns(2500), Bytes{'a'}});
+  r.push_back({Device::kFinger1, Direction::kFromDevice, at_ns(2600), pattern(50, 3)});
+  r.push_back({Device::kWsg50, Direction::kFromDevice, at_ns(3000), {}, LinkEnd::kClosed});
+  r.push_back({Device::kFinger2, Direction::kToDevice, at_ns(3500), Bytes{'a'}});
+  r.push_back({Device::kFinger2, Direction::kFromDevice, at_ns(3600), pattern(20, 4)});
+  r.push_back({Device::kFinger1, Direction::kFromDevice, at_ns(3700), {}, LinkEnd::kReset});
+  r.push_back({Device::kWsg50, Direction::kToDevice, at_ns(4000), pattern(8, 5)});  // a new connection
+  r.push_back({Device::kWsg50, Direction::kFromDevice, at_ns(5000), pattern(17, 6)});
+  r.push_back({Device::kFinger2, Direction::kFromDevice, at_ns(5500), {}, LinkEnd::kClosed});
+  r.push_back({Device::kWsg50, Direction::kFromDevice, at_ns(6000), {}, LinkEnd::kReset});
+  return r;
+}
+
+TEST_F(CaptureTest, TheEndOfALinkIsWrittenAsFinRstOrACloseRecordAndReadBack) {
+  const std::vector<Record> records = links_ending();
+  {
+    auto rec = Recorder::open(options());
+    ASSERT_TRUE(rec.ok()) << rec.error().message;
+    for (const Record& r : records) {
+      ASSERT_TRUE(r.end == LinkEnd::kNone ? (*rec)->record(r.device, r.direction, r.time, r.bytes)
+                                          : (*rec)->record_end(r.device, r.direction, r.time, r.end));
+    }
+    // FRI is UDP: no end to write.
+    EXPECT_FALSE((*rec)->record_end(Device::kFri, Direction::kFromDevice, at_ns(7000), LinkEnd::kClosed));
+    ASSERT_TRUE((*rec)->close().ok());
+    EXPECT_EQ((*rec)->stats().records, records.size());
+    EXPECT_EQ((*rec)->stats().dropped_queue_full, 0U);
+  }
+  auto back = read_capture(file_, ReadOptions{cell_links()});
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  // A device's FIN is followed by palpad's (its session closes at once): read as palpad's end.
+  std::vector<Record> expected;
+  for (const Record& r : records) {
+    expected.push_back(r);
+    if (r.end == LinkEnd::kClosed && r.device != Device::kFinger1) {
+      expected.push_back({r.device, Direction::kToDevice, r.time, {}, LinkEnd::kClosed});
+    }
+  }
+  ASSERT_EQ(back->size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ((*back)[i], expected[i]) << "record " << i;
+  }
+}
+
 // A capture as tcpdump takes it on the cell's network: classic pcap written by libpcap, other
 // traffic around palpa's, TCP segments retransmitted, overlapping and out of order.
 class TcpdumpCapture {
@@ -430,6 +499,23 @@ TEST_F(CaptureTest, BytesMissingFromATcpStreamAreAnErrorNamingThePacketAfterTheG
             "packet 2: TCP stream of wsg50 (to device): 10 bytes before this segment were never captured");
 }
 
+TEST_F(CaptureTest, BytesAfterTheFinOfTheirConnectionAreAnError) {
+  const fs::path path = dir_ / "after_fin.pcap";
+  const Endpoint host = ep("10.0.0.1", 40000), gripper = ep("10.0.0.2", 1000);
+  {
+    TcpdumpCapture cap(path);
+    cap.tcp(1, gripper, host, 100, kTcpSyn | kTcpAck, {});
+    cap.tcp(2, gripper, host, 101, kTcpAck | kTcpFin, pattern(10, 1));  // the last bytes, then FIN
+    cap.tcp(3, gripper, host, 101, kTcpAck, pattern(10, 1));            // a retransmission: fine
+    cap.tcp(4, gripper, host, 112, kTcpAck, pattern(5, 2));             // past the FIN
+  }
+  auto back = read_capture(path, ReadOptions{{{Device::kWsg50, Link::kTcp, host, gripper}}});
+  ASSERT_FALSE(back.ok());
+  EXPECT_EQ(back.error().packet, 4U);
+  EXPECT_EQ(back.error().message,
+            "packet 4: TCP stream of wsg50 (from device): bytes after the end of its connection (the FIN of packet 2)");
+}
+
 TEST_F(CaptureTest, ATruncatedTcpdumpCaptureIsAnErrorNamingThePacket) {
   const fs::path path = dir_ / "cut.pcap";
   const Endpoint a = ep("10.0.0.1", 30200), b = ep("10.0.0.2", 30200);
@@ -510,6 +596,43 @@ TEST_F(CaptureTest, TsharkDissectsFriAsUdpOnItsPortAndTheWsgStreamAsTcpOnItsPort
       " -o 'uat:user_dlts:\"User 0 (DLT=147)\",\"data\",\"4\",\"\",\"0\",\"\"'"
       " -Y frame.interface_id==1 -T fields -e data.len 2>/dev/null");
   EXPECT_EQ(count_lines(serial, "4,1") + count_lines(serial, "4,50"), finger1) << serial.substr(0, 500);
+}
+
+TEST_F(CaptureTest, TsharkSeesTheEndsOfTheConnectionsWithoutAnalysisFlags) {
+  const char* tshark = "/usr/bin/tshark";
+  if (!fs::exists(tshark)) {
+    GTEST_SKIP() << "tshark is not installed: skipped";
+  }
+  {
+    auto rec = Recorder::open(options());
+    ASSERT_TRUE(rec.ok()) << rec.error().message;
+    for (const Record& r : links_ending()) {
+      ASSERT_TRUE(r.end == LinkEnd::kNone ? (*rec)->record(r.device, r.direction, r.time, r.bytes)
+                                          : (*rec)->record_end(r.device, r.direction, r.time, r.end));
+    }
+    ASSERT_TRUE((*rec)->close().ok());
+  }
+  const std::string base = std::string(tshark) + " -r " + file_.string();
+  // Two WSG 50 connections and one to fingertip 2's bridge, each opened by a SYN.
+  EXPECT_EQ(count_lines(run(base + " -Y 'tcp.flags.syn==1 && tcp.flags.ack==0' -T fields -e tcp.dstport 2>/dev/null"),
+                        "1000"), 2U);
+  // The WSG 50's first connection and fingertip 2's: the device's FIN, palpad's, the last ACK.
+  const std::string fins = run(base + " -Y tcp.flags.fin==1 -T fields -e tcp.srcport -e tcp.dstport 2>/dev/null");
+  EXPECT_EQ(count_lines(fins, "1000\t41000"), 1U) << fins;
+  EXPECT_EQ(count_lines(fins, "41000\t1000"), 1U) << fins;
+  EXPECT_EQ(count_lines(fins, "5000\t41001"), 1U) << fins;
+  EXPECT_EQ(count_lines(fins, "41001\t5000"), 1U) << fins;
+  const std::string resets = run(base + " -Y tcp.flags.reset==1 -T fields -e tcp.srcport 2>/dev/null");
+  EXPECT_EQ(resets, "1000\n");
+  // Sequence numbers right across the ends and the reconnection: nothing flagged but the note that
+  // the second connection has the first one's ports (the configured endpoints).
+  EXPECT_EQ(run(base + " -Y 'tcp.analysis.flags && !tcp.analysis.reused_ports' 2>/dev/null"), "");
+  EXPECT_EQ(run(base + " -Y tcp.analysis.reused_ports -T fields -e frame.number 2>/dev/null"), "17\n");
+  // Fingertip 1's close record: the header only, byte 3 = 2 (broken).
+  const std::string serial = run(base +
+      " -o 'uat:user_dlts:\"User 0 (DLT=147)\",\"data\",\"4\",\"\",\"0\",\"\"'"
+      " -Y 'frame.interface_id==1 && frame.len==4' -T fields -e data.data 2>/dev/null");
+  EXPECT_EQ(serial, "01020102\n") << serial;
 }
 
 TEST(CapturePacket, FramesCarryCorrectChecksumsAndParseBack) {

@@ -18,3 +18,9 @@ palpa_add_gtest(NAME daemon_recognition_test SOURCES recognition_test.cpp proces
 if(PALPA_BUILD_TESTS)
   add_dependencies(daemon_recognition_test palpad palpactl)
 endif()
+# palpactl ack-fault: the WSG 50 emulator in FAST STOP, in the test's process, and palpad against it.
+palpa_add_gtest(NAME daemon_gripper_ack_test SOURCES gripper_ack_test.cpp process.cpp
+  LIBS palpa_daemon palpa_sim_wsg50 nlohmann_json::nlohmann_json)
+if(TARGET daemon_gripper_ack_test)
+  add_dependencies(daemon_gripper_ack_test palpad palpactl)
+endif()

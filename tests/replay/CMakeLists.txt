@@ -2,6 +2,7 @@
 # emulators, replayed through the same sessions over drivers/transport's replay endpoints.
 palpa_add_gtest(NAME replay_test
   SOURCES replay_test.cpp ${PROJECT_SOURCE_DIR}/daemon/capture/recorder.cpp
+          ${PROJECT_SOURCE_DIR}/daemon/capture/link_end.cpp
   LIBS palpa_sim_wsg50 palpa_sim_tactile palpa_fri Threads::Threads
   TIMEOUT 120)
 

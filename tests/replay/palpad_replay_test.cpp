@@ -104,6 +104,14 @@ void expect_same_outcome(const json& recorded, const json& replayed) {
 
 json recorded_result(const std::string& name) { return json::parse(slurp(kCaptures / (name + ".json"))); }
 
+// The first `port:` after the line `start` in a capture's configuration.
+int yaml_port_of(const std::string& name, const std::string& start) {
+  const std::string text = slurp(kCaptures / (name + ".yaml"));
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(text, m, std::regex("\\n" + start + "\\n(?:  .*\\n)*?  port: ([0-9]+)"))) << start;
+  return m.empty() ? 0 : std::stoi(m[1].str());
+}
+
 // pcapng blocks of a capture (palpa writes little-endian): offset and type of each.
 struct Block {
   std::size_t offset;
@@ -139,26 +147,118 @@ std::vector<Block> packets(const std::vector<std::uint8_t>& b) {
   return out;
 }
 
-TEST(PalpadReplay, FullRunReproducesTheEstimates) {
+// Replays capture `name` with its configuration: exit 0 and the stored outcome. Returns the stored
+// result for the caller's checks of what the capture is.
+json expect_reproduced(const std::string& name) {
   TempDir dir;
-  const Outcome o = replay(config_copy("full", dir), kCaptures / "full.pcapng", dir);
-  ASSERT_EQ(o.exit_code, 0) << o.err;
-  const json result = json::parse(o.out);
-  const json recorded = recorded_result("full");
-  ASSERT_EQ(recorded.at("status"), "finished");
-  ASSERT_TRUE(recorded.at("stiffness").is_object());
-  expect_same_outcome(recorded, result);
+  const Outcome o = replay(config_copy(name, dir), kCaptures / (name + ".pcapng"), dir);
+  const json recorded = recorded_result(name);
+  EXPECT_EQ(o.exit_code, 0) << o.err;
+  if (o.exit_code == 0) {
+    expect_same_outcome(recorded, json::parse(o.out));
+  }
+  return recorded;
+}
+
+TEST(PalpadReplay, FullRunReproducesTheEstimates) {
+  const json recorded = expect_reproduced("full");
+  EXPECT_EQ(recorded.at("status"), "finished");
+  EXPECT_TRUE(recorded.at("stiffness").is_object());
 }
 
 TEST(PalpadReplay, FriQualityDropReproducesTheAbortAndItsReason) {
+  const json recorded = expect_reproduced("quality_drop");
+  EXPECT_EQ(recorded.at("status"), "aborted");
+  EXPECT_NE(recorded.at("reason").get<std::string>().find("FRI commanding lost"), std::string::npos);
+}
+
+// Fingertip 1's cable cut during the squeeze (tools/make_test_captures unplugged): the capture ends
+// its TCP stream with the device's FIN where palpad's session read the end of file, and the replay
+// delivers it there: the same abort, for the same reason.
+TEST(PalpadReplay, UnpluggedFingerReproducesTheAbortAndItsReason) {
+  const json recorded = expect_reproduced("unplugged");
+  EXPECT_EQ(recorded.at("status"), "aborted");
+  EXPECT_EQ(recorded.at("reason"), "finger 1: no data or faulted");
+}
+
+// The TCP segments of a palpad capture (Ethernet, IPv4 without options): where their flags are.
+struct Segment {
+  std::size_t flags_at;  // offset of the TCP flags byte in the file
+  std::uint16_t src_port;
+  std::uint16_t dst_port;
+  std::size_t payload;
+};
+std::vector<Segment> tcp_segments(const std::vector<std::uint8_t>& b) {
+  std::vector<Segment> out;
+  for (const Block& k : packets(b)) {
+    const std::size_t frame = k.offset + 28;
+    const std::size_t caplen = get32(b, k.offset + 20);
+    if (get32(b, k.offset + 8) != 0 || caplen < 54 || b[frame + 14 + 9] != 6) {
+      continue;  // not on the network interface, or not TCP
+    }
+    const std::size_t tcp = frame + 34;
+    const auto port = [&](std::size_t at) { return static_cast<std::uint16_t>((b[at] << 8) | b[at + 1]); };
+    out.push_back({tcp + 13, port(tcp), port(tcp + 2), caplen - 54});
+  }
+  return out;
+}
+std::uint16_t finger1_port() { return static_cast<std::uint16_t>(yaml_port_of("unplugged", "- name: finger1")); }
+
+// Without the device's FIN (its flags edited to a plain ACK) the replayed finger never sees its
+// link end: the replay does not reproduce the abort (it departs from the capture, or the run ends
+// otherwise: the FRI stream is missed while the replay waits for the finger).
+TEST(PalpadReplay, WithoutTheFinTheUnpluggedRunIsNotReproduced) {
   TempDir dir;
-  const Outcome o = replay(config_copy("quality_drop", dir), kCaptures / "quality_drop.pcapng", dir);
-  ASSERT_EQ(o.exit_code, 0) << o.err;
-  const json result = json::parse(o.out);
-  const json recorded = recorded_result("quality_drop");
-  ASSERT_EQ(recorded.at("status"), "aborted");
-  ASSERT_NE(recorded.at("reason").get<std::string>().find("FRI commanding lost"), std::string::npos);
-  expect_same_outcome(recorded, result);
+  std::vector<std::uint8_t> b = bytes_of(kCaptures / "unplugged.pcapng");
+  std::size_t fins = 0;
+  for (const Segment& s : tcp_segments(b)) {
+    if (s.src_port == finger1_port() && (b[s.flags_at] & 0x01) != 0) {
+      b[s.flags_at] = 0x10;
+      ++fins;
+    }
+  }
+  ASSERT_EQ(fins, 1U);
+  const fs::path edited = dir.path() / "no_fin.pcapng";
+  write_bytes(edited, b);
+  const Outcome o = replay(config_copy("unplugged", dir), edited, dir);
+  const json recorded = recorded_result("unplugged");
+  if (o.exit_code == 0) {
+    EXPECT_NE(json::parse(o.out).at("reason"), recorded.at("reason")) << o.out;
+  } else {
+    EXPECT_EQ(o.exit_code, 1) << o.err;
+    EXPECT_NE(o.err.find("palpad: replay "), std::string::npos) << o.err;
+  }
+}
+
+// A FIN in a wrong place — on an earlier segment of the finger's stream, with bytes after it on the
+// same connection — is a clear error naming the packet.
+TEST(PalpadReplay, AFinBeforeTheEndOfTheStreamIsAClearError) {
+  TempDir dir;
+  std::vector<std::uint8_t> b = bytes_of(kCaptures / "unplugged.pcapng");
+  const std::vector<Segment> segments = tcp_segments(b);
+  std::size_t data = 0;
+  std::size_t edited_packet = 0;
+  std::size_t number = 0;
+  for (const Block& k : packets(b)) {
+    ++number;
+    for (const Segment& s : segments) {
+      if (s.flags_at == k.offset + 28 + 34 + 13 && s.src_port == finger1_port() && s.payload == 50 && ++data == 100) {
+        b[s.flags_at] |= 0x01;  // FIN: the device's last bytes, it says
+        edited_packet = number;
+      }
+    }
+  }
+  ASSERT_NE(edited_packet, 0U);
+  const fs::path edited = dir.path() / "early_fin.pcapng";
+  write_bytes(edited, b);
+  const Outcome o = replay(config_copy("unplugged", dir), edited, dir);
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.err.find("capture " + edited.string() + ": packet "), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("TCP stream of finger1 (from device): bytes after the end of its connection (the FIN of packet " +
+                       std::to_string(edited_packet) + ")"),
+            std::string::npos)
+      << o.err;
+  EXPECT_TRUE(o.out.empty());
 }
 
 // Another explorer setting makes palpad command the gripper differently from the recording: the

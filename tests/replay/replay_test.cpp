@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/capture/link_end.hpp"
 #include "daemon/capture/recorder.hpp"
 #include "drivers/fri/client_session.hpp"
 #include "drivers/fri/codec.hpp"
@@ -189,6 +190,56 @@ TEST(ReplayStream, MoreBytesThanRecordedIsADivergence) {
             "(the daemon sent 2 bytes more than the capture holds)");
 }
 
+// A device's next request after its whole recorded exchange (a fingertip's pace, on real time, may
+// come before the replay delivered the other devices' last records) went out after the capture
+// closed: not compared. One while the device's answer is still to come is more than the capture holds.
+TEST(ReplayStream, ANewMessageAfterTheDevicesWholeExchangeIsNotCompared) {
+  const auto open = [](asio::io_context& on) {
+    return open_replay(on,
+                       records({{cap::Device::kFinger1, cap::Direction::kToDevice, at_us(1), {'a'}},
+                                {cap::Device::kFinger1, cap::Direction::kFromDevice, at_us(2), {'x'}},
+                                {cap::Device::kFri, cap::Direction::kFromDevice, at_us(3), {9}}}),
+                       {.links = {{cap::Device::kFinger1, cap::Link::kSerial, {}, {}}, kFriUdp}});
+  };
+  asio::io_context io;
+  auto set = open(io);
+  ASSERT_TRUE(set.ok());
+  auto t = set->stream(cap::Device::kFinger1);
+  t->async_connect([](error_code) {});
+  const Bytes a{'a'};
+  Io w;
+  t->async_write(a, [&](error_code ec, std::size_t n) { w = {ec, n, true}; });
+  // Before its answer: more than the capture holds.
+  Io early;
+  t->async_write(a, [&](error_code ec, std::size_t n) { early = {ec, n, true}; });
+  ASSERT_TRUE(run_until(io, [&] { return w.done && early.done; }));
+  EXPECT_FALSE(w.ec);
+  EXPECT_TRUE(early.ec);
+  ASSERT_TRUE(set->first_divergence().has_value());
+  EXPECT_EQ(set->first_divergence()->describe(),
+            "finger1 to device: the capture has nothing more for this device: expected nothing, got 61 "
+            "(the daemon sent 1 bytes more than the capture holds)");
+
+  asio::io_context io2;
+  auto again = open(io2);
+  ASSERT_TRUE(again.ok());
+  auto t2 = again->stream(cap::Device::kFinger1);
+  t2->async_connect([](error_code) {});
+  w = {};
+  t2->async_write(a, [&](error_code ec, std::size_t n) { w = {ec, n, true}; });
+  std::array<std::uint8_t, 4> buf{};
+  Io r;
+  t2->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
+  ASSERT_TRUE(run_until(io2, [&] { return w.done && r.done; }));
+  // The next request, before the FRI record recorded after the answer was replayed.
+  Io next;
+  t2->async_write(a, [&](error_code ec, std::size_t n) { next = {ec, n, true}; });
+  ASSERT_TRUE(run_until(io2, [&] { return next.done; }));
+  EXPECT_FALSE(next.ec);
+  EXPECT_FALSE(again->first_divergence().has_value()) << again->first_divergence()->describe();
+  EXPECT_FALSE(again->finished());  // the FRI record is still to come
+}
+
 TEST(ReplayStream, GlobalOrderHoldsADeviceUntilTheOtherDevicesCaughtUp) {
   asio::io_context io;
   // FRI answered before the gripper's reply was recorded: the reply waits for that answer.
@@ -284,6 +335,90 @@ TEST(ReplayStream, BadOptionsAreErrors) {
   EXPECT_EQ(missing.error().describe(), "capture /nonexistent/run.pcapng: No such file or directory");
 }
 
+// The recorded end of the link ends the replayed stream at that point: the pending read fails as the
+// session's read failed (end of file, connection reset), later reads too, and a reconnection is
+// refused when the capture holds nothing more of the device, as the unplugged device refused it.
+TEST(ReplayStream, TheRecordedEndOfTheLinkEndsTheStreamAndAReconnectIsRefused) {
+  for (const cap::LinkEnd end : {cap::LinkEnd::kClosed, cap::LinkEnd::kReset}) {
+    asio::io_context io;
+    auto set = open_replay(io,
+                           records({{cap::Device::kWsg50, cap::Direction::kToDevice, at_us(1), {'A'}},
+                                    {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(2), {'x'}},
+                                    {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(3), {}, end},
+                                    {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(3), {}, cap::LinkEnd::kClosed}}),
+                           {.links = {kWsgTcp}});
+    ASSERT_TRUE(set.ok());
+    auto t = set->stream(cap::Device::kWsg50);
+    Io c;
+    t->async_connect([&](error_code ec) { c = {ec, 0, true}; });
+    ASSERT_TRUE(run_until(io, [&] { return c.done; }));
+    ASSERT_FALSE(c.ec);
+    const Bytes a{'A'};
+    t->async_write(a, [](error_code, std::size_t) {});
+    std::array<std::uint8_t, 8> buf{};
+    Io r;
+    t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
+    ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+    EXPECT_FALSE(r.ec);
+    EXPECT_EQ(r.n, 1U);
+    const error_code want = end == cap::LinkEnd::kClosed ? error_code(asio::error::eof)
+                                                         : error_code(asio::error::connection_reset);
+    for (int i = 0; i < 2; ++i) {  // the read that sees the end, and one after it
+      r = {};
+      t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
+      ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+      EXPECT_EQ(r.ec, want) << r.ec.message();
+      EXPECT_EQ(r.n, 0U);
+    }
+    EXPECT_TRUE(set->finished());
+    EXPECT_FALSE(set->first_divergence().has_value());
+    t->close();
+    c = {};
+    t->async_connect([&](error_code ec) { c = {ec, 0, true}; });
+    ASSERT_TRUE(run_until(io, [&] { return c.done; }));
+    EXPECT_EQ(c.ec, asio::error::connection_refused);
+    EXPECT_FALSE(t->is_open());
+  }
+}
+
+// A reconnection the capture holds (a new TCP connection after the end) is replayed.
+TEST(ReplayStream, AReconnectionTheCaptureHoldsIsReplayed) {
+  asio::io_context io;
+  auto set = open_replay(io,
+                         records({{cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(1), {'x'}},
+                                  {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(2), {}, cap::LinkEnd::kClosed},
+                                  {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(2), {}, cap::LinkEnd::kClosed},
+                                  {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(3), {'B'}},
+                                  {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(4), {'y'}}}),
+                         {.links = {kWsgTcp}});
+  ASSERT_TRUE(set.ok());
+  auto t = set->stream(cap::Device::kWsg50);
+  t->async_connect([](error_code) {});
+  std::array<std::uint8_t, 8> buf{};
+  Io r;
+  t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
+  ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+  EXPECT_EQ(r.n, 1U);
+  r = {};
+  t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
+  ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+  EXPECT_EQ(r.ec, asio::error::eof);
+  Io c;
+  t->async_connect([&](error_code ec) { c = {ec, 0, true}; });
+  ASSERT_TRUE(run_until(io, [&] { return c.done; }));
+  ASSERT_FALSE(c.ec) << c.ec.message();
+  const Bytes b{'B'};
+  Io w;
+  t->async_write(b, [&](error_code ec, std::size_t n) { w = {ec, n, true}; });
+  r = {};
+  t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
+  ASSERT_TRUE(run_until(io, [&] { return r.done && w.done; }));
+  EXPECT_FALSE(w.ec);
+  EXPECT_FALSE(r.ec);
+  EXPECT_EQ(buf[0], 'y');
+  EXPECT_TRUE(set->finished());
+}
+
 // ---------------------------------------------------------------------------------------------
 // The WSG 50 session against the emulator, recorded, then replayed.
 
@@ -369,6 +504,28 @@ TEST(ReplayWsg50, HomingAndMoveReplayIdentically) {
   EXPECT_EQ(replayed.widths, recorded.widths);
   EXPECT_EQ(s.state().width.value, recorded.widths.back());
   set->close();
+}
+
+// The gripper gone (the emulator stopped: its connection closed): the session's end tap reports it
+// once, for the recorder; the session's own close of its link afterwards is not an end.
+TEST(ReplayWsg50, TheEndTapReportsTheDeviceEndingTheLinkOnce) {
+  asio::io_context io;
+  sim::Wsg50Emulator emulator(io, {}, std::make_unique<sim::KinematicFingerModel>());
+  ASSERT_TRUE(emulator.start().ok());
+  wsg::Session s(io, wsg_config(emulator.tcp_port()));
+  std::vector<error_code> ends;
+  s.set_end_tap([&](const error_code& ec, Clock::time_point) { ends.push_back(ec); });
+  s.start();
+  ASSERT_TRUE(run_until(io, [&] { return s.state().width.sequence > 0; }));
+  EXPECT_TRUE(ends.empty());
+  emulator.stop();
+  ASSERT_TRUE(run_until(io, [&] { return s.connection_state() != wsg::ConnectionState::kConnected; }));
+  (void)run_until(io, [] { return false; }, 50ms);
+  ASSERT_EQ(ends.size(), 1U);
+  EXPECT_NE(cap::link_end_of(ends[0]), cap::LinkEnd::kNone) << ends[0].message();
+  s.shutdown();
+  (void)run_until(io, [] { return false; }, 50ms);
+  EXPECT_EQ(ends.size(), 1U);
 }
 
 TEST(ReplayWsg50, ADifferentMoveIsReportedAtItsFirstByte) {
@@ -499,13 +656,10 @@ std::shared_ptr<tt::TactileFinger> sim1_finger(asio::io_context& io) {
 
 const std::vector<cap::DeviceLink> kFingerLinks{{cap::Device::kFinger1, cap::Link::kSerial, {}, {}}};
 
-std::vector<tt::Wrench> record_finger(const fs::path& file, std::size_t wrenches) {
-  std::vector<tt::Wrench> seen;
-  asio::io_context io;
-  auto clock = std::make_shared<st::RealTimeClock>();
+// The emulated fingertip 1 on TCP, with a wrench that changes with time, so that each frame differs.
+std::shared_ptr<st::FingerEmulator> finger_emulator(asio::io_context& io) {
   auto model = st::FingerModel::from_file(finger_file("sim1/K_sim1.txt"), st::SensorEffects::none(), 7);
   EXPECT_TRUE(model.ok());
-  // A wrench that changes with time, so that each frame differs.
   auto source = std::make_shared<st::FunctionWrenchSource>([](double t) {
     tt::Wrench w = tt::Wrench::Zero();
     w(2) = -2.0 - std::sin(20.0 * t);
@@ -514,15 +668,23 @@ std::vector<tt::Wrench> record_finger(const fs::path& file, std::size_t wrenches
   st::EmulatorOptions eo;
   eo.pty = false;
   eo.tcp = true;
-  auto emulator = st::FingerEmulator::create(io, std::move(model).value(), source, clock, eo);
+  auto emulator = st::FingerEmulator::create(io, std::move(model).value(), source,
+                                             std::make_shared<st::RealTimeClock>(), eo);
   EXPECT_TRUE(emulator.ok());
+  return emulator.ok() ? *emulator : nullptr;
+}
+
+std::vector<tt::Wrench> record_finger(const fs::path& file, std::size_t wrenches) {
+  std::vector<tt::Wrench> seen;
+  asio::io_context io;
+  auto emulator = finger_emulator(io);
   auto rec = open_recorder(file, kFingerLinks);
   auto finger = sim1_finger(io);
   finger->on_sample([&](const tt::FingerSample& s) { seen.push_back(s.wrench); });
   tt::LockstepOptions lo;
   lo.rate = 0;
   auto session = tt::LockstepSession::create(
-      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", (*emulator)->tcp_port()), lo);
+      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()), lo);
   TimeMap map;
   session->set_tap([&](tt::TapDirection d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
     rec->record(cap::Device::kFinger1,
@@ -534,7 +696,7 @@ std::vector<tt::Wrench> record_finger(const fs::path& file, std::size_t wrenches
   EXPECT_TRUE(rec->close().ok());
   std::vector<tt::Wrench> result = seen;
   session->stop();
-  (*emulator)->close();
+  emulator->close();
   io.poll();
   return result;
 }
@@ -568,6 +730,103 @@ TEST(ReplayFinger, LockstepSessionYieldsTheSameWrenches) {
     EXPECT_EQ(replayed[i], recorded[i]) << "wrench " << i;
   }
 }
+
+// The fingertip unplugged (the emulator closes its connection and refuses new ones) after some
+// frames: recorded with the cell's watch on the link (EndWatchFingerLink → Recorder::record_end) as
+// a serial close record or as TCP FIN/RST, replayed: the same wrenches, then the same fault, and
+// the reconnection refused.
+struct Unplugged {
+  std::vector<tt::Wrench> wrenches;
+  std::vector<cap::LinkEnd> ends;  // what the watch reported
+};
+
+Unplugged record_unplugged(const fs::path& file, const std::vector<cap::DeviceLink>& links, std::size_t before) {
+  Unplugged out;
+  asio::io_context io;
+  auto emulator = finger_emulator(io);
+  auto rec = open_recorder(file, links);
+  auto finger = sim1_finger(io);
+  finger->on_sample([&](const tt::FingerSample& s) {
+    out.wrenches.push_back(s.wrench);
+    if (out.wrenches.size() == before) {
+      emulator->close();  // unplugged: this connection ends, new ones are refused
+    }
+  });
+  TimeMap map;
+  auto link = std::make_unique<cap::EndWatchFingerLink>(
+      std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()),
+      [&](cap::LinkEnd end, Clock::time_point t) {
+        out.ends.push_back(end);
+        rec->record_end(cap::Device::kFinger1, cap::Direction::kFromDevice, map(t), end);
+      });
+  tt::LockstepOptions lo;
+  lo.rate = 0;
+  auto session = tt::LockstepSession::create(io, finger, std::move(link), lo);
+  session->set_tap([&](tt::TapDirection d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
+    rec->record(cap::Device::kFinger1,
+                d == tt::TapDirection::kToFinger ? cap::Direction::kToDevice : cap::Direction::kFromDevice, map(t),
+                bytes);
+  });
+  session->start();
+  EXPECT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault && !out.ends.empty(); }))
+      << session->last_error();
+  EXPECT_TRUE(rec->close().ok());
+  session->stop();
+  io.poll();
+  return out;
+}
+
+class ReplayUnpluggedFinger : public ::testing::TestWithParam<cap::Link> {};
+
+TEST_P(ReplayUnpluggedFinger, TheSameFramesThenTheSameFaultAndNoReconnection) {
+  const std::vector<cap::DeviceLink> links{
+      {cap::Device::kFinger1, GetParam(), ep("127.0.0.1", 0), ep("127.0.0.1", 5000)}};
+  TempDir dir;
+  const fs::path file = dir / "unplugged.pcapng";
+  const Unplugged recorded = record_unplugged(file, links, 30);
+  ASSERT_GE(recorded.wrenches.size(), 30U);
+  ASSERT_EQ(recorded.ends.size(), 1U);  // once per connection
+
+  auto loaded = cap::load_capture(file, {links});
+  ASSERT_TRUE(loaded.ok()) << loaded.error().describe();
+  std::size_t ends = 0;
+  for (const cap::Record& r : loaded->records) {
+    if (r.end != cap::LinkEnd::kNone && r.direction == cap::Direction::kFromDevice) {
+      ++ends;
+      EXPECT_EQ(r.end, recorded.ends[0]);
+    }
+  }
+  EXPECT_EQ(ends, 1U);
+
+  asio::io_context io;
+  auto set = open_replay(io, file, {.links = links});
+  ASSERT_TRUE(set.ok()) << set.error().describe();
+  auto finger = sim1_finger(io);
+  std::vector<tt::Wrench> replayed;
+  finger->on_sample([&](const tt::FingerSample& s) { replayed.push_back(s.wrench); });
+  tt::LockstepOptions lo;
+  lo.rate = 0;
+  lo.reconnect_interval = 20ms;
+  auto session = tt::LockstepSession::create(io, finger, set->finger_link(cap::Device::kFinger1), lo);
+  session->start();
+  // The end is the last record: the replay has finished when it is handed to the session's read.
+  ASSERT_TRUE(run_until(io, [&] {
+    return set->first_divergence() || (set->finished() && finger->state() == tt::FingerState::kFault);
+  })) << set->progress().describe() << ", finger " << tt::to_string(finger->state());
+  ASSERT_FALSE(set->first_divergence().has_value()) << set->first_divergence()->describe();
+  // The session tries again and the replay refuses, as the unplugged finger did.
+  ASSERT_TRUE(run_until(io, [&] { return session->last_error().find("refused") != std::string::npos; }))
+      << session->last_error();
+  session->stop();
+  set->close();
+  io.poll();
+  EXPECT_EQ(replayed, recorded.wrenches);
+}
+
+INSTANTIATE_TEST_SUITE_P(Links, ReplayUnpluggedFinger, ::testing::Values(cap::Link::kSerial, cap::Link::kTcp),
+                         [](const ::testing::TestParamInfo<cap::Link>& i) {
+                           return std::string(i.param == cap::Link::kSerial ? "SerialCloseRecord" : "TcpFinOrRst");
+                         });
 
 // ---------------------------------------------------------------------------------------------
 // The FRI client session answering a test controller over UDP, recorded, then replayed through the

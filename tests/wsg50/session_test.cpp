@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "drivers/wsg50/session.hpp"
+#include "tests/common/run_until.hpp"
 #include "tools/sim/wsg50/emulator.hpp"
 
 namespace palpa::wsg50 {
@@ -16,20 +17,7 @@ namespace {
 using namespace std::chrono_literals;
 using ByteVec = std::vector<std::uint8_t>;
 
-// Runs the loop until `done` holds; false if it does not within `limit` (a hang guard, not a timing check).
-bool run_until(asio::io_context& io, const std::function<bool()>& done, std::chrono::milliseconds limit = 15s) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      return false;
-    }
-    io.run_one_for(5ms);
-    if (io.stopped()) {
-      io.restart();
-    }
-  }
-  return true;
-}
+using palpa::test::run_until;
 
 void run_for(asio::io_context& io, std::chrono::milliseconds d) {
   const auto deadline = std::chrono::steady_clock::now() + d;
