@@ -160,10 +160,19 @@ json expect_reproduced(const std::string& name) {
   return recorded;
 }
 
+// All four phases: mass and COM (rotate), stiffness (squeeze), friction (slide), each reproduced
+// to the last bit.
 TEST(PalpadReplay, FullRunReproducesTheEstimates) {
   const json recorded = expect_reproduced("full");
   EXPECT_EQ(recorded.at("status"), "finished");
-  EXPECT_TRUE(recorded.at("stiffness").is_object());
+  EXPECT_EQ(recorded.at("warnings"), json::array());
+  EXPECT_TRUE(recorded.at("mass").at("value").is_number());
+  for (const json& c : recorded.at("com").at("value")) {
+    EXPECT_TRUE(c.is_number());
+  }
+  EXPECT_TRUE(recorded.at("stiffness").at("k").is_number());
+  EXPECT_TRUE(recorded.at("friction").at("mu_s").is_number());
+  EXPECT_TRUE(recorded.at("friction").at("mu_k").is_number());
 }
 
 TEST(PalpadReplay, FriQualityDropReproducesTheAbortAndItsReason) {

@@ -7,10 +7,10 @@ logging:
   level: info
 realtime:
   priority: false
-  mlockall: false
+  mlockall: true
 fri:
   local_address: 127.0.0.1
-  port: 41842
+  port: 55325
   controller_address: 127.0.0.2
   send_period_ms: 10
   framing: 1.x
@@ -20,7 +20,7 @@ fri:
 gripper:
   transport: tcp
   host: 127.0.0.1
-  port: 44591
+  port: 41255
   timeout_ms: 1000
   auto_update_period_ms: 10
   force_limit: 40
@@ -28,20 +28,20 @@ fingers:
 - name: finger1
   transport: tcp
   host: 127.0.0.1
-  port: 38595
+  port: 43305
   calibration:
     model: linear
     file: ../../../config/fingers/sim1/K_sim1.txt
 - name: finger2
   transport: tcp
   host: 127.0.0.1
-  port: 42155
+  port: 40111
   calibration:
     model: network
     file: ../../../config/fingers/sim2/NET_FILE.txt
 limits:
   max_grip_force: 15
-  joint_speed_limit: 0.5
+  joint_speed_limit: 1.7
   max_force: 30
   max_torque: 1.0
 tool:
@@ -59,22 +59,24 @@ tool:
 explorer:
   phases:
   - contact
+  - rotate
   - squeeze
+  - slide
   contact_threshold: 0.1
   rotate_grip_force: 8
   slide_grip_force: 3
   squeeze_max_force: 12
   on_abort: hold
-  com_std_bound: 0.002
+  com_std_bound: 0.05
   approach_speed: 0.01
   pad_steps: 10
   pad_step: 0.000125
-  squeeze_steps: 4
+  squeeze_steps: 3
   squeeze_step: 0.0003
-  step_hold: 0.3
-  lift_height: 0.05
+  step_hold: 0.15
+  lift_height: 0.01
   rotate_tilt_deg: 40
-  pose_hold: 1.0
+  pose_hold: 0.3
   grasp_offset:
   - 0
   - 0
@@ -82,8 +84,8 @@ explorer:
   slide_speeds:
   - 0.0025
   - 0.014
-  slide_time: 2.0
-  slide_hold: 2.0
+  slide_time: 0.4
+  slide_hold: 0.3
   max_finger_age_ms: 100
   torsion_coefficient: 0.004
   pad_k: 5.3e6
