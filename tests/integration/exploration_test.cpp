@@ -1,7 +1,8 @@
 // palpad against palpa-sim, as a person runs them: the simulator in a private runtime folder,
 // palpad with the configuration it wrote, palpactl on the socket. Whole explorations of catalog
 // objects give estimates within the issue's bounds of the simulator's truth and are kept in the
-// store with their capture; an abort in any phase, a fingertip unplugged, the gripper lost, FRI
+// store with their capture; with a recognition model in its configuration palpad recognises the
+// explored object after the run; an abort in any phase, a fingertip unplugged, the gripper lost, FRI
 // answers made late and palpad killed with SIGKILL each end the run safely with the right reason.
 //
 // The simulator and palpad (and the test's cable relays) run under SCHED_FIFO where the test may set
@@ -425,10 +426,12 @@ void check_whole_run(const SimulatedCell& cell, const Exploration& exploration, 
   }
 }
 
-TEST_P(WholeExploration, EstimatesWithinTheBoundsAndKeepsARunThatReEstimatesToItsNumbers) {
-  const std::string object = GetParam();
+// Explores `object` (labelled so) to the end, with `edit` applied to palpad's configuration, and
+// hands the run to `check`; an attempt that loses FRI commanding is made again.
+void whole_run(const std::string& object, const std::function<void(YAML::Node&)>& edit,
+               const std::function<void(const SimulatedCell&, const Exploration&, const json&)>& check) {
   with_attempts([&] {
-    SimulatedCell cell(object);
+    SimulatedCell cell(object, edit);
     EXPECT_TRUE(cell.ready()) << cell.log();
     if (!cell.ready()) {
       return true;
@@ -438,14 +441,67 @@ TEST_P(WholeExploration, EstimatesWithinTheBoundsAndKeepsARunThatReEstimatesToIt
     if (lost_commanding(result)) {
       return false;
     }
-    check_whole_run(cell, exploration, result, object);
+    check(cell, exploration, result);
     return true;
+  });
+}
+
+TEST_P(WholeExploration, EstimatesWithinTheBoundsAndKeepsARunThatReEstimatesToItsNumbers) {
+  const std::string object = GetParam();
+  whole_run(object, nullptr, [&](const SimulatedCell& cell, const Exploration& exploration, const json& result) {
+    check_whole_run(cell, exploration, result, object);
   });
 }
 
 INSTANTIATE_TEST_SUITE_P(Catalog, WholeExploration,
                          ::testing::Values("denkmit_m", "finish", "box_1", "ycb_003_cracker_box",
                                            "ycb_005_tomato_soup_can"));
+
+// ---- recognition after the run ------------------------------------------------------------------
+
+// A finished run as docs/recognition.md ("In palpad") wants it with a model configured: the explore
+// result names `object`, likely and not unknown, and the stored run carries the same recognition.
+void check_recognised(const SimulatedCell& cell, const Exploration& exploration, const json& result,
+                      const std::string& object) {
+  ASSERT_EQ(exploration.process().exit_code, 0)
+      << exploration.process().out << exploration.process().err << cell.log();
+  ASSERT_EQ(result["status"], "finished") << result.dump(2);
+  const json& r = result["recognition"];
+  ASSERT_TRUE(r.is_object()) << "no recognition after the run: " << result.dump(2) << cell.log();
+  EXPECT_EQ(r["label"], object) << r.dump(2);
+  EXPECT_EQ(r["unknown"], false) << r.dump(2);
+  ASSERT_TRUE(r["probability"].is_number()) << r.dump(2);
+  EXPECT_GT(r["probability"].get<double>(), 0.5) << r.dump(2);
+  EXPECT_EQ(r["open_set"]["nearest"], object) << r.dump(2);
+  const std::int64_t id = result["run_id"].get<std::int64_t>();
+  EXPECT_EQ(r["trace"], "run " + std::to_string(id));
+
+  const RunResult stored = cell.ctl({"--json", "run", std::to_string(id)});
+  ASSERT_EQ(stored.exit_code, 0) << stored.err;
+  EXPECT_EQ(json::parse(stored.out, nullptr, false)["recognition"], r) << stored.out;
+  const RunResult shown = cell.ctl({"run", std::to_string(id)});
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  EXPECT_NE(shown.out.find("object       " + object + " (p "), std::string::npos) << shown.out;
+}
+
+// Issue 9's after-run hook in a live run: a model trained from the recognition traces (the 7 thesis
+// objects, 4 trials each, from the independent trace simulator) in palpad's configuration, and
+// palpa-sim's own simulation of one catalog object explored. One object only: a run takes a minute.
+TEST(IntegrationRecognition, PalpadWithAModelRecognisesTheExploredObject) {
+  const std::string object = "denkmit_m";
+  const TempDir models;
+  const fs::path model = models / "model.yaml";
+  const RunResult trained =
+      run({palpactl_binary().string(), "model", "train", "--traces",
+           (fs::path(PALPA_TEST_DATA_DIR) / "traces" / "recognition").string(), "-o", model.string()},
+          {}, 300s);
+  ASSERT_EQ(trained.exit_code, 0) << trained.out << trained.err;
+  whole_run(
+      object, [&](YAML::Node& config) { config["recognition"]["model"] = model.string(); },
+      [&](const SimulatedCell& cell, const Exploration& exploration, const json& result) {
+        check_recognised(cell, exploration, result, object);
+      });
+}
 
 // ---- aborts and faults ------------------------------------------------------------------------
 
