@@ -703,16 +703,10 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
       }
     }
     Status finished;
+    json result;
     if (final_estimate) {
       finished = store_->finish_run(run_id, status, reason, estimate.dump(), recognition);
-    }
-    asio::post(app_.io(), [this, run_id, final_estimate, e, estimate, finished, recognition] {
-      explorer_->set_estimate(e);
-      if (!final_estimate) {
-        publish("progress", progress_json());
-        return;
-      }
-      json result;
+      // The run as stored, read here rather than on the thread that answers FRI.
       auto info = store_->get_run(run_id);
       if (info) {
         result = run_result_json(*info, estimate);
@@ -721,6 +715,13 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
         result["run_id"] = run_id;
         result["recognition"] =
             recognition ? json::parse(*recognition, nullptr, false) : json(nullptr);
+      }
+    }
+    asio::post(app_.io(), [this, run_id, final_estimate, e, finished, result]() mutable {
+      explorer_->set_estimate(e);
+      if (!final_estimate) {
+        publish("progress", progress_json());
+        return;
       }
       if (!finished) {
         result["warnings"].push_back("store: " + finished.error().message);
@@ -949,27 +950,32 @@ void ExplorationService::register_methods() {
     subscribers_.push_back(ctx.peer);
     return json{{"subscribed", true}, {"notifications", {"progress", "phase", "run"}}};
   });
-  m.register_method("runs", [this](const json& params, const CallContext&) -> RpcResult {
+  // The store's reads (a whole run's trace is megabytes of text) are done on the worker, not on
+  // the thread that answers FRI: `palpactl export` during a run must not make it late.
+  m.register_async_method("runs", [this](const json& params, const CallContext&, Responder respond) {
     if (auto ok = expect_no_params("runs", params); !ok) {
-      return fail(ok.error());
+      respond(fail(ok.error()));
+      return;
     }
-    auto runs = store_->list_runs();
-    if (!runs) {
-      return fail(operation_failed("runs: store: " + runs.error().message));
-    }
-    json list = json::array();
-    for (const auto& r : *runs) {
-      list.push_back({{"run_id", r.id},
-                      {"label", r.label ? json(*r.label) : json(nullptr)},
-                      {"started", r.started},
-                      {"ended", r.ended ? json(*r.ended) : json(nullptr)},
-                      {"status", store::to_string(r.status)},
-                      {"reason", r.reason ? json(*r.reason) : json(nullptr)},
-                      {"samples", r.samples},
-                      {"events", r.events},
-                      {"capture", r.capture_path.empty() ? json(nullptr) : json(r.capture_path)}});
-    }
-    return json{{"runs", list}};
+    answer_from_worker(std::move(respond), [this]() -> RpcResult {
+      auto runs = store_->list_runs();
+      if (!runs) {
+        return fail(operation_failed("runs: store: " + runs.error().message));
+      }
+      json list = json::array();
+      for (const auto& r : *runs) {
+        list.push_back({{"run_id", r.id},
+                        {"label", r.label ? json(*r.label) : json(nullptr)},
+                        {"started", r.started},
+                        {"ended", r.ended ? json(*r.ended) : json(nullptr)},
+                        {"status", store::to_string(r.status)},
+                        {"reason", r.reason ? json(*r.reason) : json(nullptr)},
+                        {"samples", r.samples},
+                        {"events", r.events},
+                        {"capture", r.capture_path.empty() ? json(nullptr) : json(r.capture_path)}});
+      }
+      return json{{"runs", list}};
+    });
   });
   auto run_id_param = [](const char* method, const json& params) -> Result<std::int64_t, RpcError> {
     if (!params.is_object() || !params.contains("id") || !params["id"].is_number_integer()) {
@@ -977,23 +983,26 @@ void ExplorationService::register_methods() {
     }
     return params["id"].get<std::int64_t>();
   };
-  m.register_method("run", [this, run_id_param](const json& params, const CallContext&) -> RpcResult {
+  m.register_async_method("run", [this, run_id_param](const json& params, const CallContext&, Responder respond) {
     auto id = run_id_param("run", params);
     if (!id) {
-      return fail(id.error());
+      respond(fail(id.error()));
+      return;
     }
-    auto info = store_->get_run(*id);
-    if (!info) {
-      return fail(operation_failed("run " + std::to_string(*id) + ": " + info.error().message));
-    }
-    json estimate = json::object();
-    if (info->estimate_json) {
-      estimate = json::parse(*info->estimate_json, nullptr, false);
-      if (estimate.is_discarded()) {
-        estimate = json::object();
+    answer_from_worker(std::move(respond), [this, id = *id]() -> RpcResult {
+      auto info = store_->get_run(id);
+      if (!info) {
+        return fail(operation_failed("run " + std::to_string(id) + ": " + info.error().message));
       }
-    }
-    return run_result_json(*info, estimate);
+      json estimate = json::object();
+      if (info->estimate_json) {
+        estimate = json::parse(*info->estimate_json, nullptr, false);
+        if (estimate.is_discarded()) {
+          estimate = json::object();
+        }
+      }
+      return run_result_json(*info, estimate);
+    });
   });
   m.register_async_method("recognize", [this](const json& params, const CallContext&, Responder respond) {
     auto id = parse_recognize_params(params);
@@ -1003,16 +1012,19 @@ void ExplorationService::register_methods() {
     }
     recognize_run(*id, std::move(respond));
   });
-  m.register_method("export", [this, run_id_param](const json& params, const CallContext&) -> RpcResult {
+  m.register_async_method("export", [this, run_id_param](const json& params, const CallContext&, Responder respond) {
     auto id = run_id_param("export", params);
     if (!id) {
-      return fail(id.error());
+      respond(fail(id.error()));
+      return;
     }
-    std::ostringstream out;
-    if (auto s = store_->export_trace(*id, out); !s) {
-      return fail(operation_failed("export " + std::to_string(*id) + ": " + s.error().message));
-    }
-    return json{{"run_id", *id}, {"trace", out.str()}};
+    answer_from_worker(std::move(respond), [this, id = *id]() -> RpcResult {
+      std::ostringstream out;
+      if (auto s = store_->export_trace(id, out); !s) {
+        return fail(operation_failed("export " + std::to_string(id) + ": " + s.error().message));
+      }
+      return json{{"run_id", id}, {"trace", out.str()}};
+    });
   });
 
   StatusBoard& board = app_.status_board();
@@ -1028,6 +1040,15 @@ void ExplorationService::register_methods() {
 }
 
 // ---- the worker ----------------------------------------------------------------------------------
+
+void ExplorationService::answer_from_worker(Responder respond, std::function<RpcResult()> work) {
+  post_job([this, respond = std::move(respond), work = std::move(work)]() mutable {
+    RpcResult result = work();
+    asio::post(app_.io(), [respond = std::move(respond), result = std::move(result)]() mutable {
+      respond(std::move(result));
+    });
+  });
+}
 
 void ExplorationService::post_job(std::function<void()> job) {
   {

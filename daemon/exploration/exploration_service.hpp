@@ -178,6 +178,8 @@ class ExplorationService final : public fri::ExplorerHook,
   bool worker_stop_ = false;
   void post_job(std::function<void()> job);
   void worker_loop();
+  // Runs `work` on the worker and answers with its result on the io thread.
+  void answer_from_worker(Responder respond, std::function<RpcResult()> work);
 };
 
 }  // namespace palpa::daemon
