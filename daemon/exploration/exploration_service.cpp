@@ -349,7 +349,9 @@ void ExplorationService::on_wake() {
     run_gripper_command(gripper_queue_[i]);
   }
   gripper_queued_ = 0;
-  for (std::size_t i = 0; i < phase_noted_; ++i) {
+  // A run's first phase can start before the store has given the run its id (on_run_begun):
+  // its notes wait for the id, so that the log and the subscribers see which run they are of.
+  for (std::size_t i = 0; !starting_ && i < phase_noted_; ++i) {
     const PhaseNote& note = phase_notes_[i];
     json params = {{"run_id", run_id_ ? json(*run_id_) : json(nullptr)},
                    {"event", estimation::to_string(note.kind)},
@@ -362,7 +364,9 @@ void ExplorationService::on_wake() {
                  note.reason[0] != '\0' ? std::string(": ") + note.reason.data() : std::string());
     publish("phase", params);
   }
-  phase_noted_ = 0;
+  if (!starting_) {
+    phase_noted_ = 0;
+  }
   if (progress_dirty_) {
     progress_dirty_ = false;
     publish("progress", progress_json());
@@ -633,7 +637,7 @@ void ExplorationService::on_run_begun(const Result<std::int64_t>& id) {
                capture_path_.empty() ? std::string() : ", capture " + capture_path_);
   publish("run", json{{"run_id", *id}, {"status", "running"}, {"capture", capture_path_}});
   app_.refresh_status();
-  if (finished_pending_ || phase_end_pending_) {
+  if (finished_pending_ || phase_end_pending_ || phase_noted_ > 0) {
     wake();
   }
 }
