@@ -7,7 +7,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "common/palpa/memory_lock.hpp"
+#include "palpa/memory_lock.hpp"
 
 namespace palpa::daemon {
 namespace {

@@ -14,19 +14,9 @@
 #include <cstring>
 #include <string>
 
-namespace palpa {
+#include "palpa/sanitizer.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-inline constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-inline constexpr bool kAddressSanitizer = true;
-#else
-inline constexpr bool kAddressSanitizer = false;
-#endif
-#else
-inline constexpr bool kAddressSanitizer = false;
-#endif
+namespace palpa {
 
 // The soft limit of `resource` as text ("unlimited" or bytes / a count).
 inline std::string rlimit_text(int resource) {

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <functional>
 
-#include "common/palpa/asio.hpp"
+#include "palpa/asio.hpp"
 
 namespace palpa::test {
 

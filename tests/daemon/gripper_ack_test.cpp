@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/palpa/asio.hpp"
+#include "palpa/asio.hpp"
 
 #include <csignal>
 #include <functional>

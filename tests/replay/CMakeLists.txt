@@ -10,7 +10,7 @@ palpa_add_gtest(NAME replay_test
 # (tests/data/captures/), and tshark's view of one (skipped where tshark is absent).
 palpa_add_gtest(NAME palpad_replay_test
   SOURCES palpad_replay_test.cpp
-  LIBS nlohmann_json::nlohmann_json
+  LIBS palpa_common nlohmann_json::nlohmann_json
   TIMEOUT 300)
 # The fuzz-only configure has neither the test nor palpad.
 if(TARGET palpad_replay_test AND TARGET palpad)
