@@ -381,8 +381,11 @@ TEST(SimProgram, BadCommandLinesFailWithAMessage) {
 TEST(SimProgram, RecordTraceWritesATraceAndItsTruth) {
   TempDir dir;
   const fs::path file = dir.path / "box_1.sim.s7.jsonl";
+  // A hang guard: the world's Eigen code runs unoptimised in the sanitizer build (a recording took
+  // over 20 s there).
   auto r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "box_1", "--seed", "7", "--record-trace",
-                             file.string()});
+                             file.string()},
+                      std::chrono::seconds(300));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find(file.string()), std::string::npos) << r.out;
   std::ifstream in(file);

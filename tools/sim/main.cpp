@@ -33,7 +33,7 @@
 #include "drivers/tactile/calibration.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/result.hpp"
-#include "common/palpa/memory_lock.hpp"
+#include "palpa/memory_lock.hpp"
 #include "tools/sim/fri/controller_emulator.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/world/catalog.hpp"
@@ -310,15 +310,23 @@ nlohmann::json truth_json(const palpa::sim::WorldConfig& config, std::uint64_t s
 // FILE's name with .jsonl (if it ends so) replaced by .truth.json, with each finger's drawn sensor
 // parameters ("sensors", as in the shared truth files).
 int record_trace(const Options& options, const palpa::sim::WorldConfig& config) {
+  // A path that cannot be written is said at once, not after the whole recording.
+  if (auto writable = write_file(options.record_trace, ""); !writable) {
+    std::cerr << "palpa-sim: " << writable.error().message << std::endl;
+    return 1;
+  }
   palpa::sim::World world(config);
   auto trace = palpa::sim::record_exploration(world);
+  std::error_code ec;
   if (!trace) {
     std::cerr << "palpa-sim: --record-trace: " << trace.error().message << std::endl;
+    fs::remove(options.record_trace, ec);  // the empty file of the check above
     return 1;
   }
   std::ostringstream text;
   if (auto written = palpa::estimation::write_trace(text, *trace); !written) {
     std::cerr << "palpa-sim: --record-trace: " << written.error().message << std::endl;
+    fs::remove(options.record_trace, ec);
     return 1;
   }
   const fs::path path = options.record_trace;
