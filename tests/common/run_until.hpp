@@ -10,7 +10,7 @@ namespace palpa::test {
 
 // Runs `io` until `done` holds; false if it does not within `limit`.
 inline bool run_until(asio::io_context& io, const std::function<bool()>& done,
-                      std::chrono::milliseconds limit = std::chrono::seconds(15)) {
+                      std::chrono::milliseconds limit = std::chrono::seconds(20)) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
   while (!done()) {
     if (std::chrono::steady_clock::now() > deadline) {

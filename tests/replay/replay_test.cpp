@@ -25,6 +25,7 @@
 #include "drivers/transport/capture_packet.hpp"
 #include "drivers/transport/replay_session.hpp"
 #include "drivers/wsg50/session.hpp"
+#include "tests/common/run_until.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/tactile/finger_model.hpp"
 #include "tools/sim/wsg50/emulator.hpp"
@@ -39,20 +40,7 @@ using Bytes = std::vector<std::uint8_t>;
 
 cap::Endpoint ep(const char* ip, std::uint16_t port) { return cap::Endpoint{*cap::parse_ipv4(ip), port}; }
 
-// Runs the loop until `done` holds; false if it does not within `limit` (a hang guard, not a timing check).
-bool run_until(asio::io_context& io, const std::function<bool()>& done, std::chrono::milliseconds limit = 20s) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      return false;
-    }
-    if (io.stopped()) {
-      io.restart();
-    }
-    io.run_one_for(5ms);
-  }
-  return true;
-}
+using palpa::test::run_until;  // tests/common/run_until.hpp
 
 class TempDir {
  public:

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "drivers/fri/client_session.hpp"
+#include "tests/common/run_until.hpp"
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/finger.hpp"
 #include "drivers/tactile/link.hpp"
@@ -78,16 +79,7 @@ struct Sim {
   fs::path rt() const { return dir.path / "rt"; }
 };
 
-// Runs the context until `done` holds or `timeout` passes.
-bool run_until(asio::io_context& io, const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    io.restart();
-    io.run_for(5ms);
-  }
-  return true;
-}
+using palpa::test::run_until;  // tests/common/run_until.hpp
 
 TEST(SimProgram, WritesEndpointsAndAPalpadConfigurationPalpadAccepts) {
   Sim sim;

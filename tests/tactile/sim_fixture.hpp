@@ -5,6 +5,7 @@
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/linear_calibration.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
+#include "tests/common/run_until.hpp"
 #include "tools/sim/tactile/finger_model.hpp"
 
 #include <chrono>
@@ -20,21 +21,7 @@ inline std::string finger_file(const std::string& name) {
   return std::string(PALPA_SOURCE_DIR) + "/config/fingers/" + name;
 }
 
-// Runs `io` until `done()` or `limit` elapsed; true if done.
-inline bool run_until(palpa::asio::io_context& io, const std::function<bool()>& done,
-                      std::chrono::milliseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > end) {
-      return false;
-    }
-    if (io.stopped()) {
-      io.restart();
-    }
-    io.run_for(std::chrono::milliseconds(5));
-  }
-  return true;
-}
+using palpa::test::run_until;  // tests/common/run_until.hpp
 
 // Quantisation bound of a linear calibration C: each de-biased taxel is off by at most one count
 // (half a count in the sample, half in the bias average of identical samples), so axis i is off
