@@ -468,6 +468,9 @@ Result<Trace> read_trace(std::istream& in) {
   return trace;
 }
 
+// Numbers are nlohmann::json's: text that reads back to the same double, bit for bit (trace_test),
+// and nearly the shortest such (its Grisu2 is one character longer than std::to_chars' for 44 of the
+// 101 134 numbers of a recorded trace). A recorded trace is large because its noise has 17 digits.
 Status write_trace(std::ostream& out, const Trace& trace) {
   const TraceHeader& h = trace.header;
   json header = {{"format", "palpa-trace"}, {"version", 1}, {"d_offset", h.d_offset}};

@@ -2,8 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <limits>
+#include <random>
 #include <sstream>
+#include <vector>
 
 namespace palpa::estimation {
 namespace {
@@ -95,6 +101,68 @@ TEST(EstimationTrace, WriteThenReadGivesTheSameTrace) {
   EXPECT_EQ(again->samples[0].f1, trace->samples[0].f1);
   EXPECT_EQ(*again->samples[0].rotation, *trace->samples[0].rotation);
   EXPECT_EQ(again->header.label, trace->header.label);
+}
+
+// Every number the writer prints reads back to the same double, bit for bit: the awkward ones (0.1,
+// the smallest normal and subnormal, the largest finite, -0.0, 1e-300) and random bit patterns over
+// the whole finite range, in every numeric field of a sample; and steps up to the largest int.
+TEST(EstimationTrace, WrittenNumbersReadBackBitExact) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  std::vector<double> values = {0.1,     0.2,  1.0 / 3.0, 1e-300, -1e-300, -0.0, 0.0,
+                                5e-324,  -5e-324, std::numeric_limits<double>::min(), kMax, -kMax,
+                                1e21,    1e22, 123456789012345678.0, 0.07500159633087962,
+                                2.8883864528816175e-05, 9007199254740993.0};
+  std::mt19937_64 rng(7);
+  while (values.size() < 30 * 24) {
+    const double d = std::bit_cast<double>(rng());
+    if (std::isfinite(d)) {
+      values.push_back(d);
+    }
+  }
+  Trace trace;
+  trace.header.d_offset = -0.0;
+  trace.header.pad = PadEstimate{};
+  trace.header.pad->model = "power";
+  trace.header.pad->k = 5.3e6;
+  trace.header.pad->n = 1.0 / 3.0;
+  std::size_t next = 0;
+  auto take = [&] { return values[next++ % values.size()]; };
+  const std::vector<int> steps = {0, 1, 1000000, std::numeric_limits<int>::max()};
+  for (std::size_t i = 0; next < values.size(); ++i) {
+    Sample s;
+    s.t = static_cast<double>(i) * 0.01;  // non-decreasing; the awkward values go in the other fields
+    s.phase = Phase::kSlide;
+    s.step = steps[i % steps.size()];
+    s.width = std::abs(take());
+    s.grip = take();
+    for (int k = 0; k < 6; ++k) s.f1(k) = take();
+    for (int k = 0; k < 6; ++k) s.f2(k) = take();
+    s.q = Eigen::Matrix<double, 7, 1>();
+    for (int k = 0; k < 7; ++k) (*s.q)(k) = take();
+    s.v = Eigen::Vector3d(take(), take(), take());
+    trace.samples.push_back(s);
+  }
+  std::ostringstream out;
+  ASSERT_TRUE(write_trace(out, trace));
+  auto again = parse(out.str());
+  ASSERT_TRUE(again) << again.error().message;
+  ASSERT_EQ(again->samples.size(), trace.samples.size());
+  auto bits = [](double d) { return std::bit_cast<std::uint64_t>(d); };
+  EXPECT_EQ(bits(again->header.d_offset), bits(-0.0));
+  EXPECT_EQ(bits(again->header.pad->n), bits(1.0 / 3.0));
+  for (std::size_t i = 0; i < trace.samples.size(); ++i) {
+    const Sample& a = trace.samples[i];
+    const Sample& b = again->samples[i];
+    EXPECT_EQ(b.step, a.step);
+    std::vector<std::pair<double, double>> pairs = {{a.t, b.t}, {a.width, b.width}, {*a.grip, *b.grip}};
+    for (int k = 0; k < 6; ++k) pairs.emplace_back(a.f1(k), b.f1(k));
+    for (int k = 0; k < 6; ++k) pairs.emplace_back(a.f2(k), b.f2(k));
+    for (int k = 0; k < 7; ++k) pairs.emplace_back((*a.q)(k), (*b.q)(k));
+    for (int k = 0; k < 3; ++k) pairs.emplace_back((*a.v)(k), (*b.v)(k));
+    for (const auto& [written, read] : pairs) {
+      ASSERT_EQ(bits(read), bits(written)) << "sample " << i << ": wrote " << written << ", read " << read;
+    }
+  }
 }
 
 TEST(EstimationTrace, ReadsEveryShippedTrace) {
