@@ -123,12 +123,20 @@ TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
   e.client = client.local_endpoint();
   e.initial_joint_position = JointArray{0.0, 0.5, 0.0, -1.0, 0.0, 0.8, 0.0};
   ControllerEmulator emulator(emulator_io.io, e);
-  emulator.start();
+  // The emulator's first message goes out once both threads have their policy and CPU: the first
+  // answer was 3.2 ms late when the client thread was moved to its CPU while answering it.
+  asio::steady_timer emulator_waits(emulator_io.io, std::chrono::hours(1));  // keeps its io_context running
+  emulator_waits.async_wait([](const error_code&) {});
   client_io.start();
   emulator_io.start();
   const bool realtime = client_io.make_realtime(80) && emulator_io.make_realtime(81);
   const int cpu = test::last_allowed_cpu();
   const bool pinned = client_io.pin(cpu) && emulator_io.pin(cpu);
+  emulator_io.call([&] {
+    emulator.start();
+    emulator_waits.cancel();
+    return 0;
+  });
   std::printf("threads: %s, %s\n",
               realtime ? "SCHED_FIFO (client 80, emulator 81)"
                        : "normal policy (SCHED_FIFO refused): the run depends on the machine's load",
