@@ -540,6 +540,57 @@ TEST(DaemonPalpactl, ExitsThreeWhenTheDaemonIsNotReachable) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+// Every command that talks to palpad says the same when there is none, and exits 3.
+TEST(DaemonPalpactl, EveryDaemonCommandExitsThreeWithoutADaemon) {
+  TempDir dir;
+  const std::string missing = (dir / "nobody.sock").string();
+  const std::vector<std::vector<std::string>> commands = {
+      {"status"}, {"runs"}, {"run", "1"}, {"export", "1"}, {"abort"}, {"ack-fault"}, {"explore"}};
+  for (const auto& command : commands) {
+    std::vector<std::string> argv = {palpactl_binary().string(), "--socket", missing};
+    argv.insert(argv.end(), command.begin(), command.end());
+    const auto r = run(argv);
+    EXPECT_EQ(r.exit_code, 3) << command[0];
+    EXPECT_EQ(r.err, "palpactl: cannot reach palpad at " + missing + ": No such file or directory\n")
+        << command[0];
+    EXPECT_TRUE(r.out.empty()) << command[0] << ": " << r.out;
+  }
+}
+
+// The daemon's refusals come back on stderr naming the command, with exit code 1; stdout stays
+// empty (a script reading `--json` gets nothing to misread).
+TEST(DaemonPalpactl, TheDaemonsErrorsAreReportedWithTheCommand) {
+  Palpad d;
+  ASSERT_TRUE(d.ready()) << d.log();
+  auto palpactl = [&d](std::vector<std::string> args) {
+    args.insert(args.begin(), {palpactl_binary().string(), "--socket", d.socket().string()});
+    return run(args);
+  };
+  struct Case {
+    std::vector<std::string> args;
+    std::string err;
+  };
+  const std::vector<Case> cases = {
+      {{"run", "42"}, "palpactl: run 42: run 42: no run 42\n"},
+      {{"run", "42", "--json"}, "palpactl: run 42: run 42: no run 42\n"},
+      {{"export", "42"}, "palpactl: export 42: export 42: no run 42\n"},
+      {{"abort"}, "palpactl: abort: abort: no exploration is running\n"},
+  };
+  for (const auto& c : cases) {
+    const auto r = palpactl(c.args);
+    EXPECT_EQ(r.exit_code, 1) << c.args[0] << r.err;
+    EXPECT_EQ(r.err, c.err);
+    EXPECT_TRUE(r.out.empty()) << c.args[0] << ": " << r.out;
+  }
+  auto r = palpactl({"runs"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "no runs stored\n");
+  r = palpactl({"runs", "--json"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "") << "one line per run, and there is none";
+  EXPECT_EQ(d.stop(), 0);
+}
+
 // Nothing answers on the configured FRI port: the run is refused at once with the reason, and
 // nothing is started (the daemon stays idle).
 TEST(DaemonPalpactl, ExploreIsRefusedWithoutTheRobotControllersStream) {

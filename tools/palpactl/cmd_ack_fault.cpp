@@ -8,8 +8,8 @@
 #include <string>
 
 #include "tools/palpactl/command.hpp"
+#include "tools/palpactl/daemon_call.hpp"
 #include "tools/palpactl/json_field.hpp"
-#include "tools/palpactl/rpc_client.hpp"
 
 namespace palpactl {
 namespace {
@@ -23,23 +23,14 @@ std::function<int()> setup_ack_fault(CLI::App& app, const GlobalOptions& global)
   app.add_flag("--release", *release,
                "the gripper may open although it measures a grip force: the object is supported");
   return [&global, release]() -> int {
-    auto client = RpcClient::connect(global.socket);
-    if (!client) {
-      std::cerr << "palpactl: " << client.error().message << "\n";
-      return exit_code_for(client.error());
-    }
     // Homing the WSG 50 over its whole stroke takes seconds.
-    auto result = client->call("ack_fault", json{{"release", *release}}, std::chrono::seconds(60));
-    if (!result) {
-      std::cerr << "palpactl: ack-fault: " << result.error().message << "\n";
-      return exit_code_for(result.error());
-    }
-    if (global.json) {
-      std::cout << result->dump() << "\n";
-    } else {
-      std::cout << "gripper: " << string_or(*result, "message", "done") << "\n";
-    }
-    return kOk;
+    const DaemonCall call{.method = "ack_fault",
+                          .params = json{{"release", *release}},
+                          .timeout = std::chrono::seconds(60),
+                          .what = "ack-fault"};
+    return call_palpad(global, call, json_or(global, [](std::ostream& out, const json& result) {
+                         out << "gripper: " << string_or(result, "message", "done") << "\n";
+                       }));
   };
 }
 

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "tools/palpactl/command.hpp"
+#include "tools/palpactl/daemon_call.hpp"
 #include "tools/palpactl/json_field.hpp"
-#include "tools/palpactl/rpc_client.hpp"
 #include "tools/palpactl/run_text.hpp"
 
 namespace palpactl {
@@ -140,11 +140,6 @@ std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--timeout-min", opts->timeout_min, "give up waiting for the result after this")
       ->check(CLI::PositiveNumber);
   return [opts, &global]() -> int {
-    auto client = RpcClient::connect(global.socket);
-    if (!client) {
-      std::cerr << "palpactl: " << client.error().message << "\n";
-      return exit_code_for(client.error());
-    }
     json params = json::object();
     if (!opts->label.empty()) {
       params["label"] = opts->label;
@@ -153,49 +148,39 @@ std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
       params["phases"] = split_list(opts->phases);
     }
     ProgressPrinter printer(::isatty(STDOUT_FILENO) == 1);
-    if (!global.json) {
-      if (auto s = client->call("subscribe"); !s) {
-        std::cerr << "palpactl: subscribe: " << s.error().message << "\n";
-        return exit_code_for(s.error());
+    DaemonCall call{.method = "explore",
+                    .params = params,
+                    .timeout = std::chrono::milliseconds(static_cast<long long>(opts->timeout_min * 60e3))};
+    call.before = [&global, &printer](RpcClient& client) -> int {
+      if (!global.json) {
+        if (auto s = client.call("subscribe"); !s) {
+          return report("subscribe", s.error());
+        }
+        client.on_notification([&printer](const Notification& n) { printer.show(n); });
       }
-      client->on_notification([&printer](const Notification& n) { printer.show(n); });
-    }
-    arm_sigint(global.socket);
-    const auto timeout = std::chrono::milliseconds(static_cast<long long>(opts->timeout_min * 60e3));
-    auto result = client->call("explore", params, timeout);
-    printer.end_line();
-    if (!result) {
-      std::cerr << "palpactl: explore: " << result.error().message << "\n";
-      return exit_code_for(result.error());
-    }
-    if (global.json) {
-      std::cout << result->dump() << "\n";
-    } else {
-      print_run_result(std::cout, *result);
-    }
-    return run_exit_code(*result);
+      arm_sigint(global.socket);
+      return kOk;
+    };
+    call.after = [&printer] { printer.end_line(); };
+    return call_palpad(global, call, [&global](const json& result) {
+      if (global.json) {
+        std::cout << result.dump() << "\n";
+      } else {
+        print_run_result(std::cout, result);
+      }
+      return run_exit_code(result);
+    });
   };
 }
 
 std::function<int()> setup_abort(CLI::App& app, const GlobalOptions& global) {
   app.description("stop the running exploration safely (the run is kept, as aborted)");
   return [&global]() -> int {
-    auto client = RpcClient::connect(global.socket);
-    if (!client) {
-      std::cerr << "palpactl: " << client.error().message << "\n";
-      return exit_code_for(client.error());
-    }
-    auto result = client->call("abort", json{{"reason", "requested with palpactl abort"}});
-    if (!result) {
-      std::cerr << "palpactl: abort: " << result.error().message << "\n";
-      return exit_code_for(result.error());
-    }
-    if (global.json) {
-      std::cout << result->dump() << "\n";
-    } else {
-      std::cout << "run " << result->value("run_id", json()).dump() << ": abort requested\n";
-    }
-    return kOk;
+    return call_palpad(global,
+                       {.method = "abort", .params = json{{"reason", "requested with palpactl abort"}}},
+                       json_or(global, [](std::ostream& out, const json& result) {
+                         out << "run " << result.value("run_id", json()).dump() << ": abort requested\n";
+                       }));
   };
 }
 

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "tools/palpactl/command.hpp"
+#include "tools/palpactl/daemon_call.hpp"
 #include "tools/palpactl/json_field.hpp"
-#include "tools/palpactl/rpc_client.hpp"
 
 namespace palpactl {
 namespace {
@@ -106,22 +106,10 @@ void print_human(const json& s, std::ostream& out) {
 std::function<int()> setup(CLI::App& app, const GlobalOptions& global) {
   app.description("devices, connection quality, timing statistics, current phase");
   return [&global]() -> int {
-    auto client = RpcClient::connect(global.socket);
-    if (!client) {
-      std::cerr << "palpactl: " << client.error().message << "\n";
-      return exit_code_for(client.error());
-    }
-    auto status = client->call("status");
-    if (!status) {
-      std::cerr << "palpactl: status: " << status.error().message << "\n";
-      return exit_code_for(status.error());
-    }
-    if (global.json) {
-      std::cout << status->dump() << "\n";
-    } else {
-      print_human(*status, std::cout);
-    }
-    return kOk;
+    return call_palpad(global, {.method = "status"},
+                       json_or(global, [](std::ostream& out, const json& status) {
+                         print_human(status, out);
+                       }));
   };
 }
 
