@@ -188,6 +188,15 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     tactile::FingerOptions options;
     options.name = f.name;
     options.fault_after = std::chrono::milliseconds(f.fault_time_ms);
+    // A replay's fingers measure silence and deadlines on the capture's time (docs/capture.md).
+    std::function<tactile::Clock::time_point()> replay_clock;
+    if (replay_) {
+      replay_clock = [r = *replay_] {
+        return tactile::Clock::time_point(
+            std::chrono::duration_cast<tactile::Clock::duration>(r.exchange_time().time_since_epoch()));
+      };
+      options.clock = replay_clock;
+    }
     fingers_[i] = tactile::TactileFinger::create(io_, load_finger_calibration(f, i), options);
     const auto device = i == 0 ? capture::Device::kFinger1 : capture::Device::kFinger2;
     std::unique_ptr<tactile::FingerLink> link;
@@ -210,16 +219,14 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
       case FingerTransport::wsg_script:
         break;
     }
-    if (link && !replay_) {
-      link = std::make_unique<capture::EndWatchFingerLink>(
-          std::move(link), [this, device](capture::LinkEnd end, tactile::Clock::time_point when) {
-            record_end(device, end, when);
-          });
-    }
     if (link) {
       tactile::LockstepOptions lockstep;
       lockstep.frame_deadline = std::chrono::milliseconds(f.timeout_ms);
+      lockstep.clock = replay_clock;
       lockstep_[i] = tactile::LockstepSession::create(io_, fingers_[i], std::move(link), lockstep);
+      lockstep_[i]->set_end_tap([this, device](const error_code& ec, tactile::Clock::time_point when) {
+        record_end(device, capture::link_end_of(ec), when);
+      });
       lockstep_[i]->set_tap([this, i](tactile::TapDirection d, std::span<const std::uint8_t> bytes,
                                       tactile::Clock::time_point when) {
         gated(finger_gates_[i],
@@ -233,6 +240,13 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
         }
       });
     }
+  }
+  if (replay_) {
+    replay_->on_step([this] {
+      for (const auto& finger : fingers_) {
+        finger->tick();
+      }
+    });
   }
   gripper_->on_state([this](const wsg50::GripperState& state, wsg50::StateChange change) {
     if (change != wsg50::StateChange::kConnection) {
@@ -305,6 +319,7 @@ void Cell::stop() {
   if (replay_) {
     // The sessions' goodbyes (the WSG 50's disconnect, §1.11) were not recorded.
     replay_->close();
+    replay_->on_step(nullptr);
   }
   arm_->stop();
   for (std::size_t i = 0; i < fingers_.size(); ++i) {

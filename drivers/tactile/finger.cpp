@@ -34,11 +34,24 @@ TactileFinger::TactileFinger(asio::io_context& io, std::shared_ptr<const Calibra
 
 void TactileFinger::start() {
   running_ = true;
-  const auto now = Clock::now();
-  last_frame_ = now;
-  window_start_ = now;
+  const auto t = now();
+  last_frame_ = t;
+  window_start_ = t;
   window_frames_ = 0;
+  if (options_.clock) {
+    // A replay's capture starts with the connection prologues and leaves out the idle polling
+    // before the run (docs/capture.md): silence before the first frame is not the finger's.
+    watching_ = false;
+    return;
+  }
+  watching_ = true;
   arm_watchdog();
+}
+
+void TactileFinger::tick() {
+  if (running_ && options_.clock) {
+    check_watchdog(now());
+  }
 }
 
 void TactileFinger::stop() {
@@ -57,14 +70,13 @@ void TactileFinger::arm_watchdog() {
     if (ec || !self->running_) {
       return;
     }
-    self->check_watchdog();
+    self->check_watchdog(Clock::now());
     self->arm_watchdog();
   });
 }
 
-void TactileFinger::check_watchdog() {
-  const auto now = Clock::now();
-  if (reading_.state != FingerState::kFault && now - last_frame_ > options_.fault_after) {
+void TactileFinger::check_watchdog(Clock::time_point now) {
+  if (watching_ && reading_.state != FingerState::kFault && now - last_frame_ > options_.fault_after) {
     const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now - last_frame_).count();
     set_state(FingerState::kFault, options_.name + ": no frame for " + std::to_string(ms) + " ms");
   }
@@ -88,7 +100,8 @@ void TactileFinger::accept_frame(std::span<const std::uint8_t> frame, Clock::tim
   }
   ++stats_.frames;
   ++window_frames_;
-  last_frame_ = stamp;
+  last_frame_ = options_.clock ? now() : stamp;
+  watching_ = true;
   switch (outcome) {
     case FrameOutcome::kGlitch:
       ++stats_.glitches;

@@ -66,6 +66,10 @@ struct FingerOptions {
   Clock::duration fault_after = std::chrono::milliseconds(100);
   Clock::duration rate_window = std::chrono::seconds(1);
   bool rebias_on_reconnect = true;  // a re-plugged finger has a new bias
+  // A replay's clock (the capture's time reached, docs/capture.md "Replay"): when set, silence is
+  // measured on it, from the first frame on, and checked by tick() (no watchdog timer), so that a
+  // replay's faults depend on the capture, not on how fast the build runs. Empty: the steady clock.
+  std::function<Clock::time_point()> clock;
 };
 
 class TactileFinger : public std::enable_shared_from_this<TactileFinger> {
@@ -79,6 +83,9 @@ class TactileFinger : public std::enable_shared_from_this<TactileFinger> {
   // Starts and stops the watchdog. After stop() no callback runs.
   void start();
   void stop();
+  // With FingerOptions::clock: the watchdog's check, at the clock's present time (the replay calls
+  // it at each of its steps). Without, nothing (the watchdog timer checks).
+  void tick();
 
   // The receiving side for any frame source: one 50-byte frame and the time it arrived. A wrong
   // length or a bad frame is counted and dropped. This is what the WSG 50 session's finger-frame
@@ -111,7 +118,8 @@ class TactileFinger : public std::enable_shared_from_this<TactileFinger> {
                 FingerOptions options);
   void set_state(FingerState state, const std::string& reason);
   void arm_watchdog();
-  void check_watchdog();
+  void check_watchdog(Clock::time_point now);
+  Clock::time_point now() const { return options_.clock ? options_.clock() : Clock::now(); }
 
   FingerOptions options_;
   FingerPipeline pipeline_;
@@ -121,6 +129,7 @@ class TactileFinger : public std::enable_shared_from_this<TactileFinger> {
   FingerStats stats_;
   std::string fault_reason_;
   Clock::time_point last_frame_{};
+  bool watching_ = false;  // silence counts (with a clock: from the first frame on)
   Clock::time_point window_start_{};
   std::uint64_t window_frames_ = 0;
   std::function<void(const FingerSample&)> on_sample_;

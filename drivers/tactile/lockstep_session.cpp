@@ -9,6 +9,9 @@ constexpr std::array<std::uint8_t, 1> kRequestBytes{kRequestFrame};
 constexpr std::array<std::uint8_t, 1> kHandshakeBytes{kRequestHandshake};
 // After a timeout the finger may still be sending the rest of a frame: let it finish, then flush.
 constexpr auto kSettle = std::chrono::milliseconds(2);
+// A deadline passed on the steady clock but not on LockstepOptions::clock (a replay behind): checked
+// again after this long.
+constexpr auto kRecheck = std::chrono::milliseconds(1);
 }  // namespace
 
 std::shared_ptr<LockstepSession> LockstepSession::create(asio::io_context& io,
@@ -97,11 +100,14 @@ void LockstepSession::schedule_reopen() {
   });
 }
 
-void LockstepSession::lost(const std::string& reason) {
+void LockstepSession::lost(const char* what, const error_code& ec) {
   if (!running_) {
     return;
   }
-  last_error_ = link_->describe() + ": " + reason;
+  if (end_tap_ && ec != asio::error::operation_aborted) {
+    end_tap_(ec, Clock::now());
+  }
+  last_error_ = link_->describe() + ": " + what + ": " + ec.message();
   ++generation_;
   deadline_.cancel();
   link_->close();
@@ -116,7 +122,7 @@ void LockstepSession::write(std::span<const std::uint8_t> bytes, std::function<v
   error_code now_ec;
   const std::size_t n = link_->try_write(bytes, now_ec);
   if (now_ec) {
-    lost("write: " + now_ec.message());
+    lost("write", now_ec);
     return;
   }
   if (n == bytes.size()) {
@@ -130,15 +136,28 @@ void LockstepSession::write(std::span<const std::uint8_t> bytes, std::function<v
       return;
     }
     if (ec) {
-      self->lost("write: " + ec.message());
+      self->lost("write", ec);
       return;
     }
     then();
   });
 }
 
+void LockstepSession::arm_deadline(std::uint64_t generation, Clock::duration after) {
+  deadline_.expires_after(after);
+  deadline_.async_wait([self = shared_from_this(), generation](error_code ec) {
+    if (!ec) {
+      self->on_deadline(generation);
+    }
+  });
+}
+
 void LockstepSession::on_deadline(std::uint64_t generation) {
   if (generation != generation_ || !running_) {
+    return;
+  }
+  if (!due_passed()) {
+    arm_deadline(generation, kRecheck);
     return;
   }
   timed_out_ = true;
@@ -154,12 +173,8 @@ void LockstepSession::handshake() {
 void LockstepSession::read_handshake() {
   timed_out_ = false;
   const std::uint64_t generation = ++generation_;
-  deadline_.expires_after(options_.handshake_deadline);
-  deadline_.async_wait([self = shared_from_this(), generation](error_code ec) {
-    if (!ec) {
-      self->on_deadline(generation);
-    }
-  });
+  due_ = clock_now() + options_.handshake_deadline;
+  arm_deadline(generation, options_.handshake_deadline);
   // The reply is the last byte the finger sends: bytes before it (a late frame's tail) are
   // skipped, and an 'x' inside such a tail (a count's low byte can be 0x78) is not taken for it
   // unless nothing follows it in the same read. A whole frame never ends in 'x': its last byte is
@@ -189,7 +204,7 @@ void LockstepSession::read_handshake() {
         return;
       }
       if (ec) {
-        s.lost("read: " + ec.message());
+        s.lost("read", ec);
         return;
       }
       s.link_->async_read_some(s.reply_, *this);
@@ -240,6 +255,10 @@ void LockstepSession::on_pace() {
     return;
   }
   if (Clock::now() >= frame_due_) {
+    if (!due_passed()) {
+      arm_pace(Clock::now() + kRecheck);
+      return;
+    }
     timed_out_ = true;  // the read handler sees it once the cancelled read completes
     link_->cancel();
     return;
@@ -298,13 +317,9 @@ void LockstepSession::await_frame() {
   timed_out_ = false;
   reading_ = false;
   const std::uint64_t generation = ++generation_;
+  due_ = clock_now() + options_.frame_deadline;
   if (period_ == Clock::duration::zero()) {
-    deadline_.expires_after(options_.frame_deadline);
-    deadline_.async_wait([self = shared_from_this(), generation](error_code ec) {
-      if (!ec) {
-        self->on_deadline(generation);
-      }
-    });
+    arm_deadline(generation, options_.frame_deadline);
     read_frame();
     return;
   }
@@ -323,7 +338,7 @@ void LockstepSession::collect() {
   error_code ec;
   const std::size_t n = link_->try_read(std::span<std::uint8_t>(frame_).subspan(got_), ec);
   if (ec) {
-    lost("read: " + ec.message());
+    lost("read", ec);
     return;
   }
   if (n > 0) {
@@ -384,7 +399,7 @@ void LockstepSession::read_frame() {
       }
       if (ec) {
         s.reading_ = false;
-        s.lost("read: " + ec.message());
+        s.lost("read", ec);
         return;
       }
       s.link_->async_read_some(std::span<std::uint8_t>(s.frame_).subspan(s.got_), *this);

@@ -26,6 +26,10 @@ enum class TapDirection { kToFinger, kFromFinger };
 // for a later recorder. Runs on the io_context thread; must not block.
 using TapHook =
     std::function<void(TapDirection, std::span<const std::uint8_t>, Clock::time_point)>;
+// Sees the end of the link, once per opening: the first read or write that ended with end of file
+// or failed while the link was open (the error; not the session's own cancel or close), with its
+// time, before the session closes its end. E.g. for the recorder, beside the tapped bytes.
+using EndTapHook = std::function<void(const error_code&, Clock::time_point)>;
 
 struct LockstepOptions {
   double rate = 500.0;  // requests per second; 0 = as fast as the finger answers
@@ -41,6 +45,11 @@ struct LockstepOptions {
   // (issue 5: the wake-ups are the cost). The wrench is then up to a period later and stamped when
   // read. An answer not complete by then is read as it arrives, up to its deadline.
   bool collect_on_next_request = true;
+  // A replay's clock (the capture's time reached, docs/capture.md "Replay"): when set, the frame and
+  // handshake deadlines are judged on it, so that a replay times out where the capture did and not
+  // where a slow build falls behind. Their timers still wake on the steady clock; a deadline passed
+  // there but not on this clock is checked again shortly. Empty: the steady clock.
+  std::function<Clock::time_point()> clock;
 };
 
 class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
@@ -55,6 +64,7 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   void start();  // opens the link (and starts the finger's watchdog)
   void stop();   // closes the link; after the pending handlers ran, nothing is left
   void set_tap(TapHook tap) { tap_ = std::move(tap); }
+  void set_end_tap(EndTapHook tap) { end_tap_ = std::move(tap); }
 
   const TactileFinger& finger() const noexcept { return *finger_; }
   const FingerLink& link() const noexcept { return *link_; }
@@ -75,14 +85,17 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   void collect();
   void read_frame();
   void frame_received(bool on_grid);  // on_grid: collected when the pace timer fired
+  void arm_deadline(std::uint64_t generation, Clock::duration after);
   void on_deadline(std::uint64_t generation);
+  Clock::time_point clock_now() const { return options_.clock ? options_.clock() : Clock::now(); }
+  bool due_passed() const { return !options_.clock || options_.clock() >= due_; }
   void arm_pace(Clock::time_point at);
   void on_pace();
   void restart_grid(Clock::time_point now);
   void advance_grid();
   void frame_complete(bool on_grid);
   void recover();
-  void lost(const std::string& reason);
+  void lost(const char* what, const error_code& ec);
   void write(std::span<const std::uint8_t> bytes, std::function<void()> then);
   void tap(TapDirection direction, std::span<const std::uint8_t> bytes);
 
@@ -93,12 +106,14 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   asio::steady_timer pace_;
   asio::steady_timer deadline_;
   TapHook tap_;
+  EndTapHook end_tap_;
   bool running_ = false;
   bool timed_out_ = false;
   std::uint64_t generation_ = 0;  // tells a stale deadline from the current one
   std::uint64_t pace_generation_ = 0;  // tells a stale pace wait from the current one
   Clock::duration period_{};           // 1 / rate; zero: as fast as the finger answers
   Clock::time_point frame_due_{};      // the running request's deadline (rate > 0)
+  Clock::time_point due_{};            // the running wait's deadline on options_.clock
   Clock::time_point pace_target_{};    // when the pace timer is armed to fire
   bool reading_ = false;               // an async read of the frame is outstanding
   Phase phase_ = Phase::kIdle;

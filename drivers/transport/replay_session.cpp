@@ -189,6 +189,14 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     }
     return last_time_;
   }
+  capture::Timestamp exchange_time() const {
+    capture::Timestamp t = last_time_;
+    if (next_ < entries_.size() && entries_[next_].rec.direction == capture::Direction::kToDevice) {
+      t = std::max(t, entries_[next_].rec.time);  // everything before it has happened
+    }
+    return t;
+  }
+  void on_step(std::function<void()> handler) { on_step_ = std::move(handler); }
   void set_last_time(capture::Timestamp t) { last_time_ = std::max(last_time_, t); }
   capture::Timestamp first_time() const { return entries_.empty() ? capture::Timestamp{} : entries_.front().rec.time; }
 
@@ -419,6 +427,12 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     if (stopped() || !started_) {
       return;
     }
+    if (on_step_) {
+      on_step_();
+      if (stopped()) {
+        return;
+      }
+    }
     std::optional<Clock::time_point> wake;
     for (std::size_t di = 0; di < lanes_.size() && !stopped(); ++di) {
       Lane& l = lanes_[di];
@@ -538,6 +552,7 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
   capture::Timestamp last_time_{};
   std::optional<Divergence> divergence_;
   std::function<void()> on_end_;
+  std::function<void()> on_step_;
 };
 
 void ReplayStream::close() {
@@ -666,6 +681,8 @@ bool ReplaySet::finished() const { return engine_->finished(); }
 const std::optional<Divergence>& ReplaySet::first_divergence() const { return engine_->divergence(); }
 ReplayProgress ReplaySet::progress() const { return engine_->progress(); }
 capture::Timestamp ReplaySet::virtual_now() const { return engine_->virtual_now(); }
+capture::Timestamp ReplaySet::exchange_time() const { return engine_->exchange_time(); }
+void ReplaySet::on_step(std::function<void()> handler) { engine_->on_step(std::move(handler)); }
 const std::array<std::size_t, capture::kDeviceCount>& ReplaySet::ignored_records() const {
   return engine_->ignored();
 }

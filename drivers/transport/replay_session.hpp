@@ -128,6 +128,14 @@ class ReplaySet {
   // The capture time the replay has reached (the time of the latest record replayed, or under
   // kRecorded the virtual clock); the first record's time before anything happened.
   capture::Timestamp virtual_now() const;
+  // The capture time the exchange has reached: the latest record replayed, or the one the replay
+  // waits for the daemon to send. It follows the replay's progress only, not how fast it runs (as
+  // fast as possible or paced): the clock for the sessions' decisions on time (a fingertip's
+  // deadlines and watchdog: LockstepOptions::clock, FingerOptions::clock).
+  capture::Timestamp exchange_time() const;
+  // Runs before each record is delivered (from the replay's own handler, not inside a session's
+  // call): where the sessions check what depends on exchange_time(), e.g. TactileFinger::tick().
+  void on_step(std::function<void()> handler);
   // Records left out because their device is not in ReplayOptions::links, per capture::Device.
   const std::array<std::size_t, capture::kDeviceCount>& ignored_records() const;
 

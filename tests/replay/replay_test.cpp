@@ -634,15 +634,20 @@ namespace st = palpa::sim::tactile;
 
 std::string finger_file(const std::string& name) { return std::string(PALPA_SOURCE_DIR) + "/config/fingers/" + name; }
 
-std::shared_ptr<tt::TactileFinger> sim1_finger(asio::io_context& io) {
+std::shared_ptr<tt::TactileFinger> sim1_finger(asio::io_context& io, tt::FingerOptions options = {}) {
   auto lin = tt::load_calibration(finger_file("sim1/K_sim1.txt"));
   EXPECT_TRUE(lin.ok());
-  tt::FingerOptions options;
   options.name = "finger1";
   return tt::TactileFinger::create(io, std::move(lin).value(), options);
 }
 
 const std::vector<cap::DeviceLink> kFingerLinks{{cap::Device::kFinger1, cap::Link::kSerial, {}, {}}};
+
+tt::LockstepOptions as_fast_as_answered() {
+  tt::LockstepOptions lo;
+  lo.rate = 0;
+  return lo;
+}
 
 // The emulated fingertip 1 on TCP, with a wrench that changes with time, so that each frame differs.
 std::shared_ptr<st::FingerEmulator> finger_emulator(asio::io_context& io) {
@@ -669,10 +674,8 @@ std::vector<tt::Wrench> record_finger(const fs::path& file, std::size_t wrenches
   auto rec = open_recorder(file, kFingerLinks);
   auto finger = sim1_finger(io);
   finger->on_sample([&](const tt::FingerSample& s) { seen.push_back(s.wrench); });
-  tt::LockstepOptions lo;
-  lo.rate = 0;
   auto session = tt::LockstepSession::create(
-      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()), lo);
+      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()), as_fast_as_answered());
   TimeMap map;
   session->set_tap([&](tt::TapDirection d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
     rec->record(cap::Device::kFinger1,
@@ -689,6 +692,45 @@ std::vector<tt::Wrench> record_finger(const fs::path& file, std::size_t wrenches
   return result;
 }
 
+// Fingertip 1 replayed: sim1's finger and a lock-step session (as fast as the replay answers,
+// unless `lo` says otherwise) over the replay's finger link, keeping the wrenches it yields. With
+// `capture_clock`, the finger's watchdog and the session's deadlines run on the replay's exchange
+// time, as the cell's do in a replay (Cell, FingerOptions::clock, LockstepOptions::clock).
+struct ReplayedFinger {
+  std::shared_ptr<tt::TactileFinger> finger;
+  std::shared_ptr<tt::LockstepSession> session;
+  std::vector<tt::Wrench> wrenches;
+};
+
+std::unique_ptr<ReplayedFinger> replay_finger(asio::io_context& io, ReplaySet set, tt::LockstepOptions lo,
+                                              bool capture_clock = false,
+                                              Clock::duration fault_after = std::chrono::milliseconds(100)) {
+  auto out = std::make_unique<ReplayedFinger>();
+  tt::FingerOptions options;
+  options.fault_after = fault_after;
+  if (capture_clock) {
+    auto clock = [set] {
+      return Clock::time_point(std::chrono::duration_cast<Clock::duration>(set.exchange_time().time_since_epoch()));
+    };
+    options.clock = clock;
+    lo.clock = clock;
+  }
+  out->finger = sim1_finger(io, options);
+  out->finger->on_sample([w = &out->wrenches](const tt::FingerSample& s) { w->push_back(s.wrench); });
+  auto link = set.finger_link(cap::Device::kFinger1);
+  EXPECT_NE(link, nullptr);
+  out->session = tt::LockstepSession::create(io, out->finger, std::move(link), lo);
+  if (capture_clock) {
+    set.on_step([f = std::weak_ptr<tt::TactileFinger>(out->finger)] {
+      if (auto finger = f.lock()) {
+        finger->tick();
+      }
+    });
+  }
+  out->session->start();
+  return out;
+}
+
 TEST(ReplayFinger, LockstepSessionYieldsTheSameWrenches) {
   TempDir dir;
   const fs::path file = dir / "finger.pcapng";
@@ -698,34 +740,102 @@ TEST(ReplayFinger, LockstepSessionYieldsTheSameWrenches) {
   asio::io_context io;
   auto set = open_replay(io, file, {.links = kFingerLinks});
   ASSERT_TRUE(set.ok()) << set.error().describe();
-  auto finger = sim1_finger(io);
-  std::vector<tt::Wrench> replayed;
-  finger->on_sample([&](const tt::FingerSample& s) { replayed.push_back(s.wrench); });
-  tt::LockstepOptions lo;
-  lo.rate = 0;
-  auto link = set->finger_link(cap::Device::kFinger1);
-  ASSERT_NE(link, nullptr);
-  auto session = tt::LockstepSession::create(io, finger, std::move(link), lo);
-  session->start();
+  auto r = replay_finger(io, *set, as_fast_as_answered());
   ASSERT_TRUE(run_until(io, [&] { return set->finished() || set->first_divergence(); }))
       << set->progress().describe();
-  session->stop();
+  r->session->stop();
   set->close();
   io.poll();
   ASSERT_FALSE(set->first_divergence().has_value()) << set->first_divergence()->describe();
-  ASSERT_EQ(replayed.size(), recorded.size());
+  ASSERT_EQ(r->wrenches.size(), recorded.size());
   for (std::size_t i = 0; i < recorded.size(); ++i) {
-    EXPECT_EQ(replayed[i], recorded[i]) << "wrench " << i;
+    EXPECT_EQ(r->wrenches[i], recorded[i]) << "wrench " << i;
   }
 }
 
+// A replay much slower than the recording (what a sanitizer build is; here paced at a fraction of
+// the recorded speed, so that the slowest answer comes twice the deadline after its request): on
+// the steady clock the session times out (or the watchdog faults the finger) and the replay
+// diverges or loses wrenches; on the replay's exchange time (what the cell gives a replay's
+// fingers) it reproduces every wrench, without a timeout or a fault. The deadline and the
+// watchdog's time are twice what the recording needed, whatever the machine's load was.
+TEST(ReplayFinger, ASlowReplayDecidesOnTheCapturesTimeNotOnTheSteadyClock) {
+  TempDir dir;
+  const fs::path file = dir / "finger.pcapng";
+  const auto recorded = record_finger(file, 15);
+  ASSERT_GE(recorded.size(), 15U);
+  // The longest recorded time from a request to the last byte of its answer, and between answers,
+  // on the capture's clock.
+  auto loaded = cap::load_capture(file, {kFingerLinks});
+  ASSERT_TRUE(loaded.ok()) << loaded.error().describe();
+  std::optional<cap::Timestamp> request;
+  std::optional<cap::Timestamp> last_answer;
+  std::chrono::nanoseconds latency{0};
+  std::chrono::nanoseconds gap{0};
+  std::size_t answer_bytes = 0;
+  for (const cap::Record& rec : loaded->records) {
+    if (rec.direction == cap::Direction::kToDevice && rec.bytes == Bytes{'a'}) {
+      request = rec.time;
+      answer_bytes = 0;
+    } else if (rec.direction == cap::Direction::kFromDevice && request) {
+      answer_bytes += rec.bytes.size();
+      if (answer_bytes == tt::kFrameSize) {
+        latency = std::max(latency, std::chrono::nanoseconds(rec.time - *request));
+        if (last_answer) {
+          gap = std::max(gap, std::chrono::nanoseconds(rec.time - *last_answer));
+        }
+        last_answer = rec.time;
+      }
+    }
+  }
+  ASSERT_GT(latency.count(), 0);
+  const auto deadline = std::max<Clock::duration>(1ms, 2 * latency);
+  const auto fault_after = std::max<Clock::duration>(1ms, 2 * gap);
+  const double speed = std::chrono::duration<double>(latency).count() /
+                       std::chrono::duration<double>(2 * deadline).count();
+
+  auto replay_slowly = [&](bool capture_clock) {
+    asio::io_context io;
+    auto set = open_replay(io, file, {.links = kFingerLinks, .pacing = Pacing::kRecorded, .speed = speed});
+    EXPECT_TRUE(set.ok()) << set.error().describe();
+    tt::LockstepOptions lo = as_fast_as_answered();
+    lo.frame_deadline = deadline;  // the handshake's stays the recording's
+    auto r = replay_finger(io, *set, lo, capture_clock, fault_after);
+    std::uint64_t faults = 0;
+    r->finger->on_state([&](tt::FingerState st, const std::string&) { faults += st == tt::FingerState::kFault; });
+    (void)run_until(io, [&] { return set->finished() || set->first_divergence(); }, 60s);
+    struct Outcome {
+      bool diverged;
+      bool finished;
+      std::uint64_t faults;
+      std::uint64_t timeouts;
+      std::vector<tt::Wrench> wrenches;
+    } o{set->first_divergence().has_value(), set->finished(), faults,
+        r->finger->stats().timeouts + r->finger->stats().short_reads, r->wrenches};
+    r->session->stop();
+    set->close();
+    io.poll();
+    return o;
+  };
+
+  const auto steady = replay_slowly(false);
+  EXPECT_TRUE(steady.diverged || steady.faults > 0 || steady.timeouts > 0)
+      << "the slowed replay on the steady clock neither timed out nor faulted: the test cannot tell";
+  const auto captured = replay_slowly(true);
+  EXPECT_TRUE(captured.finished);
+  EXPECT_FALSE(captured.diverged);
+  EXPECT_EQ(captured.faults, 0U);
+  EXPECT_EQ(captured.timeouts, 0U);
+  EXPECT_EQ(captured.wrenches, recorded);
+}
+
 // The fingertip unplugged (the emulator closes its connection and refuses new ones) after some
-// frames: recorded with the cell's watch on the link (EndWatchFingerLink → Recorder::record_end) as
-// a serial close record or as TCP FIN/RST, replayed: the same wrenches, then the same fault, and
-// the reconnection refused.
+// frames: recorded as the cell does (the session's end tap → Recorder::record_end) as a serial
+// close record or as TCP FIN/RST, replayed: the same wrenches, then the same fault, and the
+// reconnection refused.
 struct Unplugged {
   std::vector<tt::Wrench> wrenches;
-  std::vector<cap::LinkEnd> ends;  // what the watch reported
+  std::vector<cap::LinkEnd> ends;  // what the end tap reported
 };
 
 Unplugged record_unplugged(const fs::path& file, const std::vector<cap::DeviceLink>& links, std::size_t before) {
@@ -741,15 +851,13 @@ Unplugged record_unplugged(const fs::path& file, const std::vector<cap::DeviceLi
     }
   });
   TimeMap map;
-  auto link = std::make_unique<cap::EndWatchFingerLink>(
-      std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()),
-      [&](cap::LinkEnd end, Clock::time_point t) {
-        out.ends.push_back(end);
-        rec->record_end(cap::Device::kFinger1, cap::Direction::kFromDevice, map(t), end);
-      });
-  tt::LockstepOptions lo;
-  lo.rate = 0;
-  auto session = tt::LockstepSession::create(io, finger, std::move(link), lo);
+  auto session = tt::LockstepSession::create(
+      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()), as_fast_as_answered());
+  session->set_end_tap([&](const error_code& ec, Clock::time_point t) {
+    const cap::LinkEnd end = cap::link_end_of(ec);
+    out.ends.push_back(end);
+    rec->record_end(cap::Device::kFinger1, cap::Direction::kFromDevice, map(t), end);
+  });
   session->set_tap([&](tt::TapDirection d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
     rec->record(cap::Device::kFinger1,
                 d == tt::TapDirection::kToFinger ? cap::Direction::kToDevice : cap::Direction::kFromDevice, map(t),
@@ -789,26 +897,21 @@ TEST_P(ReplayUnpluggedFinger, TheSameFramesThenTheSameFaultAndNoReconnection) {
   asio::io_context io;
   auto set = open_replay(io, file, {.links = links});
   ASSERT_TRUE(set.ok()) << set.error().describe();
-  auto finger = sim1_finger(io);
-  std::vector<tt::Wrench> replayed;
-  finger->on_sample([&](const tt::FingerSample& s) { replayed.push_back(s.wrench); });
-  tt::LockstepOptions lo;
-  lo.rate = 0;
+  tt::LockstepOptions lo = as_fast_as_answered();
   lo.reconnect_interval = 20ms;
-  auto session = tt::LockstepSession::create(io, finger, set->finger_link(cap::Device::kFinger1), lo);
-  session->start();
+  auto r = replay_finger(io, *set, lo);
   // The end is the last record: the replay has finished when it is handed to the session's read.
   ASSERT_TRUE(run_until(io, [&] {
-    return set->first_divergence() || (set->finished() && finger->state() == tt::FingerState::kFault);
-  })) << set->progress().describe() << ", finger " << tt::to_string(finger->state());
+    return set->first_divergence() || (set->finished() && r->finger->state() == tt::FingerState::kFault);
+  })) << set->progress().describe() << ", finger " << tt::to_string(r->finger->state());
   ASSERT_FALSE(set->first_divergence().has_value()) << set->first_divergence()->describe();
   // The session tries again and the replay refuses, as the unplugged finger did.
-  ASSERT_TRUE(run_until(io, [&] { return session->last_error().find("refused") != std::string::npos; }))
-      << session->last_error();
-  session->stop();
+  ASSERT_TRUE(run_until(io, [&] { return r->session->last_error().find("refused") != std::string::npos; }))
+      << r->session->last_error();
+  r->session->stop();
   set->close();
   io.poll();
-  EXPECT_EQ(replayed, recorded.wrenches);
+  EXPECT_EQ(r->wrenches, recorded.wrenches);
 }
 
 INSTANTIATE_TEST_SUITE_P(Links, ReplayUnpluggedFinger, ::testing::Values(cap::Link::kSerial, cap::Link::kTcp),
