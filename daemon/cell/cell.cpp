@@ -145,6 +145,12 @@ std::vector<capture::DeviceLink> capture_links(const Config& config) {
       l.local = endpoint("127.0.0.1", 0);
       l.remote = endpoint(f.host, f.port);
       links.push_back(l);
+    } else if (f.transport == FingerTransport::serial) {
+      // On a tty: palpa's serial records (docs/capture.md), told apart by their device byte.
+      capture::DeviceLink l;
+      l.device = i == 0 ? capture::Device::kFinger1 : capture::Device::kFinger2;
+      l.link = capture::Link::kSerial;
+      links.push_back(l);
     }
   }
   return links;
