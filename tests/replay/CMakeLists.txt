@@ -17,6 +17,16 @@ if(TARGET palpad_replay_test AND TARGET palpad)
   add_dependencies(palpad_replay_test palpad)
 endif()
 
+# palpad --replay of fingertips on a tty: one short run recorded live with both fingertips on
+# palpa-sim's pseudo-terminals (serial records), replayed, the recorded outcome expected. A live
+# run with palpa-sim: alone ("long").
+if(PALPA_BUILD_TESTS AND TARGET palpad AND TARGET palpa-sim AND TARGET palpactl)
+  add_test(NAME palpad_serial_replay
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serial_fingers_replay.sh $<TARGET_FILE:palpa-sim>
+                   $<TARGET_FILE:palpad> $<TARGET_FILE:palpactl>)
+  set_tests_properties(palpad_serial_replay PROPERTIES LABELS long TIMEOUT 300)
+endif()
+
 palpa_add_gtest(NAME capture_gate_test
   SOURCES capture_gate_test.cpp ${PROJECT_SOURCE_DIR}/daemon/cell/capture_gate.cpp
   LIBS palpa_wsg50 palpa_tactile)
