@@ -191,8 +191,22 @@ struct Explorer::State {
   double notified_fraction = -1.0;
 };
 
+namespace {
+// Samples a run may have: max_run_time at sample_period, and a margin.
+std::size_t sample_capacity(const ExplorerOptions& o) {
+  if (!(o.sample_period > 0.0) || !(o.max_run_time > 0.0)) {
+    return 0;  // start() refuses such options
+  }
+  return static_cast<std::size_t>(std::ceil(o.max_run_time / o.sample_period)) + 16;
+}
+}  // namespace
+
 Explorer::Explorer(const ExplorerOptions& options, GripperPort& gripper, RunSink& sink)
     : options_(options), gripper_(gripper), sink_(sink), state_(std::make_unique<State>()) {
+  // The samples' storage for the longest run, reserved once here (start-up) and kept from run to
+  // run: reserving its megabytes in start(), on the thread that answers FRI, under palpad's
+  // mlockall (which faults every new page in at once) held that thread 3-7 ms between two cycles.
+  trace_.samples.reserve(sample_capacity(options_));
   state_->abort_reason.reserve(kReasonCapacity);
   state_->progress.completed.reserve(kMaxPhases);
   state_->outcome.completed.reserve(kMaxPhases);
@@ -280,8 +294,11 @@ Status Explorer::start(const ExploreRequest& request) {
     }
   }
 
-  // The run's trace, reserved for max_run_time so that cycle() never grows it.
-  trace_ = estimation::Trace{};
+  // The run's trace. Its samples go into the storage the constructor reserved for max_run_time, so
+  // that cycle() never grows it; clear() keeps that storage.
+  trace_.header = estimation::TraceHeader{};
+  trace_.samples.clear();
+  trace_.events.clear();
   trace_.header.d_offset = o.d_offset;
   trace_.header.label = request.label;
   trace_.header.rotation_flange_grasp = o.rotation_flange_grasp;
@@ -289,8 +306,7 @@ Status Explorer::start(const ExploreRequest& request) {
     trace_.header.pad = o.pad;
   }
   trace_.header.source = "palpad explorer";
-  const auto capacity = static_cast<std::size_t>(std::ceil(o.max_run_time / o.sample_period)) + 16;
-  trace_.samples.reserve(capacity);
+  trace_.samples.reserve(sample_capacity(o));  // a no-op: the constructor reserved as much
   const std::size_t per_step_events = 4;
   trace_.events.reserve(64 + per_step_events * static_cast<std::size_t>(std::max(0, o.pad_steps) +
                                                                        std::max(0, o.squeeze_steps)) +

@@ -5,8 +5,9 @@
 // passes gripper commands on to the WSG 50 session (GripperPort) and reports their outcome back
 // (on_gripper_done).
 //
-// cycle() never allocates, blocks, throws, logs or formats: the trace is reserved in start(), abort
-// reasons are copied into strings reserved up front, and the sink callbacks get references.
+// cycle() never allocates, blocks, throws, logs or formats: the trace's samples are reserved for
+// max_run_time in the constructor (once: megabytes) and its events in start(), abort reasons are
+// copied into strings reserved up front, and the sink callbacks get references.
 //
 // Estimation is heavy and stays off the cycle: at the end of every phase the sink hears
 // phase_ended(); the caller then (from a posted handler) takes completed_trace() — the samples and
@@ -170,7 +171,7 @@ class Explorer {
   // stays off the thread that runs the cycle: completed_trace_view() takes the header, the events
   // and the samples' storage (small; the owning thread), CompletedTraceView::build() copies the
   // completed phases' samples on any thread. Valid while the explorer lives and until the next
-  // start(): cycle() only appends to the samples, which start() reserved, so the ones the view
+  // start(): cycle() only appends to the samples, whose storage is reserved, so the ones the view
   // covers neither move nor change.
   class CompletedTraceView {
    public:

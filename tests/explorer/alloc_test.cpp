@@ -78,5 +78,28 @@ TEST(ExplorerAllocation, NoAllocationInTheCycleThatAborts) {
   EXPECT_EQ(*h.explorer.trace().events.back().reason, "finger 2: no data or faulted");
 }
 
+// The samples' storage for max_run_time (megabytes) is reserved when the explorer is made, and
+// start() reuses it for every run: allocating it in start(), on the thread that answers FRI, held
+// that thread 3-7 ms between two cycles under palpad's mlockall.
+TEST(ExplorerAllocation, TheSampleStorageIsReservedOnceNotAtEachStart) {
+  auto wc = world_config_for("balea", 3);
+  wc.initial_width = wc.object.width - wc.d_offset + 2e-3;
+  const ExplorerOptions o = options_for(wc);
+  CountingHarness h(wc, o);
+  const auto capacity = static_cast<std::size_t>(o.max_run_time / o.sample_period);
+  ASSERT_GE(h.explorer.trace().samples.capacity(), capacity);
+  const estimation::Sample* storage = h.explorer.trace().samples.data();
+  h.step();
+  for (int run = 0; run < 2; ++run) {
+    ASSERT_TRUE(h.explorer.start({"balea", {Phase::kContact, Phase::kSqueeze}}).ok());
+    EXPECT_TRUE(h.explorer.trace().samples.empty()) << "run " << run;
+    while (h.explorer.running() && h.explorer.trace().samples.size() < 200) h.step();
+    ASSERT_EQ(h.explorer.trace().samples.size(), 200u);
+    h.explorer.abort("enough");
+    while (h.explorer.running()) h.step();
+    EXPECT_EQ(h.explorer.trace().samples.data(), storage) << "run " << run;
+  }
+}
+
 }  // namespace
 }  // namespace palpa::daemon::explorer::test
