@@ -181,6 +181,9 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
       io_, gripper_session_config(config_), replay_ ? replay_->stream(capture::Device::kWsg50) : nullptr);
   gripper_->set_tap([this](transport::Direction d, std::span<const std::uint8_t> bytes,
                            transport::Clock::time_point when) {
+    if (d == transport::Direction::kReceived) {
+      ++gripper_reads_;
+    }
     gated(gripper_gate_,
           d == transport::Direction::kSent ? capture::Direction::kToDevice : capture::Direction::kFromDevice,
           when, bytes);
@@ -344,6 +347,7 @@ void Cell::set_recorder(capture::Recorder* recorder) {
       replay_->recording_ended();  // where the recorded run's capture was closed
     }
     recorder_.store(nullptr);
+    end_after_answer_ = false;
     gripper_gate_.disarm();
     for (CaptureGate& g : finger_gates_) {
       g.disarm();
@@ -426,6 +430,10 @@ void Cell::datagram(bool sent, std::span<const std::uint8_t> bytes,
                     std::chrono::steady_clock::time_point when) noexcept {
   record(capture::Device::kFri, sent ? capture::Direction::kToDevice : capture::Direction::kFromDevice,
          when, bytes);
+  if (sent && end_after_answer_) {
+    end_after_answer_ = false;
+    set_recorder(nullptr);
+  }
 }
 
 json Cell::arm_status() const {

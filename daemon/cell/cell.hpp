@@ -69,6 +69,9 @@ class Cell : private fri::ClientSession::DatagramTap {
   // The WSG 50 refuses motion until it is homed (E_NOT_INITIALIZED): the cell homes it once it is
   // connected, after every (re)connection.
   bool gripper_ready() const { return gripper_homed_; }
+  // The chunks the WSG 50 session has read (its transport's reads, live or replayed): where in the
+  // exchange a gripper answer came (exploration/gripper_completions.hpp).
+  std::uint64_t gripper_reads() const { return gripper_reads_; }
   // Acknowledges the WSG 50's FAST STOP or fault (command 0x24) and then, if it is not homed, homes
   // it as after a connection (homing opens the fingers: the caller checks that nothing is held).
   // `done` hears the outcome, with the gripper's error where one step failed.
@@ -79,6 +82,10 @@ class Cell : private fri::ClientSession::DatagramTap {
   // cycles (io_context thread). The recorder must outlive its use: set_recorder(nullptr) before
   // closing it.
   void set_recorder(capture::Recorder* recorder);
+  // The run's capture ends with the answer to this cycle (call it on the cycle): set_recorder(nullptr)
+  // once the FRI session has sent it, in the same handler, so that nothing the io_context runs
+  // between this cycle and the next handler is in the capture (a replay stops comparing there too).
+  void end_recording_after_answer() { end_after_answer_ = true; }
 
   // Both fingertips re-estimate their bias (protocols.md §2.6: discard 10, average 100) from the
   // frame answering their next request on; a wsg_script finger from its next frame.
@@ -126,6 +133,8 @@ class Cell : private fri::ClientSession::DatagramTap {
   std::chrono::system_clock::duration steady_to_system_{};
   bool started_ = false;
   bool gripper_homed_ = false;
+  std::uint64_t gripper_reads_ = 0;
+  bool end_after_answer_ = false;
   bool gripper_homing_ = false;
   void home_gripper(std::function<void(Status)> done);
   std::string homing_error_;

@@ -218,6 +218,12 @@ void ExplorationService::stop(const std::string& reason) {
 
 std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotState& state) noexcept {
   ++cycles_;
+  // Gripper completions at the cycle the capture fixes (gripper_completions.hpp), before the
+  // explorer's cycle looks at them.
+  gripper_completions_.cycle_started(cycles_, cell_->gripper_reads());
+  gripper_completions_.take_due(cycles_, [this](const GripperCompletions::Completion& c) {
+    hand_over_gripper_done(c.id, c.ok, c.text());
+  });
   session_state_ = state.session_state;
   const double dt = state.sample_time > 0.0 ? state.sample_time
                                             : 1e-3 * static_cast<double>(config_.fri.send_period_ms);
@@ -261,7 +267,14 @@ std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotStat
   in.gripper.connected = g.connection == wsg50::ConnectionState::kConnected && cell_->gripper_ready();
   in.gripper.fault = g.fast_stop || g.connection == wsg50::ConnectionState::kFaulted;
   in.gripper.busy = gripper_busy_ > 0;
+  const bool finished_before = finished_pending_;
   const explorer::CycleOutput out = explorer_->cycle(in);
+  if (finished_pending_ && !finished_before) {
+    // The run's capture ends with this cycle's answer, not when the posted handler runs: what the
+    // io_context runs in between (a fingertip's next exchange) would be in the capture or not
+    // depending on the turn, and a replay, which stops comparing there too, would not find it.
+    cell_->end_recording_after_answer();
+  }
   if (!out.joint_target) {
     return std::nullopt;
   }
@@ -382,11 +395,22 @@ void ExplorationService::on_wake() {
   }
 }
 
+void ExplorationService::hand_over_gripper_done(std::uint32_t id, bool ok, std::string_view message) {
+  --gripper_busy_;
+  explorer_->on_gripper_done(id, ok, message);
+}
+
 void ExplorationService::run_gripper_command(const explorer::GripperCommand& c) {
   wsg50::Session& g = cell_->gripper();
   auto done = [this, id = c.id](wsg50::GripperResult<void> r) {
-    --gripper_busy_;
-    explorer_->on_gripper_done(id, static_cast<bool>(r), r ? std::string() : r.error().describe());
+    const std::string message = r ? std::string() : r.error().describe();
+    // Not at once: at the FRI cycle the capture fixes, so that a replay hands it over at the same
+    // cycle (gripper_completions.hpp).
+    if (!gripper_completions_.add(id, static_cast<bool>(r), message, cell_->gripper_reads())) {
+      spdlog::warn("gripper: more than {} command completions pending; one handed over at once",
+                   GripperCompletions::kCapacity);
+      hand_over_gripper_done(id, static_cast<bool>(r), message);
+    }
   };
   switch (c.kind) {
     case explorer::GripperCommandKind::kMove:

@@ -29,6 +29,7 @@
 #include "daemon/capture/recorder.hpp"
 #include "daemon/cell/run_note.hpp"
 #include "daemon/cell/cell.hpp"
+#include "daemon/exploration/gripper_completions.hpp"
 #include "daemon/explorer/explorer.hpp"
 #include "daemon/store/store.hpp"
 #include "drivers/fri/handler_memory.hpp"
@@ -98,6 +99,7 @@ class ExplorationService final : public fri::ExplorerHook,
   void wake() noexcept;
   void on_wake();
   void run_gripper_command(const explorer::GripperCommand& command);
+  void hand_over_gripper_done(std::uint32_t id, bool ok, std::string_view message);
   void watch_stream();
   void start_run(const explorer::ExploreRequest& request, Responder respond);
   void begin_biasing(const explorer::ExploreRequest& request, Responder respond);
@@ -164,6 +166,7 @@ class ExplorationService final : public fri::ExplorerHook,
   std::array<std::uint64_t, 2> finger_seq_{};
   std::array<double, 2> finger_seen_{};  // run clock when the finger's latest sample was first seen
   int gripper_busy_ = 0;
+  GripperCompletions gripper_completions_;  // answered commands, until the cycle that hands them over
   std::uint64_t cycles_ = 0;
   std::uint64_t cycles_at_last_watch_ = 0;
   bool stream_silent_ = false;  // the stream watch saw no monitoring message for fri.timeout_ms
