@@ -29,8 +29,9 @@ using namespace palpa::daemon;
 constexpr auto kMaxPacedGap = std::chrono::seconds(1);
 
 // palpad --config FILE --replay CAPTURE (interfaces.md): the explorer against the capture instead
-// of the devices; the run's result on stdout; 0 when the replay followed the capture to its end,
-// 1 with the first divergence (or why it stopped) on stderr.
+// of the devices; the run's result on stdout; 0 when the replay followed the capture to its end
+// and reproduced the recorded result (or the capture holds none: said on stderr), 1 with the first
+// divergence, the first field of the result that differs, or why it stopped on stderr.
 int run_replay(Config config, const std::string& capture_file, double speed) {
   char dir_template[] = "/tmp/palpad-replay.XXXXXX";
   if (::mkdtemp(dir_template) == nullptr) {
@@ -60,6 +61,11 @@ int run_replay(Config config, const std::string& capture_file, double speed) {
   auto note = find_run_note(loaded->comments);
   if (!note) {
     std::cerr << "palpad: capture " << capture_file << ": " << note.error().message << "\n";
+    return 1;
+  }
+  auto recorded = find_recorded_result(capture_file);
+  if (!recorded) {
+    std::cerr << "palpad: " << recorded.error().message << "\n";
     return 1;
   }
   transport::ReplayOptions ro;
@@ -154,6 +160,18 @@ int run_replay(Config config, const std::string& capture_file, double speed) {
     std::cerr << "palpad: replay of " << capture_file << ": the capture ended before the run did\n";
     return 1;
   }
+  if (!*recorded) {
+    std::cerr << "palpad: replay of " << capture_file
+              << ": the capture holds no recorded result; the outcome was not checked\n";
+    return 0;
+  }
+  if (auto d = compare_recorded_result(**recorded, *result)) {
+    std::cerr << "palpad: replay of " << capture_file
+              << ": the outcome differs from the recorded one: " << d->describe() << "\n";
+    return 1;
+  }
+  std::cerr << "palpad: replay of " << capture_file << ": the outcome is the recorded one ("
+            << (*recorded)->size() - 1 << " fields)\n";
   return 0;
 }
 

@@ -9,6 +9,9 @@
 // replay starts from the same bits.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,5 +34,30 @@ std::string to_comment(const RunNote& note);
 // The note in a capture's comments; an error when there is none or it does not parse (naming the
 // packet).
 Result<RunNote> find_run_note(const std::vector<capture::Capture::Comment>& comments);
+
+// The recorded result (docs/capture.md, "The recorded result"): what `explore --json` printed of the
+// run that a replay must reproduce — status, reason, label and every member of the estimate (mass,
+// com, pad, stiffness, friction, condition_number, method, warnings; not its "trace" name) —
+// as {"palpa_result": 1, ...}.
+nlohmann::json recorded_result(const std::string& status, const std::optional<std::string>& reason,
+                               const std::optional<std::string>& label, const nlohmann::json& estimate);
+// Appends it to a closed capture as the opt_comment of an interface statistics block (pcapng's
+// block for what is known at the end of a capture; Wireshark and tshark read past it).
+Status append_recorded_result(const std::filesystem::path& capture, const nlohmann::json& result);
+// The recorded result in a capture palpad wrote (little-endian pcapng); nullopt when it holds none
+// (recorded before palpad wrote one, or by someone else). An error when the file cannot be read.
+Result<std::optional<nlohmann::json>> find_recorded_result(const std::filesystem::path& capture);
+
+// The first field of a recorded result that a replay's result (`explore --json`'s object) does not
+// reproduce: its name ("mass.value", "com.std[2]"), the recorded and the replayed value as JSON
+// ("missing" when the replay has no such field).
+struct ResultDifference {
+  std::string field;
+  std::string recorded;
+  std::string replayed;
+  std::string describe() const { return field + ": recorded " + recorded + ", replayed " + replayed; }
+};
+std::optional<ResultDifference> compare_recorded_result(const nlohmann::json& recorded,
+                                                        const nlohmann::json& replayed);
 
 }  // namespace palpa::daemon

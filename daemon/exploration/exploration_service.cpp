@@ -692,26 +692,11 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
   // commanding. The view stays valid: no run starts before this job's answer has come back.
   auto view = std::make_shared<explorer::Explorer::CompletedTraceView>(explorer_->completed_trace_view());
   auto recorder = final_estimate ? std::move(recorder_) : std::shared_ptr<capture::Recorder>();
-  post_job([this, run_id, final_estimate, status, reason, view, recorder] {
+  const std::optional<std::string> label = explorer_->trace().header.label;
+  post_job([this, run_id, final_estimate, status, reason, view, recorder, label] {
     const estimation::Estimate e =
         explorer::Explorer::estimate(view->build(), options_, "run " + std::to_string(run_id));
     json estimate = estimation::to_json(e);
-    std::string capture_note;
-    if (recorder) {
-      if (auto s = recorder->close(); !s) {
-        capture_note = "capture: " + s.error().message;
-      }
-      const auto st = recorder->stats();
-      if (st.dropped_queue_full + st.dropped_size_limit + st.dropped_write_error > 0) {
-        capture_note += (capture_note.empty() ? "" : "; ") + std::string("capture incomplete: ") +
-                        std::to_string(st.dropped_queue_full) + " queue full, " +
-                        std::to_string(st.dropped_size_limit) + " over the size limit, " +
-                        std::to_string(st.dropped_write_error) + " write errors";
-      }
-    }
-    if (!capture_note.empty()) {
-      estimate["warnings"].push_back(capture_note);
-    }
     // Recognition of a finished run, with the same estimate; kept with it in the store. An
     // aborted run's estimate lacks what was not measured, so it is not recognised.
     std::optional<std::string> recognition;
@@ -728,6 +713,27 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
       } else {
         estimate["warnings"].push_back("recognition: " + r.error().message);
         spdlog::warn("run {}: not recognised: {}", run_id, r.error().message);
+      }
+    }
+    // The capture closes with the run's result in it, as a replay of it must reproduce it (the
+    // notes about the capture itself, added next, are not the run's: a replay records nothing).
+    if (recorder) {
+      const json recorded = recorded_result(store::to_string(status), reason, label, estimate);
+      std::string capture_note;
+      if (auto s = recorder->close(); !s) {
+        capture_note = "capture: " + s.error().message;
+      } else if (auto a = append_recorded_result(recorder->path(), recorded); !a) {
+        capture_note = "capture: " + a.error().message;
+      }
+      const auto st = recorder->stats();
+      if (st.dropped_queue_full + st.dropped_size_limit + st.dropped_write_error > 0) {
+        capture_note += (capture_note.empty() ? "" : "; ") + std::string("capture incomplete: ") +
+                        std::to_string(st.dropped_queue_full) + " queue full, " +
+                        std::to_string(st.dropped_size_limit) + " over the size limit, " +
+                        std::to_string(st.dropped_write_error) + " write errors";
+      }
+      if (!capture_note.empty()) {
+        estimate["warnings"].push_back(capture_note);
       }
     }
     Status finished;

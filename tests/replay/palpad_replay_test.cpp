@@ -159,7 +159,30 @@ json expect_reproduced(const std::string& name) {
   if (o.exit_code == 0) {
     expect_same_outcome(recorded, json::parse(o.out));
   }
+  // palpad compared it with the result recorded in the capture itself.
+  EXPECT_NE(o.err.find(": the outcome is the recorded one ("), std::string::npos) << o.err;
   return recorded;
+}
+
+// The block holding the recorded result (the capture's last, an interface statistics block whose
+// comment is {"palpa_result": 1, ...}): its offset in the file and where the comment's text is.
+struct RecordedBlock {
+  std::size_t offset = 0;
+  std::size_t text = 0;
+  std::size_t size = 0;
+};
+std::optional<RecordedBlock> recorded_block(const std::vector<std::uint8_t>& b) {
+  for (const Block& k : blocks(b)) {
+    if (k.type == 5 && b[k.offset + 20] == 1 && b[k.offset + 21] == 0) {
+      const std::size_t size = b[k.offset + 22] | (b[k.offset + 23] << 8);
+      const std::string text(b.begin() + static_cast<std::ptrdiff_t>(k.offset + 24),
+                             b.begin() + static_cast<std::ptrdiff_t>(k.offset + 24 + size));
+      if (text.find("\"palpa_result\":1") != std::string::npos) {
+        return RecordedBlock{k.offset, k.offset + 24, size};
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 // All four phases: mass and COM (rotate), stiffness (squeeze), friction (slide), each reproduced
@@ -183,6 +206,66 @@ TEST(PalpadReplay, FullRunReproducesTheEstimates) {
   EXPECT_TRUE(recorded.at("stiffness").at("k").is_number());
   EXPECT_TRUE(recorded.at("friction").at("mu_s").is_number());
   EXPECT_TRUE(recorded.at("friction").at("mu_k").is_number());
+}
+
+// The result recorded at the end of the capture is the one the run printed (explore --json).
+TEST(PalpadReplay, TheCaptureHoldsTheRunsResult) {
+  for (const std::string name : {"full", "quality_drop", "unplugged"}) {
+    const std::vector<std::uint8_t> b = bytes_of(kCaptures / (name + ".pcapng"));
+    const auto block = recorded_block(b);
+    ASSERT_TRUE(block) << name << ": no recorded result";
+    EXPECT_EQ(block->offset, blocks(b).back().offset) << name << ": the recorded result is not the last block";
+    const json in_capture = json::parse(std::string(b.begin() + static_cast<std::ptrdiff_t>(block->text),
+                                                    b.begin() + static_cast<std::ptrdiff_t>(block->text + block->size)));
+    expect_same_outcome(recorded_result(name), in_capture);
+  }
+}
+
+// A replay that reproduces every byte but not the recorded outcome fails, naming the first field
+// that differs: here the capture's recorded reason was edited (same length, the block stays valid).
+TEST(PalpadReplay, AnOutcomeOtherThanTheRecordedOneFails) {
+  TempDir dir;
+  std::vector<std::uint8_t> b = bytes_of(kCaptures / "quality_drop.pcapng");
+  const auto block = recorded_block(b);
+  ASSERT_TRUE(block);
+  std::string text(b.begin() + static_cast<std::ptrdiff_t>(block->text),
+                   b.begin() + static_cast<std::ptrdiff_t>(block->text + block->size));
+  const std::string was = "FRI commanding lost";
+  const std::size_t at = text.find(was);
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, was.size(), "FRI commanding LOST");
+  std::copy(text.begin(), text.end(), b.begin() + static_cast<std::ptrdiff_t>(block->text));
+  const fs::path edited = dir.path() / "other_outcome.pcapng";
+  write_bytes(edited, b);
+  const Outcome o = replay(config_copy("quality_drop", dir), edited, dir);
+  EXPECT_EQ(o.exit_code, 1) << o.err;
+  const std::string reason = recorded_result("quality_drop").at("reason").get<std::string>();
+  std::string edited_reason = reason;
+  edited_reason.replace(edited_reason.find(was), was.size(), "FRI commanding LOST");
+  EXPECT_NE(o.err.find("palpad: replay of " + edited.string() + ": the outcome differs from the recorded one: reason: "
+                       "recorded " + json(edited_reason).dump() + ", replayed " + json(reason).dump()),
+            std::string::npos)
+      << o.err;
+  ASSERT_FALSE(o.out.empty()) << "the replayed result is printed all the same";
+  EXPECT_EQ(json::parse(o.out).at("reason"), reason);
+}
+
+// A capture without a recorded result (one recorded before palpad wrote it) replays as before and
+// says that the outcome was not checked.
+TEST(PalpadReplay, WithoutARecordedResultTheOutcomeIsNotChecked) {
+  TempDir dir;
+  std::vector<std::uint8_t> b = bytes_of(kCaptures / "quality_drop.pcapng");
+  const auto block = recorded_block(b);
+  ASSERT_TRUE(block);
+  b.resize(block->offset);
+  const fs::path edited = dir.path() / "no_result.pcapng";
+  write_bytes(edited, b);
+  const Outcome o = replay(config_copy("quality_drop", dir), edited, dir);
+  EXPECT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(o.err.find("palpad: replay of " + edited.string() +
+                       ": the capture holds no recorded result; the outcome was not checked"),
+            std::string::npos)
+      << o.err;
 }
 
 TEST(PalpadReplay, FriQualityDropReproducesTheAbortAndItsReason) {
