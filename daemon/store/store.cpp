@@ -830,7 +830,7 @@ Result<RunInfo> get_run_on(sqlite3* db, int version, std::int64_t run_id) {
     return run_from_row(s->get());
   }
   if (rc == SQLITE_DONE) {
-    return fail("no run " + std::to_string(run_id));
+    return fail("no such run");
   }
   return fail(sqlite_error(db, "read run " + std::to_string(run_id)));
 }
@@ -865,7 +865,7 @@ Status Store::export_trace(std::int64_t run_id, std::ostream& out) {
   sqlite3_bind_int64(h->get(), 1, run_id);
   int rc = sqlite3_step(h->get());
   if (rc == SQLITE_DONE) {
-    return fail("no run " + std::to_string(run_id));
+    return fail("no such run");
   }
   if (rc != SQLITE_ROW) {
     return fail(sqlite_error(db, "export run " + std::to_string(run_id)));

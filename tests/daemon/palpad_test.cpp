@@ -571,10 +571,10 @@ TEST(DaemonPalpactl, TheDaemonsErrorsAreReportedWithTheCommand) {
     std::string err;
   };
   const std::vector<Case> cases = {
-      {{"run", "42"}, "palpactl: run 42: run 42: no run 42\n"},
-      {{"run", "42", "--json"}, "palpactl: run 42: run 42: no run 42\n"},
-      {{"export", "42"}, "palpactl: export 42: export 42: no run 42\n"},
-      {{"abort"}, "palpactl: abort: abort: no exploration is running\n"},
+      {{"run", "42"}, "palpactl: run 42: no such run\n"},
+      {{"run", "42", "--json"}, "palpactl: run 42: no such run\n"},
+      {{"export", "42"}, "palpactl: export 42: no such run\n"},
+      {{"abort"}, "palpactl: abort: no exploration is running\n"},
   };
   for (const auto& c : cases) {
     const auto r = palpactl(c.args);

@@ -237,7 +237,7 @@ TEST(DaemonRecognition, RecognizeAnswersForAStoredRunAndRunCarriesTheRecognition
             "recognize: run 11: mu_s: missing (the exploration did not measure it); slide: phase not run");
   a = call(c, 21, "recognize", R"({"run":99})");
   EXPECT_EQ(a["error"]["code"], -32001) << a.dump();
-  EXPECT_EQ(a["error"]["message"], "recognize: run 99: no run 99");
+  EXPECT_EQ(a["error"]["message"], "recognize: run 99: no such run");
   for (const char* bad : {R"({"id":1})", R"({"run":"1"})", R"([1])", R"({"run":1,"x":2})"}) {
     a = call(c, 22, "recognize", bad);
     EXPECT_EQ(a["error"]["code"], -32602) << bad << ": " << a.dump();

@@ -193,7 +193,7 @@ TEST_F(StoreTest, ExportIsStableAcrossReopenAndRunsListInOrder) {
   std::ostringstream none;
   auto missing = store->export_trace(42, none);
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.error().message, "no run 42");
+  EXPECT_EQ(missing.error().message, "no such run");
   EXPECT_FALSE(store->get_run(42).ok());
 }
 

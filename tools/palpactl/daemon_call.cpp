@@ -6,7 +6,12 @@
 namespace palpactl {
 
 int report(const std::string& what, const RpcFailure& failure) {
-  std::cerr << "palpactl: " << what << ": " << failure.message << "\n";
+  if (failure.kind == RpcFailure::Kind::rpc) {
+    // palpad's own message names the method and what it was asked ("run 42: no such run").
+    std::cerr << "palpactl: " << failure.message << "\n";
+  } else {
+    std::cerr << "palpactl: " << what << ": " << failure.message << "\n";
+  }
   return exit_code_for(failure);
 }
 

@@ -14,14 +14,16 @@
 
 namespace palpactl {
 
-// Prints "palpactl: WHAT: message" and returns the failure's exit code.
+// Prints "palpactl: WHAT: message" (palpad's error: "palpactl: message", which names the call
+// itself) and returns the failure's exit code.
 int report(const std::string& what, const RpcFailure& failure);
 
 struct DaemonCall {
   std::string method{};
   nlohmann::json params = nullptr;
   std::chrono::milliseconds timeout = std::chrono::seconds(10);
-  // Names the call in its error message, "palpactl: WHAT: ..."; the method's name when empty.
+  // Names the call in an error message of palpactl's own (no answer in time, not JSON-RPC),
+  // "palpactl: WHAT: ..."; the method's name when empty.
   std::string what{};
   // Runs on the connection before the call (explore subscribes to the progress here); a non-zero
   // return is the exit code, and the call is not made.
