@@ -188,14 +188,6 @@ std::optional<RecordedBlock> recorded_block(const std::vector<std::uint8_t>& b) 
 // All four phases: mass and COM (rotate), stiffness (squeeze), friction (slide), each reproduced
 // to the last bit.
 TEST(PalpadReplay, FullRunReproducesTheEstimates) {
-  if (palpa::kAddressSanitizer) {
-    // Known limitation (issue 10, open): palpad built with the sanitizers is several times slower,
-    // and its replay of the four-phase capture diverges at the start of the approach (the explorer
-    // finds finger 1 without data and stops the gripper instead of moving it), paced or not; likely
-    // because the fingertip sessions' pace runs on the steady clock, not on the capture's. The release build
-    // replays it exactly; the shorter captures below replay under the sanitizers too.
-    GTEST_SKIP() << "the four-phase capture does not replay under AddressSanitizer (issue 10)";
-  }
   const json recorded = expect_reproduced("full");
   EXPECT_EQ(recorded.at("status"), "finished");
   EXPECT_EQ(recorded.at("warnings"), json::array());
