@@ -118,6 +118,7 @@ ExplorationService::ExplorationService(App& app)
       config_(app.config()),
       options_(explorer::options_from_config(app.config())),
       bias_timer_(app.io()),
+      gripper_wait_timer_(app.io()),
       stream_watch_(app.io()) {
   init(std::nullopt);
 }
@@ -127,6 +128,7 @@ ExplorationService::ExplorationService(App& app, transport::ReplaySet replay)
       config_(app.config()),
       options_(explorer::options_from_config(app.config())),
       bias_timer_(app.io()),
+      gripper_wait_timer_(app.io()),
       stream_watch_(app.io()) {
   init(std::move(replay));
 }
@@ -393,11 +395,15 @@ void ExplorationService::on_wake() {
     finished_pending_ = false;
     end_run(finished_status_, finished_reason_);
   }
+  resume_waiting_start();
 }
 
 void ExplorationService::hand_over_gripper_done(std::uint32_t id, bool ok, std::string_view message) {
   --gripper_busy_;
   explorer_->on_gripper_done(id, ok, message);
+  if (start_waiting_ && gripper_busy_ == 0) {
+    wake();  // the waiting run starts off the cycle
+  }
 }
 
 void ExplorationService::run_gripper_command(const explorer::GripperCommand& c) {
@@ -453,6 +459,11 @@ void ExplorationService::watch_stream() {
 }
 
 void ExplorationService::start_run(const explorer::ExploreRequest& request, Responder respond) {
+  if (start_waiting_) {
+    respond(fail(operation_failed("explore: another exploration is about to start (waiting for the gripper's "
+                                  "command to complete); palpactl abort stops it")));
+    return;
+  }
   if (explorer_->running() || run_id_ || starting_ || biasing_) {
     respond(fail(operation_failed("an exploration is already running (run " +
                                   std::to_string(run_id_.value_or(0)) + "); palpactl abort stops it")));
@@ -489,11 +500,50 @@ void ExplorationService::start_run(const explorer::ExploreRequest& request, Resp
     }
   }
   if (gripper_busy_ > 0) {
-    // Its answer would come inside the new run's capture, to a request a replay never sent.
-    respond(fail(operation_failed("explore: the gripper is still carrying out a command; try again")));
+    // Its answer would come inside the new run's capture, to a request a replay never sent: the
+    // run starts once it is done (the previous run's end opens the gripper, which takes a second
+    // or two after its result is out), or is refused after kGripperWait.
+    wait_for_gripper(request, std::move(respond));
     return;
   }
   begin_biasing(request, std::move(respond));
+}
+
+void ExplorationService::wait_for_gripper(const explorer::ExploreRequest& request, Responder respond) {
+  start_waiting_ = true;
+  waiting_request_ = request;
+  waiting_respond_.emplace(std::move(respond));
+  spdlog::info("explore: waiting for the gripper's command to complete before the run starts");
+  gripper_wait_timer_.expires_after(kGripperWait);
+  gripper_wait_timer_.async_wait([this](error_code ec) {
+    if (ec || !start_waiting_) {
+      return;
+    }
+    cancel_waiting_start("explore: the gripper was still carrying out a command after " +
+                         std::to_string(kGripperWait.count()) + " s (palpactl status shows it)");
+  });
+}
+
+void ExplorationService::resume_waiting_start() {
+  if (!start_waiting_ || gripper_busy_ > 0) {
+    return;
+  }
+  start_waiting_ = false;
+  gripper_wait_timer_.cancel();
+  std::optional<Responder> respond = std::exchange(waiting_respond_, std::nullopt);
+  if (respond) {
+    start_run(waiting_request_, std::move(*respond));  // everything checked again
+  }
+}
+
+void ExplorationService::cancel_waiting_start(const std::string& reason) {
+  start_waiting_ = false;
+  gripper_wait_timer_.cancel();
+  spdlog::warn("{}", reason);
+  std::optional<Responder> respond = std::exchange(waiting_respond_, std::nullopt);
+  if (respond) {
+    (*respond)(fail(operation_failed(reason)));
+  }
 }
 
 // Every run re-estimates the fingertip bias at its start (protocols.md §2.6; the fingers are open
@@ -959,6 +1009,10 @@ void ExplorationService::register_methods() {
     } else if (!params.is_null() && !(params.is_object() && params.empty()) &&
                !(params.is_array() && params.empty())) {
       return fail(invalid_params("abort: params must be {\"reason\": string} or absent"));
+    }
+    if (start_waiting_) {
+      cancel_waiting_start("explore: aborted before the start: " + reason);
+      return json{{"run_id", nullptr}, {"aborting", true}, {"reason", reason}};
     }
     if (biasing_) {
       cancel_biasing("explore: aborted before the start: " + reason);

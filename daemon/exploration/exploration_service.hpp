@@ -106,6 +106,9 @@ class ExplorationService final : public fri::ExplorerHook,
   void on_finger_sample();
   void begin_explorer();
   void cancel_biasing(const std::string& reason);
+  void wait_for_gripper(const explorer::ExploreRequest& request, Responder respond);
+  void resume_waiting_start();  // on_wake: the waiting run starts once the gripper is done
+  void cancel_waiting_start(const std::string& reason);
   void prepare_recorder();
   void on_run_begun(const Result<std::int64_t>& id);
   void end_run(explorer::RunStatus status, std::string reason);
@@ -141,6 +144,13 @@ class ExplorationService final : public fri::ExplorerHook,
   bool biasing_ = false;
   explorer::ExploreRequest biasing_request_;
   asio::steady_timer bias_timer_;
+  // An `explore` that came while the gripper was carrying out a command (the previous run's end
+  // opening it): started when the command completes, refused after kGripperWait.
+  static constexpr std::chrono::seconds kGripperWait{15};
+  bool start_waiting_ = false;
+  explorer::ExploreRequest waiting_request_;
+  std::optional<Responder> waiting_respond_;
+  asio::steady_timer gripper_wait_timer_;
   bool ending_ = false;             // the run's end is being written
   std::uint64_t runs_started_ = 0;
   nlohmann::json last_result_;      // of the latest run, for `status`

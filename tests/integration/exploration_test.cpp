@@ -457,6 +457,38 @@ INSTANTIATE_TEST_SUITE_P(Catalog, WholeExploration,
                          ::testing::Values("denkmit_m", "finish", "box_1", "ycb_003_cracker_box",
                                            "ycb_005_tomato_soup_can"));
 
+// ---- runs back to back ----------------------------------------------------------------------------
+
+// `explore` right after a run's result: the run's end is still opening the gripper (its answer
+// must not land in the new run's capture). The new run waits for it and starts, rather than being
+// refused ("still carrying out a command"), and both finish.
+TEST(IntegrationRuns, AnExploreRightAfterARunWaitsForTheGripperAndRuns) {
+  with_attempts([&] {
+    SimulatedCell cell("denkmit_m");
+    EXPECT_TRUE(cell.ready()) << cell.log();
+    if (!cell.ready()) {
+      return true;
+    }
+    std::vector<json> results;
+    for (int run = 0; run < 2; ++run) {
+      const RunResult r = cell.ctl({"--json", "explore", "--phases", "contact"}, 300s);
+      const json result = json::parse(r.out.substr(0, r.out.find('\n')), nullptr, false);
+      if (lost_commanding(result)) {
+        return false;
+      }
+      EXPECT_EQ(r.exit_code, 0) << "run " << run + 1 << ": " << r.err << cell.log();
+      EXPECT_EQ(result.value("status", ""), "finished") << result.dump(2);
+      results.push_back(result);
+    }
+    const std::string log = cell.log();
+    std::cout << "the second explore "
+              << (log.find("waiting for the gripper") != std::string::npos ? "waited for the gripper"
+                                                                          : "found the gripper idle")
+              << std::endl;
+    return true;
+  });
+}
+
 // ---- recognition after the run ------------------------------------------------------------------
 
 // A finished run as docs/recognition.md ("In palpad") wants it with a model configured: the explore
