@@ -2,7 +2,8 @@
 # the frame code of palpa_transport) so these tests build without the rest of the daemon.
 file(GLOB palpa_capture_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/daemon/capture/*.cpp
      ${PROJECT_SOURCE_DIR}/drivers/transport/capture_*.cpp)
-# link_end.cpp watches device links (Asio, the fingertip link): tested in tests/replay.
+# link_end.cpp maps the error that ended a device link to a LinkEnd (Asio error codes): tested in
+# tests/replay.
 list(FILTER palpa_capture_sources EXCLUDE REGEX "/link_end\\.cpp$")
 set(palpa_capture_libs palpa_common PkgConfig::LIBPCAP Threads::Threads)
 

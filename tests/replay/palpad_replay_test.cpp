@@ -18,7 +18,6 @@
 #include <string>
 #include <vector>
 
-#include "palpa/sanitizer.hpp"
 
 namespace {
 
@@ -174,7 +173,7 @@ struct RecordedBlock {
 std::optional<RecordedBlock> recorded_block(const std::vector<std::uint8_t>& b) {
   for (const Block& k : blocks(b)) {
     if (k.type == 5 && b[k.offset + 20] == 1 && b[k.offset + 21] == 0) {
-      const std::size_t size = b[k.offset + 22] | (b[k.offset + 23] << 8);
+      const std::size_t size = static_cast<std::size_t>(b[k.offset + 22] | (b[k.offset + 23] << 8));
       const std::string text(b.begin() + static_cast<std::ptrdiff_t>(k.offset + 24),
                              b.begin() + static_cast<std::ptrdiff_t>(k.offset + 24 + size));
       if (text.find("\"palpa_result\":1") != std::string::npos) {
