@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -43,6 +44,9 @@ nlohmann::json recorded_result(const std::string& status, const std::optional<st
                                const std::optional<std::string>& label, const nlohmann::json& estimate);
 // Appends it to a closed capture as the opt_comment of an interface statistics block (pcapng's
 // block for what is known at the end of a capture; Wireshark and tshark read past it).
+// kRecordedResultMaxBytes bounds the block (its comment is at most 65 535 bytes): the recorder is
+// given store.capture_max_bytes less that, so the capture with its result stays within the bound.
+inline constexpr std::uint64_t kRecordedResultMaxBytes = 20 + 4 + 65536 + 12 + 4 + 4;
 Status append_recorded_result(const std::filesystem::path& capture, const nlohmann::json& result);
 // The recorded result in a capture palpad wrote (little-endian pcapng); nullopt when it holds none
 // (recorded before palpad wrote one, or by someone else). An error when the file cannot be read.

@@ -656,7 +656,8 @@ void ExplorationService::prepare_recorder() {
     ro.path = config_.store.capture_dir /
               ("run-" + std::string(stamp) + "-" + std::to_string(::getpid()) + "-" +
                std::to_string(n) + ".pcapng");
-    ro.max_bytes = config_.store.capture_max_bytes;
+    // Room for the recorded result appended at the run's end (at least 1 MiB is configured).
+    ro.max_bytes = config_.store.capture_max_bytes - kRecordedResultMaxBytes;
     ro.links = capture_links(config_);
     auto recorder = capture::Recorder::open(ro);
     std::shared_ptr<capture::Recorder> ready;
