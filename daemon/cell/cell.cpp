@@ -135,6 +135,12 @@ std::vector<capture::DeviceLink> capture_links(const Config& config) {
                                         : std::uint16_t{0});
     g.remote = endpoint(config.gripper.host, config.gripper.port);
     links.push_back(g);
+  } else {
+    // On RS-232 or CAN: the byte stream as palpa's serial records (docs/capture.md).
+    capture::DeviceLink g;
+    g.device = capture::Device::kWsg50;
+    g.link = capture::Link::kSerial;
+    links.push_back(g);
   }
   for (std::size_t i = 0; i < config.fingers.size(); ++i) {
     const FingerConfig& f = config.fingers[i];
@@ -177,8 +183,17 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     throw ConfigError(std::string("fri: ") + e.what());
   }
   arm_->set_tap(this);
-  gripper_ = std::make_unique<wsg50::Session>(
-      io_, gripper_session_config(config_), replay_ ? replay_->stream(capture::Device::kWsg50) : nullptr);
+  std::shared_ptr<transport::ByteTransport> gripper_replay;
+  if (replay_) {
+    // Never the configured device in a replay: without a replayed stream the session would open it
+    // and command the real gripper.
+    gripper_replay = replay_->stream(capture::Device::kWsg50);
+    if (!gripper_replay) {
+      throw ConfigError("gripper: transport " + std::string(to_string(config_.gripper.transport)) +
+                        " has no replayed stream (the replay's links do not list the WSG 50)");
+    }
+  }
+  gripper_ = std::make_unique<wsg50::Session>(io_, gripper_session_config(config_), gripper_replay);
   gripper_->set_tap([this](transport::Direction d, std::span<const std::uint8_t> bytes,
                            transport::Clock::time_point when) {
     if (d == transport::Direction::kReceived) {

@@ -1,9 +1,12 @@
 // `palpad --config FILE --replay CAPTURE` end to end (issue 10): the captures tools/make_test_captures
 // recorded with palpa-sim (tests/data/captures/), replayed by the palpad binary, reproduce the
 // stored outcome; edited captures give a clear error; tshark dissects a recording.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <pty.h>
 #include <stdlib.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -17,7 +20,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
 
 namespace {
 
@@ -415,6 +417,28 @@ TEST(PalpadReplay, OutOfOrderTimestampsAreAClearError) {
   EXPECT_EQ(o.exit_code, 1);
   EXPECT_NE(o.err.find("packet 200: timestamp"), std::string::npos) << o.err;
   EXPECT_NE(o.err.find("is earlier than packet 199"), std::string::npos) << o.err;
+}
+
+// A replay never talks to a device. With the WSG 50 configured on a tty (a pseudo-terminal here,
+// standing for the cell's RS-232 port) the replay serves the gripper from the capture's serial
+// records — this capture has none, its gripper was on TCP, so the run cannot start — and not one
+// byte reaches the tty (before, the session opened it and sent its homing command).
+TEST(PalpadReplay, AGripperOnATtyIsReplayedNeverOpened) {
+  TempDir dir;
+  int master = -1;
+  int slave = -1;
+  ASSERT_EQ(openpty(&master, &slave, nullptr, nullptr, nullptr), 0);
+  const std::string tty = ttyname(slave);
+  const fs::path config = config_copy("full", dir, "gripper:\n  transport: tcp\n  host: 127\\.0\\.0\\.1\n  port: \\d+",
+                                      "gripper:\n  transport: serial\n  device: " + tty);
+  const Outcome o = replay(config, kCaptures / "full.pcapng", dir);
+  EXPECT_EQ(o.exit_code, 1) << o.err;
+  ASSERT_EQ(fcntl(master, F_SETFL, O_NONBLOCK), 0);
+  std::uint8_t buffer[256];
+  const ssize_t n = read(master, buffer, sizeof buffer);
+  EXPECT_EQ(n, -1) << "palpad --replay wrote " << n << " bytes to the gripper's tty " << tty;
+  close(slave);
+  close(master);
 }
 
 TEST(PalpadReplay, CaptureWithoutARunNoteIsRefused) {
