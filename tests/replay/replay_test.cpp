@@ -12,7 +12,9 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -104,6 +106,22 @@ struct Io {
   bool done = false;
 };
 
+// One read of `t`, the io_context run until it completes (done false if it did not; a handler
+// that comes later still has its Io).
+Io read_now(asio::io_context& io, ByteTransport& t, std::span<std::uint8_t> buf) {
+  auto r = std::make_shared<Io>();
+  t.async_read_some(buf, [r](error_code ec, std::size_t n) { *r = {ec, n, true}; });
+  (void)run_until(io, [&r] { return r->done; });
+  return *r;
+}
+
+Io connect_now(asio::io_context& io, ByteTransport& t) {
+  auto c = std::make_shared<Io>();
+  t.async_connect([c](error_code ec) { *c = {ec, 0, true}; });
+  (void)run_until(io, [&c] { return c->done; });
+  return *c;
+}
+
 TEST(ReplayStream, ServesRecordedBytesAndReportsTheFirstDifference) {
   asio::io_context io;
   auto set = open_replay(io,
@@ -133,9 +151,8 @@ TEST(ReplayStream, ServesRecordedBytesAndReportsTheFirstDifference) {
   EXPECT_FALSE(w.ec);
   EXPECT_EQ(r.n, 2U);  // a short read buffer takes the record in parts
   EXPECT_EQ(Bytes(buf.begin(), buf.end()), (Bytes{'x', 'y'}));
-  r = {};
-  t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
-  ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+  r = read_now(io, *t, buf);
+  ASSERT_TRUE(r.done);
   EXPECT_EQ(r.n, 1U);
   EXPECT_EQ(buf[0], 'z');
   EXPECT_FALSE(set->finished());
@@ -296,13 +313,11 @@ TEST(ReplayStream, RecordedPacingFollowsTheTimestamps) {
   auto t = set->stream(cap::Device::kWsg50);
   t->async_connect([](error_code) {});
   std::array<std::uint8_t, 8> buf{};
-  Io r;
-  t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
-  ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+  Io r = read_now(io, *t, buf);
+  ASSERT_TRUE(r.done);
   const auto first = Clock::now();
-  r = {};
-  t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
-  ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+  r = read_now(io, *t, buf);
+  ASSERT_TRUE(r.done);
   // The second record is 0.2 s later in the capture, 0.1 s at twice the speed: it is not delivered
   // before that (a lower bound only; no upper bound is asserted).
   EXPECT_GE(Clock::now() - first, 90ms);
@@ -337,33 +352,29 @@ TEST(ReplayStream, TheRecordedEndOfTheLinkEndsTheStreamAndAReconnectIsRefused) {
                            {.links = {kWsgTcp}});
     ASSERT_TRUE(set.ok());
     auto t = set->stream(cap::Device::kWsg50);
-    Io c;
-    t->async_connect([&](error_code ec) { c = {ec, 0, true}; });
-    ASSERT_TRUE(run_until(io, [&] { return c.done; }));
+    Io c = connect_now(io, *t);
+    ASSERT_TRUE(c.done);
     ASSERT_FALSE(c.ec);
     const Bytes a{'A'};
     t->async_write(a, [](error_code, std::size_t) {});
     std::array<std::uint8_t, 8> buf{};
-    Io r;
-    t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
-    ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+    Io r = read_now(io, *t, buf);
+    ASSERT_TRUE(r.done);
     EXPECT_FALSE(r.ec);
     EXPECT_EQ(r.n, 1U);
     const error_code want = end == cap::LinkEnd::kClosed ? error_code(asio::error::eof)
                                                          : error_code(asio::error::connection_reset);
     for (int i = 0; i < 2; ++i) {  // the read that sees the end, and one after it
-      r = {};
-      t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
-      ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+      r = read_now(io, *t, buf);
+      ASSERT_TRUE(r.done);
       EXPECT_EQ(r.ec, want) << r.ec.message();
       EXPECT_EQ(r.n, 0U);
     }
     EXPECT_TRUE(set->finished());
     EXPECT_FALSE(set->first_divergence().has_value());
     t->close();
-    c = {};
-    t->async_connect([&](error_code ec) { c = {ec, 0, true}; });
-    ASSERT_TRUE(run_until(io, [&] { return c.done; }));
+    c = connect_now(io, *t);
+    ASSERT_TRUE(c.done);
     EXPECT_EQ(c.ec, asio::error::connection_refused);
     EXPECT_FALSE(t->is_open());
   }
@@ -383,17 +394,14 @@ TEST(ReplayStream, AReconnectionTheCaptureHoldsIsReplayed) {
   auto t = set->stream(cap::Device::kWsg50);
   t->async_connect([](error_code) {});
   std::array<std::uint8_t, 8> buf{};
-  Io r;
-  t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
-  ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+  Io r = read_now(io, *t, buf);
+  ASSERT_TRUE(r.done);
   EXPECT_EQ(r.n, 1U);
-  r = {};
-  t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
-  ASSERT_TRUE(run_until(io, [&] { return r.done; }));
+  r = read_now(io, *t, buf);
+  ASSERT_TRUE(r.done);
   EXPECT_EQ(r.ec, asio::error::eof);
-  Io c;
-  t->async_connect([&](error_code ec) { c = {ec, 0, true}; });
-  ASSERT_TRUE(run_until(io, [&] { return c.done; }));
+  Io c = connect_now(io, *t);
+  ASSERT_TRUE(c.done);
   ASSERT_FALSE(c.ec) << c.ec.message();
   const Bytes b{'B'};
   Io w;
