@@ -63,9 +63,9 @@ int run_replay(Config config, const std::string& capture_file, double speed) {
     std::cerr << "palpad: capture " << capture_file << ": " << note.error().message << "\n";
     return 1;
   }
-  auto recorded = find_recorded_result(capture_file);
+  auto recorded = find_recorded_result(loaded->comments);
   if (!recorded) {
-    std::cerr << "palpad: " << recorded.error().message << "\n";
+    std::cerr << "palpad: capture " << capture_file << ": " << recorded.error().message << "\n";
     return 1;
   }
   transport::ReplayOptions ro;

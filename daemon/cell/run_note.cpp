@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 
+#include "drivers/transport/capture_pcapng.hpp"
 #include "estimation/trace.hpp"
 
 namespace palpa::daemon {
@@ -19,31 +19,6 @@ constexpr const char* kKey = "palpa_run";
 constexpr int kVersion = 1;
 constexpr const char* kResultKey = "palpa_result";
 constexpr int kResultVersion = 1;
-// pcapng (draft-ietf-opsawg-pcapng): the interface statistics block and its options.
-constexpr std::uint32_t kBlockSectionHeader = 0x0A0D0D0A;
-constexpr std::uint32_t kBlockInterfaceStatistics = 5;
-constexpr std::uint32_t kByteOrderMagic = 0x1A2B3C4D;
-constexpr std::uint16_t kOptEnd = 0;
-constexpr std::uint16_t kOptComment = 1;
-constexpr std::uint16_t kIsbEndTime = 3;
-
-void put32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) {
-    out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-}
-void put16(std::vector<std::uint8_t>& out, std::uint16_t v) {
-  out.push_back(static_cast<std::uint8_t>(v));
-  out.push_back(static_cast<std::uint8_t>(v >> 8));
-}
-std::uint32_t get32(const std::vector<std::uint8_t>& b, std::size_t at) {
-  return static_cast<std::uint32_t>(b[at]) | static_cast<std::uint32_t>(b[at + 1]) << 8 |
-         static_cast<std::uint32_t>(b[at + 2]) << 16 | static_cast<std::uint32_t>(b[at + 3]) << 24;
-}
-std::uint16_t get16(const std::vector<std::uint8_t>& b, std::size_t at) {
-  return static_cast<std::uint16_t>(b[at] | b[at + 1] << 8);
-}
-
 // The first difference between two JSON values below `path`.
 std::optional<ResultDifference> first_difference(const std::string& path, const json& a, const json& b) {
   if (a.is_object() && b.is_object()) {
@@ -205,26 +180,8 @@ Status append_recorded_result(const std::filesystem::path& capture, const json& 
   const auto ns = static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
           .count());
-  std::vector<std::uint8_t> options;
-  put16(options, kOptComment);
-  put16(options, static_cast<std::uint16_t>(text.size()));
-  options.insert(options.end(), text.begin(), text.end());
-  options.resize((options.size() + 3) / 4 * 4, 0);
-  put16(options, kIsbEndTime);
-  put16(options, 8);
-  put32(options, static_cast<std::uint32_t>(ns >> 32));
-  put32(options, static_cast<std::uint32_t>(ns));
-  put16(options, kOptEnd);
-  put16(options, 0);
   std::vector<std::uint8_t> block;
-  const auto length = static_cast<std::uint32_t>(4 * 5 + options.size() + 4);
-  put32(block, kBlockInterfaceStatistics);
-  put32(block, length);
-  put32(block, 0);  // the network interface (palpa's first); the times are its nanoseconds
-  put32(block, static_cast<std::uint32_t>(ns >> 32));
-  put32(block, static_cast<std::uint32_t>(ns));
-  block.insert(block.end(), options.begin(), options.end());
-  put32(block, length);
+  capture::pcapng::append_statistics_block(block, capture::pcapng::kNetworkInterface, ns, text);
   std::ofstream out(capture, std::ios::binary | std::ios::app);
   out.write(reinterpret_cast<const char*>(block.data()), static_cast<std::streamsize>(block.size()));
   out.flush();
@@ -234,47 +191,20 @@ Status append_recorded_result(const std::filesystem::path& capture, const json& 
   return {};
 }
 
-Result<std::optional<json>> find_recorded_result(const std::filesystem::path& capture) {
-  std::ifstream in(capture, std::ios::binary);
-  if (!in) {
-    return fail("cannot open " + capture.string());
-  }
-  const std::vector<std::uint8_t> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+Result<std::optional<json>> find_recorded_result(const std::vector<capture::Capture::Comment>& comments) {
   std::optional<json> found;
-  std::size_t at = 0;
-  // Blocks of a little-endian pcapng file; anything else (classic pcap, the other byte order) holds
-  // no result palpad wrote.
-  if (b.size() < 12 || get32(b, 0) != kBlockSectionHeader || get32(b, 8) != kByteOrderMagic) {
-    return found;
-  }
-  while (at + 12 <= b.size()) {
-    const std::uint32_t type = get32(b, at);
-    const std::uint32_t length = get32(b, at + 4);
-    if (length < 12 || length % 4 != 0 || at + length > b.size()) {
-      break;  // the reader that loaded the capture has reported what is wrong
+  for (const auto& c : comments) {
+    if (!c.statistics) {
+      continue;
     }
-    if (type == kBlockInterfaceStatistics && length >= 24) {
-      for (std::size_t o = at + 20; o + 4 <= at + length - 4;) {
-        const std::uint16_t code = get16(b, o);
-        const std::uint16_t size = get16(b, o + 2);
-        if (code == kOptEnd || o + 4 + size > at + length - 4) {
-          break;
-        }
-        if (code == kOptComment) {
-          json j = json::parse(b.begin() + static_cast<std::ptrdiff_t>(o + 4),
-                               b.begin() + static_cast<std::ptrdiff_t>(o + 4 + size), nullptr, false);
-          if (!j.is_discarded() && j.is_object() && j.contains(kResultKey)) {
-            if (j[kResultKey] != kResultVersion) {
-              return fail("capture " + capture.string() + ": a recorded result of another version (" +
-                          j[kResultKey].dump() + ")");
-            }
-            found = std::move(j);
-          }
-        }
-        o += 4 + (static_cast<std::size_t>(size) + 3) / 4 * 4;
-      }
+    json j = json::parse(c.text, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains(kResultKey)) {
+      continue;
     }
-    at += length;
+    if (j[kResultKey] != kResultVersion) {
+      return fail("a recorded result of another version (" + j[kResultKey].dump() + ")");
+    }
+    found = std::move(j);  // the last one
   }
   return found;
 }

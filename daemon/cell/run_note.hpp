@@ -44,13 +44,13 @@ nlohmann::json recorded_result(const std::string& status, const std::optional<st
                                const std::optional<std::string>& label, const nlohmann::json& estimate);
 // Appends it to a closed capture as the opt_comment of an interface statistics block (pcapng's
 // block for what is known at the end of a capture; Wireshark and tshark read past it).
-// kRecordedResultMaxBytes bounds the block (its comment is at most 65 535 bytes): the recorder is
-// given store.capture_max_bytes less that, so the capture with its result stays within the bound.
-inline constexpr std::uint64_t kRecordedResultMaxBytes = 20 + 4 + 65536 + 12 + 4 + 4;
+// The block takes at most capture::pcapng::kStatisticsBlockMaxBytes: the recorder is given
+// store.capture_max_bytes less that, so the capture with its result stays within the bound.
 Status append_recorded_result(const std::filesystem::path& capture, const nlohmann::json& result);
-// The recorded result in a capture palpad wrote (little-endian pcapng); nullopt when it holds none
-// (recorded before palpad wrote one, or by someone else). An error when the file cannot be read.
-Result<std::optional<nlohmann::json>> find_recorded_result(const std::filesystem::path& capture);
+// The recorded result among a loaded capture's comments (an interface statistics block's; the last
+// one); nullopt when it holds none (recorded before palpad wrote one, or by someone else). An error
+// for a recorded result of another version.
+Result<std::optional<nlohmann::json>> find_recorded_result(const std::vector<capture::Capture::Comment>& comments);
 
 // The first field of a recorded result that a replay's result (`explore --json`'s object) does not
 // reproduce: its name ("mass.value", "com.std[2]"), the recorded and the replayed value as JSON

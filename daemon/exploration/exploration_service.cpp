@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "daemon/background_thread.hpp"
+#include "drivers/transport/capture_pcapng.hpp"
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/recognition_json.hpp"
 
@@ -657,7 +658,7 @@ void ExplorationService::prepare_recorder() {
               ("run-" + std::string(stamp) + "-" + std::to_string(::getpid()) + "-" +
                std::to_string(n) + ".pcapng");
     // Room for the recorded result appended at the run's end (at least 1 MiB is configured).
-    ro.max_bytes = config_.store.capture_max_bytes - kRecordedResultMaxBytes;
+    ro.max_bytes = config_.store.capture_max_bytes - capture::pcapng::kStatisticsBlockMaxBytes;
     ro.links = capture_links(config_);
     auto recorder = capture::Recorder::open(ro);
     std::shared_ptr<capture::Recorder> ready;

@@ -27,6 +27,11 @@ void option(std::vector<std::uint8_t>& out, std::uint16_t code, std::string_view
   pad4(out);
 }
 void end_of_options(std::vector<std::uint8_t>& out) { u32(out, 0); }
+// A 64-bit timestamp as pcapng writes it: the high 32 bits first.
+void timestamp(std::vector<std::uint8_t>& out, std::uint64_t time_ns) {
+  u32(out, static_cast<std::uint32_t>(time_ns >> 32));
+  u32(out, static_cast<std::uint32_t>(time_ns));
+}
 
 // Writes the block's total length at `start` + 4 and at its end.
 void close_block(std::vector<std::uint8_t>& out, std::size_t start) {
@@ -83,8 +88,7 @@ void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface
   u32(out, kBlockEnhancedPacket);
   u32(out, 0);
   u32(out, interface_id);
-  u32(out, static_cast<std::uint32_t>(time_ns >> 32));
-  u32(out, static_cast<std::uint32_t>(time_ns));
+  timestamp(out, time_ns);
   u32(out, static_cast<std::uint32_t>(data.size()));
   u32(out, static_cast<std::uint32_t>(data.size()));
   out.insert(out.end(), data.begin(), data.end());
@@ -93,6 +97,21 @@ void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface
     option(out, 1, comment.substr(0, 0xFFFF));  // opt_comment
     end_of_options(out);
   }
+  close_block(out, start);
+}
+
+void append_statistics_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
+                             std::string_view comment) {
+  const std::size_t start = out.size();
+  u32(out, kBlockInterfaceStatistics);
+  u32(out, 0);
+  u32(out, interface_id);
+  timestamp(out, time_ns);
+  option(out, 1, comment.substr(0, 0xFFFF));  // opt_comment
+  u16(out, 3);                                 // isb_endtime
+  u16(out, 8);
+  timestamp(out, time_ns);
+  end_of_options(out);
   close_block(out, start);
 }
 

@@ -15,6 +15,7 @@ inline constexpr std::uint32_t kBlockSectionHeader = 0x0A0D0D0A;
 inline constexpr std::uint32_t kBlockInterface = 1;
 inline constexpr std::uint32_t kBlockObsoletePacket = 2;
 inline constexpr std::uint32_t kBlockSimplePacket = 3;
+inline constexpr std::uint32_t kBlockInterfaceStatistics = 5;
 inline constexpr std::uint32_t kBlockEnhancedPacket = 6;
 inline constexpr std::uint32_t kByteOrderMagic = 0x1A2B3C4D;
 
@@ -31,5 +32,12 @@ std::uint64_t packet_block_size(std::size_t captured, std::size_t comment_bytes 
 // packet's comment; palpad puts its run note there, docs/capture.md). At most 65535 bytes.
 void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
                          std::span<const std::uint8_t> data, std::string_view comment = {});
+// The most an interface statistics block with a 65535-byte comment takes.
+inline constexpr std::uint64_t kStatisticsBlockMaxBytes = 20 + 4 + 65536 + 12 + 4 + 4;
+// An interface statistics block (pcapng's block for what is known at the end of a capture; Wireshark
+// and tshark read past it) at `time_ns`, with `comment` as its opt_comment (cut to 65535 bytes) and
+// isb_endtime `time_ns`: palpad's recorded result of a run (docs/capture.md).
+void append_statistics_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
+                             std::string_view comment);
 
 }  // namespace palpa::capture::pcapng

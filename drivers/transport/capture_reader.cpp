@@ -103,7 +103,9 @@ class Assembler {
     return {};
   }
 
-  void comment(std::size_t number, std::string text) { out_.comments.push_back({number, std::move(text)}); }
+  void comment(std::size_t number, std::string text, bool statistics) {
+    out_.comments.push_back({number, std::move(text), statistics});
+  }
 
   Result<Capture, CaptureError> finish() {
     for (const auto& [key, s] : streams_) {
@@ -312,7 +314,15 @@ class PcapngReader {
           break;
         case pcapng::kBlockSimplePacket:
           return error_at(packets_ + 1, "a simple packet block has no timestamp");
-        default: break;  // name resolution, statistics, custom blocks: not needed
+        case pcapng::kBlockInterfaceStatistics:
+          // Only its comment (palpad's recorded result): interface id, timestamp, then options.
+          if (b.size() >= 12) {
+            if (auto st = comments(b, 12, packets_, true); !st) {
+              return st;
+            }
+          }
+          break;
+        default: break;  // name resolution, custom blocks: not needed
       }
     }
   }
@@ -342,28 +352,26 @@ class PcapngReader {
     }
     Interface i;
     i.linktype = get16(b.data());
-    std::size_t off = 8;
-    while (off + 4 <= b.size()) {
-      const std::uint16_t code = get16(b.data() + off);
-      const std::uint16_t len = get16(b.data() + off + 2);
-      off += 4;
-      if (code == 0) {
-        break;
-      }
-      if (off + len > b.size()) {
-        return error_at(packets_ + 1, "corrupted file: " + where + ": an interface option runs past its block");
-      }
-      if (code == 9 && len == 1) {
-        i.tsresol = b[off];
-        const unsigned v = i.tsresol & 0x7Fu;
-        if ((i.tsresol & 0x80u) != 0 ? v > 63 : v > 18) {
-          return error_at(packets_ + 1, "interface timestamp resolution " + std::to_string(i.tsresol) + " not supported");
+    std::string unsupported;
+    const Options o = for_each_option(b, 8, [&](std::uint16_t code, std::span<const std::uint8_t> v) {
+      if (code == 9 && v.size() == 1) {
+        i.tsresol = v[0];
+        const unsigned r = i.tsresol & 0x7Fu;
+        if ((i.tsresol & 0x80u) != 0 ? r > 63 : r > 18) {
+          unsupported = "interface timestamp resolution " + std::to_string(i.tsresol) + " not supported";
+          return false;
         }
-      } else if (code == 14 && len == 8) {
-        i.offset_s = static_cast<std::int64_t>((std::uint64_t{get32(b.data() + off + (swap_ ? 0 : 4))} << 32) |
-                                               get32(b.data() + off + (swap_ ? 4 : 0)));
+      } else if (code == 14 && v.size() == 8) {
+        i.offset_s = static_cast<std::int64_t>((std::uint64_t{get32(v.data() + (swap_ ? 0 : 4))} << 32) |
+                                               get32(v.data() + (swap_ ? 4 : 0)));
       }
-      off += (len + 3u) & ~3u;
+      return true;
+    });
+    if (o == Options::kRunsPast) {
+      return error_at(packets_ + 1, "corrupted file: " + where + ": an interface option runs past its block");
+    }
+    if (!unsupported.empty()) {
+      return error_at(packets_ + 1, unsupported);
     }
     interfaces_.push_back(i);
     return {};
@@ -406,26 +414,53 @@ class PcapngReader {
       ns = static_cast<std::int64_t>(ts / scale);
     }
     ns += i.offset_s * 1000000000LL;
-    // Options after the padded data: opt_comment (1) is kept, the rest skipped.
+    // Options after the padded data.
     if (type == pcapng::kBlockEnhancedPacket) {
-      std::size_t off = 20 + ((std::size_t{captured} + 3u) & ~std::size_t{3});
-      while (off + 4 <= b.size()) {
-        const std::uint16_t code = get16(b.data() + off);
-        const std::uint16_t len = get16(b.data() + off + 2);
-        off += 4;
-        if (code == 0) {
-          break;
-        }
-        if (off + len > b.size()) {
-          return error_at(number, "corrupted packet: an option runs past its block");
-        }
-        if (code == 1) {
-          out_.comment(number, std::string(reinterpret_cast<const char*>(b.data() + off), len));
-        }
-        off += (len + 3u) & ~3u;
+      if (auto st = comments(b, 20 + ((std::size_t{captured} + 3u) & ~std::size_t{3}), number, false); !st) {
+        return st;
       }
     }
     return out_.packet(number, i.linktype, ns, b.subspan(20, captured), original);
+  }
+
+  // A block's options from `off` on: opt_comment (1) is kept, the rest skipped. `number`: the packet
+  // the block is (or, for statistics, the last one before it).
+  Result<void, CaptureError> comments(std::span<const std::uint8_t> b, std::size_t off, std::size_t number,
+                                      bool statistics) {
+    const Options o = for_each_option(b, off, [&](std::uint16_t code, std::span<const std::uint8_t> v) {
+      if (code == 1) {
+        out_.comment(number, std::string(reinterpret_cast<const char*>(v.data()), v.size()), statistics);
+      }
+      return true;
+    });
+    if (o == Options::kRunsPast) {
+      return error_at(number, std::string(statistics ? "corrupted statistics block" : "corrupted packet") +
+                                  ": an option runs past its block");
+    }
+    return {};
+  }
+
+  enum class Options { kAll, kRunsPast, kStopped };
+  // Calls f(code, value) for each option of a block from `off` on, up to opt_endofopt; f returns
+  // false to stop. kRunsPast: an option's length goes past the block.
+  template <class F>
+  Options for_each_option(std::span<const std::uint8_t> b, std::size_t off, F&& f) const {
+    while (off + 4 <= b.size()) {
+      const std::uint16_t code = get16(b.data() + off);
+      const std::uint16_t len = get16(b.data() + off + 2);
+      off += 4;
+      if (code == 0) {
+        break;
+      }
+      if (off + len > b.size()) {
+        return Options::kRunsPast;
+      }
+      if (!f(code, b.subspan(off, len))) {
+        return Options::kStopped;
+      }
+      off += (len + 3u) & ~3u;
+    }
+    return Options::kAll;
   }
 
   std::FILE* f_;

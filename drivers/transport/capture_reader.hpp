@@ -45,11 +45,13 @@ Result<std::vector<Record>, CaptureError> read_capture(const std::filesystem::pa
 struct Capture {
   std::vector<Record> records;
   std::vector<std::size_t> packets;  // packets[i]: 1-based packet number of records[i]
-  // pcapng packet comments (opt_comment) of every packet, the devices' or not, in file order: where
-  // palpad's run note is (docs/capture.md).
+  // pcapng comments (opt_comment) of every packet, the devices' or not, and of interface
+  // statistics blocks, in file order: where palpad's run note and its recorded result are
+  // (docs/capture.md).
   struct Comment {
-    std::size_t packet = 0;
+    std::size_t packet = 0;   // the packet (1-based); for statistics, the last packet before it
     std::string text;
+    bool statistics = false;  // of an interface statistics block, not a packet
   };
   std::vector<Comment> comments;
 };

@@ -320,6 +320,40 @@ TEST_F(CaptureTest, TimestampsGoingBackAreAnErrorNamingThePacket) {
   EXPECT_EQ(back.error().message, "packet 3: timestamp 1500 ns is earlier than packet 2's 2000 ns");
 }
 
+// Comments come from packets and from interface statistics blocks (palpad's recorded result), each
+// with the packet it belongs to or follows; the block's other options are skipped.
+TEST_F(CaptureTest, CommentsOfPacketsAndOfStatisticsBlocksAreRead) {
+  Bytes b;
+  pcapng::append_header(b);
+  const Bytes ser = {1, 2, 1, 0, 'x'};
+  pcapng::append_packet_block(b, pcapng::kSerialInterface, 1000, ser, "the run note");
+  pcapng::append_packet_block(b, pcapng::kSerialInterface, 2000, ser);
+  pcapng::append_statistics_block(b, pcapng::kNetworkInterface, 3000, "the result");
+  write_file(b);
+  auto back = load_capture(file_, ReadOptions{});
+  ASSERT_TRUE(back.ok()) << back.error().describe();
+  EXPECT_EQ(back->records.size(), 2U);
+  ASSERT_EQ(back->comments.size(), 2U);
+  EXPECT_EQ(back->comments[0].packet, 1U);
+  EXPECT_EQ(back->comments[0].text, "the run note");
+  EXPECT_FALSE(back->comments[0].statistics);
+  EXPECT_EQ(back->comments[1].packet, 2U);
+  EXPECT_EQ(back->comments[1].text, "the result");
+  EXPECT_TRUE(back->comments[1].statistics);
+  // An option running past the statistics block is an error, not a crash.
+  Bytes bad = b;
+  bad[bad.size() - 18] = 0xFF;  // isb_endtime's length (its option starts 20 bytes before the end)
+  write_file(bad);
+  back = load_capture(file_, ReadOptions{});
+  ASSERT_FALSE(back.ok());
+  EXPECT_NE(back.error().message.find("corrupted statistics block: an option runs past its block"), std::string::npos)
+      << back.error().message;
+  // The largest such block is the bound the recorder leaves room for.
+  Bytes largest;
+  pcapng::append_statistics_block(largest, pcapng::kNetworkInterface, 3000, std::string(0xFFFF, 'r'));
+  EXPECT_EQ(largest.size(), pcapng::kStatisticsBlockMaxBytes);
+}
+
 TEST_F(CaptureTest, ABadSerialHeaderIsAnError) {
   Bytes b;
   pcapng::append_header(b);
