@@ -83,6 +83,8 @@ using MethodHandler =
 using AsyncMethodHandler =
     std::function<void(const nlohmann::json& params, const CallContext& ctx, Responder respond)>;
 
+// Absent (null), {} or []: what a method without parameters accepts.
+bool no_params(const nlohmann::json& params);
 // For handlers that take no parameters: null, {} and [] pass, anything else is kInvalidParams.
 Result<void, RpcError> expect_no_params(std::string_view method, const nlohmann::json& params);
 

@@ -114,6 +114,7 @@ class Cell : private fri::ClientSession::DatagramTap {
   // The device ended the link (EOF, reset) under its session: into the run's capture.
   void record_end(capture::Device device, capture::LinkEnd end, std::chrono::steady_clock::time_point when) noexcept;
   void build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& hook);
+  void home_gripper(std::function<void(Status)> done);
   capture::Timestamp wall(std::chrono::steady_clock::time_point when) const noexcept;
 
   asio::io_context& io_;
@@ -136,7 +137,6 @@ class Cell : private fri::ClientSession::DatagramTap {
   std::uint64_t gripper_reads_ = 0;
   bool end_after_answer_ = false;
   bool gripper_homing_ = false;
-  void home_gripper(std::function<void(Status)> done);
   std::string homing_error_;
 };
 

@@ -459,13 +459,17 @@ void ExplorationService::watch_stream() {
   });
 }
 
+bool ExplorationService::busy_with_run() const {
+  return start_waiting_ || biasing_ || starting_ || run_id_ || explorer_->running();
+}
+
 void ExplorationService::start_run(const explorer::ExploreRequest& request, Responder respond) {
   if (start_waiting_) {
     respond(fail(operation_failed("explore: another exploration is about to start (waiting for the gripper's "
                                   "command to complete); palpactl abort stops it")));
     return;
   }
-  if (explorer_->running() || run_id_ || starting_ || biasing_) {
+  if (busy_with_run()) {
     respond(fail(operation_failed("an exploration is already running (run " +
                                   std::to_string(run_id_.value_or(0)) + "); palpactl abort stops it")));
     return;
@@ -921,7 +925,7 @@ json ExplorationService::explorer_status() const {
 // the acknowledgement the cell homes it, which opens the fingers: with a grip force measured, an
 // object may be held and would fall, so the operator must say that it is supported (release).
 void ExplorationService::acknowledge_gripper_fault(bool release, const CallContext& ctx, Responder respond) {
-  if (explorer_->running() || run_id_ || starting_ || biasing_) {
+  if (busy_with_run()) {
     respond(fail(operation_failed("ack_fault: an exploration is running; palpactl abort stops it first")));
     return;
   }
@@ -994,8 +998,7 @@ void ExplorationService::register_methods() {
         return;
       }
       release = params["release"].get<bool>();
-    } else if (!params.is_null() && !(params.is_object() && params.empty()) &&
-               !(params.is_array() && params.empty())) {
+    } else if (!no_params(params)) {
       respond(fail(invalid_params("ack_fault: params must be {\"release\": bool} or absent")));
       return;
     }
@@ -1008,8 +1011,7 @@ void ExplorationService::register_methods() {
         return fail(invalid_params("abort: reason must be a string"));
       }
       reason = params["reason"].get<std::string>();
-    } else if (!params.is_null() && !(params.is_object() && params.empty()) &&
-               !(params.is_array() && params.empty())) {
+    } else if (!no_params(params)) {
       return fail(invalid_params("abort: params must be {\"reason\": string} or absent"));
     }
     if (start_waiting_) {

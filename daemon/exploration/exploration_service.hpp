@@ -106,6 +106,8 @@ class ExplorationService final : public fri::ExplorerHook,
   void on_finger_sample();
   void begin_explorer();
   void cancel_biasing(const std::string& reason);
+  // From `explore` to the run's end: waiting for the gripper, biasing, being created, running.
+  bool busy_with_run() const;
   void wait_for_gripper(const explorer::ExploreRequest& request, Responder respond);
   void resume_waiting_start();  // on_wake: the waiting run starts once the gripper is done
   void cancel_waiting_start(const std::string& reason);
