@@ -413,10 +413,15 @@ void ExplorationService::run_gripper_command(const explorer::GripperCommand& c) 
     const std::string message = r ? std::string() : r.error().describe();
     // Not at once: at the FRI cycle the capture fixes, so that a replay hands it over at the same
     // cycle (gripper_completions.hpp).
+    const std::uint64_t late_before = gripper_completions_.late();
     if (!gripper_completions_.add(id, static_cast<bool>(r), message, cell_->gripper_reads())) {
       spdlog::warn("gripper: more than {} command completions pending; one handed over at once",
                    GripperCompletions::kCapacity);
       hand_over_gripper_done(id, static_cast<bool>(r), message);
+    } else if (gripper_completions_.late() != late_before) {
+      spdlog::warn("gripper: command {} completed more than an FRI cycle after its answer was read; a "
+                   "replay of this run may hand it over at another cycle",
+                   id);
     }
   };
   switch (c.kind) {
