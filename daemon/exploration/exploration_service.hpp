@@ -2,7 +2,7 @@
 // capture together behind the socket methods `explore`, `abort`, `calibrate_pad`, `runs`, `run`,
 // `export` and `subscribe` (interfaces.md), and the `explorer` section of `status`.
 //
-// Threads and the cycle (design.md, "Data flow"): the FRI receive handler calls on_cycle(), which
+// Threads and the cycle (docs/architecture.md, "Data flow"): the FRI receive handler calls on_cycle(), which
 // builds the explorer's input from the latest device samples, runs one explorer cycle and returns
 // its joint target to the command guard. What the explorer asks for on that path (gripper commands,
 // progress, phase ends, the end of the run) is only noted there; one posted handler with

@@ -1,4 +1,4 @@
-// The FRI client session: a UDP socket whose receive handler is palpa's clock (design.md, "Data
+// The FRI client session: a UDP socket whose receive handler is palpa's clock (docs/architecture.md, "Data
 // flow"). Per monitoring message it decodes, hands the robot state to the explorer's hook, passes the
 // hook's command through the guard, encodes and sends the answer — without allocating, blocking,
 // throwing, logging or formatting. Session states are handled as the KUKA SDK does (protocols.md §3.7).

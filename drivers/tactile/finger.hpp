@@ -3,7 +3,7 @@
 // latest calibrated wrench out, with its timestamp and sequence number, counters, and a watchdog that
 // turns silence into a fault within a configured time — never into a zero wrench.
 //
-// Runs on one io_context thread; latest() is read from that thread (no locks, design.md).
+// Runs on one io_context thread; latest() is read from that thread (no locks, docs/architecture.md).
 #pragma once
 
 #include "drivers/tactile/finger_pipeline.hpp"

@@ -522,7 +522,7 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     if (stopped() || l.writes != writes) {
       return;
     }
-    // The session answers inside its receive handler (design.md): a recorded answer that follows
+    // The session answers inside its receive handler (docs/architecture.md): a recorded answer that follows
     // this datagram directly and did not come now never will.
     const bool answer_expected =
         l.to_pos < l.to.size() && (l.from_pos == l.from.size() || l.to[l.to_pos] < l.from[l.from_pos]);
