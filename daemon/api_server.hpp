@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "daemon/config.hpp"
+#include "config/config.hpp"
 #include "daemon/json_rpc.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/result.hpp"

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "daemon/logging.hpp"
+#include "daemon/recognition_model.hpp"
 
 namespace palpa::daemon {
 
@@ -189,6 +190,10 @@ void App::reload() {
   Config next;
   try {
     next = load_config(config_.source);
+    // A model that does not load is refused as at start (the running one stays until a restart).
+    if (auto model = load_recognition_model(next.recognition); !model) {
+      throw ConfigError(model.error().message);
+    }
   } catch (const ConfigError& e) {
     spdlog::error("SIGHUP: {}: {}; keeping the running configuration", config_.source.string(),
                   e.what());

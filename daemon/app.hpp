@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "daemon/api_server.hpp"
-#include "daemon/config.hpp"
+#include "config/config.hpp"
 #include "daemon/json_rpc.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/systemd_notifier.hpp"

@@ -18,19 +18,19 @@ namespace {
 
 spdlog::level::level_enum to_spdlog(LogLevel level) {
   switch (level) {
-    case LogLevel::trace:
+    case LogLevel::kTrace:
       return spdlog::level::trace;
-    case LogLevel::debug:
+    case LogLevel::kDebug:
       return spdlog::level::debug;
-    case LogLevel::info:
+    case LogLevel::kInfo:
       return spdlog::level::info;
-    case LogLevel::warn:
+    case LogLevel::kWarn:
       return spdlog::level::warn;
-    case LogLevel::error:
+    case LogLevel::kError:
       return spdlog::level::err;
-    case LogLevel::critical:
+    case LogLevel::kCritical:
       return spdlog::level::critical;
-    case LogLevel::off:
+    case LogLevel::kOff:
       return spdlog::level::off;
   }
   return spdlog::level::info;
@@ -39,19 +39,19 @@ spdlog::level::level_enum to_spdlog(LogLevel level) {
 LogLevel from_spdlog(spdlog::level::level_enum level) {
   switch (level) {
     case spdlog::level::trace:
-      return LogLevel::trace;
+      return LogLevel::kTrace;
     case spdlog::level::debug:
-      return LogLevel::debug;
+      return LogLevel::kDebug;
     case spdlog::level::info:
-      return LogLevel::info;
+      return LogLevel::kInfo;
     case spdlog::level::warn:
-      return LogLevel::warn;
+      return LogLevel::kWarn;
     case spdlog::level::err:
-      return LogLevel::error;
+      return LogLevel::kError;
     case spdlog::level::critical:
-      return LogLevel::critical;
+      return LogLevel::kCritical;
     default:
-      return LogLevel::off;
+      return LogLevel::kOff;
   }
 }
 
@@ -74,17 +74,17 @@ class SyslogPriorityFlag final : public spdlog::custom_flag_formatter {
 
 int syslog_priority(LogLevel level) {
   switch (level) {
-    case LogLevel::trace:
-    case LogLevel::debug:
+    case LogLevel::kTrace:
+    case LogLevel::kDebug:
       return 7;
-    case LogLevel::info:
+    case LogLevel::kInfo:
       return 6;
-    case LogLevel::warn:
+    case LogLevel::kWarn:
       return 4;
-    case LogLevel::error:
+    case LogLevel::kError:
       return 3;
-    case LogLevel::critical:
-    case LogLevel::off:
+    case LogLevel::kCritical:
+    case LogLevel::kOff:
       return 2;
   }
   return 6;

@@ -5,7 +5,7 @@
 
 #include <string_view>
 
-#include "daemon/config.hpp"
+#include "config/config.hpp"
 
 namespace palpa::daemon {
 

@@ -14,7 +14,8 @@
 #include "daemon/app.hpp"
 #include "daemon/cell/run_note.hpp"
 #include "daemon/cell/cell.hpp"
-#include "daemon/config.hpp"
+#include "config/config.hpp"
+#include "daemon/recognition_model.hpp"
 #include "daemon/exploration/exploration_service.hpp"
 #include "daemon/logging.hpp"
 #include "drivers/transport/replay_session.hpp"
@@ -211,7 +212,11 @@ int main(int argc, char** argv) {
 
   if (!check_file.empty()) {
     try {
-      (void)load_config(check_file);
+      const Config checked = load_config(check_file);
+      // The model is loaded by the exploration service at start: ask the same loader.
+      if (auto model = load_recognition_model(checked.recognition); !model) {
+        throw ConfigError(model.error().message);
+      }
     } catch (const ConfigError& e) {
       std::cerr << "palpad: " << check_file << ": " << e.what() << "\n";
       return 1;
@@ -225,7 +230,7 @@ int main(int argc, char** argv) {
   }
 
   const LogStyle style = detect_log_style();
-  setup_logging(style, LogLevel::info);
+  setup_logging(style, LogLevel::kInfo);
   Config config;
   try {
     config = load_config(config_file);

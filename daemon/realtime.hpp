@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "daemon/config.hpp"
+#include "config/config.hpp"
 
 namespace palpa::daemon {
 

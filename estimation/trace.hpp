@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstddef>
 #include <iosfwd>
 #include <optional>
@@ -15,7 +16,9 @@
 namespace palpa::estimation {
 
 enum class Phase { kPadCalibration, kContact, kRotate, kSqueeze, kSlide };
-const char* to_string(Phase phase);
+inline constexpr std::array<Phase, 5> kAllPhases{Phase::kPadCalibration, Phase::kContact, Phase::kRotate,
+                                                 Phase::kSqueeze, Phase::kSlide};
+const char* to_string(Phase phase);  // the name traces and the configuration use ("pad_calibration")
 
 using Wrench = Eigen::Matrix<double, 6, 1>;  // [Fx, Fy, Fz, Mx, My, Mz], N and N·m
 

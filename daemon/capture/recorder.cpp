@@ -16,7 +16,7 @@
 #include "drivers/transport/capture_packet.hpp"
 #include "drivers/transport/capture_pcapng.hpp"
 #include "daemon/background_thread.hpp"
-#include "daemon/store/bounded_queue.hpp"
+#include "palpa/bounded_queue.hpp"
 
 namespace palpa::capture {
 namespace {
@@ -52,7 +52,7 @@ struct Recorder::Impl {
   explicit Impl(RecorderOptions o) : options(std::move(o)), queue(options.queue_slots) {}
 
   RecorderOptions options;
-  store::BoundedQueue<Slot> queue;
+  BoundedQueue<Slot> queue;
   std::atomic<std::uint64_t> stream_offset[kDeviceCount][2] = {};
 
   std::atomic<std::uint64_t> records{0}, packets_written{0}, bytes_written{0}, dropped_queue_full{0},

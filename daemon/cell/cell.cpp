@@ -26,7 +26,7 @@ asio::ip::address parse_address(const std::string& text, const char* key) {
 }
 
 fri::Version fri_version(FriFraming framing) {
-  return framing == FriFraming::v2_7 ? fri::Version::k2_7 : fri::Version::k1;
+  return framing == FriFraming::kV2_7 ? fri::Version::k2_7 : fri::Version::k1;
 }
 
 capture::Endpoint endpoint(const std::string& host, std::uint16_t port) {
@@ -60,10 +60,10 @@ wsg50::SessionConfig gripper_session_config(const Config& config) {
   const GripperConfig& g = config.gripper;
   wsg50::SessionConfig c;
   switch (g.transport) {
-    case GripperTransport::tcp:
+    case GripperTransport::kTcp:
       c.transport = transport::TcpOptions{g.host, g.port, true};
       break;
-    case GripperTransport::udp: {
+    case GripperTransport::kUdp: {
       transport::UdpOptions u;
       u.host = g.host;
       u.port = g.port;
@@ -71,14 +71,14 @@ wsg50::SessionConfig gripper_session_config(const Config& config) {
       c.transport = u;
       break;
     }
-    case GripperTransport::serial: {
+    case GripperTransport::kSerial: {
       transport::SerialOptions s;
       s.device = g.device;
       s.baud = g.baud;
       c.transport = s;
       break;
     }
-    case GripperTransport::can: {
+    case GripperTransport::kCan: {
       transport::CanOptions can;
       can.interface = g.can.interface;
       can.ids.tx = g.can.tx_id;
@@ -94,7 +94,7 @@ wsg50::SessionConfig gripper_session_config(const Config& config) {
   c.update_period_ms = static_cast<std::uint16_t>(g.auto_update_period_ms);
   // Fingers carried in the gripper's 0xB0 script response are polled by the gripper session.
   for (std::size_t i = 0; i < config.fingers.size(); ++i) {
-    if (config.fingers[i].transport == FingerTransport::wsg_script) {
+    if (config.fingers[i].transport == FingerTransport::kWsgScript) {
       c.script_poll_period_ms = 2;
       c.tactile_finger = config.fingers[i].script_finger;
     }
@@ -104,7 +104,7 @@ wsg50::SessionConfig gripper_session_config(const Config& config) {
 
 std::shared_ptr<const tactile::Calibration> load_finger_calibration(const FingerConfig& finger,
                                                                     std::size_t index) {
-  const auto format = finger.calibration_model == CalibrationModel::linear
+  const auto format = finger.calibration_model == CalibrationModel::kLinear
                           ? tactile::CalibrationFormat::kLinear
                           : tactile::CalibrationFormat::kNetwork;
   auto calibration = tactile::load_calibration(finger.calibration_file.string(), format);
@@ -124,13 +124,13 @@ std::vector<capture::DeviceLink> capture_links(const Config& config) {
   // The controller sends from the client's own port number (protocols.md §3.1).
   fri_link.remote = endpoint(config.fri.controller_address, config.fri.port);
   links.push_back(fri_link);
-  if (config.gripper.transport == GripperTransport::tcp ||
-      config.gripper.transport == GripperTransport::udp) {
+  if (config.gripper.transport == GripperTransport::kTcp ||
+      config.gripper.transport == GripperTransport::kUdp) {
     capture::DeviceLink g;
     g.device = capture::Device::kWsg50;
-    g.link = config.gripper.transport == GripperTransport::tcp ? capture::Link::kTcp
+    g.link = config.gripper.transport == GripperTransport::kTcp ? capture::Link::kTcp
                                                                 : capture::Link::kUdp;
-    g.local = endpoint("127.0.0.1", config.gripper.transport == GripperTransport::udp
+    g.local = endpoint("127.0.0.1", config.gripper.transport == GripperTransport::kUdp
                                         ? config.gripper.local_port
                                         : std::uint16_t{0});
     g.remote = endpoint(config.gripper.host, config.gripper.port);
@@ -144,14 +144,14 @@ std::vector<capture::DeviceLink> capture_links(const Config& config) {
   }
   for (std::size_t i = 0; i < config.fingers.size(); ++i) {
     const FingerConfig& f = config.fingers[i];
-    if (f.transport == FingerTransport::tcp) {
+    if (f.transport == FingerTransport::kTcp) {
       capture::DeviceLink l;
       l.device = i == 0 ? capture::Device::kFinger1 : capture::Device::kFinger2;
       l.link = capture::Link::kTcp;
       l.local = endpoint("127.0.0.1", 0);
       l.remote = endpoint(f.host, f.port);
       links.push_back(l);
-    } else if (f.transport == FingerTransport::serial) {
+    } else if (f.transport == FingerTransport::kSerial) {
       // On a tty: palpa's serial records (docs/capture.md), told apart by their device byte.
       capture::DeviceLink l;
       l.device = i == 0 ? capture::Device::kFinger1 : capture::Device::kFinger2;
@@ -225,7 +225,7 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     const auto device = i == 0 ? capture::Device::kFinger1 : capture::Device::kFinger2;
     std::unique_ptr<tactile::FingerLink> link;
     switch (f.transport) {
-      case FingerTransport::serial: {
+      case FingerTransport::kSerial: {
         if (replay_) {
           link = replay_->finger_link(device);
           break;
@@ -236,11 +236,11 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
         link = std::make_unique<tactile::SerialFingerLink>(io_, s);
         break;
       }
-      case FingerTransport::tcp:
+      case FingerTransport::kTcp:
         link = replay_ ? replay_->finger_link(device)
                        : std::make_unique<tactile::TcpFingerLink>(io_, f.host, f.port);
         break;
-      case FingerTransport::wsg_script:
+      case FingerTransport::kWsgScript:
         break;
     }
     if (link) {
@@ -291,7 +291,7 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
   gripper_->on_tactile([this](int port, std::span<const std::uint8_t, wsg50::kTactileFrameSize> frame,
                               wsg50::Timestamp received) {
     for (std::size_t i = 0; i < fingers_.size(); ++i) {
-      if (config_.fingers[i].transport == FingerTransport::wsg_script &&
+      if (config_.fingers[i].transport == FingerTransport::kWsgScript &&
           config_.fingers[i].script_finger == port) {
         fingers_[i]->accept_frame(frame, received);
       }

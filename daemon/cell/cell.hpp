@@ -23,7 +23,7 @@
 
 #include "daemon/capture/recorder.hpp"
 #include "daemon/cell/capture_gate.hpp"
-#include "daemon/config.hpp"
+#include "config/config.hpp"
 #include "drivers/fri/client_session.hpp"
 #include "drivers/tactile/finger.hpp"
 #include "drivers/tactile/lockstep_session.hpp"

@@ -13,6 +13,7 @@
 #include "daemon/background_thread.hpp"
 #include "drivers/transport/capture_pcapng.hpp"
 #include "estimation/estimate_json.hpp"
+#include "daemon/recognition_model.hpp"
 #include "estimation/recognition/recognition_json.hpp"
 
 namespace palpa::daemon {
@@ -33,9 +34,6 @@ std::optional<estimation::Phase> phase_from_name(const std::string& name) {
   }
   return std::nullopt;
 }
-
-int quality_rank(fri::Quality q) { return static_cast<int>(q); }
-int quality_rank(FriQuality q) { return static_cast<int>(q); }
 
 store::RunStatus store_status(explorer::RunStatus s) {
   return s == explorer::RunStatus::kCompleted ? store::RunStatus::kFinished
@@ -136,13 +134,11 @@ ExplorationService::ExplorationService(App& app, transport::ReplaySet replay)
 
 void ExplorationService::init(std::optional<transport::ReplaySet> replay) {
   finished_reason_.reserve(256);
-  if (config_.recognition.model) {
-    auto model = recognition::Recognizer::load(config_.recognition.model->string());
-    if (!model) {
-      throw ConfigError("recognition.model: " + model.error().message);
-    }
-    recognizer_ = std::make_shared<const recognition::Recognizer>(std::move(*model));
+  auto model = load_recognition_model(config_.recognition);
+  if (!model) {
+    throw ConfigError(model.error().message);
   }
+  recognizer_ = std::move(*model);
   explorer_ = std::make_unique<explorer::Explorer>(options_, *this, *this);
   cell_ = replay ? std::make_unique<Cell>(app_.io(), config_, *this, std::move(*replay))
                  : std::make_unique<Cell>(app_.io(), config_, *this);
@@ -244,7 +240,7 @@ std::optional<fri::JointArray> ExplorationService::on_cycle(const fri::RobotStat
   in.rotation_base_grasp = state.grasp_rotation.value_or(Eigen::Matrix3d::Identity());
   // A quality dip below the minimum is tolerated for fri.timeout_ms (the controller itself ends
   // commanding at POOR); longer, and the explorer stops as for a lost stream.
-  if (quality_rank(state.quality) >= quality_rank(config_.fri.min_quality)) {
+  if (state.quality >= config_.fri.min_quality) {
     quality_low_since_.reset();
   } else if (!quality_low_since_) {
     quality_low_since_ = clock_;

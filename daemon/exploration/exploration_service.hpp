@@ -31,7 +31,7 @@
 #include "daemon/cell/cell.hpp"
 #include "daemon/exploration/gripper_completions.hpp"
 #include "daemon/explorer/explorer.hpp"
-#include "daemon/store/store.hpp"
+#include "store/store.hpp"
 #include "drivers/fri/handler_memory.hpp"
 #include "estimation/recognition/recognizer.hpp"
 

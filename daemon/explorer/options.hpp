@@ -13,15 +13,13 @@
 #include "estimation/estimate.hpp"
 #include "estimation/estimate_trace.hpp"
 #include "estimation/pose_planner.hpp"
+#include "config/config.hpp"
 #include "estimation/trace.hpp"
-
-namespace palpa::daemon {
-struct Config;
-}
 
 namespace palpa::daemon::explorer {
 
-enum class AbortGripper { kHold, kOpen };
+// What the gripper does on an abort: the configuration's explorer.on_abort (one enum).
+using AbortGripper = AbortAction;
 
 struct ExplorerLimits {
   double max_grip_force = 15.0;    // N, never requested, a measured grip above it aborts

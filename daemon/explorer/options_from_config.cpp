@@ -1,36 +1,14 @@
 #include <algorithm>
 #include <numbers>
 
-#include "daemon/config.hpp"
+#include "config/config.hpp"
 #include "daemon/explorer/options.hpp"
 
 namespace palpa::daemon::explorer {
-namespace {
-
-estimation::Phase to_phase(daemon::Phase p) {
-  switch (p) {
-    case daemon::Phase::pad_calibration:
-      return estimation::Phase::kPadCalibration;
-    case daemon::Phase::contact:
-      return estimation::Phase::kContact;
-    case daemon::Phase::rotate:
-      return estimation::Phase::kRotate;
-    case daemon::Phase::squeeze:
-      return estimation::Phase::kSqueeze;
-    case daemon::Phase::slide:
-      return estimation::Phase::kSlide;
-  }
-  return estimation::Phase::kContact;
-}
-
-}  // namespace
 
 ExplorerOptions options_from_config(const Config& config) {
   ExplorerOptions o;
-  o.phases.clear();
-  for (const daemon::Phase p : config.explorer.phases) {
-    o.phases.push_back(to_phase(p));
-  }
+  o.phases = config.explorer.phases;
   o.limits.max_grip_force = config.limits.max_grip_force;
   o.limits.joint_speed_limit = config.limits.joint_speed_limit;
   o.limits.max_force = config.limits.max_force;
@@ -45,7 +23,7 @@ ExplorerOptions options_from_config(const Config& config) {
   o.rotate_grip_force = config.explorer.rotate_grip_force;
   o.slide_grip_force = config.explorer.slide_grip_force;
   o.squeeze_max_force = config.explorer.squeeze_max_force;
-  o.on_abort = config.explorer.on_abort == AbortAction::open ? AbortGripper::kOpen : AbortGripper::kHold;
+  o.on_abort = config.explorer.on_abort;
   const ExplorerConfig& x = config.explorer;
   o.approach_speed = x.approach_speed;
   o.pad_steps = x.pad_steps;

@@ -4,8 +4,6 @@ palpa_add_gtest(NAME daemon_config_test SOURCES config_test.cpp LIBS palpa_daemo
 palpa_add_gtest(NAME daemon_json_rpc_test SOURCES json_rpc_test.cpp LIBS palpa_daemon)
 palpa_add_gtest(NAME daemon_palpad_test SOURCES palpad_test.cpp process.cpp LIBS palpa_daemon nlohmann_json::nlohmann_json)
 palpa_add_gtest(NAME daemon_systemd_units_test SOURCES systemd_units_test.cpp process.cpp LIBS palpa_daemon)
-palpa_add_gtest(NAME daemon_rpc_client_test SOURCES rpc_client_test.cpp process.cpp
-  ${PROJECT_SOURCE_DIR}/tools/palpactl/rpc_client.cpp LIBS palpa_daemon nlohmann_json::nlohmann_json)
 if(PALPA_BUILD_TESTS)
   # These run the real programs.
   add_dependencies(daemon_palpad_test palpad palpactl)

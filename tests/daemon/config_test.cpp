@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "daemon/config.hpp"
+#include "config/config.hpp"
 #include "process.hpp"
 
 namespace palpa::daemon {
@@ -48,22 +48,23 @@ TEST(DaemonConfig, MinimalFileGetsTheDefaults) {
   EXPECT_EQ(c.api.socket, "/run/palpa/palpad.sock");
   EXPECT_EQ(c.api.mode, 0660u);
   EXPECT_EQ(c.api.max_line_bytes, 65536u);
-  EXPECT_EQ(c.logging.level, LogLevel::info);
+  EXPECT_EQ(c.logging.level, LogLevel::kInfo);
   EXPECT_EQ(c.realtime.priority, 0);
   EXPECT_EQ(c.fri.port, 30200);
   EXPECT_EQ(c.fri.send_period_ms, 5);
-  EXPECT_EQ(c.fri.framing, FriFraming::v1);
-  EXPECT_EQ(c.gripper.transport, GripperTransport::tcp);
+  EXPECT_EQ(c.fri.framing, FriFraming::kV1);
+  EXPECT_EQ(c.gripper.transport, GripperTransport::kTcp);
   EXPECT_EQ(c.gripper.host, "192.168.1.20");
   EXPECT_EQ(c.gripper.port, 1000);
   EXPECT_EQ(c.fingers[0].name, "finger1");
   EXPECT_EQ(c.fingers[1].name, "finger2");
   EXPECT_EQ(c.fingers[0].baud, 1000000u);
-  EXPECT_EQ(c.fingers[0].calibration_model, CalibrationModel::network);
-  EXPECT_EQ(c.fingers[1].calibration_model, CalibrationModel::linear);
+  EXPECT_EQ(c.fingers[0].calibration_model, CalibrationModel::kNetwork);
+  EXPECT_EQ(c.fingers[1].calibration_model, CalibrationModel::kLinear);
   EXPECT_EQ(c.explorer.phases,
-            (std::vector<Phase>{Phase::contact, Phase::rotate, Phase::squeeze, Phase::slide}));
-  EXPECT_EQ(c.explorer.on_abort, AbortAction::hold);
+            (std::vector<estimation::Phase>{estimation::Phase::kContact, estimation::Phase::kRotate,
+                                           estimation::Phase::kSqueeze, estimation::Phase::kSlide}));
+  EXPECT_EQ(c.explorer.on_abort, AbortAction::kHold);
   EXPECT_TRUE(c.store.capture);
 }
 
@@ -93,15 +94,15 @@ TEST(DaemonConfig, AFullFileIsReadAsWritten) {
   EXPECT_EQ(c.api.mode, 0600u);
   EXPECT_EQ(c.api.group, "palpa");
   EXPECT_EQ(c.api.max_clients, 7u);
-  EXPECT_EQ(c.logging.level, LogLevel::debug);
+  EXPECT_EQ(c.logging.level, LogLevel::kDebug);
   EXPECT_EQ(c.realtime.priority, 80);
   EXPECT_TRUE(c.realtime.mlockall);
   EXPECT_EQ(c.fri.send_period_ms, 2);
-  EXPECT_EQ(c.fri.framing, FriFraming::v2_7);
+  EXPECT_EQ(c.fri.framing, FriFraming::kV2_7);
   EXPECT_EQ(c.tool.R_f_g[1], -1.0);
   EXPECT_EQ(c.tool.d_offset, 0.012);
-  EXPECT_EQ(c.explorer.phases, (std::vector<Phase>{Phase::pad_calibration, Phase::contact}));
-  EXPECT_EQ(c.explorer.on_abort, AbortAction::open);
+  EXPECT_EQ(c.explorer.phases, (std::vector<estimation::Phase>{estimation::Phase::kPadCalibration, estimation::Phase::kContact}));
+  EXPECT_EQ(c.explorer.on_abort, AbortAction::kOpen);
   EXPECT_EQ(c.explorer.rotate_grip_force, 18.0);
 }
 

@@ -13,8 +13,9 @@
 #include <string>
 #include <thread>
 
-#include "daemon/config.hpp"
-#include "daemon/store/store.hpp"
+#include "config/config.hpp"
+#include "daemon/recognition_model.hpp"
+#include "store/store.hpp"
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/recognizer.hpp"
 #include "process.hpp"
@@ -166,9 +167,14 @@ TEST(DaemonRecognitionConfig, TheModelKeyIsAValidatedPath) {
   EXPECT_EQ(daemon::parse_config(daemon::to_yaml(c), dir.path()), c);
   EXPECT_FALSE(daemon::parse_config(base, dir.path()).recognition.model);
 
+  // The configuration checks that the file is there; palpad's model loader (start, --check-config,
+  // SIGHUP) whether it loads.
   auto error_of = [&](const std::string& extra) -> std::string {
     try {
-      (void)daemon::parse_config(base + extra, dir.path());
+      const auto parsed = daemon::parse_config(base + extra, dir.path());
+      if (auto model = daemon::load_recognition_model(parsed.recognition); !model) {
+        return model.error().message;
+      }
     } catch (const daemon::ConfigError& e) {
       return e.what();
     }

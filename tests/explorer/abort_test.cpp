@@ -1,7 +1,7 @@
 // Aborts outside the rotate motion (gripper fault mid-squeeze, force limits, a request holding
 // the grip) and what start() refuses.
 #include "abort_support.hpp"
-#include "daemon/config.hpp"
+#include "config/config.hpp"
 
 namespace palpa::daemon::explorer::test {
 namespace {
@@ -115,8 +115,8 @@ TEST(ExplorerOptionsFromConfig, MapsTheLimitsToolAndExplorerSections) {
   c.limits.joint_speed_limit = 0.3;
   c.tool.R_f_g = {0, 0, 1, -1, 0, 0, 0, -1, 0};
   c.tool.d_offset = -0.008;
-  c.explorer.phases = {daemon::Phase::pad_calibration, daemon::Phase::slide};
-  c.explorer.on_abort = AbortAction::open;
+  c.explorer.phases = {Phase::kPadCalibration, Phase::kSlide};
+  c.explorer.on_abort = AbortAction::kOpen;
   c.explorer.max_finger_age_ms = 40;
   c.explorer.rotate_tilt_deg = 30.0;
   c.explorer.grasp_offset = {0.0, 0.0, 0.2};

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <new>
 
-#include "daemon/store/store.hpp"
+#include "store/store.hpp"
 
 
 

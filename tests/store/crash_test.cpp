@@ -14,7 +14,7 @@
 #include <string>
 #include <thread>
 
-#include "daemon/store/store.hpp"
+#include "store/store.hpp"
 #include "estimation/trace.hpp"
 
 extern char** environ;

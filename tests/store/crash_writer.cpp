@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "daemon/store/store.hpp"
+#include "store/store.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "daemon/config.hpp"
-#include "daemon/store/store.hpp"
+#include "config/config.hpp"
+#include "store/store.hpp"
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/evaluation.hpp"
 #include "estimation/recognition/from_estimate.hpp"
@@ -140,7 +140,8 @@ palpa::Result<std::string> store_path(const ModelOptions& o) {
     return palpa::daemon::StoreConfig{}.database.string();
   }
   try {
-    return palpa::daemon::load_config(config).store.database.string();
+    // The model file may be the one being trained: it need not exist yet.
+    return palpa::daemon::load_config(config, palpa::daemon::ModelFile::kMayBeMissing).store.database.string();
   } catch (const palpa::daemon::ConfigError& e) {
     return palpa::fail(config + ": " + e.what());
   }

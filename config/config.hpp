@@ -1,6 +1,7 @@
 // palpad's configuration: one YAML file read once at start (and again on SIGHUP) into typed structs
-// with defaults, validated against the one schema in config.cpp. docs/configuration.md describes
-// every key; the structs below carry the same names.
+// with defaults, validated against the one schema of keys.cpp (the key table that both reads and
+// writes the YAML). docs/configuration.md describes every key; the structs below carry the same
+// names.
 #pragma once
 
 #include <array>
@@ -12,6 +13,9 @@
 #include <string_view>
 #include <vector>
 
+#include "drivers/fri/messages.hpp"
+#include "estimation/trace.hpp"
+
 namespace palpa::daemon {
 
 // A configuration that cannot be used. what() is the whole message: the key path and the reason
@@ -22,7 +26,7 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class LogLevel { trace, debug, info, warn, error, critical, off };
+enum class LogLevel { kTrace, kDebug, kInfo, kWarn, kError, kCritical, kOff };
 
 struct ApiConfig {
   std::filesystem::path socket = "/run/palpa/palpad.sock";
@@ -36,7 +40,7 @@ struct ApiConfig {
 };
 
 struct LoggingConfig {
-  LogLevel level = LogLevel::info;
+  LogLevel level = LogLevel::kInfo;
 
   bool operator==(const LoggingConfig&) const = default;
 };
@@ -49,25 +53,24 @@ struct RealtimeConfig {
 };
 
 enum class FriFraming {
-  v1,
-  v2_7
+  kV1,
+  kV2_7
 };  // protocols.md §3.2: raw protobuf (1.x) or length + CRC-32 (2.7)
-enum class FriQuality { poor, fair, good, excellent };  // protocols.md §3.5, ConnectionQuality
 
 struct FriConfig {
   std::string local_address = "0.0.0.0";
   std::uint16_t port = 30200;
   std::string controller_address;  // empty: answer whoever sent the last monitoring message (§3.1)
   int send_period_ms = 5;          // the robot application's FRI send period
-  FriFraming framing = FriFraming::v1;
-  FriQuality min_quality = FriQuality::good;  // below this the explorer does not command
+  FriFraming framing = FriFraming::kV1;
+  fri::Quality min_quality = fri::Quality::kGood;  // below this the explorer does not command (§3.5)
   double late_margin_ms = 1.0;  // an answer later than this after its monitoring message is late
   int timeout_ms = 100;         // no monitoring message for this long: the stream is lost
 
   bool operator==(const FriConfig&) const = default;
 };
 
-enum class GripperTransport { tcp, udp, serial, can };
+enum class GripperTransport { kTcp, kUdp, kSerial, kCan };
 
 struct CanConfig {
   std::string interface = "can0";
@@ -79,7 +82,7 @@ struct CanConfig {
 };
 
 struct GripperConfig {
-  GripperTransport transport = GripperTransport::tcp;
+  GripperTransport transport = GripperTransport::kTcp;
   std::string host;                 // tcp, udp
   std::uint16_t port = 1000;        // tcp: the gripper's port; udp: the gripper's UDP port
   std::uint16_t local_port = 1501;  // udp: the port palpad binds (protocols.md §1.1)
@@ -93,18 +96,18 @@ struct GripperConfig {
   bool operator==(const GripperConfig&) const = default;
 };
 
-enum class FingerTransport { serial, tcp, wsg_script };
-enum class CalibrationModel { linear, network };  // protocols.md §2.7
+enum class FingerTransport { kSerial, kTcp, kWsgScript };
+enum class CalibrationModel { kLinear, kNetwork };  // protocols.md §2.7
 
 struct FingerConfig {
   std::string name;
-  FingerTransport transport = FingerTransport::serial;
+  FingerTransport transport = FingerTransport::kSerial;
   std::string device;            // serial
   std::uint32_t baud = 1000000;  // serial (protocols.md §5: 1 Mbaud for USB-wired fingers)
   std::string host;              // tcp
   std::uint16_t port = 0;        // tcp
   int script_finger = 0;         // wsg_script: which of the gripper's finger ports (0 or 1)
-  CalibrationModel calibration_model = CalibrationModel::network;
+  CalibrationModel calibration_model = CalibrationModel::kNetwork;
   std::filesystem::path calibration_file;
   int timeout_ms = 100;     // a frame request without its 50 bytes for this long fails
   int fault_time_ms = 500;  // no valid frame for this long: the finger is faulted
@@ -129,16 +132,18 @@ struct ToolConfig {
   bool operator==(const ToolConfig&) const = default;
 };
 
-enum class Phase { pad_calibration, contact, rotate, squeeze, slide };
-enum class AbortAction { hold, open };
+// What the gripper does when a run aborts: hold its grip or open (docs/configuration.md, on_abort).
+enum class AbortAction { kHold, kOpen };
 
 struct ExplorerConfig {
-  std::vector<Phase> phases{Phase::contact, Phase::rotate, Phase::squeeze, Phase::slide};
+  // Named as the traces name them (estimation/trace.hpp).
+  std::vector<estimation::Phase> phases{estimation::Phase::kContact, estimation::Phase::kRotate,
+                                        estimation::Phase::kSqueeze, estimation::Phase::kSlide};
   double contact_threshold = 0.10;  // N, tared mean normal force (physics.md §3.3)
   double rotate_grip_force = 8.0;   // N, held constant across the poses of `rotate`
   double slide_grip_force = 3.0;    // N, the light grip of `slide`
   double squeeze_max_force = 12.0;  // N, where `squeeze` stops closing
-  AbortAction on_abort = AbortAction::hold;
+  AbortAction on_abort = AbortAction::kHold;
   double com_std_bound = 0.002;  // m, a COM component with a larger spread is reported as null
   double approach_speed = 0.001;  // m/s, closing until contact
   int pad_steps = 10;             // closing steps of pad_calibration
@@ -196,11 +201,17 @@ struct Config {
   bool operator==(const Config&) const = default;
 };
 
+// What loading checks of the recognition model file: palpad needs it (an existing, regular,
+// readable file; whether it loads is for the loader of the model, see daemon/recognition_model.hpp),
+// `palpactl model train` reads the configuration for its store and may be about to write that file.
+enum class ModelFile { kMustExist, kMayBeMissing };
+
 // Reads and validates a file; relative paths in it resolve against its folder. Throws ConfigError.
-Config load_config(const std::filesystem::path& file);
+Config load_config(const std::filesystem::path& file, ModelFile model = ModelFile::kMustExist);
 
 // The same from text; relative paths resolve against base_dir.
-Config parse_config(std::string_view yaml, const std::filesystem::path& base_dir);
+Config parse_config(std::string_view yaml, const std::filesystem::path& base_dir,
+                    ModelFile model = ModelFile::kMustExist);
 
 // The effective configuration as YAML, every key with its value (defaults included); parsing it
 // gives the same Config back.
@@ -208,11 +219,9 @@ std::string to_yaml(const Config& config);
 
 std::string_view to_string(LogLevel v);
 std::string_view to_string(FriFraming v);
-std::string_view to_string(FriQuality v);
 std::string_view to_string(GripperTransport v);
 std::string_view to_string(FingerTransport v);
 std::string_view to_string(CalibrationModel v);
-std::string_view to_string(Phase v);
 std::string_view to_string(AbortAction v);
 
 }  // namespace palpa::daemon

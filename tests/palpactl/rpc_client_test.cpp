@@ -10,7 +10,7 @@
 
 #include "daemon/api_server.hpp"
 #include "daemon/json_rpc.hpp"
-#include "process.hpp"
+#include "tests/daemon/process.hpp"
 #include "tools/palpactl/rpc_client.hpp"
 
 namespace palpa::daemon {

@@ -1,4 +1,4 @@
-#include "daemon/store/store.hpp"
+#include "store/store.hpp"
 
 #include <sqlite3.h>
 
@@ -19,7 +19,7 @@
 #include <utility>
 
 #include "daemon/background_thread.hpp"
-#include "daemon/store/bounded_queue.hpp"
+#include "palpa/bounded_queue.hpp"
 
 namespace palpa::store {
 namespace {

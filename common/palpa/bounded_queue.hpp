@@ -10,7 +10,7 @@
 #include <memory>
 #include <new>
 
-namespace palpa::store {
+namespace palpa {
 
 template <class T>
 class BoundedQueue {
@@ -85,4 +85,4 @@ class BoundedQueue {
   alignas(64) std::size_t dequeue_pos_ = 0;
 };
 
-}  // namespace palpa::store
+}  // namespace palpa

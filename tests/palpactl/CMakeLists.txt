@@ -1,0 +1,11 @@
+# palpactl: its JSON-RPC client (against the daemon's API server in process) and `model train` as a
+# program (palpactl links the configuration, the store and estimation, not the daemon).
+palpa_add_gtest(NAME palpactl_rpc_client_test SOURCES rpc_client_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp ${PROJECT_SOURCE_DIR}/tools/palpactl/rpc_client.cpp
+  LIBS palpa_daemon nlohmann_json::nlohmann_json)
+palpa_add_gtest(NAME palpactl_model_train_test SOURCES model_train_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
+  LIBS palpa_store palpa_estimation nlohmann_json::nlohmann_json Threads::Threads)
+if(TARGET palpactl_model_train_test)
+  add_dependencies(palpactl_model_train_test palpactl)
+endif()
