@@ -1,11 +1,33 @@
 # Helpers so that a test folder's CMakeLists.txt is a list of declarations.
 set(PALPA_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 
-# palpa_add_gtest(NAME name SOURCES a.cpp ... LIBS lib ... [LABELS l ...] [TIMEOUT s])
+# Test labels say what a test is (ctest -L / -LE select by them):
+#   unit         code of one layer in the test's process (emulators included); the default
+#   integration  palpa's programs as processes: palpad, palpactl or palpa-sim started by the test
+#                (palpad against palpa-sim or an emulator, --check-config, --replay, systemd units)
+#   long         added to either kind: holds a real-time rate for many seconds or minutes, so
+#                tools/test runs these alone, after the others (`ctest -LE long`, then
+#                `ctest -j1 -L long`)
+#   fuzz         a libFuzzer target's short run (palpa_add_fuzzer; the clang fuzz preset only)
+#
+# palpa_add_gtest(NAME name SOURCES a.cpp ... LIBS lib ... [KIND unit|integration] [LONG] [TIMEOUT s])
 function(palpa_add_gtest)
-  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "LONG" "NAME;TIMEOUT;KIND" "SOURCES;LIBS" ${ARGN})
   if(NOT PALPA_BUILD_TESTS)
     return()
+  endif()
+  if(NOT T_KIND)
+    set(T_KIND unit)
+  endif()
+  if(NOT T_KIND MATCHES "^(unit|integration)$")
+    message(FATAL_ERROR "palpa_add_gtest(${T_NAME}): KIND is unit or integration, not ${T_KIND}")
+  endif()
+  if(T_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "palpa_add_gtest(${T_NAME}): unknown arguments ${T_UNPARSED_ARGUMENTS}")
+  endif()
+  set(labels ${T_KIND})
+  if(T_LONG)
+    list(APPEND labels long)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main palpa_flags)
@@ -16,7 +38,7 @@ function(palpa_add_gtest)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "unit;${T_LABELS}")
+  set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${labels}")
 endfunction()
 
 # palpa_add_fuzzer(NAME name SOURCES a.cpp ... LIBS ... [CORPUS dir] [RUNS n])

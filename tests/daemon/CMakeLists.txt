@@ -2,8 +2,10 @@
 # notifications, palpactl against it), and the systemd units.
 palpa_add_gtest(NAME daemon_config_test SOURCES config_test.cpp LIBS palpa_daemon)
 palpa_add_gtest(NAME daemon_json_rpc_test SOURCES json_rpc_test.cpp LIBS palpa_daemon)
-palpa_add_gtest(NAME daemon_palpad_test SOURCES palpad_test.cpp process.cpp LIBS palpa_daemon nlohmann_json::nlohmann_json)
-palpa_add_gtest(NAME daemon_systemd_units_test SOURCES systemd_units_test.cpp process.cpp LIBS palpa_daemon)
+palpa_add_gtest(NAME daemon_palpad_test SOURCES palpad_test.cpp process.cpp LIBS palpa_daemon nlohmann_json::nlohmann_json
+  KIND integration)
+palpa_add_gtest(NAME daemon_systemd_units_test SOURCES systemd_units_test.cpp process.cpp LIBS palpa_daemon
+  KIND integration)
 if(PALPA_BUILD_TESTS)
   # These run the real programs.
   add_dependencies(daemon_palpad_test palpad palpactl)
@@ -12,13 +14,13 @@ endif()
 # Recognition in palpad: the recognition.model key, `recognize`, the run result's recognition, and
 # palpactl model train --db.
 palpa_add_gtest(NAME daemon_recognition_test SOURCES recognition_test.cpp process.cpp
-  LIBS palpa_daemon nlohmann_json::nlohmann_json)
+  LIBS palpa_daemon nlohmann_json::nlohmann_json KIND integration)
 if(PALPA_BUILD_TESTS)
   add_dependencies(daemon_recognition_test palpad palpactl)
 endif()
 # palpactl ack-fault: the WSG 50 emulator in FAST STOP, in the test's process, and palpad against it.
 palpa_add_gtest(NAME daemon_gripper_ack_test SOURCES gripper_ack_test.cpp process.cpp
-  LIBS palpa_daemon palpa_sim_wsg50 nlohmann_json::nlohmann_json)
+  LIBS palpa_daemon palpa_sim_wsg50 nlohmann_json::nlohmann_json KIND integration)
 if(TARGET daemon_gripper_ack_test)
   add_dependencies(daemon_gripper_ack_test palpad palpactl)
 endif()

@@ -5,7 +5,7 @@ palpa_add_gtest(NAME palpactl_rpc_client_test SOURCES rpc_client_test.cpp
   LIBS palpa_daemon nlohmann_json::nlohmann_json)
 palpa_add_gtest(NAME palpactl_model_train_test SOURCES model_train_test.cpp
   ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
-  LIBS palpa_store palpa_estimation nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS palpa_store palpa_estimation nlohmann_json::nlohmann_json Threads::Threads KIND integration)
 if(TARGET palpactl_model_train_test)
   add_dependencies(palpactl_model_train_test palpactl)
 endif()

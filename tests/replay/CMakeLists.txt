@@ -11,7 +11,7 @@ palpa_add_gtest(NAME replay_test
 palpa_add_gtest(NAME palpad_replay_test
   SOURCES palpad_replay_test.cpp
   LIBS palpa_common nlohmann_json::nlohmann_json
-  TIMEOUT 300)
+  KIND integration TIMEOUT 300)
 # The fuzz-only configure has neither the test nor palpad.
 if(TARGET palpad_replay_test AND TARGET palpad)
   add_dependencies(palpad_replay_test palpad)
@@ -24,7 +24,7 @@ if(PALPA_BUILD_TESTS AND TARGET palpad AND TARGET palpa-sim AND TARGET palpactl)
   add_test(NAME palpad_serial_replay
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/serial_fingers_replay.sh $<TARGET_FILE:palpa-sim>
                    $<TARGET_FILE:palpad> $<TARGET_FILE:palpactl>)
-  set_tests_properties(palpad_serial_replay PROPERTIES LABELS long TIMEOUT 300)
+  set_tests_properties(palpad_serial_replay PROPERTIES LABELS "integration;long" TIMEOUT 300)
 endif()
 
 palpa_add_gtest(NAME capture_gate_test

@@ -3,7 +3,8 @@ palpa_add_gtest(NAME sim_world_test
   LIBS palpa_sim_world)
 # The palpa-sim program as a process, against the project's own drivers and palpad --check-config.
 palpa_add_gtest(NAME sim_program_test SOURCES program_test.cpp
-  LIBS palpa_sim_world palpa_wsg50 palpa_tactile palpa_fri nlohmann_json::nlohmann_json yaml-cpp TIMEOUT 120)
+  LIBS palpa_sim_world palpa_wsg50 palpa_tactile palpa_fri nlohmann_json::nlohmann_json yaml-cpp
+  KIND integration TIMEOUT 120)
 # It runs palpa-sim and palpad (--check-config) from the build tree.
 if(TARGET sim_program_test AND TARGET palpa-sim)
   add_dependencies(sim_program_test palpa-sim)

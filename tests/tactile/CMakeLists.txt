@@ -4,4 +4,4 @@ palpa_add_gtest(NAME tactile_codec_test SOURCES codec_test.cpp LIBS palpa_tactil
 palpa_add_gtest(NAME tactile_filter_bias_test SOURCES filter_bias_test.cpp LIBS palpa_tactile)
 palpa_add_gtest(NAME tactile_calibration_test SOURCES calibration_test.cpp ${PROJECT_SOURCE_DIR}/tests/common/counting_new.cpp LIBS palpa_tactile)
 palpa_add_gtest(NAME tactile_session_test SOURCES session_test.cpp LIBS palpa_sim_tactile TIMEOUT 120)
-palpa_add_gtest(NAME tactile_end_to_end_test SOURCES end_to_end_test.cpp LIBS palpa_sim_tactile LABELS long TIMEOUT 180)
+palpa_add_gtest(NAME tactile_end_to_end_test SOURCES end_to_end_test.cpp LIBS palpa_sim_tactile LONG TIMEOUT 180)
