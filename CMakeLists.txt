@@ -24,8 +24,10 @@ include(PalpaTesting)     # palpa_add_gtest, palpa_add_fuzzer, palpa_add_bench
 include(PalpaComponents)   # palpa_add_component
 
 add_subdirectory(common)
+add_subdirectory(robot)
 add_subdirectory(estimation)
 add_subdirectory(drivers)
+add_subdirectory(capture)
 if(NOT PALPA_FUZZ_ONLY)
   add_subdirectory(daemon)
   add_subdirectory(tools)

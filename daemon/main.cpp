@@ -17,7 +17,7 @@
 #include "daemon/config.hpp"
 #include "daemon/exploration/exploration_service.hpp"
 #include "daemon/logging.hpp"
-#include "drivers/transport/replay_session.hpp"
+#include "capture/replay_session.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 palpa_add_component(NAME palpa_transport DIR ${CMAKE_CURRENT_SOURCE_DIR}/transport LINKS palpa_asio)
 palpa_add_component(NAME palpa_wsg50 DIR ${CMAKE_CURRENT_SOURCE_DIR}/wsg50 LINKS palpa_transport)
 palpa_add_component(NAME palpa_tactile DIR ${CMAKE_CURRENT_SOURCE_DIR}/tactile LINKS palpa_transport)
-palpa_add_component(NAME palpa_fri DIR ${CMAKE_CURRENT_SOURCE_DIR}/fri LINKS palpa_transport palpa_estimation)
+palpa_add_component(NAME palpa_fri DIR ${CMAKE_CURRENT_SOURCE_DIR}/fri LINKS palpa_transport palpa_robot)
 # Per-device additions (generated code, extra libraries) live in drivers/<device>/device.cmake.
 file(GLOB palpa_driver_extras CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/device.cmake)
 foreach(extra IN LISTS palpa_driver_extras)

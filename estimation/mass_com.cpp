@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::estimation {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::estimation {

@@ -5,10 +5,11 @@
 #include <algorithm>
 #include <utility>
 
-#include "daemon/capture/link_end.hpp"
+#include "capture/link_end.hpp"
 #include "drivers/fri/stats_json.hpp"
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/link.hpp"
+#include "drivers/transport/ip_address.hpp"
 
 namespace palpa::daemon {
 
@@ -17,12 +18,11 @@ using nlohmann::json;
 namespace {
 
 asio::ip::address parse_address(const std::string& text, const char* key) {
-  error_code ec;
-  auto address = asio::ip::make_address(text, ec);
-  if (ec) {
+  const auto address = transport::parse_ip_address(text);
+  if (!address) {
     throw ConfigError(std::string(key) + ": not a numeric IP address: \"" + text + "\"");
   }
-  return address;
+  return *address;
 }
 
 fri::Version fri_version(FriFraming framing) {
@@ -364,19 +364,19 @@ void Cell::set_recorder(capture::Recorder* recorder) {
     recorder_.store(nullptr);
     end_after_answer_ = false;
     gripper_gate_.disarm();
-    for (CaptureGate& g : finger_gates_) {
+    for (capture::CaptureGate& g : finger_gates_) {
       g.disarm();
     }
     return;
   }
   // The prologues first, in time order across the devices, then the run.
-  std::vector<std::pair<const CaptureGate*, const CaptureGate::Entry*>> prologue;
-  for (const CaptureGate* g : {&gripper_gate_, &finger_gates_[0], &finger_gates_[1]}) {
+  std::vector<std::pair<const capture::CaptureGate*, const capture::CaptureGate::Entry*>> prologue;
+  for (const capture::CaptureGate* g : {&gripper_gate_, &finger_gates_[0], &finger_gates_[1]}) {
     if (g->prologue_overflowed()) {
       spdlog::warn("capture: the {} connection prologue exceeded {} bytes; a replay of this run will diverge",
-                   capture::to_string(g->device()), CaptureGate::kPrologueBytes);
+                   capture::to_string(g->device()), capture::CaptureGate::kPrologueBytes);
     }
-    for (const CaptureGate::Entry& e : g->prologue()) {
+    for (const capture::CaptureGate::Entry& e : g->prologue()) {
       prologue.emplace_back(g, &e);
     }
   }
@@ -386,7 +386,7 @@ void Cell::set_recorder(capture::Recorder* recorder) {
     recorder->record(g->device(), e->direction, e->time, g->bytes(*e));
   }
   gripper_gate_.arm();
-  for (CaptureGate& g : finger_gates_) {
+  for (capture::CaptureGate& g : finger_gates_) {
     g.arm();
   }
   recorder_.store(recorder);
@@ -414,7 +414,7 @@ capture::Timestamp Cell::wall(std::chrono::steady_clock::time_point when) const 
                                                                                  steady_to_system_));
 }
 
-void Cell::gated(CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
+void Cell::gated(capture::CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
                  std::span<const std::uint8_t> bytes) noexcept {
   const std::span<const std::uint8_t> run = gate.observe(direction, wall(when), bytes);
   if (!run.empty()) {

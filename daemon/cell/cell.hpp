@@ -4,7 +4,7 @@
 //
 // Every byte each device exchanges can be handed to a capture recorder (set_recorder), from the
 // sessions' taps, on their own thread, without allocating. A run's capture begins with the WSG 50's
-// and the fingertips' connection prologues and the run from a frame boundary on (capture_gate.hpp),
+// and the fingertips' connection prologues and the run from a frame boundary on (capture/gate.hpp),
 // so that `palpad --replay` can start the sessions from scratch on it.
 //
 // The replay seam: the second constructor builds the same sessions over a transport::ReplaySet's
@@ -21,13 +21,13 @@
 #include <string>
 #include <vector>
 
-#include "daemon/capture/recorder.hpp"
-#include "daemon/cell/capture_gate.hpp"
+#include "capture/recorder.hpp"
+#include "capture/gate.hpp"
 #include "daemon/config.hpp"
 #include "drivers/fri/client_session.hpp"
 #include "drivers/tactile/finger.hpp"
 #include "drivers/tactile/lockstep_session.hpp"
-#include "drivers/transport/replay_session.hpp"
+#include "capture/replay_session.hpp"
 #include "drivers/wsg50/session.hpp"
 #include "palpa/asio.hpp"
 
@@ -109,7 +109,7 @@ class Cell : private fri::ClientSession::DatagramTap {
   void record(capture::Device device, capture::Direction direction,
               std::chrono::steady_clock::time_point when,
               std::span<const std::uint8_t> bytes) noexcept;
-  void gated(CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
+  void gated(capture::CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
              std::span<const std::uint8_t> bytes) noexcept;
   // The device ended the link (EOF, reset) under its session: into the run's capture.
   void record_end(capture::Device device, capture::LinkEnd end, std::chrono::steady_clock::time_point when) noexcept;
@@ -125,9 +125,9 @@ class Cell : private fri::ClientSession::DatagramTap {
   std::array<std::shared_ptr<tactile::LockstepSession>, 2> lockstep_;  // null for wsg_script fingers
   std::atomic<capture::Recorder*> recorder_{nullptr};
   // The WSG 50 and the two fingertips: their prologues and run gates.
-  CaptureGate gripper_gate_{capture::Device::kWsg50, GateKind::kWsg50};
-  std::array<CaptureGate, 2> finger_gates_{CaptureGate{capture::Device::kFinger1, GateKind::kFinger},
-                                           CaptureGate{capture::Device::kFinger2, GateKind::kFinger}};
+  capture::CaptureGate gripper_gate_{capture::Device::kWsg50, capture::GateKind::kWsg50};
+  std::array<capture::CaptureGate, 2> finger_gates_{capture::CaptureGate{capture::Device::kFinger1, capture::GateKind::kFinger},
+                                           capture::CaptureGate{capture::Device::kFinger2, capture::GateKind::kFinger}};
   std::array<bool, 2> bias_pending_{};
   std::optional<transport::ReplaySet> replay_;
   // steady_clock → system_clock for capture timestamps, fixed at construction.

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "drivers/transport/capture_pcapng.hpp"
+#include "capture/pcapng.hpp"
 #include "estimation/trace.hpp"
 
 namespace palpa::daemon {

@@ -19,7 +19,7 @@
 
 #include "daemon/explorer/explorer.hpp"
 #include "drivers/fri/client_session.hpp"
-#include "drivers/transport/capture_reader.hpp"
+#include "capture/reader.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::daemon {

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "daemon/background_thread.hpp"
-#include "drivers/transport/capture_pcapng.hpp"
+#include "capture/pcapng.hpp"
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/recognition_json.hpp"
 

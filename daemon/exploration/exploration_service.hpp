@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "daemon/app.hpp"
-#include "daemon/capture/recorder.hpp"
+#include "capture/recorder.hpp"
 #include "daemon/cell/run_note.hpp"
 #include "daemon/cell/cell.hpp"
 #include "daemon/exploration/gripper_completions.hpp"

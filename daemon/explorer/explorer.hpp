@@ -29,7 +29,7 @@
 
 #include "daemon/explorer/options.hpp"
 #include "estimation/estimate.hpp"
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 #include "estimation/trace.hpp"
 #include "palpa/result.hpp"
 

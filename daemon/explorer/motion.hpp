@@ -6,7 +6,7 @@
 
 #include <optional>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::daemon::explorer {
 

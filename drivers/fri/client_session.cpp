@@ -5,7 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::fri {
 

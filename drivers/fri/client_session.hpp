@@ -17,7 +17,7 @@
 #include "drivers/fri/cycle_stats.hpp"
 #include "drivers/fri/handler_memory.hpp"
 #include "drivers/fri/messages.hpp"
-#include "drivers/transport/replay_datagram.hpp"
+#include "drivers/transport/datagram_sink.hpp"
 #include "palpa/asio.hpp"
 
 namespace palpa::fri {
@@ -29,7 +29,7 @@ struct RobotState {
   Quality quality = Quality::kPoor;
   double sample_time = 0.0;  // s between monitoring messages (sendPeriod · 1 ms); 0 if not sent
   std::chrono::steady_clock::time_point received_at;
-  // R_b→g from the measured joint positions (estimation/kinematics.hpp), when they were sent.
+  // R_b→g from the measured joint positions (robot/kinematics.hpp), when they were sent.
   std::optional<Eigen::Matrix3d> grasp_rotation;
   // Why the guard stopped the exploration; while stopped the session holds the last safe command
   // and ignores the hook's commands until CommandGuard::clear_stop().
@@ -73,7 +73,7 @@ class ClientSession {
 
   asio::ip::udp::endpoint local_endpoint() const;
 
-  // Replay seam (drivers/transport/replay_session.hpp). With a sink, answers go to the sink instead
+  // Replay seam (capture/replay_session.hpp). With a sink, answers go to the sink instead
   // of the socket (nullptr: the socket again). inject() runs one datagram through the receive
   // handler's path as if it had come from `from` at `received`, without a socket and whether or not
   // start() was called; neither allocates.

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "drivers/fri/fri_messages.pb.h"
+#include "palpa/byte_order.hpp"
 
 namespace palpa::fri {
 
@@ -70,15 +71,6 @@ constexpr std::array<std::uint32_t, 256> make_crc_table() {
 constexpr auto kCrcTable = make_crc_table();
 
 constexpr std::size_t kFrameOverhead = 8;  // 2.7: uint32 length + uint32 CRC
-
-std::uint32_t load_le32(const std::uint8_t* p) {
-  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
-         static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24;
-}
-
-void store_le32(std::uint8_t* p, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
 
 // ---------------------------------------------------------------------------------------------
 // Decoding

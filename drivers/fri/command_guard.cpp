@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::fri {
 

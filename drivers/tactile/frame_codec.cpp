@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "palpa/byte_order.hpp"
+
 namespace palpa::tactile {
 
 std::string describe(const FrameError& error) {
@@ -28,13 +30,11 @@ Result<Counts, FrameError> decode_frame(std::span<const std::uint8_t> bytes) noe
   }
   Counts counts{};
   for (std::size_t k = 0; k < kTaxelCount; ++k) {
-    const std::uint8_t lo = bytes[2 * k];
-    const std::uint8_t hi = bytes[2 * k + 1];
-    if ((hi & 0xF0U) != 0) {
+    if ((bytes[2 * k + 1] & 0xF0U) != 0) {
       return fail(FrameError{FrameErrorCode::kHighNibble, k});
     }
-    // 256, not the legacy 255 of §1.9/§2.5.
-    counts[k] = static_cast<std::uint16_t>(lo | (hi << 8));
+    // Little-endian: the high byte weighs 256, not the legacy 255 of §1.9/§2.5.
+    counts[k] = load_le16(bytes.data() + 2 * k);
   }
   return counts;
 }
@@ -45,8 +45,7 @@ Result<Frame, FrameError> encode_frame(const Counts& counts) noexcept {
     if (counts[k] > kMaxCount) {
       return fail(FrameError{FrameErrorCode::kCountRange, k});
     }
-    frame[2 * k] = static_cast<std::uint8_t>(counts[k] & 0xFFU);
-    frame[2 * k + 1] = static_cast<std::uint8_t>(counts[k] >> 8);
+    store_le16(frame.data() + 2 * k, counts[k]);
   }
   return frame;
 }

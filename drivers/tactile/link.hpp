@@ -2,6 +2,7 @@
 // default 1 000 000 baud, protocols.md §2.2) or TCP to a transparent serial-to-Wi-Fi bridge (§5).
 #pragma once
 
+#include "drivers/transport/byte_transport.hpp"
 #include "drivers/transport/serial_line.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/result.hpp"
@@ -14,8 +15,12 @@
 
 namespace palpa::tactile {
 
-using IoHandler = std::function<void(error_code, std::size_t)>;
+using transport::IoHandler;  // the completion of a read or write, as for every byte link
 
+// Not a transport::ByteTransport: the lock-step exchange (§2.3) adds a non-blocking path for its
+// one-byte requests and their frames (try_write, try_read, idle: out of the reactor between frames)
+// and flushes stale bytes on recovery; a ByteTransport is shared-owned by its handlers and tapped
+// in its base. A replay serves both from one recorded stream (capture/replay_session.hpp).
 class FingerLink {
  public:
   FingerLink() = default;

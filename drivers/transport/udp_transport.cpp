@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "drivers/transport/ip_address.hpp"
+
 namespace palpa::transport {
 
 std::shared_ptr<UdpTransport> UdpTransport::create(asio::io_context& io, UdpOptions options) {
@@ -32,11 +34,13 @@ void UdpTransport::close() {
 void UdpTransport::do_connect(ConnectHandler handler) {
   close();
   error_code ec;
-  const auto remote_address = asio::ip::make_address(options_.host, ec);
-  const auto local_address = ec ? asio::ip::address{} : asio::ip::make_address(options_.local_address, ec);
-  if (!ec) {
-    remote_ = asio::ip::udp::endpoint(remote_address, options_.port);
-    const asio::ip::udp::endpoint local(local_address, options_.local_port);
+  const auto remote_address = parse_ip_address(options_.host);
+  const auto local_address = parse_ip_address(options_.local_address);
+  if (!remote_address || !local_address) {
+    ec = asio::error::invalid_argument;  // what asio::ip::make_address reports
+  } else {
+    remote_ = asio::ip::udp::endpoint(*remote_address, options_.port);
+    const asio::ip::udp::endpoint local(*local_address, options_.local_port);
     socket_.open(local.protocol(), ec);
     if (!ec) {
       socket_.bind(local, ec);

@@ -4,6 +4,7 @@
 #include <cassert>
 
 #include "drivers/wsg50/crc.hpp"
+#include "palpa/byte_order.hpp"
 
 namespace palpa::wsg50 {
 
@@ -27,12 +28,10 @@ void append_frame(std::vector<std::uint8_t>& out, std::uint8_t id, std::span<con
   out.reserve(start + payload.size() + kFrameOverhead);
   out.insert(out.end(), kPreambleSize, kPreambleByte);
   out.push_back(id);
-  out.push_back(static_cast<std::uint8_t>(payload.size() & 0xFFU));
-  out.push_back(static_cast<std::uint8_t>((payload.size() >> 8) & 0xFFU));
+  append_le16(out, static_cast<std::uint16_t>(payload.size()));
   out.insert(out.end(), payload.begin(), payload.end());
   const std::uint16_t crc = crc16(std::span(out).subspan(start));
-  out.push_back(static_cast<std::uint8_t>(crc & 0xFFU));
-  out.push_back(static_cast<std::uint8_t>(crc >> 8));
+  append_le16(out, crc);
 }
 
 std::vector<std::uint8_t> encode_frame(std::uint8_t id, std::span<const std::uint8_t> payload) {
@@ -107,8 +106,7 @@ std::optional<Result<Frame, StreamError>> StreamParser::next() {
       ++pos_;
       continue;
     }
-    const std::size_t length = static_cast<std::size_t>(buffer_[start + 4]) |
-                               (static_cast<std::size_t>(buffer_[start + 5]) << 8);
+    const std::size_t length = load_le16(buffer_.data() + start + 4);
     if (length > max_payload_) {
       ++stats_.oversize;
       ++stats_.skipped_bytes;

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <type_traits>
 
+#include "palpa/byte_order.hpp"
+
 namespace palpa::wsg50 {
 namespace {
 
@@ -14,15 +16,8 @@ namespace {
 struct Writer {
   std::vector<std::uint8_t> out;
   void u8(std::uint8_t v) { out.push_back(v); }
-  void u16(std::uint16_t v) {
-    out.push_back(static_cast<std::uint8_t>(v & 0xFFU));
-    out.push_back(static_cast<std::uint8_t>(v >> 8));
-  }
-  void u32(std::uint32_t v) {
-    for (int shift = 0; shift < 32; shift += 8) {
-      out.push_back(static_cast<std::uint8_t>((v >> shift) & 0xFFU));
-    }
-  }
+  void u16(std::uint16_t v) { append_le16(out, v); }
+  void u32(std::uint32_t v) { append_le32(out, v); }
   void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
   void bytes(std::span<const std::uint8_t> b) { out.insert(out.end(), b.begin(), b.end()); }
 };
@@ -32,15 +27,12 @@ struct Reader {
   std::size_t pos = 0;
   std::uint8_t u8() { return in[pos++]; }
   std::uint16_t u16() {
-    const auto v = static_cast<std::uint16_t>(in[pos] | (in[pos + 1] << 8));
+    const std::uint16_t v = load_le16(in.data() + pos);
     pos += 2;
     return v;
   }
   std::uint32_t u32() {
-    std::uint32_t v = 0;
-    for (unsigned i = 0; i < 4; ++i) {
-      v |= static_cast<std::uint32_t>(in[pos + i]) << (8 * i);
-    }
+    const std::uint32_t v = load_le32(in.data() + pos);
     pos += 4;
     return v;
   }
@@ -567,7 +559,7 @@ Result<Response, CodecError> decode_response(const Frame& f) {
   }
   Response out;
   out.id = static_cast<CommandId>(f.id);
-  out.status = static_cast<StatusCode>(f.payload[0] | (f.payload[1] << 8));
+  out.status = static_cast<StatusCode>(load_le16(f.payload.data()));
   if (out.status != StatusCode::kSuccess) {
     return out;  // §1.3: error (and pending) responses are status-only
   }

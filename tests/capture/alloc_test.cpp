@@ -10,7 +10,7 @@
 #include <new>
 #include <vector>
 
-#include "daemon/capture/recorder.hpp"
+#include "capture/recorder.hpp"
 
 
 

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "daemon/capture/packet.hpp"
-#include "daemon/capture/pcapng.hpp"
-#include "daemon/capture/reader.hpp"
-#include "daemon/capture/recorder.hpp"
+#include "capture/packet.hpp"
+#include "capture/pcapng.hpp"
+#include "capture/reader.hpp"
+#include "capture/recorder.hpp"
 
 namespace palpa::capture {
 namespace {

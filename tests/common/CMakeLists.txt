@@ -1,1 +1,2 @@
 palpa_add_gtest(NAME common_result_test SOURCES result_test.cpp LIBS palpa_common)
+palpa_add_gtest(NAME common_byte_order_test SOURCES byte_order_test.cpp LIBS palpa_common)

@@ -8,7 +8,7 @@
 #include <atomic>
 #include <mutex>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 #include "test_support.hpp"
 
 namespace palpa::fri {

@@ -1,9 +1,8 @@
 # Replay (issue 10): captures made in the tests with the recorder from the real sessions against the
-# emulators, replayed through the same sessions over drivers/transport's replay endpoints.
+# emulators, replayed through the same sessions over capture/'s replay endpoints.
 palpa_add_gtest(NAME replay_test
-  SOURCES replay_test.cpp ${PROJECT_SOURCE_DIR}/daemon/capture/recorder.cpp
-          ${PROJECT_SOURCE_DIR}/daemon/capture/link_end.cpp
-  LIBS palpa_sim_wsg50 palpa_sim_tactile palpa_fri Threads::Threads
+  SOURCES replay_test.cpp
+  LIBS palpa_capture palpa_sim_wsg50 palpa_sim_tactile palpa_fri Threads::Threads
   TIMEOUT 120)
 
 # palpad --replay end to end on the captures tools/make_test_captures recorded with palpa-sim
@@ -26,10 +25,6 @@ if(PALPA_BUILD_TESTS AND TARGET palpad AND TARGET palpa-sim AND TARGET palpactl)
                    $<TARGET_FILE:palpad> $<TARGET_FILE:palpactl>)
   set_tests_properties(palpad_serial_replay PROPERTIES LABELS long TIMEOUT 300)
 endif()
-
-palpa_add_gtest(NAME capture_gate_test
-  SOURCES capture_gate_test.cpp ${PROJECT_SOURCE_DIR}/daemon/cell/capture_gate.cpp
-  LIBS palpa_wsg50 palpa_tactile)
 
 # When a gripper completion reaches the explorer: at the cycle the capture's order fixes.
 palpa_add_gtest(NAME gripper_completions_test

@@ -18,14 +18,14 @@
 #include <string>
 #include <vector>
 
-#include "daemon/capture/link_end.hpp"
-#include "daemon/capture/recorder.hpp"
+#include "capture/link_end.hpp"
+#include "capture/recorder.hpp"
 #include "drivers/fri/client_session.hpp"
 #include "drivers/fri/codec.hpp"
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/lockstep_session.hpp"
-#include "drivers/transport/capture_packet.hpp"
-#include "drivers/transport/replay_session.hpp"
+#include "capture/packet.hpp"
+#include "capture/replay_session.hpp"
 #include "drivers/wsg50/session.hpp"
 #include "tests/common/run_until.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"

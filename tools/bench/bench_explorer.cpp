@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "daemon/explorer/explorer.hpp"
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 namespace {
 

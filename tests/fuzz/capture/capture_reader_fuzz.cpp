@@ -1,4 +1,4 @@
-// libFuzzer target: the capture reader (drivers/transport/capture_reader.cpp) on arbitrary files —
+// libFuzzer target: the capture reader (capture/reader.cpp) on arbitrary files —
 // pcapng parsed by palpa, classic pcap through libpcap, then frame parsing and TCP reassembly for a
 // cell's links. A bad file must give an error value that names a packet, never a crash.
 #include <cstddef>
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <span>
 
-#include "drivers/transport/capture_reader.hpp"
+#include "capture/reader.hpp"
 
 using namespace palpa::capture;
 

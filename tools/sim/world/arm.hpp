@@ -3,7 +3,7 @@
 // and the position limits of the LBR iiwa 7 R800.
 #pragma once
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::sim {
 

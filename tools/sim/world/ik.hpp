@@ -7,7 +7,7 @@
 
 #include <optional>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::sim {
 

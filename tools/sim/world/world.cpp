@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::sim {
 namespace {

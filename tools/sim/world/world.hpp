@@ -15,7 +15,7 @@
 #include <random>
 #include <string_view>
 
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 #include "palpa/result.hpp"
 #include "tools/sim/world/arm.hpp"
 #include "tools/sim/world/catalog.hpp"

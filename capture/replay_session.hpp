@@ -30,9 +30,9 @@
 #include <vector>
 
 #include "drivers/transport/byte_transport.hpp"
-#include "drivers/transport/capture_format.hpp"
-#include "drivers/transport/capture_reader.hpp"
-#include "drivers/transport/replay_datagram.hpp"
+#include "capture/format.hpp"
+#include "capture/reader.hpp"
+#include "drivers/transport/datagram_sink.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/result.hpp"
 

@@ -1,4 +1,4 @@
-#include "estimation/kinematics.hpp"
+#include "robot/kinematics.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -1,4 +1,4 @@
-#include "drivers/transport/capture_reader.hpp"
+#include "capture/reader.hpp"
 
 #include <pcap/pcap.h>
 
@@ -11,8 +11,9 @@
 #include <memory>
 #include <optional>
 
-#include "drivers/transport/capture_packet.hpp"
-#include "drivers/transport/capture_pcapng.hpp"
+#include "capture/packet.hpp"
+#include "capture/pcapng.hpp"
+#include "palpa/byte_order.hpp"
 
 namespace palpa::capture {
 namespace {
@@ -267,8 +268,7 @@ class PcapngReader {
         if (std::fread(magic, 1, 4, f_) != 4) {
           return error_at(packets_ + 1, "truncated file: " + where + " cut short in its header");
         }
-        const std::uint32_t m = static_cast<std::uint32_t>(magic[0]) | (static_cast<std::uint32_t>(magic[1]) << 8) |
-                                (static_cast<std::uint32_t>(magic[2]) << 16) | (static_cast<std::uint32_t>(magic[3]) << 24);
+        const std::uint32_t m = load_le32(magic);
         if (m == pcapng::kByteOrderMagic) {
           swap_ = false;
         } else if (m == 0x4D3C2B1A) {
@@ -336,15 +336,9 @@ class PcapngReader {
     std::int64_t offset_s = 0;
   };
 
-  std::uint16_t get16(const std::uint8_t* p) const {
-    const auto v = static_cast<std::uint16_t>(p[0] | (p[1] << 8));
-    return swap_ ? static_cast<std::uint16_t>((v >> 8) | (v << 8)) : v;
-  }
-  std::uint32_t get32(const std::uint8_t* p) const {
-    const std::uint32_t v = static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
-                            (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
-    return swap_ ? __builtin_bswap32(v) : v;
-  }
+  // In the section's byte order: a big-endian writer's section (swap_) reads big-endian.
+  std::uint16_t get16(const std::uint8_t* p) const { return swap_ ? load_be16(p) : load_le16(p); }
+  std::uint32_t get32(const std::uint8_t* p) const { return swap_ ? load_be32(p) : load_le32(p); }
 
   Out interface(std::span<const std::uint8_t> b, const std::string& where) {
     if (b.size() < 8) {

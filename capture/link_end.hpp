@@ -5,7 +5,7 @@
 // that point.
 #pragma once
 
-#include "drivers/transport/capture_format.hpp"
+#include "capture/format.hpp"
 #include "palpa/asio.hpp"
 
 namespace palpa::capture {

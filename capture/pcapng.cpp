@@ -1,55 +1,46 @@
-#include "drivers/transport/capture_pcapng.hpp"
+#include "capture/pcapng.hpp"
 
 #include <string_view>
 
-#include "drivers/transport/capture_packet.hpp"
+#include "capture/packet.hpp"
+#include "palpa/byte_order.hpp"
 
 namespace palpa::capture::pcapng {
 namespace {
 
-void u16(std::vector<std::uint8_t>& out, std::uint16_t v) {
-  out.push_back(static_cast<std::uint8_t>(v));
-  out.push_back(static_cast<std::uint8_t>(v >> 8));
-}
-void u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  u16(out, static_cast<std::uint16_t>(v));
-  u16(out, static_cast<std::uint16_t>(v >> 16));
-}
 void pad4(std::vector<std::uint8_t>& out) {
   while (out.size() % 4 != 0) {
     out.push_back(0);
   }
 }
 void option(std::vector<std::uint8_t>& out, std::uint16_t code, std::string_view value) {
-  u16(out, code);
-  u16(out, static_cast<std::uint16_t>(value.size()));
+  append_le16(out, code);
+  append_le16(out, static_cast<std::uint16_t>(value.size()));
   out.insert(out.end(), value.begin(), value.end());
   pad4(out);
 }
-void end_of_options(std::vector<std::uint8_t>& out) { u32(out, 0); }
+void end_of_options(std::vector<std::uint8_t>& out) { append_le32(out, 0); }
 // A 64-bit timestamp as pcapng writes it: the high 32 bits first.
 void timestamp(std::vector<std::uint8_t>& out, std::uint64_t time_ns) {
-  u32(out, static_cast<std::uint32_t>(time_ns >> 32));
-  u32(out, static_cast<std::uint32_t>(time_ns));
+  append_le32(out, static_cast<std::uint32_t>(time_ns >> 32));
+  append_le32(out, static_cast<std::uint32_t>(time_ns));
 }
 
 // Writes the block's total length at `start` + 4 and at its end.
 void close_block(std::vector<std::uint8_t>& out, std::size_t start) {
   const auto length = static_cast<std::uint32_t>(out.size() - start + 4);
-  for (int i = 0; i < 4; ++i) {
-    out[start + 4 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(length >> (8 * i));
-  }
-  u32(out, length);
+  store_le32(out.data() + start + 4, length);
+  append_le32(out, length);
 }
 
 void interface_block(std::vector<std::uint8_t>& out, std::uint16_t linktype, std::string_view name,
                      std::string_view description) {
   const std::size_t start = out.size();
-  u32(out, kBlockInterface);
-  u32(out, 0);
-  u16(out, linktype);
-  u16(out, 0);
-  u32(out, 262144);  // snaplen: nothing is cut
+  append_le32(out, kBlockInterface);
+  append_le32(out, 0);
+  append_le16(out, linktype);
+  append_le16(out, 0);
+  append_le32(out, 262144);  // snaplen: nothing is cut
   option(out, 2, name);          // if_name
   option(out, 3, description);   // if_description
   option(out, 9, std::string_view("\x09", 1));  // if_tsresol: 10^-9 s
@@ -61,13 +52,13 @@ void interface_block(std::vector<std::uint8_t>& out, std::uint16_t linktype, std
 
 void append_header(std::vector<std::uint8_t>& out) {
   const std::size_t start = out.size();
-  u32(out, kBlockSectionHeader);
-  u32(out, 0);
-  u32(out, kByteOrderMagic);
-  u16(out, 1);  // major version
-  u16(out, 0);  // minor version
-  u32(out, 0xFFFFFFFF);  // section length: not given
-  u32(out, 0xFFFFFFFF);
+  append_le32(out, kBlockSectionHeader);
+  append_le32(out, 0);
+  append_le32(out, kByteOrderMagic);
+  append_le16(out, 1);  // major version
+  append_le16(out, 0);  // minor version
+  append_le32(out, 0xFFFFFFFF);  // section length: not given
+  append_le32(out, 0xFFFFFFFF);
   option(out, 4, "palpa");  // shb_userappl
   end_of_options(out);
   close_block(out, start);
@@ -85,12 +76,12 @@ std::uint64_t packet_block_size(std::size_t captured, std::size_t comment_bytes)
 void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
                          std::span<const std::uint8_t> data, std::string_view comment) {
   const std::size_t start = out.size();
-  u32(out, kBlockEnhancedPacket);
-  u32(out, 0);
-  u32(out, interface_id);
+  append_le32(out, kBlockEnhancedPacket);
+  append_le32(out, 0);
+  append_le32(out, interface_id);
   timestamp(out, time_ns);
-  u32(out, static_cast<std::uint32_t>(data.size()));
-  u32(out, static_cast<std::uint32_t>(data.size()));
+  append_le32(out, static_cast<std::uint32_t>(data.size()));
+  append_le32(out, static_cast<std::uint32_t>(data.size()));
   out.insert(out.end(), data.begin(), data.end());
   pad4(out);
   if (!comment.empty()) {
@@ -103,13 +94,13 @@ void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface
 void append_statistics_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
                              std::string_view comment) {
   const std::size_t start = out.size();
-  u32(out, kBlockInterfaceStatistics);
-  u32(out, 0);
-  u32(out, interface_id);
+  append_le32(out, kBlockInterfaceStatistics);
+  append_le32(out, 0);
+  append_le32(out, interface_id);
   timestamp(out, time_ns);
   option(out, 1, comment.substr(0, 0xFFFF));  // opt_comment
-  u16(out, 3);                                 // isb_endtime
-  u16(out, 8);
+  append_le16(out, 3);                                 // isb_endtime
+  append_le16(out, 8);
   timestamp(out, time_ns);
   end_of_options(out);
   close_block(out, start);

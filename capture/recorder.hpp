@@ -1,5 +1,5 @@
 // The capture recorder: every device exchange of a run, written as a pcapng file that Wireshark,
-// tshark and daemon/capture/reader.hpp read (docs/capture.md).
+// tshark and capture/reader.hpp read (docs/capture.md).
 //
 // record() is the tap the device sessions call on the cycle path: it copies the bytes into
 // preallocated slots of a lock-free queue (no allocation, no lock, no system call) and returns at
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/transport/capture_format.hpp"
+#include "capture/format.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::capture {

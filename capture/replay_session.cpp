@@ -1,4 +1,4 @@
-#include "drivers/transport/replay_session.hpp"
+#include "capture/replay_session.hpp"
 
 #include <algorithm>
 #include <cerrno>

@@ -8,7 +8,7 @@
 #include <span>
 #include <string>
 
-#include "drivers/transport/capture_format.hpp"
+#include "capture/format.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::capture {

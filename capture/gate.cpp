@@ -1,52 +1,27 @@
-#include "daemon/cell/capture_gate.hpp"
+#include "capture/gate.hpp"
 
-#include "drivers/tactile/types.hpp"
-#include "drivers/wsg50/frame.hpp"
+#include "drivers/tactile/frame_boundary.hpp"
 
-namespace palpa::daemon {
+namespace palpa::capture {
 
 namespace {
-std::size_t index(capture::Direction d) { return d == capture::Direction::kToDevice ? 0 : 1; }
+std::size_t index(Direction d) { return d == Direction::kToDevice ? 0 : 1; }
 constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 }  // namespace
 
-CaptureGate::CaptureGate(capture::Device device, GateKind kind) : device_(device), kind_(kind) {
+CaptureGate::CaptureGate(Device device, GateKind kind) : device_(device), kind_(kind) {
   entries_.reserve(kPrologueRecords);
   arena_.reserve(kPrologueBytes);
 }
 
-void CaptureGate::FrameTracker::feed(std::uint8_t byte) {
-  if (left > 0) {
-    --left;
-    return;
-  }
-  if (header < wsg50::kPreambleSize) {
-    // Bytes outside a frame (none from a working gripper) wait for the next preamble, as the
-    // session's parser does.
-    header = byte == wsg50::kPreambleByte ? header + 1 : 0;
-    return;
-  }
-  if (header == wsg50::kPreambleSize) {  // the command id
-    ++header;
-    return;
-  }
-  if (header == wsg50::kPreambleSize + 1) {
-    length = byte;
-    ++header;
-    return;
-  }
-  length |= static_cast<std::size_t>(byte) << 8;
-  header = 0;
-  left = length + 2;  // payload and CRC
-}
-
-std::span<const std::uint8_t> CaptureGate::observe(capture::Direction direction, capture::Timestamp time,
+std::span<const std::uint8_t> CaptureGate::observe(Direction direction, Timestamp time,
                                                    std::span<const std::uint8_t> bytes) {
   const std::size_t d = index(direction);
   if (kind_ == GateKind::kFinger) {
-    const bool to_device = direction == capture::Direction::kToDevice && !bytes.empty();
-    const bool request = to_device && bytes[0] == tactile::kRequestFrame;
-    if (to_device && bytes[0] == tactile::kRequestHandshake) {
+    const tactile::RequestKind kind =
+        direction == Direction::kToDevice ? tactile::request_kind(bytes) : tactile::RequestKind::kNone;
+    const bool request = kind == tactile::RequestKind::kFrame;
+    if (kind == tactile::RequestKind::kHandshake) {
       reset_prologue();  // a (re)connection or a recovery: the session starts over from here
     }
     if (collecting_) {
@@ -66,21 +41,13 @@ std::span<const std::uint8_t> CaptureGate::observe(capture::Direction direction,
     return open_[d] ? bytes : std::span<const std::uint8_t>{};
   }
 
-  FrameTracker& frames = frames_[d];
-  std::size_t first = kNone;  // the first frame boundary in this chunk
-  for (std::size_t i = 0; i < bytes.size(); ++i) {
-    if (first == kNone && frames.at_boundary()) {
-      first = i;
-    }
-    frames.feed(bytes[i]);
-  }
-  if (first == kNone && frames.at_boundary()) {
-    first = bytes.size();
-  }
+  const wsg50::BoundaryScan scan = wsg50::scan_frame_boundaries(frames_[d], bytes);
+  frames_[d] = scan.end;
+  const std::size_t first = scan.first.value_or(kNone);  // the first frame boundary in this chunk
   if (collecting_) {
     if (!closing_) {
       keep(direction, time, bytes);
-    } else if (direction == capture::Direction::kFromDevice) {
+    } else if (direction == Direction::kFromDevice) {
       keep(direction, time, bytes.first(first == kNone ? bytes.size() : first));
       collecting_ = first == kNone;
     }
@@ -92,7 +59,7 @@ std::span<const std::uint8_t> CaptureGate::observe(capture::Direction direction,
   return open_[d] ? bytes : std::span<const std::uint8_t>{};
 }
 
-void CaptureGate::keep(capture::Direction direction, capture::Timestamp time,
+void CaptureGate::keep(Direction direction, Timestamp time,
                        std::span<const std::uint8_t> bytes) {
   if (bytes.empty()) {
     return;
@@ -123,7 +90,7 @@ void CaptureGate::session_ready() {
     return;
   }
   closing_ = true;
-  if (frames_[index(capture::Direction::kFromDevice)].at_boundary()) {
+  if (frames_[index(Direction::kFromDevice)].at_boundary()) {
     collecting_ = false;
   }
 }
@@ -144,4 +111,4 @@ bool CaptureGate::take_request_started() {
   return started;
 }
 
-}  // namespace palpa::daemon
+}  // namespace palpa::capture

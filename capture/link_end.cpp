@@ -1,4 +1,4 @@
-#include "daemon/capture/link_end.hpp"
+#include "capture/link_end.hpp"
 
 namespace palpa::capture {
 

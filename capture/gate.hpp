@@ -7,10 +7,11 @@
 // session never sees half a frame:
 //   - WSG 50: the prologue runs from the connection to the first frame boundary after homing; the
 //     run part starts, per direction, at the first frame boundary (AA AA AA, id, length, payload,
-//     CRC: §1.2) after the recorder was set.
+//     CRC: §1.2) after the recorder was set (drivers/wsg50/frame_boundary.hpp finds them).
 //   - a fingertip: the prologue runs from the last handshake 'z' to the first request 'a'; the run
 //     part starts with the first 'a' after the recorder was set (lock-step: nothing is in flight
-//     then), where the fingertip bias is also re-estimated (the service asks for it).
+//     then), where the fingertip bias is also re-estimated (the service asks for it)
+//     (drivers/tactile/frame_boundary.hpp tells the requests).
 // Everything runs on the io_context thread. The prologue's storage is reserved at construction.
 #pragma once
 
@@ -20,9 +21,10 @@
 #include <span>
 #include <vector>
 
-#include "drivers/transport/capture_format.hpp"
+#include "capture/format.hpp"
+#include "drivers/wsg50/frame_boundary.hpp"
 
-namespace palpa::daemon {
+namespace palpa::capture {
 
 enum class GateKind { kWsg50, kFinger };
 
@@ -32,17 +34,17 @@ class CaptureGate {
   static constexpr std::size_t kPrologueRecords = 1024;
 
   struct Entry {
-    capture::Direction direction = capture::Direction::kToDevice;
-    capture::Timestamp time{};
+    Direction direction = Direction::kToDevice;
+    Timestamp time{};
     std::size_t offset = 0;  // into bytes()
     std::size_t size = 0;
   };
 
-  CaptureGate(capture::Device device, GateKind kind);
+  CaptureGate(Device device, GateKind kind);
 
   // Every chunk the session reads or writes, in order. Returns the part of it that belongs to the
   // run's capture (empty while no run is being recorded or before its first frame boundary).
-  std::span<const std::uint8_t> observe(capture::Direction direction, capture::Timestamp time,
+  std::span<const std::uint8_t> observe(Direction direction, Timestamp time,
                                         std::span<const std::uint8_t> bytes);
 
   // WSG 50: the link went down, the next connection starts a new prologue.
@@ -58,7 +60,7 @@ class CaptureGate {
   void arm_request() { request_armed_ = true; }
   bool take_request_started();
 
-  capture::Device device() const { return device_; }
+  Device device() const { return device_; }
   const std::vector<Entry>& prologue() const { return entries_; }
   std::span<const std::uint8_t> bytes(const Entry& e) const { return {arena_.data() + e.offset, e.size}; }
   // The prologue did not fit its reserved storage: a replay of the run will diverge at its start.
@@ -66,19 +68,10 @@ class CaptureGate {
   bool prologue_complete() const { return !collecting_; }
 
  private:
-  // WSG 50 frame boundaries (§1.2): bytes left in the frame being read, header bytes seen.
-  struct FrameTracker {
-    std::size_t header = 0;
-    std::size_t length = 0;  // payload length from the header
-    std::size_t left = 0;    // payload and CRC bytes still to come
-    bool at_boundary() const { return header == 0 && left == 0; }
-    void feed(std::uint8_t byte);
-  };
-
-  void keep(capture::Direction direction, capture::Timestamp time, std::span<const std::uint8_t> bytes);
+  void keep(Direction direction, Timestamp time, std::span<const std::uint8_t> bytes);
   void reset_prologue();
 
-  capture::Device device_;
+  Device device_;
   GateKind kind_;
   bool collecting_ = true;  // the prologue is being recorded
   bool closing_ = false;    // WSG 50 homed: stop at the next boundary
@@ -87,9 +80,9 @@ class CaptureGate {
   std::vector<std::uint8_t> arena_;
   bool armed_ = false;
   std::array<bool, 2> open_{};  // per direction: the run part has started
-  std::array<FrameTracker, 2> frames_{};
+  std::array<wsg50::FramePosition, 2> frames_{};  // per direction (§1.2)
   bool request_armed_ = false;
   bool request_started_ = false;
 };
 
-}  // namespace palpa::daemon
+}  // namespace palpa::capture

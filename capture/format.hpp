@@ -1,6 +1,6 @@
 // What a capture holds: every byte exchanged with a device, with its direction and time
-// (docs/capture.md). Shared by the recorder (daemon/capture/recorder.hpp), the reader
-// (drivers/transport/capture_reader.hpp) and the replay transports built on them.
+// (docs/capture.md). Shared by the recorder (capture/recorder.hpp), the reader
+// (capture/reader.hpp) and the replay transports built on them.
 #pragma once
 
 #include <array>

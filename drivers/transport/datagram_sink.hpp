@@ -1,6 +1,6 @@
 // Where a datagram session sends its answers instead of a socket during a replay: the FRI client
 // session's seam (drivers/fri/client_session.hpp, set_datagram_sink) and the replay source that
-// compares the answers with a capture (drivers/transport/replay_session.hpp).
+// compares the answers with a capture (capture/replay_session.hpp).
 #pragma once
 
 #include <cstdint>

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/transport/capture_format.hpp"
+#include "capture/format.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::capture {

@@ -1,27 +1,16 @@
-#include "drivers/transport/capture_packet.hpp"
+#include "capture/packet.hpp"
 
 #include <cstring>
+
+#include "palpa/byte_order.hpp"
 
 namespace palpa::capture {
 namespace {
 
-void put16(std::uint8_t* p, std::uint16_t v) {
-  p[0] = static_cast<std::uint8_t>(v >> 8);
-  p[1] = static_cast<std::uint8_t>(v);
-}
-void put32(std::uint8_t* p, std::uint32_t v) {
-  put16(p, static_cast<std::uint16_t>(v >> 16));
-  put16(p + 2, static_cast<std::uint16_t>(v));
-}
-std::uint16_t get16(const std::uint8_t* p) { return static_cast<std::uint16_t>((p[0] << 8) | p[1]); }
-std::uint32_t get32(const std::uint8_t* p) {
-  return (std::uint32_t{get16(p)} << 16) | get16(p + 2);
-}
-
 std::uint32_t sum16(std::span<const std::uint8_t> bytes, std::uint32_t acc) {
   std::size_t i = 0;
   for (; i + 1 < bytes.size(); i += 2) {
-    acc += static_cast<std::uint32_t>((bytes[i] << 8) | bytes[i + 1]);
+    acc += load_be16(bytes.data() + i);
   }
   if (i < bytes.size()) {
     acc += static_cast<std::uint32_t>(bytes[i] << 8);
@@ -49,19 +38,19 @@ std::size_t put_ip_headers(std::uint8_t* p, const Endpoint& src, const Endpoint&
                            std::uint8_t protocol, std::size_t ip_payload) {
   mac_of(p, dst);
   mac_of(p + 6, src);
-  put16(p + 12, 0x0800);
+  store_be16(p + 12, 0x0800);
   std::uint8_t* ip = p + kEthernetHeaderBytes;
   ip[0] = 0x45;
   ip[1] = 0;
-  put16(ip + 2, static_cast<std::uint16_t>(kIpv4HeaderBytes + ip_payload));
-  put16(ip + 4, ip_id);
-  put16(ip + 6, 0x4000);  // don't fragment
+  store_be16(ip + 2, static_cast<std::uint16_t>(kIpv4HeaderBytes + ip_payload));
+  store_be16(ip + 4, ip_id);
+  store_be16(ip + 6, 0x4000);  // don't fragment
   ip[8] = 64;
   ip[9] = protocol;
-  put16(ip + 10, 0);
+  store_be16(ip + 10, 0);
   std::memcpy(ip + 12, src.address.data(), 4);
   std::memcpy(ip + 16, dst.address.data(), 4);
-  put16(ip + 10, internet_checksum({ip, kIpv4HeaderBytes}));
+  store_be16(ip + 10, internet_checksum({ip, kIpv4HeaderBytes}));
   return kEthernetHeaderBytes + kIpv4HeaderBytes;
 }
 
@@ -86,15 +75,15 @@ std::size_t build_udp_frame(std::span<std::uint8_t> out, const Endpoint& src, co
   }
   std::uint8_t* p = out.data();
   std::uint8_t* udp = p + put_ip_headers(p, src, dst, ip_id, 17, udp_len);
-  put16(udp, src.port);
-  put16(udp + 2, dst.port);
-  put16(udp + 4, static_cast<std::uint16_t>(udp_len));
-  put16(udp + 6, 0);
+  store_be16(udp, src.port);
+  store_be16(udp + 2, dst.port);
+  store_be16(udp + 4, static_cast<std::uint16_t>(udp_len));
+  store_be16(udp + 6, 0);
   if (!payload.empty()) {
     std::memcpy(udp + kUdpHeaderBytes, payload.data(), payload.size());
   }
   std::uint16_t sum = internet_checksum({udp, udp_len}, pseudo_header_sum(src, dst, 17, udp_len));
-  put16(udp + 6, sum == 0 ? 0xFFFF : sum);  // 0 means "no checksum" in UDP (RFC 768)
+  store_be16(udp + 6, sum == 0 ? 0xFFFF : sum);  // 0 means "no checksum" in UDP (RFC 768)
   return total;
 }
 
@@ -107,19 +96,19 @@ std::size_t build_tcp_frame(std::span<std::uint8_t> out, const Endpoint& src, co
   }
   std::uint8_t* p = out.data();
   std::uint8_t* t = p + put_ip_headers(p, src, dst, ip_id, 6, tcp_len);
-  put16(t, src.port);
-  put16(t + 2, dst.port);
-  put32(t + 4, tcp.seq);
-  put32(t + 8, tcp.ack);
+  store_be16(t, src.port);
+  store_be16(t + 2, dst.port);
+  store_be32(t + 4, tcp.seq);
+  store_be32(t + 8, tcp.ack);
   t[12] = static_cast<std::uint8_t>((kTcpHeaderBytes / 4) << 4);
   t[13] = tcp.flags;
-  put16(t + 14, 0xFFFF);  // window
-  put16(t + 16, 0);
-  put16(t + 18, 0);
+  store_be16(t + 14, 0xFFFF);  // window
+  store_be16(t + 16, 0);
+  store_be16(t + 18, 0);
   if (!payload.empty()) {
     std::memcpy(t + kTcpHeaderBytes, payload.data(), payload.size());
   }
-  put16(t + 16, internet_checksum({t, tcp_len}, pseudo_header_sum(src, dst, 6, tcp_len)));
+  store_be16(t + 16, internet_checksum({t, tcp_len}, pseudo_header_sum(src, dst, 6, tcp_len)));
   return total;
 }
 
@@ -155,13 +144,13 @@ Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::
       if (f.size() < kEthernetHeaderBytes) {
         return malformed("Ethernet frame shorter than its header");
       }
-      std::uint16_t type = get16(f.data() + 12);
+      std::uint16_t type = load_be16(f.data() + 12);
       off = kEthernetHeaderBytes;
       while (type == 0x8100 || type == 0x88A8) {  // VLAN tags
         if (f.size() < off + 4) {
           return malformed("VLAN tag cut short");
         }
-        type = get16(f.data() + off + 2);
+        type = load_be16(f.data() + off + 2);
         off += 4;
       }
       if (type != 0x0800) {
@@ -173,7 +162,7 @@ Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::
       if (f.size() < 16) {
         return malformed("Linux cooked header cut short");
       }
-      if (get16(f.data() + 14) != 0x0800) {
+      if (load_be16(f.data() + 14) != 0x0800) {
         return Out{};
       }
       off = 16;
@@ -182,7 +171,7 @@ Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::
       if (f.size() < 20) {
         return malformed("Linux cooked v2 header cut short");
       }
-      if (get16(f.data()) != 0x0800) {
+      if (load_be16(f.data()) != 0x0800) {
         return Out{};
       }
       off = 20;
@@ -210,7 +199,7 @@ Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::
   if (ihl < kIpv4HeaderBytes || ip.size() < ihl) {
     return malformed("IPv4 header cut short or too short");
   }
-  const std::size_t total = get16(ip.data() + 2);
+  const std::size_t total = load_be16(ip.data() + 2);
   if (total < ihl || total > ip.size()) {
     return malformed("IPv4 total length does not fit the frame");
   }
@@ -225,7 +214,7 @@ Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::
   p.tcp = protocol == 6;
   std::memcpy(p.src.address.data(), ip.data() + 12, 4);
   std::memcpy(p.dst.address.data(), ip.data() + 16, 4);
-  const std::uint16_t frag = get16(ip.data() + 6);
+  const std::uint16_t frag = load_be16(ip.data() + 6);
   if ((frag & 0x3FFF) != 0) {  // more-fragments flag or an offset
     p.fragment = true;
     return Out{p};
@@ -239,22 +228,22 @@ Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::
     if (data_off < kTcpHeaderBytes || data_off > body.size()) {
       return malformed("TCP data offset does not fit the packet");
     }
-    p.src.port = get16(body.data());
-    p.dst.port = get16(body.data() + 2);
-    p.tcp_fields.seq = get32(body.data() + 4);
-    p.tcp_fields.ack = get32(body.data() + 8);
+    p.src.port = load_be16(body.data());
+    p.dst.port = load_be16(body.data() + 2);
+    p.tcp_fields.seq = load_be32(body.data() + 4);
+    p.tcp_fields.ack = load_be32(body.data() + 8);
     p.tcp_fields.flags = body[13];
     p.payload = body.subspan(data_off);
   } else {
     if (body.size() < kUdpHeaderBytes) {
       return malformed("UDP header cut short");
     }
-    const std::size_t udp_len = get16(body.data() + 4);
+    const std::size_t udp_len = load_be16(body.data() + 4);
     if (udp_len < kUdpHeaderBytes || udp_len > body.size()) {
       return malformed("UDP length does not fit the packet");
     }
-    p.src.port = get16(body.data());
-    p.dst.port = get16(body.data() + 2);
+    p.src.port = load_be16(body.data());
+    p.dst.port = load_be16(body.data() + 2);
     p.payload = body.subspan(kUdpHeaderBytes, udp_len - kUdpHeaderBytes);
   }
   return Out{p};

@@ -1,4 +1,4 @@
-#include "daemon/capture/recorder.hpp"
+#include "capture/recorder.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -13,8 +13,8 @@
 #include <optional>
 #include <thread>
 
-#include "drivers/transport/capture_packet.hpp"
-#include "drivers/transport/capture_pcapng.hpp"
+#include "capture/packet.hpp"
+#include "capture/pcapng.hpp"
 #include "daemon/background_thread.hpp"
 #include "daemon/store/bounded_queue.hpp"
 

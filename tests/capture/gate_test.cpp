@@ -1,4 +1,4 @@
-// The run capture's gate (daemon/cell/capture_gate.hpp): which bytes of a WSG 50 or fingertip stream
+// The run capture's gate (capture/gate.hpp): which bytes of a WSG 50 or fingertip stream
 // go into a run's capture — the connection prologue, then the run from a frame boundary on.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "daemon/cell/capture_gate.hpp"
+#include "capture/gate.hpp"
 #include "drivers/wsg50/frame.hpp"
 
 namespace {
@@ -14,8 +14,8 @@ namespace {
 using palpa::capture::Device;
 using palpa::capture::Direction;
 using palpa::capture::Timestamp;
-using palpa::daemon::CaptureGate;
-using palpa::daemon::GateKind;
+using palpa::capture::CaptureGate;
+using palpa::capture::GateKind;
 using Bytes = std::vector<std::uint8_t>;
 
 Bytes seen(CaptureGate& g, Direction d, const Bytes& b, int t = 0) {
