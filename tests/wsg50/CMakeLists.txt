@@ -1,4 +1,4 @@
-palpa_add_gtest(NAME wsg50_codec_test SOURCES codec_test.cpp stream_test.cpp LIBS palpa_wsg50)
+palpa_add_gtest(NAME wsg50_codec_test SOURCES codec_test.cpp stream_test.cpp frame_boundary_test.cpp LIBS palpa_wsg50)
 palpa_add_gtest(NAME wsg50_emulator_test SOURCES emulator_test.cpp LIBS palpa_sim_wsg50)
 # Holds the one long test the issue asks for: a 100 Hz auto-update stream for 10 s.
 palpa_add_gtest(NAME wsg50_session_test SOURCES session_test.cpp LIBS palpa_sim_wsg50 TIMEOUT 120)
