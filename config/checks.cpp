@@ -1,7 +1,6 @@
 // The configuration's value checks (checks.hpp).
 #include "config/checks.hpp"
 
-#include <arpa/inet.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -10,18 +9,14 @@
 #include <system_error>
 
 #include "config/yaml_reader.hpp"
+#include "palpa/ip_address.hpp"
 
 namespace palpa::daemon::config_schema {
 
 namespace fs = std::filesystem;
 
-bool is_ip_address(const std::string& s) {
-  unsigned char buf[sizeof(struct in6_addr)];
-  return inet_pton(AF_INET, s.c_str(), buf) == 1 || inet_pton(AF_INET6, s.c_str(), buf) == 1;
-}
-
 void check_ip_address(const std::string& where, const std::string& address) {
-  if (!is_ip_address(address)) {
+  if (!palpa::is_ip_address(address)) {
     fail_at(where, "must be an IP address, got \"" + address + "\"");
   }
 }

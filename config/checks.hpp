@@ -17,7 +17,6 @@ inline constexpr std::array<std::uint32_t, 14> kFingerBauds{
     9600,   19200,  38400,   57600,   115200,  230400,  460800,
     500000, 921600, 1000000, 1500000, 2000000, 3000000, 4000000};
 
-bool is_ip_address(const std::string& s);
 void check_ip_address(const std::string& where, const std::string& address);
 
 template <std::size_t N>
