@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "daemon/background_thread.hpp"
+#include "daemon/explorer/run_estimate.hpp"
 #include "drivers/transport/capture_pcapng.hpp"
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/recognition_json.hpp"
@@ -756,7 +757,7 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
   const std::optional<std::string> label = explorer_->trace().header.label;
   post_job([this, run_id, final_estimate, status, reason, view, recorder, label] {
     const estimation::Estimate e =
-        explorer::Explorer::estimate(view->build(), options_, "run " + std::to_string(run_id));
+        explorer::estimate_run(view->build(), options_, {}, "run " + std::to_string(run_id));
     json estimate = estimation::to_json(e);
     // Recognition of a finished run, with the same estimate; kept with it in the store. An
     // aborted run's estimate lacks what was not measured, so it is not recognised.

@@ -9,11 +9,16 @@
 // max_run_time in the constructor (once: megabytes) and its events in start(), abort reasons are
 // copied into strings reserved up front, and the sink callbacks get references.
 //
-// Estimation is heavy and stays off the cycle: at the end of every phase the sink hears
-// phase_ended(); the caller then (from a posted handler) takes completed_trace() — the samples and
-// events of the phases that completed, nothing of an unfinished phase — runs estimate() on it (pure,
-// thread-safe: a worker thread may do it) and hands the result back with set_estimate(), which makes
-// it part of progress(). estimate_now() does the three steps in one call for callers that may block.
+// Estimation is heavy and stays off the cycle, and outside the explorer: at the end of every phase
+// the sink hears phase_ended(); the caller then (from a posted handler) takes completed_trace() —
+// the samples and events of the phases that completed, nothing of an unfinished phase — runs
+// estimate_run() (run_estimate.hpp: pure, thread-safe, a worker thread may do it) on it with
+// plan_warnings(), and hands the result back with set_estimate(), which makes it part of progress().
+//
+// The files of daemon/explorer: plan.* (start()'s checks and motion planning, a pure function),
+// cycle.* and stages_*.cpp (the phase machine, stages grouped by phase), run_state.hpp (its
+// state), safety.* (the per-cycle limits), trace_recording.* (the trace), progress.* (the
+// fraction), motion.* (joint interpolation, Cartesian moves), run_estimate.* (estimation of a run).
 #pragma once
 
 #include <Eigen/Core>
@@ -28,6 +33,7 @@
 #include <vector>
 
 #include "daemon/explorer/options.hpp"
+#include "daemon/explorer/plan.hpp"
 #include "estimation/estimate.hpp"
 #include "estimation/kinematics.hpp"
 #include "estimation/trace.hpp"
@@ -36,6 +42,10 @@
 namespace palpa::daemon::explorer {
 
 using estimation::Phase;
+
+namespace detail {
+struct RunState;
+}
 
 struct FingerInput {
   estimation::Wrench wrench = estimation::Wrench::Zero();  // calibrated, in the sensor frame
@@ -132,11 +142,6 @@ class RunSink {
   virtual void finished(const RunOutcome& outcome) noexcept = 0;
 };
 
-struct ExploreRequest {
-  std::optional<std::string> label;  // object name, into the trace header
-  std::vector<Phase> phases;         // empty: the configured ones
-};
-
 class Explorer {
  public:
   Explorer(const ExplorerOptions& options, GripperPort& gripper, RunSink& sink);
@@ -144,12 +149,11 @@ class Explorer {
   Explorer(const Explorer&) = delete;
   Explorer& operator=(const Explorer&) = delete;
 
-  // Starts a run; its clock begins at the next commanding cycle. Fails while a run is going on, for
-  // a bad phase list (empty, duplicates, not beginning with the approach — contact or
-  // pad_calibration — or an approach phase later on), for options that break the limits, and when
-  // the arm's motions cannot be planned. The motions (lift, rotate poses from
-  // estimation::plan_rotate_poses, slide) are planned here, off the cycle, from the joint positions
-  // of the latest cycle: call cycle() on every FRI message, idle or not, so that there is one.
+  // Starts a run; its clock begins at the next commanding cycle. Fails while a run is going on and
+  // when plan_run() (plan.hpp) fails: a bad phase list, options that break the limits, motions that
+  // cannot be planned. The motions (lift, rotate poses from estimation::plan_rotate_poses, slide)
+  // are planned here, off the cycle, from the joint positions of the latest cycle: call cycle() on
+  // every FRI message, idle or not, so that there is one.
   Status start(const ExploreRequest& request);
   // Ends the running run as aborted with `reason` (socket request, SIGTERM, device faults seen by
   // the daemon): the next cycle holds the measured position, the gripper holds or opens per
@@ -162,6 +166,10 @@ class Explorer {
   bool running() const;
   Progress progress() const;
   const ExplorerOptions& options() const { return options_; }
+  // The pose planner's warnings of the current (or last) run's plan (tilts reduced, poses dropped),
+  // for estimate_run(). Stable until the next start() that succeeds (a refused start() keeps the
+  // last run's plan).
+  const std::vector<std::string>& plan_warnings() const;
 
   // The whole trace of the current (or last) run, every sample and event kept, aborted phase too.
   const estimation::Trace& trace() const { return trace_; }
@@ -186,23 +194,17 @@ class Explorer {
     std::size_t count_ = 0;
   };
   CompletedTraceView completed_trace_view() const;
-  // estimation::estimate_trace with the options' estimation settings. Pure; any thread.
-  static estimation::Estimate estimate(const estimation::Trace& trace, const ExplorerOptions& options,
-                                       const std::string& name = "run");
+  // The latest estimate of the run (estimate_run() of completed_trace()), part of progress() from now.
   void set_estimate(estimation::Estimate estimate);
-  // completed_trace() → estimate() → set_estimate(), returned too. Heavy: never from the cycle.
-  estimation::Estimate estimate_now();
 
  private:
-  struct State;
-  class Cycle;
   ExplorerOptions options_;
   GripperPort& gripper_;
   RunSink& sink_;
   estimation::Trace trace_;
   std::optional<estimation::Estimate> estimate_;
   // Everything else (phase machine, plan, filters, reserved strings) lives here.
-  std::unique_ptr<State> state_;
+  std::unique_ptr<detail::RunState> state_;
 };
 
 }  // namespace palpa::daemon::explorer

@@ -4,11 +4,8 @@
 if(NOT PALPA_BUILD_TESTS)
   return()
 endif()
-add_library(palpa_explorer_test_support STATIC
-  ${PROJECT_SOURCE_DIR}/daemon/explorer/explorer.cpp
-  ${PROJECT_SOURCE_DIR}/daemon/explorer/motion.cpp
-  ${PROJECT_SOURCE_DIR}/daemon/explorer/options_from_config.cpp
-  sim_harness.cpp)
+file(GLOB explorer_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/daemon/explorer/*.cpp)
+add_library(palpa_explorer_test_support STATIC ${explorer_sources} sim_harness.cpp)
 target_include_directories(palpa_explorer_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(palpa_explorer_test_support PUBLIC palpa_estimation palpa_sim_world GTest::gtest
   PRIVATE palpa_flags)
@@ -18,3 +15,7 @@ palpa_add_gtest(NAME explorer_full_run_test SOURCES full_run_test.cpp LIBS palpa
 palpa_add_gtest(NAME explorer_abort_rotate_test SOURCES abort_rotate_test.cpp LIBS palpa_explorer_test_support)
 palpa_add_gtest(NAME explorer_abort_test SOURCES abort_test.cpp LIBS palpa_explorer_test_support)
 palpa_add_gtest(NAME explorer_alloc_test SOURCES alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/common/counting_new.cpp LIBS palpa_explorer_test_support)
+# Friction from a slide phase the explorer recorded (tests/data/traces/explorer.denkmit_m.slide.jsonl).
+palpa_add_gtest(NAME explorer_slide_test SOURCES explorer_slide_test.cpp LIBS palpa_estimation)
+# plan_run: the checks and motion planning of start(), warnings included.
+palpa_add_gtest(NAME explorer_plan_test SOURCES plan_test.cpp LIBS palpa_explorer_test_support)

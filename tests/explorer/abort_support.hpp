@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <string>
 
+#include "daemon/explorer/run_estimate.hpp"
 #include "sim_harness.hpp"
 
 namespace palpa::daemon::explorer::test {
@@ -87,7 +88,10 @@ inline void expect_safe_abort(Harness& h, const std::string& reason_part, Phase 
   const estimation::Trace done = h.explorer.completed_trace();
   EXPECT_TRUE(std::none_of(done.samples.begin(), done.samples.end(),
                            [&](const estimation::Sample& s) { return s.phase == unfinished; }));
-  const estimation::Estimate e = h.explorer.estimate_now();
+  const estimation::Estimate e = estimate_run(h.explorer.completed_trace(), h.explorer.options(),
+                                              h.explorer.plan_warnings(),
+                                              h.explorer.trace().header.label.value_or("run"));
+  h.explorer.set_estimate(e);
   EXPECT_EQ(unfinished_sampled, unfinished_was_sampled);
   if (unfinished == Phase::kRotate) {
     EXPECT_FALSE(e.mass);

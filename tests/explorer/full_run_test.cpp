@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "daemon/explorer/run_estimate.hpp"
 #include "sim_harness.hpp"
 
 namespace palpa::daemon::explorer::test {
@@ -62,7 +63,10 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
     std::ofstream file(out);
     EXPECT_TRUE(estimation::write_trace(file, trace).ok()) << out;
   }
-  const estimation::Estimate e = h.explorer.estimate_now();
+  const estimation::Estimate e =
+      estimate_run(h.explorer.completed_trace(), options, h.explorer.plan_warnings(),
+                   h.explorer.trace().header.label.value_or("run"));
+  h.explorer.set_estimate(e);
   for (const auto& w : e.warnings) std::printf("warning: %s\n", w.c_str());
   const auto& truth = wc.object;
   ASSERT_TRUE(e.mass);
