@@ -755,9 +755,12 @@ void ExplorationService::estimate_in_background(std::int64_t run_id, bool final_
   auto view = std::make_shared<explorer::Explorer::CompletedTraceView>(explorer_->completed_trace_view());
   auto recorder = final_estimate ? std::move(recorder_) : std::shared_ptr<capture::Recorder>();
   const std::optional<std::string> label = explorer_->trace().header.label;
-  post_job([this, run_id, final_estimate, status, reason, view, recorder, label] {
+  // The plan's warnings copied here: the worker does not read the explorer.
+  std::vector<std::string> plan_warnings = explorer_->plan_warnings();
+  post_job([this, run_id, final_estimate, status, reason, view, recorder, label,
+            plan_warnings = std::move(plan_warnings)] {
     const estimation::Estimate e =
-        explorer::estimate_run(view->build(), options_, {}, "run " + std::to_string(run_id));
+        explorer::estimate_run(view->build(), options_, plan_warnings, "run " + std::to_string(run_id));
     json estimate = estimation::to_json(e);
     // Recognition of a finished run, with the same estimate; kept with it in the store. An
     // aborted run's estimate lacks what was not measured, so it is not recognised.

@@ -19,3 +19,14 @@ palpa_add_gtest(NAME explorer_alloc_test SOURCES alloc_test.cpp ${PROJECT_SOURCE
 palpa_add_gtest(NAME explorer_slide_test SOURCES explorer_slide_test.cpp LIBS palpa_estimation)
 # plan_run: the checks and motion planning of start(), warnings included.
 palpa_add_gtest(NAME explorer_plan_test SOURCES plan_test.cpp LIBS palpa_explorer_test_support)
+# palpad against palpa-sim: the pose planner's warnings in the run's result (a few seconds).
+if(TARGET palpa-sim)
+  palpa_add_gtest(NAME explorer_palpad_plan_warnings_test
+    SOURCES palpad_plan_warnings_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
+    LIBS palpa_common nlohmann_json::nlohmann_json Threads::Threads
+    LABELS integration TIMEOUT 300)
+  if(TARGET explorer_palpad_plan_warnings_test)
+    target_include_directories(explorer_palpad_plan_warnings_test PRIVATE ${PROJECT_SOURCE_DIR})
+    add_dependencies(explorer_palpad_plan_warnings_test palpad palpactl palpa-sim)
+  endif()
+endif()

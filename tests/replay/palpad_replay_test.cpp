@@ -191,7 +191,12 @@ std::optional<RecordedBlock> recorded_block(const std::vector<std::uint8_t>& b) 
 TEST(PalpadReplay, FullRunReproducesTheEstimates) {
   const json recorded = expect_reproduced("full");
   EXPECT_EQ(recorded.at("status"), "finished");
-  EXPECT_EQ(recorded.at("warnings"), json::array());
+  // The one warning: the pose planner reduced a tilt at this start pose (the recorded result was
+  // edited to hold it when palpad began to report the planner's warnings, issue 15; the rest of the
+  // capture is as recorded).
+  ASSERT_EQ(recorded.at("warnings").size(), 1u) << recorded.at("warnings");
+  EXPECT_EQ(recorded.at("warnings")[0].get<std::string>().rfind("pose planner: tilt about ", 0), 0u)
+      << recorded.at("warnings");
   EXPECT_TRUE(recorded.at("mass").at("value").is_number());
   for (const json& c : recorded.at("com").at("value")) {
     EXPECT_TRUE(c.is_number());
