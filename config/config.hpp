@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "drivers/fri/messages.hpp"
-#include "estimation/trace.hpp"
+#include "palpa/phase.hpp"
 
 namespace palpa::daemon {
 
@@ -136,9 +136,8 @@ struct ToolConfig {
 enum class AbortAction { kHold, kOpen };
 
 struct ExplorerConfig {
-  // Named as the traces name them (estimation/trace.hpp).
-  std::vector<estimation::Phase> phases{estimation::Phase::kContact, estimation::Phase::kRotate,
-                                        estimation::Phase::kSqueeze, estimation::Phase::kSlide};
+  // Named as the traces name them (common/palpa/phase.hpp).
+  std::vector<Phase> phases{Phase::kContact, Phase::kRotate, Phase::kSqueeze, Phase::kSlide};
   double contact_threshold = 0.10;  // N, tared mean normal force (physics.md §3.3)
   double rotate_grip_force = 8.0;   // N, held constant across the poses of `rotate`
   double slide_grip_force = 3.0;    // N, the light grip of `slide`

@@ -16,14 +16,14 @@ namespace palpa::daemon::config_schema {
 namespace {
 
 namespace fs = std::filesystem;
-using estimation::Phase;
+using palpa::Phase;
 
-// The phases by estimation's names for them, in the enumeration's order.
+// The phases by their one list of names (common/palpa/phase.hpp), in the enumeration's order.
 const Names<Phase, 5>& phase_names() {
   static const Names<Phase, 5> names = [] {
     Names<Phase, 5> n{};
-    for (std::size_t i = 0; i < estimation::kAllPhases.size(); ++i) {
-      n[i] = {estimation::to_string(estimation::kAllPhases[i]), estimation::kAllPhases[i]};
+    for (std::size_t i = 0; i < kAllPhases.size(); ++i) {
+      n[i] = {phase_name(kAllPhases[i]), kAllPhases[i]};
     }
     return n;
   }();
@@ -226,7 +226,7 @@ const Keys<ExplorerConfig>& explorer_keys() {
           [](YAML::Emitter& out, const X& c) {
             out << YAML::Flow << YAML::BeginSeq;
             for (Phase p : c.phases) {
-              out << std::string(estimation::to_string(p));
+              out << std::string(phase_name(p));
             }
             out << YAML::EndSeq;
           }),

@@ -121,11 +121,9 @@ Result<Phase> phase_of(const LineContext& ctx, const json& value) {
     return ctx.error("phase", "not a string");
   }
   const auto& s = value.get_ref<const std::string&>();
-  if (s == "pad_calibration") return Phase::kPadCalibration;
-  if (s == "contact") return Phase::kContact;
-  if (s == "rotate") return Phase::kRotate;
-  if (s == "squeeze") return Phase::kSqueeze;
-  if (s == "slide") return Phase::kSlide;
+  if (const auto phase = phase_from_name(s)) {
+    return *phase;
+  }
   return ctx.error("phase", "unknown phase \"" + s + "\"");
 }
 
@@ -384,17 +382,6 @@ bool all_finite(const Sample& s) {
 }
 
 }  // namespace
-
-const char* to_string(Phase phase) {
-  switch (phase) {
-    case Phase::kPadCalibration: return "pad_calibration";
-    case Phase::kContact: return "contact";
-    case Phase::kRotate: return "rotate";
-    case Phase::kSqueeze: return "squeeze";
-    case Phase::kSlide: return "slide";
-  }
-  return "contact";
-}
 
 const char* to_string(EventKind kind) {
   switch (kind) {

@@ -11,14 +11,15 @@
 #include <vector>
 
 #include "estimation/estimate.hpp"
+#include "palpa/phase.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::estimation {
 
-enum class Phase { kPadCalibration, kContact, kRotate, kSqueeze, kSlide };
-inline constexpr std::array<Phase, 5> kAllPhases{Phase::kPadCalibration, Phase::kContact, Phase::kRotate,
-                                                 Phase::kSqueeze, Phase::kSlide};
-const char* to_string(Phase phase);  // the name traces and the configuration use ("pad_calibration")
+using palpa::kAllPhases;  // the phases and their names: common/palpa/phase.hpp
+using palpa::Phase;
+using palpa::phase_from_name;
+inline const char* to_string(Phase phase) { return palpa::phase_name(phase); }
 
 using Wrench = Eigen::Matrix<double, 6, 1>;  // [Fx, Fy, Fz, Mx, My, Mz], N and N·m
 

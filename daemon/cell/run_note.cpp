@@ -59,15 +59,6 @@ std::optional<ResultDifference> first_difference(const std::string& path, const 
   return std::nullopt;
 }
 
-std::optional<estimation::Phase> phase_named(const std::string& name) {
-  for (auto p : {estimation::Phase::kPadCalibration, estimation::Phase::kContact, estimation::Phase::kRotate,
-                 estimation::Phase::kSqueeze, estimation::Phase::kSlide}) {
-    if (name == estimation::to_string(p)) {
-      return p;
-    }
-  }
-  return std::nullopt;
-}
 
 Result<RunNote> parse(const json& j) {
   RunNote note;
@@ -83,7 +74,7 @@ Result<RunNote> parse(const json& j) {
     return fail("phases must be an array");
   }
   for (const auto& p : j["phases"]) {
-    auto phase = p.is_string() ? phase_named(p.get<std::string>()) : std::nullopt;
+    auto phase = p.is_string() ? palpa::phase_from_name(p.get<std::string>()) : std::nullopt;
     if (!phase) {
       return fail("unknown phase " + p.dump());
     }
