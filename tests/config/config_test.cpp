@@ -5,7 +5,6 @@
 #include <string>
 
 #include "config/config.hpp"
-#include "process.hpp"
 
 namespace palpa::daemon {
 namespace {
@@ -62,8 +61,8 @@ TEST(DaemonConfig, MinimalFileGetsTheDefaults) {
   EXPECT_EQ(c.fingers[0].calibration_model, CalibrationModel::kNetwork);
   EXPECT_EQ(c.fingers[1].calibration_model, CalibrationModel::kLinear);
   EXPECT_EQ(c.explorer.phases,
-            (std::vector<estimation::Phase>{estimation::Phase::kContact, estimation::Phase::kRotate,
-                                           estimation::Phase::kSqueeze, estimation::Phase::kSlide}));
+            (std::vector<palpa::Phase>{palpa::Phase::kContact, palpa::Phase::kRotate,
+                                           palpa::Phase::kSqueeze, palpa::Phase::kSlide}));
   EXPECT_EQ(c.explorer.on_abort, AbortAction::kHold);
   EXPECT_TRUE(c.store.capture);
 }
@@ -101,7 +100,7 @@ TEST(DaemonConfig, AFullFileIsReadAsWritten) {
   EXPECT_EQ(c.fri.framing, FriFraming::kV2_7);
   EXPECT_EQ(c.tool.R_f_g[1], -1.0);
   EXPECT_EQ(c.tool.d_offset, 0.012);
-  EXPECT_EQ(c.explorer.phases, (std::vector<estimation::Phase>{estimation::Phase::kPadCalibration, estimation::Phase::kContact}));
+  EXPECT_EQ(c.explorer.phases, (std::vector<palpa::Phase>{palpa::Phase::kPadCalibration, palpa::Phase::kContact}));
   EXPECT_EQ(c.explorer.on_abort, AbortAction::kOpen);
   EXPECT_EQ(c.explorer.rotate_grip_force, 18.0);
 }

@@ -1,6 +1,5 @@
 # palpad: configuration, JSON-RPC dispatch, the daemon as a process (socket API, signals, systemd
 # notifications, palpactl against it), and the systemd units.
-palpa_add_gtest(NAME daemon_config_test SOURCES config_test.cpp LIBS palpa_daemon)
 palpa_add_gtest(NAME daemon_json_rpc_test SOURCES json_rpc_test.cpp LIBS palpa_daemon)
 palpa_add_gtest(NAME daemon_palpad_test SOURCES palpad_test.cpp process.cpp LIBS palpa_daemon nlohmann_json::nlohmann_json
   KIND integration)
