@@ -1,20 +1,12 @@
-// palpad's worker threads (estimation, store writer, capture writer) start with leave_realtime():
-// a thread inherits its creator's scheduling, so with realtime.priority they would run at
-// SCHED_FIFO, and CPU work at that priority holds the event loop off a core — on two cores the
-// estimate at a phase end kept the FRI answers late until the controller ended commanding.
-// Header-only so that the store and capture sources also build on their own (their tests).
+// Forwarding include: leave_realtime() moved to common/palpa/leave_realtime.hpp (issue 15). Kept
+// for daemon/store/store.cpp and daemon/capture/recorder.cpp until they adopt palpa/worker_thread.hpp;
+// delete this file then.
 #pragma once
 
-#include <pthread.h>
-#include <sched.h>
+#include "palpa/leave_realtime.hpp"
 
 namespace palpa::daemon {
 
-// Puts the calling thread back to SCHED_OTHER; a no-op in a process that is not real-time.
-inline void leave_realtime() noexcept {
-  sched_param param{};
-  param.sched_priority = 0;
-  pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
-}
+using palpa::leave_realtime;
 
 }  // namespace palpa::daemon

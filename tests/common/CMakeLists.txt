@@ -1,1 +1,2 @@
 palpa_add_gtest(NAME common_result_test SOURCES result_test.cpp LIBS palpa_common)
+palpa_add_gtest(NAME common_worker_thread_test SOURCES worker_thread_test.cpp LIBS palpa_common Threads::Threads)
