@@ -15,7 +15,7 @@
 #include "daemon/cell/run_note.hpp"
 #include "daemon/cell/cell.hpp"
 #include "daemon/config.hpp"
-#include "daemon/exploration/exploration_service.hpp"
+#include "daemon/exploration/run_controller.hpp"
 #include "daemon/logging.hpp"
 #include "drivers/transport/replay_session.hpp"
 
@@ -89,14 +89,14 @@ int run_replay(Config config, const std::string& capture_file, double speed) {
     return 1;
   }
   transport::ReplaySet handle = *replay;
-  std::unique_ptr<ExplorationService> service;
+  std::unique_ptr<RunController> controller;
   try {
-    service = std::make_unique<ExplorationService>(app, handle);
+    controller = std::make_unique<RunController>(app, handle);
   } catch (const ConfigError& e) {
     std::cerr << "palpad: " << e.what() << "\n";
     return 1;
   }
-  app.on_start([&service] { return service->start(); });
+  app.on_start([&controller] { return controller->start(); });
   if (auto s = app.start(); !s) {
     std::cerr << "palpad: cannot start: " << s.error().message << "\n";
     return 1;
@@ -128,7 +128,7 @@ int run_replay(Config config, const std::string& capture_file, double speed) {
     // The capture ended before the run did: the run ends when the FRI stream is missed
     // (fri.timeout_ms), and its result comes here then.
   };
-  service->replay_run(*note, Responder([&](RpcResult r) {
+  controller->replay_run(*note, Responder([&](RpcResult r) {
                         if (r) {
                           result = std::move(*r);
                         } else {
@@ -244,15 +244,15 @@ int main(int argc, char** argv) {
     options.socket = std::filesystem::absolute(socket).lexically_normal();
   }
   App app(std::move(config), options);
-  std::unique_ptr<ExplorationService> service;
+  std::unique_ptr<RunController> controller;
   try {
-    service = std::make_unique<ExplorationService>(app);
+    controller = std::make_unique<RunController>(app);
   } catch (const ConfigError& e) {
     spdlog::critical("{}: {}", config_file, e.what());
     flush_log();
     return 1;
   }
-  app.on_start([&service] { return service->start(); });
+  app.on_start([&controller] { return controller->start(); });
   if (auto s = app.start(); !s) {
     spdlog::critical("cannot start: {}", s.error().message);
     app.notifier().stopping("failed: " + s.error().message);

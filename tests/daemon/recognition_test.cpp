@@ -238,11 +238,18 @@ TEST(DaemonRecognition, RecognizeAnswersForAStoredRunAndRunCarriesTheRecognition
   a = call(c, 21, "recognize", R"({"run":99})");
   EXPECT_EQ(a["error"]["code"], -32001) << a.dump();
   EXPECT_EQ(a["error"]["message"], "recognize: run 99: no such run");
-  for (const char* bad : {R"({"id":1})", R"({"run":"1"})", R"([1])", R"({"run":1,"x":2})"}) {
+  for (const char* bad : {R"({"run":"1"})", R"([1])", R"({"run":1,"x":2})", R"({"id":1,"x":2})"}) {
     a = call(c, 22, "recognize", bad);
     EXPECT_EQ(a["error"]["code"], -32602) << bad << ": " << a.dump();
-    EXPECT_EQ(a["error"]["message"], R"(recognize: params must be {"run": integer})");
+    EXPECT_EQ(a["error"]["message"], R"(recognize: params must be {"id": integer} (or {"run": integer}))");
   }
+  // "id", as `run` and `export` take it; "run" is its alias, and both must name the same run.
+  a = call(c, 23, "recognize", R"({"id":11})");
+  EXPECT_EQ(a["error"]["message"],
+            "recognize: run 11: mu_s: missing (the exploration did not measure it); slide: phase not run")
+      << a.dump();
+  a = call(c, 24, "recognize", R"({"id":11,"run":12})");
+  EXPECT_EQ(a["error"]["code"], -32602) << a.dump();
 
   // The run result carries the recognition stored with the run, null where there is none.
   a = call(c, 30, "run", R"({"id":1})");

@@ -30,11 +30,3 @@ endif()
 palpa_add_gtest(NAME capture_gate_test
   SOURCES capture_gate_test.cpp ${PROJECT_SOURCE_DIR}/daemon/cell/capture_gate.cpp
   LIBS palpa_wsg50 palpa_tactile)
-
-# When a gripper completion reaches the explorer: at the cycle the capture's order fixes.
-palpa_add_gtest(NAME gripper_completions_test
-  SOURCES gripper_completions_test.cpp
-  LIBS palpa_common Threads::Threads)
-if(TARGET gripper_completions_test)
-  target_include_directories(gripper_completions_test PRIVATE ${PROJECT_SOURCE_DIR})
-endif()

@@ -20,7 +20,7 @@ using palpa::daemon::GripperCompletions;
 namespace asio = palpa::asio;
 
 // A cell on one io_context: WSG 50 reads (each posts the completion of the command it answers, as
-// wsg50::Session does) and FRI cycles (each hands over what is due, as the service's on_cycle does).
+// wsg50::Session does) and FRI cycles (each hands over what is due, as the cycle bridge's on_cycle does).
 struct Rig {
   asio::io_context io;
   std::uint64_t reads = 0;

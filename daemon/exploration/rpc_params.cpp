@@ -1,0 +1,117 @@
+// Parsing of the exploration methods' parameters (rpc_params.hpp).
+#include "daemon/exploration/rpc_params.hpp"
+
+#include <array>
+#include <optional>
+
+namespace palpa::daemon {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr std::array<estimation::Phase, 5> kPhases{
+    estimation::Phase::kPadCalibration, estimation::Phase::kContact, estimation::Phase::kRotate,
+    estimation::Phase::kSqueeze, estimation::Phase::kSlide};
+
+std::optional<estimation::Phase> phase_from_name(const std::string& name) {
+  for (auto p : kPhases) {
+    if (name == estimation::to_string(p)) {
+      return p;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Result<explorer::ExploreRequest, RpcError> parse_explore_params(const json& params) {
+  explorer::ExploreRequest request;
+  if (params.is_null()) {
+    return request;
+  }
+  if (!params.is_object()) {
+    return fail(invalid_params("explore: params must be an object"));
+  }
+  for (const auto& [key, value] : params.items()) {
+    if (key == "label") {
+      if (!value.is_string() || value.get<std::string>().empty()) {
+        return fail(invalid_params("explore: label must be a non-empty string"));
+      }
+      request.label = value.get<std::string>();
+    } else if (key == "phases") {
+      if (!value.is_array()) {
+        return fail(invalid_params("explore: phases must be an array of phase names"));
+      }
+      for (const auto& p : value) {
+        auto phase = p.is_string() ? phase_from_name(p.get<std::string>()) : std::nullopt;
+        if (!phase) {
+          return fail(invalid_params(
+              "explore: phases: unknown phase " + p.dump() +
+              " (pad_calibration, contact, rotate, squeeze, slide)"));
+        }
+        request.phases.push_back(*phase);
+      }
+    } else {
+      return fail(invalid_params("explore: unknown parameter \"" + key + "\""));
+    }
+  }
+  return request;
+}
+
+Result<std::int64_t, RpcError> parse_run_id_params(std::string_view method, const json& params) {
+  if (!params.is_object() || !params.contains("id") || !params["id"].is_number_integer()) {
+    return fail(invalid_params(std::string(method) + ": params must be {\"id\": integer}"));
+  }
+  return params["id"].get<std::int64_t>();
+}
+
+Result<std::int64_t, RpcError> parse_recognize_params(const json& params) {
+  const auto usage = [] {
+    return fail(invalid_params("recognize: params must be {\"id\": integer} (or {\"run\": integer})"));
+  };
+  if (!params.is_object() || params.empty()) {
+    return usage();
+  }
+  std::optional<std::int64_t> id;
+  for (const auto& [key, value] : params.items()) {
+    if ((key != "id" && key != "run") || !value.is_number_integer()) {
+      return usage();
+    }
+    const auto v = value.get<std::int64_t>();
+    if (id && *id != v) {
+      return fail(invalid_params("recognize: \"id\" and \"run\" name different runs (" +
+                                 std::to_string(*id) + ", " + std::to_string(v) + ")"));
+    }
+    id = v;
+  }
+  return *id;
+}
+
+Result<bool, RpcError> parse_ack_fault_params(const json& params) {
+  if (params.is_object() && params.contains("release")) {
+    if (!params["release"].is_boolean()) {
+      return fail(invalid_params("ack_fault: release must be true or false"));
+    }
+    return params["release"].get<bool>();
+  }
+  if (!no_params(params)) {
+    return fail(invalid_params("ack_fault: params must be {\"release\": bool} or absent"));
+  }
+  return false;
+}
+
+Result<std::string, RpcError> parse_abort_params(const json& params) {
+  if (params.is_object() && params.contains("reason")) {
+    if (!params["reason"].is_string()) {
+      return fail(invalid_params("abort: reason must be a string"));
+    }
+    return params["reason"].get<std::string>();
+  }
+  if (!no_params(params)) {
+    return fail(invalid_params("abort: params must be {\"reason\": string} or absent"));
+  }
+  return std::string("requested over the socket");
+}
+
+}  // namespace palpa::daemon

@@ -1,0 +1,487 @@
+// The run controller (run_controller.hpp): a run from `explore` to its stored result.
+#include "daemon/exploration/run_controller.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "daemon/exploration/gripper_fault_policy.hpp"
+#include "daemon/exploration/rpc_methods.hpp"
+#include "estimation/estimate_json.hpp"
+
+namespace palpa::daemon {
+
+using nlohmann::json;
+
+namespace {
+
+store::RunStatus store_status(explorer::RunStatus s) {
+  return s == explorer::RunStatus::kCompleted ? store::RunStatus::kFinished
+                                               : store::RunStatus::kAborted;
+}
+
+}  // namespace
+
+RunController::RunController(App& app)
+    : app_(app),
+      config_(app.config()),
+      options_(explorer::options_from_config(app.config())),
+      bridge_(app.io(), config_, state_, *this),
+      watchdog_(app.io(), std::chrono::milliseconds(config_.fri.timeout_ms),
+                [this] { return bridge_.cycles(); }, [this] { on_stream_silent(); }),
+      bias_timer_(app.io()),
+      gripper_wait_timer_(app.io()) {
+  init(std::nullopt);
+}
+
+RunController::RunController(App& app, transport::ReplaySet replay)
+    : app_(app),
+      config_(app.config()),
+      options_(explorer::options_from_config(app.config())),
+      bridge_(app.io(), config_, state_, *this),
+      watchdog_(app.io(), std::chrono::milliseconds(config_.fri.timeout_ms),
+                [this] { return bridge_.cycles(); }, [this] { on_stream_silent(); }),
+      bias_timer_(app.io()),
+      gripper_wait_timer_(app.io()) {
+  init(std::move(replay));
+}
+
+RunController::~RunController() = default;
+
+void RunController::init(std::optional<transport::ReplaySet> replay) {
+  finisher_ = std::make_unique<RunFinisher>(app_.io(), worker_, config_, options_);
+  explorer_ = std::make_unique<explorer::Explorer>(options_, bridge_, bridge_);
+  cell_ = replay ? std::make_unique<Cell>(app_.io(), config_, bridge_, std::move(*replay))
+                 : std::make_unique<Cell>(app_.io(), config_, bridge_);
+  bridge_.attach(*cell_, *explorer_);
+  capture_ = std::make_unique<CaptureRotation>(app_.io(), config_, *cell_, worker_);
+  // A run waiting for the fingertips' fresh bias starts on the frame that completes it.
+  for (std::size_t i = 0; i < 2; ++i) {
+    cell_->finger(i).on_sample([this](const tactile::FingerSample&) { on_finger_sample(); });
+  }
+  register_exploration_methods(app_, *this);
+}
+
+Status RunController::start() {
+  std::error_code ec;
+  std::filesystem::create_directories(config_.store.database.parent_path(), ec);
+  auto store = store::Store::open(config_.store.database);
+  if (!store) {
+    return fail("store: " + config_.store.database.string() + ": " + store.error().message);
+  }
+  store_ = std::move(*store);
+  bridge_.attach_store(*store_);
+  if (config_.store.capture) {
+    std::filesystem::create_directories(config_.store.capture_dir, ec);
+    if (ec) {
+      return fail("store.capture_dir: " + config_.store.capture_dir.string() + ": " + ec.message());
+    }
+  }
+  if (auto s = cell_->start(); !s) {
+    return s;
+  }
+  watchdog_.start();
+  capture_->prepare();
+  app_.on_stop([this] { stop("daemon stopping"); });
+  return {};
+}
+
+void RunController::stop(const std::string& reason) {
+  if (state_.is(RunPhase::kBiasing)) {
+    cancel_biasing("explore: " + reason);
+  }
+  if (explorer_->running() || state_.run_id()) {
+    explorer_->abort(reason);
+    end_run(explorer::RunStatus::kAborted, reason);
+  }
+  watchdog_.cancel();
+  // Wait for the run's end to be written before the devices and the loop go.
+  worker_.post([] {});
+  worker_.wait_idle(std::chrono::seconds(10));
+  cell_->stop();
+  capture_->close_spare();
+}
+
+// ---- after the cycle -----------------------------------------------------------------------------
+
+void RunController::on_wake() {
+  state_.log_noted();
+  CycleBridge::Mailbox& m = bridge_.mailbox();
+  const bool creating = state_.is(RunPhase::kCreating);
+  if (m.finished_pending && !creating) {
+    // The run's capture ends with its last cycle: what the run's end sends (the gripper opening)
+    // is not part of it, whenever the writes complete; a replay stops comparing at the same point.
+    capture_->stop_recording();
+  }
+  bridge_.send_gripper_commands();
+  // A run's first phase can start before the store has given the run its id (on_run_begun):
+  // its notes wait for the id, so that the log and the subscribers see which run they are of.
+  const std::optional<std::int64_t> run_id = state_.run_id();
+  for (std::size_t i = 0; !creating && i < m.phase_noted; ++i) {
+    const CycleBridge::PhaseNote& note = m.phase_notes[i];
+    json params = {{"run_id", run_id ? json(*run_id) : json(nullptr)},
+                   {"event", estimation::to_string(note.kind)},
+                   {"phase", estimation::to_string(note.phase)}};
+    if (note.reason[0] != '\0') {
+      params["reason"] = std::string(note.reason.data());
+    }
+    spdlog::info("run {}: {} {}{}", run_id.value_or(0), estimation::to_string(note.kind),
+                 estimation::to_string(note.phase),
+                 note.reason[0] != '\0' ? std::string(": ") + note.reason.data() : std::string());
+    subscribers_.publish("phase", params);
+  }
+  if (!creating) {
+    m.phase_noted = 0;
+  }
+  if (m.progress_dirty) {
+    m.progress_dirty = false;
+    subscribers_.publish("progress", progress());
+    app_.refresh_status();
+  }
+  if (m.phase_end_pending && run_id) {
+    m.phase_end_pending = false;
+    estimate_in_background(*run_id, false, store::RunStatus::kRunning, std::nullopt);
+  }
+  if (m.finished_pending && !creating) {
+    m.finished_pending = false;
+    end_run(m.finished_status, m.finished_reason);
+  }
+  resume_waiting_start();
+}
+
+void RunController::on_stream_silent() {
+  if (explorer_->running() && state_.is(RunPhase::kRunning)) {
+    // No monitoring message, hence no cycle: the explorer cannot see it, so the run ends here
+    // (the controller stops the arm itself when its client goes quiet, protocols.md §3.7).
+    const std::string reason = "FRI stream lost: no monitoring message for " +
+                               std::to_string(config_.fri.timeout_ms) + " ms";
+    explorer_->abort(reason);
+    end_run(explorer::RunStatus::kAborted, reason);
+  }
+}
+
+// ---- admission -----------------------------------------------------------------------------------
+
+void RunController::explore(const explorer::ExploreRequest& request, Responder respond) {
+  if (state_.is(RunPhase::kWaitingForGripper)) {
+    respond(fail(operation_failed("explore: another exploration is about to start (waiting for the gripper's "
+                                  "command to complete); palpactl abort stops it")));
+    return;
+  }
+  if (state_.busy()) {
+    respond(fail(operation_failed("an exploration is already running (run " +
+                                  std::to_string(state_.run_id().value_or(0)) + "); palpactl abort stops it")));
+    return;
+  }
+  // A run needs the arm: without the controller's stream, or with its FRI session closed, the
+  // explorer could only wait for it and abort; the request is refused instead. (A session on its
+  // way to commanding is waited for, up to explorer.start_timeout.)
+  const std::uint64_t cycles = bridge_.cycles();
+  if (cycles == 0 || watchdog_.silent()) {
+    respond(fail(operation_failed(
+        "explore: no FRI monitoring message from the robot controller " +
+        std::string(cycles == 0 ? "yet" : "for " + std::to_string(config_.fri.timeout_ms) + " ms") +
+        " (is the robot application's FRI session open towards this PC?); palpactl status shows the devices")));
+    return;
+  }
+  if (bridge_.session_state() == fri::SessionState::kIdle) {
+    respond(fail(operation_failed(
+        "explore: the robot controller's FRI session is IDLE (closed); the robot application must "
+        "open it in commanding mode")));
+    return;
+  }
+  if (!cell_->gripper_ready()) {
+    respond(fail(operation_failed("explore: the gripper is not ready (" +
+                                  cell_->gripper_status().value("state", std::string("?")) +
+                                  "); palpactl status shows the devices")));
+    return;
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!cell_->finger(i).latest().valid) {
+      respond(fail(operation_failed("explore: " + cell_->finger_name(i) + " is not delivering (" +
+                                    tactile::to_string(cell_->finger(i).state()) +
+                                    "); palpactl status shows the devices")));
+      return;
+    }
+  }
+  if (bridge_.gripper_busy()) {
+    // Its answer would come inside the new run's capture, to a request a replay never sent: the
+    // run starts once it is done (the previous run's end opens the gripper, which takes a second
+    // or two after its result is out), or is refused after kGripperWait.
+    wait_for_gripper(request, std::move(respond));
+    return;
+  }
+  begin_biasing(request, std::move(respond));
+}
+
+void RunController::wait_for_gripper(const explorer::ExploreRequest& request, Responder respond) {
+  state_.apply(RunEvent::kGripperBusy);
+  waiting_request_ = request;
+  waiting_respond_.emplace(std::move(respond));
+  spdlog::info("explore: waiting for the gripper's command to complete before the run starts");
+  gripper_wait_timer_.expires_after(kGripperWait);
+  gripper_wait_timer_.async_wait([this](error_code ec) {
+    if (ec || !state_.is(RunPhase::kWaitingForGripper)) {
+      return;
+    }
+    cancel_waiting_start("explore: the gripper was still carrying out a command after " +
+                         std::to_string(kGripperWait.count()) + " s (palpactl status shows it)");
+  });
+}
+
+void RunController::resume_waiting_start() {
+  if (!state_.is(RunPhase::kWaitingForGripper) || bridge_.gripper_busy()) {
+    return;
+  }
+  state_.apply(RunEvent::kGripperDone);
+  gripper_wait_timer_.cancel();
+  std::optional<Responder> respond = std::exchange(waiting_respond_, std::nullopt);
+  if (respond) {
+    explore(waiting_request_, std::move(*respond));  // everything checked again
+  }
+}
+
+void RunController::cancel_waiting_start(const std::string& reason) {
+  state_.apply(RunEvent::kCancel);
+  gripper_wait_timer_.cancel();
+  spdlog::warn("{}", reason);
+  std::optional<Responder> respond = std::exchange(waiting_respond_, std::nullopt);
+  if (respond) {
+    (*respond)(fail(operation_failed(reason)));
+  }
+}
+
+// ---- from the biases to the run ------------------------------------------------------------------
+
+// Every run re-estimates the fingertip bias at its start (protocols.md §2.6; the fingers are open
+// and touch nothing between runs, and the bias drifts), and its capture holds those frames: a
+// replay of the run alone then reproduces the wrenches. The explorer starts on the frame that
+// completes both biases (on_finger_sample), in a replay on the same frame.
+void RunController::begin_biasing(const explorer::ExploreRequest& request, Responder respond) {
+  state_.apply(RunEvent::kBiasStarted, request.label.value_or(""));
+  biasing_request_ = request;
+  waiting_.push_back(std::move(respond));
+  // The capture was opened ahead (capture_rotation.hpp). It starts here, between two cycles, with
+  // the run note a replay starts from.
+  RunNote note;
+  note.request = request;
+  bridge_.note_into(note);
+  note.fri = cell_->fri_resume_point();
+  capture_->start(note);
+  cell_->restart_biases();
+  bias_timer_.expires_after(std::chrono::seconds(3));
+  bias_timer_.async_wait([this](error_code ec) {
+    if (ec || !state_.is(RunPhase::kBiasing)) {
+      return;
+    }
+    cancel_biasing("explore: the fingertip bias was not re-estimated within 3 s (" + cell_->finger_name(0) +
+                   " " + tactile::to_string(cell_->finger(0).state()) + ", " + cell_->finger_name(1) + " " +
+                   tactile::to_string(cell_->finger(1).state()) + ")");
+  });
+}
+
+void RunController::replay_run(const RunNote& note, Responder respond) {
+  bridge_.resume(note);
+  cell_->resume_fri(note.fri);
+  begin_biasing(note.request, std::move(respond));
+}
+
+void RunController::on_finger_sample() {
+  if (state_.is(RunPhase::kBiasing) && cell_->bias_fresh(0) && cell_->bias_fresh(1)) {
+    begin_explorer();
+  }
+}
+
+void RunController::cancel_biasing(const std::string& reason) {
+  state_.apply(RunEvent::kCancel);
+  bias_timer_.cancel();
+  capture_->discard();
+  capture_->prepare();
+  spdlog::warn("{}", reason);
+  answer_waiting(fail(operation_failed(reason)));
+}
+
+void RunController::begin_explorer() {
+  bias_timer_.cancel();
+  const explorer::ExploreRequest request = biasing_request_;
+  if (auto s = explorer_->start(request); !s) {
+    cancel_biasing("explore: " + s.error().message);
+    return;
+  }
+  // The explorer runs from the next cycle on; the store's commit of the new run waits on the disk,
+  // so it happens on the worker and the run's first samples are written once it has its id.
+  state_.apply(RunEvent::kExplorerStarted);
+  store::RunStart start;
+  start.label = request.label;
+  start.configuration = to_yaml(config_);
+  start.header = explorer_->trace().header;
+  start.header.source = std::string("palpad ") + PALPA_VERSION;
+  start.capture_path = capture_->path();
+  worker_.post([this, start] {
+    auto id = store_->begin_run(start);
+    asio::post(app_.io(), [this, id] { on_run_begun(id); });
+  });
+}
+
+void RunController::on_run_begun(const Result<std::int64_t>& id) {
+  CycleBridge::Mailbox& m = bridge_.mailbox();
+  if (!id) {
+    const std::string reason = "store: " + id.error().message;
+    state_.apply(RunEvent::kCreationFailed, reason);
+    explorer_->abort(reason);
+    capture_->drop();
+    capture_->prepare();
+    answer_waiting(fail(operation_failed("explore: " + reason)));
+    m.finished_pending = false;
+    state_.settle(explorer_->running());
+    return;
+  }
+  state_.run_created(*id);
+  // What the explorer recorded while the run was being created, in its order.
+  const estimation::Trace& trace = explorer_->trace();
+  bridge_.store_recorded(trace);
+  const std::string& capture_path = capture_->path();
+  spdlog::info("run {}: exploring{}{}", *id, trace.header.label ? " " + *trace.header.label : std::string(),
+               capture_path.empty() ? std::string() : ", capture " + capture_path);
+  subscribers_.publish("run", json{{"run_id", *id}, {"status", "running"}, {"capture", capture_path}});
+  app_.refresh_status();
+  if (m.finished_pending || m.phase_end_pending || m.phase_noted > 0) {
+    bridge_.wake();
+  }
+}
+
+// ---- the run's end -------------------------------------------------------------------------------
+
+void RunController::end_run(explorer::RunStatus status, std::string reason) {
+  const std::optional<std::int64_t> run_id = state_.run_id();
+  if (!state_.is(RunPhase::kRunning) || !run_id) {
+    return;
+  }
+  state_.apply(RunEvent::kRunEnding, "run " + std::to_string(*run_id));
+  capture_->stop_recording();
+  if (status == explorer::RunStatus::kAborted) {
+    spdlog::warn("run {}: aborted: {}", *run_id, reason);
+  } else {
+    spdlog::info("run {}: finished", *run_id);
+  }
+  estimate_in_background(*run_id, true, store_status(status),
+                         status == explorer::RunStatus::kAborted
+                             ? std::optional<std::string>(std::move(reason))
+                             : std::nullopt);
+}
+
+void RunController::estimate_in_background(std::int64_t run_id, bool final_estimate,
+                                           store::RunStatus status, std::optional<std::string> reason) {
+  // The completed part of the run, estimated on the worker. Its samples are copied there too: on
+  // this thread, which also answers the FRI controller, a copy of megabytes (and the page faults
+  // of its new storage) took longer than a cycle at a phase end, and the controller ended
+  // commanding. The view stays valid: no run starts before this job's answer has come back.
+  RunFinisher::Job job;
+  job.run_id = run_id;
+  job.final_estimate = final_estimate;
+  job.status = status;
+  job.reason = std::move(reason);
+  job.view = std::make_shared<explorer::Explorer::CompletedTraceView>(explorer_->completed_trace_view());
+  if (final_estimate) {
+    job.recorder = capture_->take();
+  }
+  job.label = explorer_->trace().header.label;
+  finisher_->finish(std::move(job), *store_,
+                    [this](RunFinisher::Outcome outcome) { on_estimated(std::move(outcome)); });
+}
+
+void RunController::on_estimated(RunFinisher::Outcome outcome) {
+  explorer_->set_estimate(outcome.estimate);
+  if (!outcome.final_estimate) {
+    subscribers_.publish("progress", progress());
+    return;
+  }
+  json& result = outcome.result;
+  if (!outcome.stored) {
+    result["warnings"].push_back("store: " + outcome.stored.error().message);
+    spdlog::error("run {}: store: {}", outcome.run_id, outcome.stored.error().message);
+  }
+  last_result_ = result;
+  answer_waiting(result);
+  subscribers_.publish("run", json{{"run_id", outcome.run_id},
+                                   {"status", result.value("status", std::string())},
+                                   {"reason", result.value("reason", json())}});
+  state_.apply(RunEvent::kEndWritten, "run " + std::to_string(outcome.run_id));
+  state_.settle(explorer_->running());
+  capture_->prepare();
+  app_.refresh_status();
+}
+
+void RunController::answer_waiting(const RpcResult& result) {
+  for (auto& respond : waiting_) {
+    respond(result);
+  }
+  waiting_.clear();
+}
+
+// ---- what the socket methods forward to ----------------------------------------------------------
+
+RpcResult RunController::abort(std::string reason, const CallContext& ctx) {
+  if (state_.is(RunPhase::kWaitingForGripper)) {
+    cancel_waiting_start("explore: aborted before the start: " + reason);
+    return json{{"run_id", nullptr}, {"aborting", true}, {"reason", reason}};
+  }
+  if (state_.is(RunPhase::kBiasing)) {
+    cancel_biasing("explore: aborted before the start: " + reason);
+    return json{{"run_id", nullptr}, {"aborting", true}, {"reason", reason}};
+  }
+  if (!explorer_->running()) {
+    return fail(operation_failed("abort: no exploration is running"));
+  }
+  if (ctx.peer) {
+    const auto c = ctx.peer->credentials();
+    reason += " (pid " + std::to_string(c.pid) + ", uid " + std::to_string(c.uid) + ")";
+  }
+  explorer_->abort(reason);
+  const std::optional<std::int64_t> run_id = state_.run_id();
+  return json{{"run_id", run_id ? json(*run_id) : json(nullptr)}, {"aborting", true}, {"reason", reason}};
+}
+
+void RunController::acknowledge_gripper_fault(bool release, const CallContext& ctx, Responder respond) {
+  daemon::acknowledge_gripper_fault(app_, *cell_, state_.busy(), release, ctx, std::move(respond));
+}
+
+void RunController::recognize(std::int64_t run_id, Responder respond) {
+  finisher_->recognize_stored(*store_, run_id, std::move(respond));
+}
+
+void RunController::answer_from_worker(Responder respond, std::function<RpcResult(store::Store&)> work) {
+  worker_.post([this, respond = std::move(respond), work = std::move(work)]() mutable {
+    RpcResult result = work(*store_);
+    asio::post(app_.io(), [respond = std::move(respond), result = std::move(result)]() mutable {
+      respond(std::move(result));
+    });
+  });
+}
+
+// ---- what the status sections read ---------------------------------------------------------------
+
+json RunController::progress() const { return progress_json(explorer_->progress(), state_.run_id()); }
+
+json RunController::explorer_status() const {
+  json j = progress();
+  j["store"] = {{"database", config_.store.database.string()},
+                {"dropped", bridge_.store_dropped()},
+                {"gripper_commands_dropped", bridge_.gripper_dropped()}};
+  if (store_) {
+    const auto s = store_->stats();
+    j["store"]["written"] = s.written;
+    j["store"]["write_errors"] = s.write_errors;
+  }
+  if (json capture = capture_->status(); !capture.is_null()) {
+    j["capture"] = std::move(capture);
+  }
+  if (!last_result_.is_null()) {
+    j["last_run"] = {{"run_id", last_result_.value("run_id", json())},
+                     {"status", last_result_.value("status", json())},
+                     {"reason", last_result_.value("reason", json())}};
+  }
+  return j;
+}
+
+}  // namespace palpa::daemon

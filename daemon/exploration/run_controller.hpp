@@ -1,0 +1,136 @@
+// The run controller: palpad's main job, tying the cell, the explorer, the store and the capture
+// together. It owns the run state (run_state.hpp) and carries a run from `explore` to its stored
+// result: admission (the arm's stream, the gripper, the fingertips), the wait for a gripper still
+// busy, the fingertip biasing, the run's creation in the store, and its end. The pieces it
+// coordinates each have their file:
+//   cycle_bridge       the FRI cycle: explorer input, mailbox to the io thread, gripper dispatch
+//   capture_rotation   the run's capture and the spare opened ahead
+//   run_finisher       estimate, recognise, store, on the worker
+//   stream_watchdog    the FRI stream's silence
+//   gripper_fault_policy  FAST STOP acknowledge/release
+//   rpc_methods        the socket methods and status sections (a facade over this class)
+//
+// Threads (design.md, "Data flow"): everything here runs on the io_context thread, the FRI cycle
+// too; the worker thread runs estimation, the store's waits and the capture's opening and closing,
+// whose results come back to the io_context thread.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "daemon/app.hpp"
+#include "daemon/cell/cell.hpp"
+#include "daemon/cell/run_note.hpp"
+#include "daemon/exploration/capture_rotation.hpp"
+#include "daemon/exploration/cycle_bridge.hpp"
+#include "daemon/exploration/notifications.hpp"
+#include "daemon/exploration/run_finisher.hpp"
+#include "daemon/exploration/run_state.hpp"
+#include "daemon/exploration/stream_watchdog.hpp"
+#include "daemon/explorer/explorer.hpp"
+#include "daemon/store/store.hpp"
+#include "palpa/worker_thread.hpp"
+
+namespace palpa::daemon {
+
+class RunController final : private CycleBridge::Listener {
+ public:
+  // Builds the cell and the explorer from app.config() and registers the methods and status
+  // sections (rpc_methods.hpp). Throws ConfigError for what the configuration cannot give
+  // (start-up only).
+  explicit RunController(App& app);
+  // palpad --replay: the cell on the replay's endpoints instead of the devices.
+  RunController(App& app, transport::ReplaySet replay);
+  ~RunController();
+  RunController(const RunController&) = delete;
+  RunController& operator=(const RunController&) = delete;
+
+  // Opens the store and starts the cell; an error means palpad cannot run.
+  Status start();
+  // Aborts a running exploration (reason given), ends its run in the store, stops the devices.
+  void stop(const std::string& reason);
+
+  // palpad --replay: starts the recorded run as the capture's run note says, before the replay's
+  // first record (call it after start(), before the loop runs); `respond` gets the run's result.
+  void replay_run(const RunNote& note, Responder respond);
+
+  // ---- what the socket methods forward to (rpc_methods.cpp) ----
+  // `explore`, `calibrate_pad`: admits the run or refuses it; `respond` gets the run's result.
+  void explore(const explorer::ExploreRequest& request, Responder respond);
+  // `abort`: the run that waits, biases or runs (the caller's pid and uid appended to a running
+  // run's reason).
+  RpcResult abort(std::string reason, const CallContext& ctx);
+  // `ack_fault` (gripper_fault_policy.hpp), refused while busy.
+  void acknowledge_gripper_fault(bool release, const CallContext& ctx, Responder respond);
+  // `subscribe`.
+  void subscribe(std::weak_ptr<RpcPeer> peer) { subscribers_.add(std::move(peer)); }
+  // `recognize`.
+  void recognize(std::int64_t run_id, Responder respond);
+  // Runs `work` (a store read) on the worker and answers with its result on the io thread: a
+  // whole run's trace is megabytes of text, and `palpactl export` during a run must not make the
+  // FRI answers late.
+  void answer_from_worker(Responder respond, std::function<RpcResult(store::Store&)> work);
+
+  // ---- what the status sections read ----
+  const RunState& state() const { return state_; }
+  const explorer::Explorer& explorer() const { return *explorer_; }
+  Cell& cell() { return *cell_; }
+  nlohmann::json progress() const;
+  // The `explorer` status section.
+  nlohmann::json explorer_status() const;
+
+ private:
+  void init(std::optional<transport::ReplaySet> replay);
+  void on_wake() override;
+  void on_stream_silent();
+  void wait_for_gripper(const explorer::ExploreRequest& request, Responder respond);
+  void resume_waiting_start();  // on_wake: the waiting run starts once the gripper is done
+  void cancel_waiting_start(const std::string& reason);
+  void begin_biasing(const explorer::ExploreRequest& request, Responder respond);
+  void on_finger_sample();
+  void cancel_biasing(const std::string& reason);
+  void begin_explorer();
+  void on_run_begun(const Result<std::int64_t>& id);
+  void end_run(explorer::RunStatus status, std::string reason);
+  void estimate_in_background(std::int64_t run_id, bool final_estimate, store::RunStatus status,
+                              std::optional<std::string> reason);
+  void on_estimated(RunFinisher::Outcome outcome);
+  void answer_waiting(const RpcResult& result);
+
+  App& app_;
+  Config config_;
+  explorer::ExplorerOptions options_;
+  RunState state_;
+  CycleBridge bridge_;
+  std::unique_ptr<store::Store> store_;
+  std::unique_ptr<explorer::Explorer> explorer_;
+  std::unique_ptr<Cell> cell_;
+  std::unique_ptr<CaptureRotation> capture_;
+  std::unique_ptr<RunFinisher> finisher_;
+  Subscribers subscribers_;
+  StreamWatchdog watchdog_;
+
+  std::vector<Responder> waiting_;  // `explore` calls answered when the run ends
+  // Between `explore` and the explorer's start: the fingertips re-estimate their bias.
+  explorer::ExploreRequest biasing_request_;
+  asio::steady_timer bias_timer_;
+  // An `explore` that came while the gripper was carrying out a command (the previous run's end
+  // opening it): started when the command completes, refused after kGripperWait.
+  static constexpr std::chrono::seconds kGripperWait{15};
+  explorer::ExploreRequest waiting_request_;
+  std::optional<Responder> waiting_respond_;
+  asio::steady_timer gripper_wait_timer_;
+  nlohmann::json last_result_;  // of the latest run, for `status`
+
+  // Last: destroyed first, running the jobs still queued while everything they use exists.
+  WorkerThread worker_;
+};
+
+}  // namespace palpa::daemon

@@ -1,0 +1,126 @@
+// The finishing of a run on the worker (run_finisher.hpp).
+#include "daemon/exploration/run_finisher.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "daemon/cell/run_note.hpp"
+#include "daemon/exploration/run_result.hpp"
+#include "estimation/estimate_json.hpp"
+#include "estimation/recognition/recognition_json.hpp"
+
+namespace palpa::daemon {
+
+using nlohmann::json;
+
+RunFinisher::RunFinisher(asio::io_context& io, WorkerThread& worker, const Config& config,
+                         const explorer::ExplorerOptions& options)
+    : io_(io), worker_(worker), options_(options) {
+  if (config.recognition.model) {
+    auto model = recognition::Recognizer::load(config.recognition.model->string());
+    if (!model) {
+      throw ConfigError("recognition.model: " + model.error().message);
+    }
+    recognizer_ = std::make_shared<const recognition::Recognizer>(std::move(*model));
+  }
+}
+
+void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcome)> done) {
+  worker_.post([this, job = std::move(job), store = &store, done = std::move(done)] {
+    const std::int64_t run_id = job.run_id;
+    const store::RunStatus status = job.status;
+    const estimation::Estimate e =
+        explorer::Explorer::estimate(job.view->build(), options_, "run " + std::to_string(run_id));
+    json estimate = estimation::to_json(e);
+    // Recognition of a finished run, with the same estimate; kept with it in the store. An
+    // aborted run's estimate lacks what was not measured, so it is not recognised.
+    std::optional<std::string> recognition;
+    if (job.final_estimate && recognizer_ && status == store::RunStatus::kFinished) {
+      auto r = recognition::recognize_estimate(*recognizer_, e);
+      if (r) {
+        recognition = recognition::to_json(*r, "run " + std::to_string(run_id)).dump();
+        if (r->unknown) {
+          spdlog::info("run {}: unknown object (nearest {}, d2 {:.1f} > {:.1f})", run_id, r->nearest,
+                       r->distance2, r->bound2);
+        } else {
+          spdlog::info("run {}: recognised {} (p {:.2f})", run_id, *r->label, r->probability);
+        }
+      } else {
+        estimate["warnings"].push_back("recognition: " + r.error().message);
+        spdlog::warn("run {}: not recognised: {}", run_id, r.error().message);
+      }
+    }
+    // The capture closes with the run's result in it, as a replay of it must reproduce it (the
+    // notes about the capture itself, added next, are not the run's: a replay records nothing).
+    if (job.recorder) {
+      const json recorded = recorded_result(store::to_string(status), job.reason, job.label, estimate);
+      std::string capture_note;
+      if (auto s = job.recorder->close(); !s) {
+        capture_note = "capture: " + s.error().message;
+      } else if (auto a = append_recorded_result(job.recorder->path(), recorded); !a) {
+        capture_note = "capture: " + a.error().message;
+      }
+      const auto st = job.recorder->stats();
+      if (st.dropped_queue_full + st.dropped_size_limit + st.dropped_write_error > 0) {
+        capture_note += (capture_note.empty() ? "" : "; ") + std::string("capture incomplete: ") +
+                        std::to_string(st.dropped_queue_full) + " queue full, " +
+                        std::to_string(st.dropped_size_limit) + " over the size limit, " +
+                        std::to_string(st.dropped_write_error) + " write errors";
+      }
+      if (!capture_note.empty()) {
+        estimate["warnings"].push_back(capture_note);
+      }
+    }
+    Outcome outcome;
+    outcome.run_id = run_id;
+    outcome.final_estimate = job.final_estimate;
+    outcome.estimate = e;
+    if (job.final_estimate) {
+      outcome.stored = store->finish_run(run_id, status, job.reason, estimate.dump(), recognition);
+      // The run as stored, read here rather than on the thread that answers FRI.
+      auto info = store->get_run(run_id);
+      if (info) {
+        outcome.result = run_result_json(*info, estimate);
+      } else {
+        outcome.result = estimate;
+        outcome.result["run_id"] = run_id;
+        outcome.result["recognition"] =
+            recognition ? json::parse(*recognition, nullptr, false) : json(nullptr);
+      }
+    }
+    asio::post(io_, [done, outcome = std::move(outcome)]() mutable { done(std::move(outcome)); });
+  });
+}
+
+void RunFinisher::recognize_stored(store::Store& store, std::int64_t run_id, Responder respond) {
+  const std::string what = "recognize: run " + std::to_string(run_id) + ": ";
+  if (!recognizer_) {
+    respond(fail(operation_failed("recognize: no model configured (recognition.model)")));
+    return;
+  }
+  auto info = store.get_run(run_id);
+  if (!info) {
+    respond(fail(operation_failed(what + info.error().message)));
+    return;
+  }
+  if (!info->estimate_json) {
+    respond(fail(operation_failed(what + "no estimate (the run made none)")));
+    return;
+  }
+  auto estimate = estimation::estimate_from_json(json::parse(*info->estimate_json, nullptr, false));
+  if (!estimate) {
+    respond(fail(operation_failed(what + "stored estimate unreadable: " + estimate.error().message)));
+    return;
+  }
+  // On the worker, where the model is used after each run: one recognition at a time.
+  worker_.post([this, run_id, what, e = std::move(*estimate), respond] {
+    auto r = recognition::recognize_estimate(*recognizer_, e);
+    RpcResult answer = r ? RpcResult(recognition::to_json(*r, "run " + std::to_string(run_id)))
+                         : RpcResult(fail(operation_failed(what + r.error().message)));
+    if (answer) {
+      (*answer)["run_id"] = run_id;
+    }
+    asio::post(io_, [respond, answer = std::move(answer)]() mutable { respond(std::move(answer)); });
+  });
+}
+
+}  // namespace palpa::daemon

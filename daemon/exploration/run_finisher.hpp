@@ -1,0 +1,65 @@
+// The finishing of a run, on the worker: the estimate of its completed part (at each phase end and
+// at its end), the recognition of a finished run, the closing of its capture with the recorded
+// result, and the run's end in the store; the outcome comes back to the io_context thread. The
+// `recognize` method's recognition of a stored run runs here too: the model is used on the worker
+// only, one recognition at a time.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "daemon/capture/recorder.hpp"
+#include "daemon/config.hpp"
+#include "daemon/explorer/explorer.hpp"
+#include "daemon/json_rpc.hpp"
+#include "daemon/store/store.hpp"
+#include "estimation/recognition/recognizer.hpp"
+#include "palpa/asio.hpp"
+#include "palpa/worker_thread.hpp"
+
+namespace palpa::daemon {
+
+class RunFinisher {
+ public:
+  // What to estimate: the run's completed part, and at its end how it ended and its capture.
+  struct Job {
+    std::int64_t run_id = 0;
+    bool final_estimate = false;  // the run's end: recognised (when finished), capture, store
+    store::RunStatus status = store::RunStatus::kRunning;
+    std::optional<std::string> reason;
+    std::shared_ptr<explorer::Explorer::CompletedTraceView> view;
+    std::shared_ptr<capture::Recorder> recorder;  // closed with the recorded result (may be null)
+    std::optional<std::string> label;
+  };
+  struct Outcome {
+    std::int64_t run_id = 0;
+    bool final_estimate = false;
+    estimation::Estimate estimate;
+    Status stored;           // the store's finish_run (final only)
+    nlohmann::json result;   // the run result (final only)
+  };
+
+  // Loads recognition.model when configured; throws ConfigError when it does not load.
+  RunFinisher(asio::io_context& io, WorkerThread& worker, const Config& config,
+              const explorer::ExplorerOptions& options);
+
+  // Estimates (and at the run's end finishes) `job` on the worker; `done` gets the outcome on the
+  // io_context thread. The view must stay valid until then.
+  void finish(Job job, store::Store& store, std::function<void(Outcome)> done);
+  // `recognize`: a stored run's estimate through the configured model; answered on the io thread.
+  void recognize_stored(store::Store& store, std::int64_t run_id, Responder respond);
+
+ private:
+  asio::io_context& io_;
+  WorkerThread& worker_;
+  const explorer::ExplorerOptions& options_;
+  // recognition.model, loaded at construction; used on the worker thread only.
+  std::shared_ptr<const recognition::Recognizer> recognizer_;
+};
+
+}  // namespace palpa::daemon
