@@ -1,5 +1,5 @@
-// The parameters of the exploration's socket methods (docs/interfaces in rpc_methods.hpp's
-// comment): parsed here, apart from the methods, so that tests check them without a palpad.
+// The parameters of the exploration's socket methods (rpc_methods.hpp): parsed here, apart from
+// the methods, so that tests check them without a palpad.
 #pragma once
 
 #include <nlohmann/json.hpp>
