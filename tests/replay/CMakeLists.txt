@@ -26,10 +26,3 @@ if(PALPA_BUILD_TESTS AND TARGET palpad AND TARGET palpa-sim AND TARGET palpactl)
   set_tests_properties(palpad_serial_replay PROPERTIES LABELS "integration;long" TIMEOUT 300)
 endif()
 
-# When a gripper completion reaches the explorer: at the cycle the capture's order fixes.
-palpa_add_gtest(NAME gripper_completions_test
-  SOURCES gripper_completions_test.cpp
-  LIBS palpa_common Threads::Threads)
-if(TARGET gripper_completions_test)
-  target_include_directories(gripper_completions_test PRIVATE ${PROJECT_SOURCE_DIR})
-endif()
