@@ -28,20 +28,11 @@
 #include "drivers/tactile/finger.hpp"
 #include "drivers/tactile/lockstep_session.hpp"
 #include "capture/replay_session.hpp"
+#include "daemon/cell/session_options.hpp"
 #include "drivers/wsg50/session.hpp"
 #include "palpa/asio.hpp"
 
 namespace palpa::daemon {
-
-// The pieces of the configuration the device sessions are made from (pure, tested without sockets).
-// Each throws ConfigError naming the key when the configuration cannot be turned into a session
-// (e.g. a host name where an address is needed, a calibration file that does not load).
-fri::ClientConfig fri_client_config(const Config& config);
-wsg50::SessionConfig gripper_session_config(const Config& config);
-std::shared_ptr<const tactile::Calibration> load_finger_calibration(const FingerConfig& finger,
-                                                                    std::size_t index);
-// Where each device's bytes go in a capture (docs/capture.md).
-std::vector<capture::DeviceLink> capture_links(const Config& config);
 
 class Cell : private fri::ClientSession::DatagramTap {
  public:
