@@ -15,7 +15,7 @@
 
 #include "capture/packet.hpp"
 #include "capture/pcapng.hpp"
-#include "daemon/background_thread.hpp"
+#include "palpa/leave_realtime.hpp"
 #include "palpa/bounded_queue.hpp"
 
 namespace palpa::capture {
@@ -317,7 +317,7 @@ Result<std::unique_ptr<Recorder>> Recorder::open(RecorderOptions options) {
   // counted error, the same at the start of a run as in its middle.
   Impl* raw = impl.get();
   impl->writer = std::thread([raw] {
-    palpa::daemon::leave_realtime();
+    palpa::leave_realtime();
     raw->run();
   });
   return std::unique_ptr<Recorder>(new Recorder(std::move(impl)));

@@ -18,7 +18,7 @@
 #include <thread>
 #include <utility>
 
-#include "daemon/background_thread.hpp"
+#include "palpa/leave_realtime.hpp"
 #include "palpa/bounded_queue.hpp"
 
 namespace palpa::store {
@@ -676,7 +676,7 @@ Result<std::unique_ptr<Store>> Store::open(const std::filesystem::path& path, St
   impl->reader_db = std::move(*reader);
   Impl* raw = impl.get();
   impl->writer = std::thread([raw] {
-    palpa::daemon::leave_realtime();
+    palpa::leave_realtime();
     raw->run_writer();
   });
   return std::unique_ptr<Store>(new Store(std::move(impl)));
