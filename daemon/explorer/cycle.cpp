@@ -313,7 +313,7 @@ void Cycle::do_abort(std::string_view reason) noexcept {
   ev.sample_index = trace_.samples.size();
   record_event(trace_, sink_, std::move(ev));
 
-  if (o_.on_abort == AbortGripper::kOpen) {
+  if (o_.on_abort == AbortAction::kOpen) {
     send(GripperCommandKind::kRelease, std::max(s_.start_width, in_.gripper.width), o_.open_speed, 0.0, true);
   } else {
     send(GripperCommandKind::kStop, 0.0, 0.0, 0.0, true);

@@ -18,9 +18,6 @@
 
 namespace palpa::daemon::explorer {
 
-// What the gripper does on an abort: the configuration's explorer.on_abort (one enum).
-using AbortGripper = AbortAction;
-
 struct ExplorerLimits {
   double max_grip_force = 15.0;    // N, never requested, a measured grip above it aborts
   double joint_speed_limit = 0.5;  // rad/s, every joint, for every interpolated motion
@@ -95,7 +92,7 @@ struct ExplorerOptions {
   // that shear over the normal force: 0.02-0.12 seen through palpa-sim).
   double slide_open_margin = 0.002;  // m
 
-  AbortGripper on_abort = AbortGripper::kHold;
+  AbortAction on_abort = AbortAction::kHold;  // the gripper on an abort: explorer.on_abort
   double open_width = 0.1;   // m, where on_abort: open and the end of the run open to
   double open_speed = 0.02;  // m/s
 

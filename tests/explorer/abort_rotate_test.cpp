@@ -66,7 +66,7 @@ TEST(ExplorerAbort, RotationalSlip) {
 TEST(ExplorerAbort, RequestMidRotateOpensWhenConfigured) {
   const auto wc = quick_world("denkmit_er");
   ExplorerOptions o = quick_options(wc);
-  o.on_abort = AbortGripper::kOpen;
+  o.on_abort = AbortAction::kOpen;
   Fixture f("denkmit_er", &o);
   ASSERT_TRUE(f.h.explorer.start({}).ok());
   ASSERT_TRUE(until_rotating(f.h));

@@ -130,7 +130,7 @@ TEST(ExplorerOptionsFromConfig, MapsTheLimitsToolAndExplorerSections) {
   EXPECT_EQ(o.limits.joint_speed_limit, 0.3);
   EXPECT_EQ(o.rotation_flange_grasp, (Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished());
   EXPECT_EQ(o.d_offset, -0.008);
-  EXPECT_EQ(o.on_abort, AbortGripper::kOpen);
+  EXPECT_EQ(o.on_abort, AbortAction::kOpen);
   EXPECT_DOUBLE_EQ(o.limits.max_finger_age, 0.040);
   EXPECT_NEAR(o.poses.tilt, 30.0 * 3.14159265358979 / 180.0, 1e-12);
   EXPECT_EQ(o.poses.grasp_offset, Eigen::Vector3d(0.0, 0.0, 0.2));
