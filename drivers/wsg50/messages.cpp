@@ -1,3 +1,6 @@
+// Encoding and decoding of every WSG 50 command (messages.hpp). Longer than palpa's ~500 lines on
+// purpose: it is one table, a request encoder and a response decoder per command of protocols.md
+// §1.7 and the script commands of §1.8; splitting it would only scatter the table.
 #include "drivers/wsg50/messages.hpp"
 
 #include <algorithm>
