@@ -10,7 +10,7 @@
 //     CRC: §1.2) after the recorder was set (drivers/wsg50/frame_boundary.hpp finds them).
 //   - a fingertip: the prologue runs from the last handshake 'z' to the first request 'a'; the run
 //     part starts with the first 'a' after the recorder was set (lock-step: nothing is in flight
-//     then), where the fingertip bias is also re-estimated (the service asks for it)
+//     then), where the fingertip bias is also re-estimated (the run controller asks for it)
 //     (drivers/tactile/frame_boundary.hpp tells the requests).
 // Everything runs on the io_context thread. The prologue's storage is reserved at construction.
 #pragma once

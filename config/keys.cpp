@@ -301,7 +301,8 @@ const Keys<StoreConfig>& store_keys() {
 }
 
 // The model file is checked here (it exists and can be read), not loaded: palpad loads it once, in
-// the exploration service, and --check-config asks the same loader (daemon/recognition_model.hpp).
+// the run finisher (daemon/exploration/run_finisher.cpp), and --check-config asks the same loader
+// (daemon/recognition_model.hpp).
 const Keys<RecognitionConfig>& recognition_keys() {
   static const Keys<RecognitionConfig> keys{custom<RecognitionConfig>(
       "model",

@@ -213,7 +213,7 @@ int main(int argc, char** argv) {
   if (!check_file.empty()) {
     try {
       const Config checked = load_config(check_file);
-      // The model is loaded by the exploration service at start: ask the same loader.
+      // The model is loaded by the run finisher at start: ask the same loader.
       if (auto model = load_recognition_model(checked.recognition); !model) {
         throw ConfigError(model.error().message);
       }

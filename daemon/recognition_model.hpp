@@ -1,7 +1,8 @@
 // palpad's one loader of the configured recognition model (docs/recognition.md). The configuration
 // only checks that recognition.model names a readable file; whether it is a model this palpa can
-// load is asked here: by the exploration service, which loads it once at start, by
-// `palpad --check-config` and by a SIGHUP reload, so that all three refuse a broken model alike.
+// load is asked here: by the run finisher (daemon/exploration/run_finisher.hpp), which loads it
+// once at start, by `palpad --check-config` and by a SIGHUP reload (app.cpp), so that all three
+// refuse a broken model alike.
 #pragma once
 
 #include <memory>

@@ -1,7 +1,7 @@
 // palpad's run note: what `palpad --replay` needs to start the same run on a capture, written by
-// the service as the pcapng comment of the capture's first packet (docs/capture.md, "The run
-// note"): the explore request, the service's run clock and FRI quality bookkeeping, and the FRI
-// session's counters at the first recorded cycle.
+// the run controller (through its capture rotation) as the pcapng comment of the capture's first
+// packet (docs/capture.md, "The run note"): the explore request, the cycle bridge's run clock and
+// FRI quality bookkeeping, and the FRI session's counters at the first recorded cycle.
 //   {"palpa_run": 1, "label": "denkmit_m", "phases": ["contact", ...], "clock": 12.345,
 //    "quality_low_since": null,
 //    "fri": {"sequence": 2468, "send_counter": 0, "state": 4, "reference": [7 joints]}}
@@ -26,7 +26,7 @@ namespace palpa::daemon {
 
 struct RunNote {
   explorer::ExploreRequest request;
-  double clock = 0.0;                      // s, the service's run clock before the first cycle
+  double clock = 0.0;                      // s, the cycle bridge's run clock before the first cycle
   std::optional<double> quality_low_since;  // run clock since the FRI quality is below the minimum
   fri::ClientSession::ResumePoint fri;
 };
