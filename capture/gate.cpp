@@ -5,7 +5,9 @@
 namespace palpa::capture {
 
 namespace {
-std::size_t index(Direction d) { return d == Direction::kToDevice ? 0 : 1; }
+std::size_t index(Direction d) {
+  return d == Direction::kToDevice ? 0 : 1;
+}
 constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 }  // namespace
 
@@ -18,8 +20,9 @@ std::span<const std::uint8_t> CaptureGate::observe(Direction direction, Timestam
                                                    std::span<const std::uint8_t> bytes) {
   const std::size_t d = index(direction);
   if (kind_ == GateKind::kFinger) {
-    const tactile::RequestKind kind =
-        direction == Direction::kToDevice ? tactile::request_kind(bytes) : tactile::RequestKind::kNone;
+    const tactile::RequestKind kind = direction == Direction::kToDevice
+                                          ? tactile::request_kind(bytes)
+                                          : tactile::RequestKind::kNone;
     const bool request = kind == tactile::RequestKind::kFrame;
     if (kind == tactile::RequestKind::kHandshake) {
       reset_prologue();  // a (re)connection or a recovery: the session starts over from here
@@ -59,8 +62,7 @@ std::span<const std::uint8_t> CaptureGate::observe(Direction direction, Timestam
   return open_[d] ? bytes : std::span<const std::uint8_t>{};
 }
 
-void CaptureGate::keep(Direction direction, Timestamp time,
-                       std::span<const std::uint8_t> bytes) {
+void CaptureGate::keep(Direction direction, Timestamp time, std::span<const std::uint8_t> bytes) {
   if (bytes.empty()) {
     return;
   }

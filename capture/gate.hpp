@@ -62,7 +62,9 @@ class CaptureGate {
 
   Device device() const { return device_; }
   const std::vector<Entry>& prologue() const { return entries_; }
-  std::span<const std::uint8_t> bytes(const Entry& e) const { return {arena_.data() + e.offset, e.size}; }
+  std::span<const std::uint8_t> bytes(const Entry& e) const {
+    return {arena_.data() + e.offset, e.size};
+  }
   // The prologue did not fit its reserved storage: a replay of the run will diverge at its start.
   bool prologue_overflowed() const { return overflowed_; }
   bool prologue_complete() const { return !collecting_; }
@@ -79,7 +81,7 @@ class CaptureGate {
   std::vector<Entry> entries_;
   std::vector<std::uint8_t> arena_;
   bool armed_ = false;
-  std::array<bool, 2> open_{};  // per direction: the run part has started
+  std::array<bool, 2> open_{};                    // per direction: the run part has started
   std::array<wsg50::FramePosition, 2> frames_{};  // per direction (§1.2)
   bool request_armed_ = false;
   bool request_started_ = false;

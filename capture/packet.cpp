@@ -34,8 +34,8 @@ void mac_of(std::uint8_t* p, const Endpoint& e) {
 }
 
 // Ethernet and IPv4 headers; returns the offset of the transport header.
-std::size_t put_ip_headers(std::uint8_t* p, const Endpoint& src, const Endpoint& dst, std::uint16_t ip_id,
-                           std::uint8_t protocol, std::size_t ip_payload) {
+std::size_t put_ip_headers(std::uint8_t* p, const Endpoint& src, const Endpoint& dst,
+                           std::uint16_t ip_id, std::uint8_t protocol, std::size_t ip_payload) {
   mac_of(p, dst);
   mac_of(p + 6, src);
   store_be16(p + 12, 0x0800);
@@ -54,7 +54,9 @@ std::size_t put_ip_headers(std::uint8_t* p, const Endpoint& src, const Endpoint&
   return kEthernetHeaderBytes + kIpv4HeaderBytes;
 }
 
-Unexpected<Error> malformed(const char* what) { return fail(std::string("malformed packet: ") + what); }
+Unexpected<Error> malformed(const char* what) {
+  return fail(std::string("malformed packet: ") + what);
+}
 
 }  // namespace
 
@@ -88,7 +90,8 @@ std::size_t build_udp_frame(std::span<std::uint8_t> out, const Endpoint& src, co
 }
 
 std::size_t build_tcp_frame(std::span<std::uint8_t> out, const Endpoint& src, const Endpoint& dst,
-                            std::uint16_t ip_id, const TcpFields& tcp, std::span<const std::uint8_t> payload) {
+                            std::uint16_t ip_id, const TcpFields& tcp,
+                            std::span<const std::uint8_t> payload) {
   const std::size_t tcp_len = kTcpHeaderBytes + payload.size();
   const std::size_t total = kEthernetHeaderBytes + kIpv4HeaderBytes + tcp_len;
   if (out.size() < total || tcp_len > 0xFFFF - kIpv4HeaderBytes) {
@@ -128,7 +131,8 @@ std::size_t build_serial_record(std::span<std::uint8_t> out, Device device, Dire
   return total;
 }
 
-std::size_t build_serial_close(std::span<std::uint8_t> out, Device device, Direction direction, LinkEnd end) {
+std::size_t build_serial_close(std::span<std::uint8_t> out, Device device, Direction direction,
+                               LinkEnd end) {
   const std::size_t n = build_serial_record(out, device, direction, {});
   if (n != 0) {
     out[3] = static_cast<std::uint8_t>(end);
@@ -136,7 +140,8 @@ std::size_t build_serial_close(std::span<std::uint8_t> out, Device device, Direc
   return n;
 }
 
-Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::span<const std::uint8_t> f) {
+Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype,
+                                                   std::span<const std::uint8_t> f) {
   using Out = std::optional<TransportPacket>;
   std::size_t off = 0;
   switch (linktype) {
@@ -181,7 +186,8 @@ Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::
         return malformed("loopback header cut short");
       }
       // The family is in the capturing host's byte order: AF_INET is 2 everywhere.
-      if (!((f[0] == 2 && f[1] == 0 && f[2] == 0 && f[3] == 0) || (f[0] == 0 && f[1] == 0 && f[2] == 0 && f[3] == 2))) {
+      if (!((f[0] == 2 && f[1] == 0 && f[2] == 0 && f[3] == 0) ||
+            (f[0] == 0 && f[1] == 0 && f[2] == 0 && f[3] == 2))) {
         return Out{};
       }
       off = 4;
@@ -189,7 +195,8 @@ Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::
     case kLinktypeRaw:
     case kLinktypeIpv4:
       break;
-    default: return Out{};
+    default:
+      return Out{};
   }
   const auto ip = f.subspan(off);
   if (ip.empty() || (ip[0] >> 4) != 4) {
@@ -254,7 +261,8 @@ Result<SerialPacket> parse_serial_record(std::span<const std::uint8_t> f) {
     return malformed("serial record shorter than its 4-byte header");
   }
   if (f[0] != kSerialHeaderVersion) {
-    return fail("malformed packet: serial record header version " + std::to_string(f[0]) + ", expected 1");
+    return fail("malformed packet: serial record header version " + std::to_string(f[0]) +
+                ", expected 1");
   }
   if (f[1] >= kDeviceCount) {
     return fail("malformed packet: serial record device " + std::to_string(f[1]) + " unknown");
@@ -268,27 +276,35 @@ Result<SerialPacket> parse_serial_record(std::span<const std::uint8_t> f) {
   }
   const auto end = static_cast<LinkEnd>(f[3]);
   if (end != LinkEnd::kNone && f.size() > kSerialHeaderBytes) {
-    return fail("malformed packet: a serial close record with " + std::to_string(f.size() - kSerialHeaderBytes) +
-                " bytes (it carries none)");
+    return fail("malformed packet: a serial close record with " +
+                std::to_string(f.size() - kSerialHeaderBytes) + " bytes (it carries none)");
   }
-  return SerialPacket{static_cast<Device>(f[1]), static_cast<Direction>(f[2]), f.subspan(kSerialHeaderBytes), end};
+  return SerialPacket{static_cast<Device>(f[1]), static_cast<Direction>(f[2]),
+                      f.subspan(kSerialHeaderBytes), end};
 }
 
 const char* to_string(Device device) {
   switch (device) {
-    case Device::kFri: return "fri";
-    case Device::kWsg50: return "wsg50";
-    case Device::kFinger1: return "finger1";
-    case Device::kFinger2: return "finger2";
+    case Device::kFri:
+      return "fri";
+    case Device::kWsg50:
+      return "wsg50";
+    case Device::kFinger1:
+      return "finger1";
+    case Device::kFinger2:
+      return "finger2";
   }
   return "unknown";
 }
 
 const char* to_string(LinkEnd end) {
   switch (end) {
-    case LinkEnd::kNone: return "none";
-    case LinkEnd::kClosed: return "closed";
-    case LinkEnd::kReset: return "reset";
+    case LinkEnd::kNone:
+      return "none";
+    case LinkEnd::kClosed:
+      return "closed";
+    case LinkEnd::kReset:
+      return "reset";
   }
   return "unknown";
 }
@@ -328,8 +344,9 @@ std::optional<std::array<std::uint8_t, 4>> parse_ipv4(std::string_view text) {
 }
 
 std::string to_string(const Endpoint& e) {
-  return std::to_string(e.address[0]) + "." + std::to_string(e.address[1]) + "." + std::to_string(e.address[2]) +
-         "." + std::to_string(e.address[3]) + ":" + std::to_string(e.port);
+  return std::to_string(e.address[0]) + "." + std::to_string(e.address[1]) + "." +
+         std::to_string(e.address[2]) + "." + std::to_string(e.address[3]) + ":" +
+         std::to_string(e.port);
 }
 
 }  // namespace palpa::capture

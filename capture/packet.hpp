@@ -14,13 +14,13 @@
 namespace palpa::capture {
 
 // pcap/pcapng link types (www.tcpdump.org/linktypes.html).
-inline constexpr std::uint16_t kLinktypeNull = 0;        // BSD loopback: 4-byte host-order family
+inline constexpr std::uint16_t kLinktypeNull = 0;  // BSD loopback: 4-byte host-order family
 inline constexpr std::uint16_t kLinktypeEthernet = 1;
 inline constexpr std::uint16_t kLinktypeRaw = 101;       // raw IP
 inline constexpr std::uint16_t kLinktypeLinuxSll = 113;  // tcpdump -i any (libpcap < 1.10)
 inline constexpr std::uint16_t kLinktypeUser0 = 147;     // palpa's serial records
 inline constexpr std::uint16_t kLinktypeIpv4 = 228;
-inline constexpr std::uint16_t kLinktypeLinuxSll2 = 276; // tcpdump -i any (libpcap ≥ 1.10)
+inline constexpr std::uint16_t kLinktypeLinuxSll2 = 276;  // tcpdump -i any (libpcap ≥ 1.10)
 
 // Palpa's serial record (LINKTYPE_USER0): a 4-byte header, then the bytes as read or written.
 //   byte 0: header version, 1
@@ -35,7 +35,8 @@ inline constexpr std::size_t kEthernetHeaderBytes = 14;
 inline constexpr std::size_t kIpv4HeaderBytes = 20;
 inline constexpr std::size_t kUdpHeaderBytes = 8;
 inline constexpr std::size_t kTcpHeaderBytes = 20;
-inline constexpr std::size_t kMaxFrameHeaderBytes = kEthernetHeaderBytes + kIpv4HeaderBytes + kTcpHeaderBytes;
+inline constexpr std::size_t kMaxFrameHeaderBytes =
+    kEthernetHeaderBytes + kIpv4HeaderBytes + kTcpHeaderBytes;
 
 // TCP flag bits.
 inline constexpr std::uint8_t kTcpFin = 0x01;
@@ -53,16 +54,18 @@ struct TcpFields {
   std::uint8_t flags = kTcpAck;
 };
 
-// Each writes one Ethernet frame into `out` with correct IPv4, UDP and TCP checksums and returns its
-// size, or 0 when `out` is too small. The MAC addresses are 02:00 followed by the IPv4 address.
+// Each writes one Ethernet frame into `out` with correct IPv4, UDP and TCP checksums and returns
+// its size, or 0 when `out` is too small. The MAC addresses are 02:00 followed by the IPv4 address.
 std::size_t build_udp_frame(std::span<std::uint8_t> out, const Endpoint& src, const Endpoint& dst,
                             std::uint16_t ip_id, std::span<const std::uint8_t> payload);
 std::size_t build_tcp_frame(std::span<std::uint8_t> out, const Endpoint& src, const Endpoint& dst,
-                            std::uint16_t ip_id, const TcpFields& tcp, std::span<const std::uint8_t> payload);
+                            std::uint16_t ip_id, const TcpFields& tcp,
+                            std::span<const std::uint8_t> payload);
 std::size_t build_serial_record(std::span<std::uint8_t> out, Device device, Direction direction,
                                 std::span<const std::uint8_t> payload);
 // A serial close record: the header with `end` in byte 3, no bytes.
-std::size_t build_serial_close(std::span<std::uint8_t> out, Device device, Direction direction, LinkEnd end);
+std::size_t build_serial_close(std::span<std::uint8_t> out, Device device, Direction direction,
+                               LinkEnd end);
 
 // An IPv4 UDP or TCP packet found in a frame; payload points into the frame.
 struct TransportPacket {
@@ -77,7 +80,8 @@ struct TransportPacket {
 // nullopt for a frame that is not IPv4 UDP/TCP (ARP, IPv6, ICMP...): not palpa's traffic. An error
 // for an IPv4 packet that is malformed: lengths that do not fit, a bad IPv4 header checksum.
 // (UDP and TCP checksums are not checked: captures of a host's own traffic have them offloaded.)
-Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype, std::span<const std::uint8_t> frame);
+Result<std::optional<TransportPacket>> parse_frame(std::uint16_t linktype,
+                                                   std::span<const std::uint8_t> frame);
 
 struct SerialPacket {
   Device device = Device::kFri;

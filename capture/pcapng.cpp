@@ -19,7 +19,9 @@ void option(std::vector<std::uint8_t>& out, std::uint16_t code, std::string_view
   out.insert(out.end(), value.begin(), value.end());
   pad4(out);
 }
-void end_of_options(std::vector<std::uint8_t>& out) { append_le32(out, 0); }
+void end_of_options(std::vector<std::uint8_t>& out) {
+  append_le32(out, 0);
+}
 // A 64-bit timestamp as pcapng writes it: the high 32 bits first.
 void timestamp(std::vector<std::uint8_t>& out, std::uint64_t time_ns) {
   append_le32(out, static_cast<std::uint32_t>(time_ns >> 32));
@@ -40,9 +42,9 @@ void interface_block(std::vector<std::uint8_t>& out, std::uint16_t linktype, std
   append_le32(out, 0);
   append_le16(out, linktype);
   append_le16(out, 0);
-  append_le32(out, 262144);  // snaplen: nothing is cut
-  option(out, 2, name);          // if_name
-  option(out, 3, description);   // if_description
+  append_le32(out, 262144);                     // snaplen: nothing is cut
+  option(out, 2, name);                         // if_name
+  option(out, 3, description);                  // if_description
   option(out, 9, std::string_view("\x09", 1));  // if_tsresol: 10^-9 s
   end_of_options(out);
   close_block(out, start);
@@ -55,8 +57,8 @@ void append_header(std::vector<std::uint8_t>& out) {
   append_le32(out, kBlockSectionHeader);
   append_le32(out, 0);
   append_le32(out, kByteOrderMagic);
-  append_le16(out, 1);  // major version
-  append_le16(out, 0);  // minor version
+  append_le16(out, 1);           // major version
+  append_le16(out, 0);           // minor version
   append_le32(out, 0xFFFFFFFF);  // section length: not given
   append_le32(out, 0xFFFFFFFF);
   option(out, 4, "palpa");  // shb_userappl
@@ -73,8 +75,9 @@ std::uint64_t packet_block_size(std::size_t captured, std::size_t comment_bytes)
   return 32 + ((captured + 3) / 4) * 4 + options;
 }
 
-void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
-                         std::span<const std::uint8_t> data, std::string_view comment) {
+void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id,
+                         std::uint64_t time_ns, std::span<const std::uint8_t> data,
+                         std::string_view comment) {
   const std::size_t start = out.size();
   append_le32(out, kBlockEnhancedPacket);
   append_le32(out, 0);
@@ -91,15 +94,15 @@ void append_packet_block(std::vector<std::uint8_t>& out, std::uint32_t interface
   close_block(out, start);
 }
 
-void append_statistics_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id, std::uint64_t time_ns,
-                             std::string_view comment) {
+void append_statistics_block(std::vector<std::uint8_t>& out, std::uint32_t interface_id,
+                             std::uint64_t time_ns, std::string_view comment) {
   const std::size_t start = out.size();
   append_le32(out, kBlockInterfaceStatistics);
   append_le32(out, 0);
   append_le32(out, interface_id);
   timestamp(out, time_ns);
   option(out, 1, comment.substr(0, 0xFFFF));  // opt_comment
-  append_le16(out, 3);                                 // isb_endtime
+  append_le16(out, 3);                        // isb_endtime
   append_le16(out, 8);
   timestamp(out, time_ns);
   end_of_options(out);

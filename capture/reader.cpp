@@ -29,7 +29,8 @@ Unexpected<CaptureError> error_at(std::size_t packet, const std::string& message
 
 bool matches(const Endpoint& e, const Endpoint& pattern) {
   const bool any_address = pattern.address == std::array<std::uint8_t, 4>{};
-  return (any_address || e.address == pattern.address) && (pattern.port == 0 || e.port == pattern.port);
+  return (any_address || e.address == pattern.address) &&
+         (pattern.port == 0 || e.port == pattern.port);
 }
 bool address_matches(const Endpoint& e, const Endpoint& pattern) {
   return pattern.address == std::array<std::uint8_t, 4>{} || e.address == pattern.address;
@@ -43,13 +44,15 @@ class Assembler {
   Out packet(std::size_t number, std::uint16_t linktype, std::int64_t time_ns,
              std::span<const std::uint8_t> data, std::size_t original_length) {
     if (number > 1 && time_ns < last_time_ns_) {
-      return error_at(number, "timestamp " + std::to_string(time_ns) + " ns is earlier than packet " +
-                                  std::to_string(number - 1) + "'s " + std::to_string(last_time_ns_) + " ns");
+      return error_at(number, "timestamp " + std::to_string(time_ns) +
+                                  " ns is earlier than packet " + std::to_string(number - 1) +
+                                  "'s " + std::to_string(last_time_ns_) + " ns");
     }
     last_time_ns_ = time_ns;
     const bool cut = data.size() < original_length;
     const std::string cut_message = "cut to " + std::to_string(data.size()) + " of " +
-                                    std::to_string(original_length) + " bytes (snapshot length too small)";
+                                    std::to_string(original_length) +
+                                    " bytes (snapshot length too small)";
     const Timestamp time{std::chrono::nanoseconds(time_ns)};
     if (linktype == kLinktypeUser0) {
       if (cut) {
@@ -113,8 +116,9 @@ class Assembler {
       if (!s.pending.empty()) {
         const auto& [offset, pending] = *s.pending.begin();
         const DeviceLink& link = options_.links[key.first];
-        return error_at(pending.packet, std::string("TCP stream of ") + to_string(link.device) + " (" +
-                                            to_string(key.second) + "): " + std::to_string(offset - s.next) +
+        return error_at(pending.packet, std::string("TCP stream of ") + to_string(link.device) +
+                                            " (" + to_string(key.second) +
+                                            "): " + std::to_string(offset - s.next) +
                                             " bytes before this segment were never captured");
       }
     }
@@ -138,8 +142,8 @@ class Assembler {
     std::size_t fin_packet = 0;
   };
 
-  void emit(std::size_t number, Device device, Direction dir, Timestamp time, std::span<const std::uint8_t> bytes,
-            LinkEnd end = LinkEnd::kNone) {
+  void emit(std::size_t number, Device device, Direction dir, Timestamp time,
+            std::span<const std::uint8_t> bytes, LinkEnd end = LinkEnd::kNone) {
     out_.records.push_back(Record{device, dir, time, {bytes.begin(), bytes.end()}, end});
     out_.packets.push_back(number);
   }
@@ -153,7 +157,7 @@ class Assembler {
   }
 
   Out segment(Stream& s, Device device, Direction dir, std::size_t number, Timestamp time,
-             const TransportPacket& p) {
+              const TransportPacket& p) {
     std::uint32_t seq = p.tcp_fields.seq;
     const std::uint8_t flags = p.tcp_fields.flags;
     if ((flags & kTcpSyn) != 0) {
@@ -181,9 +185,11 @@ class Assembler {
       s.base = seq;
     }
     if ((flags & kTcpFin) != 0 && !s.fin_at) {
-      const auto fin_delta = static_cast<std::int32_t>(seq + static_cast<std::uint32_t>(p.payload.size()) -
-                                                       (s.base + static_cast<std::uint32_t>(s.next)));
-      s.fin_at = static_cast<std::uint64_t>(std::max<std::int64_t>(0, static_cast<std::int64_t>(s.next) + fin_delta));
+      const auto fin_delta =
+          static_cast<std::int32_t>(seq + static_cast<std::uint32_t>(p.payload.size()) -
+                                    (s.base + static_cast<std::uint32_t>(s.next)));
+      s.fin_at = static_cast<std::uint64_t>(
+          std::max<std::int64_t>(0, static_cast<std::int64_t>(s.next) + fin_delta));
       s.fin_packet = number;
       if (s.end_packet == 0) {
         s.end_what = "FIN";
@@ -195,7 +201,8 @@ class Assembler {
       return {};
     }
     // Offsets relative to what is expected next, within ±2 GiB as TCP's own window rules allow.
-    const auto delta = static_cast<std::int32_t>(seq - (s.base + static_cast<std::uint32_t>(s.next)));
+    const auto delta =
+        static_cast<std::int32_t>(seq - (s.base + static_cast<std::uint32_t>(s.next)));
     const std::int64_t start = static_cast<std::int64_t>(s.next) + delta;
     const std::int64_t end = start + static_cast<std::int64_t>(p.payload.size());
     const auto next = static_cast<std::int64_t>(s.next);
@@ -205,9 +212,10 @@ class Assembler {
     }
     if (s.ended || (s.fin_at && end > static_cast<std::int64_t>(*s.fin_at))) {
       // A connection carries nothing after its end; a new one starts with a SYN.
-      return error_at(number, std::string("TCP stream of ") + to_string(device) + " (" + to_string(dir) +
-                                  "): bytes after the end of its connection (the " + s.end_what + " of packet " +
-                                  std::to_string(s.end_packet) + ")");
+      return error_at(number, std::string("TCP stream of ") + to_string(device) + " (" +
+                                  to_string(dir) +
+                                  "): bytes after the end of its connection (the " + s.end_what +
+                                  " of packet " + std::to_string(s.end_packet) + ")");
     }
     if (start > next) {
       auto& slot = s.pending[static_cast<std::uint64_t>(start)];
@@ -222,7 +230,8 @@ class Assembler {
       const auto node = s.pending.extract(s.pending.begin());
       const std::uint64_t pend = node.key() + node.mapped().bytes.size();
       if (pend > s.next) {
-        emit(node.mapped().packet, device, dir, time, std::span<const std::uint8_t>(node.mapped().bytes).subspan(s.next - node.key()));
+        emit(node.mapped().packet, device, dir, time,
+             std::span<const std::uint8_t>(node.mapped().bytes).subspan(s.next - node.key()));
         s.next = pend;
       }
     }
@@ -274,7 +283,8 @@ class PcapngReader {
         } else if (m == 0x4D3C2B1A) {
           swap_ = true;
         } else {
-          return error_at(packets_ + 1, "corrupted file: " + where + ": section header byte-order magic is wrong");
+          return error_at(packets_ + 1, "corrupted file: " + where +
+                                            ": section header byte-order magic is wrong");
         }
         have_section_ = true;
         interfaces_.clear();
@@ -282,23 +292,27 @@ class PcapngReader {
       const std::uint32_t length = get32(head + 4);
       if (length < 12 || length % 4 != 0 || length > kMaxBlockBytes ||
           (type == pcapng::kBlockSectionHeader && length < 28)) {
-        return error_at(packets_ + 1, "corrupted file: " + where + " has an impossible length " + std::to_string(length));
+        return error_at(packets_ + 1, "corrupted file: " + where + " has an impossible length " +
+                                          std::to_string(length));
       }
       const std::size_t already = type == pcapng::kBlockSectionHeader ? 4 : 0;
       body.assign(length - 8 - already, 0);
       const std::size_t got = std::fread(body.data(), 1, body.size(), f_);
       if (got < body.size()) {
-        return error_at(packets_ + 1, "truncated file: " + where + " needs " + std::to_string(length) +
-                                          " bytes, the file ends after " + std::to_string(got + 8 + already));
+        return error_at(packets_ + 1, "truncated file: " + where + " needs " +
+                                          std::to_string(length) + " bytes, the file ends after " +
+                                          std::to_string(got + 8 + already));
       }
       if (get32(body.data() + body.size() - 4) != length) {
-        return error_at(packets_ + 1, "corrupted file: " + where + ": its trailing length does not match");
+        return error_at(packets_ + 1,
+                        "corrupted file: " + where + ": its trailing length does not match");
       }
       const std::span<const std::uint8_t> b(body.data(), body.size() - 4);
       switch (type) {
         case pcapng::kBlockSectionHeader:
           if (get16(b.data()) != 1) {
-            return error_at(0, "pcapng major version " + std::to_string(get16(b.data())) + " is not 1");
+            return error_at(
+                0, "pcapng major version " + std::to_string(get16(b.data())) + " is not 1");
           }
           break;
         case pcapng::kBlockInterface:
@@ -322,7 +336,8 @@ class PcapngReader {
             }
           }
           break;
-        default: break;  // name resolution, custom blocks: not needed
+        default:
+          break;  // name resolution, custom blocks: not needed
       }
     }
   }
@@ -347,22 +362,26 @@ class PcapngReader {
     Interface i;
     i.linktype = get16(b.data());
     std::string unsupported;
-    const Options o = for_each_option(b, 8, [&](std::uint16_t code, std::span<const std::uint8_t> v) {
-      if (code == 9 && v.size() == 1) {
-        i.tsresol = v[0];
-        const unsigned r = i.tsresol & 0x7Fu;
-        if ((i.tsresol & 0x80u) != 0 ? r > 63 : r > 18) {
-          unsupported = "interface timestamp resolution " + std::to_string(i.tsresol) + " not supported";
-          return false;
-        }
-      } else if (code == 14 && v.size() == 8) {
-        i.offset_s = static_cast<std::int64_t>((std::uint64_t{get32(v.data() + (swap_ ? 0 : 4))} << 32) |
-                                               get32(v.data() + (swap_ ? 4 : 0)));
-      }
-      return true;
-    });
+    const Options o =
+        for_each_option(b, 8, [&](std::uint16_t code, std::span<const std::uint8_t> v) {
+          if (code == 9 && v.size() == 1) {
+            i.tsresol = v[0];
+            const unsigned r = i.tsresol & 0x7Fu;
+            if ((i.tsresol & 0x80u) != 0 ? r > 63 : r > 18) {
+              unsupported =
+                  "interface timestamp resolution " + std::to_string(i.tsresol) + " not supported";
+              return false;
+            }
+          } else if (code == 14 && v.size() == 8) {
+            i.offset_s =
+                static_cast<std::int64_t>((std::uint64_t{get32(v.data() + (swap_ ? 0 : 4))} << 32) |
+                                          get32(v.data() + (swap_ ? 4 : 0)));
+          }
+          return true;
+        });
     if (o == Options::kRunsPast) {
-      return error_at(packets_ + 1, "corrupted file: " + where + ": an interface option runs past its block");
+      return error_at(packets_ + 1,
+                      "corrupted file: " + where + ": an interface option runs past its block");
     }
     if (!unsupported.empty()) {
       return error_at(packets_ + 1, unsupported);
@@ -376,21 +395,25 @@ class PcapngReader {
     if (b.size() < 20) {
       return error_at(number, "corrupted file: " + where + ": packet block too short");
     }
-    const std::uint32_t iface = type == pcapng::kBlockEnhancedPacket ? get32(b.data()) : get16(b.data());
+    const std::uint32_t iface =
+        type == pcapng::kBlockEnhancedPacket ? get32(b.data()) : get16(b.data());
     const std::uint64_t ts = (std::uint64_t{get32(b.data() + 4)} << 32) | get32(b.data() + 8);
     const std::uint32_t captured = get32(b.data() + 12);
     const std::uint32_t original = get32(b.data() + 16);
     if (iface >= interfaces_.size()) {
-      return error_at(number, "corrupted packet: interface " + std::to_string(iface) + " was never described");
+      return error_at(
+          number, "corrupted packet: interface " + std::to_string(iface) + " was never described");
     }
     if (captured > b.size() - 20) {
-      return error_at(number, "corrupted packet: captured length " + std::to_string(captured) + " runs past its block");
+      return error_at(number, "corrupted packet: captured length " + std::to_string(captured) +
+                                  " runs past its block");
     }
     const Interface& i = interfaces_[iface];
     const unsigned v = i.tsresol & 0x7Fu;
     std::int64_t ns = 0;
     if ((i.tsresol & 0x80u) != 0) {
-      ns = static_cast<std::int64_t>(std::ldexp(static_cast<long double>(ts), -static_cast<int>(v)) * 1e9L);
+      ns = static_cast<std::int64_t>(
+          std::ldexp(static_cast<long double>(ts), -static_cast<int>(v)) * 1e9L);
     } else if (v <= 9) {
       std::uint64_t scale = 1;
       for (unsigned k = v; k < 9; ++k) {
@@ -410,26 +433,31 @@ class PcapngReader {
     ns += i.offset_s * 1000000000LL;
     // Options after the padded data.
     if (type == pcapng::kBlockEnhancedPacket) {
-      if (auto st = comments(b, 20 + ((std::size_t{captured} + 3u) & ~std::size_t{3}), number, false); !st) {
+      if (auto st =
+              comments(b, 20 + ((std::size_t{captured} + 3u) & ~std::size_t{3}), number, false);
+          !st) {
         return st;
       }
     }
     return out_.packet(number, i.linktype, ns, b.subspan(20, captured), original);
   }
 
-  // A block's options from `off` on: opt_comment (1) is kept, the rest skipped. `number`: the packet
-  // the block is (or, for statistics, the last one before it).
-  Result<void, CaptureError> comments(std::span<const std::uint8_t> b, std::size_t off, std::size_t number,
-                                      bool statistics) {
-    const Options o = for_each_option(b, off, [&](std::uint16_t code, std::span<const std::uint8_t> v) {
-      if (code == 1) {
-        out_.comment(number, std::string(reinterpret_cast<const char*>(v.data()), v.size()), statistics);
-      }
-      return true;
-    });
+  // A block's options from `off` on: opt_comment (1) is kept, the rest skipped. `number`: the
+  // packet the block is (or, for statistics, the last one before it).
+  Result<void, CaptureError> comments(std::span<const std::uint8_t> b, std::size_t off,
+                                      std::size_t number, bool statistics) {
+    const Options o =
+        for_each_option(b, off, [&](std::uint16_t code, std::span<const std::uint8_t> v) {
+          if (code == 1) {
+            out_.comment(number, std::string(reinterpret_cast<const char*>(v.data()), v.size()),
+                         statistics);
+          }
+          return true;
+        });
     if (o == Options::kRunsPast) {
-      return error_at(number, std::string(statistics ? "corrupted statistics block" : "corrupted packet") +
-                                  ": an option runs past its block");
+      return error_at(number,
+                      std::string(statistics ? "corrupted statistics block" : "corrupted packet") +
+                          ": an option runs past its block");
     }
     return {};
   }
@@ -490,15 +518,16 @@ Out read_pcap(std::FILE* file, Assembler& out) {
     if (rc != 1) {
       return error_at(number, std::string("truncated or corrupted file: ") + pcap_geterr(p));
     }
-    const std::int64_t ns = static_cast<std::int64_t>(header->ts.tv_sec) * 1000000000LL + header->ts.tv_usec;
+    const std::int64_t ns =
+        static_cast<std::int64_t>(header->ts.tv_sec) * 1000000000LL + header->ts.tv_usec;
     if (auto st = out.packet(number, linktype, ns, {data, header->caplen}, header->len); !st) {
       return st;
     }
   }
 }
 
-Result<Capture, CaptureError> load(std::unique_ptr<std::FILE, FileCloser> f, const std::string& name,
-                                   const ReadOptions& options) {
+Result<Capture, CaptureError> load(std::unique_ptr<std::FILE, FileCloser> f,
+                                   const std::string& name, const ReadOptions& options) {
   auto named = [&](CaptureError e) {
     e.file = name;
     return fail(std::move(e));
@@ -531,7 +560,8 @@ std::string CaptureError::describe() const {
   return file.empty() ? message : "capture " + file + ": " + message;
 }
 
-Result<Capture, CaptureError> load_capture(const std::filesystem::path& path, const ReadOptions& options) {
+Result<Capture, CaptureError> load_capture(const std::filesystem::path& path,
+                                           const ReadOptions& options) {
   std::unique_ptr<std::FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
   if (!f) {
     return fail(CaptureError{0, std::strerror(errno), path.string()});
@@ -539,8 +569,8 @@ Result<Capture, CaptureError> load_capture(const std::filesystem::path& path, co
   return load(std::move(f), path.string(), options);
 }
 
-Result<Capture, CaptureError> load_capture(std::span<const std::uint8_t> bytes, const std::string& name,
-                                           const ReadOptions& options) {
+Result<Capture, CaptureError> load_capture(std::span<const std::uint8_t> bytes,
+                                           const std::string& name, const ReadOptions& options) {
   if (bytes.size() < 4) {
     return fail(CaptureError{0, "too short to be a capture file", name});
   }
@@ -553,7 +583,8 @@ Result<Capture, CaptureError> load_capture(std::span<const std::uint8_t> bytes, 
   return load(std::move(f), name, options);
 }
 
-Result<std::vector<Record>, CaptureError> read_capture(const std::filesystem::path& path, const ReadOptions& options) {
+Result<std::vector<Record>, CaptureError> read_capture(const std::filesystem::path& path,
+                                                       const ReadOptions& options) {
   auto c = load_capture(path, options);
   if (!c) {
     return fail(std::move(c).error());

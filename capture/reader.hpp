@@ -36,9 +36,10 @@ struct ReadOptions {
 // Every exchange in file order, with each TCP direction reassembled by sequence number (duplicates
 // and retransmissions dropped, out-of-order segments put back in order; a chunk is timed by the
 // packet that completed it). Errors: a truncated or corrupted file or packet, a timestamp earlier
-// than the packet before it, bytes missing from a TCP stream, an IPv4 fragment of a device's traffic.
+// than the packet before it, bytes missing from a TCP stream, an IPv4 fragment of a device's
+// traffic.
 Result<std::vector<Record>, CaptureError> read_capture(const std::filesystem::path& path,
-                                                      const ReadOptions& options);
+                                                       const ReadOptions& options);
 
 // The same records with the number of the packet each came from (for a TCP chunk: the segment that
 // carried its first byte), so that a replay can name the packet where a run diverged.
@@ -49,15 +50,16 @@ struct Capture {
   // statistics blocks, in file order: where palpad's run note and its recorded result are
   // (docs/capture.md).
   struct Comment {
-    std::size_t packet = 0;   // the packet (1-based); for statistics, the last packet before it
+    std::size_t packet = 0;  // the packet (1-based); for statistics, the last packet before it
     std::string text;
     bool statistics = false;  // of an interface statistics block, not a packet
   };
   std::vector<Comment> comments;
 };
-Result<Capture, CaptureError> load_capture(const std::filesystem::path& path, const ReadOptions& options);
-// A capture file's bytes already in memory (the fuzzer, edited captures); `name` goes into errors.
-Result<Capture, CaptureError> load_capture(std::span<const std::uint8_t> bytes, const std::string& name,
+Result<Capture, CaptureError> load_capture(const std::filesystem::path& path,
                                            const ReadOptions& options);
+// A capture file's bytes already in memory (the fuzzer, edited captures); `name` goes into errors.
+Result<Capture, CaptureError> load_capture(std::span<const std::uint8_t> bytes,
+                                           const std::string& name, const ReadOptions& options);
 
 }  // namespace palpa::capture

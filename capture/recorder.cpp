@@ -15,8 +15,8 @@
 
 #include "capture/packet.hpp"
 #include "capture/pcapng.hpp"
-#include "palpa/leave_realtime.hpp"
 #include "palpa/bounded_queue.hpp"
+#include "palpa/leave_realtime.hpp"
 
 namespace palpa::capture {
 namespace {
@@ -55,25 +55,26 @@ struct Recorder::Impl {
   BoundedQueue<Slot> queue;
   std::atomic<std::uint64_t> stream_offset[kDeviceCount][2] = {};
 
-  std::atomic<std::uint64_t> records{0}, packets_written{0}, bytes_written{0}, dropped_queue_full{0},
-      dropped_size_limit{0}, dropped_write_error{0}, write_errors{0}, clamped{0};
+  std::atomic<std::uint64_t> records{0}, packets_written{0}, bytes_written{0},
+      dropped_queue_full{0}, dropped_size_limit{0}, dropped_write_error{0}, write_errors{0},
+      clamped{0};
   std::atomic<int> last_errno{0};
   std::atomic<bool> size_limit_reached{false};
 
   std::thread writer;
   std::mutex wake_mutex;
   std::condition_variable wake;
-  bool stopping = false;  // under wake_mutex
-  std::string note;       // under wake_mutex: annotate()'s comment, not taken yet
-  bool closed = false;    // close() already ran (caller's thread)
+  bool stopping = false;              // under wake_mutex
+  std::string note;                   // under wake_mutex: annotate()'s comment, not taken yet
+  bool closed = false;                // close() already ran (caller's thread)
   std::atomic<bool> accepting{true};  // false from close() on: record() refuses
-  std::optional<Error> first_error;  // writer thread until joined
+  std::optional<Error> first_error;   // writer thread until joined
 
   // Writer thread only.
   int fd = -1;
-  std::vector<std::uint8_t> out;     // blocks waiting for the next write
-  std::uint64_t committed = 0;       // bytes known to be in the file
-  std::uint64_t out_packets = 0;     // packets in `out`
+  std::vector<std::uint8_t> out;  // blocks waiting for the next write
+  std::uint64_t committed = 0;    // bytes known to be in the file
+  std::uint64_t out_packets = 0;  // packets in `out`
   bool failed = false;
   std::int64_t last_time_ns = 0;
   std::string comment;  // for the next packet written
@@ -83,14 +84,16 @@ struct Recorder::Impl {
   std::array<std::uint8_t, kSlotBytes + kMaxFrameHeaderBytes> frame{};
 
   // Appends a packet block unless it would pass max_bytes; false once the limit is reached.
-  bool add_packet(std::uint32_t interface_id, std::int64_t time_ns, std::span<const std::uint8_t> data) {
+  bool add_packet(std::uint32_t interface_id, std::int64_t time_ns,
+                  std::span<const std::uint8_t> data) {
     const std::size_t comment_bytes = std::min<std::size_t>(comment.size(), 0xFFFF);
     const std::uint64_t size = pcapng::packet_block_size(data.size(), comment_bytes);
     if (committed + out.size() + size > options.max_bytes) {
       size_limit_reached = true;
       return false;
     }
-    pcapng::append_packet_block(out, interface_id, static_cast<std::uint64_t>(time_ns), data, comment);
+    pcapng::append_packet_block(out, interface_id, static_cast<std::uint64_t>(time_ns), data,
+                                comment);
     comment.clear();
     ++out_packets;
     return true;
@@ -117,8 +120,9 @@ struct Recorder::Impl {
     const std::optional<DeviceLink>& link = links[dev];
     bool ok = true;
     if (!link || link->link == Link::kSerial) {
-      const std::size_t n = s.end != LinkEnd::kNone ? build_serial_close(frame, s.device, s.direction, s.end)
-                                                    : build_serial_record(frame, s.device, s.direction, payload);
+      const std::size_t n = s.end != LinkEnd::kNone
+                                ? build_serial_close(frame, s.device, s.direction, s.end)
+                                : build_serial_record(frame, s.device, s.direction, payload);
       ok = add_packet(pcapng::kSerialInterface, t, {frame.data(), n});
     } else if (link->link == Link::kUdp && s.end != LinkEnd::kNone) {
       // A datagram link has no end to write (record_end() does not queue one).
@@ -173,7 +177,8 @@ struct Recorder::Impl {
       st.base[d] = isn[d] + 1 - static_cast<std::uint32_t>(st.end[d]);
       st.fin[d] = 0;
     }
-    const std::size_t n1 = build_tcp_frame(frame, link.local, link.remote, ip_id[dev][0]++, {isn[0], 0, kTcpSyn}, {});
+    const std::size_t n1 =
+        build_tcp_frame(frame, link.local, link.remote, ip_id[dev][0]++, {isn[0], 0, kTcpSyn}, {});
     bool ok = add_packet(pcapng::kNetworkInterface, t, {frame.data(), n1});
     const std::size_t n2 = build_tcp_frame(frame, link.remote, link.local, ip_id[dev][1]++,
                                            {isn[1], isn[0] + 1, kTcpSyn | kTcpAck}, {});
@@ -186,15 +191,16 @@ struct Recorder::Impl {
   // The end of the connection from side `dir`: an RST, or a FIN. After the device's FIN palpad's
   // session closes its end at once (wsg50 and fingertip sessions both do), so its FIN and the
   // device's last ACK follow at the same time and Wireshark sees the connection closed.
-  bool write_tcp_end(TcpState& st, const DeviceLink& link, std::size_t dev, std::size_t dir, std::int64_t t,
-                     LinkEnd end) {
+  bool write_tcp_end(TcpState& st, const DeviceLink& link, std::size_t dev, std::size_t dir,
+                     std::int64_t t, LinkEnd end) {
     if (!st.open) {
       return true;  // no connection (nothing was written on it): nothing to end
     }
     st.open = false;
     const Endpoint* ends[2] = {&link.local, &link.remote};  // the sender of direction 0, 1
     auto segment = [&](std::size_t d, std::uint8_t flags) {
-      TcpFields f{st.base[d] + static_cast<std::uint32_t>(st.end[d]) + st.fin[d], ack_of(st, 1 - d), flags};
+      TcpFields f{st.base[d] + static_cast<std::uint32_t>(st.end[d]) + st.fin[d], ack_of(st, 1 - d),
+                  flags};
       if ((flags & kTcpFin) != 0) {
         st.fin[d] = 1;
       }
@@ -229,7 +235,8 @@ struct Recorder::Impl {
       }
       if (n <= 0) {
         const int err = n < 0 ? errno : EIO;
-        note_error("capture " + options.path.string() + ": write failed: " + std::strerror(err), err);
+        note_error("capture " + options.path.string() + ": write failed: " + std::strerror(err),
+                   err);
         failed = true;
         // Cut a partly written block off, so the file stays readable up to the last whole one.
         if (::ftruncate(fd, static_cast<off_t>(committed)) != 0) {
@@ -286,7 +293,9 @@ struct Recorder::Impl {
 
 Recorder::Recorder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-Recorder::~Recorder() { (void)close(); }
+Recorder::~Recorder() {
+  (void)close();
+}
 
 Result<std::unique_ptr<Recorder>> Recorder::open(RecorderOptions options) {
   const std::string where = "capture " + options.path.string() + ": ";
@@ -307,7 +316,8 @@ Result<std::unique_ptr<Recorder>> Recorder::open(RecorderOptions options) {
   pcapng::append_header(impl->out);
   if (impl->out.size() > impl->options.max_bytes) {
     return fail(where + "max_bytes " + std::to_string(impl->options.max_bytes) +
-                " is smaller than the file header (" + std::to_string(impl->out.size()) + " bytes)");
+                " is smaller than the file header (" + std::to_string(impl->out.size()) +
+                " bytes)");
   }
   impl->fd = ::open(impl->options.path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (impl->fd < 0) {
@@ -356,7 +366,8 @@ bool Recorder::record(Device device, Direction direction, Timestamp time,
   return all;
 }
 
-bool Recorder::record_end(Device device, Direction direction, Timestamp time, LinkEnd end) noexcept {
+bool Recorder::record_end(Device device, Direction direction, Timestamp time,
+                          LinkEnd end) noexcept {
   Impl& m = *impl_;
   const auto dev = static_cast<std::size_t>(device);
   const auto dir = static_cast<std::size_t>(direction);
@@ -400,10 +411,12 @@ Status Recorder::close() {
   }
   if (m.fd >= 0) {
     if (!m.failed && ::fsync(m.fd) != 0 && errno != EINVAL) {
-      m.note_error("capture " + m.options.path.string() + ": fsync failed: " + std::strerror(errno), errno);
+      m.note_error("capture " + m.options.path.string() + ": fsync failed: " + std::strerror(errno),
+                   errno);
     }
     if (::close(m.fd) != 0 && !m.failed) {
-      m.note_error("capture " + m.options.path.string() + ": close failed: " + std::strerror(errno), errno);
+      m.note_error("capture " + m.options.path.string() + ": close failed: " + std::strerror(errno),
+                   errno);
     }
     m.fd = -1;
   }
@@ -431,6 +444,8 @@ RecorderStats Recorder::stats() const {
   return s;
 }
 
-const std::filesystem::path& Recorder::path() const { return impl_->options.path; }
+const std::filesystem::path& Recorder::path() const {
+  return impl_->options.path;
+}
 
 }  // namespace palpa::capture

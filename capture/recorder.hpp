@@ -27,25 +27,25 @@ namespace palpa::capture {
 inline constexpr std::size_t kSlotBytes = 1500;
 
 struct RecorderOptions {
-  std::filesystem::path path;                       // the capture file (created or truncated)
+  std::filesystem::path path;                        // the capture file (created or truncated)
   std::uint64_t max_bytes = std::uint64_t{1} << 30;  // the file never grows beyond this
-  std::size_t queue_slots = 8192;                   // ~2 s of a 1 kHz FRI cycle with all devices
+  std::size_t queue_slots = 8192;                    // ~2 s of a 1 kHz FRI cycle with all devices
   std::chrono::milliseconds drain_period{10};
   // How each device's bytes are framed; a device not listed is written as serial records.
   std::vector<DeviceLink> links;
 };
 
 struct RecorderStats {
-  std::uint64_t records = 0;               // record() calls accepted
-  std::uint64_t packets_written = 0;       // packets in the file (TCP handshakes included)
-  std::uint64_t bytes_written = 0;         // file size
-  std::uint64_t dropped_queue_full = 0;    // record() calls refused: the writer fell behind
-  std::uint64_t dropped_size_limit = 0;    // records not written: the file reached max_bytes
-  std::uint64_t dropped_write_error = 0;   // packets not written: lost in or after a failed write
-  std::uint64_t write_errors = 0;          // failed writes (e.g. ENOSPC)
-  int last_errno = 0;                      // of the last failed write
+  std::uint64_t records = 0;              // record() calls accepted
+  std::uint64_t packets_written = 0;      // packets in the file (TCP handshakes included)
+  std::uint64_t bytes_written = 0;        // file size
+  std::uint64_t dropped_queue_full = 0;   // record() calls refused: the writer fell behind
+  std::uint64_t dropped_size_limit = 0;   // records not written: the file reached max_bytes
+  std::uint64_t dropped_write_error = 0;  // packets not written: lost in or after a failed write
+  std::uint64_t write_errors = 0;         // failed writes (e.g. ENOSPC)
+  int last_errno = 0;                     // of the last failed write
   bool size_limit_reached = false;
-  std::uint64_t timestamps_clamped = 0;    // records written with the previous time (clock went back)
+  std::uint64_t timestamps_clamped = 0;  // records written with the previous time (clock went back)
 };
 
 class Recorder {
@@ -59,12 +59,13 @@ class Recorder {
 
   // Cycle-safe. Calls for one device and direction come from one thread at a time (its session's).
   // False when the bytes could not all be queued, or after close() (counted in dropped_queue_full).
-  bool record(Device device, Direction direction, Timestamp time, std::span<const std::uint8_t> bytes) noexcept;
+  bool record(Device device, Direction direction, Timestamp time,
+              std::span<const std::uint8_t> bytes) noexcept;
   // The end of a device's link, seen by its session at `time` (cycle-safe as record()): from the
-  // device (kFromDevice: its FIN or RST, a tty hang-up) or palpad's own. A TCP link gets a FIN (and,
-  // for the device's FIN, palpad's FIN and the last ACK: the sessions close at once) or an RST
-  // segment with the connection's sequence numbers, and its next bytes a new handshake; a serial
-  // link a close record; UDP nothing (false, not counted as a drop).
+  // device (kFromDevice: its FIN or RST, a tty hang-up) or palpad's own. A TCP link gets a FIN
+  // (and, for the device's FIN, palpad's FIN and the last ACK: the sessions close at once) or an
+  // RST segment with the connection's sequence numbers, and its next bytes a new handshake; a
+  // serial link a close record; UDP nothing (false, not counted as a drop).
   bool record_end(Device device, Direction direction, Timestamp time, LinkEnd end) noexcept;
 
   // Writes what is queued and closes the file; the first write error if there was one. Idempotent.

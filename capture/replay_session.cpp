@@ -6,24 +6,27 @@
 #include <cstdio>
 #include <cstring>
 
-// Only the abstract FingerLink interface (header-only, no symbols of palpa_tactile): the replay link
-// for a fingertip lock-step session is defined here next to the stream it reads.
+// Only the abstract FingerLink interface (header-only, no symbols of palpa_tactile): the replay
+// link for a fingertip lock-step session is defined here next to the stream it reads.
 #include "drivers/tactile/link.hpp"
 
 namespace palpa::transport {
 
 namespace {
 
-constexpr std::size_t kShownBytes = 16;    // bytes shown either side of a divergence
+constexpr std::size_t kShownBytes = 16;  // bytes shown either side of a divergence
 
-std::size_t index_of(capture::Device d) { return static_cast<std::size_t>(d); }
+std::size_t index_of(capture::Device d) {
+  return static_cast<std::size_t>(d);
+}
 
 std::vector<std::uint8_t> window(std::span<const std::uint8_t> bytes, std::size_t from) {
   if (from >= bytes.size()) {
     return {};
   }
   const std::size_t n = std::min(kShownBytes, bytes.size() - from);
-  return {bytes.begin() + static_cast<std::ptrdiff_t>(from), bytes.begin() + static_cast<std::ptrdiff_t>(from + n)};
+  return {bytes.begin() + static_cast<std::ptrdiff_t>(from),
+          bytes.begin() + static_cast<std::ptrdiff_t>(from + n)};
 }
 
 }  // namespace
@@ -40,14 +43,15 @@ std::string hex_bytes(std::span<const std::uint8_t> bytes) {
 }
 
 std::string Divergence::describe() const {
-  std::string s = std::string(capture::to_string(device)) + " " + capture::to_string(direction) + ": ";
+  std::string s =
+      std::string(capture::to_string(device)) + " " + capture::to_string(direction) + ": ";
   if (packet == 0) {
     s += "the capture has nothing more for this device";
   } else {
     s += "packet " + std::to_string(packet) + " offset " + std::to_string(offset);
   }
-  s += ": expected " + (expected.empty() ? std::string("nothing") : hex_bytes(expected)) + ", got " +
-       (got.empty() ? std::string("nothing") : hex_bytes(got));
+  s += ": expected " + (expected.empty() ? std::string("nothing") : hex_bytes(expected)) +
+       ", got " + (got.empty() ? std::string("nothing") : hex_bytes(got));
   if (!detail.empty()) {
     s += " (" + detail + ")";
   }
@@ -55,10 +59,11 @@ std::string Divergence::describe() const {
 }
 
 std::string ReplayProgress::describe() const {
-  std::string s = std::to_string(records_done) + " of " + std::to_string(records_total) + " records";
+  std::string s =
+      std::to_string(records_done) + " of " + std::to_string(records_total) + " records";
   if (next_packet != 0) {
-    s += "; next: packet " + std::to_string(next_packet) + ", " + capture::to_string(next_device) + " " +
-         capture::to_string(next_direction);
+    s += "; next: packet " + std::to_string(next_packet) + ", " + capture::to_string(next_device) +
+         " " + capture::to_string(next_direction);
   }
   return s;
 }
@@ -66,12 +71,15 @@ std::string ReplayProgress::describe() const {
 // A device's recorded byte stream (or datagrams) as a ByteTransport.
 class ReplayStream final : public ByteTransport {
  public:
-  ReplayStream(asio::io_context& io, std::weak_ptr<ReplayEngine> engine, capture::Device device, std::string name)
+  ReplayStream(asio::io_context& io, std::weak_ptr<ReplayEngine> engine, capture::Device device,
+               std::string name)
       : io_(io), engine_(std::move(engine)), device_(device), name_(std::move(name)) {}
 
   void close() override;
   bool is_open() const override { return open_; }
-  std::string describe() const override { return "replay " + std::string(capture::to_string(device_)) + " (" + name_ + ")"; }
+  std::string describe() const override {
+    return "replay " + std::string(capture::to_string(device_)) + " (" + name_ + ")";
+  }
   // Cancels a pending read (operation_aborted), keeps the link open.
   void cancel();
 
@@ -106,7 +114,8 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     std::vector<std::size_t> from;  // entry indices, device → palpad
     std::size_t from_pos = 0;
     std::uint64_t writes = 0;
-    std::uint64_t after_capture_writes = 0;  // writes after the device's whole exchange (not compared)
+    std::uint64_t after_capture_writes =
+        0;  // writes after the device's whole exchange (not compared)
     // The recorded end of the link was delivered: reads fail with it until the session connects
     // again (which the replay allows only when the capture holds more of this device).
     error_code ended;
@@ -164,7 +173,8 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
   bool finished() const { return finished_ && !divergence_; }
   const std::optional<Divergence>& divergence() const { return divergence_; }
   error_code stop_error() const {
-    return divergence_ ? error_code(asio::error::connection_aborted) : error_code(asio::error::operation_aborted);
+    return divergence_ ? error_code(asio::error::connection_aborted)
+                       : error_code(asio::error::operation_aborted);
   }
 
   ReplayProgress progress() const {
@@ -184,7 +194,8 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
 
   capture::Timestamp virtual_now() const {
     if (options_.pacing == Pacing::kRecorded && started_ && !entries_.empty()) {
-      const auto elapsed = std::chrono::duration<double>(Clock::now() - start_steady_).count() * options_.speed;
+      const auto elapsed =
+          std::chrono::duration<double>(Clock::now() - start_steady_).count() * options_.speed;
       return first_time() + std::chrono::nanoseconds(static_cast<std::int64_t>(elapsed * 1e9));
     }
     return last_time_;
@@ -198,7 +209,9 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
   }
   void on_step(std::function<void()> handler) { on_step_ = std::move(handler); }
   void set_last_time(capture::Timestamp t) { last_time_ = std::max(last_time_, t); }
-  capture::Timestamp first_time() const { return entries_.empty() ? capture::Timestamp{} : entries_.front().rec.time; }
+  capture::Timestamp first_time() const {
+    return entries_.empty() ? capture::Timestamp{} : entries_.front().rec.time;
+  }
 
   // A session's read: served now or when the next record of this device may be delivered.
   void read(capture::Device d, std::span<std::uint8_t> buffer, IoHandler handler) {
@@ -271,17 +284,19 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
   bool write_stream(capture::Device d, Lane& l, std::span<const std::uint8_t> bytes) {
     skip_empty(l);
     if (l.to_pos == l.to.size() && l.from_pos == l.from.size() && !bytes.empty()) {
-      // The device's whole recorded exchange is replayed and a new message starts: it went out after
-      // the capture closed. (The sessions' timers run on real time: a fingertip's next request may
-      // come before the replay has delivered the last records of the other devices.) Not compared.
+      // The device's whole recorded exchange is replayed and a new message starts: it went out
+      // after the capture closed. (The sessions' timers run on real time: a fingertip's next
+      // request may come before the replay has delivered the last records of the other devices.)
+      // Not compared.
       ++l.after_capture_writes;
       return true;
     }
     for (std::size_t i = 0; i < bytes.size(); ++i) {
       skip_empty(l);
       if (l.to_pos == l.to.size()) {
-        diverge(d, 0, 0, {}, window(bytes, i), "the daemon sent " + std::to_string(bytes.size() - i) +
-                                                    " bytes more than the capture holds");
+        diverge(d, 0, 0, {}, window(bytes, i),
+                "the daemon sent " + std::to_string(bytes.size() - i) +
+                    " bytes more than the capture holds");
         return false;
       }
       Entry& e = entries_[l.to[l.to_pos]];
@@ -314,8 +329,9 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
 
   bool write_datagram(capture::Device d, Lane& l, std::span<const std::uint8_t> bytes) {
     if (l.to_pos == l.to.size()) {
-      diverge(d, 0, 0, {}, window(bytes, 0),
-              "a datagram of " + std::to_string(bytes.size()) + " bytes after the last one recorded");
+      diverge(
+          d, 0, 0, {}, window(bytes, 0),
+          "a datagram of " + std::to_string(bytes.size()) + " bytes after the last one recorded");
       return false;
     }
     Entry& e = entries_[l.to[l.to_pos]];
@@ -328,8 +344,8 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
       }
       std::string detail;
       if (want.size() != bytes.size()) {
-        detail = "a datagram of " + std::to_string(bytes.size()) + " bytes where " + std::to_string(want.size()) +
-                 " were recorded";
+        detail = "a datagram of " + std::to_string(bytes.size()) + " bytes where " +
+                 std::to_string(want.size()) + " were recorded";
       }
       diverge(d, e.packet, off, window(want, off), window(bytes, off), std::move(detail));
       return false;
@@ -355,12 +371,18 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     }
   }
 
-  void diverge(capture::Device d, std::size_t packet, std::size_t offset, std::vector<std::uint8_t> expected,
-               std::vector<std::uint8_t> got, std::string detail) {
+  void diverge(capture::Device d, std::size_t packet, std::size_t offset,
+               std::vector<std::uint8_t> expected, std::vector<std::uint8_t> got,
+               std::string detail) {
     if (divergence_ || closed_) {
       return;
     }
-    divergence_ = Divergence{d, capture::Direction::kToDevice, packet, offset, std::move(expected), std::move(got),
+    divergence_ = Divergence{d,
+                             capture::Direction::kToDevice,
+                             packet,
+                             offset,
+                             std::move(expected),
+                             std::move(got),
                              std::move(detail)};
     fail_reads(asio::error::connection_aborted);
     end();
@@ -444,10 +466,11 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
         continue;
       }
       if (options_.pacing == Pacing::kRecorded) {
-        const auto due = start_steady_ + std::chrono::duration_cast<Clock::duration>(
-                                             std::chrono::duration<double>(
-                                                 std::chrono::duration<double>(entries_[i].rec.time - first_time()).count() /
-                                                 options_.speed));
+        const auto due =
+            start_steady_ +
+            std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                std::chrono::duration<double>(entries_[i].rec.time - first_time()).count() /
+                options_.speed));
         if (Clock::now() < due) {
           wake = wake ? std::min(*wake, due) : due;
           continue;
@@ -522,10 +545,10 @@ class ReplayEngine : public std::enable_shared_from_this<ReplayEngine> {
     if (stopped() || l.writes != writes) {
       return;
     }
-    // The session answers inside its receive handler (docs/architecture.md): a recorded answer that follows
-    // this datagram directly and did not come now never will.
-    const bool answer_expected =
-        l.to_pos < l.to.size() && (l.from_pos == l.from.size() || l.to[l.to_pos] < l.from[l.from_pos]);
+    // The session answers inside its receive handler (docs/architecture.md): a recorded answer that
+    // follows this datagram directly and did not come now never will.
+    const bool answer_expected = l.to_pos < l.to.size() && (l.from_pos == l.from.size() ||
+                                                            l.to[l.to_pos] < l.from[l.from_pos]);
     if (answer_expected) {
       const Entry& want = entries_[l.to[l.to_pos]];
       diverge(d, want.packet, 0, window(want.rec.bytes, 0), {},
@@ -672,24 +695,49 @@ std::unique_ptr<tactile::FingerLink> ReplaySet::finger_link(capture::Device devi
   return std::make_unique<ReplayFingerLink>(std::move(s));
 }
 
-ReplayDatagrams* ReplaySet::fri() const { return engine_->lane(capture::Device::kFri).fri.get(); }
-void ReplaySet::start() { engine_->start(); }
-void ReplaySet::close() { engine_->close(); }
-void ReplaySet::recording_ended() { engine_->end_of_recording(); }
-void ReplaySet::on_end(std::function<void()> handler) { engine_->on_end(std::move(handler)); }
-bool ReplaySet::finished() const { return engine_->finished(); }
-const std::optional<Divergence>& ReplaySet::first_divergence() const { return engine_->divergence(); }
-ReplayProgress ReplaySet::progress() const { return engine_->progress(); }
-capture::Timestamp ReplaySet::virtual_now() const { return engine_->virtual_now(); }
-capture::Timestamp ReplaySet::exchange_time() const { return engine_->exchange_time(); }
-void ReplaySet::on_step(std::function<void()> handler) { engine_->on_step(std::move(handler)); }
+ReplayDatagrams* ReplaySet::fri() const {
+  return engine_->lane(capture::Device::kFri).fri.get();
+}
+void ReplaySet::start() {
+  engine_->start();
+}
+void ReplaySet::close() {
+  engine_->close();
+}
+void ReplaySet::recording_ended() {
+  engine_->end_of_recording();
+}
+void ReplaySet::on_end(std::function<void()> handler) {
+  engine_->on_end(std::move(handler));
+}
+bool ReplaySet::finished() const {
+  return engine_->finished();
+}
+const std::optional<Divergence>& ReplaySet::first_divergence() const {
+  return engine_->divergence();
+}
+ReplayProgress ReplaySet::progress() const {
+  return engine_->progress();
+}
+capture::Timestamp ReplaySet::virtual_now() const {
+  return engine_->virtual_now();
+}
+capture::Timestamp ReplaySet::exchange_time() const {
+  return engine_->exchange_time();
+}
+void ReplaySet::on_step(std::function<void()> handler) {
+  engine_->on_step(std::move(handler));
+}
 const std::array<std::size_t, capture::kDeviceCount>& ReplaySet::ignored_records() const {
   return engine_->ignored();
 }
 
 Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, capture::Capture records,
-                                                     const ReplayOptions& options, std::string name) {
-  auto bad = [&](std::string message) { return fail(capture::CaptureError{0, std::move(message), name}); };
+                                                     const ReplayOptions& options,
+                                                     std::string name) {
+  auto bad = [&](std::string message) {
+    return fail(capture::CaptureError{0, std::move(message), name});
+  };
   if (!std::isfinite(options.speed) || options.speed <= 0.0) {
     return bad("replay speed must be a positive factor");
   }
@@ -701,7 +749,8 @@ Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, captu
   for (const capture::DeviceLink& link : options.links) {
     auto& lane = engine->lane(link.device);
     if (lane.configured) {
-      return bad(std::string("replay: ") + capture::to_string(link.device) + " is configured twice");
+      return bad(std::string("replay: ") + capture::to_string(link.device) +
+                 " is configured twice");
     }
     lane.configured = true;
     lane.datagram = link.link == capture::Link::kUdp;
@@ -712,7 +761,8 @@ Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, captu
       }
       asio::ip::address_v4::bytes_type a{};
       std::copy(link.remote.address.begin(), link.remote.address.end(), a.begin());
-      lane.fri = std::make_unique<ReplayDatagrams>(engine, asio::ip::udp::endpoint(asio::ip::address_v4(a), link.remote.port));
+      lane.fri = std::make_unique<ReplayDatagrams>(
+          engine, asio::ip::udp::endpoint(asio::ip::address_v4(a), link.remote.port));
     } else {
       lane.stream = std::make_shared<ReplayStream>(io, engine, link.device, name);
     }
@@ -723,8 +773,10 @@ Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, captu
     capture::Record& r = records.records[k];
     const std::size_t packet = records.packets.empty() ? k + 1 : records.packets[k];
     if (!entries.empty() && r.time < entries.back().rec.time) {
-      return fail(capture::CaptureError{packet, "packet " + std::to_string(packet) +
-                                                    ": timestamp earlier than the record before it", name});
+      return fail(capture::CaptureError{
+          packet,
+          "packet " + std::to_string(packet) + ": timestamp earlier than the record before it",
+          name});
     }
     auto& lane = engine->lane(r.device);
     if (!lane.configured) {
@@ -740,7 +792,8 @@ Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, captu
   return ReplaySet(std::move(engine));
 }
 
-Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, const std::filesystem::path& capture,
+Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io,
+                                                     const std::filesystem::path& capture,
                                                      const ReplayOptions& options) {
   auto loaded = capture::load_capture(capture, capture::ReadOptions{options.links});
   if (!loaded) {

@@ -29,9 +29,9 @@
 #include <string>
 #include <vector>
 
-#include "drivers/transport/byte_transport.hpp"
 #include "capture/format.hpp"
 #include "capture/reader.hpp"
+#include "drivers/transport/byte_transport.hpp"
 #include "drivers/transport/datagram_sink.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/result.hpp"
@@ -98,14 +98,16 @@ class ReplayDatagrams;
 class ReplaySet {
  public:
   // A ByteTransport over a device's recorded bytes (the WSG 50, or a fingertip through a session
-  // that takes a ByteTransport); nullptr when the device is not configured. The same object each call.
+  // that takes a ByteTransport); nullptr when the device is not configured. The same object each
+  // call.
   std::shared_ptr<ByteTransport> stream(capture::Device device) const;
   // A fingertip link for a tactile::LockstepSession (kFinger1 or kFinger2); nullptr when the device
   // is not configured. Each call makes a new link over the same recorded stream.
   std::unique_ptr<tactile::FingerLink> finger_link(capture::Device device) const;
   // The FRI replay source; nullptr when FRI is not configured. Attach it to the client session:
   //   session.set_datagram_sink(replay.fri());
-  //   replay.fri()->attach([&session](auto datagram, auto from, auto at) { session.inject(datagram, from, at); });
+  //   replay.fri()->attach([&session](auto datagram, auto from, auto at) { session.inject(datagram,
+  //   from, at); });
   // (or attach_fri(session) below); don't start() the session's socket.
   ReplayDatagrams* fri() const;
   template <class FriClientSession>
@@ -115,9 +117,10 @@ class ReplaySet {
   void start();
   // Ends the replay without a divergence: later operations fail with operation_aborted. Idempotent.
   void close();
-  // The point where the recording stopped (palpad: the end of the run, Cell::set_recorder(nullptr)):
-  // from here on what the daemon sends is taken without comparing (it was not recorded, e.g. the
-  // gripper opening after the run); the records still due are delivered as before.
+  // The point where the recording stopped (palpad: the end of the run,
+  // Cell::set_recorder(nullptr)): from here on what the daemon sends is taken without comparing (it
+  // was not recorded, e.g. the gripper opening after the run); the records still due are delivered
+  // as before.
   void recording_ended();
   // Runs once, posted, when the replay ends: every record replayed, a divergence, or close().
   void on_end(std::function<void()> handler);
@@ -148,18 +151,21 @@ class ReplaySet {
 // Reads the capture and prepares the replay. Errors (as read_capture's: the file and the packet):
 // an unreadable, truncated or corrupted file or packet, timestamps out of order, bytes missing from
 // a TCP stream; also a bad option (speed not positive, a device listed twice).
-Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, const std::filesystem::path& capture,
+Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io,
+                                                     const std::filesystem::path& capture,
                                                      const ReplayOptions& options);
 // The same from records already read (tests; a capture filtered by the caller). `records.packets`
 // gives each record's packet number (empty: 1, 2, ...); `name` stands for the file in errors.
 Result<ReplaySet, capture::CaptureError> open_replay(asio::io_context& io, capture::Capture records,
-                                                     const ReplayOptions& options, std::string name = "records");
+                                                     const ReplayOptions& options,
+                                                     std::string name = "records");
 
 // The FRI replay source (see ReplaySet::fri()).
 class ReplayDatagrams final : public DatagramSink {
  public:
-  using Receiver = std::function<void(std::span<const std::uint8_t> datagram, const asio::ip::udp::endpoint& from,
-                                      Clock::time_point received)>;
+  using Receiver =
+      std::function<void(std::span<const std::uint8_t> datagram,
+                         const asio::ip::udp::endpoint& from, Clock::time_point received)>;
   explicit ReplayDatagrams(std::weak_ptr<ReplayEngine> engine, asio::ip::udp::endpoint from);
   // Where the recorded monitoring datagrams go (the session's inject()); starts the replay.
   void attach(Receiver receiver);
@@ -182,8 +188,9 @@ void ReplaySet::attach_fri(FriClientSession& session) const {
     return;
   }
   session.set_datagram_sink(source);
-  source->attach([&session](std::span<const std::uint8_t> datagram, const asio::ip::udp::endpoint& from,
-                            Clock::time_point received) { session.inject(datagram, from, received); });
+  source->attach(
+      [&session](std::span<const std::uint8_t> datagram, const asio::ip::udp::endpoint& from,
+                 Clock::time_point received) { session.inject(datagram, from, received); });
 }
 
 // "20 01 00 00" (for reports and tests).

@@ -22,7 +22,8 @@ void check_ip_address(const std::string& where, const std::string& address) {
 }
 
 template <std::size_t N>
-void check_baud(const std::string& where, std::uint32_t baud, const std::array<std::uint32_t, N>& allowed) {
+void check_baud(const std::string& where, std::uint32_t baud,
+                const std::array<std::uint32_t, N>& allowed) {
   if (std::find(allowed.begin(), allowed.end(), baud) == allowed.end()) {
     std::string list;
     for (auto b : allowed) {

@@ -20,7 +20,8 @@ inline constexpr std::array<std::uint32_t, 14> kFingerBauds{
 void check_ip_address(const std::string& where, const std::string& address);
 
 template <std::size_t N>
-void check_baud(const std::string& where, std::uint32_t baud, const std::array<std::uint32_t, N>& allowed);
+void check_baud(const std::string& where, std::uint32_t baud,
+                const std::array<std::uint32_t, N>& allowed);
 
 // sun_path holds 108 bytes including the terminating NUL.
 void check_socket_path(const std::string& where, const std::filesystem::path& socket);

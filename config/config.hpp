@@ -63,7 +63,8 @@ struct FriConfig {
   std::string controller_address;  // empty: answer whoever sent the last monitoring message (§3.1)
   int send_period_ms = 5;          // the robot application's FRI send period
   FriFraming framing = FriFraming::kV1;
-  fri::Quality min_quality = fri::Quality::kGood;  // below this the explorer does not command (§3.5)
+  fri::Quality min_quality =
+      fri::Quality::kGood;      // below this the explorer does not command (§3.5)
   double late_margin_ms = 1.0;  // an answer later than this after its monitoring message is late
   int timeout_ms = 100;         // no monitoring message for this long: the stream is lost
 
@@ -143,7 +144,7 @@ struct ExplorerConfig {
   double slide_grip_force = 3.0;    // N, the light grip of `slide`
   double squeeze_max_force = 12.0;  // N, where `squeeze` stops closing
   AbortAction on_abort = AbortAction::kHold;
-  double com_std_bound = 0.002;  // m, a COM component with a larger spread is reported as null
+  double com_std_bound = 0.002;   // m, a COM component with a larger spread is reported as null
   double approach_speed = 0.001;  // m/s, closing until contact
   int pad_steps = 10;             // closing steps of pad_calibration
   double pad_step = 1.25e-4;      // m
@@ -155,12 +156,12 @@ struct ExplorerConfig {
   double pose_hold = 1.0;         // s averaged at each settled rotate pose
   std::array<double, 3> grasp_offset{0.0, 0.0, 0.15};  // m, grasp origin in the flange frame
   std::vector<double> slide_speeds{0.0025, 0.014};     // m/s, alternating directions
-  double slide_time = 2.0;         // s of motion per slide speed
-  double slide_hold = 2.0;         // s held after each slide stops
-  int max_finger_age_ms = 100;     // a fingertip sample older than this aborts the run
+  double slide_time = 2.0;                             // s of motion per slide speed
+  double slide_hold = 2.0;                             // s held after each slide stops
+  int max_finger_age_ms = 100;         // a fingertip sample older than this aborts the run
   double torsion_coefficient = 0.004;  // m: torsional friction per finger = this · grip force
-  std::optional<double> pad_k;     // N/mⁿ: a calibrated pad model for the trace header; empty: none
-  double pad_n = 2.0;              // its exponent
+  std::optional<double> pad_k;  // N/mⁿ: a calibrated pad model for the trace header; empty: none
+  double pad_n = 2.0;           // its exponent
 
   bool operator==(const ExplorerConfig&) const = default;
 };
@@ -201,8 +202,9 @@ struct Config {
 };
 
 // What loading checks of the recognition model file: palpad needs it (an existing, regular,
-// readable file; whether it loads is for the loader of the model, see daemon/recognition_model.hpp),
-// `palpactl model train` reads the configuration for its store and may be about to write that file.
+// readable file; whether it loads is for the loader of the model, see
+// daemon/recognition_model.hpp), `palpactl model train` reads the configuration for its store and
+// may be about to write that file.
 enum class ModelFile { kMustExist, kMayBeMissing };
 
 // Reads and validates a file; relative paths in it resolve against its folder. Throws ConfigError.

@@ -26,9 +26,9 @@ const Keys<FriConfig>& fri_keys() {
       number("late_margin_ms", &FriConfig::late_margin_ms, 0.01, 100.0)
           .then([](const SectionReader& s, FriConfig& c, const ReadContext&) {
             if (c.late_margin_ms >= c.send_period_ms) {
-              fail_at(s.key_path("late_margin_ms"), "must be less than fri.send_period_ms (" +
-                                                        std::to_string(c.send_period_ms) + "), got " +
-                                                        format_number(c.late_margin_ms));
+              fail_at(s.key_path("late_margin_ms"),
+                      "must be less than fri.send_period_ms (" + std::to_string(c.send_period_ms) +
+                          "), got " + format_number(c.late_margin_ms));
             }
           }),
       integer("timeout_ms", &FriConfig::timeout_ms, 1, 10000)
@@ -88,8 +88,9 @@ const Keys<GripperConfig>& gripper_keys() {
             const bool networked =
                 c.transport == GripperTransport::kTcp || c.transport == GripperTransport::kUdp;
             if (networked && c.host.empty()) {
-              fail_at(s.key_path("host"), "required for transport " +
-                                              std::string(name_of(c.transport, kGripperTransports)));
+              fail_at(s.key_path("host"),
+                      "required for transport " +
+                          std::string(name_of(c.transport, kGripperTransports)));
             }
           }),
       integer("port", &GripperConfig::port, 1, 65535),
@@ -123,11 +124,12 @@ const Keys<FingerConfig>& calibration_keys() {
 // One finger; its defaults that depend on its place (name, script_finger) are set by the list.
 const Keys<FingerConfig>& finger_keys() {
   static const Keys<FingerConfig> keys{
-      text("name", &FingerConfig::name).then([](const SectionReader& s, FingerConfig& c, const ReadContext&) {
-        if (c.name.empty()) {
-          fail_at(s.key_path("name"), "must not be empty");
-        }
-      }),
+      text("name", &FingerConfig::name)
+          .then([](const SectionReader& s, FingerConfig& c, const ReadContext&) {
+            if (c.name.empty()) {
+              fail_at(s.key_path("name"), "must not be empty");
+            }
+          }),
       enumeration("transport", &FingerConfig::transport, kFingerTransports, Need::kRequired),
       text("device", &FingerConfig::device, Quote::kDouble)
           .then([](const SectionReader& s, FingerConfig& c, const ReadContext&) {

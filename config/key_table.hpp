@@ -76,7 +76,8 @@ void write_keys(YAML::Emitter& out, const S& c, const Keys<S>& keys) {
 // Row makers, one per kind of value.
 
 template <class S, class Int>
-Key<S> integer(const char* name, Int S::*m, long long lo, long long hi, Need need = Need::kOptional) {
+Key<S> integer(const char* name, Int S::*m, long long lo, long long hi,
+               Need need = Need::kOptional) {
   return {name,
           [=](SectionReader& s, S& c, const ReadContext&) {
             s.integer(name, c.*m, lo, hi, need == Need::kRequired);
@@ -99,13 +100,17 @@ Key<S> number(const char* name, double S::*m, double lo, double hi, Need need = 
 
 template <class S>
 Key<S> boolean(const char* name, bool S::*m) {
-  return {name, [=](SectionReader& s, S& c, const ReadContext&) { s.boolean(name, c.*m); },
-          [=](YAML::Emitter& out, const S& c) { out << c.*m; }, {}, {}};
+  return {name,
+          [=](SectionReader& s, S& c, const ReadContext&) { s.boolean(name, c.*m); },
+          [=](YAML::Emitter& out, const S& c) { out << c.*m; },
+          {},
+          {}};
 }
 
 template <class S>
 Key<S> text(const char* name, std::string S::*m, Quote quote = Quote::kPlain) {
-  return {name, [=](SectionReader& s, S& c, const ReadContext&) { s.string(name, c.*m); },
+  return {name,
+          [=](SectionReader& s, S& c, const ReadContext&) { s.string(name, c.*m); },
           [=](YAML::Emitter& out, const S& c) {
             if (quote == Quote::kDouble) {
               out << YAML::DoubleQuoted;

@@ -67,9 +67,10 @@ Key<S> number_list(const char* name, std::array<double, N> S::*m, double lo, dou
 
 const Keys<ApiConfig>& api_keys() {
   static const Keys<ApiConfig> keys{
-      path("socket", &ApiConfig::socket).then([](const SectionReader& s, ApiConfig& c, const ReadContext&) {
-        check_socket_path(s.key_path("socket"), c.socket);
-      }),
+      path("socket", &ApiConfig::socket)
+          .then([](const SectionReader& s, ApiConfig& c, const ReadContext&) {
+            check_socket_path(s.key_path("socket"), c.socket);
+          }),
       custom<ApiConfig>(
           "mode",
           [](SectionReader& s, ApiConfig& c, const ReadContext&) {
@@ -143,8 +144,10 @@ const Keys<RealtimeConfig>& realtime_keys() {
 
 const Keys<LimitsConfig>& limits_keys() {
   static const Keys<LimitsConfig> keys{
-      number("max_grip_force", &LimitsConfig::max_grip_force, 0.1, 80.0),  // the WSG 50's strongest grip
-      number("joint_speed_limit", &LimitsConfig::joint_speed_limit, 0.01, 1.7),  // below the iiwa 7's slowest axis
+      number("max_grip_force", &LimitsConfig::max_grip_force, 0.1,
+             80.0),  // the WSG 50's strongest grip
+      number("joint_speed_limit", &LimitsConfig::joint_speed_limit, 0.01,
+             1.7),  // below the iiwa 7's slowest axis
       number("max_force", &LimitsConfig::max_force, 0.1, 200.0),
       number("max_torque", &LimitsConfig::max_torque, 0.01, 20.0),
   };
@@ -165,12 +168,14 @@ const Keys<ToolConfig>& tool_keys() {
               fail_at(where, "must be a list of 9 numbers (row-major), got " + describe(n));
             }
             if (n.size() != 9) {
-              fail_at(where, "must be a list of 9 numbers (row-major), got " + std::to_string(n.size()));
+              fail_at(where,
+                      "must be a list of 9 numbers (row-major), got " + std::to_string(n.size()));
             }
             for (std::size_t i = 0; i < 9; ++i) {
               const auto v = n[i].IsScalar() ? parse_double(n[i].Scalar()) : std::nullopt;
               if (!v) {
-                fail_at(where + "[" + std::to_string(i) + "]", "must be a number, got " + describe(n[i]));
+                fail_at(where + "[" + std::to_string(i) + "]",
+                        "must be a number, got " + describe(n[i]));
               }
               c.R_f_g[i] = *v;
             }
@@ -184,19 +189,19 @@ const Keys<ToolConfig>& tool_keys() {
 
 // A grip force of the explorer: at most limits.max_grip_force, above the contact threshold.
 Key<ExplorerConfig> grip_force(const char* name, double ExplorerConfig::*m) {
-  return number(name, m, 0.1, 80.0).then([name, m](const SectionReader& s, ExplorerConfig& c,
-                                                   const ReadContext& ctx) {
-    const double max = ctx.root.limits.max_grip_force;
-    if (c.*m > max) {
-      fail_at(s.key_path(name), "must not exceed limits.max_grip_force (" + format_number(max) +
-                                    "), got " + format_number(c.*m));
-    }
-    if (c.*m <= c.contact_threshold) {
-      fail_at(s.key_path(name), "must exceed " + s.key_path("contact_threshold") + " (" +
-                                    format_number(c.contact_threshold) + "), got " +
-                                    format_number(c.*m));
-    }
-  });
+  return number(name, m, 0.1, 80.0)
+      .then([name, m](const SectionReader& s, ExplorerConfig& c, const ReadContext& ctx) {
+        const double max = ctx.root.limits.max_grip_force;
+        if (c.*m > max) {
+          fail_at(s.key_path(name), "must not exceed limits.max_grip_force (" + format_number(max) +
+                                        "), got " + format_number(c.*m));
+        }
+        if (c.*m <= c.contact_threshold) {
+          fail_at(s.key_path(name), "must exceed " + s.key_path("contact_threshold") + " (" +
+                                        format_number(c.contact_threshold) + "), got " +
+                                        format_number(c.*m));
+        }
+      });
 }
 
 const Keys<ExplorerConfig>& explorer_keys() {

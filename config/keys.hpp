@@ -7,7 +7,8 @@
 namespace palpa::daemon::config_schema {
 
 // The top level: version, api, logging, realtime, fri, gripper, fingers, limits, tool, explorer,
-// store, recognition, in the order they are read (errors come in the order of the file) and written.
+// store, recognition, in the order they are read (errors come in the order of the file) and
+// written.
 const Keys<Config>& config_keys();
 
 inline constexpr Names<LogLevel, 7> kLogLevels{{{"trace", LogLevel::kTrace},
@@ -17,16 +18,18 @@ inline constexpr Names<LogLevel, 7> kLogLevels{{{"trace", LogLevel::kTrace},
                                                 {"error", LogLevel::kError},
                                                 {"critical", LogLevel::kCritical},
                                                 {"off", LogLevel::kOff}}};
-inline constexpr Names<FriFraming, 2> kFramings{{{"1.x", FriFraming::kV1}, {"2.7", FriFraming::kV2_7}}};
+inline constexpr Names<FriFraming, 2> kFramings{
+    {{"1.x", FriFraming::kV1}, {"2.7", FriFraming::kV2_7}}};
 // protocols.md §3.5 ConnectionQuality, spelled in lower case as the file has always written it.
 inline constexpr Names<fri::Quality, 4> kQualities{{{"poor", fri::Quality::kPoor},
                                                     {"fair", fri::Quality::kFair},
                                                     {"good", fri::Quality::kGood},
                                                     {"excellent", fri::Quality::kExcellent}}};
-inline constexpr Names<GripperTransport, 4> kGripperTransports{{{"tcp", GripperTransport::kTcp},
-                                                                {"udp", GripperTransport::kUdp},
-                                                                {"serial", GripperTransport::kSerial},
-                                                                {"can", GripperTransport::kCan}}};
+inline constexpr Names<GripperTransport, 4> kGripperTransports{
+    {{"tcp", GripperTransport::kTcp},
+     {"udp", GripperTransport::kUdp},
+     {"serial", GripperTransport::kSerial},
+     {"can", GripperTransport::kCan}}};
 inline constexpr Names<FingerTransport, 3> kFingerTransports{
     {{"serial", FingerTransport::kSerial},
      {"tcp", FingerTransport::kTcp},

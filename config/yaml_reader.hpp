@@ -1,6 +1,7 @@
 // Reading one YAML map of the configuration: SectionReader takes the schema's keys one by one with
-// their key path for messages ("fri.send_period_ms: must be 1..100, got 0") and rejects the keys the
-// schema does not name, so a typo never passes silently. The key table (key_table.hpp) calls it.
+// their key path for messages ("fri.send_period_ms: must be 1..100, got 0") and rejects the keys
+// the schema does not name, so a typo never passes silently. The key table (key_table.hpp) calls
+// it.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -77,7 +78,8 @@ class SectionReader {
   std::string scalar(const std::string& key, const YAML::Node& n, std::string_view what) const;
 
   template <class Int>
-  void integer(const std::string& key, Int& out, long long lo, long long hi, bool required = false) {
+  void integer(const std::string& key, Int& out, long long lo, long long hi,
+               bool required = false) {
     const YAML::Node n = required ? require(key) : take(key);
     if (!n.IsDefined()) {
       return;
@@ -100,7 +102,8 @@ class SectionReader {
   void path_value(const std::string& key, std::filesystem::path& out, bool required = false);
 
   template <class E, std::size_t N>
-  void enumeration(const std::string& key, E& out, const Names<E, N>& names, bool required = false) {
+  void enumeration(const std::string& key, E& out, const Names<E, N>& names,
+                   bool required = false) {
     const YAML::Node n = required ? require(key) : take(key);
     if (!n.IsDefined()) {
       return;

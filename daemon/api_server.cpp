@@ -57,7 +57,8 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     line.push_back('\n');
     // The bound is on what a client leaves unread: one answer of any size (an exported trace of a
     // long run is megabytes) goes out when nothing else is pending.
-    if (queued_bytes_ > 0 && queued_bytes_ + line.size() > server_->config_.client_write_buffer_bytes) {
+    if (queued_bytes_ > 0 &&
+        queued_bytes_ + line.size() > server_->config_.client_write_buffer_bytes) {
       spdlog::warn(
           "api: client {} dropped: it does not read its answers ({} bytes unread, limit {})", id_,
           queued_bytes_ + line.size(), server_->config_.client_write_buffer_bytes);

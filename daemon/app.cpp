@@ -78,7 +78,9 @@ void App::on_reload(std::function<void(const Config&, const Config&)> handler) {
   reload_handlers_.push_back(std::move(handler));
 }
 
-void App::on_start(std::function<Status()> handler) { start_handlers_.push_back(std::move(handler)); }
+void App::on_start(std::function<Status()> handler) {
+  start_handlers_.push_back(std::move(handler));
+}
 
 void App::on_stop(std::function<void()> handler) {
   stop_handlers_.push_back(std::move(handler));

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "daemon/api_server.hpp"
 #include "config/config.hpp"
+#include "daemon/api_server.hpp"
 #include "daemon/json_rpc.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/systemd_notifier.hpp"

@@ -25,7 +25,8 @@ void Responder::operator()(RpcResult result) const {
 }
 
 bool no_params(const json& params) {
-  return params.is_null() || (params.is_object() && params.empty()) || (params.is_array() && params.empty());
+  return params.is_null() || (params.is_object() && params.empty()) ||
+         (params.is_array() && params.empty());
 }
 
 Result<void, RpcError> expect_no_params(std::string_view method, const json& params) {

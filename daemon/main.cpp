@@ -11,14 +11,14 @@
 #include <optional>
 #include <string>
 
-#include "daemon/app.hpp"
-#include "daemon/cell/run_note.hpp"
-#include "daemon/cell/cell.hpp"
-#include "config/config.hpp"
-#include "daemon/exploration/run_controller.hpp"
-#include "daemon/recognition_model.hpp"
-#include "daemon/logging.hpp"
 #include "capture/replay_session.hpp"
+#include "config/config.hpp"
+#include "daemon/app.hpp"
+#include "daemon/cell/cell.hpp"
+#include "daemon/cell/run_note.hpp"
+#include "daemon/exploration/run_controller.hpp"
+#include "daemon/logging.hpp"
+#include "daemon/recognition_model.hpp"
 
 namespace {
 
@@ -130,13 +130,13 @@ int run_replay(Config config, const std::string& capture_file, double speed) {
     // (fri.timeout_ms), and its result comes here then.
   };
   controller->replay_run(*note, Responder([&](RpcResult r) {
-                        if (r) {
-                          result = std::move(*r);
-                        } else {
-                          refused = r.error().message;
-                        }
-                        check();
-                      }));
+    if (r) {
+      result = std::move(*r);
+    } else {
+      refused = r.error().message;
+    }
+    check();
+  }));
   handle.on_end(check);
   (void)app.run();
 
@@ -153,8 +153,8 @@ int run_replay(Config config, const std::string& capture_file, double speed) {
     return 1;
   }
   if (!handle.finished()) {
-    std::cerr << "palpad: replay of " << capture_file << " stopped before the capture's end: "
-              << handle.progress().describe() << "\n";
+    std::cerr << "palpad: replay of " << capture_file
+              << " stopped before the capture's end: " << handle.progress().describe() << "\n";
     return 1;
   }
   if (!result) {
@@ -192,11 +192,12 @@ int main(int argc, char** argv) {
   auto* check_opt = cli.add_option("--check-config", check_file,
                                    "validate a configuration file and exit (0 valid, 1 not)");
   cli.add_option("--socket", socket, "API socket path, overriding api.socket")->needs(run_opt);
-  auto* replay_opt = cli.add_option("--replay", replay_file,
-                                    "run the explorer against this capture (palpad's own, of a run) instead of "
-                                    "the devices, print the run's result and exit (0: the replay followed the "
-                                    "capture to its end, 1: it did not)")
-                         ->needs(run_opt);
+  auto* replay_opt =
+      cli.add_option("--replay", replay_file,
+                     "run the explorer against this capture (palpad's own, of a run) instead of "
+                     "the devices, print the run's result and exit (0: the replay followed the "
+                     "capture to its end, 1: it did not)")
+          ->needs(run_opt);
   cli.add_option("--speed", speed,
                  "with --replay: pace by the recorded times, this many capture seconds per second "
                  "(default: as fast as possible)")

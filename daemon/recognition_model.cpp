@@ -5,7 +5,8 @@
 
 namespace palpa::daemon {
 
-Result<std::shared_ptr<const recognition::Recognizer>> load_recognition_model(const RecognitionConfig& config) {
+Result<std::shared_ptr<const recognition::Recognizer>> load_recognition_model(
+    const RecognitionConfig& config) {
   if (!config.model) {
     return std::shared_ptr<const recognition::Recognizer>();
   }

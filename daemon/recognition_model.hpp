@@ -15,6 +15,7 @@ namespace palpa::daemon {
 
 // The model of `config`, or nullptr when none is configured. The error names the key:
 // "recognition.model: PATH: model version 2, this palpa reads version 1 only".
-Result<std::shared_ptr<const recognition::Recognizer>> load_recognition_model(const RecognitionConfig& config);
+Result<std::shared_ptr<const recognition::Recognizer>> load_recognition_model(
+    const RecognitionConfig& config);
 
 }  // namespace palpa::daemon

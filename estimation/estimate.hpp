@@ -29,7 +29,7 @@ struct ComEstimate {
 // Pad model of the pair of pads, f = k·dⁿ (physics.md §3.2); "quadratic" means n = 2.
 struct PadEstimate {
   std::string model = "quadratic";  // "quadratic" | "power"
-  double k = 0.0;                    // N/mⁿ
+  double k = 0.0;                   // N/mⁿ
   double n = 2.0;
   std::optional<double> std;    // std of k; null when the model came from the trace header
   std::optional<double> n_std;  // std of n; null when n was fixed

@@ -7,7 +7,9 @@ namespace {
 
 using nlohmann::json;
 
-json opt(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+json opt(const std::optional<double>& x) {
+  return x ? json(*x) : json(nullptr);
+}
 
 Unexpected<Error> field_error(const std::string& field, const char* reason) {
   return fail("field " + field + ": " + reason);
@@ -44,13 +46,18 @@ const json* sub_object(const json& object, const char* name) {
 
 }  // namespace
 
-const char* to_string(Method method) { return method == Method::kThesis ? "thesis" : "palpa"; }
+const char* to_string(Method method) {
+  return method == Method::kThesis ? "thesis" : "palpa";
+}
 
 const char* to_string(StiffnessModel model) {
   switch (model) {
-    case StiffnessModel::kRigid: return "rigid";
-    case StiffnessModel::kLinear: return "linear";
-    case StiffnessModel::kPower: return "power";
+    case StiffnessModel::kRigid:
+      return "rigid";
+    case StiffnessModel::kLinear:
+      return "linear";
+    case StiffnessModel::kPower:
+      return "power";
   }
   return "rigid";
 }
@@ -76,14 +83,19 @@ json to_json(const Estimate& e) {
   }
   j["condition_number"] = opt(e.condition_number);
   if (e.pad) {
-    j["pad"] = {{"model", e.pad->model}, {"k", e.pad->k}, {"n", e.pad->n}, {"std", opt(e.pad->std)},
+    j["pad"] = {{"model", e.pad->model},
+                {"k", e.pad->k},
+                {"n", e.pad->n},
+                {"std", opt(e.pad->std)},
                 {"n_std", opt(e.pad->n_std)}};
   } else {
     j["pad"] = nullptr;
   }
   if (e.stiffness) {
-    j["stiffness"] = {{"model", to_string(e.stiffness->model)}, {"k", opt(e.stiffness->k)},
-                      {"n", opt(e.stiffness->n)}, {"std", opt(e.stiffness->std)},
+    j["stiffness"] = {{"model", to_string(e.stiffness->model)},
+                      {"k", opt(e.stiffness->k)},
+                      {"n", opt(e.stiffness->n)},
+                      {"std", opt(e.stiffness->std)},
                       {"n_std", opt(e.stiffness->n_std)},
                       {"contact_width", opt(e.stiffness->contact_width)}};
   } else {
@@ -91,7 +103,9 @@ json to_json(const Estimate& e) {
   }
   if (e.friction) {
     const FrictionEstimate& f = *e.friction;
-    j["friction"] = {{"mu_s", opt(f.mu_s)}, {"mu_k", opt(f.mu_k)}, {"sigma", opt(f.sigma)},
+    j["friction"] = {{"mu_s", opt(f.mu_s)},
+                     {"mu_k", opt(f.mu_k)},
+                     {"sigma", opt(f.sigma)},
                      {"std", json::array({opt(f.mu_s_std), opt(f.mu_k_std), opt(f.sigma_std)})}};
   } else {
     j["friction"] = nullptr;
@@ -106,17 +120,20 @@ Result<Estimate> estimate_from_json(const json& j) {
   }
   Estimate e;
   if (const auto it = j.find("trace"); it != j.end()) {
-    if (!it->is_string()) return field_error("trace", "not a string");
+    if (!it->is_string())
+      return field_error("trace", "not a string");
     e.trace = it->get<std::string>();
   } else {
     return field_error("trace", "missing");
   }
   if (const json* label = sub_object(j, "label")) {
-    if (!label->is_string()) return field_error("label", "not a string");
+    if (!label->is_string())
+      return field_error("label", "not a string");
     e.label = label->get<std::string>();
   }
   if (const json* method = sub_object(j, "method")) {
-    if (!method->is_string()) return field_error("method", "not a string");
+    if (!method->is_string())
+      return field_error("method", "not a string");
     const auto& m = method->get_ref<const std::string&>();
     if (m == "thesis") {
       e.method = Method::kThesis;
@@ -127,15 +144,19 @@ Result<Estimate> estimate_from_json(const json& j) {
     }
   }
   if (const json* mass = sub_object(j, "mass")) {
-    if (!mass->is_object()) return field_error("mass", "not an object");
+    if (!mass->is_object())
+      return field_error("mass", "not an object");
     auto v = req_number(*mass, "value", "mass");
-    if (!v) return fail(v.error());
+    if (!v)
+      return fail(v.error());
     auto s = req_number(*mass, "std", "mass");
-    if (!s) return fail(s.error());
+    if (!s)
+      return fail(s.error());
     e.mass = MassEstimate{*v, *s};
   }
   if (const json* com = sub_object(j, "com")) {
-    if (!com->is_object()) return field_error("com", "not an object");
+    if (!com->is_object())
+      return field_error("com", "not an object");
     ComEstimate c;
     for (const char* name : {"value", "std", "observable"}) {
       const auto it = com->find(name);
@@ -158,39 +179,48 @@ Result<Estimate> estimate_from_json(const json& j) {
         return field_error("com.std" + at, "not a finite number");
       }
       c.std[i] = s.get<double>();
-      if (!o.is_boolean()) return field_error("com.observable" + at, "not a boolean");
+      if (!o.is_boolean())
+        return field_error("com.observable" + at, "not a boolean");
       c.observable[i] = o.get<bool>();
     }
     e.com = c;
   }
   auto cond = opt_number(j, "condition_number", "");
-  if (!cond) return fail(cond.error());
+  if (!cond)
+    return fail(cond.error());
   e.condition_number = *cond;
   if (const json* pad = sub_object(j, "pad")) {
-    if (!pad->is_object()) return field_error("pad", "not an object");
+    if (!pad->is_object())
+      return field_error("pad", "not an object");
     PadEstimate p;
     const auto model = pad->find("model");
-    if (model == pad->end() || !model->is_string()) return field_error("pad.model", "not a string");
+    if (model == pad->end() || !model->is_string())
+      return field_error("pad.model", "not a string");
     p.model = model->get<std::string>();
     if (p.model != "quadratic" && p.model != "power") {
       return field_error("pad.model", "neither \"quadratic\" nor \"power\"");
     }
     auto k = req_number(*pad, "k", "pad");
-    if (!k) return fail(k.error());
+    if (!k)
+      return fail(k.error());
     p.k = *k;
     auto n = opt_number(*pad, "n", "pad");
-    if (!n) return fail(n.error());
+    if (!n)
+      return fail(n.error());
     p.n = n->value_or(2.0);
     auto s = opt_number(*pad, "std", "pad");
-    if (!s) return fail(s.error());
+    if (!s)
+      return fail(s.error());
     p.std = *s;
     auto ns = opt_number(*pad, "n_std", "pad");
-    if (!ns) return fail(ns.error());
+    if (!ns)
+      return fail(ns.error());
     p.n_std = *ns;
     e.pad = p;
   }
   if (const json* st = sub_object(j, "stiffness")) {
-    if (!st->is_object()) return field_error("stiffness", "not an object");
+    if (!st->is_object())
+      return field_error("stiffness", "not an object");
     StiffnessEstimate s;
     const auto model = st->find("model");
     if (model == st->end() || !model->is_string()) {
@@ -210,7 +240,8 @@ Result<Estimate> estimate_from_json(const json& j) {
     const char* names[] = {"k", "n", "std", "n_std", "contact_width"};
     for (std::size_t i = 0; i < 5; ++i) {
       auto x = opt_number(*st, names[i], "stiffness");
-      if (!x) return fail(x.error());
+      if (!x)
+        return fail(x.error());
       *targets[i] = *x;
     }
     if (s.model != StiffnessModel::kRigid && !s.k) {
@@ -219,12 +250,14 @@ Result<Estimate> estimate_from_json(const json& j) {
     e.stiffness = s;
   }
   if (const json* fr = sub_object(j, "friction")) {
-    if (!fr->is_object()) return field_error("friction", "not an object");
+    if (!fr->is_object())
+      return field_error("friction", "not an object");
     FrictionEstimate f;
-    for (auto [name, target] : {std::pair{"mu_s", &f.mu_s}, std::pair{"mu_k", &f.mu_k},
-                                std::pair{"sigma", &f.sigma}}) {
+    for (auto [name, target] :
+         {std::pair{"mu_s", &f.mu_s}, std::pair{"mu_k", &f.mu_k}, std::pair{"sigma", &f.sigma}}) {
       auto x = opt_number(*fr, name, "friction");
-      if (!x) return fail(x.error());
+      if (!x)
+        return fail(x.error());
       *target = *x;
     }
     if (const json* std = sub_object(*fr, "std")) {
@@ -234,7 +267,8 @@ Result<Estimate> estimate_from_json(const json& j) {
       std::optional<double>* targets[] = {&f.mu_s_std, &f.mu_k_std, &f.sigma_std};
       for (std::size_t i = 0; i < 3; ++i) {
         const json& x = (*std)[i];
-        if (x.is_null()) continue;
+        if (x.is_null())
+          continue;
         if (!x.is_number() || !std::isfinite(x.get<double>())) {
           return field_error("friction.std[" + std::to_string(i) + "]", "not a finite number");
         }
@@ -244,9 +278,11 @@ Result<Estimate> estimate_from_json(const json& j) {
     e.friction = f;
   }
   if (const auto it = j.find("warnings"); it != j.end() && !it->is_null()) {
-    if (!it->is_array()) return field_error("warnings", "not an array");
+    if (!it->is_array())
+      return field_error("warnings", "not an array");
     for (const json& w : *it) {
-      if (!w.is_string()) return field_error("warnings", "not an array of strings");
+      if (!w.is_string())
+        return field_error("warnings", "not an array of strings");
       e.warnings.push_back(w.get<std::string>());
     }
   }

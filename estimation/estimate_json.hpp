@@ -3,8 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "palpa/result.hpp"
 #include "estimation/estimate.hpp"
+#include "palpa/result.hpp"
 
 namespace palpa::estimation {
 

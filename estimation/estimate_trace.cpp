@@ -28,11 +28,12 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
   }
   if (palpa && !calibrate_crosstalk(trace, correction)) {
     e.warnings.push_back(
-        "no squeeze or pad_calibration phase with enough normal force: Fz crosstalk not calibrated");
+        "no squeeze or pad_calibration phase with enough normal force: Fz crosstalk not "
+        "calibrated");
   }
   const int contact_samples = palpa ? 2 : 1;
-  const auto contact = detect_contact_width(trace, correction, options.contact_threshold,
-                                            contact_samples);
+  const auto contact =
+      detect_contact_width(trace, correction, options.contact_threshold, contact_samples);
 
   // Pad model: the trace's own calibration where it has one, else the header's.
   std::optional<PadEstimate> pad;
@@ -84,7 +85,8 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
         if (fit->observable[i]) {
           com.value[i] = fit->com(k);
         } else {
-          e.warnings.push_back(std::string("com ") + "xyz"[i] + ": not observable from these poses (std " +
+          e.warnings.push_back(std::string("com ") + "xyz"[i] +
+                               ": not observable from these poses (std " +
                                std::to_string(fit->com_std(k) * 1e3) + " mm above the bound of " +
                                std::to_string(options.mass_com.com_std_bound * 1e3) + " mm)");
         }

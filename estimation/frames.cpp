@@ -103,7 +103,8 @@ bool calibrate_crosstalk(const Trace& trace, SensorCorrection& correction, doubl
   for (int finger = 1; finger <= 2; ++finger) {
     const auto fi = static_cast<std::size_t>(finger - 1);
     double n = 0, sz = 0, szz = 0, sx = 0, sy = 0, sxz = 0, syz = 0;
-    double zmin = std::numeric_limits<double>::infinity(), zmax = -std::numeric_limits<double>::infinity();
+    double zmin = std::numeric_limits<double>::infinity(),
+           zmax = -std::numeric_limits<double>::infinity();
     for (const Sample& s : trace.samples) {
       if (s.phase != Phase::kSqueeze && s.phase != Phase::kPadCalibration) {
         continue;
@@ -125,7 +126,8 @@ bool calibrate_crosstalk(const Trace& trace, SensorCorrection& correction, doubl
       correction.crosstalk_samples = 0;
       return false;
     }
-    correction.crosstalk[fi] = Eigen::Vector2d((n * sxz - sz * sx) / det, (n * syz - sz * sy) / det);
+    correction.crosstalk[fi] =
+        Eigen::Vector2d((n * sxz - sz * sx) / det, (n * syz - sz * sy) / det);
     correction.crosstalk_samples = static_cast<std::size_t>(n);
   }
   return true;

@@ -43,8 +43,8 @@ struct SensorCorrection {
 Result<SensorCorrection> free_air_tare(const Trace& trace);
 
 // Fits the Fz→Fx/Fy crosstalk of each finger (slope of tared shear on tared normal force) on the
-// samples of `squeeze` and `pad_calibration`, where the true shear is zero. Leaves the crosstalk zero
-// (and returns false) when the normal force there spans less than `min_span` newtons.
+// samples of `squeeze` and `pad_calibration`, where the true shear is zero. Leaves the crosstalk
+// zero (and returns false) when the normal force there spans less than `min_span` newtons.
 bool calibrate_crosstalk(const Trace& trace, SensorCorrection& correction, double min_span = 1.0);
 
 // Grip force of one sample: the mean of both fingers' tared normal forces, −Fz.

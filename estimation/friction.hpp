@@ -29,9 +29,10 @@ struct SlideSample {
 };
 
 struct FrictionOptions {
-  double moving_speed = 1e-5;     // m/s: slower is standing still
-  double ramp_low = 0.3;          // stick-ramp samples used: ratio above this share of the peak
-  double breakaway_drop = 0.05;   // a fall of the ratio by this much (or 8 noise stds) ends the break-away search
+  double moving_speed = 1e-5;  // m/s: slower is standing still
+  double ramp_low = 0.3;       // stick-ramp samples used: ratio above this share of the peak
+  double breakaway_drop =
+      0.05;  // a fall of the ratio by this much (or 8 noise stds) ends the break-away search
   double plateau_skip = 0.2;      // s after the stop before the plateau is averaged
   double slide_skip = 0.2;        // s after break-away before the sliding level is averaged
   double thesis_delay = 0.5;      // s after the stop where the thesis reads its coefficient

@@ -126,7 +126,8 @@ Result<MassComFit> fit_mass_com(const std::vector<PoseMean>& poses, Method metho
     x = pinv * b;
     fit.covariance = pinv * var.asDiagonal() * pinv.transpose();
     const Eigen::VectorXd r = a * x - b;
-    fit.chi2_per_dof = r.cwiseAbs2().cwiseQuotient(var).sum() / static_cast<double>(rows - unknowns);
+    fit.chi2_per_dof =
+        r.cwiseAbs2().cwiseQuotient(var).sum() / static_cast<double>(rows - unknowns);
     fit.condition_number = column_scaled_condition(a);
   }
   fit.mass = x(0);

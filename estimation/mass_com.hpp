@@ -49,7 +49,7 @@ struct MassComFit {
   std::array<bool, 3> observable{};
   Eigen::Vector3d force_bias = Eigen::Vector3d::Zero();   // palpa only
   Eigen::Vector3d moment_bias = Eigen::Vector3d::Zero();  // palpa only
-  Eigen::MatrixXd covariance;  // of x (10×10 palpa, 4×4 thesis)
+  Eigen::MatrixXd covariance;                             // of x (10×10 palpa, 4×4 thesis)
   double condition_number = 0.0;  // column-scaled, of the (weighted) design matrix
   double chi2_per_dof = 0.0;
 };

@@ -7,7 +7,8 @@
 
 namespace palpa::estimation {
 
-std::vector<StepMean> step_means(const Trace& trace, Phase phase, const SensorCorrection& correction,
+std::vector<StepMean> step_means(const Trace& trace, Phase phase,
+                                 const SensorCorrection& correction,
                                  const SettlingOptions& settling) {
   std::vector<StepMean> steps;
   double sum_sq = 0.0;
@@ -66,7 +67,8 @@ Result<PadFit> fit_thesis(const std::vector<StepMean>& steps, std::optional<doub
   std::size_t n = 0;
   for (const auto& s : steps) {
     const double d = *contact - s.width;
-    if (d <= 0.0) continue;
+    if (d <= 0.0)
+      continue;
     num += s.force * d * d;
     den += d * d * d * d;
     ++n;
@@ -81,7 +83,8 @@ Result<PadFit> fit_thesis(const std::vector<StepMean>& steps, std::optional<doub
   double rss = 0.0;
   for (const auto& s : steps) {
     const double d = *contact - s.width;
-    if (d <= 0.0) continue;
+    if (d <= 0.0)
+      continue;
     rss += std::pow(s.force - fit.pad.k * d * d, 2);
   }
   fit.pad.std = std::sqrt(rss / static_cast<double>(n > 1 ? n - 1 : 1) / den);
@@ -99,7 +102,8 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
   }
   std::vector<StepMean> in_contact;
   for (const auto& s : steps) {
-    if (s.force > options.min_force) in_contact.push_back(s);
+    if (s.force > options.min_force)
+      in_contact.push_back(s);
   }
   if (in_contact.size() < 4) {
     return fail("pad_calibration: fewer than 4 steps in contact");
@@ -130,7 +134,8 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
       const double e = free_n ? th(2) : 2.0;
       for (std::size_t i = 0; i < in_contact.size(); ++i) {
         const double d = th(0) - in_contact[i].width;
-        if (d <= 0.0 || e <= 0.0) return Eigen::VectorXd();
+        if (d <= 0.0 || e <= 0.0)
+          return Eigen::VectorXd();
         r(static_cast<Eigen::Index>(i)) =
             (in_contact[i].force - k * std::pow(d, e)) / std::sqrt(in_contact[i].force_var);
       }
@@ -138,8 +143,8 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
     };
   };
   const double dof_fixed = static_cast<double>(in_contact.size()) - 2.0;
-  const auto fixed = levenberg_marquardt(residuals(false), Eigen::Vector2d(w0_start, std::log(k_start)),
-                                         Eigen::Vector2d(1e-3, 1.0));
+  const auto fixed = levenberg_marquardt(
+      residuals(false), Eigen::Vector2d(w0_start, std::log(k_start)), Eigen::Vector2d(1e-3, 1.0));
   if (fixed.covariance.size() == 0) {
     return fail("pad_calibration: the quadratic pad fit failed");
   }
@@ -151,7 +156,8 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
     fit.pad.n = free_n ? r.parameters(2) : 2.0;
     fit.pad.model = free_n ? "power" : "quadratic";
     fit.pad.std = k * std::sqrt(r.covariance(1, 1) * scale);
-    fit.pad.n_std = free_n ? std::optional<double>(std::sqrt(r.covariance(2, 2) * scale)) : std::nullopt;
+    fit.pad.n_std =
+        free_n ? std::optional<double>(std::sqrt(r.covariance(2, 2) * scale)) : std::nullopt;
     fit.contact_width = r.parameters(0);
     fit.contact_width_std = std::sqrt(r.covariance(0, 0) * scale);
     fit.chi2_per_dof = r.cost / dof;

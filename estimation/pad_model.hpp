@@ -21,11 +21,12 @@ struct StepMean {
   std::size_t samples = 0;
 };
 
-std::vector<StepMean> step_means(const Trace& trace, Phase phase, const SensorCorrection& correction,
+std::vector<StepMean> step_means(const Trace& trace, Phase phase,
+                                 const SensorCorrection& correction,
                                  const SettlingOptions& settling = {});
 
-// Width where the grip force first exceeds `threshold` on `consecutive` samples in a row (samples of
-// the approach and closing phases in file order). The thesis uses one sample; palpa two.
+// Width where the grip force first exceeds `threshold` on `consecutive` samples in a row (samples
+// of the approach and closing phases in file order). The thesis uses one sample; palpa two.
 std::optional<double> detect_contact_width(const Trace& trace, const SensorCorrection& correction,
                                            double threshold = 0.10, int consecutive = 2);
 

@@ -1,8 +1,8 @@
 #include "estimation/pose_planner.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <array>
@@ -48,7 +48,7 @@ struct IkTask {
   Eigen::Matrix3d rotation;  // flange, base frame
   Eigen::Vector3d position;  // of the held point, base frame
   bool hold_position = true;
-  JointVector seed;          // the null-space pull goes towards it
+  JointVector seed;  // the null-space pull goes towards it
   std::array<bool, kJointCount> movable{true, true, true, true, true, true, true};
 };
 
@@ -93,7 +93,8 @@ IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
     for (int pass = 0; pass <= kJointCount; ++pass) {
       JointMatrix w = JointMatrix::Zero();
       for (int k = 0; k < kJointCount; ++k) {
-        if (active[static_cast<std::size_t>(k)]) w(k, k) = 1.0;
+        if (active[static_cast<std::size_t>(k)])
+          w(k, k) = 1.0;
       }
       const Eigen::Vector3d e_r_left = e_r - jac.bottomRows<3>() * fixed;
       const Eigen::Vector3d e_p_left = e_p - jac.topRows<3>() * fixed;
@@ -111,7 +112,8 @@ IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
       step += null * (kSeedGain * (task.seed - q));
       step = w * step;
       const double largest = step.cwiseAbs().maxCoeff();
-      if (largest > kMaxStep) step *= kMaxStep / largest;
+      if (largest > kMaxStep)
+        step *= kMaxStep / largest;
       bool crossed = false;
       for (int k = 0; k < kJointCount; ++k) {
         const double next = q(k) + step(k);
@@ -122,13 +124,15 @@ IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
         }
       }
       dq = step + fixed;
-      if (!crossed) break;
+      if (!crossed)
+        break;
     }
     for (int k = 0; k < kJointCount; ++k) {
       q(k) = std::clamp(q(k) + dq(k), -bound(k), bound(k));
     }
     // Converged, or stuck against the limits: further iterations would not change the answer.
-    if (dq.cwiseAbs().maxCoeff() < 1e-10) break;
+    if (dq.cwiseAbs().maxCoeff() < 1e-10)
+      break;
   }
   const Pose pose = flange_pose(q);
   out.q = q;
@@ -143,7 +147,8 @@ IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
 std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
                                     const Eigen::Vector3d& target_position, const JointVector& seed,
                                     const IkOptions& options) {
-  if (!seed.allFinite()) return std::nullopt;
+  if (!seed.allFinite())
+    return std::nullopt;
   const JointVector bound = joint_limits().array() - options.joint_margin;
   const JointVector start = seed.cwiseMax(-bound).cwiseMin(bound);
   IkTask task;
@@ -158,7 +163,8 @@ std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
     }
     return std::nullopt;
   };
-  if (auto q = accept(run_ik(task, start, options))) return q;
+  if (auto q = accept(run_ik(task, start, options)))
+    return q;
   // A tilt in place is mostly a wrist move: solve the rotation with joints 5-7 alone, then let
   // all joints bring the held point back from there.
   IkTask wrist = task;
@@ -166,7 +172,8 @@ std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
   wrist.movable = {false, false, false, false, true, true, true};
   const IkOutcome w = run_ik(wrist, start, options);
   if (w.rotation_error < 10.0 * kRotationTolerance) {
-    if (auto q = accept(run_ik(task, w.q, options))) return q;
+    if (auto q = accept(run_ik(task, w.q, options)))
+      return q;
   }
   return std::nullopt;
 }
@@ -250,14 +257,16 @@ Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d&
         const double bound = moment_bound(g);
         if (bound > options.max_grasp_moment) {
           ok = false;
-          if (limited_by.empty()) limited_by = "the gravity moment bound";
+          if (limited_by.empty())
+            limited_by = "the gravity moment bound";
           break;
         }
         const Eigen::Matrix3d r_flange = r * r_f_g.transpose();
         const auto q = solve_ik(r_flange, grasp_point, q0, ik);
         if (!q) {
           ok = false;
-          if (limited_by.empty()) limited_by = "the joint limits";
+          if (limited_by.empty())
+            limited_by = "the joint limits";
           break;
         }
         pair[k].q = *q;
@@ -267,7 +276,8 @@ Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d&
         pair[k].tilt = sign * tilt;
         pair[k].grasp_moment_bound = bound;
       }
-      if (!ok) continue;
+      if (!ok)
+        continue;
       if (std::abs(tilt - options.tilt) > 1e-9) {
         plan.warnings.push_back(reduced(axis, tilt, limited_by));
       }

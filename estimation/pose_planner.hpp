@@ -11,21 +11,21 @@
 #include <string>
 #include <vector>
 
-#include "robot/kinematics.hpp"
 #include "palpa/result.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::estimation {
 
 struct PosePlannerOptions {
-  double tilt = 40.0 * std::numbers::pi / 180.0;  // rad, about each axis of the cross
+  double tilt = 40.0 * std::numbers::pi / 180.0;      // rad, about each axis of the cross
   double min_tilt = 10.0 * std::numbers::pi / 180.0;  // rad, smallest tilt worth a pose
-  bool diagonals = false;           // also tilt about the two diagonals (9 poses instead of 5)
-  double max_grasp_moment = 0.04;   // N·m: bound on |gravity moment about the grasp line z|
-  double mass_guess = 0.3;          // kg, for the moment bound and the expected condition number
-  double com_radius_guess = 0.01;   // m: how far the COM may hang below the grasp line
+  bool diagonals = false;          // also tilt about the two diagonals (9 poses instead of 5)
+  double max_grasp_moment = 0.04;  // N·m: bound on |gravity moment about the grasp line z|
+  double mass_guess = 0.3;         // kg, for the moment bound and the expected condition number
+  double com_radius_guess = 0.01;  // m: how far the COM may hang below the grasp line
   double joint_margin = 5.0 * std::numbers::pi / 180.0;  // rad kept from every joint limit
-  double noise_force = 0.05;        // N per sample, for the expected condition number
-  double noise_moment = 1e-3;       // N·m per sample
+  double noise_force = 0.05;   // N per sample, for the expected condition number
+  double noise_moment = 1e-3;  // N·m per sample
   // The grasp origin in the flange frame: this point is held near its start position so that the
   // arm tilts the object in place instead of sweeping it through the workspace. The default is the
   // WSG 50 with its fingers (about 15 cm along the flange z); configure it for the real tool.
@@ -41,7 +41,7 @@ struct PlannedPose {
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // in the grasp frame
   Eigen::Vector3d axis = Eigen::Vector3d::Zero();     // tilt axis in the grasp frame (zero: start)
   double tilt = 0.0;                                  // rad
-  double grasp_moment_bound = 0.0;  // N·m: worst-case |τ_z| for the COM guess
+  double grasp_moment_bound = 0.0;                    // N·m: worst-case |τ_z| for the COM guess
 };
 
 struct PosePlan {
@@ -52,7 +52,8 @@ struct PosePlan {
 
 // From the start joint configuration q0 (grasp line horizontal) and the tool rotation R_f→g.
 // Fails when q0 itself is outside the limits or gravity at q0 lies along the grasp line.
-Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d& rotation_flange_grasp,
+Result<PosePlan> plan_rotate_poses(const JointVector& q0,
+                                   const Eigen::Matrix3d& rotation_flange_grasp,
                                    const PosePlannerOptions& options = {});
 
 struct IkOptions {

@@ -17,8 +17,8 @@
 namespace palpa::estimation {
 
 struct StiffnessOptions {
-  double min_force = 0.05;         // N: steps below are taken as not yet in contact
-  double rigid_stiffness = 1e5;    // N/m: a stiffer object (secant at the largest force) is rigid
+  double min_force = 0.05;       // N: steps below are taken as not yet in contact
+  double rigid_stiffness = 1e5;  // N/m: a stiffer object (secant at the largest force) is rigid
   // The power law replaces the line only where the F test (one parameter more) rejects the line at
   // this false-alarm probability: a linear object is then reported as a power law in 1 squeeze of
   // 10⁴, while a Hertzian one (n = 1.5) gives F in the thousands.

@@ -109,7 +109,8 @@ Result<Eigen::Matrix3d> rotation_of(const LineContext& ctx, const json& value,
       r(i, j) = (*flat)(3 * i + j);
     }
   }
-  const double orthogonality = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double orthogonality =
+      (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (orthogonality > 1e-3 || r.determinant() < 0.0) {
     return ctx.error(field, "not a rotation matrix");
   }
@@ -236,12 +237,18 @@ Result<EventKind> event_kind_of(const LineContext& ctx, const json& value) {
     return ctx.error("event", "not a string");
   }
   const auto& s = value.get_ref<const std::string&>();
-  if (s == "phase_start") return EventKind::kPhaseStart;
-  if (s == "phase_end") return EventKind::kPhaseEnd;
-  if (s == "settled") return EventKind::kSettled;
-  if (s == "contact") return EventKind::kContact;
-  if (s == "stop") return EventKind::kStop;
-  if (s == "abort") return EventKind::kAbort;
+  if (s == "phase_start")
+    return EventKind::kPhaseStart;
+  if (s == "phase_end")
+    return EventKind::kPhaseEnd;
+  if (s == "settled")
+    return EventKind::kSettled;
+  if (s == "contact")
+    return EventKind::kContact;
+  if (s == "stop")
+    return EventKind::kStop;
+  if (s == "abort")
+    return EventKind::kAbort;
   return ctx.error("event", "unknown event \"" + s + "\"");
 }
 
@@ -385,12 +392,18 @@ bool all_finite(const Sample& s) {
 
 const char* to_string(EventKind kind) {
   switch (kind) {
-    case EventKind::kPhaseStart: return "phase_start";
-    case EventKind::kPhaseEnd: return "phase_end";
-    case EventKind::kSettled: return "settled";
-    case EventKind::kContact: return "contact";
-    case EventKind::kStop: return "stop";
-    case EventKind::kAbort: return "abort";
+    case EventKind::kPhaseStart:
+      return "phase_start";
+    case EventKind::kPhaseEnd:
+      return "phase_end";
+    case EventKind::kSettled:
+      return "settled";
+    case EventKind::kContact:
+      return "contact";
+    case EventKind::kStop:
+      return "stop";
+    case EventKind::kAbort:
+      return "abort";
   }
   return "abort";
 }
@@ -456,19 +469,25 @@ Result<Trace> read_trace(std::istream& in) {
 }
 
 // Numbers are nlohmann::json's: text that reads back to the same double, bit for bit (trace_test),
-// and nearly the shortest such (its Grisu2 is one character longer than std::to_chars' for 44 of the
-// 101 134 numbers of a recorded trace). A recorded trace is large because its noise has 17 digits.
+// and nearly the shortest such (its Grisu2 is one character longer than std::to_chars' for 44 of
+// the 101 134 numbers of a recorded trace). A recorded trace is large because its noise has 17
+// digits.
 Status write_trace(std::ostream& out, const Trace& trace) {
   const TraceHeader& h = trace.header;
   json header = {{"format", "palpa-trace"}, {"version", 1}, {"d_offset", h.d_offset}};
   if (!std::isfinite(h.d_offset)) {
     return fail("header: field d_offset: not finite");
   }
-  if (h.label) header["label"] = *h.label;
-  if (h.created) header["created"] = *h.created;
-  if (h.source) header["source"] = *h.source;
-  if (h.rotation_flange_grasp) header["tool"] = {{"R_f_g", rotation_json(*h.rotation_flange_grasp)}};
-  if (h.pad) header["pad"] = {{"model", h.pad->model}, {"k", h.pad->k}, {"n", h.pad->n}};
+  if (h.label)
+    header["label"] = *h.label;
+  if (h.created)
+    header["created"] = *h.created;
+  if (h.source)
+    header["source"] = *h.source;
+  if (h.rotation_flange_grasp)
+    header["tool"] = {{"R_f_g", rotation_json(*h.rotation_flange_grasp)}};
+  if (h.pad)
+    header["pad"] = {{"model", h.pad->model}, {"k", h.pad->k}, {"n", h.pad->n}};
   out << header.dump() << '\n';
 
   std::size_t next_event = 0;
@@ -477,10 +496,14 @@ Status write_trace(std::ostream& out, const Trace& trace) {
            trace.events[next_event].sample_index <= sample_index) {
       const Event& e = trace.events[next_event++];
       json j = {{"t", e.t}, {"event", to_string(e.kind)}};
-      if (e.phase) j["phase"] = to_string(*e.phase);
-      if (e.step) j["step"] = *e.step;
-      if (e.width) j["width"] = *e.width;
-      if (e.reason) j["reason"] = *e.reason;
+      if (e.phase)
+        j["phase"] = to_string(*e.phase);
+      if (e.step)
+        j["step"] = *e.step;
+      if (e.width)
+        j["width"] = *e.width;
+      if (e.reason)
+        j["reason"] = *e.reason;
       out << j.dump() << '\n';
     }
   };
@@ -491,13 +514,17 @@ Status write_trace(std::ostream& out, const Trace& trace) {
       return fail("sample " + std::to_string(i) + ": not finite");
     }
     json j = {{"t", s.t}, {"phase", to_string(s.phase)}, {"step", s.step}};
-    if (s.rotation) j["R"] = rotation_json(*s.rotation);
-    if (s.q) j["q"] = vector_json(*s.q);
+    if (s.rotation)
+      j["R"] = rotation_json(*s.rotation);
+    if (s.q)
+      j["q"] = vector_json(*s.q);
     j["width"] = s.width;
-    if (s.grip) j["grip"] = *s.grip;
+    if (s.grip)
+      j["grip"] = *s.grip;
     j["f1"] = vector_json(s.f1);
     j["f2"] = vector_json(s.f2);
-    if (s.v) j["v"] = vector_json(*s.v);
+    if (s.v)
+      j["v"] = vector_json(*s.v);
     out << j.dump() << '\n';
   }
   write_events_before(std::numeric_limits<std::size_t>::max());

@@ -19,7 +19,9 @@ namespace palpa::estimation {
 using palpa::kAllPhases;  // the phases and their names: common/palpa/phase.hpp
 using palpa::Phase;
 using palpa::phase_from_name;
-inline const char* to_string(Phase phase) { return palpa::phase_name(phase); }
+inline const char* to_string(Phase phase) {
+  return palpa::phase_name(phase);
+}
 
 using Wrench = Eigen::Matrix<double, 6, 1>;  // [Fx, Fy, Fz, Mx, My, Mz], N and N·m
 
@@ -54,7 +56,7 @@ struct Event {
   EventKind kind = EventKind::kPhaseStart;
   std::optional<Phase> phase;
   std::optional<int> step;
-  std::optional<double> width;    // contact events
+  std::optional<double> width;        // contact events
   std::optional<std::string> reason;  // abort events
   // How many samples came before this event in the file: the event sits between
   // samples[sample_index - 1] and samples[sample_index].

@@ -1,4 +1,5 @@
-// KUKA LBR iiwa 7 R800 forward kinematics (physics.md §6) and the tool transform to the grasp frame.
+// KUKA LBR iiwa 7 R800 forward kinematics (physics.md §6) and the tool transform to the grasp
+// frame.
 #pragma once
 
 #include <Eigen/Core>

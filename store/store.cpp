@@ -18,8 +18,8 @@
 #include <thread>
 #include <utility>
 
-#include "palpa/leave_realtime.hpp"
 #include "palpa/bounded_queue.hpp"
+#include "palpa/leave_realtime.hpp"
 
 namespace palpa::store {
 namespace {
@@ -73,7 +73,8 @@ static_assert(std::size(kMigrations) == kSchemaVersion);
 
 std::string now_iso8601() {
   const auto now = std::chrono::system_clock::now();
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
   const std::time_t secs = static_cast<std::time_t>(ms / 1000);
   std::tm tm{};
   gmtime_r(&secs, &tm);
@@ -128,8 +129,9 @@ void bind_optional(sqlite3_stmt* s, int i, const std::optional<std::string>& tex
 }
 std::string column_text(sqlite3_stmt* s, int i) {
   const auto* p = sqlite3_column_text(s, i);
-  return p == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(p),
-                                                    static_cast<std::size_t>(sqlite3_column_bytes(s, i)));
+  return p == nullptr ? std::string()
+                      : std::string(reinterpret_cast<const char*>(p),
+                                    static_cast<std::size_t>(sqlite3_column_bytes(s, i)));
 }
 std::optional<std::string> column_optional(sqlite3_stmt* s, int i) {
   if (sqlite3_column_type(s, i) == SQLITE_NULL) {
@@ -140,8 +142,9 @@ std::optional<std::string> column_optional(sqlite3_stmt* s, int i) {
 
 Result<Db> open_connection(const std::filesystem::path& path, const StoreOptions& options) {
   sqlite3* raw = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &raw,
-                                 SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+  const int rc =
+      sqlite3_open_v2(path.c_str(), &raw,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
   Db db(raw);
   if (rc != SQLITE_OK) {
     return fail(sqlite_error(raw, "open " + path.string()));
@@ -313,8 +316,10 @@ struct Store::Impl {
          "INSERT INTO runs (label, started, status, configuration, capture_path, trace_header) "
          "VALUES (?1, ?2, 'running', ?3, ?4, ?5)"},
         {&insert_sample, "INSERT INTO samples (run_id, seq, t, line) VALUES (?1, ?2, ?3, ?4)"},
-        {&insert_event, "INSERT INTO events (run_id, seq, t, kind, line) VALUES (?1, ?2, ?3, ?4, ?5)"},
-        {&update_run, "UPDATE runs SET status=?2, reason=?3, ended=?4 WHERE id=?1 AND status='running'"},
+        {&insert_event,
+         "INSERT INTO events (run_id, seq, t, kind, line) VALUES (?1, ?2, ?3, ?4, ?5)"},
+        {&update_run,
+         "UPDATE runs SET status=?2, reason=?3, ended=?4 WHERE id=?1 AND status='running'"},
         {&insert_estimate,
          "INSERT INTO estimates (run_id, created, json, recognition) VALUES (?1, ?2, ?3, ?4)"},
     };
@@ -519,7 +524,8 @@ struct Store::Impl {
         }
         return text;
       }
-      case Item::Kind::kRequest: break;
+      case Item::Kind::kRequest:
+        break;
     }
     return std::nullopt;
   }
@@ -528,7 +534,8 @@ struct Store::Impl {
   Result<std::int64_t> handle(Request& r, Status& st) {
     sqlite3* db = writer_db.get();
     switch (r.op) {
-      case Request::Op::kFlush: return std::int64_t{0};
+      case Request::Op::kFlush:
+        return std::int64_t{0};
       case Request::Op::kMarkInterrupted: {
         std::vector<std::int64_t> keep;
         for (const auto& [id, seq] : open_runs) {
@@ -599,16 +606,21 @@ struct Store::Impl {
 
 const char* to_string(RunStatus status) {
   switch (status) {
-    case RunStatus::kRunning: return "running";
-    case RunStatus::kFinished: return "finished";
-    case RunStatus::kAborted: return "aborted";
-    case RunStatus::kInterrupted: return "interrupted";
+    case RunStatus::kRunning:
+      return "running";
+    case RunStatus::kFinished:
+      return "finished";
+    case RunStatus::kAborted:
+      return "aborted";
+    case RunStatus::kInterrupted:
+      return "interrupted";
   }
   return "interrupted";
 }
 
 std::optional<RunStatus> run_status_from_string(std::string_view text) {
-  for (RunStatus s : {RunStatus::kRunning, RunStatus::kFinished, RunStatus::kAborted, RunStatus::kInterrupted}) {
+  for (RunStatus s :
+       {RunStatus::kRunning, RunStatus::kFinished, RunStatus::kAborted, RunStatus::kInterrupted}) {
     if (text == to_string(s)) {
       return s;
     }
@@ -629,7 +641,8 @@ Store::~Store() {
   }
 }
 
-Result<std::unique_ptr<Store>> Store::open(const std::filesystem::path& path, StoreOptions options) {
+Result<std::unique_ptr<Store>> Store::open(const std::filesystem::path& path,
+                                           StoreOptions options) {
   if (options.queue_capacity == 0 || options.batch_rows == 0) {
     return fail("store: queue_capacity and batch_rows must be positive");
   }
@@ -780,9 +793,9 @@ std::string run_columns(int version) {
              "(SELECT json FROM estimates e WHERE e.run_id = r.id ORDER BY e.id DESC LIMIT 1), "
              "(SELECT COUNT(*) FROM samples s WHERE s.run_id = r.id), "
              "(SELECT COUNT(*) FROM events v WHERE v.run_id = r.id), ") +
-         (version >= 2
-              ? "(SELECT recognition FROM estimates e WHERE e.run_id = r.id ORDER BY e.id DESC LIMIT 1)"
-              : "NULL") +
+         (version >= 2 ? "(SELECT recognition FROM estimates e WHERE e.run_id = r.id ORDER BY e.id "
+                         "DESC LIMIT 1)"
+                       : "NULL") +
          " FROM runs r";
 }
 
@@ -920,7 +933,8 @@ Result<std::unique_ptr<StoreReader>> StoreReader::open(const std::filesystem::pa
     return fail(where + "no such file");
   }
   sqlite3* raw = nullptr;
-  const int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+  const int rc =
+      sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
   Db db(raw);
   if (rc != SQLITE_OK) {
     return fail(where + sqlite_error(raw, "open read-only"));
@@ -946,7 +960,9 @@ Result<std::unique_ptr<StoreReader>> StoreReader::open(const std::filesystem::pa
   return std::unique_ptr<StoreReader>(new StoreReader(std::move(impl)));
 }
 
-int StoreReader::schema_version() const { return impl_->version; }
+int StoreReader::schema_version() const {
+  return impl_->version;
+}
 
 Result<std::vector<RunInfo>> StoreReader::list_runs() {
   return list_runs_on(impl_->db.get(), impl_->version);

@@ -36,10 +36,10 @@ inline constexpr const char* kInterruptedReason = "daemon stopped while the run 
 inline constexpr int kSchemaVersion = 2;
 
 struct StoreOptions {
-  std::size_t queue_capacity = 8192;                  // rows waiting for the writer: 8 s at 1 kHz, ~5 MB
-  std::chrono::milliseconds batch_period{50};         // longest time a row waits for its commit
-  std::size_t batch_rows = 2000;                      // most rows in one transaction
-  std::chrono::milliseconds busy_timeout{5000};       // waiting for another process's write lock
+  std::size_t queue_capacity = 8192;             // rows waiting for the writer: 8 s at 1 kHz, ~5 MB
+  std::chrono::milliseconds batch_period{50};    // longest time a row waits for its commit
+  std::size_t batch_rows = 2000;                 // most rows in one transaction
+  std::chrono::milliseconds busy_timeout{5000};  // waiting for another process's write lock
 };
 
 struct RunStart {
@@ -69,13 +69,14 @@ struct RunInfo {
 
 // Counters since open; all rows are accounted for: appended = written + dropped + rejected + lost.
 struct StoreStats {
-  std::uint64_t appended = 0;          // rows accepted into the queue
-  std::uint64_t written = 0;           // rows committed
+  std::uint64_t appended = 0;  // rows accepted into the queue
+  std::uint64_t written = 0;   // rows committed
   std::uint64_t dropped_queue_full = 0;
-  std::uint64_t rejected = 0;          // unknown or finished run, or a line that is not a trace line
-  std::uint64_t lost_write_error = 0;  // rows of a transaction the database refused (disk full, I/O)
-  std::uint64_t write_errors = 0;      // failed transactions
-  std::uint64_t batches = 0;           // committed transactions
+  std::uint64_t rejected = 0;  // unknown or finished run, or a line that is not a trace line
+  std::uint64_t lost_write_error =
+      0;                           // rows of a transaction the database refused (disk full, I/O)
+  std::uint64_t write_errors = 0;  // failed transactions
+  std::uint64_t batches = 0;       // committed transactions
 };
 
 class Store {
@@ -83,7 +84,8 @@ class Store {
   // Opens (creating if needed) the database, applies the pending migrations, marks every run still
   // `running` as `interrupted`, and starts the writer thread. A schema newer than kSchemaVersion is
   // an error and leaves the file unchanged.
-  static Result<std::unique_ptr<Store>> open(const std::filesystem::path& path, StoreOptions options = {});
+  static Result<std::unique_ptr<Store>> open(const std::filesystem::path& path,
+                                             StoreOptions options = {});
 
   ~Store();  // commits what is queued, stops the writer
   Store(const Store&) = delete;
@@ -92,9 +94,9 @@ class Store {
   // Off the cycle path: inserts the run (status running) and returns its id once committed.
   Result<std::int64_t> begin_run(const RunStart& start);
 
-  // Cycle-safe (no allocation, no lock, no system call): queues one sample or one event of a running
-  // run. False when the queue is full (counted in dropped_queue_full). The event's reason is cut to
-  // kMaxReasonBytes.
+  // Cycle-safe (no allocation, no lock, no system call): queues one sample or one event of a
+  // running run. False when the queue is full (counted in dropped_queue_full). The event's reason
+  // is cut to kMaxReasonBytes.
   bool append_sample(std::int64_t run_id, const estimation::Sample& sample) noexcept;
   bool append_event(std::int64_t run_id, const estimation::Event& event) noexcept;
   static constexpr std::size_t kMaxReasonBytes = 200;
@@ -140,9 +142,9 @@ class Store {
 // columns read as null).
 class StoreReader {
  public:
-  static Result<std::unique_ptr<StoreReader>> open(const std::filesystem::path& path,
-                                                   std::chrono::milliseconds busy_timeout =
-                                                       std::chrono::milliseconds{5000});
+  static Result<std::unique_ptr<StoreReader>> open(
+      const std::filesystem::path& path,
+      std::chrono::milliseconds busy_timeout = std::chrono::milliseconds{5000});
   ~StoreReader();
   StoreReader(const StoreReader&) = delete;
   StoreReader& operator=(const StoreReader&) = delete;

@@ -1,7 +1,8 @@
-// A bounded multi-producer, single-consumer queue of preallocated slots (D. Vyukov's bounded queue):
-// a push is a few atomic operations on memory allocated at construction, so the FRI cycle path can
-// hand data to a writer thread without allocating, locking or making a system call. A full queue
-// makes the push fail at once; the caller counts it. The store and the capture recorder use it.
+// A bounded multi-producer, single-consumer queue of preallocated slots (D. Vyukov's bounded
+// queue): a push is a few atomic operations on memory allocated at construction, so the FRI cycle
+// path can hand data to a writer thread without allocating, locking or making a system call. A full
+// queue makes the push fail at once; the caller counts it. The store and the capture recorder use
+// it.
 #pragma once
 
 #include <atomic>
@@ -16,7 +17,8 @@ template <class T>
 class BoundedQueue {
  public:
   // capacity is rounded up to a power of two (at least 2).
-  explicit BoundedQueue(std::size_t capacity) : mask_(round_up(capacity) - 1), cells_(new Cell[mask_ + 1]) {
+  explicit BoundedQueue(std::size_t capacity)
+      : mask_(round_up(capacity) - 1), cells_(new Cell[mask_ + 1]) {
     for (std::size_t i = 0; i <= mask_; ++i) {
       cells_[i].sequence.store(i, std::memory_order_relaxed);
     }

@@ -14,7 +14,8 @@ namespace palpa {
 
 inline bool is_ip_address(const std::string& text) {
   in6_addr buffer{};  // large enough for either family
-  return inet_pton(AF_INET, text.c_str(), &buffer) == 1 || inet_pton(AF_INET6, text.c_str(), &buffer) == 1;
+  return inet_pton(AF_INET, text.c_str(), &buffer) == 1 ||
+         inet_pton(AF_INET6, text.c_str(), &buffer) == 1;
 }
 
 }  // namespace palpa

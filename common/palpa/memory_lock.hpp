@@ -1,7 +1,7 @@
 // mlockall(MCL_CURRENT | MCL_FUTURE) for the processes that answer a real-time peer (palpad's FRI
 // cycle, palpa-sim's emulators): a page of them paged out — code not run for a while, which a
-// kernel's proactive reclaim (DAMON "pageout" schemes on this kind of machine) writes back — costs a
-// disk read when it is next touched, and a cycle that waits for it is late.
+// kernel's proactive reclaim (DAMON "pageout" schemes on this kind of machine) writes back — costs
+// a disk read when it is next touched, and a cycle that waits for it is late.
 //
 // Not under AddressSanitizer: its shadow memory is terabytes of reserved address space, which
 // MCL_CURRENT would try to make resident.

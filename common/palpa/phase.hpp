@@ -10,16 +10,21 @@
 namespace palpa {
 
 enum class Phase { kPadCalibration, kContact, kRotate, kSqueeze, kSlide };
-inline constexpr std::array<Phase, 5> kAllPhases{Phase::kPadCalibration, Phase::kContact, Phase::kRotate,
-                                                 Phase::kSqueeze, Phase::kSlide};
+inline constexpr std::array<Phase, 5> kAllPhases{Phase::kPadCalibration, Phase::kContact,
+                                                 Phase::kRotate, Phase::kSqueeze, Phase::kSlide};
 
 constexpr const char* phase_name(Phase phase) {
   switch (phase) {
-    case Phase::kPadCalibration: return "pad_calibration";
-    case Phase::kContact: return "contact";
-    case Phase::kRotate: return "rotate";
-    case Phase::kSqueeze: return "squeeze";
-    case Phase::kSlide: return "slide";
+    case Phase::kPadCalibration:
+      return "pad_calibration";
+    case Phase::kContact:
+      return "contact";
+    case Phase::kRotate:
+      return "rotate";
+    case Phase::kSqueeze:
+      return "squeeze";
+    case Phase::kSlide:
+      return "slide";
   }
   return "contact";
 }

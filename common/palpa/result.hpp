@@ -9,7 +9,8 @@
 
 namespace palpa {
 
-// The default error: a message that says what went wrong and where ("line 12: field f1: not finite").
+// The default error: a message that says what went wrong and where ("line 12: field f1: not
+// finite").
 struct Error {
   std::string message;
 };
@@ -24,15 +25,21 @@ Unexpected<std::decay_t<E>> fail(E&& e) {
   return {std::forward<E>(e)};
 }
 
-inline Unexpected<Error> fail(std::string message) { return {Error{std::move(message)}}; }
-inline Unexpected<Error> fail(const char* message) { return {Error{message}}; }
+inline Unexpected<Error> fail(std::string message) {
+  return {Error{std::move(message)}};
+}
+inline Unexpected<Error> fail(const char* message) {
+  return {Error{message}};
+}
 
 template <class T, class E = Error>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::in_place_index<0>, std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value)
+      : v_(std::in_place_index<0>, std::move(value)) {}  // NOLINT(google-explicit-constructor)
   template <class G>
-  Result(Unexpected<G> u) : v_(std::in_place_index<1>, E(std::move(u.error))) {}  // NOLINT(google-explicit-constructor)
+  Result(Unexpected<G> u)
+      : v_(std::in_place_index<1>, E(std::move(u.error))) {}  // NOLINT(google-explicit-constructor)
 
   bool ok() const noexcept { return v_.index() == 0; }
   explicit operator bool() const noexcept { return ok(); }
@@ -73,7 +80,8 @@ class [[nodiscard]] Result<void, E> {
  public:
   Result() = default;
   template <class G>
-  Result(Unexpected<G> u) : error_(E(std::move(u.error))), ok_(false) {}  // NOLINT(google-explicit-constructor)
+  Result(Unexpected<G> u)
+      : error_(E(std::move(u.error))), ok_(false) {}  // NOLINT(google-explicit-constructor)
 
   bool ok() const noexcept { return ok_; }
   explicit operator bool() const noexcept { return ok_; }

@@ -19,7 +19,8 @@ Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook)
   build(std::nullopt, hook);
 }
 
-Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook, transport::ReplaySet replay)
+Cell::Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook,
+           transport::ReplaySet replay)
     : io_(io), config_(config) {
   build(std::move(replay), hook);
 }
@@ -52,7 +53,8 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
       ++gripper_reads_;
     }
     gated(gripper_gate_,
-          d == transport::Direction::kSent ? capture::Direction::kToDevice : capture::Direction::kFromDevice,
+          d == transport::Direction::kSent ? capture::Direction::kToDevice
+                                           : capture::Direction::kFromDevice,
           when, bytes);
   });
   gripper_->set_end_tap([this](const error_code& ec, transport::Clock::time_point when) {
@@ -68,8 +70,8 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     std::function<tactile::Clock::time_point()> replay_clock;
     if (replay_) {
       replay_clock = [r = *replay_] {
-        return tactile::Clock::time_point(
-            std::chrono::duration_cast<tactile::Clock::duration>(r.exchange_time().time_since_epoch()));
+        return tactile::Clock::time_point(std::chrono::duration_cast<tactile::Clock::duration>(
+            r.exchange_time().time_since_epoch()));
       };
       options.clock = replay_clock;
     }
@@ -100,9 +102,10 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
       lockstep.frame_deadline = std::chrono::milliseconds(f.timeout_ms);
       lockstep.clock = replay_clock;
       lockstep_[i] = tactile::LockstepSession::create(io_, fingers_[i], std::move(link), lockstep);
-      lockstep_[i]->set_end_tap([this, device](const error_code& ec, tactile::Clock::time_point when) {
-        record_end(device, capture::link_end_of(ec), when);
-      });
+      lockstep_[i]->set_end_tap(
+          [this, device](const error_code& ec, tactile::Clock::time_point when) {
+            record_end(device, capture::link_end_of(ec), when);
+          });
       lockstep_[i]->set_tap([this, i](tactile::TapDirection d, std::span<const std::uint8_t> bytes,
                                       tactile::Clock::time_point when) {
         gated(finger_gates_[i],
@@ -140,7 +143,8 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     home_gripper({});
   });
   // Fingers on the gripper's finger ports arrive inside its 0xB0 responses (protocols.md §1.8).
-  gripper_->on_tactile([this](int port, std::span<const std::uint8_t, wsg50::kTactileFrameSize> frame,
+  gripper_->on_tactile([this](int port,
+                              std::span<const std::uint8_t, wsg50::kTactileFrameSize> frame,
                               wsg50::Timestamp received) {
     for (std::size_t i = 0; i < fingers_.size(); ++i) {
       if (config_.fingers[i].transport == FingerTransport::kWsgScript &&
@@ -151,9 +155,13 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
   });
 }
 
-Cell::~Cell() { stop(); }
+Cell::~Cell() {
+  stop();
+}
 
-const std::string& Cell::finger_name(std::size_t index) const { return config_.fingers[index].name; }
+const std::string& Cell::finger_name(std::size_t index) const {
+  return config_.fingers[index].name;
+}
 
 Status Cell::start() {
   if (started_) {
@@ -225,8 +233,10 @@ void Cell::set_recorder(capture::Recorder* recorder) {
   std::vector<std::pair<const capture::CaptureGate*, const capture::CaptureGate::Entry*>> prologue;
   for (const capture::CaptureGate* g : {&gripper_gate_, &finger_gates_[0], &finger_gates_[1]}) {
     if (g->prologue_overflowed()) {
-      spdlog::warn("capture: the {} connection prologue exceeded {} bytes; a replay of this run will diverge",
-                   capture::to_string(g->device()), capture::CaptureGate::kPrologueBytes);
+      spdlog::warn(
+          "capture: the {} connection prologue exceeded {} bytes; a replay of this run will "
+          "diverge",
+          capture::to_string(g->device()), capture::CaptureGate::kPrologueBytes);
     }
     for (const capture::CaptureGate::Entry& e : g->prologue()) {
       prologue.emplace_back(g, &e);
@@ -262,11 +272,12 @@ bool Cell::bias_fresh(std::size_t index) const {
 }
 
 capture::Timestamp Cell::wall(std::chrono::steady_clock::time_point when) const noexcept {
-  return capture::Timestamp(std::chrono::duration_cast<std::chrono::nanoseconds>(when.time_since_epoch() +
-                                                                                 steady_to_system_));
+  return capture::Timestamp(std::chrono::duration_cast<std::chrono::nanoseconds>(
+      when.time_since_epoch() + steady_to_system_));
 }
 
-void Cell::gated(capture::CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
+void Cell::gated(capture::CaptureGate& gate, capture::Direction direction,
+                 std::chrono::steady_clock::time_point when,
                  std::span<const std::uint8_t> bytes) noexcept {
   const std::span<const std::uint8_t> run = gate.observe(direction, wall(when), bytes);
   if (!run.empty()) {
@@ -295,8 +306,8 @@ void Cell::record_end(capture::Device device, capture::LinkEnd end,
 
 void Cell::datagram(bool sent, std::span<const std::uint8_t> bytes,
                     std::chrono::steady_clock::time_point when) noexcept {
-  record(capture::Device::kFri, sent ? capture::Direction::kToDevice : capture::Direction::kFromDevice,
-         when, bytes);
+  record(capture::Device::kFri,
+         sent ? capture::Direction::kToDevice : capture::Direction::kFromDevice, when, bytes);
   if (sent && end_after_answer_) {
     end_after_answer_ = false;
     set_recorder(nullptr);
@@ -348,19 +359,20 @@ void Cell::home_gripper(std::function<void(Status)> done) {
 }
 
 void Cell::acknowledge_gripper_fault(std::function<void(Status)> done) {
-  gripper_->acknowledge_fast_stop([this, done = std::move(done)](wsg50::GripperResult<void> r) mutable {
-    if (!r) {
-      done(fail("gripper: the FAST STOP acknowledgement was refused: " + r.error().describe()));
-      return;
-    }
-    spdlog::warn("gripper: FAST STOP / fault acknowledged");
-    if (gripper_homed_ || gripper_homing_) {
-      done({});
-      return;
-    }
-    spdlog::info("gripper: homing after the acknowledgement");
-    home_gripper(std::move(done));
-  });
+  gripper_->acknowledge_fast_stop(
+      [this, done = std::move(done)](wsg50::GripperResult<void> r) mutable {
+        if (!r) {
+          done(fail("gripper: the FAST STOP acknowledgement was refused: " + r.error().describe()));
+          return;
+        }
+        spdlog::warn("gripper: FAST STOP / fault acknowledged");
+        if (gripper_homed_ || gripper_homing_) {
+          done({});
+          return;
+        }
+        spdlog::info("gripper: homing after the acknowledgement");
+        home_gripper(std::move(done));
+      });
 }
 
 json Cell::gripper_status() const {

@@ -23,12 +23,12 @@
 
 #include "capture/gate.hpp"
 #include "capture/recorder.hpp"
+#include "capture/replay_session.hpp"
 #include "config/config.hpp"
+#include "daemon/cell/session_options.hpp"
 #include "drivers/fri/client_session.hpp"
 #include "drivers/tactile/finger.hpp"
 #include "drivers/tactile/lockstep_session.hpp"
-#include "capture/replay_session.hpp"
-#include "daemon/cell/session_options.hpp"
 #include "drivers/wsg50/session.hpp"
 #include "palpa/asio.hpp"
 
@@ -40,7 +40,8 @@ class Cell : private fri::ClientSession::DatagramTap {
   Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook);
   // The same cell on a replay (palpad --replay): no socket, no device; start() attaches the FRI
   // session to the replay and connects the others to its streams.
-  Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook, transport::ReplaySet replay);
+  Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook,
+       transport::ReplaySet replay);
   ~Cell() override;
   Cell(const Cell&) = delete;
   Cell& operator=(const Cell&) = delete;
@@ -73,9 +74,10 @@ class Cell : private fri::ClientSession::DatagramTap {
   // cycles (io_context thread). The recorder must outlive its use: set_recorder(nullptr) before
   // closing it.
   void set_recorder(capture::Recorder* recorder);
-  // The run's capture ends with the answer to this cycle (call it on the cycle): set_recorder(nullptr)
-  // once the FRI session has sent it, in the same handler, so that nothing the io_context runs
-  // between this cycle and the next handler is in the capture (a replay stops comparing there too).
+  // The run's capture ends with the answer to this cycle (call it on the cycle):
+  // set_recorder(nullptr) once the FRI session has sent it, in the same handler, so that nothing
+  // the io_context runs between this cycle and the next handler is in the capture (a replay stops
+  // comparing there too).
   void end_recording_after_answer() { end_after_answer_ = true; }
 
   // Both fingertips re-estimate their bias (protocols.md §2.6: discard 10, average 100) from the
@@ -100,10 +102,12 @@ class Cell : private fri::ClientSession::DatagramTap {
   void record(capture::Device device, capture::Direction direction,
               std::chrono::steady_clock::time_point when,
               std::span<const std::uint8_t> bytes) noexcept;
-  void gated(capture::CaptureGate& gate, capture::Direction direction, std::chrono::steady_clock::time_point when,
+  void gated(capture::CaptureGate& gate, capture::Direction direction,
+             std::chrono::steady_clock::time_point when,
              std::span<const std::uint8_t> bytes) noexcept;
   // The device ended the link (EOF, reset) under its session: into the run's capture.
-  void record_end(capture::Device device, capture::LinkEnd end, std::chrono::steady_clock::time_point when) noexcept;
+  void record_end(capture::Device device, capture::LinkEnd end,
+                  std::chrono::steady_clock::time_point when) noexcept;
   void build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& hook);
   void home_gripper(std::function<void(Status)> done);
   capture::Timestamp wall(std::chrono::steady_clock::time_point when) const noexcept;
@@ -113,12 +117,14 @@ class Cell : private fri::ClientSession::DatagramTap {
   std::unique_ptr<fri::ClientSession> arm_;
   std::unique_ptr<wsg50::Session> gripper_;
   std::array<std::shared_ptr<tactile::TactileFinger>, 2> fingers_;
-  std::array<std::shared_ptr<tactile::LockstepSession>, 2> lockstep_;  // null for wsg_script fingers
+  std::array<std::shared_ptr<tactile::LockstepSession>, 2>
+      lockstep_;  // null for wsg_script fingers
   std::atomic<capture::Recorder*> recorder_{nullptr};
   // The WSG 50 and the two fingertips: their prologues and run gates.
   capture::CaptureGate gripper_gate_{capture::Device::kWsg50, capture::GateKind::kWsg50};
-  std::array<capture::CaptureGate, 2> finger_gates_{capture::CaptureGate{capture::Device::kFinger1, capture::GateKind::kFinger},
-                                           capture::CaptureGate{capture::Device::kFinger2, capture::GateKind::kFinger}};
+  std::array<capture::CaptureGate, 2> finger_gates_{
+      capture::CaptureGate{capture::Device::kFinger1, capture::GateKind::kFinger},
+      capture::CaptureGate{capture::Device::kFinger2, capture::GateKind::kFinger}};
   std::array<bool, 2> bias_pending_{};
   std::optional<transport::ReplaySet> replay_;
   // steady_clock → system_clock for capture timestamps, fixed at construction.

@@ -20,7 +20,8 @@ constexpr int kVersion = 1;
 constexpr const char* kResultKey = "palpa_result";
 constexpr int kResultVersion = 1;
 // The first difference between two JSON values below `path`.
-std::optional<ResultDifference> first_difference(const std::string& path, const json& a, const json& b) {
+std::optional<ResultDifference> first_difference(const std::string& path, const json& a,
+                                                 const json& b) {
   if (a.is_object() && b.is_object()) {
     for (const auto& [key, value] : a.items()) {
       const std::string name = path.empty() ? key : path + "." + key;
@@ -59,7 +60,6 @@ std::optional<ResultDifference> first_difference(const std::string& path, const 
   return std::nullopt;
 }
 
-
 Result<RunNote> parse(const json& j) {
   RunNote note;
   if (!j.is_object() || !j.contains(kKey) || j[kKey] != kVersion) {
@@ -89,9 +89,10 @@ Result<RunNote> parse(const json& j) {
   }
   const json& f = j.contains("fri") ? j["fri"] : json();
   if (!f.is_object() || !f.contains("sequence") || !f["sequence"].is_number_unsigned() ||
-      !f.contains("send_counter") || !f["send_counter"].is_number_unsigned() || !f.contains("state") ||
-      !f["state"].is_number_unsigned() || f["state"].get<unsigned>() > 4 || !f.contains("reference") ||
-      !f["reference"].is_array() || f["reference"].size() != note.fri.reference.size()) {
+      !f.contains("send_counter") || !f["send_counter"].is_number_unsigned() ||
+      !f.contains("state") || !f["state"].is_number_unsigned() || f["state"].get<unsigned>() > 4 ||
+      !f.contains("reference") || !f["reference"].is_array() ||
+      f["reference"].size() != note.fri.reference.size()) {
     return fail("fri must hold sequence, send_counter, state (0..4) and a reference of 7 joints");
   }
   note.fri.sequence = f["sequence"].get<std::uint32_t>();
@@ -118,16 +119,17 @@ std::string to_comment(const RunNote& note) {
     reference.push_back(q);
   }
   // nlohmann writes doubles so that they read back to the same bits.
-  json j = {{kKey, kVersion},
-            {"label", note.request.label ? json(*note.request.label) : json(nullptr)},
-            {"phases", phases},
-            {"clock", note.clock},
-            {"quality_low_since", note.quality_low_since ? json(*note.quality_low_since) : json(nullptr)},
-            {"fri",
-             {{"sequence", note.fri.sequence},
-              {"send_counter", note.fri.send_counter},
-              {"state", static_cast<unsigned>(note.fri.state)},
-              {"reference", reference}}}};
+  json j = {
+      {kKey, kVersion},
+      {"label", note.request.label ? json(*note.request.label) : json(nullptr)},
+      {"phases", phases},
+      {"clock", note.clock},
+      {"quality_low_since", note.quality_low_since ? json(*note.quality_low_since) : json(nullptr)},
+      {"fri",
+       {{"sequence", note.fri.sequence},
+        {"send_counter", note.fri.send_counter},
+        {"state", static_cast<unsigned>(note.fri.state)},
+        {"reference", reference}}}};
   return j.dump();
 }
 
@@ -139,12 +141,15 @@ Result<RunNote> find_run_note(const std::vector<capture::Capture::Comment>& comm
     }
     auto note = parse(j);
     if (!note) {
-      return fail("packet " + std::to_string(c.packet) + ": palpad run note: " + note.error().message);
+      return fail("packet " + std::to_string(c.packet) +
+                  ": palpad run note: " + note.error().message);
     }
     return note;
   }
-  return fail("no palpad run note (a pcapng comment {\"palpa_run\": 1, ...}): not a capture palpad recorded "
-              "of a run");
+  return fail(
+      "no palpad run note (a pcapng comment {\"palpa_run\": 1, ...}): not a capture palpad "
+      "recorded "
+      "of a run");
 }
 
 json recorded_result(const std::string& status, const std::optional<std::string>& reason,
@@ -166,15 +171,18 @@ json recorded_result(const std::string& status, const std::optional<std::string>
 Status append_recorded_result(const std::filesystem::path& capture, const json& result) {
   const std::string text = result.dump();
   if (text.size() > 0xFFFF) {
-    return fail("the recorded result is longer than a pcapng option (" + std::to_string(text.size()) + " bytes)");
+    return fail("the recorded result is longer than a pcapng option (" +
+                std::to_string(text.size()) + " bytes)");
   }
-  const auto ns = static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count());
+  const auto ns =
+      static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                     std::chrono::system_clock::now().time_since_epoch())
+                                     .count());
   std::vector<std::uint8_t> block;
   capture::pcapng::append_statistics_block(block, capture::pcapng::kNetworkInterface, ns, text);
   std::ofstream out(capture, std::ios::binary | std::ios::app);
-  out.write(reinterpret_cast<const char*>(block.data()), static_cast<std::streamsize>(block.size()));
+  out.write(reinterpret_cast<const char*>(block.data()),
+            static_cast<std::streamsize>(block.size()));
   out.flush();
   if (!out) {
     return fail("cannot append the recorded result to " + capture.string());
@@ -182,7 +190,8 @@ Status append_recorded_result(const std::filesystem::path& capture, const json& 
   return {};
 }
 
-Result<std::optional<json>> find_recorded_result(const std::vector<capture::Capture::Comment>& comments) {
+Result<std::optional<json>> find_recorded_result(
+    const std::vector<capture::Capture::Comment>& comments) {
   std::optional<json> found;
   for (const auto& c : comments) {
     if (!c.statistics) {
@@ -200,7 +209,8 @@ Result<std::optional<json>> find_recorded_result(const std::vector<capture::Capt
   return found;
 }
 
-std::optional<ResultDifference> compare_recorded_result(const json& recorded, const json& replayed) {
+std::optional<ResultDifference> compare_recorded_result(const json& recorded,
+                                                        const json& replayed) {
   for (const auto& [key, value] : recorded.items()) {
     if (key == kResultKey) {
       continue;

@@ -17,16 +17,16 @@
 #include <string>
 #include <vector>
 
+#include "capture/reader.hpp"
 #include "daemon/explorer/explorer.hpp"
 #include "drivers/fri/client_session.hpp"
-#include "capture/reader.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::daemon {
 
 struct RunNote {
   explorer::ExploreRequest request;
-  double clock = 0.0;                      // s, the cycle bridge's run clock before the first cycle
+  double clock = 0.0;  // s, the cycle bridge's run clock before the first cycle
   std::optional<double> quality_low_since;  // run clock since the FRI quality is below the minimum
   fri::ClientSession::ResumePoint fri;
 };
@@ -36,12 +36,13 @@ std::string to_comment(const RunNote& note);
 // packet).
 Result<RunNote> find_run_note(const std::vector<capture::Capture::Comment>& comments);
 
-// The recorded result (docs/capture.md, "The recorded result"): what `explore --json` printed of the
-// run that a replay must reproduce — status, reason, label and every member of the estimate (mass,
-// com, pad, stiffness, friction, condition_number, method, warnings; not its "trace" name) —
+// The recorded result (docs/capture.md, "The recorded result"): what `explore --json` printed of
+// the run that a replay must reproduce — status, reason, label and every member of the estimate
+// (mass, com, pad, stiffness, friction, condition_number, method, warnings; not its "trace" name) —
 // as {"palpa_result": 1, ...}.
 nlohmann::json recorded_result(const std::string& status, const std::optional<std::string>& reason,
-                               const std::optional<std::string>& label, const nlohmann::json& estimate);
+                               const std::optional<std::string>& label,
+                               const nlohmann::json& estimate);
 // Appends it to a closed capture as the opt_comment of an interface statistics block (pcapng's
 // block for what is known at the end of a capture; Wireshark and tshark read past it).
 // The block takes at most capture::pcapng::kStatisticsBlockMaxBytes: the recorder is given
@@ -50,7 +51,8 @@ Status append_recorded_result(const std::filesystem::path& capture, const nlohma
 // The recorded result among a loaded capture's comments (an interface statistics block's; the last
 // one); nullopt when it holds none (recorded before palpad wrote one, or by someone else). An error
 // for a recorded result of another version.
-Result<std::optional<nlohmann::json>> find_recorded_result(const std::vector<capture::Capture::Comment>& comments);
+Result<std::optional<nlohmann::json>> find_recorded_result(
+    const std::vector<capture::Capture::Comment>& comments);
 
 // The first field of a recorded result that a replay's result (`explore --json`'s object) does not
 // reproduce: its name ("mass.value", "com.std[2]"), the recorded and the replayed value as JSON
@@ -59,7 +61,9 @@ struct ResultDifference {
   std::string field;
   std::string recorded;
   std::string replayed;
-  std::string describe() const { return field + ": recorded " + recorded + ", replayed " + replayed; }
+  std::string describe() const {
+    return field + ": recorded " + recorded + ", replayed " + replayed;
+  }
 };
 std::optional<ResultDifference> compare_recorded_result(const nlohmann::json& recorded,
                                                         const nlohmann::json& replayed);

@@ -102,8 +102,8 @@ std::shared_ptr<const tactile::Calibration> load_finger_calibration(const Finger
                           : tactile::CalibrationFormat::kNetwork;
   auto calibration = tactile::load_calibration(finger.calibration_file.string(), format);
   if (!calibration) {
-    throw ConfigError("fingers[" + std::to_string(index) + "].calibration.file: " +
-                      calibration.error().message);
+    throw ConfigError("fingers[" + std::to_string(index) +
+                      "].calibration.file: " + calibration.error().message);
   }
   return std::shared_ptr<const tactile::Calibration>(std::move(*calibration));
 }

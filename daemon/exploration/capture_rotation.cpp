@@ -13,7 +13,8 @@
 
 namespace palpa::daemon {
 
-CaptureRotation::CaptureRotation(asio::io_context& io, const Config& config, Cell& cell, WorkerThread& worker)
+CaptureRotation::CaptureRotation(asio::io_context& io, const Config& config, Cell& cell,
+                                 WorkerThread& worker)
     : io_(io), config_(config), cell_(cell), worker_(worker) {}
 
 void CaptureRotation::prepare() {
@@ -66,7 +67,9 @@ void CaptureRotation::start(const RunNote& note) {
   }
 }
 
-void CaptureRotation::stop_recording() { cell_.set_recorder(nullptr); }
+void CaptureRotation::stop_recording() {
+  cell_.set_recorder(nullptr);
+}
 
 void CaptureRotation::discard() {
   cell_.set_recorder(nullptr);
@@ -86,7 +89,9 @@ void CaptureRotation::drop() {
   recorder_.reset();
 }
 
-std::shared_ptr<capture::Recorder> CaptureRotation::take() { return std::move(recorder_); }
+std::shared_ptr<capture::Recorder> CaptureRotation::take() {
+  return std::move(recorder_);
+}
 
 void CaptureRotation::close_spare() {
   if (spare_) {

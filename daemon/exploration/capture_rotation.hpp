@@ -14,9 +14,9 @@
 #include <string>
 
 #include "capture/recorder.hpp"
+#include "config/config.hpp"
 #include "daemon/cell/cell.hpp"
 #include "daemon/cell/run_note.hpp"
-#include "config/config.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/worker_thread.hpp"
 

@@ -9,7 +9,8 @@
 
 namespace palpa::daemon {
 
-CycleBridge::CycleBridge(asio::io_context& io, const Config& config, RunState& state, Listener& listener)
+CycleBridge::CycleBridge(asio::io_context& io, const Config& config, RunState& state,
+                         Listener& listener)
     : io_(io), config_(config), state_(state), listener_(listener) {
   mailbox_.finished_reason.reserve(256);
 }
@@ -19,9 +20,12 @@ void CycleBridge::attach(Cell& cell, explorer::Explorer& explorer) {
   explorer_ = &explorer;
 }
 
-void CycleBridge::attach_store(store::Store& store) { store_ = &store; }
+void CycleBridge::attach_store(store::Store& store) {
+  store_ = &store;
+}
 
-// ---- the cycle -----------------------------------------------------------------------------------
+// ---- the cycle
+// -----------------------------------------------------------------------------------
 
 std::optional<fri::JointArray> CycleBridge::on_cycle(const fri::RobotState& state) noexcept {
   ++cycles_;
@@ -32,8 +36,9 @@ std::optional<fri::JointArray> CycleBridge::on_cycle(const fri::RobotState& stat
     hand_over_gripper_done(c.id, c.ok, c.text());
   });
   session_state_ = state.session_state;
-  const double dt = state.sample_time > 0.0 ? state.sample_time
-                                            : 1e-3 * static_cast<double>(config_.fri.send_period_ms);
+  const double dt = state.sample_time > 0.0
+                        ? state.sample_time
+                        : 1e-3 * static_cast<double>(config_.fri.send_period_ms);
   clock_ += dt;
   // Every cycle, running or not: the explorer plans a run from the latest measured joints.
   explorer::CycleInput in;
@@ -71,7 +76,8 @@ std::optional<fri::JointArray> CycleBridge::on_cycle(const fri::RobotState& stat
   in.gripper.width = g.width.value;
   in.gripper.force = g.force.value;
   in.gripper.speed = g.speed.value;
-  in.gripper.connected = g.connection == wsg50::ConnectionState::kConnected && cell_->gripper_ready();
+  in.gripper.connected =
+      g.connection == wsg50::ConnectionState::kConnected && cell_->gripper_ready();
   in.gripper.fault = g.fast_stop || g.connection == wsg50::ConnectionState::kFaulted;
   in.gripper.busy = gripper_busy_ > 0;
   const bool finished_before = mailbox_.finished_pending;
@@ -153,15 +159,16 @@ void CycleBridge::phase_ended(estimation::Phase) noexcept {
 void CycleBridge::finished(const explorer::RunOutcome& outcome) noexcept {
   mailbox_.finished_pending = true;
   mailbox_.finished_status = outcome.status;
-  mailbox_.finished_reason.assign(outcome.reason.data(),
-                                  std::min(outcome.reason.size(), mailbox_.finished_reason.capacity()));
+  mailbox_.finished_reason.assign(
+      outcome.reason.data(), std::min(outcome.reason.size(), mailbox_.finished_reason.capacity()));
   // The explorer stopped: a run already over in the store (kStopping) is over for good; the wake
   // handler logs the transition.
   state_.apply_on_cycle(RunEvent::kExplorerStopped);
   wake();
 }
 
-// ---- off the cycle -------------------------------------------------------------------------------
+// ---- off the cycle
+// -------------------------------------------------------------------------------
 
 void CycleBridge::send_gripper_commands() {
   for (std::size_t i = 0; i < mailbox_.gripper_queued; ++i) {
@@ -219,9 +226,10 @@ void CycleBridge::run_gripper_command(const explorer::GripperCommand& c) {
                    GripperCompletions::kCapacity);
       hand_over_gripper_done(id, static_cast<bool>(r), message);
     } else if (gripper_completions_.late() != late_before) {
-      spdlog::warn("gripper: command {} completed more than an FRI cycle after its answer was read; a "
-                   "replay of this run may hand it over at another cycle",
-                   id);
+      spdlog::warn(
+          "gripper: command {} completed more than an FRI cycle after its answer was read; a "
+          "replay of this run may hand it over at another cycle",
+          id);
     }
   };
   switch (c.kind) {
@@ -229,7 +237,8 @@ void CycleBridge::run_gripper_command(const explorer::GripperCommand& c) {
       g.move(c.width, c.speed, done);
       break;
     case explorer::GripperCommandKind::kGrasp:
-      g.grasp(c.width, c.speed, c.force > 0.0 ? std::optional<double>(c.force) : std::nullopt, done);
+      g.grasp(c.width, c.speed, c.force > 0.0 ? std::optional<double>(c.force) : std::nullopt,
+              done);
       break;
     case explorer::GripperCommandKind::kRelease:
       g.release(c.width, c.speed, done);

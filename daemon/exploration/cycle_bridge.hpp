@@ -1,10 +1,10 @@
-// The cycle bridge: where the FRI cycle meets the run (docs/architecture.md, "Data flow"). The FRI receive
-// handler calls on_cycle(), which builds the explorer's input from the latest device samples, runs
-// one explorer cycle and returns its joint target to the command guard. What the explorer asks for
-// on that path (gripper commands, phase notes, progress, phase ends, the end of the run) is only
-// noted in the preallocated mailbox; one posted handler with preallocated memory (the wake
-// handler) hands it to the run controller right after the cycle. The gripper commands are sent
-// from there, and their completions come back at the cycle the capture fixes
+// The cycle bridge: where the FRI cycle meets the run (docs/architecture.md, "Data flow"). The FRI
+// receive handler calls on_cycle(), which builds the explorer's input from the latest device
+// samples, runs one explorer cycle and returns its joint target to the command guard. What the
+// explorer asks for on that path (gripper commands, phase notes, progress, phase ends, the end of
+// the run) is only noted in the preallocated mailbox; one posted handler with preallocated memory
+// (the wake handler) hands it to the run controller right after the cycle. The gripper commands are
+// sent from there, and their completions come back at the cycle the capture fixes
 // (gripper_completions.hpp). A running run's samples and events go to the store from the cycle.
 //
 // io_context thread only. The cycle path (on_cycle and the explorer's callbacks) never allocates,
@@ -18,15 +18,15 @@
 #include <string>
 #include <string_view>
 
+#include "config/config.hpp"
 #include "daemon/cell/cell.hpp"
 #include "daemon/cell/run_note.hpp"
-#include "config/config.hpp"
 #include "daemon/exploration/gripper_completions.hpp"
 #include "daemon/exploration/run_state.hpp"
 #include "daemon/explorer/explorer.hpp"
-#include "store/store.hpp"
 #include "drivers/fri/handler_memory.hpp"
 #include "palpa/asio.hpp"
+#include "store/store.hpp"
 
 namespace palpa::daemon {
 
@@ -128,12 +128,13 @@ class CycleBridge final : public fri::ExplorerHook,
   std::size_t gripper_dropped_ = 0;
   std::uint64_t store_dropped_ = 0;
 
-  double clock_ = 0.0;  // s, the run clock: the sum of the FRI sample times
+  double clock_ = 0.0;                       // s, the run clock: the sum of the FRI sample times
   std::optional<double> quality_low_since_;  // run clock since the FRI quality is below the minimum
   std::array<std::uint64_t, 2> finger_seq_{};
   std::array<double, 2> finger_seen_{};  // run clock when the finger's latest sample was first seen
   int gripper_busy_ = 0;
-  GripperCompletions gripper_completions_;  // answered commands, until the cycle that hands them over
+  GripperCompletions
+      gripper_completions_;  // answered commands, until the cycle that hands them over
   std::uint64_t cycles_ = 0;
   fri::SessionState session_state_ = fri::SessionState::kIdle;  // of the latest monitoring message
 };

@@ -60,7 +60,8 @@ class GripperCompletions {
     c.length = std::min(message.size(), c.message.size());
     std::copy_n(message.data(), c.length, c.message.data());
     if (reads > reads_before_latest_) {
-      c.due = cycle_ + 2;  // read after the latest cycle began: the next cycle is the first after it
+      c.due =
+          cycle_ + 2;  // read after the latest cycle began: the next cycle is the first after it
     } else {
       // Read before the latest cycle: that cycle was the first after it. (Read before the one
       // before that, i.e. the handler ran more than a cycle after its answer: handed over next,

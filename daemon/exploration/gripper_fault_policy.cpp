@@ -10,10 +10,11 @@ namespace palpa::daemon {
 
 using nlohmann::json;
 
-void acknowledge_gripper_fault(App& app, Cell& cell, bool run_busy, bool release, const CallContext& ctx,
-                               Responder respond) {
+void acknowledge_gripper_fault(App& app, Cell& cell, bool run_busy, bool release,
+                               const CallContext& ctx, Responder respond) {
   if (run_busy) {
-    respond(fail(operation_failed("ack_fault: an exploration is running; palpactl abort stops it first")));
+    respond(fail(
+        operation_failed("ack_fault: an exploration is running; palpactl abort stops it first")));
     return;
   }
   const wsg50::GripperState& g = cell.gripper().state();
@@ -23,7 +24,8 @@ void acknowledge_gripper_fault(App& app, Cell& cell, bool run_busy, bool release
     return;
   }
   if (!g.fast_stop && cell.gripper_ready()) {
-    respond(json{{"acknowledged", false}, {"homed", true},
+    respond(json{{"acknowledged", false},
+                 {"homed", true},
                  {"message", "the gripper has no FAST STOP or fault to acknowledge"}});
     return;
   }
@@ -31,7 +33,8 @@ void acknowledge_gripper_fault(App& app, Cell& cell, bool run_busy, bool release
   if (force > kHeldForce && !release) {
     respond(fail(operation_failed(
         "ack_fault: the gripper measures a grip force of " + fmt::format("{:.1f}", force) +
-        " N: it may hold an object, and homing after the acknowledgement opens the fingers. Support "
+        " N: it may hold an object, and homing after the acknowledgement opens the fingers. "
+        "Support "
         "or remove the object, then acknowledge with release (palpactl ack-fault --release)")));
     return;
   }
@@ -49,7 +52,8 @@ void acknowledge_gripper_fault(App& app, Cell& cell, bool run_busy, bool release
     }
     app.refresh_status();
     const bool homed = cell.gripper_ready();
-    respond(json{{"acknowledged", true}, {"homed", homed},
+    respond(json{{"acknowledged", true},
+                 {"homed", homed},
                  {"message", std::string("FAST STOP acknowledged; the gripper is ") +
                                  (homed ? "homed" : "homing")}});
   });

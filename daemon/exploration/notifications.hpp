@@ -17,7 +17,8 @@ namespace palpa::daemon {
 
 // {"run_id", "running", "phase", "step", "fraction", "phase_index", "phase_count", "completed",
 // "estimate"?}
-nlohmann::json progress_json(const explorer::Progress& progress, std::optional<std::int64_t> run_id);
+nlohmann::json progress_json(const explorer::Progress& progress,
+                             std::optional<std::int64_t> run_id);
 
 class Subscribers {
  public:

@@ -60,31 +60,34 @@ RpcResult exported_trace(store::Store& store, std::int64_t id) {
 
 void register_exploration_methods(App& app, RunController& runs) {
   MethodRegistry& m = app.methods();
-  m.register_async_method("explore", [&runs](const json& params, const CallContext&, Responder respond) {
-    auto request = parse_explore_params(params);
-    if (!request) {
-      respond(fail(request.error()));
-      return;
-    }
-    runs.explore(*request, std::move(respond));
-  });
-  m.register_async_method("calibrate_pad", [&runs](const json& params, const CallContext&, Responder respond) {
-    if (auto ok = expect_no_params("calibrate_pad", params); !ok) {
-      respond(fail(ok.error()));
-      return;
-    }
-    explorer::ExploreRequest request;
-    request.phases = {estimation::Phase::kPadCalibration};
-    runs.explore(request, std::move(respond));
-  });
-  m.register_async_method("ack_fault", [&runs](const json& params, const CallContext& ctx, Responder respond) {
-    auto release = parse_ack_fault_params(params);
-    if (!release) {
-      respond(fail(release.error()));
-      return;
-    }
-    runs.acknowledge_gripper_fault(*release, ctx, std::move(respond));
-  });
+  m.register_async_method("explore",
+                          [&runs](const json& params, const CallContext&, Responder respond) {
+                            auto request = parse_explore_params(params);
+                            if (!request) {
+                              respond(fail(request.error()));
+                              return;
+                            }
+                            runs.explore(*request, std::move(respond));
+                          });
+  m.register_async_method("calibrate_pad",
+                          [&runs](const json& params, const CallContext&, Responder respond) {
+                            if (auto ok = expect_no_params("calibrate_pad", params); !ok) {
+                              respond(fail(ok.error()));
+                              return;
+                            }
+                            explorer::ExploreRequest request;
+                            request.phases = {estimation::Phase::kPadCalibration};
+                            runs.explore(request, std::move(respond));
+                          });
+  m.register_async_method("ack_fault",
+                          [&runs](const json& params, const CallContext& ctx, Responder respond) {
+                            auto release = parse_ack_fault_params(params);
+                            if (!release) {
+                              respond(fail(release.error()));
+                              return;
+                            }
+                            runs.acknowledge_gripper_fault(*release, ctx, std::move(respond));
+                          });
   m.register_method("abort", [&runs](const json& params, const CallContext& ctx) -> RpcResult {
     auto reason = parse_abort_params(params);
     if (!reason) {
@@ -104,42 +107,49 @@ void register_exploration_methods(App& app, RunController& runs) {
   });
   // The store's reads (a whole run's trace is megabytes of text) are done on the worker, not on
   // the thread that answers FRI: `palpactl export` during a run must not make it late.
-  m.register_async_method("runs", [&runs](const json& params, const CallContext&, Responder respond) {
-    if (auto ok = expect_no_params("runs", params); !ok) {
-      respond(fail(ok.error()));
-      return;
-    }
-    runs.answer_from_worker(std::move(respond), list_runs);
-  });
-  m.register_async_method("run", [&runs](const json& params, const CallContext&, Responder respond) {
-    auto id = parse_run_id_params("run", params);
-    if (!id) {
-      respond(fail(id.error()));
-      return;
-    }
-    runs.answer_from_worker(std::move(respond), [id = *id](store::Store& s) { return stored_run(s, id); });
-  });
-  m.register_async_method("recognize", [&runs](const json& params, const CallContext&, Responder respond) {
-    auto id = parse_recognize_params(params);
-    if (!id) {
-      respond(fail(id.error()));
-      return;
-    }
-    runs.recognize(*id, std::move(respond));
-  });
-  m.register_async_method("export", [&runs](const json& params, const CallContext&, Responder respond) {
-    auto id = parse_run_id_params("export", params);
-    if (!id) {
-      respond(fail(id.error()));
-      return;
-    }
-    runs.answer_from_worker(std::move(respond), [id = *id](store::Store& s) { return exported_trace(s, id); });
-  });
+  m.register_async_method("runs",
+                          [&runs](const json& params, const CallContext&, Responder respond) {
+                            if (auto ok = expect_no_params("runs", params); !ok) {
+                              respond(fail(ok.error()));
+                              return;
+                            }
+                            runs.answer_from_worker(std::move(respond), list_runs);
+                          });
+  m.register_async_method(
+      "run", [&runs](const json& params, const CallContext&, Responder respond) {
+        auto id = parse_run_id_params("run", params);
+        if (!id) {
+          respond(fail(id.error()));
+          return;
+        }
+        runs.answer_from_worker(std::move(respond),
+                                [id = *id](store::Store& s) { return stored_run(s, id); });
+      });
+  m.register_async_method("recognize",
+                          [&runs](const json& params, const CallContext&, Responder respond) {
+                            auto id = parse_recognize_params(params);
+                            if (!id) {
+                              respond(fail(id.error()));
+                              return;
+                            }
+                            runs.recognize(*id, std::move(respond));
+                          });
+  m.register_async_method(
+      "export", [&runs](const json& params, const CallContext&, Responder respond) {
+        auto id = parse_run_id_params("export", params);
+        if (!id) {
+          respond(fail(id.error()));
+          return;
+        }
+        runs.answer_from_worker(std::move(respond),
+                                [id = *id](store::Store& s) { return exported_trace(s, id); });
+      });
 
   StatusBoard& board = app.status_board();
   board.set_section("phase", [&runs] {
     const explorer::Progress p = runs.explorer().progress();
-    return p.phase ? json(estimation::to_string(*p.phase)) : json(runs.state().run_id() ? "starting" : "idle");
+    return p.phase ? json(estimation::to_string(*p.phase))
+                   : json(runs.state().run_id() ? "starting" : "idle");
   });
   board.set_section("explorer", [&runs] { return runs.explorer_status(); });
   Cell& cell = runs.cell();

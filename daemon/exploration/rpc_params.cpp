@@ -29,9 +29,8 @@ Result<explorer::ExploreRequest, RpcError> parse_explore_params(const json& para
       for (const auto& p : value) {
         auto phase = p.is_string() ? palpa::phase_from_name(p.get<std::string>()) : std::nullopt;
         if (!phase) {
-          return fail(invalid_params(
-              "explore: phases: unknown phase " + p.dump() +
-              " (pad_calibration, contact, rotate, squeeze, slide)"));
+          return fail(invalid_params("explore: phases: unknown phase " + p.dump() +
+                                     " (pad_calibration, contact, rotate, squeeze, slide)"));
         }
         request.phases.push_back(*phase);
       }
@@ -51,7 +50,8 @@ Result<std::int64_t, RpcError> parse_run_id_params(std::string_view method, cons
 
 Result<std::int64_t, RpcError> parse_recognize_params(const json& params) {
   const auto usage = [] {
-    return fail(invalid_params("recognize: params must be {\"id\": integer} (or {\"run\": integer})"));
+    return fail(
+        invalid_params("recognize: params must be {\"id\": integer} (or {\"run\": integer})"));
   };
   if (!params.is_object() || params.empty()) {
     return usage();

@@ -18,7 +18,8 @@ Result<explorer::ExploreRequest, RpcError> parse_explore_params(const nlohmann::
 
 // A stored run's id, {"id": integer}, for `run` and `export` (`method` names them in the error;
 // other members are ignored, as they always were).
-Result<std::int64_t, RpcError> parse_run_id_params(std::string_view method, const nlohmann::json& params);
+Result<std::int64_t, RpcError> parse_run_id_params(std::string_view method,
+                                                   const nlohmann::json& params);
 
 // `recognize`: {"id": integer}, or {"run": integer}, the name it had first (an alias; both may be
 // given when equal). Nothing else.

@@ -17,7 +17,7 @@ namespace {
 
 store::RunStatus store_status(explorer::RunStatus s) {
   return s == explorer::RunStatus::kCompleted ? store::RunStatus::kFinished
-                                               : store::RunStatus::kAborted;
+                                              : store::RunStatus::kAborted;
 }
 
 }  // namespace
@@ -27,8 +27,9 @@ RunController::RunController(App& app)
       config_(app.config()),
       options_(explorer::options_from_config(app.config())),
       bridge_(app.io(), config_, state_, *this),
-      watchdog_(app.io(), std::chrono::milliseconds(config_.fri.timeout_ms),
-                [this] { return bridge_.cycles(); }, [this] { on_stream_silent(); }),
+      watchdog_(
+          app.io(), std::chrono::milliseconds(config_.fri.timeout_ms),
+          [this] { return bridge_.cycles(); }, [this] { on_stream_silent(); }),
       bias_timer_(app.io()),
       gripper_wait_timer_(app.io()) {
   init(std::nullopt);
@@ -39,8 +40,9 @@ RunController::RunController(App& app, transport::ReplaySet replay)
       config_(app.config()),
       options_(explorer::options_from_config(app.config())),
       bridge_(app.io(), config_, state_, *this),
-      watchdog_(app.io(), std::chrono::milliseconds(config_.fri.timeout_ms),
-                [this] { return bridge_.cycles(); }, [this] { on_stream_silent(); }),
+      watchdog_(
+          app.io(), std::chrono::milliseconds(config_.fri.timeout_ms),
+          [this] { return bridge_.cycles(); }, [this] { on_stream_silent(); }),
       bias_timer_(app.io()),
       gripper_wait_timer_(app.io()) {
   init(std::move(replay));
@@ -102,7 +104,8 @@ void RunController::stop(const std::string& reason) {
   capture_->close_spare();
 }
 
-// ---- after the cycle -----------------------------------------------------------------------------
+// ---- after the cycle
+// -----------------------------------------------------------------------------
 
 void RunController::on_wake() {
   state_.log_noted();
@@ -160,17 +163,20 @@ void RunController::on_stream_silent() {
   }
 }
 
-// ---- admission -----------------------------------------------------------------------------------
+// ---- admission
+// -----------------------------------------------------------------------------------
 
 void RunController::explore(const explorer::ExploreRequest& request, Responder respond) {
   if (state_.is(RunPhase::kWaitingForGripper)) {
-    respond(fail(operation_failed("explore: another exploration is about to start (waiting for the gripper's "
-                                  "command to complete); palpactl abort stops it")));
+    respond(fail(operation_failed(
+        "explore: another exploration is about to start (waiting for the gripper's "
+        "command to complete); palpactl abort stops it")));
     return;
   }
   if (state_.busy()) {
     respond(fail(operation_failed("an exploration is already running (run " +
-                                  std::to_string(state_.run_id().value_or(0)) + "); palpactl abort stops it")));
+                                  std::to_string(state_.run_id().value_or(0)) +
+                                  "); palpactl abort stops it")));
     return;
   }
   // A run needs the arm: without the controller's stream, or with its FRI session closed, the
@@ -181,7 +187,8 @@ void RunController::explore(const explorer::ExploreRequest& request, Responder r
     respond(fail(operation_failed(
         "explore: no FRI monitoring message from the robot controller " +
         std::string(cycles == 0 ? "yet" : "for " + std::to_string(config_.fri.timeout_ms) + " ms") +
-        " (is the robot application's FRI session open towards this PC?); palpactl status shows the devices")));
+        " (is the robot application's FRI session open towards this PC?); palpactl status shows "
+        "the devices")));
     return;
   }
   if (bridge_.session_state() == fri::SessionState::kIdle) {
@@ -251,7 +258,8 @@ void RunController::cancel_waiting_start(const std::string& reason) {
   }
 }
 
-// ---- from the biases to the run ------------------------------------------------------------------
+// ---- from the biases to the run
+// ------------------------------------------------------------------
 
 // Every run re-estimates the fingertip bias at its start (protocols.md §2.6; the fingers are open
 // and touch nothing between runs, and the bias drifts), and its capture holds those frames: a
@@ -274,8 +282,9 @@ void RunController::begin_biasing(const explorer::ExploreRequest& request, Respo
     if (ec || !state_.is(RunPhase::kBiasing)) {
       return;
     }
-    cancel_biasing("explore: the fingertip bias was not re-estimated within 3 s (" + cell_->finger_name(0) +
-                   " " + tactile::to_string(cell_->finger(0).state()) + ", " + cell_->finger_name(1) + " " +
+    cancel_biasing("explore: the fingertip bias was not re-estimated within 3 s (" +
+                   cell_->finger_name(0) + " " + tactile::to_string(cell_->finger(0).state()) +
+                   ", " + cell_->finger_name(1) + " " +
                    tactile::to_string(cell_->finger(1).state()) + ")");
   });
 }
@@ -341,16 +350,19 @@ void RunController::on_run_begun(const Result<std::int64_t>& id) {
   const estimation::Trace& trace = explorer_->trace();
   bridge_.store_recorded(trace);
   const std::string& capture_path = capture_->path();
-  spdlog::info("run {}: exploring{}{}", *id, trace.header.label ? " " + *trace.header.label : std::string(),
+  spdlog::info("run {}: exploring{}{}", *id,
+               trace.header.label ? " " + *trace.header.label : std::string(),
                capture_path.empty() ? std::string() : ", capture " + capture_path);
-  subscribers_.publish("run", json{{"run_id", *id}, {"status", "running"}, {"capture", capture_path}});
+  subscribers_.publish("run",
+                       json{{"run_id", *id}, {"status", "running"}, {"capture", capture_path}});
   app_.refresh_status();
   if (m.finished_pending || m.phase_end_pending || m.phase_noted > 0) {
     bridge_.wake();
   }
 }
 
-// ---- the run's end -------------------------------------------------------------------------------
+// ---- the run's end
+// -------------------------------------------------------------------------------
 
 void RunController::end_run(explorer::RunStatus status, std::string reason) {
   const std::optional<std::int64_t> run_id = state_.run_id();
@@ -371,7 +383,8 @@ void RunController::end_run(explorer::RunStatus status, std::string reason) {
 }
 
 void RunController::estimate_in_background(std::int64_t run_id, bool final_estimate,
-                                           store::RunStatus status, std::optional<std::string> reason) {
+                                           store::RunStatus status,
+                                           std::optional<std::string> reason) {
   // The completed part of the run, estimated on the worker. Its samples are copied there too: on
   // this thread, which also answers the FRI controller, a copy of megabytes (and the page faults
   // of its new storage) took longer than a cycle at a phase end, and the controller ended
@@ -381,7 +394,8 @@ void RunController::estimate_in_background(std::int64_t run_id, bool final_estim
   job.final_estimate = final_estimate;
   job.status = status;
   job.reason = std::move(reason);
-  job.view = std::make_shared<explorer::Explorer::CompletedTraceView>(explorer_->completed_trace_view());
+  job.view =
+      std::make_shared<explorer::Explorer::CompletedTraceView>(explorer_->completed_trace_view());
   if (final_estimate) {
     job.recorder = capture_->take();
   }
@@ -420,7 +434,8 @@ void RunController::answer_waiting(const RpcResult& result) {
   waiting_.clear();
 }
 
-// ---- what the socket methods forward to ----------------------------------------------------------
+// ---- what the socket methods forward to
+// ----------------------------------------------------------
 
 RpcResult RunController::abort(std::string reason, const CallContext& ctx) {
   if (state_.is(RunPhase::kWaitingForGripper)) {
@@ -440,10 +455,12 @@ RpcResult RunController::abort(std::string reason, const CallContext& ctx) {
   }
   explorer_->abort(reason);
   const std::optional<std::int64_t> run_id = state_.run_id();
-  return json{{"run_id", run_id ? json(*run_id) : json(nullptr)}, {"aborting", true}, {"reason", reason}};
+  return json{
+      {"run_id", run_id ? json(*run_id) : json(nullptr)}, {"aborting", true}, {"reason", reason}};
 }
 
-void RunController::acknowledge_gripper_fault(bool release, const CallContext& ctx, Responder respond) {
+void RunController::acknowledge_gripper_fault(bool release, const CallContext& ctx,
+                                              Responder respond) {
   daemon::acknowledge_gripper_fault(app_, *cell_, state_.busy(), release, ctx, std::move(respond));
 }
 
@@ -451,7 +468,8 @@ void RunController::recognize(std::int64_t run_id, Responder respond) {
   finisher_->recognize_stored(*store_, run_id, std::move(respond));
 }
 
-void RunController::answer_from_worker(Responder respond, std::function<RpcResult(store::Store&)> work) {
+void RunController::answer_from_worker(Responder respond,
+                                       std::function<RpcResult(store::Store&)> work) {
   worker_.post([this, respond = std::move(respond), work = std::move(work)]() mutable {
     RpcResult result = work(*store_);
     asio::post(app_.io(), [respond = std::move(respond), result = std::move(result)]() mutable {
@@ -460,9 +478,12 @@ void RunController::answer_from_worker(Responder respond, std::function<RpcResul
   });
 }
 
-// ---- what the status sections read ---------------------------------------------------------------
+// ---- what the status sections read
+// ---------------------------------------------------------------
 
-json RunController::progress() const { return progress_json(explorer_->progress(), state_.run_id()); }
+json RunController::progress() const {
+  return progress_json(explorer_->progress(), state_.run_id());
+}
 
 json RunController::explorer_status() const {
   json j = progress();

@@ -10,9 +10,9 @@
 //   gripper_fault_policy  FAST STOP acknowledge/release
 //   rpc_methods        the socket methods and status sections (a facade over this class)
 //
-// Threads (docs/architecture.md, "Data flow"): everything here runs on the io_context thread, the FRI cycle
-// too; the worker thread runs estimation, the store's waits and the capture's opening and closing,
-// whose results come back to the io_context thread.
+// Threads (docs/architecture.md, "Data flow"): everything here runs on the io_context thread, the
+// FRI cycle too; the worker thread runs estimation, the store's waits and the capture's opening and
+// closing, whose results come back to the io_context thread.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -35,8 +35,8 @@
 #include "daemon/exploration/run_state.hpp"
 #include "daemon/exploration/stream_watchdog.hpp"
 #include "daemon/explorer/explorer.hpp"
-#include "store/store.hpp"
 #include "palpa/worker_thread.hpp"
+#include "store/store.hpp"
 
 namespace palpa::daemon {
 

@@ -28,8 +28,8 @@ void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcom
   worker_.post([this, job = std::move(job), store = &store, done = std::move(done)] {
     const std::int64_t run_id = job.run_id;
     const store::RunStatus status = job.status;
-    const estimation::Estimate e =
-        explorer::estimate_run(job.view->build(), options_, job.plan_warnings, "run " + std::to_string(run_id));
+    const estimation::Estimate e = explorer::estimate_run(
+        job.view->build(), options_, job.plan_warnings, "run " + std::to_string(run_id));
     json estimate = estimation::to_json(e);
     // Recognition of a finished run, with the same estimate; kept with it in the store. An
     // aborted run's estimate lacks what was not measured, so it is not recognised.
@@ -39,8 +39,8 @@ void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcom
       if (r) {
         recognition = recognition::to_json(*r, "run " + std::to_string(run_id)).dump();
         if (r->unknown) {
-          spdlog::info("run {}: unknown object (nearest {}, d2 {:.1f} > {:.1f})", run_id, r->nearest,
-                       r->distance2, r->bound2);
+          spdlog::info("run {}: unknown object (nearest {}, d2 {:.1f} > {:.1f})", run_id,
+                       r->nearest, r->distance2, r->bound2);
         } else {
           spdlog::info("run {}: recognised {} (p {:.2f})", run_id, *r->label, r->probability);
         }
@@ -52,7 +52,8 @@ void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcom
     // The capture closes with the run's result in it, as a replay of it must reproduce it (the
     // notes about the capture itself, added next, are not the run's: a replay records nothing).
     if (job.recorder) {
-      const json recorded = recorded_result(store::to_string(status), job.reason, job.label, estimate);
+      const json recorded =
+          recorded_result(store::to_string(status), job.reason, job.label, estimate);
       std::string capture_note;
       if (auto s = job.recorder->close(); !s) {
         capture_note = "capture: " + s.error().message;
@@ -108,7 +109,8 @@ void RunFinisher::recognize_stored(store::Store& store, std::int64_t run_id, Res
   }
   auto estimate = estimation::estimate_from_json(json::parse(*info->estimate_json, nullptr, false));
   if (!estimate) {
-    respond(fail(operation_failed(what + "stored estimate unreadable: " + estimate.error().message)));
+    respond(
+        fail(operation_failed(what + "stored estimate unreadable: " + estimate.error().message)));
     return;
   }
   // On the worker, where the model is used after each run: one recognition at a time.
@@ -119,7 +121,8 @@ void RunFinisher::recognize_stored(store::Store& store, std::int64_t run_id, Res
     if (answer) {
       (*answer)["run_id"] = run_id;
     }
-    asio::post(io_, [respond, answer = std::move(answer)]() mutable { respond(std::move(answer)); });
+    asio::post(io_,
+               [respond, answer = std::move(answer)]() mutable { respond(std::move(answer)); });
   });
 }
 

@@ -17,10 +17,10 @@
 #include "config/config.hpp"
 #include "daemon/explorer/explorer.hpp"
 #include "daemon/json_rpc.hpp"
-#include "store/store.hpp"
 #include "estimation/recognition/recognizer.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/worker_thread.hpp"
+#include "store/store.hpp"
 
 namespace palpa::daemon {
 
@@ -41,8 +41,8 @@ class RunFinisher {
     std::int64_t run_id = 0;
     bool final_estimate = false;
     estimation::Estimate estimate;
-    Status stored;           // the store's finish_run (final only)
-    nlohmann::json result;   // the run result (final only)
+    Status stored;          // the store's finish_run (final only)
+    nlohmann::json result;  // the run result (final only)
   };
 
   // Loads recognition.model when configured; throws ConfigError when it does not load.

@@ -112,8 +112,8 @@ bool RunState::apply(RunEvent event, std::string_view why) {
     return false;
   }
   if (from != phase_) {
-    spdlog::info("run state: {} -> {} ({}{}{})", to_string(from), to_string(phase_), to_string(event),
-                 why.empty() ? "" : ": ", why);
+    spdlog::info("run state: {} -> {} ({}{}{})", to_string(from), to_string(phase_),
+                 to_string(event), why.empty() ? "" : ": ", why);
   }
   return true;
 }
@@ -153,12 +153,14 @@ void RunState::log_noted() {
       spdlog::info("run state: {} -> {} ({}, on the cycle)", to_string(n.from),
                    to_string(next_phase(n.from, n.event).value_or(n.from)), to_string(n.event));
     } else {
-      spdlog::error("run state: {} refused in {} (on the cycle)", to_string(n.event), to_string(n.from));
+      spdlog::error("run state: {} refused in {} (on the cycle)", to_string(n.event),
+                    to_string(n.from));
     }
   }
   if (noted_lost_ > 0) {
-    spdlog::warn("run state: {} transitions on the cycle not logged (more than {} between two wakes)",
-                 noted_lost_, noted_.size());
+    spdlog::warn(
+        "run state: {} transitions on the cycle not logged (more than {} between two wakes)",
+        noted_lost_, noted_.size());
   }
   noted_count_ = 0;
   noted_lost_ = 0;

@@ -4,7 +4,8 @@
 namespace palpa::daemon {
 
 StreamWatchdog::StreamWatchdog(asio::io_context& io, std::chrono::milliseconds timeout,
-                               std::function<std::uint64_t()> cycles, std::function<void()> on_silent)
+                               std::function<std::uint64_t()> cycles,
+                               std::function<void()> on_silent)
     : timer_(io), timeout_(timeout), cycles_(std::move(cycles)), on_silent_(std::move(on_silent)) {}
 
 void StreamWatchdog::start() {
@@ -23,6 +24,8 @@ void StreamWatchdog::start() {
   });
 }
 
-void StreamWatchdog::cancel() { timer_.cancel(); }
+void StreamWatchdog::cancel() {
+  timer_.cancel();
+}
 
 }  // namespace palpa::daemon

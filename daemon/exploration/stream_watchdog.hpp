@@ -17,7 +17,8 @@ namespace palpa::daemon {
 
 class StreamWatchdog {
  public:
-  // `cycles` counts the FRI cycles so far; `on_silent` runs at each look that saw none since the last.
+  // `cycles` counts the FRI cycles so far; `on_silent` runs at each look that saw none since the
+  // last.
   StreamWatchdog(asio::io_context& io, std::chrono::milliseconds timeout,
                  std::function<std::uint64_t()> cycles, std::function<void()> on_silent);
   void start();

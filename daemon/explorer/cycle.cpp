@@ -22,7 +22,8 @@ CycleOutput Cycle::run() noexcept {
   if (arm.have_prev && in_.t > arm.prev_t) {
     const double dt = in_.t - arm.prev_t;
     joint_speed_ = ((in_.q - arm.prev_q) / dt).cwiseAbs().maxCoeff();
-    arm.velocity_grasp = in_.rotation_base_grasp.transpose() * (flange.position - arm.prev_flange) / dt;
+    arm.velocity_grasp =
+        in_.rotation_base_grasp.transpose() * (flange.position - arm.prev_flange) / dt;
   }
   arm.prev_q = in_.q;
   arm.prev_t = in_.t;
@@ -70,7 +71,8 @@ CycleOutput Cycle::run() noexcept {
   }
 
   const bool carried = s_.stage == Stage::kPoseMove || s_.stage == Stage::kPoseHold;
-  if (const char* reason = safety_check({in_, s_.tare, clock.now, carried}, o_, s_.rotate.slip_run)) {
+  if (const char* reason =
+          safety_check({in_, s_.tare, clock.now, carried}, o_, s_.rotate.slip_run)) {
     do_abort(reason);
   } else if (s_.abort_requested) {
     do_abort(s_.abort_reason);
@@ -132,7 +134,9 @@ void Cycle::step_stage() noexcept {
   }
 }
 
-double Cycle::closing_limit() const noexcept { return std::min(o_.squeeze_max_force, o_.limits.max_grip_force); }
+double Cycle::closing_limit() const noexcept {
+  return std::min(o_.squeeze_max_force, o_.limits.max_grip_force);
+}
 
 std::uint32_t Cycle::send(GripperCommandKind kind, double width, double speed, double force,
                           bool new_group) noexcept {
@@ -170,11 +174,14 @@ void Cycle::sample() noexcept {
   }
 }
 
-double Cycle::mean_normal() const noexcept { return explorer::mean_normal(in_, s_.tare); }
+double Cycle::mean_normal() const noexcept {
+  return explorer::mean_normal(in_, s_.tare);
+}
 
 bool Cycle::arm_settled() noexcept {
   ArmState& arm = s_.arm;
-  const bool there = arm.motion.done(now()) && (in_.q - arm.motion.to).cwiseAbs().maxCoeff() < o_.pose_tolerance &&
+  const bool there = arm.motion.done(now()) &&
+                     (in_.q - arm.motion.to).cwiseAbs().maxCoeff() < o_.pose_tolerance &&
                      joint_speed_ < o_.pose_settle_speed;
   if (!there) {
     arm.still_since = -1.0;
@@ -284,7 +291,8 @@ void Cycle::step_grip() noexcept {
 }
 
 void Cycle::complete_run() noexcept {
-  send(GripperCommandKind::kRelease, std::max(s_.start_width, s_.contact_width), o_.open_speed, 0.0, true);
+  send(GripperCommandKind::kRelease, std::max(s_.start_width, s_.contact_width), o_.open_speed, 0.0,
+       true);
   s_.hold = s_.arm.target;
   s_.running = false;
   s_.stage = Stage::kIdle;
@@ -303,7 +311,8 @@ void Cycle::complete_run() noexcept {
 void Cycle::do_abort(std::string_view reason) noexcept {
   // Copy first: `reason` may be s_.abort_reason itself.
   s_.outcome.reason.assign(reason.substr(0, std::min(reason.size(), s_.outcome.reason.capacity())));
-  s_.event_reason.assign(s_.outcome.reason.data(), std::min(s_.outcome.reason.size(), s_.event_reason.capacity()));
+  s_.event_reason.assign(s_.outcome.reason.data(),
+                         std::min(s_.outcome.reason.size(), s_.event_reason.capacity()));
   Event ev;
   ev.t = now();
   ev.kind = EventKind::kAbort;
@@ -314,7 +323,8 @@ void Cycle::do_abort(std::string_view reason) noexcept {
   record_event(trace_, sink_, std::move(ev));
 
   if (o_.on_abort == AbortAction::kOpen) {
-    send(GripperCommandKind::kRelease, std::max(s_.start_width, in_.gripper.width), o_.open_speed, 0.0, true);
+    send(GripperCommandKind::kRelease, std::max(s_.start_width, in_.gripper.width), o_.open_speed,
+         0.0, true);
   } else {
     send(GripperCommandKind::kStop, 0.0, 0.0, 0.0, true);
   }

@@ -22,8 +22,8 @@ namespace palpa::daemon::explorer::detail {
 
 class Cycle {
  public:
-  Cycle(RunState& s, const ExplorerOptions& o, GripperPort& gripper, RunSink& sink, estimation::Trace& trace,
-        const CycleInput& in) noexcept
+  Cycle(RunState& s, const ExplorerOptions& o, GripperPort& gripper, RunSink& sink,
+        estimation::Trace& trace, const CycleInput& in) noexcept
       : s_(s), o_(o), gripper_(gripper), sink_(sink), trace_(trace), in_(in) {}
 
   CycleOutput run() noexcept;
@@ -40,7 +40,8 @@ class Cycle {
   double now() const noexcept { return s_.clock.now; }
   // The closing force limit of the approach and the steps.
   double closing_limit() const noexcept;
-  std::uint32_t send(GripperCommandKind kind, double width, double speed, double force, bool new_group) noexcept;
+  std::uint32_t send(GripperCommandKind kind, double width, double speed, double force,
+                     bool new_group) noexcept;
   void event(estimation::EventKind kind, std::optional<double> width = std::nullopt) noexcept;
   void sample() noexcept;
   double mean_normal() const noexcept;

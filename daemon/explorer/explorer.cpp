@@ -127,7 +127,9 @@ CycleOutput Explorer::cycle(const CycleInput& input) noexcept {
   return detail::Cycle(*state_, options_, gripper_, sink_, trace_, input).run();
 }
 
-bool Explorer::running() const { return state_->running; }
+bool Explorer::running() const {
+  return state_->running;
+}
 
 Progress Explorer::progress() const {
   Progress p = state_->progress;
@@ -135,7 +137,9 @@ Progress Explorer::progress() const {
   return p;
 }
 
-const std::vector<std::string>& Explorer::plan_warnings() const { return state_->plan.warnings; }
+const std::vector<std::string>& Explorer::plan_warnings() const {
+  return state_->plan.warnings;
+}
 
 Explorer::CompletedTraceView Explorer::completed_trace_view() const {
   CompletedTraceView v;
@@ -147,7 +151,9 @@ Explorer::CompletedTraceView Explorer::completed_trace_view() const {
   return v;
 }
 
-estimation::Trace Explorer::completed_trace() const { return completed_trace_view().build(); }
+estimation::Trace Explorer::completed_trace() const {
+  return completed_trace_view().build();
+}
 
 void Explorer::set_estimate(estimation::Estimate estimate) {
   estimate_ = std::move(estimate);

@@ -1,9 +1,9 @@
 // The exploration state machine (physics.md §4, issue 8): pad_calibration, contact, rotate, squeeze
 // and slide, driven from the FRI receive handler one cycle at a time. Pure: no Asio, no sockets, no
-// logging, no wall clock. The caller feeds a CycleInput built from the latest FRI monitoring message,
-// fingertip samples and gripper state, forwards the returned joint target to the FRI command guard,
-// passes gripper commands on to the WSG 50 session (GripperPort) and reports their outcome back
-// (on_gripper_done).
+// logging, no wall clock. The caller feeds a CycleInput built from the latest FRI monitoring
+// message, fingertip samples and gripper state, forwards the returned joint target to the FRI
+// command guard, passes gripper commands on to the WSG 50 session (GripperPort) and reports their
+// outcome back (on_gripper_done).
 //
 // cycle() never allocates, blocks, throws, logs or formats: the trace's samples are reserved for
 // max_run_time in the constructor (once: megabytes) and its events in start(), abort reasons are
@@ -13,7 +13,8 @@
 // the sink hears phase_ended(); the caller then (from a posted handler) takes completed_trace() —
 // the samples and events of the phases that completed, nothing of an unfinished phase — runs
 // estimate_run() (run_estimate.hpp: pure, thread-safe, a worker thread may do it) on it with
-// plan_warnings(), and hands the result back with set_estimate(), which makes it part of progress().
+// plan_warnings(), and hands the result back with set_estimate(), which makes it part of
+// progress().
 //
 // The files of daemon/explorer: plan.* (start()'s checks and motion planning, a pure function),
 // cycle.* and stages_*.cpp (the phase machine, stages grouped by phase), run_state.hpp (its
@@ -35,9 +36,9 @@
 #include "daemon/explorer/options.hpp"
 #include "daemon/explorer/plan.hpp"
 #include "estimation/estimate.hpp"
-#include "robot/kinematics.hpp"
 #include "estimation/trace.hpp"
 #include "palpa/result.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::daemon::explorer {
 
@@ -66,7 +67,7 @@ struct CycleInput {
   // s, the run clock from the FRI monitoring messages (cycle count × sample time, or the message
   // timestamp) — not wall time, so palpa-sim --speed is transparent. Non-decreasing.
   double t = 0.0;
-  double dt = 0.005;  // s, sample time of this cycle
+  double dt = 0.005;                                            // s, sample time of this cycle
   estimation::JointVector q = estimation::JointVector::Zero();  // measured joints
   Eigen::Matrix3d rotation_base_grasp = Eigen::Matrix3d::Identity();  // R_b→g from FK
   bool commanding = false;  // COMMANDING_ACTIVE and quality >= the configured minimum
@@ -107,7 +108,7 @@ struct Progress {
   bool running = false;
   std::optional<Phase> phase;  // the phase running now (empty before start and after the end)
   int step = 0;
-  double fraction = 0.0;  // 0..1 over the whole run
+  double fraction = 0.0;        // 0..1 over the whole run
   std::size_t phase_index = 0;  // index of `phase` in the run's phase list
   std::size_t phase_count = 0;
   std::vector<Phase> completed;  // phases that ended normally, in order (reserved in start())
@@ -194,7 +195,8 @@ class Explorer {
     std::size_t count_ = 0;
   };
   CompletedTraceView completed_trace_view() const;
-  // The latest estimate of the run (estimate_run() of completed_trace()), part of progress() from now.
+  // The latest estimate of the run (estimate_run() of completed_trace()), part of progress() from
+  // now.
   void set_estimate(estimation::Estimate estimate);
 
  private:

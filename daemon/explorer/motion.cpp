@@ -20,7 +20,8 @@ double profile_position(Profile profile, double s) noexcept {
   return s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
 }
 
-Eigen::Matrix<double, 6, 1> pose_error(const estimation::Pose& target, const estimation::Pose& now) {
+Eigen::Matrix<double, 6, 1> pose_error(const estimation::Pose& target,
+                                       const estimation::Pose& now) {
   Eigen::Matrix<double, 6, 1> e;
   e.head<3>() = target.position - now.position;
   const Eigen::AngleAxisd aa(target.rotation * now.rotation.transpose());
@@ -59,7 +60,8 @@ JointMotion plan_joint_motion(const JointVector& from, const JointVector& to, do
   return m;
 }
 
-std::optional<JointVector> translate_flange(const JointVector& seed, const Eigen::Vector3d& translation,
+std::optional<JointVector> translate_flange(const JointVector& seed,
+                                            const Eigen::Vector3d& translation,
                                             double joint_margin) {
   const estimation::Pose start = estimation::flange_pose(seed);
   estimation::Pose target = start;

@@ -38,7 +38,8 @@ JointMotion plan_joint_motion(const JointVector& from, const JointVector& to, do
 // Joints near `seed` that move the flange by `translation` (base frame) with its rotation kept.
 // Damped least squares on the forward kinematics of physics.md §6; nullopt when it does not
 // converge to 1e-7 m / 1e-7 rad or leaves the joint limits minus `joint_margin`.
-std::optional<JointVector> translate_flange(const JointVector& seed, const Eigen::Vector3d& translation,
+std::optional<JointVector> translate_flange(const JointVector& seed,
+                                            const Eigen::Vector3d& translation,
                                             double joint_margin);
 
 }  // namespace palpa::daemon::explorer

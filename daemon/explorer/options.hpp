@@ -10,10 +10,10 @@
 #include <optional>
 #include <vector>
 
+#include "config/config.hpp"
 #include "estimation/estimate.hpp"
 #include "estimation/estimate_trace.hpp"
 #include "estimation/pose_planner.hpp"
-#include "config/config.hpp"
 #include "estimation/trace.hpp"
 
 namespace palpa::daemon::explorer {
@@ -53,7 +53,7 @@ struct ExplorerOptions {
   int pad_steps = 10;
   double pad_step = 1.25e-4;  // m
   int squeeze_steps = 10;
-  double squeeze_step = 3e-4;  // m
+  double squeeze_step = 3e-4;       // m
   double squeeze_max_force = 12.0;  // N: the step that would pass it is not made
   double step_speed = 0.005;        // m/s of the gripper for a step
   double step_settle = 0.05;        // s after the gripper stopped before `settled`
@@ -81,11 +81,11 @@ struct ExplorerOptions {
   double pose_tolerance = 2e-3;  // rad, every joint within this of its target before settling
 
   // slide
-  double slide_grip_force = 3.0;  // N
+  double slide_grip_force = 3.0;                    // N
   std::vector<double> slide_speeds{0.0025, 0.014};  // m/s, alternating directions along grasp −y
-  double slide_time = 2.0;        // s of constant-speed motion per speed
-  double slide_hold = 2.0;        // s after each stop
-  double slide_settle = 1.0;      // s after setting the light grip before the first motion
+  double slide_time = 2.0;                          // s of constant-speed motion per speed
+  double slide_hold = 2.0;                          // s after each stop
+  double slide_settle = 1.0;  // s after setting the light grip before the first motion
   // Before the slide's grip the fingers open this far beyond the contact width and leave the
   // object: a pad that stayed in contact keeps the shear of earlier motions, which the still hold
   // before the first slide would tare away as if it were an offset (μ_s then comes out low by

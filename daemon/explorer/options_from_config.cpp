@@ -43,7 +43,8 @@ ExplorerOptions options_from_config(const Config& config) {
   // The planner keeps the gravity moment about the grasp line below what the pads hold at the
   // rotate grip, with the same margin as the slip detector.
   o.poses.max_grasp_moment =
-      std::min(o.poses.max_grasp_moment, 0.8 * o.slip_fraction * 2.0 * x.torsion_coefficient * x.rotate_grip_force);
+      std::min(o.poses.max_grasp_moment,
+               0.8 * o.slip_fraction * 2.0 * x.torsion_coefficient * x.rotate_grip_force);
   if (x.pad_k) {
     estimation::PadEstimate pad;
     pad.model = x.pad_n == 2.0 ? "quadratic" : "power";

@@ -7,8 +7,8 @@
 #include <cstddef>
 #include <utility>
 
-#include "robot/kinematics.hpp"
 #include "estimation/pose_planner.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::daemon::explorer {
 namespace {
@@ -30,10 +30,12 @@ Status check_phase_list(const std::vector<Phase>& phases) {
     }
   }
   // Every phase works from the contact width and the free-air tare: the approach comes first.
-  const bool approach_first = phases.front() == Phase::kContact || phases.front() == Phase::kPadCalibration;
+  const bool approach_first =
+      phases.front() == Phase::kContact || phases.front() == Phase::kPadCalibration;
   if (!approach_first) {
-    return fail(std::string("the first phase must be contact or pad_calibration (the approach), got ") +
-                estimation::to_string(phases.front()));
+    return fail(
+        std::string("the first phase must be contact or pad_calibration (the approach), got ") +
+        estimation::to_string(phases.front()));
   }
   for (std::size_t i = 1; i < phases.size(); ++i) {
     if (phases[i] == Phase::kContact || phases[i] == Phase::kPadCalibration) {
@@ -51,19 +53,23 @@ Status check_options(const ExplorerOptions& o) {
                                                    {"squeeze_max_force", o.squeeze_max_force}};
   for (const auto& [name, value] : forces) {
     if (!(value <= max_grip) || !(value > o.contact_threshold)) {
-      return fail(std::string(name) + " must lie above the contact threshold and not above limits.max_grip_force");
+      return fail(std::string(name) +
+                  " must lie above the contact threshold and not above limits.max_grip_force");
     }
   }
   if (!(o.sample_period > 0.0) || !(o.max_run_time > 0.0) || !(o.limits.joint_speed_limit > 0.0) ||
       o.slide_speeds.empty()) {
-    return fail("explorer options: sample_period, max_run_time, joint_speed_limit must be positive and slide_speeds non-empty");
+    return fail(
+        "explorer options: sample_period, max_run_time, joint_speed_limit must be positive and "
+        "slide_speeds non-empty");
   }
   return {};
 }
 
 // Rotate: the lift, then the planner's poses from the lifted configuration.
 Status plan_rotate(const ExplorerOptions& o, RunPlan& plan) {
-  auto lift = translate_flange(plan.q_start, Eigen::Vector3d(0.0, 0.0, o.lift_height), o.poses.joint_margin);
+  auto lift = translate_flange(plan.q_start, Eigen::Vector3d(0.0, 0.0, o.lift_height),
+                               o.poses.joint_margin);
   if (!lift) {
     return fail("rotate: lifting the object is out of the arm's reach");
   }
@@ -86,14 +92,16 @@ Status plan_rotate(const ExplorerOptions& o, RunPlan& plan) {
 // began.
 Status plan_slide(const ExplorerOptions& o, RunPlan& plan) {
   JointVector q = plan.q_start;
-  const Eigen::Vector3d y_grasp = estimation::grasp_rotation(plan.q_start, o.rotation_flange_grasp).col(1);
+  const Eigen::Vector3d y_grasp =
+      estimation::grasp_rotation(plan.q_start, o.rotation_flange_grasp).col(1);
   for (std::size_t i = 0; i < o.slide_speeds.size(); ++i) {
     const double speed = o.slide_speeds[i];
     if (!(speed > 0.0)) {
       return fail("slide: every slide speed must be positive");
     }
     const double direction = i % 2 == 0 ? -1.0 : 1.0;
-    auto end = translate_flange(q, direction * speed * o.slide_time * y_grasp, o.poses.joint_margin);
+    auto end =
+        translate_flange(q, direction * speed * o.slide_time * y_grasp, o.poses.joint_margin);
     if (!end) {
       return fail("slide: the motion is out of the arm's reach");
     }

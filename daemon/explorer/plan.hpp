@@ -18,7 +18,7 @@
 namespace palpa::daemon::explorer {
 
 struct ExploreRequest {
-  std::optional<std::string> label;     // object name, into the trace header
+  std::optional<std::string> label;       // object name, into the trace header
   std::vector<estimation::Phase> phases;  // empty: the configured ones
 };
 
@@ -26,8 +26,8 @@ struct ExploreRequest {
 constexpr std::size_t kMaxPhases = 5;
 
 struct RunPlan {
-  std::vector<estimation::Phase> phases;  // the request's, or the configured ones
-  bool need_arm = false;                  // rotate or slide: the arm moves
+  std::vector<estimation::Phase> phases;      // the request's, or the configured ones
+  bool need_arm = false;                      // rotate or slide: the arm moves
   JointVector q_start = JointVector::Zero();  // where the arm stands (need_arm only)
   JointVector q_lift = JointVector::Zero();   // rotate: the grasp point lift_height higher
   std::vector<JointVector> poses;             // rotate: the planner's poses, the start pose first

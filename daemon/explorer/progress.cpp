@@ -13,7 +13,9 @@ double run_fraction(const RunState& s) noexcept {
   }
   double within = 0.0;
   const auto part = [](int done, std::size_t total) {
-    return total == 0 ? 1.0 : std::clamp(static_cast<double>(done) / static_cast<double>(total), 0.0, 1.0);
+    return total == 0
+               ? 1.0
+               : std::clamp(static_cast<double>(done) / static_cast<double>(total), 0.0, 1.0);
   };
   switch (s.stage) {
     case Stage::kTare:
@@ -58,8 +60,9 @@ double run_fraction(const RunState& s) noexcept {
       within = 0.0;
       break;
   }
-  return std::clamp((static_cast<double>(s.phase_index) + within) / static_cast<double>(s.plan.phases.size()),
-                    0.0, 1.0);
+  return std::clamp(
+      (static_cast<double>(s.phase_index) + within) / static_cast<double>(s.plan.phases.size()),
+      0.0, 1.0);
 }
 
 void notify_progress(RunState& s, RunSink& sink) noexcept {

@@ -6,7 +6,8 @@
 namespace palpa::daemon::explorer {
 
 estimation::Estimate estimate_run(const estimation::Trace& trace, const ExplorerOptions& options,
-                                  const std::vector<std::string>& plan_warnings, const std::string& name) {
+                                  const std::vector<std::string>& plan_warnings,
+                                  const std::string& name) {
   estimation::EstimationOptions e = options.estimation;
   e.contact_threshold = options.contact_threshold;
   estimation::Estimate estimate = estimation::estimate_trace(trace, name, e);

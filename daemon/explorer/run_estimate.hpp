@@ -14,8 +14,10 @@
 namespace palpa::daemon::explorer {
 
 // `plan_warnings`: Explorer::plan_warnings() of the run (copied where the explorer lives, not read
-// from another thread). Each becomes the warning "pose planner: <warning>", after the estimate's own.
+// from another thread). Each becomes the warning "pose planner: <warning>", after the estimate's
+// own.
 estimation::Estimate estimate_run(const estimation::Trace& trace, const ExplorerOptions& options,
-                                  const std::vector<std::string>& plan_warnings, const std::string& name = "run");
+                                  const std::vector<std::string>& plan_warnings,
+                                  const std::string& name = "run");
 
 }  // namespace palpa::daemon::explorer

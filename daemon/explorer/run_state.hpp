@@ -66,7 +66,8 @@ struct ArmState {
 
 // contact / pad_calibration: the free-air tare and the approach to contact.
 struct ApproachState {
-  std::array<estimation::Wrench, 2> tare_sum{estimation::Wrench::Zero(), estimation::Wrench::Zero()};
+  std::array<estimation::Wrench, 2> tare_sum{estimation::Wrench::Zero(),
+                                             estimation::Wrench::Zero()};
   int tare_n = 0;
   double grip_sum = 0.0;  // the gripper's own force reading over the tare
   int contact_run = 0;    // cycles in a row over the contact threshold

@@ -10,7 +10,8 @@
 namespace palpa::daemon::explorer {
 namespace {
 
-const char* const kFingerSilent[2] = {"finger 1: no data or faulted", "finger 2: no data or faulted"};
+const char* const kFingerSilent[2] = {"finger 1: no data or faulted",
+                                      "finger 2: no data or faulted"};
 const char* const kFingerOld[2] = {"finger 1: latest sample older than max_finger_age",
                                    "finger 2: latest sample older than max_finger_age"};
 const char* const kFingerForce[2] = {"finger 1: force above limits.max_force",
@@ -67,7 +68,8 @@ const char* safety_check(const SafetyInput& s, const ExplorerOptions& o, int& sl
     const double capacity = 2.0 * o.torsion_coefficient * std::max(0.0, grip);
     slip_run = std::abs(grasp_moment) >= o.slip_fraction * capacity ? slip_run + 1 : 0;
     if (slip_run >= o.slip_cycles) {
-      return "rotational slip: the moment about the grasp line reached the pads' torsional friction";
+      return "rotational slip: the moment about the grasp line reached the pads' torsional "
+             "friction";
     }
   } else {
     slip_run = 0;

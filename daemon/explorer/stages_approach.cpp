@@ -27,7 +27,8 @@ void Cycle::step_approach() noexcept {
         // The gripper's own reading is noisy (tens of mN): its mean tells whether the fingers
         // already touch something, which would make the tare wrong.
         if (a.grip_sum / a.tare_n > o_.contact_threshold) {
-          do_abort("the fingers are not free at the start (grip force above the contact threshold)");
+          do_abort(
+              "the fingers are not free at the start (grip force above the contact threshold)");
           return;
         }
         s_.tare[0] = a.tare_sum[0] / a.tare_n;

@@ -6,7 +6,9 @@ namespace palpa::daemon::explorer::detail {
 
 using estimation::EventKind;
 
-void Cycle::begin_rotate() noexcept { begin_grip(o_.rotate_grip_force, Stage::kLift); }
+void Cycle::begin_rotate() noexcept {
+  begin_grip(o_.rotate_grip_force, Stage::kLift);
+}
 
 void Cycle::step_rotate() noexcept {
   const auto& poses = s_.plan.poses;

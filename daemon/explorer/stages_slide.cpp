@@ -10,7 +10,8 @@ namespace palpa::daemon::explorer::detail {
 using estimation::EventKind;
 
 void Cycle::begin_slide() noexcept {
-  send(GripperCommandKind::kMove, s_.contact_width + o_.slide_open_margin, o_.step_speed, 0.0, true);
+  send(GripperCommandKind::kMove, s_.contact_width + o_.slide_open_margin, o_.step_speed, 0.0,
+       true);
   enter(Stage::kSlideOpen);
 }
 
@@ -79,7 +80,8 @@ void Cycle::step_slide() noexcept {
 }
 
 void Cycle::end_slide() noexcept {
-  send(GripperCommandKind::kRelease, std::max(s_.start_width, s_.contact_width), o_.open_speed, 0.0, true);
+  send(GripperCommandKind::kRelease, std::max(s_.start_width, s_.contact_width), o_.open_speed, 0.0,
+       true);
   move_arm(s_.plan.q_start, Profile::kSmooth);
   enter(Stage::kSlideReturn);
 }

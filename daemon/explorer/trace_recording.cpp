@@ -35,8 +35,9 @@ void begin_trace(estimation::Trace& trace, const ExplorerOptions& o, const Explo
   trace.header.source = "palpad explorer";
   trace.samples.reserve(sample_capacity(o));  // a no-op: the constructor reserved as much
   const std::size_t per_step_events = 4;
-  trace.events.reserve(64 + per_step_events * static_cast<std::size_t>(std::max(0, o.pad_steps) +
-                                                                      std::max(0, o.squeeze_steps)) +
+  trace.events.reserve(64 +
+                       per_step_events * static_cast<std::size_t>(std::max(0, o.pad_steps) +
+                                                                  std::max(0, o.squeeze_steps)) +
                        per_step_events * (plan.poses.size() + plan.slide_ends.size()));
 }
 
@@ -49,8 +50,8 @@ void record_event(estimation::Trace& trace, RunSink& sink, Event&& event) noexce
   }
 }
 
-bool record_sample(estimation::Trace& trace, RunSink& sink, const CycleInput& in, double now, Phase phase,
-                   int step, const Eigen::Vector3d& velocity_grasp) noexcept {
+bool record_sample(estimation::Trace& trace, RunSink& sink, const CycleInput& in, double now,
+                   Phase phase, int step, const Eigen::Vector3d& velocity_grasp) noexcept {
   if (trace.samples.size() >= trace.samples.capacity()) {
     return false;
   }

@@ -12,9 +12,14 @@ namespace palpa::fri {
 using Clock = std::chrono::steady_clock;
 
 ClientSession::ClientSession(asio::io_context& io, const ClientConfig& config, ExplorerHook& hook)
-    : config_(config), hook_(hook), guard_(config.guard), socket_(io), local_port_(config.local.port()) {
+    : config_(config),
+      hook_(hook),
+      guard_(config.guard),
+      socket_(io),
+      local_port_(config.local.port()) {
   if (!std::isfinite(config.late_margin) || config.late_margin <= 0.0) {
-    throw std::invalid_argument("fri client: late_margin must be a positive fraction of the send period");
+    throw std::invalid_argument(
+        "fri client: late_margin must be a positive fraction of the send period");
   }
 }
 
@@ -33,7 +38,9 @@ void ClientSession::stop() noexcept {
   socket_.close(ignored);
 }
 
-asio::ip::udp::endpoint ClientSession::local_endpoint() const { return socket_.local_endpoint(); }
+asio::ip::udp::endpoint ClientSession::local_endpoint() const {
+  return socket_.local_endpoint();
+}
 
 ClientSession::ResumePoint ClientSession::resume_point() const noexcept {
   return {sequence_, send_counter_, stats_.session_state, guard_.last_safe()};
@@ -51,14 +58,16 @@ void ClientSession::arm() noexcept {
 }
 
 bool ClientSession::from_controller() const noexcept {
-  if (!config_.controller_address) return true;
+  if (!config_.controller_address)
+    return true;
   return sender_.address() == *config_.controller_address &&
          sender_.port() == config_.controller_port.value_or(local_port_);
 }
 
 void ClientSession::on_receive(const error_code& ec, std::size_t bytes) noexcept {
   const Clock::time_point received = Clock::now();
-  if (!running_ || ec == asio::error::operation_aborted) return;
+  if (!running_ || ec == asio::error::operation_aborted)
+    return;
   if (ec) {
     ++stats_.receive_errors;
   } else {
@@ -67,20 +76,25 @@ void ClientSession::on_receive(const error_code& ec, std::size_t bytes) noexcept
   arm();
 }
 
-void ClientSession::inject(std::span<const std::uint8_t> datagram, const asio::ip::udp::endpoint& from,
+void ClientSession::inject(std::span<const std::uint8_t> datagram,
+                           const asio::ip::udp::endpoint& from,
                            Clock::time_point received) noexcept {
-  // Cut to the receive buffer as the socket does, so an oversized datagram is rejected the same way.
+  // Cut to the receive buffer as the socket does, so an oversized datagram is rejected the same
+  // way.
   const std::size_t n = std::min(datagram.size(), rx_.size());
-  if (n > 0) std::memcpy(rx_.data(), datagram.data(), n);
+  if (n > 0)
+    std::memcpy(rx_.data(), datagram.data(), n);
   sender_ = from;
   process(n, received);
 }
 
 void ClientSession::process(std::size_t bytes, Clock::time_point received) noexcept {
-  if (tap_ != nullptr && from_controller()) tap_->datagram(false, {rx_.data(), bytes}, received);
+  if (tap_ != nullptr && from_controller())
+    tap_->datagram(false, {rx_.data(), bytes}, received);
   if (++stats_.datagrams; !from_controller()) {
     ++stats_.foreign_datagrams;
-  } else if (auto decoded = decode_monitoring({rx_.data(), bytes}, config_.version, state_.message); !decoded) {
+  } else if (auto decoded = decode_monitoring({rx_.data(), bytes}, config_.version, state_.message);
+             !decoded) {
     ++stats_.decode_errors[static_cast<std::size_t>(decoded.error())];
     stats_.last_decode_error = decoded.error();
   } else {
@@ -108,7 +122,8 @@ void ClientSession::cycle(Clock::time_point received) noexcept {
   state_.received_at = received;
   state_.guard_stop = guard_.stop_reason();
   if (m.measured_joint_position) {
-    const estimation::JointVector q = Eigen::Map<const estimation::JointVector>(m.measured_joint_position->data());
+    const estimation::JointVector q =
+        Eigen::Map<const estimation::JointVector>(m.measured_joint_position->data());
     state_.grasp_rotation = estimation::grasp_rotation(q, config_.rotation_flange_grasp);
   } else {
     state_.grasp_rotation.reset();
@@ -117,7 +132,8 @@ void ClientSession::cycle(Clock::time_point received) noexcept {
 
   // Commands are applied once per receiveMultiplier messages; an unknown period is taken as the
   // shortest one (1 ms), which gives the smallest allowed step.
-  const std::uint32_t multiplier = std::max<std::uint32_t>(connection.receive_multiplier.value_or(1), 1);
+  const std::uint32_t multiplier =
+      std::max<std::uint32_t>(connection.receive_multiplier.value_or(1), 1);
   const double step_time = 1e-3 * std::max<std::uint32_t>(period_ms, 1) * multiplier;
   build_command(connection.session_state, proposal, step_time);
 
@@ -135,17 +151,21 @@ void ClientSession::account_timing(Clock::time_point received, std::uint32_t per
   const std::uint32_t sequence = state_.message.header.sequence;
   if (last_sequence_ && sequence != *last_sequence_ + 1) {
     ++stats_.sequence_gaps;
-    if (sequence > *last_sequence_) stats_.lost_messages += sequence - *last_sequence_ - 1;
+    if (sequence > *last_sequence_)
+      stats_.lost_messages += sequence - *last_sequence_ - 1;
   }
   last_sequence_ = sequence;
   if (last_receive_) {
-    const std::int64_t interval = std::chrono::duration_cast<std::chrono::nanoseconds>(received - *last_receive_).count();
+    const std::int64_t interval =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(received - *last_receive_).count();
     stats_.period.add(interval);
     if (period_ms != 0) {
       const double period_ns = 1e6 * period_ms;
       const double ratio = static_cast<double>(interval) / period_ns;
-      if (ratio > 1.0 + config_.late_margin) ++stats_.late_arrival;
-      if (ratio >= 1.5) stats_.missed_cycles += static_cast<std::uint64_t>(std::lround(ratio)) - 1;
+      if (ratio > 1.0 + config_.late_margin)
+        ++stats_.late_arrival;
+      if (ratio >= 1.5)
+        stats_.missed_cycles += static_cast<std::uint64_t>(std::lround(ratio)) - 1;
     }
   }
   last_receive_ = received;
@@ -166,7 +186,8 @@ void ClientSession::account_state(const ConnectionInfo& connection) noexcept {
       entering_active_ = true;
     }
   }
-  if (connection.quality < stats_.quality) ++stats_.quality_drops;
+  if (connection.quality < stats_.quality)
+    ++stats_.quality_drops;
   stats_.session_state = now;
   stats_.quality = connection.quality;
   stats_.send_period_ms = connection.send_period_ms.value_or(0);
@@ -182,9 +203,12 @@ void ClientSession::build_command(SessionState state, const std::optional<JointA
       return;
     case SessionState::kMonitoringWait:
     case SessionState::kMonitoringReady:
-      // 1.x LBRClient::monitor() answers with the commanded positions, 2.x with the header only (§3.7).
-      if (!uses_schema_2(config_.version)) command_.joint_position = m.commanded_joint_position;
-      if (m.measured_joint_position) guard_.track(*m.measured_joint_position);
+      // 1.x LBRClient::monitor() answers with the commanded positions, 2.x with the header only
+      // (§3.7).
+      if (!uses_schema_2(config_.version))
+        command_.joint_position = m.commanded_joint_position;
+      if (m.measured_joint_position)
+        guard_.track(*m.measured_joint_position);
       return;
     case SessionState::kCommandingWait:
       // Mirror the interpolator until commanding starts (§3.7); it is also the guard's reference.
@@ -227,13 +251,15 @@ void ClientSession::send(Clock::time_point received, std::uint32_t period_ms) no
     socket_.send_to(asio::buffer(tx_.data(), *encoded), reply_to_, 0, ec);
   }
   const Clock::time_point sent = Clock::now();
-  if (tap_ != nullptr && !ec) tap_->datagram(true, {tx_.data(), *encoded}, sent);
+  if (tap_ != nullptr && !ec)
+    tap_->datagram(true, {tx_.data(), *encoded}, sent);
   if (ec) {
     ++stats_.send_errors;
   } else {
     ++stats_.replies;
   }
-  const std::int64_t handler_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(sent - received).count();
+  const std::int64_t handler_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(sent - received).count();
   stats_.handler.add(handler_ns);
   if (period_ms != 0 && static_cast<double>(handler_ns) > config_.late_margin * 1e6 * period_ms) {
     ++stats_.late_handler;

@@ -1,7 +1,8 @@
-// The FRI client session: a UDP socket whose receive handler is palpa's clock (docs/architecture.md, "Data
-// flow"). Per monitoring message it decodes, hands the robot state to the explorer's hook, passes the
-// hook's command through the guard, encodes and sends the answer — without allocating, blocking,
-// throwing, logging or formatting. Session states are handled as the KUKA SDK does (protocols.md §3.7).
+// The FRI client session: a UDP socket whose receive handler is palpa's clock
+// (docs/architecture.md, "Data flow"). Per monitoring message it decodes, hands the robot state to
+// the explorer's hook, passes the hook's command through the guard, encodes and sends the answer —
+// without allocating, blocking, throwing, logging or formatting. Session states are handled as the
+// KUKA SDK does (protocols.md §3.7).
 #pragma once
 
 #include <Eigen/Core>
@@ -67,7 +68,8 @@ class ClientSession {
   ClientSession(const ClientSession&) = delete;
   ClientSession& operator=(const ClientSession&) = delete;
 
-  // Opens and binds the socket (throws boost::system::system_error if that fails) and starts receiving.
+  // Opens and binds the socket (throws boost::system::system_error if that fails) and starts
+  // receiving.
   void start();
   void stop() noexcept;
 
@@ -98,7 +100,7 @@ class ClientSession {
     std::uint32_t sequence = 0;      // the next own sequenceCounter
     std::uint32_t send_counter = 0;  // messages since the last answer (receiveMultiplier)
     SessionState state = SessionState::kIdle;
-    JointArray reference{};          // the guard's last safe command
+    JointArray reference{};  // the guard's last safe command
   };
   ResumePoint resume_point() const noexcept;
   void resume(const ResumePoint& point) noexcept;
@@ -106,14 +108,18 @@ class ClientSession {
   const CycleStats& stats() const noexcept { return stats_; }
   CommandGuard& guard() noexcept { return guard_; }
   const CommandGuard& guard() const noexcept { return guard_; }
-  std::uint64_t handler_fallback_allocations() const noexcept { return receive_memory_.fallback_allocations(); }
+  std::uint64_t handler_fallback_allocations() const noexcept {
+    return receive_memory_.fallback_allocations();
+  }
 
  private:
   struct ReceiveHandler {
     ClientSession* self;
     using allocator_type = HandlerAllocator<ReceiveHandler>;
     allocator_type get_allocator() const noexcept { return allocator_type(self->receive_memory_); }
-    void operator()(const error_code& ec, std::size_t bytes) const noexcept { self->on_receive(ec, bytes); }
+    void operator()(const error_code& ec, std::size_t bytes) const noexcept {
+      self->on_receive(ec, bytes);
+    }
   };
 
   void arm() noexcept;
@@ -121,9 +127,11 @@ class ClientSession {
   void process(std::size_t bytes, std::chrono::steady_clock::time_point received) noexcept;
   bool from_controller() const noexcept;
   void cycle(std::chrono::steady_clock::time_point received) noexcept;
-  void account_timing(std::chrono::steady_clock::time_point received, std::uint32_t send_period_ms) noexcept;
+  void account_timing(std::chrono::steady_clock::time_point received,
+                      std::uint32_t send_period_ms) noexcept;
   void account_state(const ConnectionInfo& connection) noexcept;
-  void build_command(SessionState state, const std::optional<JointArray>& proposal, double step_time) noexcept;
+  void build_command(SessionState state, const std::optional<JointArray>& proposal,
+                     double step_time) noexcept;
   void send(std::chrono::steady_clock::time_point received, std::uint32_t send_period_ms) noexcept;
 
   ClientConfig config_;

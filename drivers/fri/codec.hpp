@@ -52,7 +52,8 @@ EncodeResult encode_command(const CommandMessage& message, Version version,
                             std::span<std::uint8_t> out,
                             JointArrayEncoding joints = JointArrayEncoding::kUnpacked) noexcept;
 
-// CRC-32 of the 2.7 framing (§3.2): reflected, polynomial 0xEDB88320, init and final XOR 0xFFFFFFFF.
+// CRC-32 of the 2.7 framing (§3.2): reflected, polynomial 0xEDB88320, init and final XOR
+// 0xFFFFFFFF.
 std::uint32_t crc32(std::span<const std::uint8_t> bytes) noexcept;
 
 }  // namespace palpa::fri

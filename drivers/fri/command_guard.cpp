@@ -18,16 +18,21 @@ JointArray GuardConfig::iiwa7_limits() noexcept {
 }
 
 JointArray GuardConfig::negated(JointArray a) noexcept {
-  for (double& v : a) v = -v;
+  for (double& v : a)
+    v = -v;
   return a;
 }
 
 const char* to_string(GuardStop s) noexcept {
   switch (s) {
-    case GuardStop::kNone: return "none";
-    case GuardStop::kNotFinite: return "joint command not finite";
-    case GuardStop::kOutsideLimits: return "joint command outside the joint limits";
-    case GuardStop::kStepTooLarge: return "joint command step above the speed limit";
+    case GuardStop::kNone:
+      return "none";
+    case GuardStop::kNotFinite:
+      return "joint command not finite";
+    case GuardStop::kOutsideLimits:
+      return "joint command outside the joint limits";
+    case GuardStop::kStepTooLarge:
+      return "joint command step above the speed limit";
   }
   return "?";
 }
@@ -39,12 +44,14 @@ CommandGuard::CommandGuard(const GuardConfig& config) : config_(config) {
   for (std::size_t i = 0; i < kJointCount; ++i) {
     if (!std::isfinite(config.lower_limit[i]) || !std::isfinite(config.upper_limit[i]) ||
         config.lower_limit[i] >= config.upper_limit[i]) {
-      throw std::invalid_argument("fri guard: joint " + std::to_string(i + 1) + ": limits must be finite, lower < upper");
+      throw std::invalid_argument("fri guard: joint " + std::to_string(i + 1) +
+                                  ": limits must be finite, lower < upper");
     }
   }
 }
 
-const JointArray& CommandGuard::apply(const std::optional<JointArray>& proposal, double step_time) noexcept {
+const JointArray& CommandGuard::apply(const std::optional<JointArray>& proposal,
+                                      double step_time) noexcept {
   if (stopped() || !proposal) {
     ++held_;
     return last_safe_;

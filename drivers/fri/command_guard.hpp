@@ -15,7 +15,8 @@ struct GuardConfig {
   // Joint position limits, rad: the iiwa 7 R800's ±170, ±120, ±170, ±120, ±170, ±120, ±175 degrees.
   JointArray upper_limit = iiwa7_limits();
   JointArray lower_limit = negated(iiwa7_limits());
-  double max_joint_speed = 0.5;  // rad/s, every joint: the step allowed per command is speed × step time
+  double max_joint_speed =
+      0.5;  // rad/s, every joint: the step allowed per command is speed × step time
 
   static JointArray iiwa7_limits() noexcept;
   static JointArray negated(JointArray a) noexcept;
@@ -23,9 +24,9 @@ struct GuardConfig {
 
 enum class GuardStop : std::uint8_t {
   kNone,
-  kNotFinite,         // a NaN or infinite joint value
-  kOutsideLimits,     // a joint beyond its position limit
-  kStepTooLarge,      // a joint moving more than max_joint_speed × step time since the last command
+  kNotFinite,      // a NaN or infinite joint value
+  kOutsideLimits,  // a joint beyond its position limit
+  kStepTooLarge,   // a joint moving more than max_joint_speed × step time since the last command
 };
 const char* to_string(GuardStop s) noexcept;
 
@@ -38,13 +39,15 @@ class CommandGuard {
   // what a hold sends and what the first command's step is measured from.
   void track(const JointArray& position) noexcept { last_safe_ = position; }
 
-  // The command to send this cycle: the proposal if it passes, otherwise (no proposal, stopped, or a
-  // rejected proposal, which stops) the last safe command. step_time: seconds between commands.
+  // The command to send this cycle: the proposal if it passes, otherwise (no proposal, stopped, or
+  // a rejected proposal, which stops) the last safe command. step_time: seconds between commands.
   const JointArray& apply(const std::optional<JointArray>& proposal, double step_time) noexcept;
 
   bool stopped() const noexcept { return stop_ != GuardStop::kNone; }
   GuardStop stop_reason() const noexcept { return stop_; }
-  std::uint8_t stop_joint() const noexcept { return stop_joint_; }  // 0-based joint of the rejection
+  std::uint8_t stop_joint() const noexcept {
+    return stop_joint_;
+  }  // 0-based joint of the rejection
   std::uint64_t held_cycles() const noexcept { return held_; }
   const JointArray& last_safe() const noexcept { return last_safe_; }
 

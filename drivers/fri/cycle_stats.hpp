@@ -24,7 +24,8 @@ class Histogram {
 
   void add(std::int64_t ns) noexcept {
     const std::int64_t v = std::max<std::int64_t>(ns, 0);
-    const auto bin = static_cast<std::size_t>(std::min<std::int64_t>(v / bin_ns_, static_cast<std::int64_t>(N - 1)));
+    const auto bin = static_cast<std::size_t>(
+        std::min<std::int64_t>(v / bin_ns_, static_cast<std::int64_t>(N - 1)));
     ++bins_[bin];
     ++count_;
     sum_ns_ += v;
@@ -34,12 +35,14 @@ class Histogram {
 
   // Upper edge of the bin holding quantile q (0..1), or the maximum when it falls in the last bin.
   std::int64_t quantile_ns(double q) const noexcept {
-    if (count_ == 0) return 0;
+    if (count_ == 0)
+      return 0;
     const auto rank = static_cast<std::uint64_t>(q * static_cast<double>(count_ - 1));
     std::uint64_t seen = 0;
     for (std::size_t i = 0; i < N; ++i) {
       seen += bins_[i];
-      if (seen > rank) return i + 1 == N ? max_ns_ : std::min(static_cast<std::int64_t>(i + 1) * bin_ns_, max_ns_);
+      if (seen > rank)
+        return i + 1 == N ? max_ns_ : std::min(static_cast<std::int64_t>(i + 1) * bin_ns_, max_ns_);
     }
     return max_ns_;
   }
@@ -47,7 +50,9 @@ class Histogram {
   std::uint64_t count() const noexcept { return count_; }
   std::int64_t max_ns() const noexcept { return max_ns_; }
   std::int64_t min_ns() const noexcept { return min_ns_; }
-  double mean_ns() const noexcept { return count_ ? static_cast<double>(sum_ns_) / static_cast<double>(count_) : 0.0; }
+  double mean_ns() const noexcept {
+    return count_ ? static_cast<double>(sum_ns_) / static_cast<double>(count_) : 0.0;
+  }
   std::int64_t bin_ns() const noexcept { return bin_ns_; }
   const std::array<std::uint64_t, N>& bins() const noexcept { return bins_; }
 
@@ -72,16 +77,16 @@ struct CycleStats {
   std::optional<DecodeError> last_decode_error;
 
   // Monitoring messages and answers.
-  std::uint64_t cycles = 0;          // decoded monitoring messages
-  std::uint64_t idle_cycles = 0;     // IDLE: nothing sent (§3.7)
-  std::uint64_t replies = 0;         // command messages sent
+  std::uint64_t cycles = 0;       // decoded monitoring messages
+  std::uint64_t idle_cycles = 0;  // IDLE: nothing sent (§3.7)
+  std::uint64_t replies = 0;      // command messages sent
   std::uint64_t send_errors = 0;
-  std::uint64_t commands_sent = 0;   // replies in COMMANDING_ACTIVE (explorer or hold)
-  std::uint64_t sequence_gaps = 0;   // monitoring sequenceCounter not previous + 1
-  std::uint64_t lost_messages = 0;   // monitoring messages skipped by those gaps
-  std::uint64_t missed_cycles = 0;   // send periods without any monitoring message
-  std::uint64_t late_handler = 0;    // receive → send above margin × send period
-  std::uint64_t late_arrival = 0;    // message interval above (1 + margin) × send period
+  std::uint64_t commands_sent = 0;  // replies in COMMANDING_ACTIVE (explorer or hold)
+  std::uint64_t sequence_gaps = 0;  // monitoring sequenceCounter not previous + 1
+  std::uint64_t lost_messages = 0;  // monitoring messages skipped by those gaps
+  std::uint64_t missed_cycles = 0;  // send periods without any monitoring message
+  std::uint64_t late_handler = 0;   // receive → send above margin × send period
+  std::uint64_t late_arrival = 0;   // message interval above (1 + margin) × send period
 
   PeriodHistogram period{20'000};
   HandlerHistogram handler{1'000};
@@ -97,7 +102,7 @@ struct CycleStats {
   std::optional<SessionState> commanding_ended_to;  // the state it was left for, last time
   std::optional<Quality> commanding_ended_quality;  // and the quality then (POOR: the controller
                                                     // ended commanding because the link was bad)
-  std::uint64_t quality_drops = 0;        // changes to a lower quality
+  std::uint64_t quality_drops = 0;                  // changes to a lower quality
   GuardStop guard_stop = GuardStop::kNone;
   std::uint8_t guard_stop_joint = 0;
   std::uint64_t guard_holds = 0;
@@ -118,10 +123,13 @@ class LatenessWarnings {
   explicit LatenessWarnings(std::chrono::steady_clock::duration interval = std::chrono::seconds(10))
       : interval_(interval) {}
 
-  std::optional<Warning> poll(const CycleStats& s, std::chrono::steady_clock::time_point now) noexcept {
-    const Warning delta{s.late_handler - reported_.late_handler, s.late_arrival - reported_.late_arrival,
-                        s.missed_cycles - reported_.missed_cycles, s.sequence_gaps - reported_.sequence_gaps, 0};
-    if (delta.late_handler == 0 && delta.late_arrival == 0 && delta.missed_cycles == 0 && delta.sequence_gaps == 0) {
+  std::optional<Warning> poll(const CycleStats& s,
+                              std::chrono::steady_clock::time_point now) noexcept {
+    const Warning delta{
+        s.late_handler - reported_.late_handler, s.late_arrival - reported_.late_arrival,
+        s.missed_cycles - reported_.missed_cycles, s.sequence_gaps - reported_.sequence_gaps, 0};
+    if (delta.late_handler == 0 && delta.late_arrival == 0 && delta.missed_cycles == 0 &&
+        delta.sequence_gaps == 0) {
       return std::nullopt;
     }
     if (last_ && now - *last_ < interval_) {

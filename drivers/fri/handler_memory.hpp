@@ -20,7 +20,8 @@ class HandlerMemory {
       in_use_ = true;
       return storage_;
     }
-    ++fallback_allocations_;  // a second outstanding operation or an oversized one: counted, still served
+    ++fallback_allocations_;  // a second outstanding operation or an oversized one: counted, still
+                              // served
     return ::operator new(size);
   }
 
@@ -53,9 +54,13 @@ class HandlerAllocator {
   void deallocate(T* p, std::size_t) const noexcept { memory_->deallocate(p); }
 
   template <class U>
-  bool operator==(const HandlerAllocator<U>& other) const noexcept { return memory_ == other.memory_; }
+  bool operator==(const HandlerAllocator<U>& other) const noexcept {
+    return memory_ == other.memory_;
+  }
   template <class U>
-  bool operator!=(const HandlerAllocator<U>& other) const noexcept { return memory_ != other.memory_; }
+  bool operator!=(const HandlerAllocator<U>& other) const noexcept {
+    return memory_ != other.memory_;
+  }
 
  private:
   template <class U>

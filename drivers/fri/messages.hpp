@@ -1,5 +1,6 @@
-// The FRI messages as palpa uses them (protocols.md §3.5, §3.6): plain fixed-size structs, independent
-// of the nanopb-generated ones, so that the session, the emulator and the tests never see nanopb.
+// The FRI messages as palpa uses them (protocols.md §3.5, §3.6): plain fixed-size structs,
+// independent of the nanopb-generated ones, so that the session, the emulator and the tests never
+// see nanopb.
 #pragma once
 
 #include <array>
@@ -20,8 +21,12 @@ inline constexpr std::size_t kMaxDatagramSize = 1500;            // both directi
 // Wire variants (§3.2): the 1.x schema as raw protobuf (palpa's default, §5); the 2.x schema as raw
 // protobuf (2.5) or framed as [uint32 LE length][protobuf][uint32 LE CRC-32] (2.7).
 enum class Version : std::uint8_t { k1, k2_5, k2_7 };
-inline constexpr bool uses_schema_2(Version v) { return v != Version::k1; }
-inline constexpr bool uses_framing(Version v) { return v == Version::k2_7; }
+inline constexpr bool uses_schema_2(Version v) {
+  return v != Version::k1;
+}
+inline constexpr bool uses_framing(Version v) {
+  return v == Version::k2_7;
+}
 
 // How an encoder writes repeated doubles of JointValues: the SDK writes them unpacked (§3.3); what
 // the controller writes is UNCERTAIN (§4), and every decoder accepts both.
@@ -35,7 +40,12 @@ enum class SessionState : std::uint8_t {
   kCommandingActive = 4,
 };
 enum class Quality : std::uint8_t { kPoor = 0, kFair = 1, kGood = 2, kExcellent = 3 };
-enum class SafetyState : std::uint8_t { kNormal = 0, kStopLevel0 = 1, kStopLevel1 = 2, kStopLevel2 = 3 };
+enum class SafetyState : std::uint8_t {
+  kNormal = 0,
+  kStopLevel0 = 1,
+  kStopLevel1 = 2,
+  kStopLevel2 = 3
+};
 enum class OperationMode : std::uint8_t { kT1 = 0, kT2 = 1, kAutomatic = 2 };
 enum class DriveState : std::uint8_t { kOff = 0, kTransitioning = 1, kActive = 2 };
 enum class ControlMode : std::uint8_t {
@@ -96,12 +106,12 @@ struct MonitoringMessage {
   Header header;
   std::optional<RobotInfo> robot_info;
   // monitorData
-  std::optional<JointArray> measured_joint_position;   // rad
-  std::optional<JointArray> measured_torque;           // N·m
-  std::optional<JointArray> commanded_joint_position;  // rad, 1.x only
-  std::optional<JointArray> commanded_torque;          // N·m
-  std::optional<JointArray> external_torque;           // N·m
-  std::optional<CartesianArray> external_force;        // 2.7 only
+  std::optional<JointArray> measured_joint_position;      // rad
+  std::optional<JointArray> measured_torque;              // N·m
+  std::optional<JointArray> commanded_joint_position;     // rad, 1.x only
+  std::optional<JointArray> commanded_torque;             // N·m
+  std::optional<JointArray> external_torque;              // N·m
+  std::optional<CartesianArray> external_force;           // 2.7 only
   std::optional<QuaternionPose> measured_cartesian_pose;  // 2.x only
   std::optional<Redundancy> measured_redundancy;          // 2.x only
   std::optional<TimeStamp> timestamp;

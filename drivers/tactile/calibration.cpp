@@ -28,7 +28,8 @@ Result<std::unique_ptr<Calibration>> load_calibration(const std::string& path,
   if (format == CalibrationFormat::kAuto) {
     const auto slash = path.find_last_of('/');
     const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-    format = base.rfind("NET_FILE", 0) == 0 ? CalibrationFormat::kNetwork : CalibrationFormat::kLinear;
+    format =
+        base.rfind("NET_FILE", 0) == 0 ? CalibrationFormat::kNetwork : CalibrationFormat::kLinear;
   }
   auto text = read_text_file(path);
   if (!text) {
@@ -39,7 +40,8 @@ Result<std::unique_ptr<Calibration>> load_calibration(const std::string& path,
     if (!net) {
       return fail(net.error());
     }
-    return std::unique_ptr<Calibration>(std::make_unique<NetworkCalibration>(std::move(net).value()));
+    return std::unique_ptr<Calibration>(
+        std::make_unique<NetworkCalibration>(std::move(net).value()));
   }
   auto lin = LinearCalibration::parse(*text, path);
   if (!lin) {

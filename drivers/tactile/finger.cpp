@@ -76,8 +76,10 @@ void TactileFinger::arm_watchdog() {
 }
 
 void TactileFinger::check_watchdog(Clock::time_point now) {
-  if (watching_ && reading_.state != FingerState::kFault && now - last_frame_ > options_.fault_after) {
-    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now - last_frame_).count();
+  if (watching_ && reading_.state != FingerState::kFault &&
+      now - last_frame_ > options_.fault_after) {
+    const auto ms =
+        std::chrono::duration_cast<std::chrono::milliseconds>(now - last_frame_).count();
     set_state(FingerState::kFault, options_.name + ": no frame for " + std::to_string(ms) + " ms");
   }
   if (now - window_start_ >= options_.rate_window) {
@@ -136,7 +138,9 @@ void TactileFinger::accept_frame(std::span<const std::uint8_t> frame, Clock::tim
   }
 }
 
-void TactileFinger::request_bias(int samples) { pipeline_.bias().recompute(samples); }
+void TactileFinger::request_bias(int samples) {
+  pipeline_.bias().recompute(samples);
+}
 
 void TactileFinger::on_sample(std::function<void(const FingerSample&)> callback) {
   on_sample_ = std::move(callback);

@@ -1,9 +1,10 @@
-// One fingertip sensor as the rest of palpa sees it: frames in (from a lock-step session on a serial
-// line or a TCP bridge, or from the WSG 50's 0xB0 script response, protocols.md §1.8/§1.9), the
-// latest calibrated wrench out, with its timestamp and sequence number, counters, and a watchdog that
-// turns silence into a fault within a configured time — never into a zero wrench.
+// One fingertip sensor as the rest of palpa sees it: frames in (from a lock-step session on a
+// serial line or a TCP bridge, or from the WSG 50's 0xB0 script response, protocols.md §1.8/§1.9),
+// the latest calibrated wrench out, with its timestamp and sequence number, counters, and a
+// watchdog that turns silence into a fault within a configured time — never into a zero wrench.
 //
-// Runs on one io_context thread; latest() is read from that thread (no locks, docs/architecture.md).
+// Runs on one io_context thread; latest() is read from that thread (no locks,
+// docs/architecture.md).
 #pragma once
 
 #include "drivers/tactile/finger_pipeline.hpp"
@@ -30,34 +31,36 @@ const char* to_string(FingerState state) noexcept;
 
 struct FingerSample {
   Wrench wrench = Wrench::Zero();
-  Clock::time_point stamp{};  // when the frame's last byte was read (LockstepOptions::collect_on_next_request)
-  std::uint64_t seq = 0;      // frames received on this finger so far, this one included
-  bool forced = false;        // accepted by the logic filter after a run of rejections
+  Clock::time_point
+      stamp{};  // when the frame's last byte was read (LockstepOptions::collect_on_next_request)
+  std::uint64_t seq = 0;  // frames received on this finger so far, this one included
+  bool forced = false;    // accepted by the logic filter after a run of rejections
 };
 
 struct FingerReading {
-  bool valid = false;  // state == kOk: `sample` is current. Otherwise it is the last good one, if any
+  bool valid =
+      false;  // state == kOk: `sample` is current. Otherwise it is the last good one, if any
   FingerState state = FingerState::kConnecting;
   FingerSample sample;
 };
 
 struct FingerStats {
-  std::uint64_t frames = 0;         // 50-byte answers received and decoded
-  std::uint64_t wrenches = 0;       // of those, turned into a wrench
-  std::uint64_t requests = 0;       // 'a' sent (lock-step sessions)
-  std::uint64_t timeouts = 0;       // nothing arrived before the deadline
-  std::uint64_t short_reads = 0;    // part of a frame arrived before the deadline
-  std::uint64_t bad_frames = 0;     // rejected by the decoder (§2.3: high nibble not zero)
-  std::uint64_t glitches = 0;       // rejected by the logic filter (§2.6)
-  std::uint64_t forced = 0;         // accepted by the logic filter after 5 rejections (§2.6)
-  std::uint64_t handshakes = 0;     // 'z' → 'x' completed
+  std::uint64_t frames = 0;       // 50-byte answers received and decoded
+  std::uint64_t wrenches = 0;     // of those, turned into a wrench
+  std::uint64_t requests = 0;     // 'a' sent (lock-step sessions)
+  std::uint64_t timeouts = 0;     // nothing arrived before the deadline
+  std::uint64_t short_reads = 0;  // part of a frame arrived before the deadline
+  std::uint64_t bad_frames = 0;   // rejected by the decoder (§2.3: high nibble not zero)
+  std::uint64_t glitches = 0;     // rejected by the logic filter (§2.6)
+  std::uint64_t forced = 0;       // accepted by the logic filter after 5 rejections (§2.6)
+  std::uint64_t handshakes = 0;   // 'z' → 'x' completed
   std::uint64_t handshake_failures = 0;
-  std::uint64_t connects = 0;       // link (re)opened
-  std::uint64_t disconnects = 0;    // link lost
-  std::uint64_t faults = 0;         // transitions into kFault
+  std::uint64_t connects = 0;     // link (re)opened
+  std::uint64_t disconnects = 0;  // link lost
+  std::uint64_t faults = 0;       // transitions into kFault
   std::uint64_t bytes_in = 0;
   std::uint64_t bytes_out = 0;
-  double rate = 0.0;                // frames per second over the last completed window
+  double rate = 0.0;  // frames per second over the last completed window
 };
 
 struct FingerOptions {
@@ -99,7 +102,8 @@ class TactileFinger : public std::enable_shared_from_this<TactileFinger> {
   const std::string& name() const noexcept { return options_.name; }
   const FingerPipeline& pipeline() const noexcept { return pipeline_; }
 
-  // Re-estimate the bias over `samples` frames (≤ 0: the configured count), e.g. a tare in free air.
+  // Re-estimate the bias over `samples` frames (≤ 0: the configured count), e.g. a tare in free
+  // air.
   void request_bias(int samples = 0);
 
   // Called on every new wrench, after latest() was updated.

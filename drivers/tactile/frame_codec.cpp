@@ -10,11 +10,12 @@ std::string describe(const FrameError& error) {
   char text[96];
   switch (error.code) {
     case FrameErrorCode::kWrongLength:
-      std::snprintf(text, sizeof text, "frame of %zu bytes, expected %zu", error.detail, kFrameSize);
+      std::snprintf(text, sizeof text, "frame of %zu bytes, expected %zu", error.detail,
+                    kFrameSize);
       break;
     case FrameErrorCode::kHighNibble:
-      std::snprintf(text, sizeof text, "slot %zu: high byte has bits 7..4 set (not a 12-bit sample)",
-                    error.detail);
+      std::snprintf(text, sizeof text,
+                    "slot %zu: high byte has bits 7..4 set (not a 12-bit sample)", error.detail);
       break;
     case FrameErrorCode::kCountRange:
       std::snprintf(text, sizeof text, "slot %zu: count above %u", error.detail,

@@ -11,7 +11,9 @@
 namespace palpa::tactile {
 namespace {
 
-error_code errno_code(int e) { return error_code(e, asio::error::get_system_category()); }
+error_code errno_code(int e) {
+  return error_code(e, asio::error::get_system_category());
+}
 
 // One read(2)/recv(2)/write(2)/send(2) on a non-blocking descriptor, retried on EINTR: EAGAIN is
 // "nothing now" (0), end of stream (a read of 0 bytes) is asio's eof, anything else an error.
@@ -46,7 +48,9 @@ std::size_t now(int fd, bool reading, error_code& ec, Call call) {
 SerialFingerLink::SerialFingerLink(asio::io_context& io, transport::SerialLineOptions options)
     : io_(io), options_(std::move(options)), stream_(io) {}
 
-SerialFingerLink::~SerialFingerLink() { close(); }
+SerialFingerLink::~SerialFingerLink() {
+  close();
+}
 
 void SerialFingerLink::async_open(std::function<void(Status)> handler) {
   close();
@@ -127,9 +131,13 @@ void SerialFingerLink::close() {
 TcpFingerLink::TcpFingerLink(asio::io_context& io, std::string host, std::uint16_t port)
     : io_(io), host_(std::move(host)), port_(port), resolver_(io), socket_(io) {}
 
-TcpFingerLink::~TcpFingerLink() { close(); }
+TcpFingerLink::~TcpFingerLink() {
+  close();
+}
 
-std::string TcpFingerLink::describe() const { return "tcp " + host_ + ":" + std::to_string(port_); }
+std::string TcpFingerLink::describe() const {
+  return "tcp " + host_ + ":" + std::to_string(port_);
+}
 
 void TcpFingerLink::async_open(std::function<void(Status)> handler) {
   close();
@@ -142,8 +150,8 @@ void TcpFingerLink::async_open(std::function<void(Status)> handler) {
           return;
         }
         asio::async_connect(socket_, results,
-                            [this, handler = std::move(handler)](error_code cec,
-                                                                 const asio::ip::tcp::endpoint& to) {
+                            [this, handler = std::move(handler)](
+                                error_code cec, const asio::ip::tcp::endpoint& to) {
                               if (cec) {
                                 close();
                                 handler(fail(describe() + ": connect: " + cec.message()));

@@ -1,5 +1,6 @@
-// The byte links a lock-step fingertip session runs over: a serial line (USB-wired fingers, raw 8N1,
-// default 1 000 000 baud, protocols.md §2.2) or TCP to a transparent serial-to-Wi-Fi bridge (§5).
+// The byte links a lock-step fingertip session runs over: a serial line (USB-wired fingers, raw
+// 8N1, default 1 000 000 baud, protocols.md §2.2) or TCP to a transparent serial-to-Wi-Fi bridge
+// (§5).
 #pragma once
 
 #include "drivers/transport/byte_transport.hpp"
@@ -82,7 +83,7 @@ class SerialFingerLink final : public FingerLink {
 
   asio::io_context& io_;
   transport::SerialLineOptions options_;
-  int fd_ = -1;                          // the open tty (non-blocking), owned
+  int fd_ = -1;                            // the open tty (non-blocking), owned
   asio::posix::stream_descriptor stream_;  // fd_ while watched by the reactor, else closed
   std::string note_;
 };

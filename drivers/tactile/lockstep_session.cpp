@@ -9,8 +9,8 @@ constexpr std::array<std::uint8_t, 1> kRequestBytes{kRequestFrame};
 constexpr std::array<std::uint8_t, 1> kHandshakeBytes{kRequestHandshake};
 // After a timeout the finger may still be sending the rest of a frame: let it finish, then flush.
 constexpr auto kSettle = std::chrono::milliseconds(2);
-// A deadline passed on the steady clock but not on LockstepOptions::clock (a replay behind): checked
-// again after this long.
+// A deadline passed on the steady clock but not on LockstepOptions::clock (a replay behind):
+// checked again after this long.
 constexpr auto kRecheck = std::chrono::milliseconds(1);
 }  // namespace
 
@@ -31,7 +31,8 @@ LockstepSession::LockstepSession(asio::io_context& io, std::shared_ptr<TactileFi
       pace_(io),
       deadline_(io) {
   if (options_.rate > 0.0) {
-    period_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.rate));
+    period_ = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / options_.rate));
     if (period_ <= Clock::duration::zero()) {
       period_ = Clock::duration(1);
     }
@@ -130,17 +131,17 @@ void LockstepSession::write(std::span<const std::uint8_t> bytes, std::function<v
     return;
   }
   bytes = bytes.subspan(n);
-  link_->async_write(bytes, [self = shared_from_this(), then = std::move(then)](error_code ec,
-                                                                                 std::size_t) {
-    if (!self->running_) {
-      return;
-    }
-    if (ec) {
-      self->lost("write", ec);
-      return;
-    }
-    then();
-  });
+  link_->async_write(
+      bytes, [self = shared_from_this(), then = std::move(then)](error_code ec, std::size_t) {
+        if (!self->running_) {
+          return;
+        }
+        if (ec) {
+          self->lost("write", ec);
+          return;
+        }
+        then();
+      });
 }
 
 void LockstepSession::arm_deadline(std::uint64_t generation, Clock::duration after) {
@@ -379,7 +380,8 @@ void LockstepSession::read_frame() {
         return;
       }
       if (n > 0) {
-        s.tap(TapDirection::kFromFinger, std::span<const std::uint8_t>(s.frame_).subspan(s.got_, n));
+        s.tap(TapDirection::kFromFinger,
+              std::span<const std::uint8_t>(s.frame_).subspan(s.got_, n));
         s.got_ += n;
       }
       if (s.got_ == kFrameSize) {

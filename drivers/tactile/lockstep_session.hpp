@@ -24,8 +24,7 @@ namespace palpa::tactile {
 enum class TapDirection { kToFinger, kFromFinger };
 // Sees every byte written and read, with the time it was handed to / received from the link, e.g.
 // for a later recorder. Runs on the io_context thread; must not block.
-using TapHook =
-    std::function<void(TapDirection, std::span<const std::uint8_t>, Clock::time_point)>;
+using TapHook = std::function<void(TapDirection, std::span<const std::uint8_t>, Clock::time_point)>;
 // Sees the end of the link, once per opening: the first read or write that ended with end of file
 // or failed while the link was open (the error; not the session's own cancel or close), with its
 // time, before the session closes its end. E.g. for the recorder, beside the tapped bytes.
@@ -45,10 +44,10 @@ struct LockstepOptions {
   // (issue 5: the wake-ups are the cost). The wrench is then up to a period later and stamped when
   // read. An answer not complete by then is read as it arrives, up to its deadline.
   bool collect_on_next_request = true;
-  // A replay's clock (the capture's time reached, docs/capture.md "Replay"): when set, the frame and
-  // handshake deadlines are judged on it, so that a replay times out where the capture did and not
-  // where a slow build falls behind. Their timers still wake on the steady clock; a deadline passed
-  // there but not on this clock is checked again shortly. Empty: the steady clock.
+  // A replay's clock (the capture's time reached, docs/capture.md "Replay"): when set, the frame
+  // and handshake deadlines are judged on it, so that a replay times out where the capture did and
+  // not where a slow build falls behind. Their timers still wake on the steady clock; a deadline
+  // passed there but not on this clock is checked again shortly. Empty: the steady clock.
   std::function<Clock::time_point()> clock;
 };
 
@@ -109,7 +108,7 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   EndTapHook end_tap_;
   bool running_ = false;
   bool timed_out_ = false;
-  std::uint64_t generation_ = 0;  // tells a stale deadline from the current one
+  std::uint64_t generation_ = 0;       // tells a stale deadline from the current one
   std::uint64_t pace_generation_ = 0;  // tells a stale pace wait from the current one
   Clock::duration period_{};           // 1 / rate; zero: as fast as the finger answers
   Clock::time_point frame_due_{};      // the running request's deadline (rate > 0)

@@ -30,7 +30,8 @@ std::string number_text(double v) {
   return text;
 }
 
-// The record-level checks shared by the file reader and hand-built layers. `where(i)` names record i.
+// The record-level checks shared by the file reader and hand-built layers. `where(i)` names record
+// i.
 template <class Where>
 Status validate(const std::vector<NetworkLayer>& layers, const std::string& name, Where where) {
   if (layers.empty()) {
@@ -45,11 +46,13 @@ Status validate(const std::vector<NetworkLayer>& layers, const std::string& name
     const std::string at = where(i);
     if (l.inputs < 1 || l.inputs > NetworkCalibration::kMaxLayerWidth || l.outputs < 1 ||
         l.outputs > NetworkCalibration::kMaxLayerWidth) {
-      return fail(at + ": sizes out of range 1.." + std::to_string(NetworkCalibration::kMaxLayerWidth));
+      return fail(at + ": sizes out of range 1.." +
+                  std::to_string(NetworkCalibration::kMaxLayerWidth));
     }
     if (l.inputs != previous) {
       if (i == 0) {
-        return fail(at + ": " + std::to_string(l.inputs) + " inputs, the network input is 25 taxels");
+        return fail(at + ": " + std::to_string(l.inputs) +
+                    " inputs, the network input is 25 taxels");
       }
       return fail(at + ": " + std::to_string(l.inputs) + " inputs do not match the " +
                   std::to_string(previous) + " outputs of record " + std::to_string(i));
@@ -214,33 +217,42 @@ class Reader {
     switch (l.kind) {
       case LayerKind::kPca: {
         auto n_in = whole("nIn", 1, kMax);
-        if (!n_in) return fail(n_in.error());
+        if (!n_in)
+          return fail(n_in.error());
         auto n_out = whole("nOut", 1, kMax);
-        if (!n_out) return fail(n_out.error());
+        if (!n_out)
+          return fail(n_out.error());
         l.inputs = *n_in;
         l.outputs = *n_out;
-        if (Status s = values("mean", size_of(l.inputs), l.a); !s) return s;
+        if (Status s = values("mean", size_of(l.inputs), l.a); !s)
+          return s;
         return values("U", size_of(l.inputs) * size_of(l.outputs), l.m);
       }
       case LayerKind::kMapMinMax:
       case LayerKind::kMapMinMaxReverse: {
         auto n = whole("n", 1, kMax);
-        if (!n) return fail(n.error());
+        if (!n)
+          return fail(n.error());
         l.inputs = l.outputs = *n;
-        if (Status s = values("min", size_of(l.inputs), l.a); !s) return s;
+        if (Status s = values("min", size_of(l.inputs), l.a); !s)
+          return s;
         return values("max", size_of(l.inputs), l.b);
       }
       case LayerKind::kFullyConnected: {
         auto n_in = whole("nIn", 1, kMax);
-        if (!n_in) return fail(n_in.error());
+        if (!n_in)
+          return fail(n_in.error());
         auto n_neurons = whole("nNeurons", 1, kMax);
-        if (!n_neurons) return fail(n_neurons.error());
+        if (!n_neurons)
+          return fail(n_neurons.error());
         auto act = whole("activation", 1, 2);
-        if (!act) return fail(act.error());
+        if (!act)
+          return fail(act.error());
         l.inputs = *n_in;
         l.outputs = *n_neurons;
         l.activation = static_cast<Activation>(*act);
-        if (Status s = values("W", size_of(l.inputs) * size_of(l.outputs), l.m); !s) return s;
+        if (Status s = values("W", size_of(l.inputs) * size_of(l.outputs), l.m); !s)
+          return s;
         return values("b", size_of(l.outputs), l.a);
       }
     }
@@ -256,12 +268,14 @@ class Reader {
 
 }  // namespace
 
-NetworkCalibration::NetworkCalibration(std::vector<NetworkLayer> layers) : layers_(std::move(layers)) {
+NetworkCalibration::NetworkCalibration(std::vector<NetworkLayer> layers)
+    : layers_(std::move(layers)) {
   std::size_t widest = kTaxelCount;
   scale_.resize(layers_.size());
   for (std::size_t i = 0; i < layers_.size(); ++i) {
     const NetworkLayer& l = layers_[i];
-    widest = std::max({widest, static_cast<std::size_t>(l.inputs), static_cast<std::size_t>(l.outputs)});
+    widest =
+        std::max({widest, static_cast<std::size_t>(l.inputs), static_cast<std::size_t>(l.outputs)});
     if (l.kind == LayerKind::kMapMinMax || l.kind == LayerKind::kMapMinMaxReverse) {
       scale_[i].resize(l.a.size());
       for (std::size_t k = 0; k < l.a.size(); ++k) {
@@ -274,7 +288,8 @@ NetworkCalibration::NetworkCalibration(std::vector<NetworkLayer> layers) : layer
   buf_b_.assign(widest, 0.0);
 }
 
-Result<NetworkCalibration> NetworkCalibration::parse(std::string_view text, const std::string& name) {
+Result<NetworkCalibration> NetworkCalibration::parse(std::string_view text,
+                                                     const std::string& name) {
   std::vector<std::size_t> lines;
   Reader reader(text, name);
   auto layers = reader.read(lines);
@@ -367,21 +382,27 @@ std::string NetworkCalibration::format(const std::vector<NetworkLayer>& layers) 
       case LayerKind::kPca:
         put(l.inputs);
         put(l.outputs);
-        for (double v : l.a) put(v);
-        for (double v : l.m) put(v);
+        for (double v : l.a)
+          put(v);
+        for (double v : l.m)
+          put(v);
         break;
       case LayerKind::kMapMinMax:
       case LayerKind::kMapMinMaxReverse:
         put(l.inputs);
-        for (double v : l.a) put(v);
-        for (double v : l.b) put(v);
+        for (double v : l.a)
+          put(v);
+        for (double v : l.b)
+          put(v);
         break;
       case LayerKind::kFullyConnected:
         put(l.inputs);
         put(l.outputs);
         put(static_cast<double>(static_cast<int>(l.activation)));
-        for (double v : l.m) put(v);
-        for (double v : l.a) put(v);
+        for (double v : l.m)
+          put(v);
+        for (double v : l.a)
+          put(v);
         break;
     }
   }

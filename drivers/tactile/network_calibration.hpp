@@ -3,15 +3,15 @@
 //
 //   1 PCA              nIn nOut mean[nIn] U[nIn×nOut] (row-major)   y = Uᵀ (x − mean)
 //   2 MapMinMax        n min[n] max[n]                              y = 2 (x − min)/(max − min) − 1
-//   3 MapMinMax rev.   n min[n] max[n]                              y = (max − min)/2 · (x + 1) + min
-//   4 Fully connected  nIn nNeurons act W[nNeurons×nIn] b[nNeurons] y = f(W x + b), act 1 tansig, 2 linear
-//   0 end
+//   3 MapMinMax rev.   n min[n] max[n]                              y = (max − min)/2 · (x + 1) +
+//   min 4 Fully connected  nIn nNeurons act W[nNeurons×nIn] b[nNeurons] y = f(W x + b), act 1
+//   tansig, 2 linear 0 end
 //
 // Validated on load: codes, activations and sizes are whole numbers in range (a size above
 // kMaxLayerWidth is refused before anything is allocated), every number is finite, max > min,
 // the sizes chain from 25 inputs to 6 outputs, the end marker is present and nothing follows it.
-// Errors name the file, the record and the field: "NET_FILE.txt: record 2 (fully connected, line 4):
-// weights: value 13 of 150: not a finite number 'inf'".
+// Errors name the file, the record and the field: "NET_FILE.txt: record 2 (fully connected, line
+// 4): weights: value 13 of 150: not a finite number 'inf'".
 #pragma once
 
 #include "drivers/tactile/calibration.hpp"

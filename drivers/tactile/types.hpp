@@ -1,6 +1,6 @@
-// The fingertip sensor's numbers (protocols.md §2): 25 taxels in slot order (§2.4), one 50-byte frame
-// per 'a' request, 12-bit counts, volts on a 3.3 V full scale, and the wrench [Fx, Fy, Fz, Mx, My, Mz]
-// in N and N·m (§5).
+// The fingertip sensor's numbers (protocols.md §2): 25 taxels in slot order (§2.4), one 50-byte
+// frame per 'a' request, 12-bit counts, volts on a 3.3 V full scale, and the wrench [Fx, Fy, Fz,
+// Mx, My, Mz] in N and N·m (§5).
 #pragma once
 
 #include <Eigen/Core>

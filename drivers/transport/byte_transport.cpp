@@ -15,7 +15,8 @@ void ByteTransport::ended(const error_code& ec) {
 }
 
 void ByteTransport::async_read_some(std::span<std::uint8_t> buffer, IoHandler handler) {
-  do_read_some(buffer, [self = shared_from_this(), buffer, h = std::move(handler)](error_code ec, std::size_t n) {
+  do_read_some(buffer, [self = shared_from_this(), buffer, h = std::move(handler)](error_code ec,
+                                                                                   std::size_t n) {
     if (n > 0 && self->tap_) {
       self->tap_(Direction::kReceived, buffer.first(n), Clock::now());
     }
@@ -25,7 +26,8 @@ void ByteTransport::async_read_some(std::span<std::uint8_t> buffer, IoHandler ha
 }
 
 void ByteTransport::async_write(std::span<const std::uint8_t> bytes, IoHandler handler) {
-  do_write(bytes, [self = shared_from_this(), bytes, h = std::move(handler)](error_code ec, std::size_t n) {
+  do_write(bytes, [self = shared_from_this(), bytes, h = std::move(handler)](error_code ec,
+                                                                             std::size_t n) {
     if (n > 0 && self->tap_) {
       self->tap_(Direction::kSent, bytes.first(n), Clock::now());
     }

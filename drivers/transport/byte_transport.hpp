@@ -1,6 +1,6 @@
 // The transport a device session talks through: an asynchronous byte stream (TCP, serial, CAN) or a
-// datagram link presented as one (UDP). A replay transport can feed a session from a capture through
-// the same interface, and a recorder taps every byte in both directions (set_tap).
+// datagram link presented as one (UDP). A replay transport can feed a session from a capture
+// through the same interface, and a recorder taps every byte in both directions (set_tap).
 //
 // Transports are created with std::make_shared: every completion handler holds the transport alive,
 // so a session may drop its pointer while operations are still pending. Handlers run on the
@@ -23,8 +23,8 @@ using Clock = std::chrono::steady_clock;
 enum class Direction : std::uint8_t { kReceived, kSent };
 
 // Called with every chunk read or written, when the operation completes, before the user's handler.
-// The span is valid only during the call. Timestamps are steady_clock; a recorder that needs wall time
-// maps them with one offset taken when it starts.
+// The span is valid only during the call. Timestamps are steady_clock; a recorder that needs wall
+// time maps them with one offset taken when it starts.
 using Tap = std::function<void(Direction, std::span<const std::uint8_t>, Clock::time_point)>;
 
 // Called once per connection when the link ends under the session: a read or write completing with
@@ -46,8 +46,8 @@ class ByteTransport : public std::enable_shared_from_this<ByteTransport> {
   void async_connect(ConnectHandler handler);
   // Reads at least one byte into `buffer` (which the caller keeps alive until the handler runs).
   void async_read_some(std::span<std::uint8_t> buffer, IoHandler handler);
-  // Writes all of `bytes` (kept alive by the caller until the handler runs). Only one write at a time.
-  // A datagram transport sends them as one datagram.
+  // Writes all of `bytes` (kept alive by the caller until the handler runs). Only one write at a
+  // time. A datagram transport sends them as one datagram.
   void async_write(std::span<const std::uint8_t> bytes, IoHandler handler);
   // Closes the link; pending operations complete with operation_aborted. Safe to call twice.
   virtual void close() = 0;

@@ -20,7 +20,8 @@ Status validate(const CanIds& ids) {
   return {};
 }
 
-std::vector<CanFrame> split_into_can_frames(std::span<const std::uint8_t> bytes, const CanIds& ids) {
+std::vector<CanFrame> split_into_can_frames(std::span<const std::uint8_t> bytes,
+                                            const CanIds& ids) {
   std::vector<CanFrame> frames;
   frames.reserve((bytes.size() + kCanMaxData - 1) / kCanMaxData);
   for (std::size_t pos = 0; pos < bytes.size(); pos += kCanMaxData) {
@@ -43,7 +44,8 @@ std::span<const std::uint8_t> stream_bytes(const CanFrame& frame, const CanIds& 
 
 std::array<std::uint8_t, kLinuxCanFrameSize> to_linux_frame(const CanFrame& frame) {
   struct can_frame raw {};
-  raw.can_id = frame.extended ? ((frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (frame.id & CAN_SFF_MASK);
+  raw.can_id =
+      frame.extended ? ((frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (frame.id & CAN_SFF_MASK);
   raw.can_dlc = frame.dlc;
   std::memcpy(raw.data, frame.data.data(), kCanMaxData);
   std::array<std::uint8_t, kLinuxCanFrameSize> out{};

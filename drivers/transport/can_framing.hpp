@@ -1,7 +1,7 @@
 // The WSG 50 byte stream over CAN (protocols.md §1.10): the unchanged serial byte stream cut into
-// consecutive classic CAN frames of up to 8 data bytes, the last one shorter; no segmentation header,
-// no sequence numbers. CAN ids come from configuration (the gripper-side ids are UNCERTAIN; NALT sends
-// everything with id 0x001). Pure: no socket, testable where the kernel has no PF_CAN.
+// consecutive classic CAN frames of up to 8 data bytes, the last one shorter; no segmentation
+// header, no sequence numbers. CAN ids come from configuration (the gripper-side ids are UNCERTAIN;
+// NALT sends everything with id 0x001). Pure: no socket, testable where the kernel has no PF_CAN.
 #pragma once
 
 #include <array>
@@ -20,9 +20,9 @@ inline constexpr std::uint32_t kCanExtendedIdMax = 0x1FFFFFFF;
 inline constexpr std::size_t kLinuxCanFrameSize = 16;  // sizeof(struct can_frame)
 
 struct CanIds {
-  std::uint32_t tx = 0x001;            // id of every frame the host sends (NALT's configuration)
-  std::optional<std::uint32_t> rx;     // accept only this id; any id when unset (NALT does not check)
-  bool extended = false;               // 29-bit ids
+  std::uint32_t tx = 0x001;         // id of every frame the host sends (NALT's configuration)
+  std::optional<std::uint32_t> rx;  // accept only this id; any id when unset (NALT does not check)
+  bool extended = false;            // 29-bit ids
 };
 
 struct CanFrame {

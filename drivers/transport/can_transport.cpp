@@ -16,7 +16,8 @@ std::shared_ptr<CanTransport> CanTransport::create(asio::io_context& io, CanOpti
   return std::make_shared<CanTransport>(io, std::move(options));
 }
 
-CanTransport::CanTransport(asio::io_context& io, CanOptions options) : io_(io), options_(std::move(options)) {}
+CanTransport::CanTransport(asio::io_context& io, CanOptions options)
+    : io_(io), options_(std::move(options)) {}
 
 std::string CanTransport::describe() const {
   char id[16];
@@ -57,7 +58,8 @@ void CanTransport::do_connect(ConnectHandler handler) {
       } else if (options_.ids.rx) {
         can_filter filter{};
         filter.can_id = *options_.ids.rx | (options_.ids.extended ? CAN_EFF_FLAG : 0U);
-        filter.can_mask = (options_.ids.extended ? CAN_EFF_MASK : CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        filter.can_mask =
+            (options_.ids.extended ? CAN_EFF_MASK : CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
         if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter) != 0) {
           failed("setsockopt(CAN_RAW_FILTER)", errno);
         }
@@ -90,8 +92,8 @@ void CanTransport::do_read_some(std::span<std::uint8_t> buffer, IoHandler handle
   }
   auto self = std::static_pointer_cast<CanTransport>(shared_from_this());
   // A raw CAN socket delivers one whole struct can_frame per read.
-  stream_->async_read_some(asio::buffer(rx_raw_), [self, buffer, h = std::move(handler)](error_code ec,
-                                                                                          std::size_t n) mutable {
+  stream_->async_read_some(asio::buffer(rx_raw_), [self, buffer, h = std::move(handler)](
+                                                      error_code ec, std::size_t n) mutable {
     if (ec) {
       h(ec, 0);
       return;
@@ -106,22 +108,23 @@ void CanTransport::do_read_some(std::span<std::uint8_t> buffer, IoHandler handle
   });
 }
 
-void CanTransport::write_next(std::shared_ptr<std::vector<CanFrame>> frames, std::size_t index, std::size_t total,
-                              IoHandler handler) {
+void CanTransport::write_next(std::shared_ptr<std::vector<CanFrame>> frames, std::size_t index,
+                              std::size_t total, IoHandler handler) {
   if (index == frames->size()) {
     asio::post(io_, [h = std::move(handler), total] { h(error_code{}, total); });
     return;
   }
   tx_raw_ = to_linux_frame((*frames)[index]);
   auto self = std::static_pointer_cast<CanTransport>(shared_from_this());
-  asio::async_write(*stream_, asio::buffer(tx_raw_),
-                    [self, frames, index, total, h = std::move(handler)](error_code ec, std::size_t) mutable {
-                      if (ec) {
-                        h(ec, 0);
-                        return;
-                      }
-                      self->write_next(frames, index + 1, total + (*frames)[index].dlc, std::move(h));
-                    });
+  asio::async_write(
+      *stream_, asio::buffer(tx_raw_),
+      [self, frames, index, total, h = std::move(handler)](error_code ec, std::size_t) mutable {
+        if (ec) {
+          h(ec, 0);
+          return;
+        }
+        self->write_next(frames, index + 1, total + (*frames)[index].dlc, std::move(h));
+      });
 }
 
 void CanTransport::do_write(std::span<const std::uint8_t> bytes, IoHandler handler) {
@@ -129,8 +132,8 @@ void CanTransport::do_write(std::span<const std::uint8_t> bytes, IoHandler handl
     asio::post(io_, [h = std::move(handler)] { h(asio::error::bad_descriptor, 0); });
     return;
   }
-  write_next(std::make_shared<std::vector<CanFrame>>(split_into_can_frames(bytes, options_.ids)), 0, 0,
-             std::move(handler));
+  write_next(std::make_shared<std::vector<CanFrame>>(split_into_can_frames(bytes, options_.ids)), 0,
+             0, std::move(handler));
 }
 
 }  // namespace palpa::transport

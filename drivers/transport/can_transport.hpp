@@ -36,8 +36,8 @@ class CanTransport final : public ByteTransport {
   void do_write(std::span<const std::uint8_t> bytes, IoHandler handler) override;
 
  private:
-  void write_next(std::shared_ptr<std::vector<CanFrame>> frames, std::size_t index, std::size_t total,
-                  IoHandler handler);
+  void write_next(std::shared_ptr<std::vector<CanFrame>> frames, std::size_t index,
+                  std::size_t total, IoHandler handler);
 
   asio::io_context& io_;
   CanOptions options_;

@@ -33,7 +33,9 @@ constexpr unsigned kIbshift = 16;  // CBAUD to CIBAUD
 constexpr unsigned long kTcgets2 = _IOR('T', 0x2A, KernelTermios2);
 constexpr unsigned long kTcsets2 = _IOW('T', 0x2B, KernelTermios2);
 
-std::string errno_text(int e) { return std::strerror(e); }
+std::string errno_text(int e) {
+  return std::strerror(e);
+}
 
 Unexpected<Error> os_fail(const std::string& name, const char* step, int e) {
   return fail(name + ": " + step + ": " + errno_text(e));
@@ -107,12 +109,14 @@ Result<SerialLineReport> configure_serial_fd(int fd, const SerialLineOptions& op
   if (options.low_latency) {
     serial_struct ser{};
     if (::ioctl(fd, TIOCGSERIAL, &ser) != 0) {
-      report.note = "low latency not offered by the driver (TIOCGSERIAL: " + errno_text(errno) + ")";
+      report.note =
+          "low latency not offered by the driver (TIOCGSERIAL: " + errno_text(errno) + ")";
     } else {
       ser.flags |= static_cast<int>(ASYNC_LOW_LATENCY);
       if (::ioctl(fd, TIOCSSERIAL, &ser) != 0) {
         report.note = "low latency refused (TIOCSSERIAL: " + errno_text(errno) + ")";
-      } else if (::ioctl(fd, TIOCGSERIAL, &ser) == 0 && (ser.flags & static_cast<int>(ASYNC_LOW_LATENCY)) != 0) {
+      } else if (::ioctl(fd, TIOCGSERIAL, &ser) == 0 &&
+                 (ser.flags & static_cast<int>(ASYNC_LOW_LATENCY)) != 0) {
         report.low_latency = true;
       } else {
         report.note = "low latency accepted but not kept by the driver";

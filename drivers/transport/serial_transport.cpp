@@ -2,14 +2,17 @@
 
 namespace palpa::transport {
 
-std::shared_ptr<SerialTransport> SerialTransport::create(asio::io_context& io, SerialOptions options) {
+std::shared_ptr<SerialTransport> SerialTransport::create(asio::io_context& io,
+                                                         SerialOptions options) {
   return std::make_shared<SerialTransport>(io, std::move(options));
 }
 
-SerialTransport::SerialTransport(asio::io_context& io, SerialOptions options) : io_(io), options_(std::move(options)) {}
+SerialTransport::SerialTransport(asio::io_context& io, SerialOptions options)
+    : io_(io), options_(std::move(options)) {}
 
 std::string SerialTransport::describe() const {
-  return "serial " + options_.device + " " + std::to_string(options_.baud) + " 8N" + std::to_string(options_.stop_bits);
+  return "serial " + options_.device + " " + std::to_string(options_.baud) + " 8N" +
+         std::to_string(options_.stop_bits);
 }
 
 void SerialTransport::close() {

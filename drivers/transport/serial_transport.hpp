@@ -1,5 +1,5 @@
-// Serial transport for the WSG 50 (protocols.md §1.1: raw, 8 data bits, no parity, 2 stop bits, baud
-// chosen by the host). The tty is opened by serial_line (shared with the fingertip sessions).
+// Serial transport for the WSG 50 (protocols.md §1.1: raw, 8 data bits, no parity, 2 stop bits,
+// baud chosen by the host). The tty is opened by serial_line (shared with the fingertip sessions).
 #pragma once
 
 #include <memory>

@@ -9,7 +9,9 @@ std::shared_ptr<TcpTransport> TcpTransport::create(asio::io_context& io, TcpOpti
 TcpTransport::TcpTransport(asio::io_context& io, TcpOptions options)
     : options_(std::move(options)), resolver_(io), socket_(io) {}
 
-std::string TcpTransport::describe() const { return "tcp " + options_.host + ":" + std::to_string(options_.port); }
+std::string TcpTransport::describe() const {
+  return "tcp " + options_.host + ":" + std::to_string(options_.port);
+}
 
 void TcpTransport::close() {
   resolver_.cancel();
@@ -28,18 +30,20 @@ void TcpTransport::do_connect(ConnectHandler handler) {
   auto self = std::static_pointer_cast<TcpTransport>(shared_from_this());
   resolver_.async_resolve(
       options_.host, std::to_string(options_.port), asio::ip::resolver_base::numeric_service,
-      [self, h = std::move(handler)](error_code ec, const asio::ip::tcp::resolver::results_type& results) mutable {
+      [self, h = std::move(handler)](error_code ec,
+                                     const asio::ip::tcp::resolver::results_type& results) mutable {
         if (ec) {
           h(ec);
           return;
         }
-        asio::async_connect(self->socket_, results,
-                            [self, h = std::move(h)](error_code ec2, const asio::ip::tcp::endpoint&) {
-                              if (!ec2 && self->options_.no_delay) {
-                                self->socket_.set_option(asio::ip::tcp::no_delay(true), ec2);
-                              }
-                              h(ec2);
-                            });
+        asio::async_connect(
+            self->socket_, results,
+            [self, h = std::move(h)](error_code ec2, const asio::ip::tcp::endpoint&) {
+              if (!ec2 && self->options_.no_delay) {
+                self->socket_.set_option(asio::ip::tcp::no_delay(true), ec2);
+              }
+              h(ec2);
+            });
       });
 }
 

@@ -66,7 +66,8 @@ void UdpTransport::do_read_some(std::span<std::uint8_t> buffer, IoHandler handle
   }
   auto self = std::static_pointer_cast<UdpTransport>(shared_from_this());
   socket_.async_receive_from(
-      asio::buffer(datagram_), sender_, [self, buffer, h = std::move(handler)](error_code ec, std::size_t n) mutable {
+      asio::buffer(datagram_), sender_,
+      [self, buffer, h = std::move(handler)](error_code ec, std::size_t n) mutable {
         if (ec) {
           h(ec, 0);
           return;

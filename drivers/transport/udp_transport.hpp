@@ -1,6 +1,7 @@
 // UDP transport (protocols.md §1.1): frames carried in datagrams. The host binds a local port and
 // sends to the device's port; datagrams from any other source address are dropped (NALT udp.c). A
-// received datagram is buffered and served to async_read_some, so the session parses it like a stream.
+// received datagram is buffered and served to async_read_some, so the session parses it like a
+// stream.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +17,7 @@ struct UdpOptions {
   std::string host = "192.168.1.20";  // the device's address (numeric)
   std::uint16_t port = 1500;          // the device's UDP port (NALT example launch)
   std::string local_address = "0.0.0.0";
-  std::uint16_t local_port = 1501;    // NALT default; 0 lets the OS choose
+  std::uint16_t local_port = 1501;  // NALT default; 0 lets the OS choose
 };
 
 class UdpTransport final : public ByteTransport {

@@ -14,15 +14,20 @@ std::string StreamError::message() const {
     return std::string{kHex[id >> 4], kHex[id & 0xF]};
   }() + ", length " + std::to_string(length);
   switch (code) {
-    case StreamErrc::kBadCrc: return "CRC mismatch (" + where + ")";
-    case StreamErrc::kOversizeLength: return "length above the maximum (" + where + ")";
-    case StreamErrc::kTruncated: return "stream ended inside a frame (" + std::to_string(length) + " bytes buffered)";
-    case StreamErrc::kNotOneFrame: return "not exactly one frame";
+    case StreamErrc::kBadCrc:
+      return "CRC mismatch (" + where + ")";
+    case StreamErrc::kOversizeLength:
+      return "length above the maximum (" + where + ")";
+    case StreamErrc::kTruncated:
+      return "stream ended inside a frame (" + std::to_string(length) + " bytes buffered)";
+    case StreamErrc::kNotOneFrame:
+      return "not exactly one frame";
   }
   return "stream error";
 }
 
-void append_frame(std::vector<std::uint8_t>& out, std::uint8_t id, std::span<const std::uint8_t> payload) {
+void append_frame(std::vector<std::uint8_t>& out, std::uint8_t id,
+                  std::span<const std::uint8_t> payload) {
   assert(payload.size() <= kMaxPayloadLimit);
   const std::size_t start = out.size();
   out.reserve(start + payload.size() + kFrameOverhead);
@@ -40,7 +45,8 @@ std::vector<std::uint8_t> encode_frame(std::uint8_t id, std::span<const std::uin
   return out;
 }
 
-Result<Frame, StreamError> decode_frame(std::span<const std::uint8_t> bytes, std::size_t max_payload) {
+Result<Frame, StreamError> decode_frame(std::span<const std::uint8_t> bytes,
+                                        std::size_t max_payload) {
   StreamParser parser(max_payload);
   parser.feed(bytes);
   auto r = parser.next();
@@ -56,7 +62,8 @@ Result<Frame, StreamError> decode_frame(std::span<const std::uint8_t> bytes, std
   return std::move(*r);
 }
 
-StreamParser::StreamParser(std::size_t max_payload) : max_payload_(std::min(max_payload, kMaxPayloadLimit)) {}
+StreamParser::StreamParser(std::size_t max_payload)
+    : max_payload_(std::min(max_payload, kMaxPayloadLimit)) {}
 
 void StreamParser::feed(std::span<const std::uint8_t> bytes) {
   if (pos_ > 0 && pos_ == buffer_.size()) {

@@ -15,8 +15,8 @@ namespace palpa::wsg50 {
 
 inline constexpr std::uint8_t kPreambleByte = 0xAA;
 inline constexpr std::size_t kPreambleSize = 3;
-inline constexpr std::size_t kHeaderSize = 6;  // preamble, id, length
-inline constexpr std::size_t kFrameOverhead = 8;  // header and CRC
+inline constexpr std::size_t kHeaderSize = 6;           // preamble, id, length
+inline constexpr std::size_t kFrameOverhead = 8;        // header and CRC
 inline constexpr std::size_t kMaxPayloadLimit = 65535;  // the length field's range (§1.2)
 // What palpa accepts by default: the largest payload any command of §1.7 produces is far below
 // this; a larger length is treated as corruption, not buffered.
@@ -30,21 +30,25 @@ struct Frame {
 };
 
 // Appends one whole frame (header, payload, CRC) to `out`. The payload must fit the length field.
-void append_frame(std::vector<std::uint8_t>& out, std::uint8_t id, std::span<const std::uint8_t> payload);
+void append_frame(std::vector<std::uint8_t>& out, std::uint8_t id,
+                  std::span<const std::uint8_t> payload);
 std::vector<std::uint8_t> encode_frame(std::uint8_t id, std::span<const std::uint8_t> payload);
-inline std::vector<std::uint8_t> encode_frame(const Frame& f) { return encode_frame(f.id, f.payload); }
+inline std::vector<std::uint8_t> encode_frame(const Frame& f) {
+  return encode_frame(f.id, f.payload);
+}
 
 enum class StreamErrc {
-  kBadCrc,          // a complete frame whose CRC residue is not 0; `id` and `length` from its header
-  kOversizeLength,  // a header whose length exceeds the configured maximum; nothing was buffered for it
+  kBadCrc,  // a complete frame whose CRC residue is not 0; `id` and `length` from its header
+  kOversizeLength,  // a header whose length exceeds the configured maximum; nothing was buffered
+                    // for it
   kTruncated,       // the stream ended inside a frame
   kNotOneFrame,     // decode_frame: the bytes are not exactly one frame
 };
 
 struct StreamError {
   StreamErrc code{};
-  std::uint8_t id = 0;       // the id from the header, when one was read
-  std::size_t length = 0;    // the payload length from the header, when one was read
+  std::uint8_t id = 0;     // the id from the header, when one was read
+  std::size_t length = 0;  // the payload length from the header, when one was read
   std::string message() const;
 };
 

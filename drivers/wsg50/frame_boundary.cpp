@@ -32,7 +32,8 @@ FramePosition advance(FramePosition p, std::uint8_t byte) noexcept {
 
 }  // namespace
 
-BoundaryScan scan_frame_boundaries(FramePosition start, std::span<const std::uint8_t> bytes) noexcept {
+BoundaryScan scan_frame_boundaries(FramePosition start,
+                                   std::span<const std::uint8_t> bytes) noexcept {
   BoundaryScan scan{start, std::nullopt};
   for (std::size_t i = 0; i < bytes.size(); ++i) {
     if (!scan.first && scan.end.at_boundary()) {

@@ -1,6 +1,7 @@
-// Where WSG 50 frames begin in a byte stream read or written in chunks (protocols.md §1.2: AA AA AA,
-// command id, payload length, payload, CRC): the frame-boundary detector a capture uses to start a
-// run's record on a whole frame (capture/gate.hpp). Pure: a position in, a position out, no I/O.
+// Where WSG 50 frames begin in a byte stream read or written in chunks (protocols.md §1.2: AA AA
+// AA, command id, payload length, payload, CRC): the frame-boundary detector a capture uses to
+// start a run's record on a whole frame (capture/gate.hpp). Pure: a position in, a position out, no
+// I/O.
 #pragma once
 
 #include <cstddef>
@@ -21,12 +22,13 @@ struct FramePosition {
 };
 
 struct BoundaryScan {
-  FramePosition end;                  // the position after the chunk
-  std::optional<std::size_t> first;   // offset of the first frame boundary in the chunk; the chunk's
-                                      // size when only its end is one; nullopt when there is none
+  FramePosition end;                 // the position after the chunk
+  std::optional<std::size_t> first;  // offset of the first frame boundary in the chunk; the chunk's
+                                     // size when only its end is one; nullopt when there is none
 };
 
 // Follows the stream from `start` through `bytes`.
-BoundaryScan scan_frame_boundaries(FramePosition start, std::span<const std::uint8_t> bytes) noexcept;
+BoundaryScan scan_frame_boundaries(FramePosition start,
+                                   std::span<const std::uint8_t> bytes) noexcept;
 
 }  // namespace palpa::wsg50

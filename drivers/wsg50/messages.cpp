@@ -148,7 +148,8 @@ void write_request(Writer& w, const T& r) {
   } else if constexpr (std::is_same_v<T, req::OverdriveMode>) {
     w.u8(r.enable ? 1 : 0);
   } else if constexpr (kIsPoll<T>) {
-    w.u8(static_cast<std::uint8_t>((r.update.enable ? 0x01U : 0U) | (r.update.on_change_only ? 0x02U : 0U)));
+    w.u8(static_cast<std::uint8_t>((r.update.enable ? 0x01U : 0U) |
+                                   (r.update.on_change_only ? 0x02U : 0U)));
     w.u16(r.update.period_ms);
   } else if constexpr (std::is_same_v<T, req::GetGraspingStatistics>) {
     w.u8(r.reset ? 1 : 0);
@@ -182,7 +183,8 @@ constexpr std::optional<std::size_t> request_length() {
     return 9;
   } else if constexpr (kIsWidthSpeed<T> || std::is_same_v<T, req::SetSoftLimits>) {
     return 8;
-  } else if constexpr (std::is_same_v<T, req::SetAcceleration> || std::is_same_v<T, req::SetForceLimit>) {
+  } else if constexpr (std::is_same_v<T, req::SetAcceleration> ||
+                       std::is_same_v<T, req::SetForceLimit>) {
     return 4;
   } else if constexpr (kIsPoll<T>) {
     return 3;
@@ -261,10 +263,12 @@ constexpr std::array<RequestReader, 256> make_readers(std::index_sequence<I...>)
    ...);
   return table;
 }
-constexpr auto kRequestReaders = make_readers(std::make_index_sequence<std::variant_size_v<Request>>{});
+constexpr auto kRequestReaders =
+    make_readers(std::make_index_sequence<std::variant_size_v<Request>>{});
 
 Result<ResponseData, CodecError> wrong_length(const Frame& f, const char* want) {
-  return fail(CodecError{CodecErrc::kWrongLength, f.id, f.payload.size(), std::string("expected ") + want});
+  return fail(
+      CodecError{CodecErrc::kWrongLength, f.id, f.payload.size(), std::string("expected ") + want});
 }
 
 // Success data of a response, by command (§1.7, §1.8).
@@ -391,10 +395,13 @@ bool ScriptMeasurement::operator==(const ScriptMeasurement& o) const {
   const auto bits = [](float v) { return std::bit_cast<std::uint32_t>(v); };
   return state_low == o.state_low && bits(position_mm) == bits(o.position_mm) &&
          bits(speed_mm_s) == bits(o.speed_mm_s) && bits(motor_force) == bits(o.motor_force) &&
-         bits(finger_force[0]) == bits(o.finger_force[0]) && bits(finger_force[1]) == bits(o.finger_force[1]);
+         bits(finger_force[0]) == bits(o.finger_force[0]) &&
+         bits(finger_force[1]) == bits(o.finger_force[1]);
 }
 
-bool is_known_command(std::uint8_t id) noexcept { return kRequestReaders[id] != nullptr; }
+bool is_known_command(std::uint8_t id) noexcept {
+  return kRequestReaders[id] != nullptr;
+}
 
 std::string command_name(CommandId id) {
   const auto raw = static_cast<std::uint8_t>(id);
@@ -454,12 +461,17 @@ bool supports_auto_update(CommandId id) noexcept {
 }
 
 std::string CodecError::message() const {
-  const std::string where = command_name(static_cast<CommandId>(id)) + ", payload " + std::to_string(length) + " bytes";
+  const std::string where =
+      command_name(static_cast<CommandId>(id)) + ", payload " + std::to_string(length) + " bytes";
   switch (code) {
-    case CodecErrc::kUnknownCommand: return "unknown command (" + where + ")";
-    case CodecErrc::kTooShort: return "response without a status (" + where + ")";
-    case CodecErrc::kWrongLength: return "wrong payload length (" + where + "; " + detail + ")";
-    case CodecErrc::kBadValue: return "bad value (" + where + "; " + detail + ")";
+    case CodecErrc::kUnknownCommand:
+      return "unknown command (" + where + ")";
+    case CodecErrc::kTooShort:
+      return "response without a status (" + where + ")";
+    case CodecErrc::kWrongLength:
+      return "wrong payload length (" + where + "; " + detail + ")";
+    case CodecErrc::kBadValue:
+      return "bad value (" + where + "; " + detail + ")";
   }
   return "codec error (" + where + ")";
 }
@@ -510,7 +522,8 @@ std::vector<std::uint8_t> response_payload(StatusCode status, const ResponseData
           w.u16(d.no_part);
           w.u16(d.lost_part);
         } else if constexpr (std::is_same_v<T, Temperature>) {
-          const std::int32_t clamped = std::clamp<std::int32_t>(d.tenths_celsius, INT16_MIN, INT16_MAX);
+          const std::int32_t clamped =
+              std::clamp<std::int32_t>(d.tenths_celsius, INT16_MIN, INT16_MAX);
           w.u16(static_cast<std::uint16_t>(static_cast<std::int16_t>(clamped)));
         } else if constexpr (std::is_same_v<T, SystemInfo>) {
           w.u8(d.gripper_type);
@@ -518,8 +531,9 @@ std::vector<std::uint8_t> response_payload(StatusCode status, const ResponseData
           w.u16(d.firmware_version);
           w.u32(d.serial_number);
         } else if constexpr (std::is_same_v<T, SystemLimits>) {
-          for (const float v : {d.stroke_mm, d.min_speed_mm_s, d.max_speed_mm_s, d.min_acceleration_mm_s2,
-                                d.max_acceleration_mm_s2, d.min_force, d.nominal_force, d.overdrive_force}) {
+          for (const float v :
+               {d.stroke_mm, d.min_speed_mm_s, d.max_speed_mm_s, d.min_acceleration_mm_s2,
+                d.max_acceleration_mm_s2, d.min_force, d.nominal_force, d.overdrive_force}) {
             w.f32(v);
           }
         } else if constexpr (std::is_same_v<T, Bytes>) {

@@ -204,16 +204,16 @@ using ScriptVelocity = Script<CommandId::kScriptVelocity>;
 
 }  // namespace req
 
-using Request =
-    std::variant<req::Loop, req::Disconnect, req::Homing, req::Move, req::Stop, req::FastStop, req::AckFastStop,
-                 req::Grasp, req::Release, req::SetAcceleration, req::GetAcceleration, req::SetForceLimit,
-                 req::GetForceLimit, req::SetSoftLimits, req::GetSoftLimits, req::ClearSoftLimits,
-                 req::OverdriveMode, req::Tare, req::GetSystemState, req::GetGraspingState,
-                 req::GetGraspingStatistics, req::GetOpeningWidth, req::GetSpeed, req::GetForce,
-                 req::GetTemperature, req::GetSystemInfo, req::SetDeviceTag, req::GetDeviceTag,
-                 req::GetSystemLimits, req::GetFingerInfo, req::GetFingerFlags, req::FingerPowerControl,
-                 req::GetFingerData, req::GetFinger2Info, req::GetFinger2Flags, req::Finger2PowerControl,
-                 req::GetFinger2Data, req::ScriptRead, req::ScriptPosition, req::ScriptVelocity>;
+using Request = std::variant<
+    req::Loop, req::Disconnect, req::Homing, req::Move, req::Stop, req::FastStop, req::AckFastStop,
+    req::Grasp, req::Release, req::SetAcceleration, req::GetAcceleration, req::SetForceLimit,
+    req::GetForceLimit, req::SetSoftLimits, req::GetSoftLimits, req::ClearSoftLimits,
+    req::OverdriveMode, req::Tare, req::GetSystemState, req::GetGraspingState,
+    req::GetGraspingStatistics, req::GetOpeningWidth, req::GetSpeed, req::GetForce,
+    req::GetTemperature, req::GetSystemInfo, req::SetDeviceTag, req::GetDeviceTag,
+    req::GetSystemLimits, req::GetFingerInfo, req::GetFingerFlags, req::FingerPowerControl,
+    req::GetFingerData, req::GetFinger2Info, req::GetFinger2Flags, req::Finger2PowerControl,
+    req::GetFinger2Data, req::ScriptRead, req::ScriptPosition, req::ScriptVelocity>;
 
 // Response data after the status (§1.7), on success.
 struct SoftLimits {
@@ -261,12 +261,12 @@ struct DeviceTag {
 };
 inline constexpr std::size_t kTactileFrameSize = 50;  // §2.3
 // §1.8 script responses, told apart by their length.
-struct ScriptMeasurement {  // NALT cmd_measure.lua: 23-byte payload
+struct ScriptMeasurement {     // NALT cmd_measure.lua: 23-byte payload
   std::uint8_t state_low = 0;  // lowest byte of the system-state flags
   float position_mm = 0;
   float speed_mm_s = 0;
   float motor_force = 0;
-  std::array<float, 2> finger_force{};  // NaN where no FMF finger is fitted
+  std::array<float, 2> finger_force{};                // NaN where no FMF finger is fitted
   bool operator==(const ScriptMeasurement& o) const;  // NaN-aware (bitwise) comparison
 };
 struct ScriptTactile {  // SUN/REF cmd_measure_light.lua (52) and cmd_measure_light_vel.lua (56)
@@ -280,14 +280,15 @@ struct ScriptKinematics {  // SUN cmd_vel_only.lua (6) and cmd_vel_out.lua (10)
   friend bool operator==(const ScriptKinematics&, const ScriptKinematics&) = default;
 };
 
-using ResponseData =
-    std::variant<std::monostate, float, SoftLimits, SystemState, GraspingState, GraspingStatistics, Temperature,
-                 SystemInfo, SystemLimits, Bytes, DeviceTag, ScriptMeasurement, ScriptTactile, ScriptKinematics>;
+using ResponseData = std::variant<std::monostate, float, SoftLimits, SystemState, GraspingState,
+                                  GraspingStatistics, Temperature, SystemInfo, SystemLimits, Bytes,
+                                  DeviceTag, ScriptMeasurement, ScriptTactile, ScriptKinematics>;
 
 struct Response {
   CommandId id{};
   StatusCode status = StatusCode::kSuccess;
-  ResponseData data;  // monostate unless status is E_SUCCESS (error responses are status-only, §1.3)
+  ResponseData
+      data;  // monostate unless status is E_SUCCESS (error responses are status-only, §1.3)
   friend bool operator==(const Response&, const Response&) = default;
 };
 
@@ -304,7 +305,8 @@ struct CodecError {
   std::size_t length = 0;
   std::string detail;
   std::string message() const;
-  // What a gripper answers to a request that fails to decode (§5): E_CMD_UNKNOWN or E_CMD_FORMAT_ERROR.
+  // What a gripper answers to a request that fails to decode (§5): E_CMD_UNKNOWN or
+  // E_CMD_FORMAT_ERROR.
   StatusCode status() const noexcept;
 };
 

@@ -26,10 +26,14 @@ GripperError make_error(GripperError::Kind kind, CommandId id, std::string messa
 
 std::string_view connection_state_name(ConnectionState s) {
   switch (s) {
-    case ConnectionState::kDisconnected: return "disconnected";
-    case ConnectionState::kConnecting: return "connecting";
-    case ConnectionState::kConnected: return "connected";
-    case ConnectionState::kFaulted: return "faulted";
+    case ConnectionState::kDisconnected:
+      return "disconnected";
+    case ConnectionState::kConnecting:
+      return "connecting";
+    case ConnectionState::kConnected:
+      return "connected";
+    case ConnectionState::kFaulted:
+      return "faulted";
   }
   return "unknown";
 }
@@ -46,7 +50,8 @@ std::string GripperError::describe() const {
   return out + message;
 }
 
-std::shared_ptr<transport::ByteTransport> make_transport(asio::io_context& io, const TransportConfig& config) {
+std::shared_ptr<transport::ByteTransport> make_transport(asio::io_context& io,
+                                                         const TransportConfig& config) {
   return std::visit(
       [&](const auto& options) -> std::shared_ptr<transport::ByteTransport> {
         using T = std::decay_t<decltype(options)>;
@@ -131,7 +136,8 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     bool got_pending = false;
   };
 
-  Impl(asio::io_context& io_, SessionConfig config_, std::shared_ptr<transport::ByteTransport> override_)
+  Impl(asio::io_context& io_, SessionConfig config_,
+       std::shared_ptr<transport::ByteTransport> override_)
       : io(io_),
         config(std::move(config_)),
         transport_override(std::move(override_)),
@@ -185,9 +191,10 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
       }
       self->connect_timer.cancel();
       if (ec) {
-        self->fault("connect " + self->link->transport->describe() + ": " +
-                        (ec == asio::error::operation_aborted ? std::string("timed out") : ec.message()),
-                    false);
+        self->fault(
+            "connect " + self->link->transport->describe() + ": " +
+                (ec == asio::error::operation_aborted ? std::string("timed out") : ec.message()),
+            false);
         return;
       }
       self->on_connected(g);
@@ -221,11 +228,14 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
           },
           r);
       subscribed.insert(id);
-      send_request(std::move(r), [self = shared_from_this(), id](GripperResult<Response> res) {
-        if (!res.ok()) {
-          self->subscribed.erase(id);
-        }
-      }, true);
+      send_request(
+          std::move(r),
+          [self = shared_from_this(), id](GripperResult<Response> res) {
+            if (!res.ok()) {
+              self->subscribed.erase(id);
+            }
+          },
+          true);
     };
     enable(req::GetOpeningWidth{}, config.update_period_ms, false);
     enable(req::GetSpeed{}, config.update_period_ms, false);
@@ -235,30 +245,31 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
 
   void read_loop(std::uint64_t g) {
     auto l = link;
-    l->transport->async_read_some(l->rx, [self = shared_from_this(), g, l](error_code ec, std::size_t n) {
-      if (g != self->generation) {
-        return;
-      }
-      if (ec) {
-        if (self->shutting_down) {
-          self->finish_shutdown();
-        } else {
-          self->fault("read " + l->transport->describe() + ": " + ec.message(), false);
-        }
-        return;
-      }
-      self->parser.feed(std::span(l->rx).first(n));
-      while (g == self->generation) {
-        auto r = self->parser.next();
-        if (!r) {
-          break;
-        }
-        self->on_frame(std::move(*r));
-      }
-      if (g == self->generation) {
-        self->read_loop(g);
-      }
-    });
+    l->transport->async_read_some(
+        l->rx, [self = shared_from_this(), g, l](error_code ec, std::size_t n) {
+          if (g != self->generation) {
+            return;
+          }
+          if (ec) {
+            if (self->shutting_down) {
+              self->finish_shutdown();
+            } else {
+              self->fault("read " + l->transport->describe() + ": " + ec.message(), false);
+            }
+            return;
+          }
+          self->parser.feed(std::span(l->rx).first(n));
+          while (g == self->generation) {
+            auto r = self->parser.next();
+            if (!r) {
+              break;
+            }
+            self->on_frame(std::move(*r));
+          }
+          if (g == self->generation) {
+            self->read_loop(g);
+          }
+        });
   }
 
   // Fails everything pending, sends STOP first when asked and possible, and schedules a reconnect.
@@ -321,7 +332,8 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
 
   void complete(Pending& p, GripperResult<Response> result) {
     if (p.handler) {
-      asio::post(io, [h = std::move(p.handler), r = std::move(result)]() mutable { h(std::move(r)); });
+      asio::post(io,
+                 [h = std::move(p.handler), r = std::move(result)]() mutable { h(std::move(r)); });
       p.handler = nullptr;
     }
   }
@@ -330,18 +342,21 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   void send_request(Request r, ResponseHandler handler, bool internal = false) {
     const CommandId id = request_id(r);
     if (shutting_down) {
-      post_error(std::move(handler), make_error(GripperError::Kind::kShutdown, id, "session shutting down"));
+      post_error(std::move(handler),
+                 make_error(GripperError::Kind::kShutdown, id, "session shutting down"));
       return;
     }
     if (state.connection != ConnectionState::kConnected) {
       post_error(std::move(handler),
                  make_error(GripperError::Kind::kNotConnected, id,
-                            std::string("not connected (") + std::string(connection_state_name(state.connection)) + ")"));
+                            std::string("not connected (") +
+                                std::string(connection_state_name(state.connection)) + ")"));
       return;
     }
-    if (!internal && supports_auto_update(id) && subscribed.contains(static_cast<std::uint8_t>(id))) {
-      post_error(std::move(handler),
-                 make_error(GripperError::Kind::kInvalidArgument, id, "auto-updated by the session; read state()"));
+    if (!internal && supports_auto_update(id) &&
+        subscribed.contains(static_cast<std::uint8_t>(id))) {
+      post_error(std::move(handler), make_error(GripperError::Kind::kInvalidArgument, id,
+                                                "auto-updated by the session; read state()"));
       return;
     }
     auto p = std::make_shared<Pending>();
@@ -358,7 +373,8 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
 
   void post_error(ResponseHandler handler, GripperError e) {
     if (handler) {
-      asio::post(io, [h = std::move(handler), e = std::move(e)]() mutable { h(fail(std::move(e))); });
+      asio::post(io,
+                 [h = std::move(handler), e = std::move(e)]() mutable { h(fail(std::move(e))); });
     }
   }
 
@@ -374,18 +390,19 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     }
     p->timer->expires_after(timeout);
     const std::uint64_t g = generation;
-    p->timer->async_wait([self = shared_from_this(), weak = std::weak_ptr<Pending>(p), g, timeout](error_code ec) {
-      auto pp = weak.lock();
-      if (ec || !pp || g != self->generation) {
-        return;
-      }
-      self->on_timeout(pp, timeout);
-    });
+    p->timer->async_wait(
+        [self = shared_from_this(), weak = std::weak_ptr<Pending>(p), g, timeout](error_code ec) {
+          auto pp = weak.lock();
+          if (ec || !pp || g != self->generation) {
+            return;
+          }
+          self->on_timeout(pp, timeout);
+        });
   }
 
   void on_timeout(const std::shared_ptr<Pending>& p, std::chrono::milliseconds timeout) {
-    const std::string what = command_name(p->id) + ": no " + (p->got_pending ? "final " : "") + "answer within " +
-                             std::to_string(timeout.count()) + " ms";
+    const std::string what = command_name(p->id) + ": no " + (p->got_pending ? "final " : "") +
+                             "answer within " + std::to_string(timeout.count()) + " ms";
     if (shutting_down) {
       finish_shutdown();
       return;
@@ -469,12 +486,14 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
       p->timer->cancel();
     }
     pop_pending(p->id);
-    if (response.status == StatusCode::kAccessDenied && is_motion_command(p->id) && !state.fast_stop) {
+    if (response.status == StatusCode::kAccessDenied && is_motion_command(p->id) &&
+        !state.fast_stop) {
       state.fast_stop = true;  // motion refused: FAST STOP (or another lock) is active
       publish(StateChange::kSystemState);
     }
     if (const auto* t = std::get_if<ScriptTactile>(&response.data); t && tactile_handler) {
-      tactile_handler(config.tactile_finger, std::span<const std::uint8_t, kTactileFrameSize>(t->tactile),
+      tactile_handler(config.tactile_finger,
+                      std::span<const std::uint8_t, kTactileFrameSize>(t->tactile),
                       transport::Clock::now());
     }
     if (response.status == StatusCode::kSuccess) {
@@ -494,10 +513,17 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     };
     if (const auto* v = std::get_if<float>(&r.data)) {
       switch (r.id) {
-        case CommandId::kGetOpeningWidth: update(state.width, static_cast<double>(*v) * kMm, StateChange::kWidth); break;
-        case CommandId::kGetSpeed: update(state.speed, static_cast<double>(*v) * kMm, StateChange::kSpeed); break;
-        case CommandId::kGetForce: update(state.force, static_cast<double>(*v), StateChange::kForce); break;
-        default: break;
+        case CommandId::kGetOpeningWidth:
+          update(state.width, static_cast<double>(*v) * kMm, StateChange::kWidth);
+          break;
+        case CommandId::kGetSpeed:
+          update(state.speed, static_cast<double>(*v) * kMm, StateChange::kSpeed);
+          break;
+        case CommandId::kGetForce:
+          update(state.force, static_cast<double>(*v), StateChange::kForce);
+          break;
+        default:
+          break;
       }
     } else if (const auto* s = std::get_if<SystemState>(&r.data)) {
       state.system = *s;
@@ -516,14 +542,17 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
       }
       if (!self->script_outstanding) {
         self->script_outstanding = true;
-        self->send_request(req::ScriptRead{}, [self](GripperResult<Response> r) {
-          self->script_outstanding = false;
-          if (!r.ok() && r.error().kind == GripperError::Kind::kStatus &&
-              r.error().status == StatusCode::kCmdUnknown) {
-            self->state_script_polling = false;  // §1.8: no script is running
-            self->state.last_fault = "script polling stopped: " + r.error().describe();
-          }
-        }, true);
+        self->send_request(
+            req::ScriptRead{},
+            [self](GripperResult<Response> r) {
+              self->script_outstanding = false;
+              if (!r.ok() && r.error().kind == GripperError::Kind::kStatus &&
+                  r.error().status == StatusCode::kCmdUnknown) {
+                self->state_script_polling = false;  // §1.8: no script is running
+                self->state.last_fault = "script polling stopped: " + r.error().describe();
+              }
+            },
+            true);
       }
       self->schedule_script_poll(g);
     });
@@ -549,9 +578,10 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     // §1.7 0x07: announcing before closing keeps the gripper out of FAST STOP. Then close our side
     // and wait for the gripper's (EOF), the announcement's answer, or the deadline.
     auto frame = std::make_shared<const ByteVec>(encode_request(req::Disconnect{}));
-    pending[static_cast<std::uint8_t>(CommandId::kDisconnect)].push_back(std::make_shared<Pending>(Pending{
-        req::Disconnect{}, CommandId::kDisconnect, frame,
-        [self = shared_from_this()](GripperResult<Response>) { self->finish_shutdown(); }, nullptr, true, false}));
+    pending[static_cast<std::uint8_t>(CommandId::kDisconnect)].push_back(std::make_shared<Pending>(
+        Pending{req::Disconnect{}, CommandId::kDisconnect, frame,
+                [self = shared_from_this()](GripperResult<Response>) { self->finish_shutdown(); },
+                nullptr, true, false}));
     link->shutdown_when_drained = true;
     link->write(frame);
     linger_timer.expires_after(config.request_timeout);
@@ -608,7 +638,8 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   std::uint64_t unsolicited = 0;
 };
 
-Session::Session(asio::io_context& io, SessionConfig config, std::shared_ptr<transport::ByteTransport> transport)
+Session::Session(asio::io_context& io, SessionConfig config,
+                 std::shared_ptr<transport::ByteTransport> transport)
     : impl_(std::make_shared<Impl>(io, std::move(config), std::move(transport))) {}
 
 Session::~Session() {
@@ -645,12 +676,22 @@ void Session::start() {
   im.connect();
 }
 
-void Session::shutdown(std::function<void()> done) { impl_->begin_shutdown(std::move(done)); }
+void Session::shutdown(std::function<void()> done) {
+  impl_->begin_shutdown(std::move(done));
+}
 
-ConnectionState Session::connection_state() const { return impl_->state.connection; }
-const GripperState& Session::state() const { return impl_->state; }
-void Session::on_state(StateHandler handler) { impl_->state_handler = std::move(handler); }
-void Session::on_tactile(TactileHandler handler) { impl_->tactile_handler = std::move(handler); }
+ConnectionState Session::connection_state() const {
+  return impl_->state.connection;
+}
+const GripperState& Session::state() const {
+  return impl_->state;
+}
+void Session::on_state(StateHandler handler) {
+  impl_->state_handler = std::move(handler);
+}
+void Session::on_tactile(TactileHandler handler) {
+  impl_->tactile_handler = std::move(handler);
+}
 
 void Session::set_tap(transport::Tap tap) {
   impl_->tap = tap;
@@ -685,7 +726,9 @@ ResponseHandler to_response_handler(Done done) {
   };
 }
 
-bool finite_non_negative(double v) { return std::isfinite(v) && v >= 0; }
+bool finite_non_negative(double v) {
+  return std::isfinite(v) && v >= 0;
+}
 
 }  // namespace
 
@@ -696,7 +739,8 @@ void Session::homing(Done done) {
 void Session::move(double width, double speed, Done done) {
   if (!finite_non_negative(width) || !finite_non_negative(speed)) {
     impl_->post_error(to_response_handler(std::move(done)),
-                      make_error(GripperError::Kind::kInvalidArgument, CommandId::kMove, "width and speed must be finite and >= 0"));
+                      make_error(GripperError::Kind::kInvalidArgument, CommandId::kMove,
+                                 "width and speed must be finite and >= 0"));
     return;
   }
   request(req::Move{false, false, static_cast<float>(width / kMm), static_cast<float>(speed / kMm)},
@@ -704,7 +748,8 @@ void Session::move(double width, double speed, Done done) {
 }
 
 void Session::grasp(double width, double speed, std::optional<double> force_limit, Done done) {
-  if (!finite_non_negative(width) || !finite_non_negative(speed) || (force_limit && !finite_non_negative(*force_limit))) {
+  if (!finite_non_negative(width) || !finite_non_negative(speed) ||
+      (force_limit && !finite_non_negative(*force_limit))) {
     impl_->post_error(to_response_handler(std::move(done)),
                       make_error(GripperError::Kind::kInvalidArgument, CommandId::kGrasp,
                                  "width, speed and force limit must be finite and >= 0"));
@@ -731,19 +776,23 @@ void Session::grasp(double width, double speed, std::optional<double> force_limi
 void Session::release(double width, double speed, Done done) {
   if (!finite_non_negative(width) || !finite_non_negative(speed)) {
     impl_->post_error(to_response_handler(std::move(done)),
-                      make_error(GripperError::Kind::kInvalidArgument, CommandId::kRelease, "width and speed must be finite and >= 0"));
+                      make_error(GripperError::Kind::kInvalidArgument, CommandId::kRelease,
+                                 "width and speed must be finite and >= 0"));
     return;
   }
   request(req::Release{static_cast<float>(width / kMm), static_cast<float>(speed / kMm)},
           to_response_handler(std::move(done)));
 }
 
-void Session::stop(Done done) { request(req::Stop{}, to_response_handler(std::move(done))); }
+void Session::stop(Done done) {
+  request(req::Stop{}, to_response_handler(std::move(done)));
+}
 
 void Session::set_force_limit(double force, Done done) {
   if (!finite_non_negative(force)) {
     impl_->post_error(to_response_handler(std::move(done)),
-                      make_error(GripperError::Kind::kInvalidArgument, CommandId::kSetForceLimit, "force must be finite and >= 0"));
+                      make_error(GripperError::Kind::kInvalidArgument, CommandId::kSetForceLimit,
+                                 "force must be finite and >= 0"));
     return;
   }
   request(req::SetForceLimit{static_cast<float>(force)}, to_response_handler(std::move(done)));
@@ -751,13 +800,14 @@ void Session::set_force_limit(double force, Done done) {
 
 void Session::acknowledge_fast_stop(Done done) {
   std::weak_ptr<Impl> weak = impl_;
-  request(req::AckFastStop{}, [weak, d = to_response_handler(std::move(done))](GripperResult<Response> r) mutable {
-    if (auto im = weak.lock(); im && r.ok()) {
-      im->state.fast_stop = false;
-      im->publish(StateChange::kSystemState);
-    }
-    d(std::move(r));
-  });
+  request(req::AckFastStop{},
+          [weak, d = to_response_handler(std::move(done))](GripperResult<Response> r) mutable {
+            if (auto im = weak.lock(); im && r.ok()) {
+              im->state.fast_stop = false;
+              im->publish(StateChange::kSystemState);
+            }
+            d(std::move(r));
+          });
 }
 
 }  // namespace palpa::wsg50

@@ -8,8 +8,8 @@
 // Safety rule: a request that times out, or a reply that makes no sense, never leaves the gripper
 // moving unknowingly. The session then sends STOP (when the link can still carry it), fails every
 // pending request, closes the link and reports faulted. Closing a TCP link without the disconnect
-// announcement also puts a real gripper into FAST STOP (§1.11), which a later motion then reports as
-// E_ACCESS_DENIED; the session never acknowledges FAST STOP by itself (acknowledge_fast_stop()).
+// announcement also puts a real gripper into FAST STOP (§1.11), which a later motion then reports
+// as E_ACCESS_DENIED; the session never acknowledges FAST STOP by itself (acknowledge_fast_stop()).
 //
 // Once connected the session enables auto-updates (§1.3) of opening width, speed and force every
 // update_period_ms and of the system state on change; the latest sample of each is in state(), and
@@ -17,7 +17,8 @@
 //
 // Fingertip bytes through the gripper (§1.8, §1.9): when the gripper runs the SUN/REF script, every
 // 0xB0–0xB2 response carries one 50-byte fingertip frame; on_tactile() receives each of them as
-//   void(int finger, std::span<const std::uint8_t, 50> frame, transport::Clock::time_point received)
+//   void(int finger, std::span<const std::uint8_t, 50> frame, transport::Clock::time_point
+//   received)
 // `finger` is SessionConfig::tactile_finger (the script reads one finger; its index is the script's
 // configuration). Set script_poll_period_ms to have the session send 0xB0 at that period itself
 // (one request outstanding at a time, §1.8's synchronous polling); or call script() per tick.
@@ -49,9 +50,10 @@ enum class ConnectionState { kDisconnected, kConnecting, kConnected, kFaulted };
 std::string_view connection_state_name(ConnectionState s);
 
 // TCP by default (§5); UDP, serial and CAN selectable.
-using TransportConfig =
-    std::variant<transport::TcpOptions, transport::UdpOptions, transport::SerialOptions, transport::CanOptions>;
-std::shared_ptr<transport::ByteTransport> make_transport(asio::io_context& io, const TransportConfig& config);
+using TransportConfig = std::variant<transport::TcpOptions, transport::UdpOptions,
+                                     transport::SerialOptions, transport::CanOptions>;
+std::shared_ptr<transport::ByteTransport> make_transport(asio::io_context& io,
+                                                         const TransportConfig& config);
 
 struct SessionConfig {
   TransportConfig transport = transport::TcpOptions{};
@@ -61,8 +63,8 @@ struct SessionConfig {
   std::chrono::milliseconds backoff_initial{100};
   std::chrono::milliseconds backoff_max{5000};
   bool reconnect = true;
-  std::uint16_t update_period_ms = 10;  // width, speed, force auto-updates; 0: none
-  std::uint16_t state_period_ms = 50;   // system-state auto-update, sent on change; 0: none
+  std::uint16_t update_period_ms = 10;      // width, speed, force auto-updates; 0: none
+  std::uint16_t state_period_ms = 50;       // system-state auto-update, sent on change; 0: none
   std::uint16_t script_poll_period_ms = 0;  // 0xB0 polling by the session; 0: none
   int tactile_finger = 0;
   std::size_t max_payload = kDefaultMaxPayload;
@@ -76,12 +78,13 @@ struct Sample {
 
 struct GripperState {
   ConnectionState connection = ConnectionState::kDisconnected;
-  Sample width;  // m
-  Sample speed;  // m/s, positive opens
-  Sample force;  // N
+  Sample width;                       // m
+  Sample speed;                       // m/s, positive opens
+  Sample force;                       // N
   std::optional<SystemState> system;  // the latest system-state flags (§1.5)
   Timestamp system_received{};
-  bool fast_stop = false;  // SF_FAST_STOP in the latest system state, or E_ACCESS_DENIED seen on motion
+  bool fast_stop =
+      false;  // SF_FAST_STOP in the latest system state, or E_ACCESS_DENIED seen on motion
   std::uint64_t connects = 0;  // successful connects so far
   std::string last_fault;      // why the session last went to faulted
 };
@@ -91,19 +94,22 @@ enum class StateChange { kConnection, kWidth, kSpeed, kForce, kSystemState };
 
 struct GripperError {
   enum class Kind {
-    kStatus,           // the gripper answered with an error status (status, command)
-    kTimeout,          // no (final) answer within the deadline
-    kNotConnected,     // the session is not connected
-    kProtocol,         // a reply that makes no sense (wrong length, pending where none is allowed, bad CRC)
-    kTransport,        // the link failed while the request was pending
-    kShutdown,         // the session is shutting down
-    kInvalidArgument,  // rejected before sending (not finite, negative speed, an id the session owns)
+    kStatus,        // the gripper answered with an error status (status, command)
+    kTimeout,       // no (final) answer within the deadline
+    kNotConnected,  // the session is not connected
+    kProtocol,      // a reply that makes no sense (wrong length, pending where none is allowed, bad
+                    // CRC)
+    kTransport,     // the link failed while the request was pending
+    kShutdown,      // the session is shutting down
+    kInvalidArgument,  // rejected before sending (not finite, negative speed, an id the session
+                       // owns)
   };
   Kind kind = Kind::kStatus;
   CommandId command{};
   StatusCode status = StatusCode::kSuccess;  // meaningful for kStatus
   std::string message;
-  std::string describe() const;  // "grasp (0x25): E_CMD_FAILED" / "move (0x21): timeout after 20000 ms"
+  std::string describe()
+      const;  // "grasp (0x25): E_CMD_FAILED" / "move (0x21): timeout after 20000 ms"
 };
 
 template <class T>
@@ -112,13 +118,14 @@ using GripperResult = Result<T, GripperError>;
 using Done = std::function<void(GripperResult<void>)>;
 using ResponseHandler = std::function<void(GripperResult<Response>)>;
 using StateHandler = std::function<void(const GripperState&, StateChange)>;
-using TactileHandler =
-    std::function<void(int finger, std::span<const std::uint8_t, kTactileFrameSize> frame, Timestamp received)>;
+using TactileHandler = std::function<void(
+    int finger, std::span<const std::uint8_t, kTactileFrameSize> frame, Timestamp received)>;
 
 class Session {
  public:
   // `transport` overrides the one config.transport describes (tests, replay).
-  Session(asio::io_context& io, SessionConfig config, std::shared_ptr<transport::ByteTransport> transport = nullptr);
+  Session(asio::io_context& io, SessionConfig config,
+          std::shared_ptr<transport::ByteTransport> transport = nullptr);
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
@@ -148,7 +155,9 @@ class Session {
   // Any command of §1.7/§1.8. Get-commands whose auto-update the session runs are refused
   // (kInvalidArgument): their values are in state().
   void request(Request request, ResponseHandler handler);
-  void script(Request script_request, ResponseHandler handler) { request(std::move(script_request), std::move(handler)); }
+  void script(Request script_request, ResponseHandler handler) {
+    request(std::move(script_request), std::move(handler));
+  }
 
   struct Impl;
 

@@ -73,7 +73,9 @@ enum class StateFlag : std::uint8_t {
 struct SystemState {
   std::uint32_t bits = 0;
 
-  constexpr bool has(StateFlag f) const noexcept { return (bits >> static_cast<unsigned>(f) & 1U) != 0; }
+  constexpr bool has(StateFlag f) const noexcept {
+    return (bits >> static_cast<unsigned>(f) & 1U) != 0;
+  }
   constexpr void set(StateFlag f, bool on) noexcept {
     const std::uint32_t mask = 1U << static_cast<unsigned>(f);
     bits = on ? (bits | mask) : (bits & ~mask);

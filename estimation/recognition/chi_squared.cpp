@@ -53,7 +53,9 @@ double lower_gamma_p(double a, double x) {
 
 }  // namespace
 
-double chi_squared_cdf(double x, int dof) { return lower_gamma_p(0.5 * dof, 0.5 * x); }
+double chi_squared_cdf(double x, int dof) {
+  return lower_gamma_p(0.5 * dof, 0.5 * x);
+}
 
 double chi_squared_quantile(double p, int dof) {
   double lo = 0.0;

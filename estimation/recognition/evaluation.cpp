@@ -8,7 +8,8 @@ namespace {
 
 // Examples grouped by label (sorted), each group in input order: the k-th trial of an object is
 // its k-th exploration in the input.
-Result<std::map<std::string, std::vector<std::size_t>>> group(std::span<const LabelledFeatures> ex) {
+Result<std::map<std::string, std::vector<std::size_t>>> group(
+    std::span<const LabelledFeatures> ex) {
   std::map<std::string, std::vector<std::size_t>> g;
   for (std::size_t i = 0; i < ex.size(); ++i) {
     g[ex[i].label].push_back(i);
@@ -21,7 +22,8 @@ Result<std::map<std::string, std::vector<std::size_t>>> group(std::span<const La
   return g;
 }
 
-std::size_t class_index(const std::vector<std::string>& classes, const std::optional<std::string>& l) {
+std::size_t class_index(const std::vector<std::string>& classes,
+                        const std::optional<std::string>& l) {
   if (!l) {
     return classes.size();
   }
@@ -143,7 +145,8 @@ Result<OpenSetEvaluation> leave_one_object_out(std::span<const LabelledFeatures>
       }
     }
     ev.unknown_share.push_back(static_cast<double>(unknown) / tests);
-    ev.known_unknown_share.push_back(known_tests > 0 ? static_cast<double>(known_unknown) / known_tests : 0.0);
+    ev.known_unknown_share.push_back(
+        known_tests > 0 ? static_cast<double>(known_unknown) / known_tests : 0.0);
     ev.unknown_tests += tests;
     ev.known_tests += known_tests;
     known_unknown_total += known_unknown;

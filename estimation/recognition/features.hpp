@@ -22,7 +22,7 @@ struct Measured {
 // What recognition needs from one exploration. A quantity the exploration could not support is
 // empty. A rigid object has `rigid` set and no stiffness.
 struct Features {
-  std::optional<Measured> mass;       // kg
+  std::optional<Measured> mass;  // kg
   bool rigid = false;
   std::optional<Measured> stiffness;  // N/m: linear k, or effective_stiffness() of a power law
   std::optional<Measured> mu_s;

@@ -61,11 +61,11 @@ Result<FeatureVector> read_vector(const cv::FileNode& n, const std::string& what
   return v;
 }
 
-#define PALPA_READ(var, expr)          \
-  auto var##_r = (expr);               \
-  if (!var##_r) {                      \
-    return fail(var##_r.error());      \
-  }                                    \
+#define PALPA_READ(var, expr)     \
+  auto var##_r = (expr);          \
+  if (!var##_r) {                 \
+    return fail(var##_r.error()); \
+  }                               \
   const auto var = *var##_r
 
 Result<RecognitionConfig> read_config(const cv::FileNode& n) {
@@ -85,11 +85,13 @@ Result<RecognitionConfig> read_config(const cv::FileNode& n) {
   PALPA_READ(active_var_count, read_int(n["active_var_count"], "hyperparameters.active_var_count"));
   c.forest = ForestParams{n_trees, max_depth, min_sample_count, active_var_count};
   PALPA_READ(spe, read_int(n["samples_per_estimate"], "hyperparameters.samples_per_estimate"));
-  PALPA_READ(tspe, read_int(n["thesis_samples_per_estimate"], "hyperparameters.thesis_samples_per_estimate"));
+  PALPA_READ(tspe, read_int(n["thesis_samples_per_estimate"],
+                            "hyperparameters.thesis_samples_per_estimate"));
   PALPA_READ(trn, read_real(n["thesis_relative_noise"], "hyperparameters.thesis_relative_noise"));
   PALPA_READ(q, read_real(n["open_set_quantile"], "hyperparameters.open_set_quantile"));
   PALPA_READ(msm, read_real(n["min_spread_log_mass"], "hyperparameters.min_spread_log_mass"));
-  PALPA_READ(msk, read_real(n["min_spread_log_stiffness"], "hyperparameters.min_spread_log_stiffness"));
+  PALPA_READ(msk,
+             read_real(n["min_spread_log_stiffness"], "hyperparameters.min_spread_log_stiffness"));
   PALPA_READ(msu, read_real(n["min_spread_mu"], "hyperparameters.min_spread_mu"));
   PALPA_READ(seed, read_string(n["seed"], "hyperparameters.seed"));
   c.samples_per_estimate = spe;
@@ -130,13 +132,16 @@ Status Recognizer::save(const std::string& path) const {
     fs << "version" << kModelVersion;
     fs << "trained" << info_.trained;
     fs << "palpa_version" << info_.palpa_version;
-    fs << "features" << "[:";
+    fs << "features"
+       << "[:";
     for (auto n : kFeatureNames) {
       fs << std::string(n);
     }
     fs << "]";
-    fs << "scaling" << "{";
-    fs << "transforms" << "[:";
+    fs << "scaling"
+       << "{";
+    fs << "transforms"
+       << "[:";
     for (auto t : kFeatureScaling) {
       fs << std::string(t);
     }
@@ -144,7 +149,8 @@ Status Recognizer::save(const std::string& path) const {
     fs << "rigid_log_stiffness" << kRigidLogStiffness;
     fs << "reference_force" << kReferenceForce;
     fs << "}";
-    fs << "hyperparameters" << "{";
+    fs << "hyperparameters"
+       << "{";
     fs << "method" << std::string(method_name(c.method));
     fs << "n_trees" << c.forest.n_trees;
     fs << "max_depth" << c.forest.max_depth;
@@ -160,7 +166,8 @@ Status Recognizer::save(const std::string& path) const {
     fs << "seed" << std::to_string(c.seed);
     fs << "training_samples" << info_.training_samples;
     fs << "}";
-    fs << "classes" << "[";
+    fs << "classes"
+       << "[";
     for (const auto& s : classes_) {
       fs << "{";
       fs << "label" << s.label;
@@ -173,7 +180,8 @@ Status Recognizer::save(const std::string& path) const {
       fs << "}";
     }
     fs << "]";
-    fs << "forest" << "{";
+    fs << "forest"
+       << "{";
     forest_->trees->write(fs);
     fs << "}";
     fs << "end" << std::string(kEndMarker);
@@ -192,123 +200,127 @@ Status Recognizer::save(const std::string& path) const {
 Result<Recognizer> Recognizer::load(const std::string& path) {
   // A lambda so that it may fill the private members; every error gets the path in front.
   auto load_checked = [&path]() -> Result<Recognizer> {
-  {
-    std::ifstream probe(path);
-    if (!probe) {
-      return fail("cannot open the model file");
-    }
-  }
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) {
-      return fail("not a YAML model file");
-    }
-    const auto root = fs.root();
-    PALPA_READ(format, read_string(root["format"], "format"));
-    if (format != kModelFormat) {
-      return fail("format is '" + format + "', not '" + std::string(kModelFormat) + "'");
-    }
-    PALPA_READ(version, read_int(root["version"], "version"));
-    if (version != kModelVersion) {
-      return fail("model version " + std::to_string(version) + ", this palpa reads version " +
-                  std::to_string(kModelVersion) + " only: train the model again");
-    }
-    if (!root["end"].isString() || root["end"].string() != kEndMarker) {
-      return fail("no end marker: the file is truncated or was edited");
-    }
-    const auto features = root["features"];
-    const auto transforms = root["scaling"]["transforms"];
-    if (!features.isSeq() || static_cast<int>(features.size()) != kFeatureCount ||
-        !transforms.isSeq() || static_cast<int>(transforms.size()) != kFeatureCount) {
-      return fail("features/scaling: expected " + std::to_string(kFeatureCount) + " entries");
-    }
-    for (int j = 0; j < kFeatureCount; ++j) {
-      if (!features[j].isString() || features[j].string() != kFeatureNames[static_cast<std::size_t>(j)] ||
-          !transforms[j].isString() ||
-          transforms[j].string() != kFeatureScaling[static_cast<std::size_t>(j)]) {
-        return fail("features/scaling: entry " + std::to_string(j) + " differs from this palpa's");
+    {
+      std::ifstream probe(path);
+      if (!probe) {
+        return fail("cannot open the model file");
       }
     }
-    PALPA_READ(rigid_log_k, read_real(root["scaling"]["rigid_log_stiffness"], "scaling.rigid_log_stiffness"));
-    PALPA_READ(f_ref, read_real(root["scaling"]["reference_force"], "scaling.reference_force"));
-    if (rigid_log_k != kRigidLogStiffness || f_ref != kReferenceForce) {
-      return fail("scaling: constants differ from this palpa's");
-    }
-
-    Recognizer r;
-    PALPA_READ(config, read_config(root["hyperparameters"]));
-    PALPA_READ(trained, read_string(root["trained"], "trained"));
-    PALPA_READ(palpa_version, read_string(root["palpa_version"], "palpa_version"));
-    PALPA_READ(training_samples, read_int(root["hyperparameters"]["training_samples"], "training_samples"));
-    r.info_.version = version;
-    r.info_.config = config;
-    r.info_.trained = trained;
-    r.info_.palpa_version = palpa_version;
-    r.info_.training_samples = training_samples;
-
-    const auto classes = root["classes"];
-    if (!classes.isSeq() || classes.size() < 2) {
-      return fail("classes: expected a list of at least two objects");
-    }
-    for (std::size_t i = 0; i < classes.size(); ++i) {
-      const auto n = classes[static_cast<int>(i)];
-      const std::string where = "classes[" + std::to_string(i) + "]";
-      ClassStats s;
-      PALPA_READ(label, read_string(n["label"], where + ".label"));
-      PALPA_READ(trials, read_int(n["trials"], where + ".trials"));
-      PALPA_READ(rigid, read_int(n["rigid"], where + ".rigid"));
-      PALPA_READ(mean, read_vector(n["mean"], where + ".mean"));
-      PALPA_READ(trial_std, read_vector(n["trial_std"], where + ".trial_std"));
-      PALPA_READ(estimate_std, read_vector(n["estimate_std"], where + ".estimate_std"));
-      PALPA_READ(spread, read_vector(n["spread"], where + ".spread"));
-      if (label.empty() || trials < 1 || (rigid != 0 && rigid != 1)) {
-        return fail(where + ": empty label, no trials or bad rigid flag");
+    try {
+      cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+      if (!fs.isOpened()) {
+        return fail("not a YAML model file");
       }
-      for (const auto& other : r.classes_) {
-        if (other.label == label) {
-          return fail(where + ": label '" + label + "' twice");
+      const auto root = fs.root();
+      PALPA_READ(format, read_string(root["format"], "format"));
+      if (format != kModelFormat) {
+        return fail("format is '" + format + "', not '" + std::string(kModelFormat) + "'");
+      }
+      PALPA_READ(version, read_int(root["version"], "version"));
+      if (version != kModelVersion) {
+        return fail("model version " + std::to_string(version) + ", this palpa reads version " +
+                    std::to_string(kModelVersion) + " only: train the model again");
+      }
+      if (!root["end"].isString() || root["end"].string() != kEndMarker) {
+        return fail("no end marker: the file is truncated or was edited");
+      }
+      const auto features = root["features"];
+      const auto transforms = root["scaling"]["transforms"];
+      if (!features.isSeq() || static_cast<int>(features.size()) != kFeatureCount ||
+          !transforms.isSeq() || static_cast<int>(transforms.size()) != kFeatureCount) {
+        return fail("features/scaling: expected " + std::to_string(kFeatureCount) + " entries");
+      }
+      for (int j = 0; j < kFeatureCount; ++j) {
+        if (!features[j].isString() ||
+            features[j].string() != kFeatureNames[static_cast<std::size_t>(j)] ||
+            !transforms[j].isString() ||
+            transforms[j].string() != kFeatureScaling[static_cast<std::size_t>(j)]) {
+          return fail("features/scaling: entry " + std::to_string(j) +
+                      " differs from this palpa's");
         }
       }
-      s.label = label;
-      s.trials = trials;
-      s.rigid = rigid == 1;
-      s.mean = mean;
-      s.trial_std = trial_std;
-      s.estimate_std = estimate_std;
-      s.spread = spread;
-      if ((s.trial_std.array() < 0.0).any() || (s.estimate_std.array() < 0.0).any() ||
-          (spread - detail::spread_of(s, config)).cwiseAbs().maxCoeff() > 1e-9) {
-        return fail(where + ": spreads inconsistent");
+      PALPA_READ(rigid_log_k,
+                 read_real(root["scaling"]["rigid_log_stiffness"], "scaling.rigid_log_stiffness"));
+      PALPA_READ(f_ref, read_real(root["scaling"]["reference_force"], "scaling.reference_force"));
+      if (rigid_log_k != kRigidLogStiffness || f_ref != kReferenceForce) {
+        return fail("scaling: constants differ from this palpa's");
       }
-      r.classes_.push_back(s);
-    }
 
-    const auto forest_node = root["forest"];
-    if (forest_node.empty() || !forest_node.isMap()) {
-      return fail("forest: missing");
-    }
-    auto forest = cv::ml::RTrees::create();
-    forest->read(forest_node);
-    if (auto s = detail::check_forest(*forest, config.forest.n_trees,
-                                      static_cast<int>(r.classes_.size()));
-        !s) {
-      return fail(s.error());
-    }
-    // The forest's class labels must be our class indices.
-    cv::Mat votes;
-    cv::Mat probe(1, kFeatureCount, CV_32F, cv::Scalar(0.0f));
-    forest->getVotes(probe, votes, 0);
-    for (int c = 0; c < votes.cols; ++c) {
-      const int cls = votes.at<int>(0, c);
-      if (cls < 0 || cls >= static_cast<int>(r.classes_.size())) {
-        return fail("forest: class " + std::to_string(cls) + " is not among the model's classes");
+      Recognizer r;
+      PALPA_READ(config, read_config(root["hyperparameters"]));
+      PALPA_READ(trained, read_string(root["trained"], "trained"));
+      PALPA_READ(palpa_version, read_string(root["palpa_version"], "palpa_version"));
+      PALPA_READ(training_samples,
+                 read_int(root["hyperparameters"]["training_samples"], "training_samples"));
+      r.info_.version = version;
+      r.info_.config = config;
+      r.info_.trained = trained;
+      r.info_.palpa_version = palpa_version;
+      r.info_.training_samples = training_samples;
+
+      const auto classes = root["classes"];
+      if (!classes.isSeq() || classes.size() < 2) {
+        return fail("classes: expected a list of at least two objects");
       }
+      for (std::size_t i = 0; i < classes.size(); ++i) {
+        const auto n = classes[static_cast<int>(i)];
+        const std::string where = "classes[" + std::to_string(i) + "]";
+        ClassStats s;
+        PALPA_READ(label, read_string(n["label"], where + ".label"));
+        PALPA_READ(trials, read_int(n["trials"], where + ".trials"));
+        PALPA_READ(rigid, read_int(n["rigid"], where + ".rigid"));
+        PALPA_READ(mean, read_vector(n["mean"], where + ".mean"));
+        PALPA_READ(trial_std, read_vector(n["trial_std"], where + ".trial_std"));
+        PALPA_READ(estimate_std, read_vector(n["estimate_std"], where + ".estimate_std"));
+        PALPA_READ(spread, read_vector(n["spread"], where + ".spread"));
+        if (label.empty() || trials < 1 || (rigid != 0 && rigid != 1)) {
+          return fail(where + ": empty label, no trials or bad rigid flag");
+        }
+        for (const auto& other : r.classes_) {
+          if (other.label == label) {
+            return fail(where + ": label '" + label + "' twice");
+          }
+        }
+        s.label = label;
+        s.trials = trials;
+        s.rigid = rigid == 1;
+        s.mean = mean;
+        s.trial_std = trial_std;
+        s.estimate_std = estimate_std;
+        s.spread = spread;
+        if ((s.trial_std.array() < 0.0).any() || (s.estimate_std.array() < 0.0).any() ||
+            (spread - detail::spread_of(s, config)).cwiseAbs().maxCoeff() > 1e-9) {
+          return fail(where + ": spreads inconsistent");
+        }
+        r.classes_.push_back(s);
+      }
+
+      const auto forest_node = root["forest"];
+      if (forest_node.empty() || !forest_node.isMap()) {
+        return fail("forest: missing");
+      }
+      auto forest = cv::ml::RTrees::create();
+      forest->read(forest_node);
+      if (auto s = detail::check_forest(*forest, config.forest.n_trees,
+                                        static_cast<int>(r.classes_.size()));
+          !s) {
+        return fail(s.error());
+      }
+      // The forest's class labels must be our class indices.
+      cv::Mat votes;
+      cv::Mat probe(1, kFeatureCount, CV_32F, cv::Scalar(0.0f));
+      forest->getVotes(probe, votes, 0);
+      for (int c = 0; c < votes.cols; ++c) {
+        const int cls = votes.at<int>(0, c);
+        if (cls < 0 || cls >= static_cast<int>(r.classes_.size())) {
+          return fail("forest: class " + std::to_string(cls) + " is not among the model's classes");
+        }
+      }
+      r.forest_ = std::make_shared<Recognizer::Forest>(Recognizer::Forest{forest});
+      return r;
+    } catch (const cv::Exception& e) {
+      return fail(std::string("malformed model file: ") + e.what());
     }
-    r.forest_ = std::make_shared<Recognizer::Forest>(Recognizer::Forest{forest});
-    return r;
-  } catch (const cv::Exception& e) {
-    return fail(std::string("malformed model file: ") + e.what());
-  }
   };
   auto r = load_checked();
   if (!r) {

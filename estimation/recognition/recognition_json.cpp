@@ -18,12 +18,14 @@ json to_json(const Recognition& r, const std::string& trace) {
           {"probability", r.unknown ? json(nullptr) : json(r.probability)},
           {"unknown", r.unknown},
           {"candidates", candidates},
-          {"open_set", {{"nearest", r.nearest.empty() ? json(nullptr) : json(r.nearest)},
-                        {"distance2", std::isfinite(r.distance2) ? json(r.distance2) : json(nullptr)},
-                        {"bound2", std::isfinite(r.bound2) ? json(r.bound2) : json(nullptr)}}}};
+          {"open_set",
+           {{"nearest", r.nearest.empty() ? json(nullptr) : json(r.nearest)},
+            {"distance2", std::isfinite(r.distance2) ? json(r.distance2) : json(nullptr)},
+            {"bound2", std::isfinite(r.bound2) ? json(r.bound2) : json(nullptr)}}}};
 }
 
-Result<Recognition> recognize_estimate(const Recognizer& model, const estimation::Estimate& estimate) {
+Result<Recognition> recognize_estimate(const Recognizer& model,
+                                       const estimation::Estimate& estimate) {
   auto r = model.recognize(features_from(estimate));
   if (!r) {
     // Where the estimators said why a quantity is missing, say it too.

@@ -19,6 +19,7 @@ nlohmann::json to_json(const Recognition& recognition, const std::string& trace)
 
 // An estimate through features_from() and the model: what palpad does after each finished run.
 // Fails with scale()'s reason, the estimate's warnings appended, when the estimate lacks a feature.
-Result<Recognition> recognize_estimate(const Recognizer& model, const estimation::Estimate& estimate);
+Result<Recognition> recognize_estimate(const Recognizer& model,
+                                       const estimation::Estimate& estimate);
 
 }  // namespace palpa::recognition

@@ -13,7 +13,9 @@
 
 namespace palpa::recognition {
 
-std::string_view method_name(Method m) { return m == Method::kThesis ? "thesis" : "palpa"; }
+std::string_view method_name(Method m) {
+  return m == Method::kThesis ? "thesis" : "palpa";
+}
 
 std::optional<Method> method_from_name(std::string_view name) {
   if (name == "palpa") {
@@ -161,7 +163,9 @@ std::string utc_now() {
 
 // x·(1 + r·n) stays positive for any draw the thesis's scheme is meant to make; a draw below
 // -1/r (n < -5 at r = 0.2) is clamped rather than redrawn so the RNG sequence stays fixed.
-double thesis_log_factor(double r, double n) { return std::log(std::max(1.0 + r * n, 1e-3)); }
+double thesis_log_factor(double r, double n) {
+  return std::log(std::max(1.0 + r * n, 1e-3));
+}
 
 void append_row(cv::Mat& samples, cv::Mat& responses, const FeatureVector& x, int cls) {
   cv::Mat row(1, kFeatureCount, CV_32F);
@@ -336,8 +340,9 @@ Result<Recognition> Recognizer::recognize(const Features& features) const {
       out.candidates.push_back({classes_[c].label, (*p)[c]});
     }
   }
-  std::stable_sort(out.candidates.begin(), out.candidates.end(),
-                   [](const Candidate& a, const Candidate& b) { return a.probability > b.probability; });
+  std::stable_sort(
+      out.candidates.begin(), out.candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.probability > b.probability; });
   out.label = out.candidates.front().label;
   out.probability = out.candidates.front().probability;
 
@@ -359,7 +364,8 @@ Result<Recognition> Recognizer::recognize(const Features& features) const {
       d2 += (x->value[j] - c.mean[j]) * (x->value[j] - c.mean[j]) / var;
       ++dof;
     }
-    const double bound = q > 0.0 ? chi_squared_quantile(q, dof) : std::numeric_limits<double>::infinity();
+    const double bound =
+        q > 0.0 ? chi_squared_quantile(q, dof) : std::numeric_limits<double>::infinity();
     if (d2 / bound < best_ratio) {
       best_ratio = d2 / bound;
       out.nearest = c.label;

@@ -2,8 +2,8 @@
 // replaced in this executable and counts the allocations made on the calling thread.
 #include <gtest/gtest.h>
 
-#include "tests/common/counting_new.hpp"
 #include <unistd.h>
+#include "tests/common/counting_new.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -12,13 +12,12 @@
 
 #include "capture/recorder.hpp"
 
-
-
 namespace palpa::capture {
 namespace {
 
 TEST(CaptureAlloc, TheTapAllocatesNothingAcceptedOrRefused) {
-  const auto path = std::filesystem::temp_directory_path() / ("palpa_capture_alloc_" + std::to_string(::getpid()) + ".pcapng");
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("palpa_capture_alloc_" + std::to_string(::getpid()) + ".pcapng");
   RecorderOptions o;
   o.path = path;
   o.queue_slots = 64;
@@ -31,7 +30,8 @@ TEST(CaptureAlloc, TheTapAllocatesNothingAcceptedOrRefused) {
   const std::uint64_t allocations_before = palpa::test::thread_allocations();
   for (int i = 0; i < 2000; ++i) {
     const Timestamp t{std::chrono::nanoseconds(i)};
-    accepted += (*rec)->record(Device::kFri, Direction::kFromDevice, t, {bytes.data(), 1500}) ? 1U : 0U;
+    accepted +=
+        (*rec)->record(Device::kFri, Direction::kFromDevice, t, {bytes.data(), 1500}) ? 1U : 0U;
     accepted += (*rec)->record(Device::kWsg50, Direction::kToDevice, t, bytes) ? 1U : 0U;
   }
   const std::uint64_t allocations = palpa::test::thread_allocations() - allocations_before;

@@ -22,7 +22,9 @@ namespace {
 namespace fs = std::filesystem;
 using Bytes = std::vector<std::uint8_t>;
 
-Endpoint ep(const char* ip, std::uint16_t port) { return Endpoint{*parse_ipv4(ip), port}; }
+Endpoint ep(const char* ip, std::uint16_t port) {
+  return Endpoint{*parse_ipv4(ip), port};
+}
 
 // The cell of protocols.md: FRI on UDP 30200 both sides (§3.1), the WSG 50 on TCP 1000 (§1.1),
 // fingertip 1 on a tty, fingertip 2 behind a serial-to-TCP bridge (§5).
@@ -35,7 +37,9 @@ std::vector<DeviceLink> cell_links() {
   };
 }
 
-Timestamp at_ns(std::int64_t ns) { return Timestamp{std::chrono::nanoseconds(1'765'000'000'000'000'000LL + ns)}; }
+Timestamp at_ns(std::int64_t ns) {
+  return Timestamp{std::chrono::nanoseconds(1'765'000'000'000'000'000LL + ns)};
+}
 
 Bytes pattern(std::size_t n, int seed) {
   Bytes b(n);
@@ -50,17 +54,21 @@ std::vector<Record> exchange(int cycles) {
   std::vector<Record> r;
   std::int64_t t = 0;
   for (int i = 0; i < cycles; ++i) {
-    r.push_back({Device::kFri, Direction::kFromDevice, at_ns(t += 1000), pattern(380 + static_cast<std::size_t>(i % 7), i)});
+    r.push_back({Device::kFri, Direction::kFromDevice, at_ns(t += 1000),
+                 pattern(380 + static_cast<std::size_t>(i % 7), i)});
     r.push_back({Device::kFri, Direction::kToDevice, at_ns(t += 150'000), pattern(120, i + 1)});
     if (i % 2 == 0) {
       r.push_back({Device::kFinger1, Direction::kToDevice, at_ns(t += 1000), Bytes{'a'}});
-      r.push_back({Device::kFinger1, Direction::kFromDevice, at_ns(t += 90'000), pattern(50, i + 2)});
+      r.push_back(
+          {Device::kFinger1, Direction::kFromDevice, at_ns(t += 90'000), pattern(50, i + 2)});
       r.push_back({Device::kFinger2, Direction::kToDevice, at_ns(t += 1000), Bytes{'a'}});
-      r.push_back({Device::kFinger2, Direction::kFromDevice, at_ns(t += 90'000), pattern(50, i + 3)});
+      r.push_back(
+          {Device::kFinger2, Direction::kFromDevice, at_ns(t += 90'000), pattern(50, i + 3)});
     }
     if (i % 5 == 0) {
       r.push_back({Device::kWsg50, Direction::kToDevice, at_ns(t += 1000), pattern(8, i + 4)});
-      r.push_back({Device::kWsg50, Direction::kFromDevice, at_ns(t += 2'000'000), pattern(17, i + 5)});
+      r.push_back(
+          {Device::kWsg50, Direction::kFromDevice, at_ns(t += 2'000'000), pattern(17, i + 5)});
     }
     t += 500'000;
   }
@@ -113,8 +121,8 @@ class CaptureTest : public ::testing::Test {
     std::vector<std::size_t> out;
     for (std::size_t off = 0; off + 8 <= b.size();) {
       const auto le32 = [&](std::size_t i) {
-        return std::uint32_t{b[i]} | (std::uint32_t{b[i + 1]} << 8) | (std::uint32_t{b[i + 2]} << 16) |
-               (std::uint32_t{b[i + 3]} << 24);
+        return std::uint32_t{b[i]} | (std::uint32_t{b[i + 1]} << 8) |
+               (std::uint32_t{b[i + 2]} << 16) | (std::uint32_t{b[i + 3]} << 24);
       };
       const std::uint32_t type = le32(off);
       const std::uint32_t len = le32(off + 4);
@@ -172,7 +180,6 @@ TEST_F(CaptureTest, ReadingFiltersByEndpoint) {
   EXPECT_EQ(back->size(), wsg + serial);
 }
 
-
 TEST_F(CaptureTest, AFullQueueIsCountedAndTheRestIsWritten) {
   RecorderOptions o = options();
   o.queue_slots = 4;
@@ -181,7 +188,8 @@ TEST_F(CaptureTest, AFullQueueIsCountedAndTheRestIsWritten) {
   ASSERT_TRUE(rec.ok());
   int accepted = 0;
   for (int i = 0; i < 100; ++i) {
-    accepted += (*rec)->record(Device::kFri, Direction::kFromDevice, at_ns(i), pattern(100, i)) ? 1 : 0;
+    accepted +=
+        (*rec)->record(Device::kFri, Direction::kFromDevice, at_ns(i), pattern(100, i)) ? 1 : 0;
   }
   EXPECT_EQ(accepted, 4);
   ASSERT_TRUE((*rec)->close().ok());
@@ -263,7 +271,8 @@ TEST_F(CaptureTest, ATruncatedFileNamesThePacketItEndsIn) {
   auto back = read_capture(file_, ReadOptions{cell_links()});
   ASSERT_FALSE(back.ok());
   EXPECT_EQ(back.error().packet, 6U);
-  EXPECT_NE(back.error().message.find("packet 6: truncated file"), std::string::npos) << back.error().message;
+  EXPECT_NE(back.error().message.find("packet 6: truncated file"), std::string::npos)
+      << back.error().message;
 }
 
 TEST_F(CaptureTest, ACorruptedPacketIsAnErrorNamingIt) {
@@ -289,7 +298,8 @@ TEST_F(CaptureTest, ACorruptedPacketIsAnErrorNamingIt) {
   back = read_capture(file_, ReadOptions{cell_links()});
   ASSERT_FALSE(back.ok());
   EXPECT_EQ(back.error().packet, 5U);
-  EXPECT_NE(back.error().message.find("impossible length"), std::string::npos) << back.error().message;
+  EXPECT_NE(back.error().message.find("impossible length"), std::string::npos)
+      << back.error().message;
 
   // A captured length beyond its block.
   b = good;
@@ -297,10 +307,12 @@ TEST_F(CaptureTest, ACorruptedPacketIsAnErrorNamingIt) {
   write_file(b);
   back = read_capture(file_, ReadOptions{cell_links()});
   ASSERT_FALSE(back.ok());
-  EXPECT_EQ(back.error().message.rfind("packet 2: corrupted packet: captured length", 0), 0U) << back.error().message;
+  EXPECT_EQ(back.error().message.rfind("packet 2: corrupted packet: captured length", 0), 0U)
+      << back.error().message;
 
   // Garbage.
-  write_file(Bytes{'n', 'o', 't', ' ', 'a', ' ', 'c', 'a', 'p', 't', 'u', 'r', 'e', '!', '!', '!', '!', '!', '!', '!', '!', '!', '!', '!'});
+  write_file(Bytes{'n', 'o', 't', ' ', 'a', ' ', 'c', 'a', 'p', 't', 'u', 'r',
+                   'e', '!', '!', '!', '!', '!', '!', '!', '!', '!', '!', '!'});
   back = read_capture(file_, ReadOptions{cell_links()});
   ASSERT_FALSE(back.ok());
   EXPECT_EQ(back.error().packet, 0U);
@@ -346,11 +358,13 @@ TEST_F(CaptureTest, CommentsOfPacketsAndOfStatisticsBlocksAreRead) {
   write_file(bad);
   back = load_capture(file_, ReadOptions{});
   ASSERT_FALSE(back.ok());
-  EXPECT_NE(back.error().message.find("corrupted statistics block: an option runs past its block"), std::string::npos)
+  EXPECT_NE(back.error().message.find("corrupted statistics block: an option runs past its block"),
+            std::string::npos)
       << back.error().message;
   // The largest such block is the bound the recorder leaves room for.
   Bytes largest;
-  pcapng::append_statistics_block(largest, pcapng::kNetworkInterface, 3000, std::string(0xFFFF, 'r'));
+  pcapng::append_statistics_block(largest, pcapng::kNetworkInterface, 3000,
+                                  std::string(0xFFFF, 'r'));
   EXPECT_EQ(largest.size(), pcapng::kStatisticsBlockMaxBytes);
 }
 
@@ -367,12 +381,15 @@ TEST_F(CaptureTest, ABadSerialHeaderIsAnError) {
 TEST_F(CaptureTest, ASerialCloseRecordWithBytesOrAnUnknownEndIsAnError) {
   Bytes b;
   pcapng::append_header(b);
-  pcapng::append_packet_block(b, pcapng::kSerialInterface, 1000, Bytes{1, 2, 1, 1});     // a close: fine
-  pcapng::append_packet_block(b, pcapng::kSerialInterface, 2000, Bytes{1, 2, 1, 2, 'x'});  // a close with bytes
+  pcapng::append_packet_block(b, pcapng::kSerialInterface, 1000,
+                              Bytes{1, 2, 1, 1});  // a close: fine
+  pcapng::append_packet_block(b, pcapng::kSerialInterface, 2000,
+                              Bytes{1, 2, 1, 2, 'x'});  // a close with bytes
   write_file(b);
   auto back = read_capture(file_, ReadOptions{});
   ASSERT_FALSE(back.ok());
-  EXPECT_EQ(back.error().message, "packet 2: malformed packet: a serial close record with 1 bytes (it carries none)");
+  EXPECT_EQ(back.error().message,
+            "packet 2: malformed packet: a serial close record with 1 bytes (it carries none)");
   b.clear();
   pcapng::append_header(b);
   pcapng::append_packet_block(b, pcapng::kSerialInterface, 1000, Bytes{1, 2, 1, 3});
@@ -380,7 +397,8 @@ TEST_F(CaptureTest, ASerialCloseRecordWithBytesOrAnUnknownEndIsAnError) {
   back = read_capture(file_, ReadOptions{});
   ASSERT_FALSE(back.ok());
   EXPECT_EQ(back.error().message,
-            "packet 1: malformed packet: serial record byte 3 is 3, expected 0 (bytes), 1 or 2 (the link ended)");
+            "packet 1: malformed packet: serial record byte 3 is 3, expected 0 (bytes), 1 or 2 "
+            "(the link ended)");
 }
 
 // The end of a link (docs/capture.md): the WSG 50 closed by the device (FIN), reconnected, then
@@ -395,7 +413,8 @@ std::vector<Record> links_ending() {
   r.push_back({Device::kFinger2, Direction::kToDevice, at_ns(3500), Bytes{'a'}});
   r.push_back({Device::kFinger2, Direction::kFromDevice, at_ns(3600), pattern(20, 4)});
   r.push_back({Device::kFinger1, Direction::kFromDevice, at_ns(3700), {}, LinkEnd::kReset});
-  r.push_back({Device::kWsg50, Direction::kToDevice, at_ns(4000), pattern(8, 5)});  // a new connection
+  r.push_back(
+      {Device::kWsg50, Direction::kToDevice, at_ns(4000), pattern(8, 5)});  // a new connection
   r.push_back({Device::kWsg50, Direction::kFromDevice, at_ns(5000), pattern(17, 6)});
   r.push_back({Device::kFinger2, Direction::kFromDevice, at_ns(5500), {}, LinkEnd::kClosed});
   r.push_back({Device::kWsg50, Direction::kFromDevice, at_ns(6000), {}, LinkEnd::kReset});
@@ -408,11 +427,13 @@ TEST_F(CaptureTest, TheEndOfALinkIsWrittenAsFinRstOrACloseRecordAndReadBack) {
     auto rec = Recorder::open(options());
     ASSERT_TRUE(rec.ok()) << rec.error().message;
     for (const Record& r : records) {
-      ASSERT_TRUE(r.end == LinkEnd::kNone ? (*rec)->record(r.device, r.direction, r.time, r.bytes)
-                                          : (*rec)->record_end(r.device, r.direction, r.time, r.end));
+      ASSERT_TRUE(r.end == LinkEnd::kNone
+                      ? (*rec)->record(r.device, r.direction, r.time, r.bytes)
+                      : (*rec)->record_end(r.device, r.direction, r.time, r.end));
     }
     // FRI is UDP: no end to write.
-    EXPECT_FALSE((*rec)->record_end(Device::kFri, Direction::kFromDevice, at_ns(7000), LinkEnd::kClosed));
+    EXPECT_FALSE(
+        (*rec)->record_end(Device::kFri, Direction::kFromDevice, at_ns(7000), LinkEnd::kClosed));
     ASSERT_TRUE((*rec)->close().ok());
     EXPECT_EQ((*rec)->stats().records, records.size());
     EXPECT_EQ((*rec)->stats().dropped_queue_full, 0U);
@@ -466,7 +487,8 @@ class TcpdumpCapture {
     f.resize(build_udp_frame(f, s, d, 1, payload));
     frame(us, f);
   }
-  void tcp(std::int64_t us, const Endpoint& s, const Endpoint& d, std::uint32_t seq, std::uint8_t flags, const Bytes& payload) {
+  void tcp(std::int64_t us, const Endpoint& s, const Endpoint& d, std::uint32_t seq,
+           std::uint8_t flags, const Bytes& payload) {
     Bytes f(2000);
     f.resize(build_tcp_frame(f, s, d, 1, TcpFields{seq, 0, flags}, payload));
     frame(us, f);
@@ -477,13 +499,16 @@ class TcpdumpCapture {
   pcap_dumper_t* dumper_ = nullptr;
 };
 
-Bytes slice(const Bytes& b, std::size_t from, std::size_t to) { return Bytes(b.begin() + static_cast<std::ptrdiff_t>(from), b.begin() + static_cast<std::ptrdiff_t>(to)); }
+Bytes slice(const Bytes& b, std::size_t from, std::size_t to) {
+  return Bytes(b.begin() + static_cast<std::ptrdiff_t>(from),
+               b.begin() + static_cast<std::ptrdiff_t>(to));
+}
 
 TEST_F(CaptureTest, ATcpdumpCaptureIsFilteredAndItsTcpReassembledInOrder) {
   const fs::path path = dir_ / "cell.pcap";
   const Endpoint host = ep("192.168.1.10", 45123), gripper = ep("192.168.1.20", 1000);
   const Endpoint fri_host = ep("192.168.1.10", 30200), robot = ep("192.168.1.147", 30200);
-  const Bytes reply = pattern(100, 1);  // gripper → host, sent in pieces
+  const Bytes reply = pattern(100, 1);   // gripper → host, sent in pieces
   const std::uint32_t isn = 0xFFFFFFC0;  // wraps around 2^32 inside the stream
   {
     TcpdumpCapture cap(path);
@@ -491,17 +516,18 @@ TEST_F(CaptureTest, ATcpdumpCaptureIsFilteredAndItsTcpReassembledInOrder) {
     Bytes arp(42, 0xFF);
     arp[12] = 0x08;
     arp[13] = 0x06;
-    cap.frame(1, arp);                                                       // 1 ARP: skipped
-    cap.tcp(2, host, gripper, 5000, kTcpSyn, {});                            // 2
-    cap.tcp(3, gripper, host, isn, kTcpSyn | kTcpAck, {});                   // 3
-    cap.udp(4, fri_host, robot, pattern(30, 2));                             // 4 FRI to robot
-    cap.udp(5, ep("192.168.1.10", 5353), ep("224.0.0.251", 5353), pattern(40, 3));  // 5 mDNS: skipped
-    cap.tcp(6, host, gripper, 5001, kTcpAck | kTcpPsh, pattern(8, 4));       // 6 command
-    cap.tcp(7, gripper, host, isn + 1 + 40, kTcpAck, slice(reply, 40, 70));  // 7 out of order
-    cap.tcp(8, gripper, host, isn + 1, kTcpAck, slice(reply, 0, 40));        // 8 fills the gap
-    cap.tcp(9, gripper, host, isn + 1, kTcpAck, slice(reply, 0, 40));        // 9 retransmission
+    cap.frame(1, arp);                                      // 1 ARP: skipped
+    cap.tcp(2, host, gripper, 5000, kTcpSyn, {});           // 2
+    cap.tcp(3, gripper, host, isn, kTcpSyn | kTcpAck, {});  // 3
+    cap.udp(4, fri_host, robot, pattern(30, 2));            // 4 FRI to robot
+    cap.udp(5, ep("192.168.1.10", 5353), ep("224.0.0.251", 5353),
+            pattern(40, 3));                                                   // 5 mDNS: skipped
+    cap.tcp(6, host, gripper, 5001, kTcpAck | kTcpPsh, pattern(8, 4));         // 6 command
+    cap.tcp(7, gripper, host, isn + 1 + 40, kTcpAck, slice(reply, 40, 70));    // 7 out of order
+    cap.tcp(8, gripper, host, isn + 1, kTcpAck, slice(reply, 0, 40));          // 8 fills the gap
+    cap.tcp(9, gripper, host, isn + 1, kTcpAck, slice(reply, 0, 40));          // 9 retransmission
     cap.tcp(10, gripper, host, isn + 1 + 60, kTcpAck, slice(reply, 60, 100));  // 10 overlaps 60..70
-    cap.udp(11, robot, fri_host, pattern(300, 5));                           // 11 FRI from robot
+    cap.udp(11, robot, fri_host, pattern(300, 5));                             // 11 FRI from robot
   }
   ReadOptions o;
   o.links = {{Device::kFri, Link::kUdp, fri_host, robot},
@@ -509,12 +535,17 @@ TEST_F(CaptureTest, ATcpdumpCaptureIsFilteredAndItsTcpReassembledInOrder) {
   auto back = read_capture(path, o);
   ASSERT_TRUE(back.ok()) << back.error().message;
   ASSERT_EQ(back->size(), 6U);
-  const auto us = [](std::int64_t u) { return Timestamp{std::chrono::microseconds(1765000000LL * 1000000 + u)}; };
+  const auto us = [](std::int64_t u) {
+    return Timestamp{std::chrono::microseconds(1765000000LL * 1000000 + u)};
+  };
   EXPECT_EQ((*back)[0], (Record{Device::kFri, Direction::kToDevice, us(4), pattern(30, 2)}));
   EXPECT_EQ((*back)[1], (Record{Device::kWsg50, Direction::kToDevice, us(6), pattern(8, 4)}));
-  EXPECT_EQ((*back)[2], (Record{Device::kWsg50, Direction::kFromDevice, us(8), slice(reply, 0, 40)}));
-  EXPECT_EQ((*back)[3], (Record{Device::kWsg50, Direction::kFromDevice, us(8), slice(reply, 40, 70)}));
-  EXPECT_EQ((*back)[4], (Record{Device::kWsg50, Direction::kFromDevice, us(10), slice(reply, 70, 100)}));
+  EXPECT_EQ((*back)[2],
+            (Record{Device::kWsg50, Direction::kFromDevice, us(8), slice(reply, 0, 40)}));
+  EXPECT_EQ((*back)[3],
+            (Record{Device::kWsg50, Direction::kFromDevice, us(8), slice(reply, 40, 70)}));
+  EXPECT_EQ((*back)[4],
+            (Record{Device::kWsg50, Direction::kFromDevice, us(10), slice(reply, 70, 100)}));
   EXPECT_EQ((*back)[5], (Record{Device::kFri, Direction::kFromDevice, us(11), pattern(300, 5)}));
 }
 
@@ -530,7 +561,8 @@ TEST_F(CaptureTest, BytesMissingFromATcpStreamAreAnErrorNamingThePacketAfterTheG
   ASSERT_FALSE(back.ok());
   EXPECT_EQ(back.error().packet, 2U);
   EXPECT_EQ(back.error().message,
-            "packet 2: TCP stream of wsg50 (to device): 10 bytes before this segment were never captured");
+            "packet 2: TCP stream of wsg50 (to device): 10 bytes before this segment were never "
+            "captured");
 }
 
 TEST_F(CaptureTest, BytesAfterTheFinOfTheirConnectionAreAnError) {
@@ -547,7 +579,8 @@ TEST_F(CaptureTest, BytesAfterTheFinOfTheirConnectionAreAnError) {
   ASSERT_FALSE(back.ok());
   EXPECT_EQ(back.error().packet, 4U);
   EXPECT_EQ(back.error().message,
-            "packet 4: TCP stream of wsg50 (from device): bytes after the end of its connection (the FIN of packet 2)");
+            "packet 4: TCP stream of wsg50 (from device): bytes after the end of its connection "
+            "(the FIN of packet 2)");
 }
 
 TEST_F(CaptureTest, ATruncatedTcpdumpCaptureIsAnErrorNamingThePacket) {
@@ -610,26 +643,34 @@ TEST_F(CaptureTest, TsharkDissectsFriAsUdpOnItsPortAndTheWsgStreamAsTcpOnItsPort
     finger2 += r.device == Device::kFinger2 ? 1U : 0U;
   }
   const std::string base = std::string(tshark) + " -r " + file_.string();
-  const std::string fields = run(base + " -T fields -e frame.interface_id -e udp.dstport -e tcp.dstport -e tcp.srcport -e tcp.len 2>/dev/null");
+  const std::string fields = run(base +
+                                 " -T fields -e frame.interface_id -e udp.dstport -e tcp.dstport "
+                                 "-e tcp.srcport -e tcp.len 2>/dev/null");
   // Both FRI ends use port 30200 (protocols.md §3.1).
   EXPECT_EQ(count_lines(fields, "0\t30200\t\t\t"), fri) << fields.substr(0, 2000);
   // WSG 50 data segments to and from its port 1000, after a handshake of 3 empty segments.
   EXPECT_EQ(count_lines(fields, "0\t\t1000\t41000\t8"), wsg / 2);
   EXPECT_EQ(count_lines(fields, "0\t\t41000\t1000\t17"), wsg / 2);
-  EXPECT_EQ(count_lines(fields, "0\t\t1000\t41000\t0") + count_lines(fields, "0\t\t41000\t1000\t0"), 3U);
+  EXPECT_EQ(count_lines(fields, "0\t\t1000\t41000\t0") + count_lines(fields, "0\t\t41000\t1000\t0"),
+            3U);
   EXPECT_EQ(count_lines(fields, "0\t\t5000\t41001\t1"), finger2 / 2);
   EXPECT_EQ(count_lines(fields, "1\t\t\t\t"), finger1);
   // No TCP analysis warning (lost segment, retransmission, bad ACK...), every checksum good.
   EXPECT_EQ(run(base + " -Y tcp.analysis.flags 2>/dev/null"), "");
-  const std::string good = run(base +
-      " -o ip.check_checksum:TRUE -o udp.check_checksum:TRUE -o tcp.check_checksum:TRUE"
-      " -Y 'ip.checksum.status==1 && (udp.checksum.status==1 || tcp.checksum.status==1)' -T fields -e frame.number 2>/dev/null");
-  EXPECT_EQ(static_cast<std::size_t>(std::count(good.begin(), good.end(), '\n')), fri + wsg + finger2 + 2 * 3);
+  const std::string good =
+      run(base +
+          " -o ip.check_checksum:TRUE -o udp.check_checksum:TRUE -o tcp.check_checksum:TRUE"
+          " -Y 'ip.checksum.status==1 && (udp.checksum.status==1 || tcp.checksum.status==1)' -T "
+          "fields -e frame.number 2>/dev/null");
+  EXPECT_EQ(static_cast<std::size_t>(std::count(good.begin(), good.end(), '\n')),
+            fri + wsg + finger2 + 2 * 3);
   // The serial records, with the DLT_USER0 mapping of docs/capture.md.
-  const std::string serial = run(base +
-      " -o 'uat:user_dlts:\"User 0 (DLT=147)\",\"data\",\"4\",\"\",\"0\",\"\"'"
-      " -Y frame.interface_id==1 -T fields -e data.len 2>/dev/null");
-  EXPECT_EQ(count_lines(serial, "4,1") + count_lines(serial, "4,50"), finger1) << serial.substr(0, 500);
+  const std::string serial =
+      run(base +
+          " -o 'uat:user_dlts:\"User 0 (DLT=147)\",\"data\",\"4\",\"\",\"0\",\"\"'"
+          " -Y frame.interface_id==1 -T fields -e data.len 2>/dev/null");
+  EXPECT_EQ(count_lines(serial, "4,1") + count_lines(serial, "4,50"), finger1)
+      << serial.substr(0, 500);
 }
 
 TEST_F(CaptureTest, TsharkSeesTheEndsOfTheConnectionsWithoutAnalysisFlags) {
@@ -641,31 +682,40 @@ TEST_F(CaptureTest, TsharkSeesTheEndsOfTheConnectionsWithoutAnalysisFlags) {
     auto rec = Recorder::open(options());
     ASSERT_TRUE(rec.ok()) << rec.error().message;
     for (const Record& r : links_ending()) {
-      ASSERT_TRUE(r.end == LinkEnd::kNone ? (*rec)->record(r.device, r.direction, r.time, r.bytes)
-                                          : (*rec)->record_end(r.device, r.direction, r.time, r.end));
+      ASSERT_TRUE(r.end == LinkEnd::kNone
+                      ? (*rec)->record(r.device, r.direction, r.time, r.bytes)
+                      : (*rec)->record_end(r.device, r.direction, r.time, r.end));
     }
     ASSERT_TRUE((*rec)->close().ok());
   }
   const std::string base = std::string(tshark) + " -r " + file_.string();
   // Two WSG 50 connections and one to fingertip 2's bridge, each opened by a SYN.
-  EXPECT_EQ(count_lines(run(base + " -Y 'tcp.flags.syn==1 && tcp.flags.ack==0' -T fields -e tcp.dstport 2>/dev/null"),
-                        "1000"), 2U);
+  EXPECT_EQ(
+      count_lines(
+          run(base +
+              " -Y 'tcp.flags.syn==1 && tcp.flags.ack==0' -T fields -e tcp.dstport 2>/dev/null"),
+          "1000"),
+      2U);
   // The WSG 50's first connection and fingertip 2's: the device's FIN, palpad's, the last ACK.
-  const std::string fins = run(base + " -Y tcp.flags.fin==1 -T fields -e tcp.srcport -e tcp.dstport 2>/dev/null");
+  const std::string fins =
+      run(base + " -Y tcp.flags.fin==1 -T fields -e tcp.srcport -e tcp.dstport 2>/dev/null");
   EXPECT_EQ(count_lines(fins, "1000\t41000"), 1U) << fins;
   EXPECT_EQ(count_lines(fins, "41000\t1000"), 1U) << fins;
   EXPECT_EQ(count_lines(fins, "5000\t41001"), 1U) << fins;
   EXPECT_EQ(count_lines(fins, "41001\t5000"), 1U) << fins;
-  const std::string resets = run(base + " -Y tcp.flags.reset==1 -T fields -e tcp.srcport 2>/dev/null");
+  const std::string resets =
+      run(base + " -Y tcp.flags.reset==1 -T fields -e tcp.srcport 2>/dev/null");
   EXPECT_EQ(resets, "1000\n");
   // Sequence numbers right across the ends and the reconnection: nothing flagged but the note that
   // the second connection has the first one's ports (the configured endpoints).
   EXPECT_EQ(run(base + " -Y 'tcp.analysis.flags && !tcp.analysis.reused_ports' 2>/dev/null"), "");
-  EXPECT_EQ(run(base + " -Y tcp.analysis.reused_ports -T fields -e frame.number 2>/dev/null"), "17\n");
+  EXPECT_EQ(run(base + " -Y tcp.analysis.reused_ports -T fields -e frame.number 2>/dev/null"),
+            "17\n");
   // Fingertip 1's close record: the header only, byte 3 = 2 (broken).
-  const std::string serial = run(base +
-      " -o 'uat:user_dlts:\"User 0 (DLT=147)\",\"data\",\"4\",\"\",\"0\",\"\"'"
-      " -Y 'frame.interface_id==1 && frame.len==4' -T fields -e data.data 2>/dev/null");
+  const std::string serial =
+      run(base +
+          " -o 'uat:user_dlts:\"User 0 (DLT=147)\",\"data\",\"4\",\"\",\"0\",\"\"'"
+          " -Y 'frame.interface_id==1 && frame.len==4' -T fields -e data.data 2>/dev/null");
   EXPECT_EQ(serial, "01020102\n") << serial;
 }
 

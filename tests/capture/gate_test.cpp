@@ -11,11 +11,11 @@
 
 namespace {
 
+using palpa::capture::CaptureGate;
 using palpa::capture::Device;
 using palpa::capture::Direction;
-using palpa::capture::Timestamp;
-using palpa::capture::CaptureGate;
 using palpa::capture::GateKind;
+using palpa::capture::Timestamp;
 using Bytes = std::vector<std::uint8_t>;
 
 Bytes seen(CaptureGate& g, Direction d, const Bytes& b, int t = 0) {
@@ -70,7 +70,9 @@ TEST(CaptureGate, Wsg50RunStartsAtTheFirstFrameBoundaryOfEachDirection) {
   seen(g, Direction::kFromDevice, Bytes(kUpdate1.begin(), kUpdate1.begin() + 9));
   g.arm();
   // The rest of the frame that began before the run is not the run's; the next frame is.
-  EXPECT_EQ(seen(g, Direction::kFromDevice, cat(Bytes(kUpdate1.begin() + 9, kUpdate1.end()), kUpdate2)), kUpdate2);
+  EXPECT_EQ(
+      seen(g, Direction::kFromDevice, cat(Bytes(kUpdate1.begin() + 9, kUpdate1.end()), kUpdate2)),
+      kUpdate2);
   EXPECT_EQ(seen(g, Direction::kFromDevice, kUpdate1), kUpdate1);
   EXPECT_EQ(seen(g, Direction::kToDevice, kHoming), kHoming);
   g.disarm();
@@ -95,7 +97,8 @@ TEST(CaptureGate, FingertipPrologueIsTheLastHandshakeAndTheRunStartsWithARequest
   // The run: from the next request on, the bias restart on the same request.
   g.arm();
   g.arm_request();
-  EXPECT_TRUE(seen(g, Direction::kFromDevice, frame).empty());  // the answer to a request before the run
+  EXPECT_TRUE(
+      seen(g, Direction::kFromDevice, frame).empty());  // the answer to a request before the run
   EXPECT_FALSE(g.take_request_started());
   EXPECT_EQ(seen(g, Direction::kToDevice, a), a);
   EXPECT_TRUE(g.take_request_started());

@@ -20,22 +20,39 @@ void count() noexcept {
 }  // namespace
 
 namespace palpa::test {
-std::uint64_t allocations() noexcept { return g_allocations.load(std::memory_order_relaxed); }
-std::uint64_t thread_allocations() noexcept { return t_allocations; }
+std::uint64_t allocations() noexcept {
+  return g_allocations.load(std::memory_order_relaxed);
+}
+std::uint64_t thread_allocations() noexcept {
+  return t_allocations;
+}
 }  // namespace palpa::test
 
 void* operator new(std::size_t size) {
   count();
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  if (void* p = std::malloc(size == 0 ? 1 : size))
+    return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new[](std::size_t size) {
+  return operator new(size);
+}
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   count();
   return std::malloc(size == 0 ? 1 : size);
 }
-void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept { return operator new(size, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t size, const std::nothrow_t& t) noexcept {
+  return operator new(size, t);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}

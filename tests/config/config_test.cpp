@@ -62,7 +62,7 @@ TEST(DaemonConfig, MinimalFileGetsTheDefaults) {
   EXPECT_EQ(c.fingers[1].calibration_model, CalibrationModel::kLinear);
   EXPECT_EQ(c.explorer.phases,
             (std::vector<palpa::Phase>{palpa::Phase::kContact, palpa::Phase::kRotate,
-                                           palpa::Phase::kSqueeze, palpa::Phase::kSlide}));
+                                       palpa::Phase::kSqueeze, palpa::Phase::kSlide}));
   EXPECT_EQ(c.explorer.on_abort, AbortAction::kHold);
   EXPECT_TRUE(c.store.capture);
 }
@@ -100,7 +100,8 @@ TEST(DaemonConfig, AFullFileIsReadAsWritten) {
   EXPECT_EQ(c.fri.framing, FriFraming::kV2_7);
   EXPECT_EQ(c.tool.R_f_g[1], -1.0);
   EXPECT_EQ(c.tool.d_offset, 0.012);
-  EXPECT_EQ(c.explorer.phases, (std::vector<palpa::Phase>{palpa::Phase::kPadCalibration, palpa::Phase::kContact}));
+  EXPECT_EQ(c.explorer.phases,
+            (std::vector<palpa::Phase>{palpa::Phase::kPadCalibration, palpa::Phase::kContact}));
   EXPECT_EQ(c.explorer.on_abort, AbortAction::kOpen);
   EXPECT_EQ(c.explorer.rotate_grip_force, 18.0);
 }
@@ -112,13 +113,14 @@ TEST(DaemonConfig, ExplorerMotionKeysAreReadAndDefaulted) {
   EXPECT_FALSE(d.explorer.pad_k);
   EXPECT_EQ(d.explorer.squeeze_steps, 10);
   EXPECT_EQ(d.explorer.max_finger_age_ms, 100);
-  const Config c = parse_config(kMinimal +
-                                    "explorer:\n  slide_speeds: [0.001, 0.01, 0.02]\n"
-                                    "  grasp_offset: [0, 0.01, 0.2]\n  pad_k: 4.8e6\n  pad_n: 1.5\n"
-                                    "  squeeze_steps: 6\n  squeeze_step: 0.0005\n  lift_height: 0.06\n"
-                                    "  rotate_tilt_deg: 30\n  max_finger_age_ms: 50\n"
-                                    "  torsion_coefficient: 0.003\n  slide_time: 1.5\n",
-                                "/etc/palpa");
+  const Config c =
+      parse_config(kMinimal +
+                       "explorer:\n  slide_speeds: [0.001, 0.01, 0.02]\n"
+                       "  grasp_offset: [0, 0.01, 0.2]\n  pad_k: 4.8e6\n  pad_n: 1.5\n"
+                       "  squeeze_steps: 6\n  squeeze_step: 0.0005\n  lift_height: 0.06\n"
+                       "  rotate_tilt_deg: 30\n  max_finger_age_ms: 50\n"
+                       "  torsion_coefficient: 0.003\n  slide_time: 1.5\n",
+                   "/etc/palpa");
   EXPECT_EQ(c.explorer.slide_speeds, (std::vector<double>{0.001, 0.01, 0.02}));
   EXPECT_EQ(c.explorer.grasp_offset, (std::array<double, 3>{0.0, 0.01, 0.2}));
   ASSERT_TRUE(c.explorer.pad_k);
@@ -143,8 +145,10 @@ TEST(DaemonConfig, ShippedFilesAreValid) {
     ASSERT_NO_THROW(c = load_config(file));
     EXPECT_EQ(c.source, file.lexically_normal());
     // Relative paths resolve against the file's folder (sim.yaml's are in config/fingers/sim1, …).
-    const std::string fingers = (fs::path(PALPA_SOURCE_DIR) / "config/fingers/").lexically_normal().string();
-    EXPECT_EQ(c.fingers[0].calibration_file.string().rfind(fingers, 0), 0U) << c.fingers[0].calibration_file;
+    const std::string fingers =
+        (fs::path(PALPA_SOURCE_DIR) / "config/fingers/").lexically_normal().string();
+    EXPECT_EQ(c.fingers[0].calibration_file.string().rfind(fingers, 0), 0U)
+        << c.fingers[0].calibration_file;
   }
   const Config real = load_config(fs::path(PALPA_SOURCE_DIR) / "config/palpad.yaml");
   EXPECT_EQ(real.gripper.host, "192.168.1.20");

@@ -35,7 +35,8 @@ class StoppedGripper {
     sim::KinematicFingerConfig model;
     model.initial_width = 0.060;
     model.part_width = 0.050;
-    emulator_ = std::make_unique<sim::Wsg50Emulator>(io_, cfg, std::make_unique<sim::KinematicFingerModel>(model));
+    emulator_ = std::make_unique<sim::Wsg50Emulator>(
+        io_, cfg, std::make_unique<sim::KinematicFingerModel>(model));
     const auto started = emulator_->start();
     if (!started.ok()) {
       error_ = started.error().message;
@@ -45,20 +46,23 @@ class StoppedGripper {
     sc.transport = transport::TcpOptions{"127.0.0.1", emulator_->tcp_port(), true};
     wsg50::Session client(io_, sc);
     client.start();
-    if (!run_until(io_, [&] { return client.state().width.sequence > 0; }, 20s)) {
+    if (!run_until(
+            io_, [&] { return client.state().width.sequence > 0; }, 20s)) {
       error_ = "the test's client did not connect";
       return;
     }
     std::optional<wsg50::GripperResult<void>> grasped;
     if (holding) {
-      client.grasp(0.050, 0.05, 10.0, [&](wsg50::GripperResult<void> r) { grasped.emplace(std::move(r)); });
+      client.grasp(0.050, 0.05, 10.0,
+                   [&](wsg50::GripperResult<void> r) { grasped.emplace(std::move(r)); });
       if (!run_until(io_, [&] { return grasped.has_value(); }) || !*grasped) {
         error_ = "the grasp of the part failed";
         return;
       }
     }
     std::optional<wsg50::GripperResult<wsg50::Response>> stopped;
-    client.request(wsg50::req::FastStop{}, [&](wsg50::GripperResult<wsg50::Response> r) { stopped.emplace(std::move(r)); });
+    client.request(wsg50::req::FastStop{},
+                   [&](wsg50::GripperResult<wsg50::Response> r) { stopped.emplace(std::move(r)); });
     if (!run_until(io_, [&] { return stopped.has_value(); }) || !emulator_->fast_stop()) {
       error_ = "the emulator is not in FAST STOP";
       return;
@@ -94,19 +98,22 @@ class Palpad {
     const std::string fixed = "gripper:\n  host: 127.0.0.1\n  port: 11000\n";
     const auto at = config.find(fixed);
     EXPECT_NE(at, std::string::npos) << config;
-    config.replace(at, fixed.size(), "gripper:\n  host: 127.0.0.1\n  port: " + std::to_string(gripper_port) + "\n");
+    config.replace(at, fixed.size(),
+                   "gripper:\n  host: 127.0.0.1\n  port: " + std::to_string(gripper_port) + "\n");
     write_file(dir_ / "palpad.yaml", config);
     ChildOptions options;
     options.stderr_file = dir_ / "palpad.log";
-    child_ = std::make_unique<Child>(
-        std::vector<std::string>{palpad_binary().string(), "--config", (dir_ / "palpad.yaml").string()}, options);
+    child_ = std::make_unique<Child>(std::vector<std::string>{palpad_binary().string(), "--config",
+                                                              (dir_ / "palpad.yaml").string()},
+                                     options);
   }
   ~Palpad() {
     child_->signal(SIGTERM);
     (void)child_->wait(30s);
   }
   RunResult ctl(std::vector<std::string> args) const {
-    args.insert(args.begin(), {palpactl_binary().string(), "--socket", (dir_ / "palpad.sock").string()});
+    args.insert(args.begin(),
+                {palpactl_binary().string(), "--socket", (dir_ / "palpad.sock").string()});
     return run(args);
   }
   json gripper() const {
@@ -162,8 +169,10 @@ TEST(DaemonGripperAck, WithAGripForceMeasuredItTakesRelease) {
   StoppedGripper wsg(true);
   ASSERT_TRUE(wsg.error().empty()) << wsg.error();
   Palpad d(wsg.port());
-  ASSERT_TRUE(d.wait_gripper([](const json& g) { return refused_homing(g) && g.value("force", 0.0) > 1.0; }))
-      << d.gripper().dump() << d.log();
+  ASSERT_TRUE(d.wait_gripper([](const json& g) {
+    return refused_homing(g) && g.value("force", 0.0) > 1.0;
+  })) << d.gripper().dump()
+      << d.log();
   RunResult r = d.ctl({"ack-fault"});
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("it may hold an object"), std::string::npos) << r.err;
@@ -172,7 +181,8 @@ TEST(DaemonGripperAck, WithAGripForceMeasuredItTakesRelease) {
   r = d.ctl({"ack-fault", "--release"});
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err << d.log();
   EXPECT_FALSE(wsg.fast_stop());
-  EXPECT_TRUE(d.wait_gripper([](const json& g) { return g.value("homed", false); })) << d.gripper().dump();
+  EXPECT_TRUE(d.wait_gripper([](const json& g) { return g.value("homed", false); }))
+      << d.gripper().dump();
 }
 
 }  // namespace

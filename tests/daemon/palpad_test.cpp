@@ -551,7 +551,8 @@ TEST(DaemonPalpactl, EveryDaemonCommandExitsThreeWithoutADaemon) {
     argv.insert(argv.end(), command.begin(), command.end());
     const auto r = run(argv);
     EXPECT_EQ(r.exit_code, 3) << command[0];
-    EXPECT_EQ(r.err, "palpactl: cannot reach palpad at " + missing + ": No such file or directory\n")
+    EXPECT_EQ(r.err,
+              "palpactl: cannot reach palpad at " + missing + ": No such file or directory\n")
         << command[0];
     EXPECT_TRUE(r.out.empty()) << command[0] << ": " << r.out;
   }
@@ -596,9 +597,11 @@ TEST(DaemonPalpactl, TheDaemonsErrorsAreReportedWithTheCommand) {
 TEST(DaemonPalpactl, ExploreIsRefusedWithoutTheRobotControllersStream) {
   Palpad d;
   ASSERT_TRUE(d.ready()) << d.log();
-  auto r = run({palpactl_binary().string(), "--socket", d.socket().string(), "explore", "--label", "x"});
+  auto r =
+      run({palpactl_binary().string(), "--socket", d.socket().string(), "explore", "--label", "x"});
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.err.find("no FRI monitoring message from the robot controller"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no FRI monitoring message from the robot controller"), std::string::npos)
+      << r.err;
   r = run({palpactl_binary().string(), "--socket", d.socket().string(), "status", "--json"});
   const json j = json::parse(r.out, nullptr, false);
   ASSERT_TRUE(j.is_object()) << r.out;

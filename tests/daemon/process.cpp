@@ -88,16 +88,17 @@ std::string test_config(const fs::path& socket, const std::string& api_lines,
   // (tests run side by side), the store in the test's folder. Devices are absent: they reconnect.
   const fs::path fingers = fs::path(PALPA_SOURCE_DIR) / "config" / "fingers";
   const fs::path dir = socket.parent_path();
-  std::string out = "api:\n  socket: " + socket.string() + "\n" + api_lines +
-                    "fri:\n  local_address: 127.0.0.1\n  port: " + std::to_string(fri_port_for(socket)) +
-                    "\n  send_period_ms: 5\n"
-                    "gripper:\n  host: 127.0.0.1\n  port: 11000\n"
-                    "fingers:\n"
-                    "  - {transport: tcp, host: 127.0.0.1, port: 11001, calibration: {model: linear, file: " +
-                    (fingers / "sim1" / "K_sim1.txt").string() +
-                    "}}\n"
-                    "  - {transport: tcp, host: 127.0.0.1, port: 11002, calibration: {model: network, file: " +
-                    (fingers / "sim2" / "NET_FILE.txt").string() + "}}\n" + extra;
+  std::string out =
+      "api:\n  socket: " + socket.string() + "\n" + api_lines +
+      "fri:\n  local_address: 127.0.0.1\n  port: " + std::to_string(fri_port_for(socket)) +
+      "\n  send_period_ms: 5\n"
+      "gripper:\n  host: 127.0.0.1\n  port: 11000\n"
+      "fingers:\n"
+      "  - {transport: tcp, host: 127.0.0.1, port: 11001, calibration: {model: linear, file: " +
+      (fingers / "sim1" / "K_sim1.txt").string() +
+      "}}\n"
+      "  - {transport: tcp, host: 127.0.0.1, port: 11002, calibration: {model: network, file: " +
+      (fingers / "sim2" / "NET_FILE.txt").string() + "}}\n" + extra;
   if (extra.find("store:") == std::string::npos) {
     out += "store:\n  database: " + (dir / "palpa.db").string() +
            "\n  capture_dir: " + (dir / "captures").string() + "\n";

@@ -15,10 +15,10 @@
 
 #include "config/config.hpp"
 #include "daemon/recognition_model.hpp"
-#include "store/store.hpp"
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/recognizer.hpp"
 #include "process.hpp"
+#include "store/store.hpp"
 #include "tests/recognition/synthetic.hpp"
 
 namespace palpa::test {
@@ -46,7 +46,8 @@ void write_model(const fs::path& path) {
 }
 
 // The estimate an exploration of `truth` would give (as palpad stores it).
-std::string estimate_json(const rec::testing::Truth& truth, std::mt19937_64& rng, bool with_friction = true) {
+std::string estimate_json(const rec::testing::Truth& truth, std::mt19937_64& rng,
+                          bool with_friction = true) {
   const rec::Features f = rec::testing::draw(truth, rng);
   estimation::Estimate e;
   e.trace = "run";
@@ -86,11 +87,10 @@ void write_store(const fs::path& db, int per_object, std::uint64_t seed,
     start.configuration = "cfg";
     auto id = (*store)->begin_run(start);
     ASSERT_TRUE(id) << id.error().message;
-    ASSERT_TRUE((*store)->finish_run(*id, status,
-                                     status == store::RunStatus::kAborted
-                                         ? std::optional<std::string>("stopped")
-                                         : std::nullopt,
-                                     estimate, first ? recognition_of_first : std::nullopt));
+    ASSERT_TRUE((*store)->finish_run(
+        *id, status,
+        status == store::RunStatus::kAborted ? std::optional<std::string>("stopped") : std::nullopt,
+        estimate, first ? recognition_of_first : std::nullopt));
     first = false;
   };
   for (const auto& t : rec::testing::synthetic_objects()) {
@@ -180,19 +180,22 @@ TEST(DaemonRecognitionConfig, TheModelKeyIsAValidatedPath) {
     }
     return "accepted";
   };
-  EXPECT_EQ(error_of("recognition:\n  model: missing.yaml\n"),
-            "recognition.model: " + (dir / "missing.yaml").string() + ": cannot open the model file");
+  EXPECT_EQ(
+      error_of("recognition:\n  model: missing.yaml\n"),
+      "recognition.model: " + (dir / "missing.yaml").string() + ": cannot open the model file");
   write_file(dir / "v2.yaml", [&] {
     std::string text = read_file(dir / "model.yaml");
     const auto at = text.find("version: 1");
     return text.substr(0, at) + "version: 2" + text.substr(at + 10);
   }());
-  EXPECT_NE(error_of("recognition:\n  model: v2.yaml\n").find("recognition.model: " + (dir / "v2.yaml").string() +
-                                                              ": model version 2, this palpa reads version 1 only"),
+  EXPECT_NE(error_of("recognition:\n  model: v2.yaml\n")
+                .find("recognition.model: " + (dir / "v2.yaml").string() +
+                      ": model version 2, this palpa reads version 1 only"),
             std::string::npos)
       << error_of("recognition:\n  model: v2.yaml\n");
   write_file(dir / "garbage.yaml", "this: [is not, a model\n");
-  EXPECT_NE(error_of("recognition:\n  model: garbage.yaml\n").find("recognition.model: "), std::string::npos);
+  EXPECT_NE(error_of("recognition:\n  model: garbage.yaml\n").find("recognition.model: "),
+            std::string::npos);
   EXPECT_EQ(error_of("recognition:\n  modle: model.yaml\n"), "recognition.modle: unknown key");
   EXPECT_EQ(error_of("recognition:\n  model: \"\"\n"), "recognition.model: must not be empty");
 }
@@ -206,7 +209,8 @@ TEST(DaemonRecognition, CheckConfigAndStartRefuseAMissingModel) {
                        (dir / "gone.yaml").string() + ": cannot open the model file\n");
   r = run({palpad_binary().string(), "--config", (dir / "p.yaml").string()});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("recognition.model: " + (dir / "gone.yaml").string() + ": cannot open the model file"),
+  EXPECT_NE(r.err.find("recognition.model: " + (dir / "gone.yaml").string() +
+                       ": cannot open the model file"),
             std::string::npos)
       << r.err;
 }
@@ -223,8 +227,10 @@ TEST(DaemonRecognition, RecognizeAnswersForAStoredRunAndRunCarriesTheRecognition
   LineClient c(d.socket());
   ASSERT_TRUE(c.connected());
 
-  // Runs 1-2 alpha, 3-4 bravo, 5-6 charlie, 7-8 delta (rigid), 9 unlabelled alpha, 10 aborted, 11 no friction.
-  const std::vector<std::string> truth{"alpha", "alpha", "bravo", "bravo", "charlie", "charlie", "delta", "delta"};
+  // Runs 1-2 alpha, 3-4 bravo, 5-6 charlie, 7-8 delta (rigid), 9 unlabelled alpha, 10 aborted, 11
+  // no friction.
+  const std::vector<std::string> truth{"alpha",   "alpha",   "bravo", "bravo",
+                                       "charlie", "charlie", "delta", "delta"};
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const int run = static_cast<int>(i) + 1;
     const json a = call(c, run, "recognize", R"({"run":)" + std::to_string(run) + "}");
@@ -240,19 +246,22 @@ TEST(DaemonRecognition, RecognizeAnswersForAStoredRunAndRunCarriesTheRecognition
   ASSERT_TRUE(a.contains("error")) << a.dump();
   EXPECT_EQ(a["error"]["code"], -32001);
   EXPECT_EQ(a["error"]["message"],
-            "recognize: run 11: mu_s: missing (the exploration did not measure it); slide: phase not run");
+            "recognize: run 11: mu_s: missing (the exploration did not measure it); slide: phase "
+            "not run");
   a = call(c, 21, "recognize", R"({"run":99})");
   EXPECT_EQ(a["error"]["code"], -32001) << a.dump();
   EXPECT_EQ(a["error"]["message"], "recognize: run 99: no such run");
   for (const char* bad : {R"({"run":"1"})", R"([1])", R"({"run":1,"x":2})", R"({"id":1,"x":2})"}) {
     a = call(c, 22, "recognize", bad);
     EXPECT_EQ(a["error"]["code"], -32602) << bad << ": " << a.dump();
-    EXPECT_EQ(a["error"]["message"], R"(recognize: params must be {"id": integer} (or {"run": integer}))");
+    EXPECT_EQ(a["error"]["message"],
+              R"(recognize: params must be {"id": integer} (or {"run": integer}))");
   }
   // "id", as `run` and `export` take it; "run" is its alias, and both must name the same run.
   a = call(c, 23, "recognize", R"({"id":11})");
-  EXPECT_EQ(a["error"]["message"],
-            "recognize: run 11: mu_s: missing (the exploration did not measure it); slide: phase not run")
+  EXPECT_EQ(
+      a["error"]["message"],
+      "recognize: run 11: mu_s: missing (the exploration did not measure it); slide: phase not run")
       << a.dump();
   a = call(c, 24, "recognize", R"({"id":11,"run":12})");
   EXPECT_EQ(a["error"]["code"], -32602) << a.dump();
@@ -267,7 +276,8 @@ TEST(DaemonRecognition, RecognizeAnswersForAStoredRunAndRunCarriesTheRecognition
   // palpactl shows it under the estimate.
   auto r = run({palpactl_binary().string(), "--socket", d.socket().string(), "run", "1"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("  object       alpha (p 0.90), nearest alpha d2 1.5 (bound 18.5)\n"), std::string::npos)
+  EXPECT_NE(r.out.find("  object       alpha (p 0.90), nearest alpha d2 1.5 (bound 18.5)\n"),
+            std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("  candidates   alpha 0.90 bravo 0.10\n"), std::string::npos) << r.out;
   EXPECT_EQ(d.stop(), 0);
@@ -325,8 +335,9 @@ TEST(DaemonRecognition, ModelTrainDbLearnsTheStoresLabelledFinishedRuns) {
 
   // Without a path, the store of --config.
   write_file(dir / "p.yaml", test_config(dir / "s.sock"));
-  r = run({palpactl_binary().string(), "model", "train", "--db", "--config", (dir / "p.yaml").string(),
-           "-o", (dir / "m2.yaml").string(), "--trees", "30", "--samples", "20", "--json"});
+  r = run({palpactl_binary().string(), "model", "train", "--db", "--config",
+           (dir / "p.yaml").string(), "-o", (dir / "m2.yaml").string(), "--trees", "30",
+           "--samples", "20", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out, nullptr, false);
   EXPECT_EQ(j["explorations"], 12) << r.out;
@@ -347,7 +358,8 @@ TEST(DaemonRecognition, ModelTrainDbLearnsTheStoresLabelledFinishedRuns) {
   r = run({palpactl_binary().string(), "model", "train", "--db", (dir / "none.db").string(), "-o",
            (dir / "m3.yaml").string()});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("store " + (dir / "none.db").string() + ": no such file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("store " + (dir / "none.db").string() + ": no such file"), std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(dir / "none.db"));
   EXPECT_FALSE(fs::exists(dir / "m3.yaml"));
   {
@@ -357,7 +369,8 @@ TEST(DaemonRecognition, ModelTrainDbLearnsTheStoresLabelledFinishedRuns) {
   r = run({palpactl_binary().string(), "model", "train", "--db", (dir / "empty.db").string(), "-o",
            (dir / "m3.yaml").string()});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("no finished, labelled run with the features recognition needs"), std::string::npos)
+  EXPECT_NE(r.err.find("no finished, labelled run with the features recognition needs"),
+            std::string::npos)
       << r.err;
   r = run({palpactl_binary().string(), "model", "train", "-o", (dir / "m3.yaml").string()});
   EXPECT_EQ(r.exit_code, 2) << r.err;

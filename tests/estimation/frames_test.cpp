@@ -1,8 +1,8 @@
 // Sign conventions on cases with an obvious answer (physics.md §1).
 #include "estimation/frames.hpp"
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "estimation/mass_com.hpp"
 
@@ -29,7 +29,8 @@ std::pair<Wrench, Wrench> readings(double m, const Eigen::Vector3d& r, const Eig
 }
 
 TEST(EstimationFrames, GripForcesCancelAndBothSensorsReadNegativeFz) {
-  const auto [w1, w2] = readings(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -9.81, 0), 5.0, 0.06);
+  const auto [w1, w2] =
+      readings(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, -9.81, 0), 5.0, 0.06);
   EXPECT_LT(w1(2), 0.0);
   EXPECT_LT(w2(2), 0.0);
   EXPECT_NEAR(grasp_wrench(w1, w2, 0.06).norm(), 0.0, 1e-12);
@@ -48,9 +49,9 @@ TEST(EstimationFrames, HeavierThanZeroAndComOnTheSideItWasPlaced) {
   const double m = 0.3;
   const Eigen::Vector3d com(0.01, -0.004, 0.006);
   std::vector<PoseMean> poses;
-  for (const Eigen::Vector3d& g : {Eigen::Vector3d(0, -9.81, 0), Eigen::Vector3d(6.9, -6.9, 0),
-                                   Eigen::Vector3d(-6.9, -6.9, 0), Eigen::Vector3d(0, -6.9, 6.9),
-                                   Eigen::Vector3d(0, -6.9, -6.9)}) {
+  for (const Eigen::Vector3d& g :
+       {Eigen::Vector3d(0, -9.81, 0), Eigen::Vector3d(6.9, -6.9, 0), Eigen::Vector3d(-6.9, -6.9, 0),
+        Eigen::Vector3d(0, -6.9, 6.9), Eigen::Vector3d(0, -6.9, -6.9)}) {
     const auto [w1, w2] = readings(m, com, g, 8.0, 0.06);
     PoseMean p;
     p.gravity = g;

@@ -9,9 +9,9 @@
 #include <cstdlib>
 #include <iostream>
 #include <numbers>
+#include <random>
 #include <string>
 #include <utility>
-#include <random>
 #include <vector>
 
 #include "estimation/friction.hpp"
@@ -48,19 +48,23 @@ struct Scatter {
   }
   double observed() const {
     double mean = 0, sq = 0;
-    for (double e : errors) mean += e;
+    for (double e : errors)
+      mean += e;
     mean /= static_cast<double>(errors.size());
-    for (double e : errors) sq += (e - mean) * (e - mean);
+    for (double e : errors)
+      sq += (e - mean) * (e - mean);
     return std::sqrt(sq / static_cast<double>(errors.size() - 1));
   }
   double mean_error() const {
     double mean = 0;
-    for (double e : errors) mean += e;
+    for (double e : errors)
+      mean += e;
     return mean / static_cast<double>(errors.size());
   }
   double reported() const {
     double sq = 0;
-    for (double s : stds) sq += s * s;
+    for (double s : stds)
+      sq += s * s;
     return std::sqrt(sq / static_cast<double>(stds.size()));
   }
   void expect_consistent(const char* what) const {
@@ -68,15 +72,18 @@ struct Scatter {
     std::cout << what << ": " << errors.size() << " trials, reported std " << reported()
               << ", observed scatter " << observed() << ", ratio " << ratio << ", mean error "
               << mean_error() << "\n";
-    EXPECT_GT(ratio, 1.0 / 1.5) << what << ": reported " << reported() << " observed " << observed();
+    EXPECT_GT(ratio, 1.0 / 1.5) << what << ": reported " << reported() << " observed "
+                                << observed();
     EXPECT_LT(ratio, 1.5) << what << ": reported " << reported() << " observed " << observed();
-    EXPECT_LT(std::abs(mean_error()), 4.0 * observed() / std::sqrt(static_cast<double>(errors.size())))
+    EXPECT_LT(std::abs(mean_error()),
+              4.0 * observed() / std::sqrt(static_cast<double>(errors.size())))
         << what << ": biased by " << mean_error();
   }
 };
 
 Eigen::Vector3d rotated_gravity(const Eigen::Vector3d& axis, double angle) {
-  return Eigen::AngleAxisd(angle, axis).toRotationMatrix().transpose() * Eigen::Vector3d(0, -9.81, 0);
+  return Eigen::AngleAxisd(angle, axis).toRotationMatrix().transpose() *
+         Eigen::Vector3d(0, -9.81, 0);
 }
 
 TEST(EstimationMonteCarlo, MassAndComStdMatchScatter) {
@@ -87,7 +94,8 @@ TEST(EstimationMonteCarlo, MassAndComStdMatchScatter) {
   const int per_pose = 100;
   std::vector<Eigen::Vector3d> gravities{Eigen::Vector3d(0, -9.81, 0)};
   for (const auto& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ()}) {
-    for (double s : {1.0, -1.0}) gravities.push_back(rotated_gravity(axis, s * 40.0 * std::numbers::pi / 180.0));
+    for (double s : {1.0, -1.0})
+      gravities.push_back(rotated_gravity(axis, s * 40.0 * std::numbers::pi / 180.0));
   }
   Scatter mass, cx, cy, cz;
   for (int seed = 0; seed < trials(); ++seed) {
@@ -138,7 +146,8 @@ std::vector<StepMean> squeeze_steps(std::mt19937_64& rng, double k_obj, double n
     s.width = w0 - closing;
     s.samples = 60;
     double sum = 0;
-    for (std::size_t j = 0; j < s.samples; ++j) sum += f + nf(rng);
+    for (std::size_t j = 0; j < s.samples; ++j)
+      sum += f + nf(rng);
     s.force = sum / static_cast<double>(s.samples);
     s.force_var = noise * noise / static_cast<double>(s.samples);
     out.push_back(s);
@@ -162,8 +171,8 @@ TEST(EstimationMonteCarlo, LinearStiffnessStdMatchesScatter) {
     for (int seed = 0; seed < trials(); ++seed) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 1000);
       const auto steps = squeeze_steps(rng, 3418.0, 1.0, 0.07, 0.3e-3, 11, 0.03);
-      auto fit = fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa,
-                               std::nullopt);
+      auto fit =
+          fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa, std::nullopt);
       ASSERT_TRUE(fit) << fit.error().message;
       ASSERT_EQ(fit->estimate.model, StiffnessModel::kLinear);
       k.add(*fit->estimate.k - 3418.0, *fit->estimate.std);
@@ -180,8 +189,8 @@ TEST(EstimationMonteCarlo, PowerLawObjectIsRecognisedWithHonestExponent) {
     for (int seed = 0; seed < trials() / 2; ++seed) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 2000);
       const auto steps = squeeze_steps(rng, 2e5, 1.5, 0.1, 0.24e-3, 11, 0.03);
-      auto fit = fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa,
-                               std::nullopt);
+      auto fit =
+          fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa, std::nullopt);
       ASSERT_TRUE(fit) << fit.error().message;
       ASSERT_EQ(fit->estimate.model, StiffnessModel::kPower);
       n.add(*fit->estimate.n - 1.5, *fit->estimate.n_std);
@@ -243,7 +252,8 @@ std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, d
     out.push_back(s);
     t += dt;
   };
-  for (int i = 0; i < 100; ++i) push(0, 0.0, 0.0, false);
+  for (int i = 0; i < 100; ++i)
+    push(0, 0.0, 0.0, false);
   for (std::size_t k = 0; k < speeds.size(); ++k) {
     const int step = static_cast<int>(k);
     const double dir = k % 2 == 0 ? -1.0 : 1.0;  // fingers move −y, then +y
@@ -255,13 +265,15 @@ std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, d
     for (int i = 0; i < 250; ++i) {
       if (!slipping) {
         level += -dir * kt * speeds[k] * dt * (i == 0 ? start_phase : 1.0);
-        if (std::abs(level) >= mu_s * fn) slipping = true;
+        if (std::abs(level) >= mu_s * fn)
+          slipping = true;
       }
       const double ft = slipping ? -dir * (mu_k * fn + 2.0 * sigma * speeds[k]) : level;
       push(step, ft, v, false);
     }
     level = -dir * mu_k * fn;
-    for (int i = 0; i < 150; ++i) push(step, level, 0.0, true);
+    for (int i = 0; i < 150; ++i)
+      push(step, level, 0.0, true);
   }
   return out;
 }
@@ -271,14 +283,13 @@ std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, d
 // the spreads, not only the scatter.
 TEST(EstimationMonteCarlo, FrictionStdMatchesScatter) {
   for (const auto& [drift, t0] : {std::pair{0.0, 0.0}, std::pair{0.03, 60.0}}) {
-    SCOPED_TRACE("drift " + std::to_string(drift) + " N/sqrt(min), slide at t = " +
-                 std::to_string(t0) + " s");
+    SCOPED_TRACE("drift " + std::to_string(drift) +
+                 " N/sqrt(min), slide at t = " + std::to_string(t0) + " s");
     std::cout << "drift " << drift << " N/sqrt(min), slide at t = " << t0 << " s\n";
     Scatter mu_s, mu_k, sigma;
     for (int seed = 0; seed < trials(); ++seed) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 4000);
-      const auto samples =
-          slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045, drift, t0);
+      const auto samples = slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045, drift, t0);
       FrictionOptions o;
       o.drift_force = drift;
       auto f = estimate_friction(samples, Method::kPalpa, o);

@@ -106,7 +106,8 @@ TEST(EstimationPosePlanner, TraceStartGivesABalancedCrossReducedToTheJointLimits
   // Balanced: each axis is tilted by the same angle both ways, so gravity averages out across the
   // start gravity (q0's gravity is along −y to 3·10⁻⁶ rad only, hence the projection).
   Eigen::Vector3d g_sum = Eigen::Vector3d::Zero();
-  for (const auto& p : plan->poses) g_sum += p.gravity;
+  for (const auto& p : plan->poses)
+    g_sum += p.gravity;
   const Eigen::Vector3d g0 = plan->poses[0].gravity.normalized();
   EXPECT_LT((g_sum - g_sum.dot(g0) * g0).norm(), 1e-6);
   EXPECT_LT(std::abs(g0.y() + 1.0), 1e-9);
@@ -132,8 +133,8 @@ TEST(EstimationPosePlanner, MassAndComAreRecoveredAtThePlannedPoses) {
   const Eigen::Vector3d com(0.004, -0.006, 0.012);
   // Noise-free: exact up to rounding, with the bias wrench separated from the object.
   {
-    auto fit = fit_mass_com(average_poses(synthetic_rotate(*plan, m, com, 0.0, 0.0, 1)),
-                            Method::kPalpa);
+    auto fit =
+        fit_mass_com(average_poses(synthetic_rotate(*plan, m, com, 0.0, 0.0, 1)), Method::kPalpa);
     ASSERT_TRUE(fit) << fit.error().message;
     EXPECT_NEAR(fit->mass, m, 1e-9);
     EXPECT_LT((fit->com - com).norm(), 1e-9);
@@ -171,7 +172,8 @@ TEST(EstimationPosePlanner, TiltAboutTheGraspLineIsReducedForAHeavyObject) {
   }
   EXPECT_TRUE(reduced);
   bool moment_warning = false;
-  for (const auto& w : plan->warnings) moment_warning |= w.find("moment") != std::string::npos;
+  for (const auto& w : plan->warnings)
+    moment_warning |= w.find("moment") != std::string::npos;
   EXPECT_TRUE(moment_warning);
 }
 
@@ -222,7 +224,8 @@ TEST(EstimationInverseKinematics, FailsOutOfReachAndBeyondTheLimits) {
   IkOptions o;
   o.point_in_flange = Eigen::Vector3d(0, 0, 0.15);
   const Eigen::Vector3d point = start.position + start.rotation * o.point_in_flange;
-  const Eigen::Matrix3d pitched = start.rotation * Eigen::AngleAxisd(-80.0 * kDeg, Eigen::Vector3d::UnitY());
+  const Eigen::Matrix3d pitched =
+      start.rotation * Eigen::AngleAxisd(-80.0 * kDeg, Eigen::Vector3d::UnitY());
   EXPECT_FALSE(solve_ik(pitched, point, s.q0, o));
   // A non-finite seed is refused rather than iterated on.
   JointVector bad = s.q0;

@@ -51,17 +51,27 @@ TEST(EstimationTrace, ErrorsNameTheLineAndField) {
     std::string expected;
   };
   const std::vector<Case> cases = {
-      {R"({"t":1,"phase":"rotate","step":0,"width":0.05,"f1":[0,0,0,0,0],"f2":[0,0,0,0,0,0]})", "line 2: field f1"},
-      {R"({"t":1,"phase":"rotate","step":0,"width":0.05,"f2":[0,0,0,0,0,0]})", "line 2: field f1: missing"},
-      {R"({"t":1,"phase":"rotate","step":0,"width":1e999,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})", "line 2"},
-      {R"({"t":1,"phase":"spin","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})", "line 2: field phase"},
-      {R"({"t":1,"phase":"slide","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})", "line 2: field v: missing"},
-      {R"({"t":1,"phase":"rotate","step":0,"width":0.05,"f1":[0,0,"a",0,0,0],"f2":[0,0,0,0,0,0]})", "line 2: field f1[2]: not a number"},
-      {R"({"t":1,"phase":"rotate","step":0.5,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})", "line 2: field step"},
-      {R"({"t":1,"phase":"rotate","step":0,"R":[2,0,0,0,1,0,0,0,1],"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})", "line 2: field R: not a rotation"},
-      {R"({"t":1,"phase":"rotate","step":0,"width":0.05,"f1":[0,0,NaN,0,0,0],"f2":[0,0,0,0,0,0]})", "line 2: not valid JSON"},
+      {R"({"t":1,"phase":"rotate","step":0,"width":0.05,"f1":[0,0,0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2: field f1"},
+      {R"({"t":1,"phase":"rotate","step":0,"width":0.05,"f2":[0,0,0,0,0,0]})",
+       "line 2: field f1: missing"},
+      {R"({"t":1,"phase":"rotate","step":0,"width":1e999,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2"},
+      {R"({"t":1,"phase":"spin","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2: field phase"},
+      {R"({"t":1,"phase":"slide","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2: field v: missing"},
+      {R"({"t":1,"phase":"rotate","step":0,"width":0.05,"f1":[0,0,"a",0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2: field f1[2]: not a number"},
+      {R"({"t":1,"phase":"rotate","step":0.5,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2: field step"},
+      {R"({"t":1,"phase":"rotate","step":0,"R":[2,0,0,0,1,0,0,0,1],"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2: field R: not a rotation"},
+      {R"({"t":1,"phase":"rotate","step":0,"width":0.05,"f1":[0,0,NaN,0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2: not valid JSON"},
       {R"({"t":1,"event":"explode"})", "line 2: field event"},
-      {R"({"phase":"rotate","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})", "line 2: field t: missing"},
+      {R"({"phase":"rotate","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})",
+       "line 2: field t: missing"},
   };
   for (const auto& c : cases) {
     auto trace = parse(std::string(kHeader) + "\n" + c.line + "\n");
@@ -72,23 +82,32 @@ TEST(EstimationTrace, ErrorsNameTheLineAndField) {
 }
 
 TEST(EstimationTrace, RejectsBadHeadersAndDecreasingTime) {
-  EXPECT_NE(parse(R"({"format":"other","version":1,"d_offset":0})").error().message.find("line 1: field format"),
+  EXPECT_NE(parse(R"({"format":"other","version":1,"d_offset":0})")
+                .error()
+                .message.find("line 1: field format"),
             std::string::npos);
-  EXPECT_NE(parse(R"({"format":"palpa-trace","version":2,"d_offset":0})").error().message.find("field version"),
+  EXPECT_NE(parse(R"({"format":"palpa-trace","version":2,"d_offset":0})")
+                .error()
+                .message.find("field version"),
             std::string::npos);
-  EXPECT_NE(parse(R"({"format":"palpa-trace","version":1})").error().message.find("field d_offset: missing"),
+  EXPECT_NE(parse(R"({"format":"palpa-trace","version":1})")
+                .error()
+                .message.find("field d_offset: missing"),
             std::string::npos);
   EXPECT_FALSE(parse(""));
-  const std::string s1 = R"({"t":2,"phase":"contact","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})";
-  const std::string s2 = R"({"t":1,"phase":"contact","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})";
+  const std::string s1 =
+      R"({"t":2,"phase":"contact","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})";
+  const std::string s2 =
+      R"({"t":1,"phase":"contact","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})";
   auto t = parse(std::string(kHeader) + "\n" + s1 + "\n" + s2 + "\n");
   ASSERT_FALSE(t);
   EXPECT_NE(t.error().message.find("line 3: field t: decreases"), std::string::npos);
 }
 
 TEST(EstimationTrace, WriteThenReadGivesTheSameTrace) {
-  auto trace = parse(std::string(kHeader) + "\n" + R"({"t":0.4,"event":"settled","phase":"rotate","step":2})" +
-                     "\n" + kSample + "\n" + R"({"t":0.6,"event":"abort","reason":"fault"})" + "\n");
+  auto trace = parse(std::string(kHeader) + "\n" +
+                     R"({"t":0.4,"event":"settled","phase":"rotate","step":2})" + "\n" + kSample +
+                     "\n" + R"({"t":0.6,"event":"abort","reason":"fault"})" + "\n");
   ASSERT_TRUE(trace);
   std::ostringstream out;
   ASSERT_TRUE(write_trace(out, *trace));
@@ -108,10 +127,24 @@ TEST(EstimationTrace, WriteThenReadGivesTheSameTrace) {
 // the whole finite range, in every numeric field of a sample; and steps up to the largest int.
 TEST(EstimationTrace, WrittenNumbersReadBackBitExact) {
   constexpr double kMax = std::numeric_limits<double>::max();
-  std::vector<double> values = {0.1,     0.2,  1.0 / 3.0, 1e-300, -1e-300, -0.0, 0.0,
-                                5e-324,  -5e-324, std::numeric_limits<double>::min(), kMax, -kMax,
-                                1e21,    1e22, 123456789012345678.0, 0.07500159633087962,
-                                2.8883864528816175e-05, 9007199254740993.0};
+  std::vector<double> values = {0.1,
+                                0.2,
+                                1.0 / 3.0,
+                                1e-300,
+                                -1e-300,
+                                -0.0,
+                                0.0,
+                                5e-324,
+                                -5e-324,
+                                std::numeric_limits<double>::min(),
+                                kMax,
+                                -kMax,
+                                1e21,
+                                1e22,
+                                123456789012345678.0,
+                                0.07500159633087962,
+                                2.8883864528816175e-05,
+                                9007199254740993.0};
   std::mt19937_64 rng(7);
   while (values.size() < 30 * 24) {
     const double d = std::bit_cast<double>(rng());
@@ -130,15 +163,19 @@ TEST(EstimationTrace, WrittenNumbersReadBackBitExact) {
   const std::vector<int> steps = {0, 1, 1000000, std::numeric_limits<int>::max()};
   for (std::size_t i = 0; next < values.size(); ++i) {
     Sample s;
-    s.t = static_cast<double>(i) * 0.01;  // non-decreasing; the awkward values go in the other fields
+    s.t =
+        static_cast<double>(i) * 0.01;  // non-decreasing; the awkward values go in the other fields
     s.phase = Phase::kSlide;
     s.step = steps[i % steps.size()];
     s.width = std::abs(take());
     s.grip = take();
-    for (int k = 0; k < 6; ++k) s.f1(k) = take();
-    for (int k = 0; k < 6; ++k) s.f2(k) = take();
+    for (int k = 0; k < 6; ++k)
+      s.f1(k) = take();
+    for (int k = 0; k < 6; ++k)
+      s.f2(k) = take();
     s.q = Eigen::Matrix<double, 7, 1>();
-    for (int k = 0; k < 7; ++k) (*s.q)(k) = take();
+    for (int k = 0; k < 7; ++k)
+      (*s.q)(k) = take();
     s.v = Eigen::Vector3d(take(), take(), take());
     trace.samples.push_back(s);
   }
@@ -154,13 +191,19 @@ TEST(EstimationTrace, WrittenNumbersReadBackBitExact) {
     const Sample& a = trace.samples[i];
     const Sample& b = again->samples[i];
     EXPECT_EQ(b.step, a.step);
-    std::vector<std::pair<double, double>> pairs = {{a.t, b.t}, {a.width, b.width}, {*a.grip, *b.grip}};
-    for (int k = 0; k < 6; ++k) pairs.emplace_back(a.f1(k), b.f1(k));
-    for (int k = 0; k < 6; ++k) pairs.emplace_back(a.f2(k), b.f2(k));
-    for (int k = 0; k < 7; ++k) pairs.emplace_back((*a.q)(k), (*b.q)(k));
-    for (int k = 0; k < 3; ++k) pairs.emplace_back((*a.v)(k), (*b.v)(k));
+    std::vector<std::pair<double, double>> pairs = {
+        {a.t, b.t}, {a.width, b.width}, {*a.grip, *b.grip}};
+    for (int k = 0; k < 6; ++k)
+      pairs.emplace_back(a.f1(k), b.f1(k));
+    for (int k = 0; k < 6; ++k)
+      pairs.emplace_back(a.f2(k), b.f2(k));
+    for (int k = 0; k < 7; ++k)
+      pairs.emplace_back((*a.q)(k), (*b.q)(k));
+    for (int k = 0; k < 3; ++k)
+      pairs.emplace_back((*a.v)(k), (*b.v)(k));
     for (const auto& [written, read] : pairs) {
-      ASSERT_EQ(bits(read), bits(written)) << "sample " << i << ": wrote " << written << ", read " << read;
+      ASSERT_EQ(bits(read), bits(written))
+          << "sample " << i << ": wrote " << written << ", read " << read;
     }
   }
 }

@@ -32,12 +32,14 @@ std::vector<fs::path> traces_with_truth() {
   std::vector<fs::path> out;
   const fs::path root = fs::path(PALPA_TEST_DATA_DIR) / "traces";
   for (const auto& entry : fs::recursive_directory_iterator(root)) {
-    if (!kWithRecognitionTrials && entry.path().parent_path().filename() == "recognition") continue;
+    if (!kWithRecognitionTrials && entry.path().parent_path().filename() == "recognition")
+      continue;
     const std::string name = entry.path().filename().string();
     if (name.size() > 6 && name.ends_with(".jsonl")) {
       fs::path truth = entry.path();
       truth.replace_extension(".truth.json");
-      if (fs::exists(truth)) out.push_back(entry.path());
+      if (fs::exists(truth))
+        out.push_back(entry.path());
     }
   }
   std::sort(out.begin(), out.end());
@@ -55,14 +57,16 @@ nlohmann::json truth_of(const fs::path& trace) {
 Estimate run(const fs::path& path, Method method) {
   static std::map<std::pair<std::string, Method>, Estimate> estimates;
   const auto key = std::make_pair(path.string(), method);
-  if (const auto it = estimates.find(key); it != estimates.end()) return it->second;
+  if (const auto it = estimates.find(key); it != estimates.end())
+    return it->second;
   static std::map<std::string, Trace> traces;
   auto it = traces.find(path.string());
   if (it == traces.end()) {
     std::ifstream in(path);
     auto trace = read_trace(in);
     EXPECT_TRUE(trace) << path << ": " << trace.error().message;
-    if (!trace) return {};
+    if (!trace)
+      return {};
     it = traces.emplace(path.string(), std::move(*trace)).first;
   }
   EstimationOptions o;
@@ -141,7 +145,8 @@ TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
     ASSERT_TRUE(e.mass && e.com && e.stiffness && e.friction);
     EXPECT_LT(std::abs(e.mass->value - truth["mass"].get<double>()), 4.0 * e.mass->std);
     for (std::size_t i = 0; i < 3; ++i) {
-      if (!e.com->value[i]) continue;
+      if (!e.com->value[i])
+        continue;
       EXPECT_LT(std::abs(*e.com->value[i] - truth["com"][i].get<double>()), 4.0 * e.com->std[i])
           << "component " << i;
     }
@@ -152,8 +157,10 @@ TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
     }
     ASSERT_TRUE(e.friction->mu_s && e.friction->mu_s_std && e.friction->mu_k &&
                 e.friction->mu_k_std);
-    EXPECT_LT(std::abs(*e.friction->mu_s - truth["mu_s"].get<double>()), 4.0 * *e.friction->mu_s_std);
-    EXPECT_LT(std::abs(*e.friction->mu_k - truth["mu_k"].get<double>()), 4.0 * *e.friction->mu_k_std);
+    EXPECT_LT(std::abs(*e.friction->mu_s - truth["mu_s"].get<double>()),
+              4.0 * *e.friction->mu_s_std);
+    EXPECT_LT(std::abs(*e.friction->mu_k - truth["mu_k"].get<double>()),
+              4.0 * *e.friction->mu_k_std);
   }
 }
 
@@ -162,7 +169,8 @@ TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
   double palpa_k = 0, thesis_k = 0;
   int n = 0, n_k = 0;
   for (const auto& path : traces_with_truth()) {
-    if (path.parent_path().filename() == "recognition") continue;
+    if (path.parent_path().filename() == "recognition")
+      continue;
     const auto truth = truth_of(path);
     const Estimate p = run(path, Method::kPalpa);
     const Estimate t = run(path, Method::kThesis);
@@ -188,13 +196,14 @@ TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
 }
 
 TEST(EstimationTraces, ThesisPoseTracesReportReasons) {
-  const Estimate e = run(fs::path(PALPA_TEST_DATA_DIR) / "traces/denkmit_m.thesis.s202.jsonl",
-                         Method::kPalpa);
+  const Estimate e =
+      run(fs::path(PALPA_TEST_DATA_DIR) / "traces/denkmit_m.thesis.s202.jsonl", Method::kPalpa);
   ASSERT_TRUE(e.com);
   EXPECT_FALSE(e.com->observable[2]);
   EXPECT_GT(*e.condition_number, 100.0);
   bool warned = false;
-  for (const auto& w : e.warnings) warned = warned || w.find("com z") != std::string::npos;
+  for (const auto& w : e.warnings)
+    warned = warned || w.find("com z") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 

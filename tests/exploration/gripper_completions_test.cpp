@@ -1,10 +1,11 @@
-// When a gripper command's completion reaches the explorer (daemon/exploration/gripper_completions.hpp):
-// at the cycle the order of the recorded exchange fixes, whichever way the io_context interleaved
-// the completion's posted handler with the next FRI cycle. The two orders below are the ones a live
-// palpad shows (the next monitoring datagram read in a later turn, or already waiting in the same
-// one: then its cycle runs before the posted handler); the capture holds the same order of records
-// for both, and a replay shows the second (its pump, posted with the read handler's delivery,
-// delivers the datagram before the handler's own posts run).
+// When a gripper command's completion reaches the explorer
+// (daemon/exploration/gripper_completions.hpp): at the cycle the order of the recorded exchange
+// fixes, whichever way the io_context interleaved the completion's posted handler with the next FRI
+// cycle. The two orders below are the ones a live palpad shows (the next monitoring datagram read
+// in a later turn, or already waiting in the same one: then its cycle runs before the posted
+// handler); the capture holds the same order of records for both, and a replay shows the second
+// (its pump, posted with the read handler's delivery, delivers the datagram before the handler's
+// own posts run).
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -20,7 +21,8 @@ using palpa::daemon::GripperCompletions;
 namespace asio = palpa::asio;
 
 // A cell on one io_context: WSG 50 reads (each posts the completion of the command it answers, as
-// wsg50::Session does) and FRI cycles (each hands over what is due, as the cycle bridge's on_cycle does).
+// wsg50::Session does) and FRI cycles (each hands over what is due, as the cycle bridge's on_cycle
+// does).
 struct Rig {
   asio::io_context io;
   std::uint64_t reads = 0;
@@ -44,7 +46,9 @@ struct Rig {
   void cycle() {
     ++cycles;
     completions.cycle_started(cycles, reads);
-    completions.take_due(cycles, [this](const GripperCompletions::Completion& c) { handed.emplace_back(c.id, cycles); });
+    completions.take_due(cycles, [this](const GripperCompletions::Completion& c) {
+      handed.emplace_back(c.id, cycles);
+    });
   }
   std::uint64_t cycle_of(std::uint32_t id) const {
     for (const auto& [i, c] : handed) {
@@ -57,8 +61,8 @@ struct Rig {
 };
 
 // Records: cycles 1..3, the answer to command 7, cycles 4..6. `order` says how the completion's
-// handler falls: 0 before cycle 4 (the datagram read in a later turn), 1 after cycle 4 (the datagram
-// waiting in the same turn, or a replay).
+// handler falls: 0 before cycle 4 (the datagram read in a later turn), 1 after cycle 4 (the
+// datagram waiting in the same turn, or a replay).
 std::uint64_t handed_at(int order, bool direct) {
   Rig r;
   r.direct = direct;

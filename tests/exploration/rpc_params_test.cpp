@@ -30,12 +30,14 @@ TEST(RecognizeParams, RefusesTwoDifferentRuns) {
 }
 
 TEST(RecognizeParams, RefusesAnythingElse) {
-  for (const char* bad : {R"({"run":"1"})", R"({"id":"1"})", R"([1])", R"({"run":1,"x":2})", R"({"id":1,"x":2})",
-                          R"({})", R"(null)", R"(1)", R"({"id":1.5})"}) {
+  for (const char* bad : {R"({"run":"1"})", R"({"id":"1"})", R"([1])", R"({"run":1,"x":2})",
+                          R"({"id":1,"x":2})", R"({})", R"(null)", R"(1)", R"({"id":1.5})"}) {
     auto id = parse_recognize_params(json::parse(bad));
     ASSERT_FALSE(id) << bad;
     EXPECT_EQ(id.error().code, kInvalidParams) << bad;
-    EXPECT_EQ(id.error().message, R"(recognize: params must be {"id": integer} (or {"run": integer}))") << bad;
+    EXPECT_EQ(id.error().message,
+              R"(recognize: params must be {"id": integer} (or {"run": integer}))")
+        << bad;
   }
 }
 

@@ -16,13 +16,15 @@ using palpa::daemon::RunEvent;
 using palpa::daemon::RunPhase;
 using palpa::daemon::RunState;
 
-constexpr RunPhase kAllPhases[] = {RunPhase::kIdle,     RunPhase::kWaitingForGripper, RunPhase::kBiasing,
-                                   RunPhase::kCreating, RunPhase::kRunning,           RunPhase::kEnding,
+constexpr RunPhase kAllPhases[] = {RunPhase::kIdle,    RunPhase::kWaitingForGripper,
+                                   RunPhase::kBiasing, RunPhase::kCreating,
+                                   RunPhase::kRunning, RunPhase::kEnding,
                                    RunPhase::kStopping};
-constexpr RunEvent kAllEvents[] = {RunEvent::kGripperBusy,    RunEvent::kGripperDone,   RunEvent::kBiasStarted,
-                                   RunEvent::kCancel,         RunEvent::kExplorerStarted, RunEvent::kRunCreated,
-                                   RunEvent::kCreationFailed, RunEvent::kRunEnding,     RunEvent::kEndWritten,
-                                   RunEvent::kExplorerStopped};
+constexpr RunEvent kAllEvents[] = {RunEvent::kGripperBusy,     RunEvent::kGripperDone,
+                                   RunEvent::kBiasStarted,     RunEvent::kCancel,
+                                   RunEvent::kExplorerStarted, RunEvent::kRunCreated,
+                                   RunEvent::kCreationFailed,  RunEvent::kRunEnding,
+                                   RunEvent::kEndWritten,      RunEvent::kExplorerStopped};
 
 // The table as the design says it (run_state.hpp's diagram).
 const std::map<std::pair<RunPhase, RunEvent>, RunPhase>& expected_table() {
@@ -55,7 +57,8 @@ RunState reach(RunPhase phase) {
       {RunPhase::kCreating, {RunEvent::kBiasStarted, RunEvent::kExplorerStarted}},
       {RunPhase::kRunning, {RunEvent::kBiasStarted, RunEvent::kExplorerStarted}},
       {RunPhase::kEnding, {RunEvent::kBiasStarted, RunEvent::kExplorerStarted}},
-      {RunPhase::kStopping, {RunEvent::kBiasStarted, RunEvent::kExplorerStarted, RunEvent::kCreationFailed}},
+      {RunPhase::kStopping,
+       {RunEvent::kBiasStarted, RunEvent::kExplorerStarted, RunEvent::kCreationFailed}},
   };
   for (RunEvent e : paths.at(phase)) {
     EXPECT_TRUE(s.apply(e));

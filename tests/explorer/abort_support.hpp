@@ -65,7 +65,7 @@ inline bool until_rotating(Harness& h) {
 
 // What every abort must show, once the cycle that detected it has run.
 inline void expect_safe_abort(Harness& h, const std::string& reason_part, Phase unfinished,
-                       bool unfinished_was_sampled = true) {
+                              bool unfinished_was_sampled = true) {
   ASSERT_FALSE(h.explorer.running());
   ASSERT_EQ(h.sink.status, RunStatus::kAborted);
   ASSERT_TRUE(h.last_output.joint_target);
@@ -77,20 +77,22 @@ inline void expect_safe_abort(Harness& h, const std::string& reason_part, Phase 
   ASSERT_TRUE(events.back().reason);
   EXPECT_NE(events.back().reason->find(reason_part), std::string::npos) << *events.back().reason;
   EXPECT_EQ(events.back().phase, unfinished);
-  // Every sample kept: the sink saw them all, the trace has them all, the unfinished phase among them.
+  // Every sample kept: the sink saw them all, the trace has them all, the unfinished phase among
+  // them.
   const auto& samples = h.explorer.trace().samples;
   EXPECT_EQ(samples.size(), h.sink.samples);
-  const bool unfinished_sampled = std::any_of(samples.begin(), samples.end(),
-                                              [&](const estimation::Sample& s) { return s.phase == unfinished; });
+  const bool unfinished_sampled =
+      std::any_of(samples.begin(), samples.end(),
+                  [&](const estimation::Sample& s) { return s.phase == unfinished; });
   // The estimate covers only completed phases.
   const auto completed = h.explorer.progress().completed;
   EXPECT_EQ(std::count(completed.begin(), completed.end(), unfinished), 0);
   const estimation::Trace done = h.explorer.completed_trace();
   EXPECT_TRUE(std::none_of(done.samples.begin(), done.samples.end(),
                            [&](const estimation::Sample& s) { return s.phase == unfinished; }));
-  const estimation::Estimate e = estimate_run(h.explorer.completed_trace(), h.explorer.options(),
-                                              h.explorer.plan_warnings(),
-                                              h.explorer.trace().header.label.value_or("run"));
+  const estimation::Estimate e =
+      estimate_run(h.explorer.completed_trace(), h.explorer.options(), h.explorer.plan_warnings(),
+                   h.explorer.trace().header.label.value_or("run"));
   h.explorer.set_estimate(e);
   EXPECT_EQ(unfinished_sampled, unfinished_was_sampled);
   if (unfinished == Phase::kRotate) {
@@ -115,7 +117,8 @@ inline void expect_safe_abort(Harness& h, const std::string& reason_part, Phase 
 // Cycles with the fault applied until the explorer ends the run; the fault is on from now on.
 inline void cycle_until_stopped(Harness& h, double seconds = 2.0) {
   const std::uint64_t end = h.cycles + static_cast<std::uint64_t>(seconds / h.period);
-  while (h.explorer.running() && h.cycles < end) h.cycle();
+  while (h.explorer.running() && h.cycles < end)
+    h.cycle();
 }
 
 }  // namespace palpa::daemon::explorer::test

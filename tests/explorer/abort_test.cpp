@@ -69,11 +69,12 @@ TEST(ExplorerStart, RefusedWhileRunningAndForBadPhaseLists) {
   ASSERT_FALSE(f.h.explorer.running());
 
   const std::vector<std::vector<Phase>> bad{
-      {Phase::kRotate},                                    // no approach first
-      {Phase::kContact, Phase::kContact},                  // twice
-      {Phase::kSqueeze, Phase::kContact},                  // approach not first
-      {Phase::kContact, Phase::kPadCalibration},           // two approaches
-      {Phase::kContact, Phase::kRotate, Phase::kSlide, Phase::kSqueeze, Phase::kSlide, Phase::kRotate}};
+      {Phase::kRotate},                           // no approach first
+      {Phase::kContact, Phase::kContact},         // twice
+      {Phase::kSqueeze, Phase::kContact},         // approach not first
+      {Phase::kContact, Phase::kPadCalibration},  // two approaches
+      {Phase::kContact, Phase::kRotate, Phase::kSlide, Phase::kSqueeze, Phase::kSlide,
+       Phase::kRotate}};
   for (const auto& phases : bad) {
     auto s = f.h.explorer.start({std::nullopt, phases});
     EXPECT_FALSE(s.ok()) << phases.size();

@@ -34,7 +34,8 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
       << (events.back().phase ? estimation::to_string(*events.back().phase) : "-") << " step "
       << events.back().step.value_or(-1) << " at t " << events.back().t;
   EXPECT_EQ(h.sink.finished_calls, 1u);
-  const std::vector<Phase> expected{Phase::kContact, Phase::kRotate, Phase::kSqueeze, Phase::kSlide};
+  const std::vector<Phase> expected{Phase::kContact, Phase::kRotate, Phase::kSqueeze,
+                                    Phase::kSlide};
   EXPECT_EQ(h.sink.ended, expected);
   EXPECT_EQ(h.explorer.progress().completed, expected);
   EXPECT_DOUBLE_EQ(h.explorer.progress().fraction, 1.0);
@@ -67,7 +68,8 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
       estimate_run(h.explorer.completed_trace(), options, h.explorer.plan_warnings(),
                    h.explorer.trace().header.label.value_or("run"));
   h.explorer.set_estimate(e);
-  for (const auto& w : e.warnings) std::printf("warning: %s\n", w.c_str());
+  for (const auto& w : e.warnings)
+    std::printf("warning: %s\n", w.c_str());
   const auto& truth = wc.object;
   ASSERT_TRUE(e.mass);
   std::printf("mass %.4f kg (truth %.4f)\n", e.mass->value, truth.mass);
@@ -76,8 +78,8 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
   std::printf("stiffness %.1f N/m (truth %.1f)\n", *e.stiffness->k, truth.stiffness.k);
   EXPECT_NEAR(*e.stiffness->k, truth.stiffness.k, 0.05 * truth.stiffness.k);
   ASSERT_TRUE(e.friction && e.friction->mu_s && e.friction->mu_k);
-  std::printf("mu_s %.3f (truth %.3f), mu_k %.3f (truth %.3f)\n", *e.friction->mu_s, truth.friction.mu_s,
-              *e.friction->mu_k, truth.friction.mu_k);
+  std::printf("mu_s %.3f (truth %.3f), mu_k %.3f (truth %.3f)\n", *e.friction->mu_s,
+              truth.friction.mu_s, *e.friction->mu_k, truth.friction.mu_k);
   EXPECT_NEAR(*e.friction->mu_s, truth.friction.mu_s, 0.05);
   EXPECT_NEAR(*e.friction->mu_k, truth.friction.mu_k, 0.05);
   // The estimate is part of the progress once handed in.
@@ -99,7 +101,8 @@ TEST(ExplorerFullRun, ACompletedTraceViewBuildsTheTraceOfItsMoment) {
   const estimation::Trace then = h.explorer.completed_trace();
   const std::size_t samples_then = h.explorer.trace().samples.size();
   ASSERT_GT(then.samples.size(), 0u);
-  ASSERT_TRUE(h.run_until([&] { return h.sink.ended.size() >= 2; }, 150.0)) << "no second phase ended";
+  ASSERT_TRUE(h.run_until([&] { return h.sink.ended.size() >= 2; }, 150.0))
+      << "no second phase ended";
   ASSERT_GT(h.explorer.trace().samples.size(), samples_then);
   const estimation::Trace built = view.build();
   const estimation::Trace now = h.explorer.completed_trace();

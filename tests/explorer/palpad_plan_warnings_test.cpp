@@ -25,7 +25,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-fs::path sim_binary() { return fs::path(PALPA_BINARY_DIR) / "tools" / "sim" / "palpa-sim"; }
+fs::path sim_binary() {
+  return fs::path(PALPA_BINARY_DIR) / "tools" / "sim" / "palpa-sim";
+}
 
 bool wait_for_file(const fs::path& file, std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
@@ -47,8 +49,9 @@ class Cell {
     sim_options.stderr_file = dir_ / "sim.err";
     sim_ = std::make_unique<Child>(
         std::vector<std::string>{sim_binary().string(), "--catalog",
-                                 (fs::path(PALPA_SOURCE_DIR) / "config" / "catalog.yaml").string(), "--object",
-                                 "denkmit_m", "--seed", "7", "--runtime-dir", dir_.path().string()},
+                                 (fs::path(PALPA_SOURCE_DIR) / "config" / "catalog.yaml").string(),
+                                 "--object", "denkmit_m", "--seed", "7", "--runtime-dir",
+                                 dir_.path().string()},
         sim_options);
     if (!wait_for_file(dir_ / "endpoints.json", 30s)) {
       return;
@@ -60,8 +63,9 @@ class Cell {
     ChildOptions options;
     options.stdout_file = dir_ / "palpad.log";
     options.stderr_file = dir_ / "palpad.err";
-    palpad_ = std::make_unique<Child>(
-        std::vector<std::string>{palpad_binary().string(), "--config", (dir_ / "palpad.yaml").string()}, options);
+    palpad_ = std::make_unique<Child>(std::vector<std::string>{palpad_binary().string(), "--config",
+                                                               (dir_ / "palpad.yaml").string()},
+                                      options);
     ready_ = wait_for_file(dir_ / "palpad.sock", 30s) && wait_for_devices();
   }
   ~Cell() {
@@ -77,7 +81,8 @@ class Cell {
   bool ready() const { return ready_; }
   fs::path socket() const { return dir_ / "palpad.sock"; }
   std::string log() const {
-    return "palpad:\n" + read_file(dir_ / "palpad.err") + "\npalpa-sim:\n" + read_file(dir_ / "sim.err");
+    return "palpad:\n" + read_file(dir_ / "palpad.err") + "\npalpa-sim:\n" +
+           read_file(dir_ / "sim.err");
   }
   RunResult ctl(std::vector<std::string> args) const {
     args.insert(args.begin(), {palpactl_binary().string(), "--socket", socket().string()});
@@ -95,7 +100,8 @@ class Cell {
       const json s = status();
       if (s.is_object() && s["devices"]["arm"].value("state", "") == "commanding" &&
           s["devices"]["gripper"].value("state", "") == "connected" &&
-          s["devices"]["finger1"].value("state", "") == "ok" && s["devices"]["finger2"].value("state", "") == "ok") {
+          s["devices"]["finger1"].value("state", "") == "ok" &&
+          s["devices"]["finger2"].value("state", "") == "ok") {
         return true;
       }
       std::this_thread::sleep_for(100ms);

@@ -23,7 +23,8 @@ struct Planning {
   JointVector q0 = world.q0;  // the simulated arm's start pose
 };
 
-std::string error_of(const ExplorerOptions& o, const ExploreRequest& r, const std::optional<JointVector>& q) {
+std::string error_of(const ExplorerOptions& o, const ExploreRequest& r,
+                     const std::optional<JointVector>& q) {
   auto plan = plan_run(o, r, q);
   return plan ? std::string() : plan.error().message;
 }
@@ -32,9 +33,11 @@ TEST(ExplorerPlan, RefusesBadPhaseLists) {
   Planning s;
   s.options.phases.clear();
   EXPECT_EQ(error_of(s.options, {}, s.q0), "the phase list is empty");
-  EXPECT_EQ(error_of(s.options, {std::nullopt, {Phase::kContact, Phase::kSqueeze, Phase::kSqueeze}}, s.q0),
+  EXPECT_EQ(error_of(s.options, {std::nullopt, {Phase::kContact, Phase::kSqueeze, Phase::kSqueeze}},
+                     s.q0),
             "phase squeeze is listed twice");
-  EXPECT_NE(error_of(s.options, {std::nullopt, {Phase::kRotate}}, s.q0).find("the first phase must be contact"),
+  EXPECT_NE(error_of(s.options, {std::nullopt, {Phase::kRotate}}, s.q0)
+                .find("the first phase must be contact"),
             std::string::npos);
   EXPECT_NE(error_of(s.options, {std::nullopt, {Phase::kContact, Phase::kPadCalibration}}, s.q0)
                 .find("approaches the object and can only come first"),
@@ -44,8 +47,9 @@ TEST(ExplorerPlan, RefusesBadPhaseLists) {
 TEST(ExplorerPlan, RefusesOptionsThatBreakTheLimits) {
   Planning s;
   s.options.rotate_grip_force = s.options.limits.max_grip_force + 1.0;
-  EXPECT_NE(error_of(s.options, {}, s.q0).find("rotate_grip_force must lie above the contact threshold"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(s.options, {}, s.q0).find("rotate_grip_force must lie above the contact threshold"),
+      std::string::npos);
   Planning t;
   t.options.slide_speeds.clear();
   EXPECT_NE(error_of(t.options, {}, t.q0).find("slide_speeds non-empty"), std::string::npos);
@@ -53,7 +57,8 @@ TEST(ExplorerPlan, RefusesOptionsThatBreakTheLimits) {
 
 TEST(ExplorerPlan, TheArmsPhasesNeedTheJoints) {
   Planning s;
-  EXPECT_NE(error_of(s.options, {std::nullopt, kAll}, std::nullopt).find("no FRI state yet"), std::string::npos);
+  EXPECT_NE(error_of(s.options, {std::nullopt, kAll}, std::nullopt).find("no FRI state yet"),
+            std::string::npos);
   // Without rotate or slide the arm stays: no joints needed, nothing planned.
   auto plan = plan_run(s.options, {std::nullopt, {Phase::kContact, Phase::kSqueeze}}, std::nullopt);
   ASSERT_TRUE(plan.ok()) << plan.error().message;
@@ -73,9 +78,12 @@ TEST(ExplorerPlan, PlansTheMotionsFromTheLatestJoints) {
   // The lift raises the flange by lift_height with its rotation kept.
   const estimation::Pose start = estimation::flange_pose(s.q0);
   const estimation::Pose lifted = estimation::flange_pose(plan->q_lift);
-  EXPECT_NEAR((lifted.position - start.position - Eigen::Vector3d(0, 0, s.options.lift_height)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(
+      (lifted.position - start.position - Eigen::Vector3d(0, 0, s.options.lift_height)).norm(), 0.0,
+      1e-6);
   // The poses are the planner's from the lifted joints, the start pose first.
-  auto poses = estimation::plan_rotate_poses(plan->q_lift, s.options.rotation_flange_grasp, s.options.poses);
+  auto poses =
+      estimation::plan_rotate_poses(plan->q_lift, s.options.rotation_flange_grasp, s.options.poses);
   ASSERT_TRUE(poses.ok());
   ASSERT_EQ(plan->poses.size(), poses->poses.size());
   for (std::size_t i = 0; i < poses->poses.size(); ++i) {

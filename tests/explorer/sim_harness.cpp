@@ -11,7 +11,8 @@ namespace palpa::daemon::explorer::test {
 const sim::Catalog& catalog() {
   static const sim::Catalog c = [] {
     auto loaded = sim::load_catalog(std::string(PALPA_SOURCE_DIR) + "/config/catalog.yaml");
-    if (!loaded) throw std::runtime_error(loaded.error().message);
+    if (!loaded)
+      throw std::runtime_error(loaded.error().message);
     return *loaded;
   }();
   return c;
@@ -19,7 +20,8 @@ const sim::Catalog& catalog() {
 
 sim::WorldConfig world_config_for(const std::string& object, std::uint64_t seed) {
   auto c = sim::world_config(catalog(), object, seed);
-  if (!c) throw std::runtime_error(c.error().message);
+  if (!c)
+    throw std::runtime_error(c.error().message);
   return *c;
 }
 
@@ -76,7 +78,8 @@ void SimGripperPort::command(const GripperCommand& c) noexcept {
 void SimGripperPort::report(Explorer& explorer) {
   const sim::Gripper& g = world_.gripper();
   for (auto& p : pending_) {
-    if (!p.active) continue;
+    if (!p.active)
+      continue;
     bool done = false;
     bool ok = true;
     switch (p.kind) {
@@ -105,17 +108,22 @@ RecordingSink::RecordingSink() {
   ended.reserve(8);
 }
 
-void RecordingSink::sample(const estimation::Sample&) noexcept { ++samples; }
+void RecordingSink::sample(const estimation::Sample&) noexcept {
+  ++samples;
+}
 void RecordingSink::event(const estimation::Event& e) noexcept {
-  if (event_kinds.size() < event_kinds.capacity()) event_kinds.push_back(e.kind);
+  if (event_kinds.size() < event_kinds.capacity())
+    event_kinds.push_back(e.kind);
 }
 void RecordingSink::progress(const Progress& p) noexcept {
   ++progress_calls;
-  if (p.fraction + 1e-12 < last_fraction) fraction_monotonic = false;
+  if (p.fraction + 1e-12 < last_fraction)
+    fraction_monotonic = false;
   last_fraction = p.fraction;
 }
 void RecordingSink::phase_ended(Phase phase) noexcept {
-  if (ended.size() < ended.capacity()) ended.push_back(phase);
+  if (ended.size() < ended.capacity())
+    ended.push_back(phase);
 }
 void RecordingSink::finished(const RunOutcome& outcome) noexcept {
   status = outcome.status;
@@ -155,13 +163,14 @@ CycleOutput Harness::cycle() {
   port.report(explorer);
   max_grip = std::max(max_grip, world.gripper().force());
   CycleInput in = input();
-  if (tamper) tamper(in);
+  if (tamper)
+    tamper(in);
   last_input = in;
   last_output = explorer.cycle(in);
   if (last_output.joint_target) {
     if (previous_target) {
-      max_target_step =
-          std::max(max_target_step, (*last_output.joint_target - *previous_target).cwiseAbs().maxCoeff());
+      max_target_step = std::max(
+          max_target_step, (*last_output.joint_target - *previous_target).cwiseAbs().maxCoeff());
     }
     previous_target = last_output.joint_target;
     world.arm().command(*last_output.joint_target);
@@ -181,7 +190,8 @@ bool Harness::run_until(const std::function<bool()>& until, double seconds) {
   const std::uint64_t end = cycles + static_cast<std::uint64_t>(std::llround(seconds / period));
   while (explorer.running() && cycles < end) {
     cycle();
-    if (until()) return true;
+    if (until())
+      return true;
   }
   return false;
 }

@@ -1,5 +1,6 @@
 // The cycle path does not allocate: the global operator new/delete are replaced with counting ones
-// and 10⁵ commanding cycles (receive, decode, hook, guard, FK, encode, send) run between two readings.
+// and 10⁵ commanding cycles (receive, decode, hook, guard, FK, encode, send) run between two
+// readings.
 
 #include <gtest/gtest.h>
 
@@ -13,7 +14,6 @@
 #include "drivers/fri/client_session.hpp"
 #include "test_support.hpp"
 
-
 namespace palpa::fri {
 namespace {
 
@@ -21,9 +21,11 @@ namespace {
 class SineHook : public ExplorerHook {
  public:
   std::optional<JointArray> on_cycle(const RobotState& s) noexcept override {
-    if (s.session_state != SessionState::kCommandingActive || !s.message.ipo_joint_position) return std::nullopt;
+    if (s.session_state != SessionState::kCommandingActive || !s.message.ipo_joint_position)
+      return std::nullopt;
     ++cycles;
-    if (s.grasp_rotation) checksum += (*s.grasp_rotation)(0, 0);
+    if (s.grasp_rotation)
+      checksum += (*s.grasp_rotation)(0, 0);
     JointArray q = *s.message.ipo_joint_position;
     q[0] += 1e-4 * std::sin(1e-3 * static_cast<double>(cycles));
     return q;
@@ -73,7 +75,8 @@ TEST(FriAllocation, NoAllocationAcross100000Cycles) {
       for (std::uint32_t i = first; i < last; ++i) {
         const std::size_t n = controller.receive_from(asio::buffer(reply), from);
         CommandMessage c;  // the codec does not allocate either
-        if (!decode_command({reply.data(), n}, Version::k1, c) || c.header.reflected_sequence != i) {
+        if (!decode_command({reply.data(), n}, Version::k1, c) ||
+            c.header.reflected_sequence != i) {
           ++wrong_reflection;
         }
       }
@@ -93,7 +96,10 @@ TEST(FriAllocation, NoAllocationAcross100000Cycles) {
   EXPECT_EQ(s.guard_stop, GuardStop::kNone);
   EXPECT_EQ(hook.cycles, kWarmUp + kCycles);
   EXPECT_EQ(session.handler_fallback_allocations(), 0U);
-  io.call([&] { session.stop(); return 0; });
+  io.call([&] {
+    session.stop();
+    return 0;
+  });
   io.join();
 }
 

@@ -25,16 +25,15 @@ Bytes encode(const CommandMessage& m, Version v = Version::k1) {
 const JointArray kExampleJoints{0.0, 0.1, 0.2, 0.30000000000000004, 0.4, 0.5, 0.6000000000000001};
 
 // §3.8: command, seq 5, reflected 1234, jointPosition [0, 0.1, …, 0.6] (78 bytes).
-const Bytes kExampleCommand{
-    0x0A, 0x09, 0x08, 0x81, 0x80, 0x0D, 0x10, 0x05, 0x18, 0xD2, 0x09,  //
-    0x12, 0x41, 0x0A, 0x3F,                                            //
-    0x09, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,              //
-    0x09, 0x9A, 0x99, 0x99, 0x99, 0x99, 0x99, 0xB9, 0x3F,              //
-    0x09, 0x9A, 0x99, 0x99, 0x99, 0x99, 0x99, 0xC9, 0x3F,              //
-    0x09, 0x34, 0x33, 0x33, 0x33, 0x33, 0x33, 0xD3, 0x3F,              //
-    0x09, 0x9A, 0x99, 0x99, 0x99, 0x99, 0x99, 0xD9, 0x3F,              //
-    0x09, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xE0, 0x3F,              //
-    0x09, 0x34, 0x33, 0x33, 0x33, 0x33, 0x33, 0xE3, 0x3F};
+const Bytes kExampleCommand{0x0A, 0x09, 0x08, 0x81, 0x80, 0x0D, 0x10, 0x05, 0x18, 0xD2, 0x09,  //
+                            0x12, 0x41, 0x0A, 0x3F,                                            //
+                            0x09, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,              //
+                            0x09, 0x9A, 0x99, 0x99, 0x99, 0x99, 0x99, 0xB9, 0x3F,              //
+                            0x09, 0x9A, 0x99, 0x99, 0x99, 0x99, 0x99, 0xC9, 0x3F,              //
+                            0x09, 0x34, 0x33, 0x33, 0x33, 0x33, 0x33, 0xD3, 0x3F,              //
+                            0x09, 0x9A, 0x99, 0x99, 0x99, 0x99, 0x99, 0xD9, 0x3F,              //
+                            0x09, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xE0, 0x3F,              //
+                            0x09, 0x34, 0x33, 0x33, 0x33, 0x33, 0x33, 0xE3, 0x3F};
 
 TEST(FriCodec, EncodesTheSdkCommandExampleExactly) {
   CommandMessage m;
@@ -53,9 +52,11 @@ TEST(FriCodec, WrenchIsAppendedPackedInsideCommandData) {
   EXPECT_EQ(bytes[12], 0x75);  // commandData length
   Bytes expected = kExampleCommand;
   expected[12] = 0x75;
-  for (std::uint8_t b : Bytes{0x12, 0x32, 0x0A, 0x30}) expected.push_back(b);
+  for (std::uint8_t b : Bytes{0x12, 0x32, 0x0A, 0x30})
+    expected.push_back(b);
   PbWriter doubles;
-  for (double d : {1.0, 2.0, 3.0, 0.0, 0.0, 0.0}) doubles.fixed64(d);
+  for (double d : {1.0, 2.0, 3.0, 0.0, 0.0, 0.0})
+    doubles.fixed64(d);
   expected.insert(expected.end(), doubles.bytes.begin(), doubles.bytes.end());
   EXPECT_EQ(bytes, expected);
 }
@@ -68,7 +69,8 @@ TEST(FriCodec, HeaderOnlyCommandRawAndIn27Framing) {
   EXPECT_EQ(encode(m, Version::k2_5), raw);
   Bytes framed{0x0A, 0x00, 0x00, 0x00};
   framed.insert(framed.end(), raw.begin(), raw.end());
-  for (std::uint8_t b : Bytes{0xFB, 0xBF, 0xD6, 0x86}) framed.push_back(b);
+  for (std::uint8_t b : Bytes{0xFB, 0xBF, 0xD6, 0x86})
+    framed.push_back(b);
   EXPECT_EQ(encode(m, Version::k2_7), framed);
 
   CommandMessage back;
@@ -92,14 +94,16 @@ TEST(FriCodec, EncoderRespectsTheBufferSize) {
   EXPECT_EQ(n.error(), EncodeError::kBufferTooSmall);
 }
 
-// A monitoring message built byte by byte: robotInfo, monitorData with 7-value JointValues, connection
-// info {2, 3, 5, 1}, ipoData {jointPosition, clientCommandMode 1, overlayType 1, trackingPerformance 1}.
+// A monitoring message built byte by byte: robotInfo, monitorData with 7-value JointValues,
+// connection info {2, 3, 5, 1}, ipoData {jointPosition, clientCommandMode 1, overlayType 1,
+// trackingPerformance 1}.
 PbWriter monitoring(bool packed, std::uint32_t id = kMonitoringMessageId) {
   const std::initializer_list<double> q{0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7};
   const std::initializer_list<double> ipo{0.11, -0.21, 0.31, -0.41, 0.51, -0.61, 0.71};
   PbWriter robot;
   robot.uint_field(1, 7).uint_field(2, 0);
-  for (int i = 0; i < 7; ++i) robot.uint_field(5, 2);
+  for (int i = 0; i < 7; ++i)
+    robot.uint_field(5, 2);
   robot.uint_field(6, 2).uint_field(7, 0);
   PbWriter ts;
   ts.uint_field(1, 1700000000).uint_field(2, 250000000);
@@ -112,9 +116,16 @@ PbWriter monitoring(bool packed, std::uint32_t id = kMonitoringMessageId) {
   PbWriter conn;
   conn.uint_field(1, 2).uint_field(2, 3).uint_field(3, 5).uint_field(4, 1);
   PbWriter ipo_data;
-  ipo_data.message(1, test::joint_values(ipo, packed)).uint_field(10, 1).uint_field(11, 1).double_field(12, 1.0);
+  ipo_data.message(1, test::joint_values(ipo, packed))
+      .uint_field(10, 1)
+      .uint_field(11, 1)
+      .double_field(12, 1.0);
   PbWriter m;
-  m.message(1, test::header(id, 77, 76)).message(2, robot).message(3, data).message(4, conn).message(5, ipo_data);
+  m.message(1, test::header(id, 77, 76))
+      .message(2, robot)
+      .message(3, data)
+      .message(4, conn)
+      .message(5, ipo_data);
   return m;
 }
 
@@ -174,8 +185,8 @@ TEST(FriCodec, Schema2IgnoresThe1xCommandedJointPosition) {
 TEST(FriCodec, MonitoringRoundTripsInEveryVersionAndEncoding) {
   MonitoringMessage in;
   in.header = {kMonitoringMessageId, 9, 8};
-  in.robot_info = RobotInfo{7, SafetyState::kNormal, std::array<DriveState, 7>{}, OperationMode::kT1,
-                            ControlMode::kPosition};
+  in.robot_info = RobotInfo{7, SafetyState::kNormal, std::array<DriveState, 7>{},
+                            OperationMode::kT1, ControlMode::kPosition};
   in.robot_info->drive_state->fill(DriveState::kActive);
   in.measured_joint_position = JointArray{1, 2, 3, 4, 5, 6, 7};
   in.external_torque = JointArray{-1, -2, -3, -4, -5, -6, -7};
@@ -188,11 +199,14 @@ TEST(FriCodec, MonitoringRoundTripsInEveryVersionAndEncoding) {
   for (Version v : {Version::k1, Version::k2_5, Version::k2_7}) {
     for (JointArrayEncoding e : {JointArrayEncoding::kUnpacked, JointArrayEncoding::kPacked}) {
       MonitoringMessage msg = in;
-      msg.commanded_joint_position = v == Version::k1 ? std::optional<JointArray>(JointArray{1, 1, 1, 1, 1, 1, 1})
-                                                      : std::nullopt;
-      msg.external_force = v == Version::k2_7 ? std::optional<CartesianArray>(CartesianArray{1, 2, 3, 4, 5, 6})
-                                              : std::nullopt;
-      if (uses_schema_2(v)) msg.measured_cartesian_pose = QuaternionPose{100, 200, 300, 1, 0, 0, 0};
+      msg.commanded_joint_position =
+          v == Version::k1 ? std::optional<JointArray>(JointArray{1, 1, 1, 1, 1, 1, 1})
+                           : std::nullopt;
+      msg.external_force = v == Version::k2_7
+                               ? std::optional<CartesianArray>(CartesianArray{1, 2, 3, 4, 5, 6})
+                               : std::nullopt;
+      if (uses_schema_2(v))
+        msg.measured_cartesian_pose = QuaternionPose{100, 200, 300, 1, 0, 0, 0};
       std::array<std::uint8_t, kMaxDatagramSize> buffer{};
       auto n = encode_monitoring(msg, v, e, buffer);
       ASSERT_TRUE(n.ok());
@@ -262,10 +276,12 @@ TEST(FriCodecRejects, MissingHeaderCounter) {
 TEST(FriCodecRejects, MissingSessionStateOrQuality) {
   PbWriter only_quality;
   only_quality.uint_field(2, 3);
-  EXPECT_EQ(monitoring_error(with_connection(only_quality).bytes), DecodeError::kMissingRequiredField);
+  EXPECT_EQ(monitoring_error(with_connection(only_quality).bytes),
+            DecodeError::kMissingRequiredField);
   PbWriter only_state;
   only_state.uint_field(1, 2);
-  EXPECT_EQ(monitoring_error(with_connection(only_state).bytes), DecodeError::kMissingRequiredField);
+  EXPECT_EQ(monitoring_error(with_connection(only_state).bytes),
+            DecodeError::kMissingRequiredField);
 }
 
 TEST(FriCodecRejects, MissingTimestampNanoseconds) {
@@ -301,13 +317,15 @@ TEST(FriCodecRejects, TooManyTransformations) {
   m.message(1, test::header(kMonitoringMessageId, 1, 0));
   PbWriter t;
   t.string_field(1, "tool");
-  for (int i = 0; i < 6; ++i) m.message(6, t);
+  for (int i = 0; i < 6; ++i)
+    m.message(6, t);
   EXPECT_EQ(monitoring_error(m.bytes), DecodeError::kArrayOverLimit);
 }
 
 TEST(FriCodecRejects, TransformationMatrixAboveTheVersionsLimit) {
   PbWriter t;
-  t.string_field(1, "tool").doubles(2, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, true);  // 12: a 1.x 3×4
+  t.string_field(1, "tool").doubles(2, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0},
+                                    true);  // 12: a 1.x 3×4
   PbWriter m;
   m.message(1, test::header(kMonitoringMessageId, 1, 0)).message(6, t);
   MonitoringMessage out;
@@ -336,12 +354,15 @@ TEST(FriCodecRejects, StringAbove63Characters) {
 }
 
 TEST(FriCodecRejects, WrongMessageIdentifier) {
-  EXPECT_EQ(monitoring_error(monitoring(false, kCommandMessageId).bytes), DecodeError::kWrongMessageIdentifier);
-  EXPECT_EQ(monitoring_error(monitoring(false, 0x245143).bytes), DecodeError::kWrongMessageIdentifier);
+  EXPECT_EQ(monitoring_error(monitoring(false, kCommandMessageId).bytes),
+            DecodeError::kWrongMessageIdentifier);
+  EXPECT_EQ(monitoring_error(monitoring(false, 0x245143).bytes),
+            DecodeError::kWrongMessageIdentifier);
   PbWriter header_only;
   header_only.message(1, test::header(kMonitoringMessageId, 1, 0));
   CommandMessage c;
-  EXPECT_EQ(decode_command(header_only.bytes, Version::k1, c).error(), DecodeError::kWrongMessageIdentifier);
+  EXPECT_EQ(decode_command(header_only.bytes, Version::k1, c).error(),
+            DecodeError::kWrongMessageIdentifier);
 }
 
 TEST(FriCodecRejects, EnumOutOfRange) {
@@ -368,7 +389,8 @@ TEST(FriCodecRejects, TruncatedAndGarbage) {
 }
 
 TEST(FriCodecRejects, DatagramAbove1500Bytes) {
-  // Padded with an unknown bytes field (skipped by the decoder) to exactly 1500 bytes, then one more.
+  // Padded with an unknown bytes field (skipped by the decoder) to exactly 1500 bytes, then one
+  // more.
   const PbWriter m = monitoring(false);
   PbWriter unknown;
   unknown.key(14, 2).varint(kMaxDatagramSize - m.bytes.size() - 3);  // key + 2-byte length
@@ -386,10 +408,12 @@ TEST(FriCodecRejects, DatagramAbove1500Bytes) {
 Bytes framed(const Bytes& payload) {
   Bytes out(4);
   const auto n = static_cast<std::uint32_t>(payload.size());
-  for (int i = 0; i < 4; ++i) out[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(n >> (8 * i));
+  for (int i = 0; i < 4; ++i)
+    out[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(n >> (8 * i));
   out.insert(out.end(), payload.begin(), payload.end());
   const std::uint32_t c = crc32(payload);
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(c >> (8 * i)));
+  for (int i = 0; i < 4; ++i)
+    out.push_back(static_cast<std::uint8_t>(c >> (8 * i)));
   return out;
 }
 

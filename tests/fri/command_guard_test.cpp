@@ -46,7 +46,8 @@ TEST(FriCommandGuard, StepLimitScalesWithStepTime) {
 }
 
 TEST(FriCommandGuard, NonFiniteStopsAndHolds) {
-  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+  for (double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     CommandGuard guard(config());
     const JointArray start{0, 0, 0, 0, 0, 0, 0};
     guard.track(start);
@@ -61,7 +62,8 @@ TEST(FriCommandGuard, NonFiniteStopsAndHolds) {
 TEST(FriCommandGuard, JointLimitsOfTheIiwa7) {
   const JointArray limits = GuardConfig::iiwa7_limits();
   const double expected[] = {170, 120, 170, 120, 170, 120, 175};
-  for (std::size_t i = 0; i < kJointCount; ++i) EXPECT_DOUBLE_EQ(limits[i], expected[i] * kDeg);
+  for (std::size_t i = 0; i < kJointCount; ++i)
+    EXPECT_DOUBLE_EQ(limits[i], expected[i] * kDeg);
 
   GuardConfig c = config();
   c.max_joint_speed = 100.0;  // only the limits matter here

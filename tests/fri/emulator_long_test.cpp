@@ -5,10 +5,10 @@
 //
 // Both threads run SCHED_FIFO where the system allows it (palpad's cycle does, config
 // realtime.priority; so does the controller's real-time side): on a loaded 2-core machine a
-// normal-priority thread is held up for tens of milliseconds, which is the scheduler's doing, not the
-// client's. Both are pinned to one CPU, the emulator above the client (see IoThread::pin): then the
-// emulator's own lateness (overruns, late sends, held-up ticks; counted apart and printed) covers
-// every stall that also held the client, and is never counted as the client's miss.
+// normal-priority thread is held up for tens of milliseconds, which is the scheduler's doing, not
+// the client's. Both are pinned to one CPU, the emulator above the client (see IoThread::pin): then
+// the emulator's own lateness (overruns, late sends, held-up ticks; counted apart and printed)
+// covers every stall that also held the client, and is never counted as the client's miss.
 //
 // The process locks its memory, as palpad does (realtime.mlockall): this kind of machine reclaims
 // pages proactively, and a client thread waiting on a page read while the emulator runs is a miss
@@ -66,15 +66,17 @@ class TrajectoryHook : public ExplorerHook {
       for (std::size_t lag = 1; lag <= 3 && lag <= cycle_; ++lag) {
         const JointArray& c = sent_[(cycle_ - lag) % sent_.size()];
         double worst = 0.0;
-        for (std::size_t i = 0; i < kJointCount; ++i) worst = std::max(worst, std::fabs(measured[i] - c[i]));
+        for (std::size_t i = 0; i < kJointCount; ++i)
+          worst = std::max(worst, std::fabs(measured[i] - c[i]));
         best = std::min(best, worst);
       }
-      if (cycle_ >= 3) max_tracking_error = std::max(max_tracking_error.load(), best);
+      if (cycle_ >= 3)
+        max_tracking_error = std::max(max_tracking_error.load(), best);
     }
     JointArray q = *start_;
     const double t = static_cast<double>(cycle_) * s.sample_time;
     for (std::size_t i = 0; i < kJointCount; ++i) {
-      q[i] += kAmplitude * (1.0 - std::cos(kOmega * t + 0.3 * static_cast<double>(i)) ) -
+      q[i] += kAmplitude * (1.0 - std::cos(kOmega * t + 0.3 * static_cast<double>(i))) -
               kAmplitude * (1.0 - std::cos(0.3 * static_cast<double>(i)));
     }
     sent_[cycle_ % sent_.size()] = q;
@@ -128,7 +130,8 @@ TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
   ControllerEmulator emulator(emulator_io.io, e);
   // The emulator's first message goes out once both threads have their policy and CPU: the first
   // answer was 3.2 ms late when the client thread was moved to its CPU while answering it.
-  asio::steady_timer emulator_waits(emulator_io.io, std::chrono::hours(1));  // keeps its io_context running
+  asio::steady_timer emulator_waits(emulator_io.io,
+                                    std::chrono::hours(1));  // keeps its io_context running
   emulator_waits.async_wait([](const error_code&) {});
   client_io.start();
   emulator_io.start();
@@ -140,10 +143,11 @@ TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
     emulator_waits.cancel();
     return 0;
   });
-  std::printf("threads: %s, %s\n",
-              realtime ? "SCHED_FIFO (client 80, emulator 81)"
-                       : "normal policy (SCHED_FIFO refused): the run depends on the machine's load",
-              pinned ? ("both on CPU " + std::to_string(cpu)).c_str() : "not pinned (affinity refused)");
+  std::printf(
+      "threads: %s, %s\n",
+      realtime ? "SCHED_FIFO (client 80, emulator 81)"
+               : "normal policy (SCHED_FIFO refused): the run depends on the machine's load",
+      pinned ? ("both on CPU " + std::to_string(cpu)).c_str() : "not pinned (affinity refused)");
 
   const ThreadFaults client_before = client_io.call([] { return thread_faults(); });
   const ThreadFaults emulator_before = emulator_io.call([] { return thread_faults(); });
@@ -153,48 +157,64 @@ TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < end) {
     emulator_io.call([&] {
-      if (emulator.state() == SessionState::kIdle) emulator.open_session();
+      if (emulator.state() == SessionState::kIdle)
+        emulator.open_session();
       emulator.request_motion();
       return 0;
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  // The 60 s verdict: the emulator's counters and the tracking, taken before the client is made late.
+  // The 60 s verdict: the emulator's counters and the tracking, taken before the client is made
+  // late.
   const EmulatorStats es = emulator_io.call([&] { return emulator.stats(); });
   const double tracking_error = hook.max_tracking_error.load();
   const CycleStats cs = client_io.call([&] { return client.stats(); });
   const ThreadFaults client_after = client_io.call([] { return thread_faults(); });
   const ThreadFaults emulator_after = emulator_io.call([] { return thread_faults(); });
-  std::printf("threads in the 60 s: client major faults %ld involuntary switches %ld; emulator major faults %ld "
-              "involuntary switches %ld\n",
-              client_after.major - client_before.major, client_after.involuntary - client_before.involuntary,
-              emulator_after.major - emulator_before.major, emulator_after.involuntary - emulator_before.involuntary);
+  std::printf(
+      "threads in the 60 s: client major faults %ld involuntary switches %ld; emulator major "
+      "faults %ld "
+      "involuntary switches %ld\n",
+      client_after.major - client_before.major,
+      client_after.involuntary - client_before.involuntary,
+      emulator_after.major - emulator_before.major,
+      emulator_after.involuntary - emulator_before.involuntary);
 
-  std::printf("emulator: sent %llu answers %llu prompt %llu slow %llu late %llu missed %llu answered after missed %llu "
-              "aborted %llu; its own lateness: overruns %llu late sends %llu held-up sends %llu deferred checks %llu "
-              "held-up ticks %llu stalled answers %llu; "
-              "round trip p50 %.1f us p99.9 %.1f us max %.1f us\n",
-              static_cast<unsigned long long>(es.sent), static_cast<unsigned long long>(es.answers),
-              static_cast<unsigned long long>(es.prompt), static_cast<unsigned long long>(es.slow),
-              static_cast<unsigned long long>(es.late), static_cast<unsigned long long>(es.missed),
-              static_cast<unsigned long long>(es.answered_after_missed),
-              static_cast<unsigned long long>(es.sessions_aborted), static_cast<unsigned long long>(es.overruns),
-              static_cast<unsigned long long>(es.late_sends), static_cast<unsigned long long>(es.held_up_sends),
-              static_cast<unsigned long long>(es.deferred_checks), static_cast<unsigned long long>(es.held_up_ticks),
-              static_cast<unsigned long long>(es.stalled_answers),
-              1e-3 * static_cast<double>(es.round_trip.quantile_ns(0.5)),
-              1e-3 * static_cast<double>(es.round_trip.quantile_ns(0.999)), 1e-3 * static_cast<double>(es.round_trip.max_ns()));
-  std::printf("client: cycles %llu replies %llu commands %llu late handler %llu late arrival %llu "
-              "handler p99.9 %.1f us max %.1f us tracking error %.3g rad\n",
-              static_cast<unsigned long long>(cs.cycles), static_cast<unsigned long long>(cs.replies),
-              static_cast<unsigned long long>(cs.commands_sent), static_cast<unsigned long long>(cs.late_handler),
-              static_cast<unsigned long long>(cs.late_arrival), 1e-3 * static_cast<double>(cs.handler.quantile_ns(0.999)),
-              1e-3 * static_cast<double>(cs.handler.max_ns()), tracking_error);
+  std::printf(
+      "emulator: sent %llu answers %llu prompt %llu slow %llu late %llu missed %llu answered after "
+      "missed %llu "
+      "aborted %llu; its own lateness: overruns %llu late sends %llu held-up sends %llu deferred "
+      "checks %llu "
+      "held-up ticks %llu stalled answers %llu; "
+      "round trip p50 %.1f us p99.9 %.1f us max %.1f us\n",
+      static_cast<unsigned long long>(es.sent), static_cast<unsigned long long>(es.answers),
+      static_cast<unsigned long long>(es.prompt), static_cast<unsigned long long>(es.slow),
+      static_cast<unsigned long long>(es.late), static_cast<unsigned long long>(es.missed),
+      static_cast<unsigned long long>(es.answered_after_missed),
+      static_cast<unsigned long long>(es.sessions_aborted),
+      static_cast<unsigned long long>(es.overruns), static_cast<unsigned long long>(es.late_sends),
+      static_cast<unsigned long long>(es.held_up_sends),
+      static_cast<unsigned long long>(es.deferred_checks),
+      static_cast<unsigned long long>(es.held_up_ticks),
+      static_cast<unsigned long long>(es.stalled_answers),
+      1e-3 * static_cast<double>(es.round_trip.quantile_ns(0.5)),
+      1e-3 * static_cast<double>(es.round_trip.quantile_ns(0.999)),
+      1e-3 * static_cast<double>(es.round_trip.max_ns()));
+  std::printf(
+      "client: cycles %llu replies %llu commands %llu late handler %llu late arrival %llu "
+      "handler p99.9 %.1f us max %.1f us tracking error %.3g rad\n",
+      static_cast<unsigned long long>(cs.cycles), static_cast<unsigned long long>(cs.replies),
+      static_cast<unsigned long long>(cs.commands_sent),
+      static_cast<unsigned long long>(cs.late_handler),
+      static_cast<unsigned long long>(cs.late_arrival),
+      1e-3 * static_cast<double>(cs.handler.quantile_ns(0.999)),
+      1e-3 * static_cast<double>(cs.handler.max_ns()), tracking_error);
 
   EXPECT_GT(es.sent, 50'000U);  // ≈ 60 000; fewer only if the emulator thread was starved
   // Every monitoring message answered in time: no answer the emulator missed or got late, so the
   // session was never ended; a handful the machine caused (above).
-  EXPECT_LE(es.missed + es.late, kStallAllowance) << "more late or missed answers than the machine explains";
+  EXPECT_LE(es.missed + es.late, kStallAllowance)
+      << "more late or missed answers than the machine explains";
   EXPECT_LE(es.answered_after_missed, 2 * es.missed);  // the answers that came after their miss
   EXPECT_EQ(es.sessions_aborted, 0U);
   EXPECT_EQ(es.reflected_errors, 0U);
@@ -211,9 +231,8 @@ TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
 
   // The client made late on purpose: 3 ms in every COMMANDING_ACTIVE cycle.
   hook.delay_us = 3000;
-  const bool aborted = test::eventually([&] {
-    return emulator_io.call([&] { return emulator.stats().sessions_aborted; }) > 0;
-  });
+  const bool aborted = test::eventually(
+      [&] { return emulator_io.call([&] { return emulator.stats().sessions_aborted; }) > 0; });
   hook.delay_us = 0;
   ASSERT_TRUE(aborted) << "the emulator did not end commanding for a client 3 ms late";
   EXPECT_EQ(emulator_io.call([&] { return emulator.state(); }), SessionState::kIdle);
@@ -235,15 +254,22 @@ TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
     return emulator.stats();
   });
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the client drains what was sent
-  const CycleStats fc = client_io.call([&] { client.stop(); return client.stats(); });
+  const CycleStats fc = client_io.call([&] {
+    client.stop();
+    return client.stats();
+  });
   emulator_io.join();
   client_io.join();
-  std::printf("after the late phase: emulator late %llu missed %llu aborted %llu; client late handler %llu, "
-              "commanding ended to %s at quality %s\n",
-              static_cast<unsigned long long>(fs.late - es.late), static_cast<unsigned long long>(fs.missed - es.missed),
-              static_cast<unsigned long long>(fs.sessions_aborted), static_cast<unsigned long long>(fc.late_handler),
-              late.commanding_ended_to == SessionState::kIdle ? "IDLE" : "another state",
-              late.commanding_ended_quality == Quality::kPoor ? "POOR" : "another");
+  std::printf(
+      "after the late phase: emulator late %llu missed %llu aborted %llu; client late handler "
+      "%llu, "
+      "commanding ended to %s at quality %s\n",
+      static_cast<unsigned long long>(fs.late - es.late),
+      static_cast<unsigned long long>(fs.missed - es.missed),
+      static_cast<unsigned long long>(fs.sessions_aborted),
+      static_cast<unsigned long long>(fc.late_handler),
+      late.commanding_ended_to == SessionState::kIdle ? "IDLE" : "another state",
+      late.commanding_ended_quality == Quality::kPoor ? "POOR" : "another");
   // Over the whole run every non-IDLE message was answered once (IDLE ones are not to be answered,
   // §3.7), with the right reflected counters; the last message may still be in flight.
   EXPECT_LE(fc.cycles, fs.sent);

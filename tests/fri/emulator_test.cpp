@@ -1,6 +1,7 @@
-// The FRI client against the controller emulator, each on its own thread: the session state machine,
-// the quality rule, reflected counters, 2.7 framing, receiveMultiplier, the §5 loopback addressing,
-// and a client made late on purpose; the kernel arrival time both the emulator and bench_fri use.
+// The FRI client against the controller emulator, each on its own thread: the session state
+// machine, the quality rule, reflected counters, 2.7 framing, receiveMultiplier, the §5 loopback
+// addressing, and a client made late on purpose; the kernel arrival time both the emulator and
+// bench_fri use.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <time.h>
@@ -32,7 +33,8 @@ class DelayHook : public ExplorerHook {
  public:
   std::optional<JointArray> on_cycle(const RobotState& s) noexcept override {
     if (s.session_state == SessionState::kCommandingActive && delay_us.load() > 0) {
-      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(delay_us.load());
+      const auto until =
+          std::chrono::steady_clock::now() + std::chrono::microseconds(delay_us.load());
       while (std::chrono::steady_clock::now() < until) {
       }
     }
@@ -56,15 +58,32 @@ struct Rig {
     emulator_io.make_realtime(81);
   }
   ~Rig() {
-    emulator_io.call([this] { emulator->stop(); return 0; });
-    client_io.call([this] { client->stop(); return 0; });
+    emulator_io.call([this] {
+      emulator->stop();
+      return 0;
+    });
+    client_io.call([this] {
+      client->stop();
+      return 0;
+    });
     emulator_io.join();
     client_io.join();
   }
-  SessionState state() { return emulator_io.call([this] { return emulator->state(); }); }
-  EmulatorStats emulator_stats() { return emulator_io.call([this] { return emulator->stats(); }); }
-  CycleStats client_stats() { return client_io.call([this] { return client->stats(); }); }
-  void request_motion() { emulator_io.call([this] { emulator->request_motion(); return 0; }); }
+  SessionState state() {
+    return emulator_io.call([this] { return emulator->state(); });
+  }
+  EmulatorStats emulator_stats() {
+    return emulator_io.call([this] { return emulator->stats(); });
+  }
+  CycleStats client_stats() {
+    return client_io.call([this] { return client->stats(); });
+  }
+  void request_motion() {
+    emulator_io.call([this] {
+      emulator->request_motion();
+      return 0;
+    });
+  }
 
   DelayHook hook;
   IoThread client_io;
@@ -78,8 +97,12 @@ TEST(FriEmulator, SessionRisesToCommandingActiveAndBack) {
   ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kMonitoringReady; }));
   rig.request_motion();
   ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
-  rig.emulator_io.call([&] { rig.emulator->end_motion(); return 0; });
-  ASSERT_TRUE(eventually([&] { return rig.client_stats().session_state == SessionState::kMonitoringReady; }));
+  rig.emulator_io.call([&] {
+    rig.emulator->end_motion();
+    return 0;
+  });
+  ASSERT_TRUE(eventually(
+      [&] { return rig.client_stats().session_state == SessionState::kMonitoringReady; }));
   const CycleStats c = rig.client_stats();
   EXPECT_EQ(c.commanding_sessions, 1U);
   EXPECT_EQ(c.commanding_ended, 1U);
@@ -110,7 +133,10 @@ TEST(FriEmulator, LateClientDropsTheQualityAndEndsCommanding) {
   EXPECT_GT(e.missed, 0U);
 
   // The application opens a new session; a timely client gets back to MONITORING_READY.
-  rig.emulator_io.call([&] { rig.emulator->open_session(); return 0; });
+  rig.emulator_io.call([&] {
+    rig.emulator->open_session();
+    return 0;
+  });
   ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kMonitoringReady; }));
 }
 
@@ -126,7 +152,8 @@ TEST(FriEmulator, Version27FramingWithPackedJointArrays) {
   ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
   const CycleStats s = rig.client_stats();
   EXPECT_EQ(s.send_period_ms, 2U);
-  for (std::uint64_t n : s.decode_errors) EXPECT_EQ(n, 0U);
+  for (std::uint64_t n : s.decode_errors)
+    EXPECT_EQ(n, 0U);
   const EmulatorStats es = rig.emulator_stats();
   EXPECT_EQ(es.undecodable, 0U);
   EXPECT_EQ(es.reflected_errors, 0U);
@@ -148,7 +175,8 @@ TEST(FriEmulator, ReceiveMultiplierHalvesTheAnswers) {
 }
 
 TEST(FriEmulator, SecondLoopbackAddressWithTheClientsPort) {
-  // §5: the simulated controller binds 127.0.0.2 with the client's port; the client only accepts it.
+  // §5: the simulated controller binds 127.0.0.2 with the client's port; the client only accepts
+  // it.
   IoThread client_io;
   IoThread emulator_io;
   DelayHook hook;
@@ -170,8 +198,14 @@ TEST(FriEmulator, SecondLoopbackAddressWithTheClientsPort) {
   const CycleStats s = client_io.call([&] { return client.stats(); });
   EXPECT_EQ(s.foreign_datagrams, 0U);
   EXPECT_GT(s.replies, 0U);
-  emulator_io.call([&] { emulator.stop(); return 0; });
-  client_io.call([&] { client.stop(); return 0; });
+  emulator_io.call([&] {
+    emulator.stop();
+    return 0;
+  });
+  client_io.call([&] {
+    client.stop();
+    return 0;
+  });
 }
 
 TEST(FriEmulator, RejectsBadConfiguration) {
@@ -203,8 +237,10 @@ struct StampedMessage {
     c->cmsg_len = CMSG_LEN(sizeof(timespec));
     timespec real{};
     ::clock_gettime(CLOCK_REALTIME, &real);
-    const auto ns = std::chrono::seconds(real.tv_sec) + std::chrono::nanoseconds(real.tv_nsec) + offset;
-    const timespec stamp{static_cast<time_t>(ns.count() / 1'000'000'000), static_cast<long>(ns.count() % 1'000'000'000)};
+    const auto ns =
+        std::chrono::seconds(real.tv_sec) + std::chrono::nanoseconds(real.tv_nsec) + offset;
+    const timespec stamp{static_cast<time_t>(ns.count() / 1'000'000'000),
+                         static_cast<long>(ns.count() % 1'000'000'000)};
     std::memcpy(CMSG_DATA(c), &stamp, sizeof stamp);
   }
   alignas(cmsghdr) char control[sim::fri::kTimestampControlSize]{};

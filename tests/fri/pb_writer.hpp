@@ -20,7 +20,9 @@ class PbWriter {
     bytes.push_back(static_cast<std::uint8_t>(v));
     return *this;
   }
-  PbWriter& key(std::uint32_t field, std::uint32_t wire_type) { return varint(field << 3 | wire_type); }
+  PbWriter& key(std::uint32_t field, std::uint32_t wire_type) {
+    return varint(field << 3 | wire_type);
+  }
   PbWriter& uint_field(std::uint32_t field, std::uint64_t v) { return key(field, 0).varint(v); }
   PbWriter& fixed64(double d) {
     std::uint8_t b[8];
@@ -43,9 +45,11 @@ class PbWriter {
   PbWriter& doubles(std::uint32_t field, std::initializer_list<double> values, bool packed) {
     if (packed) {
       key(field, 2).varint(8 * values.size());
-      for (double v : values) fixed64(v);
+      for (double v : values)
+        fixed64(v);
     } else {
-      for (double v : values) double_field(field, v);
+      for (double v : values)
+        double_field(field, v);
     }
     return *this;
   }

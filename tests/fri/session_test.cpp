@@ -27,7 +27,8 @@ class RecordingHook : public ExplorerHook {
     std::lock_guard lock(mutex);
     states.push_back(s.session_state);
     last = s;
-    if (!command) return std::nullopt;
+    if (!command)
+      return std::nullopt;
     return command;
   }
   std::mutex mutex;
@@ -39,7 +40,8 @@ class RecordingHook : public ExplorerHook {
 class FriSession : public ::testing::Test {
  protected:
   void start(ClientConfig config = {}) {
-    if (config.local.port() == 30200) config.local = kLoopbackAny;
+    if (config.local.port() == 30200)
+      config.local = kLoopbackAny;
     session_.emplace(io_.io, config, hook_);
     session_->start();
     client_ = session_->local_endpoint();
@@ -49,7 +51,11 @@ class FriSession : public ::testing::Test {
     return io_.call([this] { return session_->stats(); });
   }
   void TearDown() override {
-    if (session_) io_.call([this] { session_->stop(); return 0; });
+    if (session_)
+      io_.call([this] {
+        session_->stop();
+        return 0;
+      });
     io_.join();
   }
 
@@ -68,7 +74,7 @@ TEST_F(FriSession, NothingIsSentInIdleAndCountersAreReflected) {
   auto first = controller.receive();
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(first->header.message_id, kCommandMessageId);
-  EXPECT_EQ(first->header.sequence, 0U);  // own counter from 0
+  EXPECT_EQ(first->header.sequence, 0U);             // own counter from 0
   EXPECT_EQ(first->header.reflected_sequence, 41U);  // the IDLE message 40 was not answered
   auto second = controller.receive();
   ASSERT_TRUE(second.has_value());
@@ -86,7 +92,8 @@ TEST_F(FriSession, MonitoringAnswers1xWithTheCommandedPositions) {
   controller.send(monitoring_message(1, SessionState::kMonitoringReady), client_);
   auto answer = controller.receive();
   ASSERT_TRUE(answer.has_value());
-  EXPECT_EQ(answer->joint_position, monitoring_message(1, SessionState::kMonitoringReady).commanded_joint_position);
+  EXPECT_EQ(answer->joint_position,
+            monitoring_message(1, SessionState::kMonitoringReady).commanded_joint_position);
 }
 
 TEST_F(FriSession, MonitoringAnswers27WithTheHeaderOnly) {
@@ -121,7 +128,8 @@ TEST_F(FriSession, CommandingActiveSendsTheExplorersCommandOrHolds) {
   controller.send(wait, client_);
   ASSERT_TRUE(controller.receive().has_value());
 
-  controller.send(monitoring_message(2, SessionState::kCommandingActive), client_);  // nothing new: hold
+  controller.send(monitoring_message(2, SessionState::kCommandingActive),
+                  client_);  // nothing new: hold
   auto held = controller.receive();
   ASSERT_TRUE(held.has_value());
   EXPECT_EQ(held->joint_position, wait.ipo_joint_position);
@@ -154,7 +162,8 @@ TEST_F(FriSession, RejectedCommandStopsTheExplorationAndHolds) {
   controller.send(monitoring_message(2, SessionState::kCommandingActive), client_);
   auto answer = controller.receive();
   ASSERT_TRUE(answer.has_value());
-  EXPECT_EQ(answer->joint_position, wait.ipo_joint_position);  // the last safe command, not a clipped one
+  EXPECT_EQ(answer->joint_position,
+            wait.ipo_joint_position);  // the last safe command, not a clipped one
   controller.send(monitoring_message(3, SessionState::kCommandingActive), client_);
   ASSERT_TRUE(controller.receive().has_value());
   const CycleStats s = stats();
@@ -175,7 +184,8 @@ TEST_F(FriSession, EveryReceiveMultiplierthMessageIsAnswered) {
     ASSERT_TRUE(answer.has_value());
     EXPECT_EQ(answer->header.reflected_sequence, expected);
   }
-  controller.send(monitoring_message(9, SessionState::kMonitoringReady, 0U), client_);  // 0: every message
+  controller.send(monitoring_message(9, SessionState::kMonitoringReady, 0U),
+                  client_);  // 0: every message
   auto answer = controller.receive();
   ASSERT_TRUE(answer.has_value());
   EXPECT_EQ(answer->header.reflected_sequence, 9U);
@@ -243,9 +253,11 @@ TEST_F(FriSession, BadDatagramsAreCountedByReasonAndNotAnswered) {
 TEST_F(FriSession, SequenceGapsAndSessionChangesAreCounted) {
   start();
   FakeController controller;
-  for (std::uint32_t seq : {10U, 11U, 14U}) controller.send(monitoring_message(seq, SessionState::kCommandingActive), client_);
+  for (std::uint32_t seq : {10U, 11U, 14U})
+    controller.send(monitoring_message(seq, SessionState::kCommandingActive), client_);
   controller.send(monitoring_message(15, SessionState::kMonitoringWait), client_);
-  for (int i = 0; i < 4; ++i) ASSERT_TRUE(controller.receive().has_value());
+  for (int i = 0; i < 4; ++i)
+    ASSERT_TRUE(controller.receive().has_value());
   const CycleStats s = stats();
   EXPECT_EQ(s.sequence_gaps, 1U);
   EXPECT_EQ(s.lost_messages, 2U);
@@ -257,13 +269,15 @@ TEST_F(FriSession, SequenceGapsAndSessionChangesAreCounted) {
 
 TEST_F(FriSession, ExplorerGetsTheGraspRotationFromMeasuredJoints) {
   ClientConfig config;
-  config.rotation_flange_grasp = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  config.rotation_flange_grasp =
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   start(config);
   FakeController controller;
   const MonitoringMessage m = monitoring_message(1, SessionState::kMonitoringWait);
   controller.send(m, client_);
   ASSERT_TRUE(controller.receive().has_value());
-  const estimation::JointVector q = Eigen::Map<const estimation::JointVector>(m.measured_joint_position->data());
+  const estimation::JointVector q =
+      Eigen::Map<const estimation::JointVector>(m.measured_joint_position->data());
   const Eigen::Matrix3d expected = estimation::grasp_rotation(q, config.rotation_flange_grasp);
   std::lock_guard lock(hook_.mutex);
   ASSERT_TRUE(hook_.last.grasp_rotation.has_value());
@@ -295,7 +309,8 @@ TEST(FriLatenessWarnings, AtMostOnePerIntervalAndOnlyWithNews) {
 
 TEST(FriHistogram, QuantilesFromBins) {
   Histogram<100> h(10);
-  for (int i = 0; i < 1000; ++i) h.add(i);  // 0 … 999 ns, 10 ns bins, last bin ≥ 990
+  for (int i = 0; i < 1000; ++i)
+    h.add(i);  // 0 … 999 ns, 10 ns bins, last bin ≥ 990
   EXPECT_EQ(h.count(), 1000U);
   EXPECT_EQ(h.max_ns(), 999);
   EXPECT_EQ(h.quantile_ns(0.5), 500);

@@ -32,7 +32,8 @@ class IoThread {
   bool make_realtime(int priority) {
     sched_param p{};
     p.sched_priority = priority;
-    return thread_.joinable() && ::pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &p) == 0;
+    return thread_.joinable() &&
+           ::pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &p) == 0;
   }
   // Keeps the thread on one CPU. The client and the emulator on the same CPU, the emulator at the
   // higher priority: whenever the emulator's own thread is held up, so is the client, which makes
@@ -42,11 +43,13 @@ class IoThread {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(static_cast<unsigned>(cpu), &set);
-    return thread_.joinable() && ::pthread_setaffinity_np(thread_.native_handle(), sizeof set, &set) == 0;
+    return thread_.joinable() &&
+           ::pthread_setaffinity_np(thread_.native_handle(), sizeof set, &set) == 0;
   }
   void join() {
     io.stop();
-    if (thread_.joinable()) thread_.join();
+    if (thread_.joinable())
+      thread_.join();
   }
   // Runs f on the io thread and returns its result.
   template <class F>
@@ -67,19 +70,23 @@ class IoThread {
 inline int last_allowed_cpu() {
   cpu_set_t set;
   CPU_ZERO(&set);
-  if (::sched_getaffinity(0, sizeof set, &set) != 0) return 0;
+  if (::sched_getaffinity(0, sizeof set, &set) != 0)
+    return 0;
   int last = 0;
   for (int i = 0; i < CPU_SETSIZE; ++i) {
-    if (CPU_ISSET(static_cast<unsigned>(i), &set)) last = i;
+    if (CPU_ISSET(static_cast<unsigned>(i), &set))
+      last = i;
   }
   return last;
 }
 
 // Polls pred every 5 ms until it holds or the bound passes (a bound on a hang, not a timing check).
-inline bool eventually(const std::function<bool()>& pred, std::chrono::seconds bound = std::chrono::seconds(20)) {
+inline bool eventually(const std::function<bool()>& pred,
+                       std::chrono::seconds bound = std::chrono::seconds(20)) {
   const auto end = std::chrono::steady_clock::now() + bound;
   while (std::chrono::steady_clock::now() < end) {
-    if (pred()) return true;
+    if (pred())
+      return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return pred();
@@ -103,7 +110,8 @@ inline MonitoringMessage monitoring_message(std::uint32_t seq, SessionState stat
 // A blocking UDP peer standing in for the controller.
 class FakeController {
  public:
-  explicit FakeController(asio::ip::udp::endpoint bind = {asio::ip::make_address_v4("127.0.0.1"), 0},
+  explicit FakeController(asio::ip::udp::endpoint bind = {asio::ip::make_address_v4("127.0.0.1"),
+                                                          0},
                           Version version = Version::k1)
       : socket_(io_, bind), version_(version) {}
 
@@ -121,15 +129,17 @@ class FakeController {
   }
 
   // The next answer, decoded; nullopt if none arrives within the bound (a hang guard).
-  std::optional<CommandMessage> receive(std::chrono::milliseconds bound = std::chrono::milliseconds(5000)) {
+  std::optional<CommandMessage> receive(
+      std::chrono::milliseconds bound = std::chrono::milliseconds(5000)) {
     std::array<std::uint8_t, kMaxDatagramSize + 1> buffer{};
     asio::ip::udp::endpoint from;
     std::size_t n = 0;
     error_code ec = asio::error::would_block;
-    socket_.async_receive_from(asio::buffer(buffer), from, [&](const error_code& e, std::size_t bytes) {
-      ec = e;
-      n = bytes;
-    });
+    socket_.async_receive_from(asio::buffer(buffer), from,
+                               [&](const error_code& e, std::size_t bytes) {
+                                 ec = e;
+                                 n = bytes;
+                               });
     io_.restart();
     io_.run_for(bound);
     if (ec) {
@@ -139,7 +149,8 @@ class FakeController {
       return std::nullopt;
     }
     CommandMessage c;
-    if (!decode_command({buffer.data(), n}, version_, c)) return std::nullopt;
+    if (!decode_command({buffer.data(), n}, version_, c))
+      return std::nullopt;
     last_from_ = from;
     return c;
   }

@@ -2,11 +2,12 @@
 // palpad with the configuration it wrote, palpactl on the socket. Whole explorations of catalog
 // objects give estimates within the bounds of the simulator's truth and are kept in the
 // store with their capture; with a recognition model in its configuration palpad recognises the
-// explored object after the run; an abort in any phase, a fingertip unplugged, the gripper lost, FRI
-// answers made late and palpad killed with SIGKILL each end the run safely with the right reason.
+// explored object after the run; an abort in any phase, a fingertip unplugged, the gripper lost,
+// FRI answers made late and palpad killed with SIGKILL each end the run safely with the right
+// reason.
 //
-// The simulator and palpad (and the test's cable relays) run under SCHED_FIFO where the test may set
-// it, as palpad does on a real cell with realtime.priority.
+// The simulator and palpad (and the test's cable relays) run under SCHED_FIFO where the test may
+// set it, as palpad does on a real cell with realtime.priority.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -43,8 +44,12 @@ using nlohmann::json;
 // runs these alone, but a developer's machine may be building) rarely makes palpad miss it.
 constexpr double kSpeed = 1.0;
 
-fs::path sim_binary() { return fs::path(PALPA_BINARY_DIR) / "tools" / "sim" / "palpa-sim"; }
-fs::path catalog_file() { return fs::path(PALPA_SOURCE_DIR) / "config" / "catalog.yaml"; }
+fs::path sim_binary() {
+  return fs::path(PALPA_BINARY_DIR) / "tools" / "sim" / "palpa-sim";
+}
+fs::path catalog_file() {
+  return fs::path(PALPA_SOURCE_DIR) / "config" / "catalog.yaml";
+}
 
 bool wait_for_file(const fs::path& file, std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
@@ -82,7 +87,8 @@ class Cable {
     a.sin_family = AF_INET;
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     socklen_t len = sizeof a;
-    if (::bind(listener_, reinterpret_cast<sockaddr*>(&a), len) != 0 || ::listen(listener_, 4) != 0 ||
+    if (::bind(listener_, reinterpret_cast<sockaddr*>(&a), len) != 0 ||
+        ::listen(listener_, 4) != 0 ||
         ::getsockname(listener_, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
       ADD_FAILURE() << "cable: cannot listen on loopback";
       return;
@@ -172,9 +178,9 @@ class SimulatedCell {
     sim_options.stdout_file = dir_ / "sim.log";
     sim_options.stderr_file = dir_ / "sim.err";
     std::vector<std::string> argv = realtime_prefix();
-    argv.insert(argv.end(), {sim_binary().string(), "--catalog", catalog_file().string(), "--object",
-                             object, "--seed", "3", "--speed", std::to_string(kSpeed), "--runtime-dir",
-                             dir_.path().string()});
+    argv.insert(argv.end(), {sim_binary().string(), "--catalog", catalog_file().string(),
+                             "--object", object, "--seed", "3", "--speed", std::to_string(kSpeed),
+                             "--runtime-dir", dir_.path().string()});
     sim_ = std::make_unique<Child>(argv, sim_options);
     if (!wait_for_file(dir_ / "endpoints.json", 30s)) {
       return;
@@ -204,7 +210,8 @@ class SimulatedCell {
     options.stdout_file = dir_ / "palpad.log";
     options.stderr_file = dir_ / "palpad.err";
     std::vector<std::string> argv = realtime_prefix();
-    argv.insert(argv.end(), {palpad_binary().string(), "--config", (dir_ / "palpad.yaml").string()});
+    argv.insert(argv.end(),
+                {palpad_binary().string(), "--config", (dir_ / "palpad.yaml").string()});
     palpad_ = std::make_unique<Child>(argv, options);
     return wait_for_file(dir_ / "palpad.sock", 30s) && (!devices || wait_for_devices());
   }
@@ -220,10 +227,12 @@ class SimulatedCell {
   pid_t palpad_pid() const { return palpad_->pid(); }
   fs::path path(const std::string& name) const { return dir_ / name; }
   std::string log() const {
-    return "palpad:\n" + read_file(dir_ / "palpad.err") + "\npalpa-sim:\n" + read_file(dir_ / "sim.err");
+    return "palpad:\n" + read_file(dir_ / "palpad.err") + "\npalpa-sim:\n" +
+           read_file(dir_ / "sim.err");
   }
   RunResult ctl(std::vector<std::string> args, std::chrono::milliseconds timeout = 60s) const {
-    std::vector<std::string> argv{palpactl_binary().string(), "--socket", (dir_ / "palpad.sock").string()};
+    std::vector<std::string> argv{palpactl_binary().string(), "--socket",
+                                  (dir_ / "palpad.sock").string()};
     argv.insert(argv.end(), args.begin(), args.end());
     return run(argv, {}, timeout);
   }
@@ -234,7 +243,8 @@ class SimulatedCell {
   // Waits until the running exploration is in `phase` (and `min_fraction` of the run is done);
   // false at once when `ended` says the exploration is over.
   bool wait_for_phase(const std::string& phase, double min_fraction,
-                      const std::function<bool()>& ended, std::chrono::milliseconds timeout = 300s) const {
+                      const std::function<bool()>& ended,
+                      std::chrono::milliseconds timeout = 300s) const {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < end && !ended()) {
       const json s = status();
@@ -351,7 +361,8 @@ void expect_safe_abort(const SimulatedCell& cell, const json& result, const std:
 // says nothing about what the test checks, so it is made again (at most three attempts, each
 // reported). `attempt` returns true when the attempt counted (its checks were made).
 bool lost_commanding(const json& result) {
-  return result.is_object() && result.value("status", "") == "aborted" && result["reason"].is_string() &&
+  return result.is_object() && result.value("status", "") == "aborted" &&
+         result["reason"].is_string() &&
          result["reason"].get<std::string>().find("FRI commanding lost") != std::string::npos;
 }
 
@@ -370,13 +381,14 @@ void with_attempts(const std::function<bool()>& attempt) {
 // Waits until the exploration is in `phase`. Nothing when it got there; when the run ended before,
 // the attempt's verdict for with_attempts: repeat (false) if it lost FRI commanding, otherwise a
 // failure that counts (true).
-std::optional<bool> missed_phase(const SimulatedCell& cell, Exploration& exploration, const std::string& phase,
-                                 double min_fraction) {
+std::optional<bool> missed_phase(const SimulatedCell& cell, Exploration& exploration,
+                                 const std::string& phase, double min_fraction) {
   if (cell.wait_for_phase(phase, min_fraction, [&] { return exploration.done(); })) {
     return std::nullopt;
   }
   const json result = exploration.result();
-  EXPECT_TRUE(lost_commanding(result)) << "never in " << phase << ": " << result.dump() << cell.log();
+  EXPECT_TRUE(lost_commanding(result))
+      << "never in " << phase << ": " << result.dump() << cell.log();
   return !lost_commanding(result);
 }
 
@@ -394,7 +406,8 @@ void check_whole_run(const SimulatedCell& cell, const Exploration& exploration, 
 
   const json& t = cell.truth();
   ASSERT_TRUE(result["mass"].is_object()) << result.dump(2);
-  EXPECT_NEAR(result["mass"]["value"].get<double>(), t["mass"].get<double>(), 0.02 * t["mass"].get<double>())
+  EXPECT_NEAR(result["mass"]["value"].get<double>(), t["mass"].get<double>(),
+              0.02 * t["mass"].get<double>())
       << result.dump(2);
   ASSERT_TRUE(result["stiffness"].is_object()) << result.dump(2);
   EXPECT_EQ(result["stiffness"]["model"], t["stiffness"]["model"]) << result.dump(2);
@@ -403,8 +416,10 @@ void check_whole_run(const SimulatedCell& cell, const Exploration& exploration, 
     EXPECT_NEAR(result["stiffness"]["k"].get<double>(), k, 0.05 * k) << result.dump(2);
   }
   ASSERT_TRUE(result["friction"].is_object()) << result.dump(2);
-  EXPECT_NEAR(result["friction"]["mu_s"].get<double>(), t["mu_s"].get<double>(), 0.05) << result.dump(2);
-  EXPECT_NEAR(result["friction"]["mu_k"].get<double>(), t["mu_k"].get<double>(), 0.05) << result.dump(2);
+  EXPECT_NEAR(result["friction"]["mu_s"].get<double>(), t["mu_s"].get<double>(), 0.05)
+      << result.dump(2);
+  EXPECT_NEAR(result["friction"]["mu_k"].get<double>(), t["mu_k"].get<double>(), 0.05)
+      << result.dump(2);
 
   // Stored with its capture; the exported trace re-estimates to the numbers the run stored.
   const std::int64_t id = result["run_id"].get<std::int64_t>();
@@ -417,19 +432,21 @@ void check_whole_run(const SimulatedCell& cell, const Exploration& exploration, 
   ASSERT_EQ(exported.exit_code, 0) << exported.err;
   const fs::path trace_file = cell.path("run.trace");
   std::ofstream(trace_file) << exported.out;
-  const RunResult again = run({palpactl_binary().string(), "--json", "estimate", trace_file.string()}, {}, 120s);
+  const RunResult again =
+      run({palpactl_binary().string(), "--json", "estimate", trace_file.string()}, {}, 120s);
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const json e = json::parse(again.out);
   for (const char* key : {"mass", "com", "stiffness", "friction"}) {
-    EXPECT_EQ(e[key], result[key]) << key << ": re-estimated " << e[key].dump() << ", stored "
-                                   << result[key].dump();
+    EXPECT_EQ(e[key], result[key])
+        << key << ": re-estimated " << e[key].dump() << ", stored " << result[key].dump();
   }
 }
 
 // Explores `object` (labelled so) to the end, with `edit` applied to palpad's configuration, and
 // hands the run to `check`; an attempt that loses FRI commanding is made again.
-void whole_run(const std::string& object, const std::function<void(YAML::Node&)>& edit,
-               const std::function<void(const SimulatedCell&, const Exploration&, const json&)>& check) {
+void whole_run(
+    const std::string& object, const std::function<void(YAML::Node&)>& edit,
+    const std::function<void(const SimulatedCell&, const Exploration&, const json&)>& check) {
   with_attempts([&] {
     SimulatedCell cell(object, edit);
     EXPECT_TRUE(cell.ready()) << cell.log();
@@ -448,16 +465,18 @@ void whole_run(const std::string& object, const std::function<void(YAML::Node&)>
 
 TEST_P(WholeExploration, EstimatesWithinTheBoundsAndKeepsARunThatReEstimatesToItsNumbers) {
   const std::string object = GetParam();
-  whole_run(object, nullptr, [&](const SimulatedCell& cell, const Exploration& exploration, const json& result) {
-    check_whole_run(cell, exploration, result, object);
-  });
+  whole_run(object, nullptr,
+            [&](const SimulatedCell& cell, const Exploration& exploration, const json& result) {
+              check_whole_run(cell, exploration, result, object);
+            });
 }
 
 INSTANTIATE_TEST_SUITE_P(Catalog, WholeExploration,
                          ::testing::Values("denkmit_m", "finish", "box_1", "ycb_003_cracker_box",
                                            "ycb_005_tomato_soup_can"));
 
-// ---- runs back to back ----------------------------------------------------------------------------
+// ---- runs back to back
+// ----------------------------------------------------------------------------
 
 // `explore` right after a run's result: the run's end is still opening the gripper (its answer
 // must not land in the new run's capture). The new run waits for it and starts, rather than being
@@ -482,8 +501,9 @@ TEST(IntegrationRuns, AnExploreRightAfterARunWaitsForTheGripperAndRuns) {
     }
     const std::string log = cell.log();
     std::cout << "the second explore "
-              << (log.find("waiting for the gripper") != std::string::npos ? "waited for the gripper"
-                                                                          : "found the gripper idle")
+              << (log.find("waiting for the gripper") != std::string::npos
+                      ? "waited for the gripper"
+                      : "found the gripper idle")
               << std::endl;
     return true;
   });
@@ -523,10 +543,10 @@ TEST(IntegrationRecognition, PalpadWithAModelRecognisesTheExploredObject) {
   const std::string object = "denkmit_m";
   const TempDir models;
   const fs::path model = models / "model.yaml";
-  const RunResult trained =
-      run({palpactl_binary().string(), "model", "train", "--traces",
-           (fs::path(PALPA_TEST_DATA_DIR) / "traces" / "recognition").string(), "-o", model.string()},
-          {}, 300s);
+  const RunResult trained = run(
+      {palpactl_binary().string(), "model", "train", "--traces",
+       (fs::path(PALPA_TEST_DATA_DIR) / "traces" / "recognition").string(), "-o", model.string()},
+      {}, 300s);
   ASSERT_EQ(trained.exit_code, 0) << trained.out << trained.err;
   whole_run(
       object, [&](YAML::Node& config) { config["recognition"]["model"] = model.string(); },
@@ -571,7 +591,8 @@ TEST_P(AbortInPhase, StopsTheRunWithTheReasonAndKeepsTheSamples) {
   });
 }
 
-INSTANTIATE_TEST_SUITE_P(Phases, AbortInPhase, ::testing::Values("contact", "rotate", "squeeze", "slide"));
+INSTANTIATE_TEST_SUITE_P(Phases, AbortInPhase,
+                         ::testing::Values("contact", "rotate", "squeeze", "slide"));
 
 // A fault made by `inject` once the run is in `phase` (past `fraction` of the run) must end it
 // safely with a reason naming `reason_part`.
@@ -656,7 +677,8 @@ TEST(IntegrationFaults, KillNineMidRunLeavesAnIntactStoreWithTheRunInterrupted) 
     }
     // The database as the killed daemon left it: intact.
     sqlite3* db = nullptr;
-    EXPECT_EQ(sqlite3_open_v2(cell.path("palpa.db").c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    EXPECT_EQ(sqlite3_open_v2(cell.path("palpa.db").c_str(), &db, SQLITE_OPEN_READWRITE, nullptr),
+              SQLITE_OK);
     std::string integrity;
     sqlite3_exec(
         db, "PRAGMA integrity_check",

@@ -66,8 +66,9 @@ TEST(PalpactlModelTrain, WritesTheConfiguredModelThatDoesNotExistYet) {
   ASSERT_FALSE(fs::exists(model));
 
   // The store of --config, into the configuration's own model file.
-  auto r = run({palpactl_binary().string(), "model", "train", "--db", "--config", (dir / "p.yaml").string(),
-                "-o", model.string(), "--trees", "20", "--samples", "10", "--json"});
+  auto r = run({palpactl_binary().string(), "model", "train", "--db", "--config",
+                (dir / "p.yaml").string(), "-o", model.string(), "--trees", "20", "--samples", "10",
+                "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_regular_file(model));
   const auto j = nlohmann::json::parse(r.out, nullptr, false);
@@ -75,16 +76,17 @@ TEST(PalpactlModelTrain, WritesTheConfiguredModelThatDoesNotExistYet) {
 
   // From traces: the configuration is not read at all.
   fs::remove(model);
-  r = run({palpactl_binary().string(), "model", "train", "--traces", kTraces.string(), "-o", model.string(),
-           "--trees", "20", "--samples", "10"});
+  r = run({palpactl_binary().string(), "model", "train", "--traces", kTraces.string(), "-o",
+           model.string(), "--trees", "20", "--samples", "10"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_regular_file(model));
 
   // A configuration that is broken otherwise is still refused, with its reason.
-  write_file(dir / "bad.yaml", test_config(dir / "s.sock", "",
-                                           "store:\n  database: " + db.string() + "\n  databse: x\n"));
-  r = run({palpactl_binary().string(), "model", "train", "--db", "--config", (dir / "bad.yaml").string(),
-           "-o", (dir / "m2.yaml").string()});
+  write_file(
+      dir / "bad.yaml",
+      test_config(dir / "s.sock", "", "store:\n  database: " + db.string() + "\n  databse: x\n"));
+  r = run({palpactl_binary().string(), "model", "train", "--db", "--config",
+           (dir / "bad.yaml").string(), "-o", (dir / "m2.yaml").string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("store.databse: unknown key"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "m2.yaml"));

@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 // text with [pos, pos + len) replaced (by concatenation: GCC 12 warns falsely on
 // std::string::replace at -O3, -Wrestrict).
-std::string splice(const std::string& text, std::size_t pos, std::size_t len, const std::string& with) {
+std::string splice(const std::string& text, std::size_t pos, std::size_t len,
+                   const std::string& with) {
   return text.substr(0, pos) + with + text.substr(pos + len);
 }
 
@@ -120,7 +121,8 @@ TEST_F(RecognitionModelFile, TruncatedFilesAreRefused) {
   }
   std::size_t line_end = 0;
   int lines = 0;
-  while ((line_end = text_.find('\n', line_end + 1)) != std::string::npos && line_end + 1 < text_.size()) {
+  while ((line_end = text_.find('\n', line_end + 1)) != std::string::npos &&
+         line_end + 1 < text_.size()) {
     if (++lines % 7 != 0) {
       continue;
     }

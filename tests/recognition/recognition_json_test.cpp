@@ -20,8 +20,9 @@ TEST(RecognitionJson, KnownAndUnknownInTheInterfaceShape) {
   r.nearest = "alpha";
   r.distance2 = 2.5;
   r.bound2 = 18.5;
-  EXPECT_EQ(to_json(r, "run 3"),
-            json::parse(R"({"trace": "run 3", "label": "alpha", "probability": 0.75, "unknown": false,
+  EXPECT_EQ(
+      to_json(r, "run 3"),
+      json::parse(R"({"trace": "run 3", "label": "alpha", "probability": 0.75, "unknown": false,
               "candidates": [{"label": "alpha", "probability": 0.75}, {"label": "bravo", "probability": 0.25}],
               "open_set": {"nearest": "alpha", "distance2": 2.5, "bound2": 18.5}})"));
 

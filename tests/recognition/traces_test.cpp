@@ -64,9 +64,10 @@ TEST_F(RecognitionTraces, LeaveOneTrialOutBesideTheThesisBaseline) {
     std::printf("%-12s palpa %5.1f %%  thesis %5.1f %%\n", palpa->classes[c].c_str(),
                 100.0 * palpa->gated_accuracy[c], 100.0 * thesis->forest_accuracy[c]);
   }
-  std::printf("mean         palpa %5.1f %%  thesis %5.1f %%  (true-class probability %.3f vs %.3f)\n",
-              100.0 * palpa->mean_gated_accuracy, 100.0 * thesis->mean_forest_accuracy,
-              palpa->mean_true_probability, thesis->mean_true_probability);
+  std::printf(
+      "mean         palpa %5.1f %%  thesis %5.1f %%  (true-class probability %.3f vs %.3f)\n",
+      100.0 * palpa->mean_gated_accuracy, 100.0 * thesis->mean_forest_accuracy,
+      palpa->mean_true_probability, thesis->mean_true_probability);
   RecordProperty("palpa_mean_accuracy", std::to_string(palpa->mean_gated_accuracy));
   RecordProperty("thesis_mean_accuracy", std::to_string(thesis->mean_forest_accuracy));
   EXPECT_GE(palpa->mean_gated_accuracy, 0.98);

@@ -1,6 +1,7 @@
-// `palpad --config FILE --replay CAPTURE` end to end (issue 10): the captures tools/make_test_captures
-// recorded with palpa-sim (tests/data/captures/), replayed by the palpad binary, reproduce the
-// stored outcome; edited captures give a clear error; tshark dissects a recording.
+// `palpad --config FILE --replay CAPTURE` end to end (issue 10): the captures
+// tools/make_test_captures recorded with palpa-sim (tests/data/captures/), replayed by the palpad
+// binary, reproduce the stored outcome; edited captures give a clear error; tshark dissects a
+// recording.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <pty.h>
@@ -78,7 +79,8 @@ Outcome run(const std::string& command, const TempDir& dir) {
 }
 
 Outcome replay(const fs::path& config, const fs::path& capture, const TempDir& dir) {
-  return run(kPalpad.string() + " --config " + config.string() + " --replay " + capture.string(), dir);
+  return run(kPalpad.string() + " --config " + config.string() + " --replay " + capture.string(),
+             dir);
 }
 
 // The configuration checked in beside a capture, written elsewhere with absolute calibration paths
@@ -100,18 +102,23 @@ fs::path config_copy(const std::string& name, const TempDir& dir, const std::str
 
 // The members of a run's result that a replay must reproduce (not its run id, times or capture).
 void expect_same_outcome(const json& recorded, const json& replayed) {
-  for (const char* key : {"status", "reason", "label", "mass", "com", "pad", "stiffness", "friction", "warnings"}) {
+  for (const char* key :
+       {"status", "reason", "label", "mass", "com", "pad", "stiffness", "friction", "warnings"}) {
     EXPECT_EQ(recorded.at(key), replayed.at(key)) << key;
   }
 }
 
-json recorded_result(const std::string& name) { return json::parse(slurp(kCaptures / (name + ".json"))); }
+json recorded_result(const std::string& name) {
+  return json::parse(slurp(kCaptures / (name + ".json")));
+}
 
 // The first `port:` after the line `start` in a capture's configuration.
 int yaml_port_of(const std::string& name, const std::string& start) {
   const std::string text = slurp(kCaptures / (name + ".yaml"));
   std::smatch m;
-  EXPECT_TRUE(std::regex_search(text, m, std::regex("\\n" + start + "\\n(?:  .*\\n)*?  port: ([0-9]+)"))) << start;
+  EXPECT_TRUE(
+      std::regex_search(text, m, std::regex("\\n" + start + "\\n(?:  .*\\n)*?  port: ([0-9]+)")))
+      << start;
   return m.empty() ? 0 : std::stoi(m[1].str());
 }
 
@@ -123,7 +130,8 @@ struct Block {
 };
 std::uint32_t get32(const std::vector<std::uint8_t>& b, std::size_t at) {
   return static_cast<std::uint32_t>(b[at]) | (static_cast<std::uint32_t>(b[at + 1]) << 8) |
-         (static_cast<std::uint32_t>(b[at + 2]) << 16) | (static_cast<std::uint32_t>(b[at + 3]) << 24);
+         (static_cast<std::uint32_t>(b[at + 2]) << 16) |
+         (static_cast<std::uint32_t>(b[at + 3]) << 24);
 }
 void put32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) {
@@ -212,9 +220,11 @@ TEST(PalpadReplay, TheCaptureHoldsTheRunsResult) {
     const std::vector<std::uint8_t> b = bytes_of(kCaptures / (name + ".pcapng"));
     const auto block = recorded_block(b);
     ASSERT_TRUE(block) << name << ": no recorded result";
-    EXPECT_EQ(block->offset, blocks(b).back().offset) << name << ": the recorded result is not the last block";
-    const json in_capture = json::parse(std::string(b.begin() + static_cast<std::ptrdiff_t>(block->text),
-                                                    b.begin() + static_cast<std::ptrdiff_t>(block->text + block->size)));
+    EXPECT_EQ(block->offset, blocks(b).back().offset)
+        << name << ": the recorded result is not the last block";
+    const json in_capture = json::parse(
+        std::string(b.begin() + static_cast<std::ptrdiff_t>(block->text),
+                    b.begin() + static_cast<std::ptrdiff_t>(block->text + block->size)));
     expect_same_outcome(recorded_result(name), in_capture);
   }
 }
@@ -240,8 +250,10 @@ TEST(PalpadReplay, AnOutcomeOtherThanTheRecordedOneFails) {
   const std::string reason = recorded_result("quality_drop").at("reason").get<std::string>();
   std::string edited_reason = reason;
   edited_reason.replace(edited_reason.find(was), was.size(), "FRI commanding LOST");
-  EXPECT_NE(o.err.find("palpad: replay of " + edited.string() + ": the outcome differs from the recorded one: reason: "
-                       "recorded " + json(edited_reason).dump() + ", replayed " + json(reason).dump()),
+  EXPECT_NE(o.err.find("palpad: replay of " + edited.string() +
+                       ": the outcome differs from the recorded one: reason: "
+                       "recorded " +
+                       json(edited_reason).dump() + ", replayed " + json(reason).dump()),
             std::string::npos)
       << o.err;
   ASSERT_FALSE(o.out.empty()) << "the replayed result is printed all the same";
@@ -269,7 +281,8 @@ TEST(PalpadReplay, WithoutARecordedResultTheOutcomeIsNotChecked) {
 TEST(PalpadReplay, FriQualityDropReproducesTheAbortAndItsReason) {
   const json recorded = expect_reproduced("quality_drop");
   EXPECT_EQ(recorded.at("status"), "aborted");
-  EXPECT_NE(recorded.at("reason").get<std::string>().find("FRI commanding lost"), std::string::npos);
+  EXPECT_NE(recorded.at("reason").get<std::string>().find("FRI commanding lost"),
+            std::string::npos);
 }
 
 // Fingertip 1's cable cut during the squeeze (tools/make_test_captures unplugged): the capture ends
@@ -297,12 +310,16 @@ std::vector<Segment> tcp_segments(const std::vector<std::uint8_t>& b) {
       continue;  // not on the network interface, or not TCP
     }
     const std::size_t tcp = frame + 34;
-    const auto port = [&](std::size_t at) { return static_cast<std::uint16_t>((b[at] << 8) | b[at + 1]); };
+    const auto port = [&](std::size_t at) {
+      return static_cast<std::uint16_t>((b[at] << 8) | b[at + 1]);
+    };
     out.push_back({tcp + 13, port(tcp), port(tcp + 2), caplen - 54});
   }
   return out;
 }
-std::uint16_t finger1_port() { return static_cast<std::uint16_t>(yaml_port_of("unplugged", "- name: finger1")); }
+std::uint16_t finger1_port() {
+  return static_cast<std::uint16_t>(yaml_port_of("unplugged", "- name: finger1"));
+}
 
 // Without the device's FIN (its flags edited to a plain ACK) the replayed finger never sees its
 // link end: the replay does not reproduce the abort (it departs from the capture, or the run ends
@@ -342,7 +359,8 @@ TEST(PalpadReplay, AFinBeforeTheEndOfTheStreamIsAClearError) {
   for (const Block& k : packets(b)) {
     ++number;
     for (const Segment& s : segments) {
-      if (s.flags_at == k.offset + 28 + 34 + 13 && s.src_port == finger1_port() && s.payload == 50 && ++data == 100) {
+      if (s.flags_at == k.offset + 28 + 34 + 13 && s.src_port == finger1_port() &&
+          s.payload == 50 && ++data == 100) {
         b[s.flags_at] |= 0x01;  // FIN: the device's last bytes, it says
         edited_packet = number;
       }
@@ -354,7 +372,8 @@ TEST(PalpadReplay, AFinBeforeTheEndOfTheStreamIsAClearError) {
   const Outcome o = replay(config_copy("unplugged", dir), edited, dir);
   EXPECT_EQ(o.exit_code, 1);
   EXPECT_NE(o.err.find("capture " + edited.string() + ": packet "), std::string::npos) << o.err;
-  EXPECT_NE(o.err.find("TCP stream of finger1 (from device): bytes after the end of its connection (the FIN of packet " +
+  EXPECT_NE(o.err.find("TCP stream of finger1 (from device): bytes after the end of its connection "
+                       "(the FIN of packet " +
                        std::to_string(edited_packet) + ")"),
             std::string::npos)
       << o.err;
@@ -365,10 +384,12 @@ TEST(PalpadReplay, AFinBeforeTheEndOfTheStreamIsAClearError) {
 // replay stops at the first difference and names it.
 TEST(PalpadReplay, ADifferentSessionStopsAtTheFirstDifference) {
   TempDir dir;
-  const fs::path config = config_copy("full", dir, "squeeze_step: 0\\.0003", "squeeze_step: 0.0004");
+  const fs::path config =
+      config_copy("full", dir, "squeeze_step: 0\\.0003", "squeeze_step: 0.0004");
   const Outcome o = replay(config, kCaptures / "full.pcapng", dir);
   EXPECT_EQ(o.exit_code, 1);
-  EXPECT_NE(o.err.find("replay diverged from " + (kCaptures / "full.pcapng").string() + ": wsg50 to device: packet "),
+  EXPECT_NE(o.err.find("replay diverged from " + (kCaptures / "full.pcapng").string() +
+                       ": wsg50 to device: packet "),
             std::string::npos)
       << o.err;
   EXPECT_NE(o.err.find("expected "), std::string::npos) << o.err;
@@ -400,7 +421,8 @@ TEST(PalpadReplay, CorruptedPacketIsAClearError) {
   write_bytes(edited, b);
   const Outcome o = replay(config_copy("quality_drop", dir), edited, dir);
   EXPECT_EQ(o.exit_code, 1);
-  EXPECT_NE(o.err.find("capture " + edited.string() + ": packet 100: "), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("capture " + edited.string() + ": packet 100: "), std::string::npos)
+      << o.err;
   EXPECT_NE(o.err.find("checksum"), std::string::npos) << o.err;
 }
 
@@ -434,8 +456,9 @@ TEST(PalpadReplay, AGripperOnATtyIsReplayedNeverOpened) {
   int slave = -1;
   ASSERT_EQ(openpty(&master, &slave, nullptr, nullptr, nullptr), 0);
   const std::string tty = ttyname(slave);
-  const fs::path config = config_copy("full", dir, "gripper:\n  transport: tcp\n  host: 127\\.0\\.0\\.1\n  port: \\d+",
-                                      "gripper:\n  transport: serial\n  device: " + tty);
+  const fs::path config =
+      config_copy("full", dir, "gripper:\n  transport: tcp\n  host: 127\\.0\\.0\\.1\n  port: \\d+",
+                  "gripper:\n  transport: serial\n  device: " + tty);
   const Outcome o = replay(config, kCaptures / "full.pcapng", dir);
   EXPECT_EQ(o.exit_code, 1) << o.err;
   ASSERT_EQ(fcntl(master, F_SETFL, O_NONBLOCK), 0);
@@ -473,7 +496,8 @@ std::optional<std::string> tshark() {
 int yaml_port(const std::string& name, const std::string& section) {
   const std::string text = slurp(kCaptures / (name + ".yaml"));
   std::smatch m;
-  EXPECT_TRUE(std::regex_search(text, m, std::regex("\\n" + section + ":\\n(?:  .*\\n)*?  port: ([0-9]+)")))
+  EXPECT_TRUE(
+      std::regex_search(text, m, std::regex("\\n" + section + ":\\n(?:  .*\\n)*?  port: ([0-9]+)")))
       << section;
   return std::stoi(m[1].str());
 }
@@ -483,22 +507,25 @@ int yaml_port(const std::string& name, const std::string& section) {
 TEST(PalpadReplay, TsharkListsFriOnItsUdpPortAndTheWsg50OnItsTcpPort) {
   const auto t = tshark();
   if (!t) {
-    GTEST_SKIP() << "tshark is not installed (Debian package tshark): the dissection check is skipped";
+    GTEST_SKIP()
+        << "tshark is not installed (Debian package tshark): the dissection check is skipped";
   }
   TempDir dir;
   const fs::path capture = kCaptures / "full.pcapng";
   const int fri_port = yaml_port("full", "fri");
   const int wsg_port = yaml_port("full", "gripper");
-  const Outcome fri = run(*t + " -r " + capture.string() + " -Y 'udp.port==" + std::to_string(fri_port) +
-                              "' -T fields -e udp.srcport -e udp.dstport -e ip.src",
-                          dir);
+  const Outcome fri =
+      run(*t + " -r " + capture.string() + " -Y 'udp.port==" + std::to_string(fri_port) +
+              "' -T fields -e udp.srcport -e udp.dstport -e ip.src",
+          dir);
   ASSERT_EQ(fri.exit_code, 0) << fri.err;
   std::size_t from_controller = 0;
   std::size_t to_controller = 0;
   std::istringstream fri_lines(fri.out);
   for (std::string line; std::getline(fri_lines, line);) {
     const std::string port = std::to_string(fri_port);
-    EXPECT_EQ(line.rfind(port + "\t" + port + "\t", 0), 0u) << line;  // both ends on the FRI port (§3.1)
+    EXPECT_EQ(line.rfind(port + "\t" + port + "\t", 0), 0u)
+        << line;  // both ends on the FRI port (§3.1)
     if (line.find("\t127.0.0.2") != std::string::npos) {
       ++from_controller;
     } else {
@@ -507,9 +534,10 @@ TEST(PalpadReplay, TsharkListsFriOnItsUdpPortAndTheWsg50OnItsTcpPort) {
   }
   EXPECT_GT(from_controller, 100u);
   EXPECT_EQ(from_controller, to_controller);  // every monitoring message answered
-  const Outcome wsg = run(*t + " -r " + capture.string() + " -Y 'tcp.port==" + std::to_string(wsg_port) +
-                              " && tcp.len>0' -T fields -e tcp.dstport -e tcp.payload",
-                          dir);
+  const Outcome wsg =
+      run(*t + " -r " + capture.string() + " -Y 'tcp.port==" + std::to_string(wsg_port) +
+              " && tcp.len>0' -T fields -e tcp.dstport -e tcp.payload",
+          dir);
   ASSERT_EQ(wsg.exit_code, 0) << wsg.err;
   std::istringstream wsg_lines(wsg.out);
   std::size_t commands = 0;
@@ -525,10 +553,11 @@ TEST(PalpadReplay, TsharkListsFriOnItsUdpPortAndTheWsg50OnItsTcpPort) {
   EXPECT_GT(lines, commands);
   // (The fingertips' raw bytes are no protocol Wireshark knows; a heuristic dissector may take one
   // for its own and call it malformed, so only the FRI and WSG 50 packets are judged.)
-  const Outcome bad = run(*t + " -r " + capture.string() + " -Y '(udp.port==" + std::to_string(fri_port) +
-                              " || tcp.port==" + std::to_string(wsg_port) +
-                              ") && (_ws.malformed || tcp.analysis.flags)' -T fields -e frame.number",
-                          dir);
+  const Outcome bad =
+      run(*t + " -r " + capture.string() + " -Y '(udp.port==" + std::to_string(fri_port) +
+              " || tcp.port==" + std::to_string(wsg_port) +
+              ") && (_ws.malformed || tcp.analysis.flags)' -T fields -e frame.number",
+          dir);
   ASSERT_EQ(bad.exit_code, 0) << bad.err;
   EXPECT_EQ(bad.out, "") << "malformed or flagged packets";
 }

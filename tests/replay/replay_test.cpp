@@ -19,13 +19,13 @@
 #include <vector>
 
 #include "capture/link_end.hpp"
+#include "capture/packet.hpp"
 #include "capture/recorder.hpp"
+#include "capture/replay_session.hpp"
 #include "drivers/fri/client_session.hpp"
 #include "drivers/fri/codec.hpp"
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/lockstep_session.hpp"
-#include "capture/packet.hpp"
-#include "capture/replay_session.hpp"
 #include "drivers/wsg50/session.hpp"
 #include "tests/common/run_until.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
@@ -40,14 +40,18 @@ namespace cap = palpa::capture;
 using namespace std::chrono_literals;
 using Bytes = std::vector<std::uint8_t>;
 
-cap::Endpoint ep(const char* ip, std::uint16_t port) { return cap::Endpoint{*cap::parse_ipv4(ip), port}; }
+cap::Endpoint ep(const char* ip, std::uint16_t port) {
+  return cap::Endpoint{*cap::parse_ipv4(ip), port};
+}
 
 using palpa::test::run_until;  // tests/common/run_until.hpp
 
 class TempDir {
  public:
-  TempDir() : path_(fs::temp_directory_path() / ("palpa_replay_" + std::to_string(::getpid()) + "_" +
-                                                 ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
+  TempDir()
+      : path_(fs::temp_directory_path() /
+              ("palpa_replay_" + std::to_string(::getpid()) + "_" +
+               ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -68,7 +72,8 @@ struct TimeMap {
   }
 };
 
-std::unique_ptr<cap::Recorder> open_recorder(const fs::path& path, std::vector<cap::DeviceLink> links) {
+std::unique_ptr<cap::Recorder> open_recorder(const fs::path& path,
+                                             std::vector<cap::DeviceLink> links) {
   auto rec = cap::Recorder::open({.path = path, .links = std::move(links)});
   EXPECT_TRUE(rec.ok()) << rec.error().message;
   return rec.ok() ? std::move(rec).value() : nullptr;
@@ -86,7 +91,9 @@ void write_file(const fs::path& p, const Bytes& b) {
 // ---------------------------------------------------------------------------------------------
 // The replay engine on records made by hand: exact bytes, packets and offsets.
 
-cap::Timestamp at_us(std::int64_t us) { return cap::Timestamp{std::chrono::microseconds(1'765'000'000'000'000LL + us)}; }
+cap::Timestamp at_us(std::int64_t us) {
+  return cap::Timestamp{std::chrono::microseconds(1'765'000'000'000'000LL + us)};
+}
 
 cap::Capture records(std::vector<cap::Record> r) {
   cap::Capture c;
@@ -97,8 +104,10 @@ cap::Capture records(std::vector<cap::Record> r) {
   return c;
 }
 
-const cap::DeviceLink kWsgTcp{cap::Device::kWsg50, cap::Link::kTcp, ep("192.168.1.10", 41000), ep("192.168.1.20", 1000)};
-const cap::DeviceLink kFriUdp{cap::Device::kFri, cap::Link::kUdp, ep("192.168.1.10", 30200), ep("192.168.1.147", 30200)};
+const cap::DeviceLink kWsgTcp{cap::Device::kWsg50, cap::Link::kTcp, ep("192.168.1.10", 41000),
+                              ep("192.168.1.20", 1000)};
+const cap::DeviceLink kFriUdp{cap::Device::kFri, cap::Link::kUdp, ep("192.168.1.10", 30200),
+                              ep("192.168.1.147", 30200)};
 
 struct Io {
   error_code ec;
@@ -124,17 +133,21 @@ Io connect_now(asio::io_context& io, ByteTransport& t) {
 
 TEST(ReplayStream, ServesRecordedBytesAndReportsTheFirstDifference) {
   asio::io_context io;
-  auto set = open_replay(io,
-                         records({{cap::Device::kWsg50, cap::Direction::kToDevice, at_us(1), {'A', 'B'}},
-                                  {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(2), {'x', 'y', 'z'}},
-                                  {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(3), {'C', 'D', 'E', 'F'}}}),
-                         {.links = {kWsgTcp}}, "hand.pcapng");
+  auto set = open_replay(
+      io,
+      records({{cap::Device::kWsg50, cap::Direction::kToDevice, at_us(1), {'A', 'B'}},
+               {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(2), {'x', 'y', 'z'}},
+               {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(3), {'C', 'D', 'E', 'F'}}}),
+      {.links = {kWsgTcp}}, "hand.pcapng");
   ASSERT_TRUE(set.ok()) << set.error().describe();
   auto t = set->stream(cap::Device::kWsg50);
   ASSERT_NE(t, nullptr);
   EXPECT_EQ(set->stream(cap::Device::kFinger1), nullptr);
   Io c;
-  t->async_connect([&](error_code ec) { c.ec = ec; c.done = true; });
+  t->async_connect([&](error_code ec) {
+    c.ec = ec;
+    c.done = true;
+  });
   ASSERT_TRUE(run_until(io, [&] { return c.done; }));
   ASSERT_FALSE(c.ec);
 
@@ -142,7 +155,8 @@ TEST(ReplayStream, ServesRecordedBytesAndReportsTheFirstDifference) {
   std::array<std::uint8_t, 2> buf{};
   Io r;
   t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
-  (void)run_until(io, [] { return false; }, 50ms);
+  (void)run_until(
+      io, [] { return false; }, 50ms);
   EXPECT_FALSE(r.done);
   const Bytes ab{'A', 'B'};
   Io w;
@@ -178,8 +192,9 @@ TEST(ReplayStream, ServesRecordedBytesAndReportsTheFirstDifference) {
 
 TEST(ReplayStream, MoreBytesThanRecordedIsADivergence) {
   asio::io_context io;
-  auto set = open_replay(io, records({{cap::Device::kWsg50, cap::Direction::kToDevice, at_us(1), {1, 2}}}),
-                         {.links = {kWsgTcp}});
+  auto set =
+      open_replay(io, records({{cap::Device::kWsg50, cap::Direction::kToDevice, at_us(1), {1, 2}}}),
+                  {.links = {kWsgTcp}});
   ASSERT_TRUE(set.ok());
   bool ended = false;
   set->on_end([&] { ended = true; });
@@ -190,21 +205,24 @@ TEST(ReplayStream, MoreBytesThanRecordedIsADivergence) {
   t->async_write(b, [&](error_code ec, std::size_t n) { w = {ec, n, true}; });
   ASSERT_TRUE(run_until(io, [&] { return w.done && ended; }));
   ASSERT_TRUE(set->first_divergence().has_value());
-  EXPECT_EQ(set->first_divergence()->describe(),
-            "wsg50 to device: the capture has nothing more for this device: expected nothing, got 03 04 "
-            "(the daemon sent 2 bytes more than the capture holds)");
+  EXPECT_EQ(
+      set->first_divergence()->describe(),
+      "wsg50 to device: the capture has nothing more for this device: expected nothing, got 03 04 "
+      "(the daemon sent 2 bytes more than the capture holds)");
 }
 
 // A device's next request after its whole recorded exchange (a fingertip's pace, on real time, may
 // come before the replay delivered the other devices' last records) went out after the capture
-// closed: not compared. One while the device's answer is still to come is more than the capture holds.
+// closed: not compared. One while the device's answer is still to come is more than the capture
+// holds.
 TEST(ReplayStream, ANewMessageAfterTheDevicesWholeExchangeIsNotCompared) {
   const auto open = [](asio::io_context& on) {
-    return open_replay(on,
-                       records({{cap::Device::kFinger1, cap::Direction::kToDevice, at_us(1), {'a'}},
-                                {cap::Device::kFinger1, cap::Direction::kFromDevice, at_us(2), {'x'}},
-                                {cap::Device::kFri, cap::Direction::kFromDevice, at_us(3), {9}}}),
-                       {.links = {{cap::Device::kFinger1, cap::Link::kSerial, {}, {}}, kFriUdp}});
+    return open_replay(
+        on,
+        records({{cap::Device::kFinger1, cap::Direction::kToDevice, at_us(1), {'a'}},
+                 {cap::Device::kFinger1, cap::Direction::kFromDevice, at_us(2), {'x'}},
+                 {cap::Device::kFri, cap::Direction::kFromDevice, at_us(3), {9}}}),
+        {.links = {{cap::Device::kFinger1, cap::Link::kSerial, {}, {}}, kFriUdp}});
   };
   asio::io_context io;
   auto set = open(io);
@@ -221,9 +239,10 @@ TEST(ReplayStream, ANewMessageAfterTheDevicesWholeExchangeIsNotCompared) {
   EXPECT_FALSE(w.ec);
   EXPECT_TRUE(early.ec);
   ASSERT_TRUE(set->first_divergence().has_value());
-  EXPECT_EQ(set->first_divergence()->describe(),
-            "finger1 to device: the capture has nothing more for this device: expected nothing, got 61 "
-            "(the daemon sent 1 bytes more than the capture holds)");
+  EXPECT_EQ(
+      set->first_divergence()->describe(),
+      "finger1 to device: the capture has nothing more for this device: expected nothing, got 61 "
+      "(the daemon sent 1 bytes more than the capture holds)");
 
   asio::io_context io2;
   auto again = open(io2);
@@ -248,11 +267,12 @@ TEST(ReplayStream, ANewMessageAfterTheDevicesWholeExchangeIsNotCompared) {
 TEST(ReplayStream, GlobalOrderHoldsADeviceUntilTheOtherDevicesCaughtUp) {
   asio::io_context io;
   // FRI answered before the gripper's reply was recorded: the reply waits for that answer.
-  auto set = open_replay(io,
-                         records({{cap::Device::kFri, cap::Direction::kFromDevice, at_us(1), {9, 9}},
-                                  {cap::Device::kFri, cap::Direction::kToDevice, at_us(2), {7}},
-                                  {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(3), {5}}}),
-                         {.links = {kWsgTcp, kFriUdp}});
+  auto set =
+      open_replay(io,
+                  records({{cap::Device::kFri, cap::Direction::kFromDevice, at_us(1), {9, 9}},
+                           {cap::Device::kFri, cap::Direction::kToDevice, at_us(2), {7}},
+                           {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(3), {5}}}),
+                  {.links = {kWsgTcp, kFriUdp}});
   ASSERT_TRUE(set.ok());
   auto t = set->stream(cap::Device::kWsg50);
   t->async_connect([](error_code) {});
@@ -261,40 +281,44 @@ TEST(ReplayStream, GlobalOrderHoldsADeviceUntilTheOtherDevicesCaughtUp) {
   t->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
   std::vector<Bytes> seen;
   bool answer = false;
-  set->fri()->attach([&](std::span<const std::uint8_t> d, const asio::ip::udp::endpoint& from, Clock::time_point) {
-    seen.emplace_back(d.begin(), d.end());
-    EXPECT_EQ(from, asio::ip::udp::endpoint(asio::ip::make_address_v4("192.168.1.147"), 30200));
-    if (answer) {
-      const Bytes a{7};
-      set->fri()->send_datagram(a);
-    }
-  });
+  set->fri()->attach(
+      [&](std::span<const std::uint8_t> d, const asio::ip::udp::endpoint& from, Clock::time_point) {
+        seen.emplace_back(d.begin(), d.end());
+        EXPECT_EQ(from, asio::ip::udp::endpoint(asio::ip::make_address_v4("192.168.1.147"), 30200));
+        if (answer) {
+          const Bytes a{7};
+          set->fri()->send_datagram(a);
+        }
+      });
   // Without an answer from the FRI session the replay stops at once: the answer was recorded.
   ASSERT_TRUE(run_until(io, [&] { return set->first_divergence().has_value(); }));
   EXPECT_EQ(seen.size(), 1U);
   EXPECT_EQ(set->first_divergence()->describe(),
-            "fri to device: packet 11 offset 0: expected 07, got nothing (no answer to the datagram of packet 10)");
+            "fri to device: packet 11 offset 0: expected 07, got nothing (no answer to the "
+            "datagram of packet 10)");
   ASSERT_TRUE(run_until(io, [&] { return r.done; }));
   EXPECT_EQ(r.ec, asio::error::connection_aborted);
 
   // Again, answering: all three records replayed, in order.
   asio::io_context io2;
-  auto again = open_replay(io2,
-                           records({{cap::Device::kFri, cap::Direction::kFromDevice, at_us(1), {9, 9}},
-                                    {cap::Device::kFri, cap::Direction::kToDevice, at_us(2), {7}},
-                                    {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(3), {5}}}),
-                           {.links = {kWsgTcp, kFriUdp}});
+  auto again =
+      open_replay(io2,
+                  records({{cap::Device::kFri, cap::Direction::kFromDevice, at_us(1), {9, 9}},
+                           {cap::Device::kFri, cap::Direction::kToDevice, at_us(2), {7}},
+                           {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(3), {5}}}),
+                  {.links = {kWsgTcp, kFriUdp}});
   ASSERT_TRUE(again.ok());
   auto t2 = again->stream(cap::Device::kWsg50);
   t2->async_connect([](error_code) {});
   r = {};
   t2->async_read_some(buf, [&](error_code ec, std::size_t n) { r = {ec, n, true}; });
   bool read_before_answer = false;
-  again->fri()->attach([&](std::span<const std::uint8_t>, const asio::ip::udp::endpoint&, Clock::time_point) {
-    read_before_answer = r.done;
-    const Bytes a{7};
-    again->fri()->send_datagram(a);
-  });
+  again->fri()->attach(
+      [&](std::span<const std::uint8_t>, const asio::ip::udp::endpoint&, Clock::time_point) {
+        read_before_answer = r.done;
+        const Bytes a{7};
+        again->fri()->send_datagram(a);
+      });
   ASSERT_TRUE(run_until(io2, [&] { return again->finished() && r.done; }));
   EXPECT_FALSE(read_before_answer);
   EXPECT_EQ(r.n, 1U);
@@ -305,10 +329,11 @@ TEST(ReplayStream, GlobalOrderHoldsADeviceUntilTheOtherDevicesCaughtUp) {
 
 TEST(ReplayStream, RecordedPacingFollowsTheTimestamps) {
   asio::io_context io;
-  auto set = open_replay(io,
-                         records({{cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(0), {1}},
-                                  {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(200'000), {2}}}),
-                         {.links = {kWsgTcp}, .pacing = Pacing::kRecorded, .speed = 2.0});
+  auto set = open_replay(
+      io,
+      records({{cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(0), {1}},
+               {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(200'000), {2}}}),
+      {.links = {kWsgTcp}, .pacing = Pacing::kRecorded, .speed = 2.0});
   ASSERT_TRUE(set.ok());
   auto t = set->stream(cap::Device::kWsg50);
   t->async_connect([](error_code) {});
@@ -327,7 +352,8 @@ TEST(ReplayStream, RecordedPacingFollowsTheTimestamps) {
 
 TEST(ReplayStream, BadOptionsAreErrors) {
   asio::io_context io;
-  auto slow = open_replay(io, records({}), {.links = {kWsgTcp}, .pacing = Pacing::kRecorded, .speed = 0.0}, "x.pcap");
+  auto slow = open_replay(
+      io, records({}), {.links = {kWsgTcp}, .pacing = Pacing::kRecorded, .speed = 0.0}, "x.pcap");
   ASSERT_FALSE(slow.ok());
   EXPECT_EQ(slow.error().describe(), "capture x.pcap: replay speed must be a positive factor");
   auto twice = open_replay(io, records({}), {.links = {kWsgTcp, kWsgTcp}}, "x.pcap");
@@ -335,21 +361,27 @@ TEST(ReplayStream, BadOptionsAreErrors) {
   EXPECT_EQ(twice.error().describe(), "capture x.pcap: replay: wsg50 is configured twice");
   auto missing = open_replay(io, fs::path("/nonexistent/run.pcapng"), {.links = {kWsgTcp}});
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.error().describe(), "capture /nonexistent/run.pcapng: No such file or directory");
+  EXPECT_EQ(missing.error().describe(),
+            "capture /nonexistent/run.pcapng: No such file or directory");
 }
 
-// The recorded end of the link ends the replayed stream at that point: the pending read fails as the
-// session's read failed (end of file, connection reset), later reads too, and a reconnection is
+// The recorded end of the link ends the replayed stream at that point: the pending read fails as
+// the session's read failed (end of file, connection reset), later reads too, and a reconnection is
 // refused when the capture holds nothing more of the device, as the unplugged device refused it.
 TEST(ReplayStream, TheRecordedEndOfTheLinkEndsTheStreamAndAReconnectIsRefused) {
   for (const cap::LinkEnd end : {cap::LinkEnd::kClosed, cap::LinkEnd::kReset}) {
     asio::io_context io;
-    auto set = open_replay(io,
-                           records({{cap::Device::kWsg50, cap::Direction::kToDevice, at_us(1), {'A'}},
-                                    {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(2), {'x'}},
-                                    {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(3), {}, end},
-                                    {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(3), {}, cap::LinkEnd::kClosed}}),
-                           {.links = {kWsgTcp}});
+    auto set =
+        open_replay(io,
+                    records({{cap::Device::kWsg50, cap::Direction::kToDevice, at_us(1), {'A'}},
+                             {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(2), {'x'}},
+                             {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(3), {}, end},
+                             {cap::Device::kWsg50,
+                              cap::Direction::kToDevice,
+                              at_us(3),
+                              {},
+                              cap::LinkEnd::kClosed}}),
+                    {.links = {kWsgTcp}});
     ASSERT_TRUE(set.ok());
     auto t = set->stream(cap::Device::kWsg50);
     Io c = connect_now(io, *t);
@@ -362,8 +394,9 @@ TEST(ReplayStream, TheRecordedEndOfTheLinkEndsTheStreamAndAReconnectIsRefused) {
     ASSERT_TRUE(r.done);
     EXPECT_FALSE(r.ec);
     EXPECT_EQ(r.n, 1U);
-    const error_code want = end == cap::LinkEnd::kClosed ? error_code(asio::error::eof)
-                                                         : error_code(asio::error::connection_reset);
+    const error_code want = end == cap::LinkEnd::kClosed
+                                ? error_code(asio::error::eof)
+                                : error_code(asio::error::connection_reset);
     for (int i = 0; i < 2; ++i) {  // the read that sees the end, and one after it
       r = read_now(io, *t, buf);
       ASSERT_TRUE(r.done);
@@ -383,13 +416,15 @@ TEST(ReplayStream, TheRecordedEndOfTheLinkEndsTheStreamAndAReconnectIsRefused) {
 // A reconnection the capture holds (a new TCP connection after the end) is replayed.
 TEST(ReplayStream, AReconnectionTheCaptureHoldsIsReplayed) {
   asio::io_context io;
-  auto set = open_replay(io,
-                         records({{cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(1), {'x'}},
-                                  {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(2), {}, cap::LinkEnd::kClosed},
-                                  {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(2), {}, cap::LinkEnd::kClosed},
-                                  {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(3), {'B'}},
-                                  {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(4), {'y'}}}),
-                         {.links = {kWsgTcp}});
+  auto set = open_replay(
+      io,
+      records(
+          {{cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(1), {'x'}},
+           {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(2), {}, cap::LinkEnd::kClosed},
+           {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(2), {}, cap::LinkEnd::kClosed},
+           {cap::Device::kWsg50, cap::Direction::kToDevice, at_us(3), {'B'}},
+           {cap::Device::kWsg50, cap::Direction::kFromDevice, at_us(4), {'y'}}}),
+      {.links = {kWsgTcp}});
   ASSERT_TRUE(set.ok());
   auto t = set->stream(cap::Device::kWsg50);
   t->async_connect([](error_code) {});
@@ -437,7 +472,8 @@ struct WsgRun {
 
 // homing, then move to `width`, on a connected session.
 void homing_and_move(asio::io_context& io, wsg::Session& s, WsgRun& run, double width) {
-  ASSERT_TRUE(run_until(io, [&] { return s.connection_state() == wsg::ConnectionState::kConnected; }));
+  ASSERT_TRUE(
+      run_until(io, [&] { return s.connection_state() == wsg::ConnectionState::kConnected; }));
   ASSERT_TRUE(run_until(io, [&] { return s.state().width.sequence > 0; }));
   s.homing([&](wsg::GripperResult<void> r) { run.homing.emplace(std::move(r)); });
   ASSERT_TRUE(run_until(io, [&] { return run.homing.has_value(); }));
@@ -455,11 +491,13 @@ WsgRun record_wsg(const fs::path& file) {
   wsg::Session s(io, wsg_config(emulator.tcp_port()));
   TimeMap map;
   s.set_tap([&](Direction d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
-    rec->record(cap::Device::kWsg50, d == Direction::kSent ? cap::Direction::kToDevice : cap::Direction::kFromDevice,
+    rec->record(cap::Device::kWsg50,
+                d == Direction::kSent ? cap::Direction::kToDevice : cap::Direction::kFromDevice,
                 map(t), bytes);
   });
   s.on_state([&](const wsg::GripperState& st, wsg::StateChange c) {
-    if (c == wsg::StateChange::kWidth) run.widths.push_back(st.width.value);
+    if (c == wsg::StateChange::kWidth)
+      run.widths.push_back(st.width.value);
   });
   s.start();
   homing_and_move(io, s, run, 0.05);
@@ -469,7 +507,8 @@ WsgRun record_wsg(const fs::path& file) {
   EXPECT_TRUE(rec->close().ok());
   EXPECT_EQ(rec->stats().dropped_queue_full, 0U);
   s.shutdown();
-  (void)run_until(io, [] { return false; }, 50ms);
+  (void)run_until(
+      io, [] { return false; }, 50ms);
   emulator.stop();
   return result;
 }
@@ -488,7 +527,8 @@ TEST(ReplayWsg50, HomingAndMoveReplayIdentically) {
   WsgRun replayed;
   wsg::Session s(io, wsg_config(1), set->stream(cap::Device::kWsg50));
   s.on_state([&](const wsg::GripperState& st, wsg::StateChange c) {
-    if (c == wsg::StateChange::kWidth) replayed.widths.push_back(st.width.value);
+    if (c == wsg::StateChange::kWidth)
+      replayed.widths.push_back(st.width.value);
   });
   s.start();
   homing_and_move(io, s, replayed, 0.05);
@@ -515,12 +555,15 @@ TEST(ReplayWsg50, TheEndTapReportsTheDeviceEndingTheLinkOnce) {
   ASSERT_TRUE(run_until(io, [&] { return s.state().width.sequence > 0; }));
   EXPECT_TRUE(ends.empty());
   emulator.stop();
-  ASSERT_TRUE(run_until(io, [&] { return s.connection_state() != wsg::ConnectionState::kConnected; }));
-  (void)run_until(io, [] { return false; }, 50ms);
+  ASSERT_TRUE(
+      run_until(io, [&] { return s.connection_state() != wsg::ConnectionState::kConnected; }));
+  (void)run_until(
+      io, [] { return false; }, 50ms);
   ASSERT_EQ(ends.size(), 1U);
   EXPECT_NE(cap::link_end_of(ends[0]), cap::LinkEnd::kNone) << ends[0].message();
   s.shutdown();
-  (void)run_until(io, [] { return false; }, 50ms);
+  (void)run_until(
+      io, [] { return false; }, 50ms);
   EXPECT_EQ(ends.size(), 1U);
 }
 
@@ -535,13 +578,15 @@ TEST(ReplayWsg50, ADifferentMoveIsReportedAtItsFirstByte) {
   ASSERT_TRUE(loaded.ok()) << loaded.error().describe();
   std::size_t move_packet = 0;
   for (std::size_t i = 0; i < loaded->records.size(); ++i) {
-    if (loaded->records[i].direction == cap::Direction::kToDevice && loaded->records[i].bytes == recorded_move) {
+    if (loaded->records[i].direction == cap::Direction::kToDevice &&
+        loaded->records[i].bytes == recorded_move) {
       move_packet = loaded->packets[i];
     }
   }
   ASSERT_NE(move_packet, 0U);
   std::size_t offset = 0;
-  while (recorded_move[offset] == other_move[offset]) ++offset;
+  while (recorded_move[offset] == other_move[offset])
+    ++offset;
 
   asio::io_context io;
   auto set = open_replay(io, file, {.links = kWsgLinks});
@@ -558,8 +603,10 @@ TEST(ReplayWsg50, ADifferentMoveIsReportedAtItsFirstByte) {
   EXPECT_EQ(d.direction, cap::Direction::kToDevice);
   EXPECT_EQ(d.packet, move_packet);
   EXPECT_EQ(d.offset, offset);
-  EXPECT_EQ(d.expected, Bytes(recorded_move.begin() + static_cast<std::ptrdiff_t>(offset), recorded_move.end()));
-  EXPECT_EQ(d.got, Bytes(other_move.begin() + static_cast<std::ptrdiff_t>(offset), other_move.end()));
+  EXPECT_EQ(d.expected, Bytes(recorded_move.begin() + static_cast<std::ptrdiff_t>(offset),
+                              recorded_move.end()));
+  EXPECT_EQ(d.got,
+            Bytes(other_move.begin() + static_cast<std::ptrdiff_t>(offset), other_move.end()));
   EXPECT_FALSE(set->finished());
 }
 
@@ -575,8 +622,10 @@ std::vector<std::size_t> packet_blocks(const Bytes& f) {
     std::uint32_t len = 0;
     std::memcpy(&type, f.data() + off, 4);
     std::memcpy(&len, f.data() + off + 4, 4);
-    if (type == 6) out.push_back(off);
-    if (len == 0) break;
+    if (type == 6)
+      out.push_back(off);
+    if (len == 0)
+      break;
     off += len;
   }
   return out;
@@ -596,10 +645,11 @@ TEST(ReplayEditedCapture, TruncatedCorruptedAndOutOfOrderAreClearErrors) {
   auto truncated = open_replay(io, cut, {.links = kWsgLinks});
   ASSERT_FALSE(truncated.ok());
   EXPECT_EQ(truncated.error().packet, blocks.size());
-  EXPECT_EQ(truncated.error().describe().rfind("capture " + cut.string() + ": packet " + std::to_string(blocks.size()) +
-                                                   ": truncated file",
-                                               0),
-            0U)
+  EXPECT_EQ(
+      truncated.error().describe().rfind("capture " + cut.string() + ": packet " +
+                                             std::to_string(blocks.size()) + ": truncated file",
+                                         0),
+      0U)
       << truncated.error().describe();
 
   // Packet 3's IPv4 time-to-live changed: its header checksum no longer holds.
@@ -609,8 +659,9 @@ TEST(ReplayEditedCapture, TruncatedCorruptedAndOutOfOrderAreClearErrors) {
   write_file(bad, corrupt);
   auto corrupted = open_replay(io, bad, {.links = kWsgLinks});
   ASSERT_FALSE(corrupted.ok());
-  EXPECT_EQ(corrupted.error().describe(),
-            "capture " + bad.string() + ": packet 3: malformed packet: IPv4 header checksum mismatch");
+  EXPECT_EQ(
+      corrupted.error().describe(),
+      "capture " + bad.string() + ": packet 3: malformed packet: IPv4 header checksum mismatch");
 
   // Packet 5 stamped 1 ns before packet 4.
   Bytes swapped = original;
@@ -628,9 +679,9 @@ TEST(ReplayEditedCapture, TruncatedCorruptedAndOutOfOrderAreClearErrors) {
   write_file(order, swapped);
   auto disordered = open_replay(io, order, {.links = kWsgLinks});
   ASSERT_FALSE(disordered.ok());
-  EXPECT_EQ(disordered.error().describe(), "capture " + order.string() + ": packet 5: timestamp " +
-                                               std::to_string(t5) + " ns is earlier than packet 4's " +
-                                               std::to_string(t4) + " ns");
+  EXPECT_EQ(disordered.error().describe(),
+            "capture " + order.string() + ": packet 5: timestamp " + std::to_string(t5) +
+                " ns is earlier than packet 4's " + std::to_string(t4) + " ns");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -640,16 +691,20 @@ TEST(ReplayEditedCapture, TruncatedCorruptedAndOutOfOrderAreClearErrors) {
 namespace tt = palpa::tactile;
 namespace st = palpa::sim::tactile;
 
-std::string finger_file(const std::string& name) { return std::string(PALPA_SOURCE_DIR) + "/config/fingers/" + name; }
+std::string finger_file(const std::string& name) {
+  return std::string(PALPA_SOURCE_DIR) + "/config/fingers/" + name;
+}
 
-std::shared_ptr<tt::TactileFinger> sim1_finger(asio::io_context& io, tt::FingerOptions options = {}) {
+std::shared_ptr<tt::TactileFinger> sim1_finger(asio::io_context& io,
+                                               tt::FingerOptions options = {}) {
   auto lin = tt::load_calibration(finger_file("sim1/K_sim1.txt"));
   EXPECT_TRUE(lin.ok());
   options.name = "finger1";
   return tt::TactileFinger::create(io, std::move(lin).value(), options);
 }
 
-const std::vector<cap::DeviceLink> kFingerLinks{{cap::Device::kFinger1, cap::Link::kSerial, {}, {}}};
+const std::vector<cap::DeviceLink> kFingerLinks{
+    {cap::Device::kFinger1, cap::Link::kSerial, {}, {}}};
 
 tt::LockstepOptions as_fast_as_answered() {
   tt::LockstepOptions lo;
@@ -657,9 +712,11 @@ tt::LockstepOptions as_fast_as_answered() {
   return lo;
 }
 
-// The emulated fingertip 1 on TCP, with a wrench that changes with time, so that each frame differs.
+// The emulated fingertip 1 on TCP, with a wrench that changes with time, so that each frame
+// differs.
 std::shared_ptr<st::FingerEmulator> finger_emulator(asio::io_context& io) {
-  auto model = st::FingerModel::from_file(finger_file("sim1/K_sim1.txt"), st::SensorEffects::none(), 7);
+  auto model =
+      st::FingerModel::from_file(finger_file("sim1/K_sim1.txt"), st::SensorEffects::none(), 7);
   EXPECT_TRUE(model.ok());
   auto source = std::make_shared<st::FunctionWrenchSource>([](double t) {
     tt::Wrench w = tt::Wrench::Zero();
@@ -683,13 +740,16 @@ std::vector<tt::Wrench> record_finger(const fs::path& file, std::size_t wrenches
   auto finger = sim1_finger(io);
   finger->on_sample([&](const tt::FingerSample& s) { seen.push_back(s.wrench); });
   auto session = tt::LockstepSession::create(
-      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()), as_fast_as_answered());
+      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()),
+      as_fast_as_answered());
   TimeMap map;
-  session->set_tap([&](tt::TapDirection d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
-    rec->record(cap::Device::kFinger1,
-                d == tt::TapDirection::kToFinger ? cap::Direction::kToDevice : cap::Direction::kFromDevice, map(t),
-                bytes);
-  });
+  session->set_tap(
+      [&](tt::TapDirection d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
+        rec->record(cap::Device::kFinger1,
+                    d == tt::TapDirection::kToFinger ? cap::Direction::kToDevice
+                                                     : cap::Direction::kFromDevice,
+                    map(t), bytes);
+      });
   session->start();
   EXPECT_TRUE(run_until(io, [&] { return seen.size() >= wrenches; })) << session->last_error();
   EXPECT_TRUE(rec->close().ok());
@@ -710,21 +770,23 @@ struct ReplayedFinger {
   std::vector<tt::Wrench> wrenches;
 };
 
-std::unique_ptr<ReplayedFinger> replay_finger(asio::io_context& io, ReplaySet set, tt::LockstepOptions lo,
-                                              bool capture_clock = false,
-                                              Clock::duration fault_after = std::chrono::milliseconds(100)) {
+std::unique_ptr<ReplayedFinger> replay_finger(
+    asio::io_context& io, ReplaySet set, tt::LockstepOptions lo, bool capture_clock = false,
+    Clock::duration fault_after = std::chrono::milliseconds(100)) {
   auto out = std::make_unique<ReplayedFinger>();
   tt::FingerOptions options;
   options.fault_after = fault_after;
   if (capture_clock) {
     auto clock = [set] {
-      return Clock::time_point(std::chrono::duration_cast<Clock::duration>(set.exchange_time().time_since_epoch()));
+      return Clock::time_point(
+          std::chrono::duration_cast<Clock::duration>(set.exchange_time().time_since_epoch()));
     };
     options.clock = clock;
     lo.clock = clock;
   }
   out->finger = sim1_finger(io, options);
-  out->finger->on_sample([w = &out->wrenches](const tt::FingerSample& s) { w->push_back(s.wrench); });
+  out->finger->on_sample(
+      [w = &out->wrenches](const tt::FingerSample& s) { w->push_back(s.wrench); });
   auto link = set.finger_link(cap::Device::kFinger1);
   EXPECT_NE(link, nullptr);
   out->session = tt::LockstepSession::create(io, out->finger, std::move(link), lo);
@@ -804,14 +866,17 @@ TEST(ReplayFinger, ASlowReplayDecidesOnTheCapturesTimeNotOnTheSteadyClock) {
 
   auto replay_slowly = [&](bool capture_clock) {
     asio::io_context io;
-    auto set = open_replay(io, file, {.links = kFingerLinks, .pacing = Pacing::kRecorded, .speed = speed});
+    auto set =
+        open_replay(io, file, {.links = kFingerLinks, .pacing = Pacing::kRecorded, .speed = speed});
     EXPECT_TRUE(set.ok()) << set.error().describe();
     tt::LockstepOptions lo = as_fast_as_answered();
     lo.frame_deadline = deadline;  // the handshake's stays the recording's
     auto r = replay_finger(io, *set, lo, capture_clock, fault_after);
     std::uint64_t faults = 0;
-    r->finger->on_state([&](tt::FingerState st, const std::string&) { faults += st == tt::FingerState::kFault; });
-    (void)run_until(io, [&] { return set->finished() || set->first_divergence(); }, 60s);
+    r->finger->on_state(
+        [&](tt::FingerState st, const std::string&) { faults += st == tt::FingerState::kFault; });
+    (void)run_until(
+        io, [&] { return set->finished() || set->first_divergence(); }, 60s);
     struct Outcome {
       bool diverged;
       bool finished;
@@ -828,7 +893,8 @@ TEST(ReplayFinger, ASlowReplayDecidesOnTheCapturesTimeNotOnTheSteadyClock) {
 
   const auto steady = replay_slowly(false);
   EXPECT_TRUE(steady.diverged || steady.faults > 0 || steady.timeouts > 0)
-      << "the slowed replay on the steady clock neither timed out nor faulted: the test cannot tell";
+      << "the slowed replay on the steady clock neither timed out nor faulted: the test cannot "
+         "tell";
   const auto captured = replay_slowly(true);
   EXPECT_TRUE(captured.finished);
   EXPECT_FALSE(captured.diverged);
@@ -846,7 +912,8 @@ struct Unplugged {
   std::vector<cap::LinkEnd> ends;  // what the end tap reported
 };
 
-Unplugged record_unplugged(const fs::path& file, const std::vector<cap::DeviceLink>& links, std::size_t before) {
+Unplugged record_unplugged(const fs::path& file, const std::vector<cap::DeviceLink>& links,
+                           std::size_t before) {
   Unplugged out;
   asio::io_context io;
   auto emulator = finger_emulator(io);
@@ -860,20 +927,24 @@ Unplugged record_unplugged(const fs::path& file, const std::vector<cap::DeviceLi
   });
   TimeMap map;
   auto session = tt::LockstepSession::create(
-      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()), as_fast_as_answered());
+      io, finger, std::make_unique<tt::TcpFingerLink>(io, "127.0.0.1", emulator->tcp_port()),
+      as_fast_as_answered());
   session->set_end_tap([&](const error_code& ec, Clock::time_point t) {
     const cap::LinkEnd end = cap::link_end_of(ec);
     out.ends.push_back(end);
     rec->record_end(cap::Device::kFinger1, cap::Direction::kFromDevice, map(t), end);
   });
-  session->set_tap([&](tt::TapDirection d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
-    rec->record(cap::Device::kFinger1,
-                d == tt::TapDirection::kToFinger ? cap::Direction::kToDevice : cap::Direction::kFromDevice, map(t),
-                bytes);
-  });
+  session->set_tap(
+      [&](tt::TapDirection d, std::span<const std::uint8_t> bytes, Clock::time_point t) {
+        rec->record(cap::Device::kFinger1,
+                    d == tt::TapDirection::kToFinger ? cap::Direction::kToDevice
+                                                     : cap::Direction::kFromDevice,
+                    map(t), bytes);
+      });
   session->start();
-  EXPECT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault && !out.ends.empty(); }))
-      << session->last_error();
+  EXPECT_TRUE(run_until(io, [&] {
+    return finger->state() == tt::FingerState::kFault && !out.ends.empty();
+  })) << session->last_error();
   EXPECT_TRUE(rec->close().ok());
   session->stop();
   io.poll();
@@ -909,22 +980,28 @@ TEST_P(ReplayUnpluggedFinger, TheSameFramesThenTheSameFaultAndNoReconnection) {
   lo.reconnect_interval = 20ms;
   auto r = replay_finger(io, *set, lo);
   // The end is the last record: the replay has finished when it is handed to the session's read.
-  ASSERT_TRUE(run_until(io, [&] {
-    return set->first_divergence() || (set->finished() && r->finger->state() == tt::FingerState::kFault);
-  })) << set->progress().describe() << ", finger " << tt::to_string(r->finger->state());
+  ASSERT_TRUE(run_until(io,
+                        [&] {
+                          return set->first_divergence() ||
+                                 (set->finished() && r->finger->state() == tt::FingerState::kFault);
+                        }))
+      << set->progress().describe() << ", finger " << tt::to_string(r->finger->state());
   ASSERT_FALSE(set->first_divergence().has_value()) << set->first_divergence()->describe();
   // The session tries again and the replay refuses, as the unplugged finger did.
-  ASSERT_TRUE(run_until(io, [&] { return r->session->last_error().find("refused") != std::string::npos; }))
-      << r->session->last_error();
+  ASSERT_TRUE(run_until(io, [&] {
+    return r->session->last_error().find("refused") != std::string::npos;
+  })) << r->session->last_error();
   r->session->stop();
   set->close();
   io.poll();
   EXPECT_EQ(r->wrenches, recorded.wrenches);
 }
 
-INSTANTIATE_TEST_SUITE_P(Links, ReplayUnpluggedFinger, ::testing::Values(cap::Link::kSerial, cap::Link::kTcp),
+INSTANTIATE_TEST_SUITE_P(Links, ReplayUnpluggedFinger,
+                         ::testing::Values(cap::Link::kSerial, cap::Link::kTcp),
                          [](const ::testing::TestParamInfo<cap::Link>& i) {
-                           return std::string(i.param == cap::Link::kSerial ? "SerialCloseRecord" : "TcpFinOrRst");
+                           return std::string(i.param == cap::Link::kSerial ? "SerialCloseRecord"
+                                                                            : "TcpFinOrRst");
                          });
 
 // ---------------------------------------------------------------------------------------------
@@ -938,10 +1015,12 @@ class DriftHook final : public pf::ExplorerHook {
  public:
   explicit DriftHook(double step) : step_(step) {}
   std::optional<pf::JointArray> on_cycle(const pf::RobotState& s) noexcept override {
-    if (s.session_state != pf::SessionState::kCommandingActive || !s.message.ipo_joint_position) return std::nullopt;
+    if (s.session_state != pf::SessionState::kCommandingActive || !s.message.ipo_joint_position)
+      return std::nullopt;
     pf::JointArray q = *s.message.ipo_joint_position;
     ++cycles_;
-    for (double& v : q) v += step_ * static_cast<double>(cycles_);
+    for (double& v : q)
+      v += step_ * static_cast<double>(cycles_);
     return q;
   }
 
@@ -982,16 +1061,20 @@ pf::CycleStats record_fri(const fs::path& file) {
   pf::ClientSession session(io, cfg, hook);
   session.start();
   asio::io_context cio;
-  asio::ip::udp::socket controller(cio, asio::ip::udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0));
+  asio::ip::udp::socket controller(
+      cio, asio::ip::udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0));
   timeval tv{5, 0};  // a hang guard
   ::setsockopt(controller.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   auto rec = open_recorder(file, kFriLinks);
   for (std::uint32_t seq = 0; seq < kFriCycles; ++seq) {
     std::array<std::uint8_t, pf::kMaxDatagramSize> out{};
-    auto n = pf::encode_monitoring(monitoring(seq), pf::Version::k1, pf::JointArrayEncoding::kUnpacked, out);
+    auto n = pf::encode_monitoring(monitoring(seq), pf::Version::k1,
+                                   pf::JointArrayEncoding::kUnpacked, out);
     EXPECT_TRUE(n.ok());
-    rec->record(cap::Device::kFri, cap::Direction::kFromDevice, std::chrono::time_point_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now()),
-                {out.data(), *n});
+    rec->record(
+        cap::Device::kFri, cap::Direction::kFromDevice,
+        std::chrono::time_point_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now()),
+        {out.data(), *n});
     controller.send_to(asio::buffer(out.data(), *n), session.local_endpoint());
     // The session answers in its receive handler.
     io.run_one_for(5s);
@@ -1000,8 +1083,10 @@ pf::CycleStats record_fri(const fs::path& file) {
     error_code ec;
     const std::size_t got = controller.receive_from(asio::buffer(in), from, 0, ec);
     EXPECT_FALSE(ec) << ec.message();
-    rec->record(cap::Device::kFri, cap::Direction::kToDevice, std::chrono::time_point_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now()),
-                {in.data(), got});
+    rec->record(
+        cap::Device::kFri, cap::Direction::kToDevice,
+        std::chrono::time_point_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now()),
+        {in.data(), got});
   }
   EXPECT_TRUE(rec->close().ok());
   session.stop();
@@ -1050,11 +1135,13 @@ TEST(ReplayFri, AnotherCommandIsTheFirstDifference) {
   EXPECT_EQ(d.packet, loaded->packets[first_command]);
   const Bytes& want = loaded->records[first_command].bytes;
   ASSERT_LT(d.offset, want.size());
-  EXPECT_EQ(d.expected, Bytes(want.begin() + static_cast<std::ptrdiff_t>(d.offset),
-                              want.begin() + static_cast<std::ptrdiff_t>(std::min(want.size(), d.offset + 16))));
+  EXPECT_EQ(
+      d.expected,
+      Bytes(want.begin() + static_cast<std::ptrdiff_t>(d.offset),
+            want.begin() + static_cast<std::ptrdiff_t>(std::min(want.size(), d.offset + 16))));
   EXPECT_NE(d.got, d.expected);
   ASSERT_FALSE(d.got.empty());
-  EXPECT_NE(d.got[0], d.expected[0]);  // the offset is the first byte that differs
+  EXPECT_NE(d.got[0], d.expected[0]);      // the offset is the first byte that differs
   EXPECT_EQ(session.stats().replies, 6U);  // five identical answers, the sixth diverged
 }
 
@@ -1067,7 +1154,8 @@ struct PcapWriter {
   pcap_dumper_t* dumper;
   std::int64_t t_us = 1'765'000'000'000'000LL;
   int linktype;
-  PcapWriter(const fs::path& p, int dlt) : dead(pcap_open_dead(dlt, 65535)), dumper(nullptr), linktype(dlt) {
+  PcapWriter(const fs::path& p, int dlt)
+      : dead(pcap_open_dead(dlt, 65535)), dumper(nullptr), linktype(dlt) {
     dumper = pcap_dump_open(dead, p.c_str());
   }
   ~PcapWriter() {
@@ -1089,7 +1177,8 @@ struct PcapWriter {
     h.len = h.caplen;
     pcap_dump(reinterpret_cast<u_char*>(dumper), &h, eth.data());
   }
-  void tcp(const cap::Endpoint& src, const cap::Endpoint& dst, std::uint32_t seq, std::uint8_t flags, const Bytes& payload) {
+  void tcp(const cap::Endpoint& src, const cap::Endpoint& dst, std::uint32_t seq,
+           std::uint8_t flags, const Bytes& payload) {
     Bytes f(2048);
     const std::size_t n = cap::build_tcp_frame(f, src, dst, 1, {seq, 0, flags}, payload);
     f.resize(n);
@@ -1102,7 +1191,9 @@ struct PcapWriter {
   }
 };
 
-Bytes text(const char* s) { return Bytes(s, s + std::strlen(s)); }
+Bytes text(const char* s) {
+  return Bytes(s, s + std::strlen(s));
+}
 
 class ReplayTcpdump : public ::testing::TestWithParam<int> {};
 
@@ -1121,13 +1212,14 @@ TEST_P(ReplayTcpdump, SegmentsOutOfOrderAndRetransmittedAreReassembled) {
     w.tcp(gripper, host, g, cap::kTcpSyn | cap::kTcpAck, {});
     w.tcp(host, gripper, c + 1, cap::kTcpAck, text("REQ1"));
     w.udp(robot, client, text("monitoring"));
-    w.tcp(gripper, host, g + 1 + 6, cap::kTcpAck, text("WORLD!"));     // arrives before its predecessor
-    w.tcp(gripper, host, g + 1, cap::kTcpAck, text("HELLO "));          // fills the gap
-    w.tcp(gripper, host, g + 1, cap::kTcpAck, text("HELLO "));          // a retransmission
+    w.tcp(gripper, host, g + 1 + 6, cap::kTcpAck,
+          text("WORLD!"));                                      // arrives before its predecessor
+    w.tcp(gripper, host, g + 1, cap::kTcpAck, text("HELLO "));  // fills the gap
+    w.tcp(gripper, host, g + 1, cap::kTcpAck, text("HELLO "));  // a retransmission
     w.udp(client, robot, text("command"));
-    w.tcp(gripper, host, g + 1 + 9, cap::kTcpAck, text("LD!MORE"));    // overlaps 3 bytes already had
-    w.tcp(host, gripper, c + 1, cap::kTcpAck, text("REQ1REQ2"));       // retransmits REQ1 with REQ2
-    w.udp(robot, ep("192.168.1.99", 30200), text("not ours"));         // another client: skipped
+    w.tcp(gripper, host, g + 1 + 9, cap::kTcpAck, text("LD!MORE"));  // overlaps 3 bytes already had
+    w.tcp(host, gripper, c + 1, cap::kTcpAck, text("REQ1REQ2"));     // retransmits REQ1 with REQ2
+    w.udp(robot, ep("192.168.1.99", 30200), text("not ours"));       // another client: skipped
   }
   const std::vector<cap::DeviceLink> links{
       {cap::Device::kWsg50, cap::Link::kTcp, ep("192.168.1.10", 0), ep("192.168.1.20", 1000)},
@@ -1159,7 +1251,8 @@ TEST_P(ReplayTcpdump, SegmentsOutOfOrderAndRetransmittedAreReassembled) {
   std::array<std::uint8_t, 64> buf{};
   std::function<void()> read = [&] {
     t->async_read_some(buf, [&](error_code ec, std::size_t n) {
-      if (ec) return;
+      if (ec)
+        return;
       got.insert(got.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
       read();
     });
@@ -1185,16 +1278,21 @@ TEST_P(ReplayTcpdump, MissingBytesAreAnErrorAtTheSegmentAfterTheGap) {
   }
   auto set = [&] {
     asio::io_context io;
-    return open_replay(io, file, {.links = {{cap::Device::kWsg50, cap::Link::kTcp, host, gripper}}});
+    return open_replay(io, file,
+                       {.links = {{cap::Device::kWsg50, cap::Link::kTcp, host, gripper}}});
   }();
   ASSERT_FALSE(set.ok());
-  EXPECT_EQ(set.error().describe(), "capture " + file.string() +
-                                        ": packet 3: TCP stream of wsg50 (from device): 5 bytes before this "
-                                        "segment were never captured");
+  EXPECT_EQ(set.error().describe(),
+            "capture " + file.string() +
+                ": packet 3: TCP stream of wsg50 (from device): 5 bytes before this "
+                "segment were never captured");
 }
 
 INSTANTIATE_TEST_SUITE_P(LinkTypes, ReplayTcpdump, ::testing::Values(DLT_EN10MB, DLT_LINUX_SLL),
-                         [](const auto& p) { return p.param == DLT_EN10MB ? std::string("Ethernet") : std::string("LinuxSll"); });
+                         [](const auto& p) {
+                           return p.param == DLT_EN10MB ? std::string("Ethernet")
+                                                        : std::string("LinuxSll");
+                         });
 
 // libpcap 1.10 itself: it reads a single-link-type pcapng, and refuses palpa's two-interface files
 // (the reason the reader parses pcapng itself, docs/capture.md).

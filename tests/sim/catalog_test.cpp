@@ -109,8 +109,10 @@ TEST(SimCatalog, DuplicateNames) {
 }
 
 TEST(SimCatalog, SyntaxErrorGivesTheLine) {
-  EXPECT_THAT(error_of("version: 1\npad: {model: power\nsensor: [\n"), HasSubstr("test.yaml: line "));
-  EXPECT_THAT(error_of("version: 1\npad: {model: power\nsensor: [\n"), HasSubstr("YAML syntax error"));
+  EXPECT_THAT(error_of("version: 1\npad: {model: power\nsensor: [\n"),
+              HasSubstr("test.yaml: line "));
+  EXPECT_THAT(error_of("version: 1\npad: {model: power\nsensor: [\n"),
+              HasSubstr("YAML syntax error"));
   EXPECT_THAT(error_of(""), HasSubstr("empty document"));
 }
 

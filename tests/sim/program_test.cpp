@@ -1,6 +1,6 @@
-// The palpa-sim program as palpad sees it: started as a process, its endpoints.json and palpad.yaml,
-// each device answered through the project's own drivers, several simulators side by side, SIGTERM,
-// and the errors of a bad command line.
+// The palpa-sim program as palpad sees it: started as a process, its endpoints.json and
+// palpad.yaml, each device answered through the project's own drivers, several simulators side by
+// side, SIGTERM, and the errors of a bad command line.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -25,7 +25,6 @@
 #include <vector>
 
 #include "drivers/fri/client_session.hpp"
-#include "tests/common/run_until.hpp"
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/finger.hpp"
 #include "drivers/tactile/link.hpp"
@@ -33,6 +32,7 @@
 #include "drivers/wsg50/session.hpp"
 #include "estimation/trace.hpp"
 #include "palpa/asio.hpp"
+#include "tests/common/run_until.hpp"
 #include "tools/sim/sim_process.hpp"
 #include "tools/sim/world/catalog.hpp"
 
@@ -44,15 +44,17 @@ using namespace std::chrono_literals;
 
 const std::string kSim = std::string(PALPA_BINARY_DIR) + "/tools/sim/palpa-sim";
 // PALPA_PALPAD names another palpad binary (e.g. a release build's).
-const std::string kPalpad = std::getenv("PALPA_PALPAD") != nullptr ? std::getenv("PALPA_PALPAD")
-                                                                    : std::string(PALPA_BINARY_DIR) + "/daemon/palpad";
+const std::string kPalpad = std::getenv("PALPA_PALPAD") != nullptr
+                                ? std::getenv("PALPA_PALPAD")
+                                : std::string(PALPA_BINARY_DIR) + "/daemon/palpad";
 const std::string kCatalog = std::string(PALPA_SOURCE_DIR) + "/config/catalog.yaml";
 
 struct TempDir {
   fs::path path;
   TempDir() {
     std::string t = (fs::temp_directory_path() / "palpa-sim-test.XXXXXX").string();
-    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    if (::mkdtemp(t.data()) == nullptr)
+      throw std::runtime_error("mkdtemp failed");
     path = t;
   }
   ~TempDir() {
@@ -69,11 +71,14 @@ struct Sim {
 
   explicit Sim(const std::string& object = "denkmit_m", double speed = 1.0) {
     process = std::make_unique<SimProcess>(
-        kSim, std::vector<std::string>{"--catalog", kCatalog, "--object", object, "--seed", "7", "--speed",
-                                       std::to_string(speed), "--runtime-dir", (dir.path / "rt").string()});
+        kSim, std::vector<std::string>{"--catalog", kCatalog, "--object", object, "--seed", "7",
+                                       "--speed", std::to_string(speed), "--runtime-dir",
+                                       (dir.path / "rt").string()});
     const auto ready = process->wait_ready(20s);
-    if (!ready) throw std::runtime_error("palpa-sim not ready: " + process->err());
-    if (fs::path(*ready) != dir.path / "rt") throw std::runtime_error("ready line names " + *ready);
+    if (!ready)
+      throw std::runtime_error("palpa-sim not ready: " + process->err());
+    if (fs::path(*ready) != dir.path / "rt")
+      throw std::runtime_error("ready line names " + *ready);
     endpoints = SimProcess::read_json((dir.path / "rt" / "endpoints.json").string());
   }
   fs::path rt() const { return dir.path / "rt"; }
@@ -99,7 +104,8 @@ TEST(SimProgram, WritesEndpointsAndAPalpadConfigurationPalpadAccepts) {
             (fs::path(PALPA_SOURCE_DIR) / "config/fingers/sim1/K_sim1.txt").string());
   EXPECT_EQ(e["fingers"][1]["calibration"]["model"], "network");
 
-  // palpad.yaml: the chosen ports, the runtime folder, absolute calibration paths, the world's tool.
+  // palpad.yaml: the chosen ports, the runtime folder, absolute calibration paths, the world's
+  // tool.
   const YAML::Node y = YAML::LoadFile((sim.rt() / "palpad.yaml").string());
   EXPECT_EQ(y["api"]["socket"].as<std::string>(), (sim.rt() / "palpad.sock").string());
   EXPECT_EQ(y["fri"]["port"].as<int>(), e["fri"]["port"].get<int>());
@@ -114,7 +120,8 @@ TEST(SimProgram, WritesEndpointsAndAPalpadConfigurationPalpadAccepts) {
   }
   EXPECT_EQ(y["store"]["database"].as<std::string>(), (sim.rt() / "palpa.db").string());
   EXPECT_EQ(y["store"]["capture_dir"].as<std::string>(), (sim.rt() / "captures").string());
-  EXPECT_EQ(y["tool"]["R_f_g"].as<std::vector<double>>(), (std::vector<double>{0, 0, 1, -1, 0, 0, 0, -1, 0}));
+  EXPECT_EQ(y["tool"]["R_f_g"].as<std::vector<double>>(),
+            (std::vector<double>{0, 0, 1, -1, 0, 0, 0, -1, 0}));
   EXPECT_DOUBLE_EQ(y["tool"]["d_offset"].as<double>(), -0.008);
 
   // truth.json: the catalog's object as simulated.
@@ -144,18 +151,21 @@ struct FriRecorder final : fri::ExplorerHook {
   double last_timestamp = -1.0;
   std::uint64_t messages = 0;
   std::array<std::uint64_t, 5> per_state{};  // messages per session state, for failure messages
-  double commanded_offset = 0.0;  // rad on joint 1 from where commanding started
+  double commanded_offset = 0.0;             // rad on joint 1 from where commanding started
 
   std::optional<fri::JointArray> on_cycle(const fri::RobotState& s) noexcept override {
     ++messages;
     ++per_state[static_cast<std::size_t>(s.session_state) % per_state.size()];
     if (s.message.timestamp) {
       const double t = s.message.timestamp->sec + 1e-9 * s.message.timestamp->nanosec;
-      if (t < last_timestamp) timestamps_increase = false;
+      if (t < last_timestamp)
+        timestamps_increase = false;
       last_timestamp = t;
     }
-    if (s.message.measured_joint_position) measured = *s.message.measured_joint_position;
-    if (s.session_state != fri::SessionState::kCommandingActive || !measured) return std::nullopt;
+    if (s.message.measured_joint_position)
+      measured = *s.message.measured_joint_position;
+    if (s.session_state != fri::SessionState::kCommandingActive || !measured)
+      return std::nullopt;
     if (!active) {
       active = true;
       start = *measured;
@@ -192,7 +202,8 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
 
   // WSG 50 over TCP.
   wsg50::SessionConfig wc;
-  wc.transport = transport::TcpOptions{"127.0.0.1", e["gripper"]["port"].get<std::uint16_t>(), true};
+  wc.transport =
+      transport::TcpOptions{"127.0.0.1", e["gripper"]["port"].get<std::uint16_t>(), true};
   wsg50::Session gripper(io, wc);
   gripper.start();
 
@@ -200,20 +211,25 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
   std::vector<std::shared_ptr<tactile::TactileFinger>> fingers;
   std::vector<std::shared_ptr<tactile::LockstepSession>> sessions;
   for (const auto& f : e["fingers"]) {
-    const auto format = f["calibration"]["model"] == "linear" ? tactile::CalibrationFormat::kLinear
-                                                              : tactile::CalibrationFormat::kNetwork;
-    auto calibration = tactile::load_calibration(f["calibration"]["file"].get<std::string>(), format);
+    const auto format = f["calibration"]["model"] == "linear"
+                            ? tactile::CalibrationFormat::kLinear
+                            : tactile::CalibrationFormat::kNetwork;
+    auto calibration =
+        tactile::load_calibration(f["calibration"]["file"].get<std::string>(), format);
     ASSERT_TRUE(calibration) << calibration.error().message;
     tactile::FingerOptions fo;
     fo.name = f["name"].get<std::string>();
     fo.fault_after = 2s;  // the sanitizer build is slow
-    auto finger = tactile::TactileFinger::create(io, std::shared_ptr<const tactile::Calibration>(std::move(*calibration)), fo);
+    auto finger = tactile::TactileFinger::create(
+        io, std::shared_ptr<const tactile::Calibration>(std::move(*calibration)), fo);
     tactile::LockstepOptions lo;
     lo.rate = 200.0;
     lo.frame_deadline = 200ms;
     lo.handshake_deadline = 200ms;
     auto session = tactile::LockstepSession::create(
-        io, finger, std::make_unique<tactile::TcpFingerLink>(io, "127.0.0.1", f["port"].get<std::uint16_t>()), lo);
+        io, finger,
+        std::make_unique<tactile::TcpFingerLink>(io, "127.0.0.1", f["port"].get<std::uint16_t>()),
+        lo);
     session->start();
     fingers.push_back(finger);
     sessions.push_back(session);
@@ -221,33 +237,46 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
 
   // The controller reaches COMMANDING_ACTIVE by itself once the client answers (docs/sim.md), and a
   // commanded move of joint 1 shows in the measured joints.
-  ASSERT_TRUE(run_until(io, [&] { return hook.active; }, 15s)) << "messages " << hook.messages << " per state " << hook.per_state[0] << " "
-      << hook.per_state[1] << " " << hook.per_state[2] << " " << hook.per_state[3] << " " << hook.per_state[4]
-      << "; cycles " << client.stats().cycles << " idle " << client.stats().idle_cycles << " datagrams "
-      << client.stats().datagrams << " foreign " << client.stats().foreign_datagrams << " replies " << client.stats().replies;
+  ASSERT_TRUE(run_until(
+      io, [&] { return hook.active; }, 15s))
+      << "messages " << hook.messages << " per state " << hook.per_state[0] << " "
+      << hook.per_state[1] << " " << hook.per_state[2] << " " << hook.per_state[3] << " "
+      << hook.per_state[4] << "; cycles " << client.stats().cycles << " idle "
+      << client.stats().idle_cycles << " datagrams " << client.stats().datagrams << " foreign "
+      << client.stats().foreign_datagrams << " replies " << client.stats().replies;
   EXPECT_GT(hook.messages, 0U);
   hook.commanded_offset = 0.05;
-  ASSERT_TRUE(run_until(io, [&] { return hook.measured && (*hook.measured)[0] - hook.start[0] > 0.045; }, 10s)) << "joint 1 at " << (*hook.measured)[0] - hook.start[0];
+  ASSERT_TRUE(run_until(
+      io, [&] { return hook.measured && (*hook.measured)[0] - hook.start[0] > 0.045; }, 10s))
+      << "joint 1 at " << (*hook.measured)[0] - hook.start[0];
   EXPECT_TRUE(hook.timestamps_increase);
   // The timestamps carry the world's time since the simulator started, not the epoch.
   EXPECT_GT(hook.last_timestamp, 0.0);
   EXPECT_LT(hook.last_timestamp, 600.0);
 
   // The gripper: connected, homing and a grasp answered with their final status.
-  ASSERT_TRUE(run_until(io, [&] { return gripper.connection_state() == wsg50::ConnectionState::kConnected; }, 10s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return gripper.connection_state() == wsg50::ConnectionState::kConnected; }, 10s));
   std::optional<bool> homed;
   std::string homing_error;
   gripper.homing([&](wsg50::GripperResult<void> r) {
     homed = r.ok();
-    if (!r) homing_error = r.error().describe();
+    if (!r)
+      homing_error = r.error().describe();
   });
-  ASSERT_TRUE(run_until(io, [&] { return homed.has_value(); }, 15s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return homed.has_value(); }, 15s));
   ASSERT_TRUE(*homed) << homing_error << "\npalpa-sim: " << sim.process->err();
 
   // The fingers de-biased in free air before the grasp.
-  ASSERT_TRUE(run_until(io, [&] {
-    return fingers[0]->state() == tactile::FingerState::kOk && fingers[1]->state() == tactile::FingerState::kOk;
-  }, 10s)) << fingers[0]->fault_reason() << " / " << fingers[1]->fault_reason();
+  ASSERT_TRUE(run_until(
+      io,
+      [&] {
+        return fingers[0]->state() == tactile::FingerState::kOk &&
+               fingers[1]->state() == tactile::FingerState::kOk;
+      },
+      10s))
+      << fingers[0]->fault_reason() << " / " << fingers[1]->fault_reason();
   for (const auto& f : fingers) {
     EXPECT_LT(f->latest().sample.wrench.head<3>().norm(), 0.3) << f->name();  // noise only
   }
@@ -255,11 +284,14 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
   constexpr double kGrip = 8.0;
   std::optional<bool> grasped;
   gripper.grasp(object->width, 0.1, kGrip, [&](wsg50::GripperResult<void> r) { grasped = r.ok(); });
-  ASSERT_TRUE(run_until(io, [&] { return grasped.has_value(); }, 15s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return grasped.has_value(); }, 15s));
   EXPECT_TRUE(*grasped);
-  run_until(io, [] { return false; }, 800ms);  // the force loop settles (20 ms time constant)
+  run_until(
+      io, [] { return false; }, 800ms);  // the force loop settles (20 ms time constant)
   // The grip is Fz = −f on both sensors (physics.md §1), the world's wrench through the 25-taxel
-  // forward model and the calibration files: within noise, crosstalk (≤ 3 % of Fz) and quantisation.
+  // forward model and the calibration files: within noise, crosstalk (≤ 3 % of Fz) and
+  // quantisation.
   EXPECT_NEAR(gripper.state().force.value, kGrip, 0.5);
   for (const auto& f : fingers) {
     const auto& w = f->latest().sample.wrench;
@@ -267,15 +299,18 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
     EXPECT_NEAR(w(2), -kGrip, 0.4) << f->name();
     EXPECT_LT(std::hypot(w(0), w(1)), 0.6) << f->name();
     EXPECT_GT(f->stats().wrenches, 10U);
-    // A bad frame only after an exchange that timed out (late bytes of a busy machine), never otherwise.
+    // A bad frame only after an exchange that timed out (late bytes of a busy machine), never
+    // otherwise.
     EXPECT_LE(f->stats().bad_frames, f->stats().timeouts + f->stats().short_reads) << f->name();
   }
 
-  for (auto& s : sessions) s->stop();
+  for (auto& s : sessions)
+    s->stop();
   client.stop();
   bool shut = false;
   gripper.shutdown([&] { shut = true; });
-  run_until(io, [&] { return shut; }, 2s);
+  run_until(
+      io, [&] { return shut; }, 2s);
   EXPECT_EQ(sim.process->terminate(10s), 0) << sim.process->err();
 }
 
@@ -305,7 +340,8 @@ TEST(SimProgram, FingertipAnswersOnItsPseudoTerminal) {
     got += static_cast<std::size_t>(n);
   }
   // 12-bit counts, little-endian, the high byte's upper nibble zero (§2.3).
-  for (std::size_t k = 1; k < frame.size(); k += 2) EXPECT_EQ(frame[k] & 0xF0, 0) << k;
+  for (std::size_t k = 1; k < frame.size(); k += 2)
+    EXPECT_EQ(frame[k] & 0xF0, 0) << k;
   ::close(fd);
   EXPECT_EQ(sim.process->terminate(10s), 0) << sim.process->err();
 }
@@ -316,7 +352,8 @@ TEST(SimProgram, TwoSimulatorsSideBySideShareNoPort) {
   std::set<int> tcp;
   for (const Sim* s : {&first, &second}) {
     tcp.insert(s->endpoints["gripper"]["port"].get<int>());
-    for (const auto& f : s->endpoints["fingers"]) tcp.insert(f["port"].get<int>());
+    for (const auto& f : s->endpoints["fingers"])
+      tcp.insert(f["port"].get<int>());
   }
   EXPECT_EQ(tcp.size(), 6U);
   EXPECT_NE(first.endpoints["fri"]["port"], second.endpoints["fri"]["port"]);
@@ -329,12 +366,14 @@ TEST(SimProgram, TwoSimulatorsSideBySideShareNoPort) {
 TEST(SimProgram, BadCommandLinesFailWithAMessage) {
   TempDir dir;
   const std::string rt = (dir.path / "rt").string();
-  auto r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "no_such_object", "--runtime-dir", rt});
+  auto r =
+      run_to_end(kSim, {"--catalog", kCatalog, "--object", "no_such_object", "--runtime-dir", rt});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("no_such_object"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("denkmit_m"), std::string::npos) << r.err;  // the names the catalog has
 
-  r = run_to_end(kSim, {"--catalog", (dir.path / "missing.yaml").string(), "--object", "denkmit_m", "--runtime-dir", rt});
+  r = run_to_end(kSim, {"--catalog", (dir.path / "missing.yaml").string(), "--object", "denkmit_m",
+                        "--runtime-dir", rt});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("missing.yaml"), std::string::npos) << r.err;
 
@@ -342,17 +381,20 @@ TEST(SimProgram, BadCommandLinesFailWithAMessage) {
     std::ofstream bad(dir.path / "bad.yaml");
     bad << "version: 1\npad: {k: 5.3e6, n: 2.0, shear_stiffness: 2500\nobjects: []\n";
   }
-  r = run_to_end(kSim, {"--catalog", (dir.path / "bad.yaml").string(), "--object", "denkmit_m", "--runtime-dir", rt});
+  r = run_to_end(kSim, {"--catalog", (dir.path / "bad.yaml").string(), "--object", "denkmit_m",
+                        "--runtime-dir", rt});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("bad.yaml"), std::string::npos) << r.err;
 
   for (const char* speed : {"0", "-2", "nan", "inf", "fast"}) {
-    r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "denkmit_m", "--speed", speed, "--runtime-dir", rt});
+    r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "denkmit_m", "--speed", speed,
+                          "--runtime-dir", rt});
     EXPECT_NE(r.exit_code, 0) << speed;
     EXPECT_NE(r.err.find("--speed"), std::string::npos) << speed << ": " << r.err;
   }
 
-  r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "denkmit_m", "--runtime-dir", "/proc/palpa-sim"});
+  r = run_to_end(
+      kSim, {"--catalog", kCatalog, "--object", "denkmit_m", "--runtime-dir", "/proc/palpa-sim"});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("/proc/palpa-sim"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(fs::path(rt) / "endpoints.json"));
@@ -363,7 +405,8 @@ TEST(SimProgram, BadCommandLinesFailWithAMessage) {
 
   r = run_to_end(kSim, {"--help"});
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* option : {"--catalog", "--object", "--seed", "--speed", "--runtime-dir", "--record-trace"}) {
+  for (const char* option :
+       {"--catalog", "--object", "--seed", "--speed", "--runtime-dir", "--record-trace"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
 }
@@ -375,9 +418,10 @@ TEST(SimProgram, RecordTraceWritesATraceAndItsTruth) {
   const fs::path file = dir.path / "box_1.sim.s7.jsonl";
   // A hang guard: the world's Eigen code runs unoptimised in the sanitizer build (a recording took
   // over 20 s there).
-  auto r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "box_1", "--seed", "7", "--record-trace",
-                             file.string()},
-                      std::chrono::seconds(300));
+  auto r = run_to_end(
+      kSim,
+      {"--catalog", kCatalog, "--object", "box_1", "--seed", "7", "--record-trace", file.string()},
+      std::chrono::seconds(300));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find(file.string()), std::string::npos) << r.out;
   std::ifstream in(file);
@@ -394,9 +438,11 @@ TEST(SimProgram, RecordTraceWritesATraceAndItsTruth) {
   EXPECT_EQ(truth["sensors"].size(), 2u);
   EXPECT_FALSE(fs::exists(dir.path / "endpoints.json"));
 
-  r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "box_1", "--record-trace", "/proc/palpa-sim.jsonl"});
+  r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "box_1", "--record-trace",
+                        "/proc/palpa-sim.jsonl"});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("palpa-sim: cannot write /proc/palpa-sim.jsonl"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("palpa-sim: cannot write /proc/palpa-sim.jsonl"), std::string::npos)
+      << r.err;
 }
 
 }  // namespace

@@ -1,15 +1,15 @@
-// A trace recorded from palpa-sim's world (record_exploration) is statistically like the shared trace
-// of the same catalog object (tests/data/traces, the project's copy of ../shared/data/traces, written
-// by an independent simulator), and the estimator gets the same accuracy on both (issue 7).
+// A trace recorded from palpa-sim's world (record_exploration) is statistically like the shared
+// trace of the same catalog object (tests/data/traces, the project's copy of ../shared/data/traces,
+// written by an independent simulator), and the estimator gets the same accuracy on both (issue 7).
 //
 // Compared, each trace on its own where a bound is physics.md's, sim against shared where it is a
-// ratio: the header (label, d_offset, tool, pad model), the phases and their order, the sample rate;
-// the fingertip noise per finger and axis in free air and in the still holds (line-detrended, sim /
-// shared within 0.5–2×); the offsets in free air (physics.md §2: ±0.5 N, ±5 mN·m); the Fz→Fx/Fy
-// crosstalk over the closing holds (1–5 %); the width and grip readings' noise; the grip force levels
-// of squeeze, rotate and slide (within 0.5–2×); the weight in the grasp frame at every rotate pose;
-// the slide plateau's sign and size. The drift (≈ 0.01 N/√min, a few mN over a 40 s trace against
-// 0.03 N of noise per sample) is not observable in one trace and is not compared.
+// ratio: the header (label, d_offset, tool, pad model), the phases and their order, the sample
+// rate; the fingertip noise per finger and axis in free air and in the still holds (line-detrended,
+// sim / shared within 0.5–2×); the offsets in free air (physics.md §2: ±0.5 N, ±5 mN·m); the
+// Fz→Fx/Fy crosstalk over the closing holds (1–5 %); the width and grip readings' noise; the grip
+// force levels of squeeze, rotate and slide (within 0.5–2×); the weight in the grasp frame at every
+// rotate pose; the slide plateau's sign and size. The drift (≈ 0.01 N/√min, a few mN over a 40 s
+// trace against 0.03 N of noise per sample) is not observable in one trace and is not compared.
 //
 // The estimates of both traces are held to the bounds the shared traces meet with the estimator
 // (tests/estimation/traces_test.cpp): mass 1 %, COM 2 mm per axis, stiffness 3 % (secant at 5 N for
@@ -50,7 +50,8 @@ constexpr double kGravity = 9.81;
 constexpr double kLowRatio = 0.5;  // sim / shared for noise and force levels
 constexpr double kHighRatio = 2.0;
 
-// ---- the two traces ------------------------------------------------------------------------------
+// ---- the two traces
+// ------------------------------------------------------------------------------
 
 struct Truth {
   double mass = 0.0;
@@ -70,7 +71,9 @@ struct Case {
   bool pad_calibration;     // as the shared trace: only resin_block calibrates the pads
 };
 
-void PrintTo(const Case& c, std::ostream* os) { *os << c.object << " against " << c.shared_file; }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.object << " against " << c.shared_file;
+}
 
 Trace read_file(const fs::path& path) {
   std::ifstream in(path);
@@ -87,7 +90,8 @@ Truth truth_file(const fs::path& trace) {
   const auto j = nlohmann::json::parse(in);
   Truth t;
   t.mass = j["mass"].get<double>();
-  for (std::size_t i = 0; i < 3; ++i) t.com[i] = j["com"][i].get<double>();
+  for (std::size_t i = 0; i < 3; ++i)
+    t.com[i] = j["com"][i].get<double>();
   t.stiffness_model = j["stiffness"]["model"].get<std::string>();
   if (t.stiffness_model != "rigid") {
     t.k = j["stiffness"]["k"].get<double>();
@@ -104,9 +108,15 @@ Truth truth_of(const WorldConfig& c) {
   t.mass = c.object.mass;
   t.com = c.object.com;
   switch (c.object.stiffness.kind) {
-    case StiffnessKind::kRigid: t.stiffness_model = "rigid"; break;
-    case StiffnessKind::kLinear: t.stiffness_model = "linear"; break;
-    case StiffnessKind::kPower: t.stiffness_model = "power"; break;
+    case StiffnessKind::kRigid:
+      t.stiffness_model = "rigid";
+      break;
+    case StiffnessKind::kLinear:
+      t.stiffness_model = "linear";
+      break;
+    case StiffnessKind::kPower:
+      t.stiffness_model = "power";
+      break;
   }
   t.k = c.object.stiffness.k;
   t.n = c.object.stiffness.n;
@@ -116,14 +126,16 @@ Truth truth_of(const WorldConfig& c) {
   return t;
 }
 
-// The world's exploration, through the writer and the strict reader as `palpactl estimate` reads it.
+// The world's exploration, through the writer and the strict reader as `palpactl estimate` reads
+// it.
 Trace record(const Case& c, double* pivot_angle) {
   World w(config_for(c.object, c.seed));
   RecordingPlan plan;
   plan.pad_calibration = c.pad_calibration;
   auto trace = record_exploration(w, plan);
   EXPECT_TRUE(trace.ok()) << (trace.ok() ? "" : trace.error().message);
-  if (!trace.ok()) return {};
+  if (!trace.ok())
+    return {};
   *pivot_angle = w.pivot_angle();
   std::stringstream text;
   EXPECT_TRUE(estimation::write_trace(text, *trace).ok());
@@ -132,7 +144,8 @@ Trace record(const Case& c, double* pivot_angle) {
   return back.ok() ? *back : Trace{};
 }
 
-// ---- statistics of one trace ---------------------------------------------------------------------
+// ---- statistics of one trace
+// ---------------------------------------------------------------------
 
 struct Segment {
   Phase phase = Phase::kContact;
@@ -173,10 +186,13 @@ std::vector<Segment> holds(const Trace& t, std::initializer_list<Phase> phases, 
                            std::size_t skip) {
   std::vector<Segment> out;
   for (const auto& e : t.events) {
-    if (e.kind != kind || !e.phase) continue;
-    if (std::find(phases.begin(), phases.end(), *e.phase) == phases.end()) continue;
+    if (e.kind != kind || !e.phase)
+      continue;
+    if (std::find(phases.begin(), phases.end(), *e.phase) == phases.end())
+      continue;
     const Segment s = after(t, e, skip);
-    if (s.end > s.begin + 10) out.push_back(s);
+    if (s.end > s.begin + 10)
+      out.push_back(s);
   }
   return out;
 }
@@ -187,12 +203,16 @@ double pooled_std(const Trace& t, const std::vector<Segment>& segments, const au
   double dof = 0.0;
   for (const auto& s : segments) {
     const double n = static_cast<double>(s.end - s.begin);
-    if (n < 5) continue;
+    if (n < 5)
+      continue;
     double st = 0, sy = 0, stt = 0, sty = 0;
     for (std::size_t i = s.begin; i < s.end; ++i) {
       const double x = t.samples[i].t - t.samples[s.begin].t;
       const double y = value(t.samples[i]);
-      st += x; sy += y; stt += x * x; sty += x * y;
+      st += x;
+      sy += y;
+      stt += x * x;
+      sty += x * y;
     }
     const double slope = (n * sty - st * sy) / (n * stt - st * st);
     const double intercept = (sy - slope * st) / n;
@@ -207,11 +227,14 @@ double pooled_std(const Trace& t, const std::vector<Segment>& segments, const au
 }
 
 // Finger f = 0 (finger 1) or 1 (finger 2).
-const estimation::Wrench& finger(const Sample& s, std::size_t f) { return f == 0 ? s.f1 : s.f2; }
+const estimation::Wrench& finger(const Sample& s, std::size_t f) {
+  return f == 0 ? s.f1 : s.f2;
+}
 
 estimation::Wrench mean_wrench(const Trace& t, const Segment& s, std::size_t f) {
   estimation::Wrench m = estimation::Wrench::Zero();
-  for (std::size_t i = s.begin; i < s.end; ++i) m += finger(t.samples[i], f);
+  for (std::size_t i = s.begin; i < s.end; ++i)
+    m += finger(t.samples[i], f);
   return m / static_cast<double>(std::max<std::size_t>(1, s.end - s.begin));
 }
 
@@ -222,28 +245,33 @@ struct Stats {
   int closing_holds = 0;  // settled steps of pad_calibration and squeeze
   int rotate_poses = 0;
   int slide_stops = 0;
-  double sample_period = 0.0;  // median
+  double sample_period = 0.0;                         // median
   std::array<std::array<double, 6>, 2> noise_free{};  // [finger][axis]
   std::array<std::array<double, 6>, 2> noise_hold{};
   std::array<estimation::Wrench, 2> offset{};  // free-air mean
   std::array<Eigen::Vector2d, 2> crosstalk{};  // Fx, Fy per Fz over the closing holds (tared)
   double width_noise = 0.0;
   std::optional<double> grip_noise;
-  double squeeze_force = 0.0;  // largest closing hold, tared −Fz of both fingers averaged
-  double rotate_force = 0.0;   // mean over the rotate holds
-  double slide_force = 0.0;    // mean over the holds after the slide stops
-  double worst_weight_error = 0.0;  // largest |Σ F_g − m g_g| over the rotate holds, N
+  double squeeze_force = 0.0;         // largest closing hold, tared −Fz of both fingers averaged
+  double rotate_force = 0.0;          // mean over the rotate holds
+  double slide_force = 0.0;           // mean over the holds after the slide stops
+  double worst_weight_error = 0.0;    // largest |Σ F_g − m g_g| over the rotate holds, N
   std::vector<double> plateau_ratio;  // per stop and finger: |F_t| / F_n
-  std::vector<double> plateau_along;  // per stop and finger: F_t · v̂ / |F_t| (−1: opposes the motion)
+  std::vector<double>
+      plateau_along;  // per stop and finger: F_t · v̂ / |F_t| (−1: opposes the motion)
 };
 
 Stats stats_of(const Trace& t, double mass) {
   Stats st;
   for (const auto& e : t.events) {
-    if (e.kind == EventKind::kPhaseStart) st.phases.push_back(estimation::to_string(*e.phase));
-    if (e.kind == EventKind::kContact) ++st.contact_events;
-    if (e.kind == EventKind::kStop) ++st.slide_stops;
-    if (e.kind == EventKind::kSettled && e.phase == Phase::kRotate) ++st.rotate_poses;
+    if (e.kind == EventKind::kPhaseStart)
+      st.phases.push_back(estimation::to_string(*e.phase));
+    if (e.kind == EventKind::kContact)
+      ++st.contact_events;
+    if (e.kind == EventKind::kStop)
+      ++st.slide_stops;
+    if (e.kind == EventKind::kSettled && e.phase == Phase::kRotate)
+      ++st.rotate_poses;
     if (e.kind == EventKind::kSettled &&
         (e.phase == Phase::kSqueeze || e.phase == Phase::kPadCalibration)) {
       ++st.closing_holds;
@@ -251,7 +279,8 @@ Stats stats_of(const Trace& t, double mass) {
   }
   std::vector<double> dts;
   for (std::size_t i = 1; i < t.samples.size(); ++i) {
-    if (t.samples[i].phase == t.samples[i - 1].phase) dts.push_back(t.samples[i].t - t.samples[i - 1].t);
+    if (t.samples[i].phase == t.samples[i - 1].phase)
+      dts.push_back(t.samples[i].t - t.samples[i - 1].t);
   }
   std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
   st.sample_period = dts.empty() ? 0.0 : dts[dts.size() / 2];
@@ -283,7 +312,9 @@ Stats stats_of(const Trace& t, double mass) {
     double zz = 0, xz = 0, yz = 0;
     for (const auto& s : closing) {
       const auto m = tared(s, f);
-      zz += m(2) * m(2); xz += m(0) * m(2); yz += m(1) * m(2);
+      zz += m(2) * m(2);
+      xz += m(0) * m(2);
+      yz += m(1) * m(2);
     }
     st.crosstalk[f] = zz > 0 ? Eigen::Vector2d(xz / zz, yz / zz) : Eigen::Vector2d::Zero();
   }
@@ -293,11 +324,13 @@ Stats stats_of(const Trace& t, double mass) {
     const estimation::Wrench m = tared(s, f);
     Eigen::Vector3d force = m.head<3>();
     force.head<2>() -= st.crosstalk[f] * m(2);
-    if (f == 1) force = Eigen::Vector3d(-force.x(), force.y(), -force.z());
+    if (f == 1)
+      force = Eigen::Vector3d(-force.x(), force.y(), -force.z());
     return force;
   };
   auto normal = [&](const Segment& s) { return -0.5 * (tared(s, 0)(2) + tared(s, 1)(2)); };
-  for (const auto& s : closing) st.squeeze_force = std::max(st.squeeze_force, normal(s));
+  for (const auto& s : closing)
+    st.squeeze_force = std::max(st.squeeze_force, normal(s));
   for (const auto& s : rotate) {
     st.rotate_force += normal(s) / static_cast<double>(rotate.size());
     const Eigen::Matrix3d r = *t.samples[s.begin].rotation;
@@ -310,7 +343,8 @@ Stats stats_of(const Trace& t, double mass) {
     // The direction of the motion that stopped: the mean v of this step's moving samples.
     Eigen::Vector2d v = Eigen::Vector2d::Zero();
     for (const auto& sample : t.samples) {
-      if (sample.phase == Phase::kSlide && sample.step == s.step && sample.v) v += sample.v->head<2>();
+      if (sample.phase == Phase::kSlide && sample.step == s.step && sample.v)
+        v += sample.v->head<2>();
     }
     for (std::size_t f = 0; f < 2; ++f) {
       const Eigen::Vector2d ft = grasp_force(s, f).head<2>();
@@ -322,7 +356,8 @@ Stats stats_of(const Trace& t, double mass) {
   return st;
 }
 
-// ---- the estimates -------------------------------------------------------------------------------
+// ---- the estimates
+// -------------------------------------------------------------------------------
 
 struct Row {
   std::string quantity;
@@ -333,7 +368,8 @@ struct Row {
 };
 
 std::string cell(std::optional<double> v, double scale) {
-  if (!v) return "-";
+  if (!v)
+    return "-";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", *v * scale);
   return buf;
@@ -345,8 +381,10 @@ void check_estimate(const estimation::Estimate& e, const Truth& truth, bool sim,
                     std::vector<Row>& rows) {
   SCOPED_TRACE(sim ? "palpa-sim trace" : "shared trace");
   auto put = [&](const std::string& quantity, double t, std::optional<double> v, double scale) {
-    auto it = std::find_if(rows.begin(), rows.end(), [&](const Row& r) { return r.quantity == quantity; });
-    if (it == rows.end()) it = rows.insert(rows.end(), Row{quantity, t, {}, {}, scale});
+    auto it = std::find_if(rows.begin(), rows.end(),
+                           [&](const Row& r) { return r.quantity == quantity; });
+    if (it == rows.end())
+      it = rows.insert(rows.end(), Row{quantity, t, {}, {}, scale});
     (sim ? it->sim : it->shared) = v;
   };
   ASSERT_TRUE(e.mass);
@@ -410,7 +448,8 @@ void print_stats(const std::string& object, const Stats& sim, const Stats& share
       out.crosstalk_min = std::min(out.crosstalk_min, s.crosstalk[f].cwiseAbs().minCoeff());
       out.crosstalk_max = std::max(out.crosstalk_max, s.crosstalk[f].cwiseAbs().maxCoeff());
     }
-    for (double r : s.plateau_ratio) out.plateau += r / static_cast<double>(s.plateau_ratio.size());
+    for (double r : s.plateau_ratio)
+      out.plateau += r / static_cast<double>(s.plateau_ratio.size());
     return out;
   };
   const Summary a = summary(sim);
@@ -441,9 +480,12 @@ void print_stats(const std::string& object, const Stats& sim, const Stats& share
   std::fflush(stdout);
 }
 
-// ---- the test ------------------------------------------------------------------------------------
+// ---- the test
+// ------------------------------------------------------------------------------------
 
-std::string case_name(const ::testing::TestParamInfo<Case>& param) { return param.param.object; }
+std::string case_name(const ::testing::TestParamInfo<Case>& param) {
+  return param.param.object;
+}
 
 class SimTraceSimilarity : public ::testing::TestWithParam<Case> {};
 
@@ -455,7 +497,8 @@ void expect_ratio(double sim, double shared, const std::string& what) {
 TEST_P(SimTraceSimilarity, LikeTheSharedTraceAndEstimatedAsWell) {
   const Case& c = GetParam();
   const fs::path shared_path = fs::path(PALPA_TEST_DATA_DIR) / "traces" / c.shared_file;
-  ASSERT_TRUE(fs::exists(shared_path)) << shared_path << " missing (the project's copy of ../shared/data/traces)";
+  ASSERT_TRUE(fs::exists(shared_path))
+      << shared_path << " missing (the project's copy of ../shared/data/traces)";
   const Trace shared = read_file(shared_path);
   const Truth shared_truth = truth_file(shared_path);
   double pivot = 0.0;
@@ -463,7 +506,8 @@ TEST_P(SimTraceSimilarity, LikeTheSharedTraceAndEstimatedAsWell) {
   ASSERT_FALSE(shared.samples.empty());
   ASSERT_FALSE(sim.samples.empty());
   const Truth sim_truth = truth_of(config_for(c.object, c.seed));
-  // The object did not pivot in the grasp, so the catalog COM is the truth of the whole rotate phase.
+  // The object did not pivot in the grasp, so the catalog COM is the truth of the whole rotate
+  // phase.
   EXPECT_NEAR(pivot, 0.0, 1e-9);
 
   // Header: the same object, tool and pad model (name; k within the 3 % of a calibration).
@@ -508,26 +552,32 @@ TEST_P(SimTraceSimilarity, LikeTheSharedTraceAndEstimatedAsWell) {
         EXPECT_LE(s->noise_free[f][i], 1.1 * hi) << where << which;
         // The holds add nothing to the sensor noise: no load fluctuation beyond 20 % of it.
         EXPECT_LT(s->noise_hold[f][i], 1.2 * s->noise_free[f][i] + 1e-3 * (i < 3 ? 1 : 0.01))
-            << where << which << " holds " << s->noise_hold[f][i] << " free air " << s->noise_free[f][i];
+            << where << which << " holds " << s->noise_hold[f][i] << " free air "
+            << s->noise_free[f][i];
         // Offsets within physics.md §2's bounds.
-        EXPECT_LE(std::abs(s->offset[f](static_cast<Eigen::Index>(i))), i < 3 ? 0.5 : 5e-3) << where << which << " offset";
+        EXPECT_LE(std::abs(s->offset[f](static_cast<Eigen::Index>(i))), i < 3 ? 0.5 : 5e-3)
+            << where << which << " offset";
       }
     }
     for (Eigen::Index i = 0; i < 2; ++i) {
       for (const Stats* s : {&a, &b}) {
         const double c_abs = std::abs(s->crosstalk[f](i));
-        EXPECT_GE(c_abs, 0.01) << "finger " << f + 1 << " crosstalk " << "xy"[i] << (s == &a ? " (sim)" : " (shared)");
-        EXPECT_LE(c_abs, 0.05) << "finger " << f + 1 << " crosstalk " << "xy"[i] << (s == &a ? " (sim)" : " (shared)");
+        EXPECT_GE(c_abs, 0.01) << "finger " << f + 1 << " crosstalk "
+                               << "xy"[i] << (s == &a ? " (sim)" : " (shared)");
+        EXPECT_LE(c_abs, 0.05) << "finger " << f + 1 << " crosstalk "
+                               << "xy"[i] << (s == &a ? " (sim)" : " (shared)");
       }
     }
   }
   expect_ratio(a.width_noise, b.width_noise, "width reading noise");
   ASSERT_EQ(a.grip_noise.has_value(), b.grip_noise.has_value());
-  if (a.grip_noise && b.grip_noise) expect_ratio(*a.grip_noise, *b.grip_noise, "grip reading noise");
+  if (a.grip_noise && b.grip_noise)
+    expect_ratio(*a.grip_noise, *b.grip_noise, "grip reading noise");
   expect_ratio(a.squeeze_force, b.squeeze_force, "largest closing force");
   expect_ratio(a.rotate_force, b.rotate_force, "rotate grip force");
   expect_ratio(a.slide_force, b.slide_force, "slide normal force");
-  // Signs (physics.md §1): the fingers carry the weight, m g_g in the grasp frame at every pose, ...
+  // Signs (physics.md §1): the fingers carry the weight, m g_g in the grasp frame at every pose,
+  // ...
   EXPECT_LT(a.worst_weight_error, 0.1 * sim_truth.mass * kGravity);
   EXPECT_LT(b.worst_weight_error, 0.1 * shared_truth.mass * kGravity);
   // ... and after a slide stops each pad stays sheared at the Coulomb level against the motion.
@@ -558,7 +608,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"denkmit_m", "denkmit_m.palpa.s102.jsonl", 102, false},
                       Case{"finish", "finish.palpa.s104.jsonl", 104, false},
                       Case{"box_1", "box_1.palpa.s106.jsonl", 106, false},
-                      Case{"ycb_005_tomato_soup_can", "ycb_005_tomato_soup_can.palpa.s111.jsonl", 111, false},
+                      Case{"ycb_005_tomato_soup_can", "ycb_005_tomato_soup_can.palpa.s111.jsonl",
+                           111, false},
                       Case{"ycb_054_softball", "ycb_054_softball.palpa.s115.jsonl", 115, false}),
     case_name);
 

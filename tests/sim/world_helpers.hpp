@@ -25,9 +25,13 @@ inline WorldConfig config_for(const std::string& object, std::uint64_t seed) {
   return c.ok() ? *c : WorldConfig{};
 }
 
-inline void run_for(World& w, double seconds) { w.advance_to(w.time() + seconds); }
+inline void run_for(World& w, double seconds) {
+  w.advance_to(w.time() + seconds);
+}
 
-inline GraspPose current_pose(const World& w) { return {w.grasp_rotation(), w.grasp_position()}; }
+inline GraspPose current_pose(const World& w) {
+  return {w.grasp_rotation(), w.grasp_position()};
+}
 
 // Moves the grasp frame in a straight line (and a uniform rotation) to `target` in `duration`,
 // commanding the joints every 10 ms as a trajectory generator would, then lets the arm settle.
@@ -39,8 +43,10 @@ inline void move_grasp(World& w, const GraspPose& target, double duration, doubl
   const int waypoints = std::max(1, static_cast<int>(duration / 0.01));
   for (int i = 1; i <= waypoints; ++i) {
     const double s = static_cast<double>(i) / waypoints;
-    GraspPose p{q0.slerp(s, q1).toRotationMatrix(), start.position + s * (target.position - start.position)};
-    auto q = solve_grasp_ik(p, joints, w.config().rotation_flange_grasp, w.config().position_flange_grasp);
+    GraspPose p{q0.slerp(s, q1).toRotationMatrix(),
+                start.position + s * (target.position - start.position)};
+    auto q = solve_grasp_ik(p, joints, w.config().rotation_flange_grasp,
+                            w.config().position_flange_grasp);
     ASSERT_TRUE(q.has_value()) << "no IK solution at waypoint " << i;
     joints = *q;
     w.arm().command(joints);

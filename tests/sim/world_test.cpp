@@ -83,7 +83,8 @@ TEST(SimWorld, WeightAndMomentHoldAtTiltedPoses) {
   grasp_with(w, 10.0);
   lift(w, 0.06);
   rotate_about_grasp_axis(w, Eigen::Vector3d::UnitX(), 40.0 * kPi / 180.0);
-  EXPECT_GT(std::abs(w.gravity_in_grasp().z()), 5.0);  // gravity now has a share along the grasp line
+  EXPECT_GT(std::abs(w.gravity_in_grasp().z()),
+            5.0);  // gravity now has a share along the grasp line
   expect_weight_and_moment(w, 0.012, 5e-4);
   // Back, then about the grasp line: gravity gains a component along grasp x. (From the start
   // pose joint 6 has little room left for tilting the other way about grasp x.)
@@ -167,10 +168,10 @@ TEST(SimWorld, ClampOnBlockStopsAtTheForceLimit) {
 }
 
 struct SlideRun {
-  double peak_ratio_truth = 0.0;   // max |F_t| / F_n of one finger, true wrench
-  double peak_ratio_read = 0.0;    // of the pair, tared readings, per sensor frame
-  double sliding_ratio = 0.0;      // mean while sliding, after the break-away
-  double plateau_ratio = 0.0;      // mean after the stop
+  double peak_ratio_truth = 0.0;  // max |F_t| / F_n of one finger, true wrench
+  double peak_ratio_read = 0.0;   // of the pair, tared readings, per sensor frame
+  double sliding_ratio = 0.0;     // mean while sliding, after the break-away
+  double plateau_ratio = 0.0;     // mean after the stop
   double speed = 0.0;
 };
 
@@ -210,7 +211,8 @@ SlideRun slide(const std::string& object, double grip, double speed, double dist
   for (int i = 1; i <= waypoints; ++i) {
     const double s = static_cast<double>(i) / waypoints;
     GraspPose p{start.rotation, start.position + s * (target.position - start.position)};
-    auto q = solve_grasp_ik(p, joints, w.config().rotation_flange_grasp, w.config().position_flange_grasp);
+    auto q = solve_grasp_ik(p, joints, w.config().rotation_flange_grasp,
+                            w.config().position_flange_grasp);
     EXPECT_TRUE(q.has_value());
     joints = *q;
     w.arm().command(joints);
@@ -300,9 +302,11 @@ TEST(SimWorld, FreeAirReadingsCarryNoiseAndOffset) {
     }
   }
   double mean = 0, var = 0;
-  for (double v : fx) mean += v;
+  for (double v : fx)
+    mean += v;
   mean /= static_cast<double>(fx.size());
-  for (double v : fx) var += (v - mean) * (v - mean);
+  for (double v : fx)
+    var += (v - mean) * (v - mean);
   var /= static_cast<double>(fx.size() - 1);
   const SensorParams& p = w.sensor_params(1);
   EXPECT_NEAR(std::sqrt(var) / p.noise_force, 1.0, 0.05);
@@ -322,7 +326,8 @@ std::vector<double> scripted_readings(std::uint64_t seed) {
     while (w.time() < end) {
       w.step();
       for (int f : {1, 2}) {
-        for (int i = 0; i < 6; ++i) out.push_back(w.reading(f)(i));
+        for (int i = 0; i < 6; ++i)
+          out.push_back(w.reading(f)(i));
       }
       out.push_back(w.width_reading());
     }
@@ -347,7 +352,8 @@ TEST(SimWorld, SameSeedSameWorldDifferentSeedDifferentWorld) {
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
   ASSERT_EQ(a.size(), c.size());
   std::size_t differing = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) differing += a[i] != c[i] ? 1u : 0u;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    differing += a[i] != c[i] ? 1u : 0u;
   EXPECT_GT(differing, a.size() * 9 / 10);
 }
 

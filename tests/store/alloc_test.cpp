@@ -2,8 +2,8 @@
 // new is replaced in this executable and counts the allocations made on the calling thread.
 #include <gtest/gtest.h>
 
-#include "tests/common/counting_new.hpp"
 #include <unistd.h>
+#include "tests/common/counting_new.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -11,13 +11,12 @@
 
 #include "store/store.hpp"
 
-
-
 namespace palpa::store {
 namespace {
 
 TEST(StoreAlloc, AppendingSamplesAndEventsAllocatesNothing) {
-  const auto dir = std::filesystem::temp_directory_path() / ("palpa_store_alloc_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("palpa_store_alloc_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   StoreOptions options;

@@ -14,8 +14,8 @@
 #include <string>
 #include <thread>
 
-#include "store/store.hpp"
 #include "estimation/trace.hpp"
+#include "store/store.hpp"
 
 extern char** environ;
 
@@ -81,7 +81,8 @@ std::string integrity(const fs::path& db) {
 }
 
 TEST(StoreCrash, KillNineAtRandomMomentsLeavesAConsistentDatabaseWithTheRunInterrupted) {
-  const fs::path dir = fs::temp_directory_path() / ("palpa_store_crash_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("palpa_store_crash_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path db = dir / "palpa.db";

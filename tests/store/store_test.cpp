@@ -3,11 +3,11 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "estimation/trace.hpp"
 
@@ -45,7 +45,8 @@ class StoreTest : public ::testing::Test {
     EXPECT_EQ(sqlite3_open(db_.c_str(), &db), SQLITE_OK);
     sqlite3_stmt* s = nullptr;
     std::string out;
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr) == SQLITE_OK &&
+        sqlite3_step(s) == SQLITE_ROW) {
       const auto* p = sqlite3_column_text(s, 0);
       out = p != nullptr ? reinterpret_cast<const char*>(p) : "NULL";
     }
@@ -121,7 +122,8 @@ TEST_F(StoreTest, ExportIsTheTraceWriterOutputByteForByteAndReadsBackExactly) {
   ASSERT_TRUE(run.ok()) << run.error().message;
   const estimation::Trace expected = write_run(*store, *run);
   const std::string estimate = R"({"trace":"1","mass":{"value":0.28,"std":0.001}})";
-  ASSERT_TRUE(store->finish_run(*run, RunStatus::kAborted, "fingertip 2 stream lost", estimate).ok());
+  ASSERT_TRUE(
+      store->finish_run(*run, RunStatus::kAborted, "fingertip 2 stream lost", estimate).ok());
 
   std::ostringstream reference;
   ASSERT_TRUE(estimation::write_trace(reference, expected).ok());
@@ -209,7 +211,7 @@ TEST_F(StoreTest, LinesAreKeptAsGivenAndBadLinesAreRejectedAndCounted) {
   const std::string event = R"({"t":0.6,"event":"contact","width":0.049})";
   EXPECT_TRUE(store->append_line(*run, sample));
   EXPECT_TRUE(store->append_line(*run, "not json"));
-  EXPECT_TRUE(store->append_line(*run, R"({"phase":"contact"})"));   // no t
+  EXPECT_TRUE(store->append_line(*run, R"({"phase":"contact"})"));  // no t
   EXPECT_TRUE(store->append_line(*run, R"([1,2,3])"));
   EXPECT_TRUE(store->append_line(*run, event + "\n"));
   EXPECT_TRUE(store->append_line(*run + 100, sample));  // no such run
@@ -221,8 +223,11 @@ TEST_F(StoreTest, LinesAreKeptAsGivenAndBadLinesAreRejectedAndCounted) {
 
   std::ostringstream out;
   ASSERT_TRUE(store->export_trace(*run, out).ok());
-  EXPECT_EQ(out.str(), R"({"created":"2026-12-13T10:00:00Z","d_offset":0.0,"format":"palpa-trace","version":1})"
-                       "\n" + sample + "\n" + event + "\n");
+  EXPECT_EQ(
+      out.str(),
+      R"({"created":"2026-12-13T10:00:00Z","d_offset":0.0,"format":"palpa-trace","version":1})"
+      "\n" +
+          sample + "\n" + event + "\n");
   auto info = store->get_run(*run);
   ASSERT_TRUE(info.ok());
   EXPECT_EQ(info->samples, 1);
@@ -286,12 +291,14 @@ TEST_F(StoreTest, AFreshDatabaseIsMigratedToTheCurrentSchemaInWalMode) {
 TEST_F(StoreTest, ANewerSchemaIsRefusedAndLeftUntouched) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(db_.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE future (x); PRAGMA user_version=99;", nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE future (x); PRAGMA user_version=99;", nullptr, nullptr,
+                         nullptr),
+            SQLITE_OK);
   sqlite3_close(db);
   auto store = Store::open(db_);
   ASSERT_FALSE(store.ok());
   EXPECT_NE(store.error().message.find("schema version 99 is newer than this program knows (" +
-                                      std::to_string(kSchemaVersion) + ")"),
+                                       std::to_string(kSchemaVersion) + ")"),
             std::string::npos)
       << store.error().message;
   EXPECT_EQ(query("PRAGMA user_version"), "99");
@@ -404,7 +411,9 @@ TEST_F(StoreTest, ASchemaOneDatabaseIsMigratedAndKeepsItsRuns) {
   // The migrated file takes new runs with their recognition.
   auto run = store->begin_run(RunStart{"finish", "cfg", "", make_header()});
   ASSERT_TRUE(run.ok()) << run.error().message;
-  ASSERT_TRUE(store->finish_run(*run, RunStatus::kFinished, std::nullopt, "{}", R"({"label":"finish"})").ok());
+  ASSERT_TRUE(
+      store->finish_run(*run, RunStatus::kFinished, std::nullopt, "{}", R"({"label":"finish"})")
+          .ok());
   EXPECT_EQ(store->get_run(*run)->recognition_json, R"({"label":"finish"})");
 }
 
@@ -413,12 +422,16 @@ TEST_F(StoreTest, TheRecognitionIsKeptWithTheLatestEstimate) {
   ASSERT_TRUE(store);
   auto run = store->begin_run(RunStart{"balea", "cfg", "", make_header()});
   ASSERT_TRUE(run.ok());
-  const std::string recognition = R"({"trace":"run 1","label":"balea","probability":1.0,"unknown":false})";
-  ASSERT_TRUE(store->finish_run(*run, RunStatus::kFinished, std::nullopt, R"({"mass":null})", recognition).ok());
+  const std::string recognition =
+      R"({"trace":"run 1","label":"balea","probability":1.0,"unknown":false})";
+  ASSERT_TRUE(
+      store->finish_run(*run, RunStatus::kFinished, std::nullopt, R"({"mass":null})", recognition)
+          .ok());
   auto info = store->get_run(*run);
   ASSERT_TRUE(info.ok());
   EXPECT_EQ(info->recognition_json, recognition);
-  EXPECT_EQ(query("SELECT recognition FROM estimates WHERE run_id = " + std::to_string(*run)), recognition);
+  EXPECT_EQ(query("SELECT recognition FROM estimates WHERE run_id = " + std::to_string(*run)),
+            recognition);
   auto listed = store->list_runs();
   ASSERT_TRUE(listed.ok());
   ASSERT_EQ(listed->size(), 1U);
@@ -427,7 +440,8 @@ TEST_F(StoreTest, TheRecognitionIsKeptWithTheLatestEstimate) {
   // Without an estimate there is nothing to keep a recognition with; without a model it is null.
   auto bare = store->begin_run(RunStart{"x", "cfg", "", make_header()});
   ASSERT_TRUE(bare.ok());
-  ASSERT_TRUE(store->finish_run(*bare, RunStatus::kAborted, "stop", std::nullopt, recognition).ok());
+  ASSERT_TRUE(
+      store->finish_run(*bare, RunStatus::kAborted, "stop", std::nullopt, recognition).ok());
   EXPECT_EQ(store->get_run(*bare)->recognition_json, std::nullopt);
   auto no_model = store->begin_run(RunStart{"y", "cfg", "", make_header()});
   ASSERT_TRUE(no_model.ok());
@@ -440,7 +454,10 @@ TEST_F(StoreTest, AReaderReadsALiveStoreWithoutWritingToIt) {
   ASSERT_TRUE(store);
   auto run = store->begin_run(RunStart{"balea", "cfg", "", make_header()});
   ASSERT_TRUE(run.ok());
-  ASSERT_TRUE(store->finish_run(*run, RunStatus::kFinished, std::nullopt, R"({"mass":null})", R"({"label":"balea"})").ok());
+  ASSERT_TRUE(store
+                  ->finish_run(*run, RunStatus::kFinished, std::nullopt, R"({"mass":null})",
+                               R"({"label":"balea"})")
+                  .ok());
   auto running = store->begin_run(RunStart{"box_1", "cfg", "", make_header()});
   ASSERT_TRUE(running.ok());
 
@@ -479,7 +496,8 @@ TEST_F(StoreTest, AReaderReadsASchemaOneFileAsItIs) {
 TEST_F(StoreTest, AReaderRefusesWhatIsNotAStoreItKnows) {
   auto missing = StoreReader::open(dir_ / "nothing.db");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().message.find("no such file"), std::string::npos) << missing.error().message;
+  EXPECT_NE(missing.error().message.find("no such file"), std::string::npos)
+      << missing.error().message;
   EXPECT_FALSE(fs::exists(dir_ / "nothing.db"));
 
   {
@@ -490,7 +508,8 @@ TEST_F(StoreTest, AReaderRefusesWhatIsNotAStoreItKnows) {
   }
   auto empty = StoreReader::open(db_);
   ASSERT_FALSE(empty.ok());
-  EXPECT_NE(empty.error().message.find("not a palpa store"), std::string::npos) << empty.error().message;
+  EXPECT_NE(empty.error().message.find("not a palpa store"), std::string::npos)
+      << empty.error().message;
 
   ASSERT_EQ(query("PRAGMA user_version=7"), "");
   auto newer = StoreReader::open(db_);
@@ -504,7 +523,8 @@ TEST_F(StoreTest, AReaderRefusesWhatIsNotAStoreItKnows) {
   }
   auto garbage = StoreReader::open(dir_ / "garbage.db");
   ASSERT_FALSE(garbage.ok());
-  EXPECT_NE(garbage.error().message.find("garbage.db"), std::string::npos) << garbage.error().message;
+  EXPECT_NE(garbage.error().message.find("garbage.db"), std::string::npos)
+      << garbage.error().message;
 }
 
 }  // namespace

@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/common/counting_new.hpp"
 #include <unistd.h>
+#include "tests/common/counting_new.hpp"
 
 #include <atomic>
 #include <cstdlib>
@@ -20,7 +20,6 @@
 #include <new>
 #include <string>
 #include <vector>
-
 
 namespace {
 
@@ -50,15 +49,16 @@ std::string repeat(const std::string& v, int n) {
 //   record 3, line 31: fully connected 2 → 2 tansig, W = [[1, 0], [0.5, −1]], b = (0, 0.25)
 //   record 4, line 35: fully connected 2 → 6 linear, W rows (1,0) (0,1) (1,1) (2,0) (0,−3) (.5,.5),
 //                      b = (0, 0, 0, 0, 0, 1)
-//   record 5, line 43: reverse map-min-max, min (−10, −10, −20, 0, −1, −1), max (10, 10, 20, 2, 1, 1)
-//   line 46: end marker
+//   record 5, line 43: reverse map-min-max, min (−10, −10, −20, 0, −1, −1), max (10, 10, 20, 2, 1,
+//   1) line 46: end marker
 std::vector<std::string> small_network_lines() {
   std::vector<std::string> l;
   l.push_back("1 25 2");
   l.push_back("0.5 " + repeat("0", 24));
   l.push_back("1 0");
   l.push_back("0 2");
-  for (int i = 2; i < 25; ++i) l.push_back("0 0");
+  for (int i = 2; i < 25; ++i)
+    l.push_back("0 0");
   l.push_back("2 2");
   l.push_back("-1 0");
   l.push_back("1 4");
@@ -167,11 +167,13 @@ TEST(TactileNetwork, MalformedFilesAreRejectedWithTheRightMessage) {
   const std::string mins24 = repeat("-1", 24);
   const std::string maxs24 = repeat("1", 24);
   const std::vector<Malformed> cases = {
-      {"no end marker", join(no_end), "net.txt: record 6: file ends before the end marker (code 0)"},
+      {"no end marker", join(no_end),
+       "net.txt: record 6: file ends before the end marker (code 0)"},
       {"empty", "", "net.txt: record 1: file ends before the end marker (code 0)"},
       {"only the end marker", "0\n", "net.txt: no layer before the end marker (code 0)"},
       {"unknown code", "7\n0\n", "net.txt: record 1 (line 1): unknown layer code 7"},
-      {"code not whole", "2.5\n", "net.txt: record 1 (line 1): layer code '2.5' is not a whole number"},
+      {"code not whole", "2.5\n",
+       "net.txt: record 1 (line 1): layer code '2.5' is not a whole number"},
       {"nan weight", join(with_line(good, 32, "1 nan")),
        "net.txt: record 3 (fully connected, line 31): W: value 2 of 4 (line 32): not a finite "
        "number 'nan'"},
@@ -188,11 +190,13 @@ TEST(TactileNetwork, MalformedFilesAreRejectedWithTheRightMessage) {
        "net.txt: record 1 (pca, line 1): mean: value 2 of 25: file ends inside the record"},
       {"max not above min", join(with_line(good, 30, "1 0")),
        "net.txt: record 2 (map-min-max, line 28): element 2: max 0 not above min 0"},
-      {"data after the end", join(trailing), "net.txt: line 47: data after the end marker (code 0)"},
+      {"data after the end", join(trailing),
+       "net.txt: line 47: data after the end marker (code 0)"},
       {"wrong input size", "2 24\n" + mins24 + "\n" + maxs24 + "\n0\n",
        "net.txt: record 1 (map-min-max, line 1): 24 inputs, the network input is 25 taxels"},
-      {"sizes do not chain", "2 25\n" + repeat("-1", 25) + "\n" + repeat("1", 25) + "\n" +
-                                 "4 24 6 2\n" + repeat("0", 144) + "\n" + repeat("0", 6) + "\n0\n",
+      {"sizes do not chain",
+       "2 25\n" + repeat("-1", 25) + "\n" + repeat("1", 25) + "\n" + "4 24 6 2\n" +
+           repeat("0", 144) + "\n" + repeat("0", 6) + "\n0\n",
        "net.txt: record 2 (fully connected, line 4): 24 inputs do not match the 25 outputs of "
        "record 1"},
       {"wrong output size", "2 25\n" + repeat("-1", 25) + "\n" + repeat("1", 25) + "\n0\n",
@@ -208,7 +212,8 @@ TEST(TactileNetwork, MalformedFilesAreRejectedWithTheRightMessage) {
 TEST(TactileNetwork, MissingFileNamesThePath) {
   auto c = load_calibration("/nonexistent-palpa/NET_FILE.txt");
   ASSERT_FALSE(c.ok());
-  EXPECT_EQ(c.error().message, "/nonexistent-palpa/NET_FILE.txt: cannot open: No such file or directory");
+  EXPECT_EQ(c.error().message,
+            "/nonexistent-palpa/NET_FILE.txt: cannot open: No such file or directory");
 }
 
 std::string linear_text(int rows, int cols) {
@@ -226,7 +231,8 @@ TEST(TactileLinear, ParsesSixRowsOfTwentyFiveAndMultiplies) {
   auto lin = LinearCalibration::parse("\n" + linear_text(6, 25) + "\n", "K.txt");
   ASSERT_TRUE(lin.ok()) << lin.error().message;
   Volts v = Volts::Zero();
-  for (int i = 0; i < 6; ++i) v(i) = 0.1 * (i + 1);
+  for (int i = 0; i < 6; ++i)
+    v(i) = 0.1 * (i + 1);
   v(20) = 9.0;  // column 20 is zero in every row
   Wrench w;
   lin->evaluate(v, w);

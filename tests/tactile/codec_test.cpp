@@ -96,8 +96,8 @@ TEST(TactileCodec, RejectsAHighNibbleInsteadOfMasking) {
     ASSERT_FALSE(counts.ok()) << "slot " << slot;
     EXPECT_EQ(counts.error().code, FrameErrorCode::kHighNibble);
     EXPECT_EQ(counts.error().detail, slot);
-    EXPECT_EQ(describe(counts.error()),
-              "slot " + std::to_string(slot) + ": high byte has bits 7..4 set (not a 12-bit sample)");
+    EXPECT_EQ(describe(counts.error()), "slot " + std::to_string(slot) +
+                                            ": high byte has bits 7..4 set (not a 12-bit sample)");
   }
   // A low byte may be anything: 0xF0 there is a valid sample.
   Frame f{};

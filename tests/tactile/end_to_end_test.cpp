@@ -62,8 +62,8 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
     options.name = i == 0 ? "sim1" : "sim2";
     options.pty = i == 0;
     options.tcp = i == 1;
-    auto emulator = st::FingerEmulator::create(io, std::move(model).value(), scripted(sim[i]),
-                                               clock, options);
+    auto emulator =
+        st::FingerEmulator::create(io, std::move(model).value(), scripted(sim[i]), clock, options);
     ASSERT_TRUE(emulator.ok()) << emulator.error().message;
     sim[i].emulator = *emulator;
     SimFinger* f = &sim[i];
@@ -102,8 +102,8 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
   // (session_test). On a loaded machine a pty exchange can take far longer than the 20 ms default:
   // every write to a pty is handed on by a kernel worker thread (tty_flip_buffer_push queues work),
   // which runs at the normal policy behind whatever else the machine runs; the 500 ms deadline this
-  // test had timed out under parallel builds. A timed-out request is flushed, and its frame is lost.
-  // The slowest pty exchange is printed.
+  // test had timed out under parallel builds. A timed-out request is flushed, and its frame is
+  // lost. The slowest pty exchange is printed.
   options.frame_deadline = std::chrono::seconds(5);
   options.handshake_deadline = std::chrono::seconds(5);
   auto serial = std::make_unique<tt::SerialFingerLink>(
@@ -123,19 +123,24 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
     if (d == tt::TapDirection::kToFinger && bytes.size() == 1 && bytes[0] == tt::kRequestFrame) {
       requested = at;
       frame_bytes = 0;
-    } else if (d == tt::TapDirection::kFromFinger && (frame_bytes += bytes.size()) == tt::kFrameSize) {
+    } else if (d == tt::TapDirection::kFromFinger &&
+               (frame_bytes += bytes.size()) == tt::kFrameSize) {
       slowest = std::max(slowest, at - requested);
     }
   });
 
   const auto start = std::chrono::steady_clock::now();
-  for (auto& s : sessions) s->start();
+  for (auto& s : sessions)
+    s->start();
   const bool done = run_until(
       io, [&] { return fingers[0]->stats().frames >= 5000 && fingers[1]->stats().frames >= 5000; },
       std::chrono::seconds(60));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  for (auto& s : sessions) s->stop();
-  for (auto& s : sim) s.emulator->close();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (auto& s : sessions)
+    s->stop();
+  for (auto& s : sim)
+    s.emulator->close();
   io.poll();
   ASSERT_TRUE(done) << "finger1 " << fingers[0]->stats().frames << " frames, finger2 "
                     << fingers[1]->stats().frames << " frames; " << sessions[0]->last_error()
@@ -143,12 +148,13 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
 
   for (int i = 0; i < 2; ++i) {
     const tt::FingerStats& st = fingers[i]->stats();
-    std::printf("finger%d: %llu frames in %.2f s (%.1f /s, last window %.1f /s), worst error "
-                "[%.4g %.4g %.4g %.4g %.4g %.4g], bound [%.4g %.4g %.4g %.4g %.4g %.4g]\n",
-                i + 1, static_cast<unsigned long long>(st.frames), seconds,
-                static_cast<double>(st.frames) / seconds, st.rate, worst[i](0), worst[i](1),
-                worst[i](2), worst[i](3), worst[i](4), worst[i](5), bound[i](0), bound[i](1),
-                bound[i](2), bound[i](3), bound[i](4), bound[i](5));
+    std::printf(
+        "finger%d: %llu frames in %.2f s (%.1f /s, last window %.1f /s), worst error "
+        "[%.4g %.4g %.4g %.4g %.4g %.4g], bound [%.4g %.4g %.4g %.4g %.4g %.4g]\n",
+        i + 1, static_cast<unsigned long long>(st.frames), seconds,
+        static_cast<double>(st.frames) / seconds, st.rate, worst[i](0), worst[i](1), worst[i](2),
+        worst[i](3), worst[i](4), worst[i](5), bound[i](0), bound[i](1), bound[i](2), bound[i](3),
+        bound[i](4), bound[i](5));
     EXPECT_EQ(st.timeouts, 0U) << i;
     EXPECT_EQ(st.short_reads, 0U) << i;
     EXPECT_EQ(st.bad_frames, 0U) << i;

@@ -8,7 +8,9 @@ namespace {
 
 using namespace palpa::tactile;
 
-Volts constant(double v) { return Volts::Constant(v); }
+Volts constant(double v) {
+  return Volts::Constant(v);
+}
 
 TEST(TactileBias, DiscardsTenThenAveragesOneHundred) {
   BiasRemover bias;

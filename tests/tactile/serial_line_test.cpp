@@ -26,8 +26,10 @@ struct Pty {
     }
   }
   ~Pty() {
-    if (master >= 0) ::close(master);
-    if (slave >= 0) ::close(slave);
+    if (master >= 0)
+      ::close(master);
+    if (slave >= 0)
+      ::close(slave);
   }
 };
 
@@ -107,7 +109,8 @@ TEST(TactileSerialLine, FlushDiscardsUnreadInput) {
 
 TEST(TactileSerialLine, ErrorsNameTheDevice) {
   palpa::asio::io_context io;
-  auto missing = palpa::transport::open_serial_line(io, {"/dev/palpa-no-such-tty", 1'000'000, 1, true});
+  auto missing =
+      palpa::transport::open_serial_line(io, {"/dev/palpa-no-such-tty", 1'000'000, 1, true});
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().message, "/dev/palpa-no-such-tty: open: No such file or directory");
 

@@ -4,8 +4,8 @@
 #include "drivers/tactile/lockstep_session.hpp"
 #include "tests/tactile/sim_fixture.hpp"
 
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <pty.h>
 #include <sys/resource.h>
 #include <termios.h>
@@ -25,7 +25,8 @@ using namespace tactile_test;
 using namespace std::chrono_literals;
 
 std::shared_ptr<st::WrenchSource> free_air() {
-  return std::make_shared<st::FunctionWrenchSource>([](double) { return tt::Wrench::Zero().eval(); });
+  return std::make_shared<st::FunctionWrenchSource>(
+      [](double) { return tt::Wrench::Zero().eval(); });
 }
 
 st::FingerModel sim1_model(st::SensorEffects effects = st::SensorEffects::none()) {
@@ -81,7 +82,8 @@ TEST_P(TactileUnplug, ClosingGivesAFaultAndRestartingResumes) {
   finger->on_state([&](tt::FingerState s, const std::string&) { states.push_back(s); });
   session->start();
 
-  ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= 20; }, 10s))
+  ASSERT_TRUE(run_until(
+      io, [&] { return finger->stats().wrenches >= 20; }, 10s))
       << session->last_error();
   ASSERT_TRUE(finger->latest().valid);
   const std::uint64_t seq_before = finger->latest().sample.seq;
@@ -89,11 +91,13 @@ TEST_P(TactileUnplug, ClosingGivesAFaultAndRestartingResumes) {
   (*emulator)->close();
   emulator->reset();
   const auto unplugged = std::chrono::steady_clock::now();
-  ASSERT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
-  std::printf("%s: fault reported %.1f ms after the unplug: %s\n", GetParam().name,
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - unplugged)
-                  .count(),
-              finger->fault_reason().c_str());
+  ASSERT_TRUE(run_until(
+      io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
+  std::printf(
+      "%s: fault reported %.1f ms after the unplug: %s\n", GetParam().name,
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - unplugged)
+          .count(),
+      finger->fault_reason().c_str());
   EXPECT_FALSE(finger->latest().valid);
   EXPECT_FALSE(finger->fault_reason().empty());
   // At most the answer sent before the unplug and read after it (an answer is collected at the
@@ -101,7 +105,8 @@ TEST_P(TactileUnplug, ClosingGivesAFaultAndRestartingResumes) {
   const std::uint64_t seq_at_fault = finger->latest().sample.seq;
   EXPECT_LE(seq_at_fault, seq_before + 1);
   // It stays a fault while nothing answers, and the last good sample is not replaced.
-  (void)run_until(io, [] { return false; }, 300ms);
+  (void)run_until(
+      io, [] { return false; }, 300ms);
   EXPECT_EQ(finger->state(), tt::FingerState::kFault);
   EXPECT_FALSE(finger->latest().valid);
   EXPECT_EQ(finger->latest().sample.seq, seq_at_fault);
@@ -109,7 +114,8 @@ TEST_P(TactileUnplug, ClosingGivesAFaultAndRestartingResumes) {
   auto restarted = st::FingerEmulator::create(io, sim1_model(), free_air(), clock, eo);
   ASSERT_TRUE(restarted.ok()) << restarted.error().message;
   const std::uint64_t wrenches = finger->stats().wrenches;
-  ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= wrenches + 20; }, 10s))
+  ASSERT_TRUE(run_until(
+      io, [&] { return finger->stats().wrenches >= wrenches + 20; }, 10s))
       << session->last_error();
   EXPECT_TRUE(finger->latest().valid);
   EXPECT_EQ(finger->state(), tt::FingerState::kOk);
@@ -167,19 +173,23 @@ TEST_P(TactileReading, SilentFingerTimesOutFaultsAndResumes) {
   auto finger = sim1_finger(io);
   auto session = pty_session(io, finger, (*emulator)->pty_path(), GetParam(), 10ms);
   session->start();
-  ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= 10; }, 10s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return finger->stats().wrenches >= 10; }, 10s));
 
   (*emulator)->set_silent(true);
-  ASSERT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
   EXPECT_FALSE(finger->latest().valid);
   EXPECT_GE(finger->stats().timeouts, 1U);
   EXPECT_GE(finger->stats().handshake_failures, 1U);
   EXPECT_EQ(finger->stats().disconnects, 0U);
-  EXPECT_NE(finger->fault_reason().find("no frame for"), std::string::npos) << finger->fault_reason();
+  EXPECT_NE(finger->fault_reason().find("no frame for"), std::string::npos)
+      << finger->fault_reason();
 
   (*emulator)->set_silent(false);
   const auto wrenches = finger->stats().wrenches;
-  ASSERT_TRUE(run_until(io, [&] { return finger->stats().wrenches >= wrenches + 10; }, 10s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return finger->stats().wrenches >= wrenches + 10; }, 10s));
   EXPECT_EQ(finger->state(), tt::FingerState::kOk);
   EXPECT_EQ(finger->stats().connects, 1U);
   session->stop();
@@ -199,7 +209,8 @@ TEST(TactileSession, MissingDeviceIsAFaultThatNamesIt) {
           io, palpa::transport::SerialLineOptions{"/dev/palpa-no-finger", 1'000'000, 1, true}),
       lo);
   session->start();
-  ASSERT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
   EXPECT_EQ(finger->fault_reason(),
             "finger1: /dev/palpa-no-finger: open: No such file or directory");
   EXPECT_FALSE(finger->latest().valid);
@@ -222,7 +233,8 @@ class HandFinger {
     }
   }
   ~HandFinger() {
-    if (slave_ >= 0) ::close(slave_);
+    if (slave_ >= 0)
+      ::close(slave_);
   }
   const std::string& path() const { return path_; }
   std::vector<std::vector<std::uint8_t>> answers;
@@ -246,7 +258,8 @@ class HandFinger {
             rest_.assign(answer.begin() + static_cast<std::ptrdiff_t>(late_split), answer.end());
             timer_.expires_after(late_by);
             timer_.async_wait([this](palpa::error_code e) {
-              if (!e) send(rest_);
+              if (!e)
+                send(rest_);
             });
           } else {
             send(answer);
@@ -290,7 +303,8 @@ tt::FingerStats twenty_frames(palpa::asio::io_context& io, HandFinger& hand, boo
   auto finger = sim1_finger(io);
   auto session = pty_session(io, finger, hand.path(), collect, deadline, deadline);
   session->start();
-  EXPECT_TRUE(run_until(io, [&] { return finger->stats().frames >= 20; }, 30s))
+  EXPECT_TRUE(run_until(
+      io, [&] { return finger->stats().frames >= 20; }, 30s))
       << session->last_error();
   session->stop();
   io.poll();
@@ -323,7 +337,8 @@ TEST_P(TactileReading, AnswerCutShortIsCountedAfterItsDeadline) {
   HandFinger hand(io);
   ASSERT_FALSE(hand.path().empty());
   const std::vector<std::uint8_t> frame = hand_frame();
-  for (int i = 0; i < 5; ++i) hand.answers.push_back(frame);
+  for (int i = 0; i < 5; ++i)
+    hand.answers.push_back(frame);
   hand.answers.emplace_back(frame.begin(), frame.begin() + 30);
   hand.answers.push_back(frame);
   // The deadline is what the short answer waits for; long for the reason given above.
@@ -358,13 +373,15 @@ TEST(TactileLink, AnIdleSerialLinkDoesNotWakeTheThreadForArrivingBytes) {
   tt::SerialFingerLink link(io, {::ttyname(slave), 1'000'000, 1, false});
   bool opened = false;
   link.async_open([&](palpa::Status s) { opened = s.ok(); });
-  ASSERT_TRUE(run_until(io, [&] { return opened; }, 5s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return opened; }, 5s));
   // One asynchronous read: the link is now watched.
   std::array<std::uint8_t, 64> buf{};
   std::size_t got = 0;
   ASSERT_EQ(::write(master, "a", 1), 1);
   link.async_read_some(buf, [&](palpa::error_code, std::size_t n) { got = n; });
-  ASSERT_TRUE(run_until(io, [&] { return got == 1; }, 5s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return got == 1; }, 5s));
 
   constexpr int kBytes = 20;
   const auto wakeups_while_bytes_arrive = [&] {
@@ -410,7 +427,9 @@ TEST(TactileGripperPort, FramesFromTheScriptResponse) {
   auto finger = sim1_finger(io);
   finger->start();
   st::FingerModel model = sim1_model();
-  const auto frame_for = [&](const tt::Wrench& w) { return *tt::encode_frame(model.ideal_counts_for(w)); };
+  const auto frame_for = [&](const tt::Wrench& w) {
+    return *tt::encode_frame(model.ideal_counts_for(w));
+  };
   const auto t0 = tt::Clock::now();
   // 10 discarded + 99 averaged: the 110th frame completes the bias and is the first wrench.
   for (int i = 0; i < 109; ++i) {
@@ -445,7 +464,8 @@ TEST(TactileGripperPort, FramesFromTheScriptResponse) {
   EXPECT_EQ(finger->latest().sample.seq, 129U);
 
   // Nothing more arrives: a fault within fault_after (100 ms) plus one watchdog period.
-  ASSERT_TRUE(run_until(io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return finger->state() == tt::FingerState::kFault; }, 5s));
   EXPECT_FALSE(finger->latest().valid);
   finger->stop();
   io.poll();
@@ -464,15 +484,18 @@ TEST(TactileEmulator, AnswersLikeTheFirmwareOnAPty) {
   const tt::Counts expected = model.ideal_counts_for(w);
   auto emulator = st::FingerEmulator::create(io, std::move(model), source, clock, eo);
   ASSERT_TRUE(emulator.ok());
-  auto line = palpa::transport::open_serial_line(io, {(*emulator)->pty_path(), 1'000'000, 1, false});
+  auto line =
+      palpa::transport::open_serial_line(io, {(*emulator)->pty_path(), 1'000'000, 1, false});
   ASSERT_TRUE(line.ok()) << line.error().message;
   const std::array<std::uint8_t, 3> request{'z', 'q', 'a'};
   std::array<std::uint8_t, 51> reply{};
   bool read_done = false;
-  palpa::asio::async_write(line->stream, palpa::asio::buffer(request), [](palpa::error_code, std::size_t) {});
+  palpa::asio::async_write(line->stream, palpa::asio::buffer(request),
+                           [](palpa::error_code, std::size_t) {});
   palpa::asio::async_read(line->stream, palpa::asio::buffer(reply),
                           [&](palpa::error_code ec, std::size_t) { read_done = !ec; });
-  ASSERT_TRUE(run_until(io, [&] { return read_done; }, 5s));
+  ASSERT_TRUE(run_until(
+      io, [&] { return read_done; }, 5s));
   EXPECT_EQ(reply[0], 'x');
   auto counts = tt::decode_frame(std::span<const std::uint8_t>(reply).subspan(1));
   ASSERT_TRUE(counts.ok());

@@ -4,8 +4,8 @@
 
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/linear_calibration.hpp"
-#include "tools/sim/tactile/finger_emulator.hpp"
 #include "tests/common/run_until.hpp"
+#include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/tactile/finger_model.hpp"
 
 #include <chrono>

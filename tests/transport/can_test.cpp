@@ -106,8 +106,9 @@ TEST(TransportCanFraming, RejectsBadFramesAndIds) {
 TEST(TransportCanSocket, CarriesAWsgFrameOverVcan) {
   const int probe = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
   if (probe < 0) {
-    GTEST_SKIP() << "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: " << std::strerror(errno)
-                 << " — this kernel has no SocketCAN; the CAN framing is covered by TransportCanFraming";
+    GTEST_SKIP()
+        << "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: " << std::strerror(errno)
+        << " — this kernel has no SocketCAN; the CAN framing is covered by TransportCanFraming";
   }
   ::close(probe);
   asio::io_context io;

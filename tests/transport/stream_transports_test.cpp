@@ -38,7 +38,8 @@ TEST(TransportTcp, ConnectsWritesReadsAndTapsBothDirections) {
     });
   });
 
-  auto t = TcpTransport::create(io, TcpOptions{"127.0.0.1", acceptor.local_endpoint().port(), true});
+  auto t =
+      TcpTransport::create(io, TcpOptions{"127.0.0.1", acceptor.local_endpoint().port(), true});
   std::vector<TapRecord> taps;
   t->set_tap([&](Direction d, std::span<const std::uint8_t> b, Clock::time_point) {
     taps.push_back({d, ByteVec(b.begin(), b.end())});
@@ -87,7 +88,8 @@ TEST(TransportTcp, PendingReadEndsWithOperationAbortedOnClose) {
   ip::tcp::acceptor acceptor(io, {ip::make_address("127.0.0.1"), 0});
   ip::tcp::socket server(io);
   acceptor.async_accept(server, [](error_code) {});
-  auto t = TcpTransport::create(io, TcpOptions{"127.0.0.1", acceptor.local_endpoint().port(), true});
+  auto t =
+      TcpTransport::create(io, TcpOptions{"127.0.0.1", acceptor.local_endpoint().port(), true});
   std::array<std::uint8_t, 4> buf{};
   std::optional<error_code> read_result;
   t->async_connect([&](error_code ec) {
@@ -105,7 +107,8 @@ TEST(TransportUdp, ServesADatagramInPiecesAndDropsOtherSources) {
   asio::io_context io;
   ip::udp::socket device(io, {ip::make_address("127.0.0.1"), 0});
   ip::udp::socket stranger(io, {ip::make_address("127.0.0.2"), 0});
-  auto t = UdpTransport::create(io, UdpOptions{"127.0.0.1", device.local_endpoint().port(), "127.0.0.1", 0});
+  auto t = UdpTransport::create(
+      io, UdpOptions{"127.0.0.1", device.local_endpoint().port(), "127.0.0.1", 0});
   std::optional<error_code> connected;
   t->async_connect([&](error_code ec) { connected = ec; });
   io.run_for(100ms);
@@ -137,7 +140,8 @@ TEST(TransportUdp, ServesADatagramInPiecesAndDropsOtherSources) {
   std::function<void()> read = [&] {
     t->async_read_some(small, [&](error_code ec, std::size_t n) {
       ASSERT_FALSE(ec);
-      received.insert(received.end(), small.begin(), small.begin() + static_cast<std::ptrdiff_t>(n));
+      received.insert(received.end(), small.begin(),
+                      small.begin() + static_cast<std::ptrdiff_t>(n));
       if (received.size() < 7) {
         read();
       }

@@ -28,7 +28,8 @@ class Wsg50EmulatorRaw : public ::testing::Test {
     io_.stop();
     thread_.join();
   }
-  // Sends bytes and reads one whole frame back (blocking on this thread; the emulator runs on thread_).
+  // Sends bytes and reads one whole frame back (blocking on this thread; the emulator runs on
+  // thread_).
   wsg50::Frame exchange(const ByteVec& bytes) {
     asio::write(socket_, asio::buffer(bytes));
     return read_frame();
@@ -54,7 +55,8 @@ class Wsg50EmulatorRaw : public ::testing::Test {
 };
 
 TEST_F(Wsg50EmulatorRaw, AnswersABadCrcWithChecksumErrorUnderTheReceivedId) {
-  ByteVec homing = {0xAA, 0xAA, 0xAA, 0x20, 0x01, 0x00, 0x00, 0x8F, 0x84};  // CRC high byte off by one
+  ByteVec homing = {0xAA, 0xAA, 0xAA, 0x20, 0x01,
+                    0x00, 0x00, 0x8F, 0x84};  // CRC high byte off by one
   const auto reply = exchange(homing);
   EXPECT_EQ(wsg50::encode_frame(reply), wsg50::encode_frame(0x20, ByteVec{0x0B, 0x00}));
 }
@@ -64,7 +66,8 @@ TEST_F(Wsg50EmulatorRaw, AnswersAnUnknownIdWithCmdUnknown) {
   EXPECT_EQ(reply, (wsg50::Frame{0x99, {0x0E, 0x00}}));
   // §1.2.2's literal for 0xB0 without a script.
   const auto script = exchange(wsg50::encode_request(wsg50::req::ScriptRead{}));
-  EXPECT_EQ(wsg50::encode_frame(script), (ByteVec{0xAA, 0xAA, 0xAA, 0xB0, 0x02, 0x00, 0x0E, 0x00, 0xA9, 0x58}));
+  EXPECT_EQ(wsg50::encode_frame(script),
+            (ByteVec{0xAA, 0xAA, 0xAA, 0xB0, 0x02, 0x00, 0x0E, 0x00, 0xA9, 0x58}));
 }
 
 TEST_F(Wsg50EmulatorRaw, AnswersAWrongLengthWithFormatError) {
@@ -73,7 +76,8 @@ TEST_F(Wsg50EmulatorRaw, AnswersAWrongLengthWithFormatError) {
 }
 
 TEST_F(Wsg50EmulatorRaw, MotionAnswersPendingThenFinal) {
-  const auto pending = exchange(wsg50::encode_request(wsg50::req::Move{false, false, 54.0F, 400.0F}));
+  const auto pending =
+      exchange(wsg50::encode_request(wsg50::req::Move{false, false, 54.0F, 400.0F}));
   EXPECT_EQ(wsg50::encode_frame(pending), wsg50::encode_frame(0x21, ByteVec{0x1A, 0x00}));
   const auto final_answer = read_frame();
   EXPECT_EQ(final_answer, (wsg50::Frame{0x21, {0x00, 0x00}}));
@@ -88,9 +92,11 @@ TEST_F(Wsg50EmulatorRaw, HandlesGarbageAndTwoRequestsInOneWrite) {
   asio::write(socket_, asio::buffer(both));
   using wsg50::CommandId;
   using wsg50::StatusCode;
-  EXPECT_EQ(wsg50::encode_frame(read_frame()),
-            wsg50::encode_response({CommandId::kLoop, StatusCode::kSuccess, wsg50::Bytes{{1, 2, 3, 4}}}));
-  EXPECT_EQ(read_frame(), (wsg50::Frame{0x46, {0x00, 0x00, 0x38, 0x01}}));  // 31.2 °C as int16 tenths
+  EXPECT_EQ(
+      wsg50::encode_frame(read_frame()),
+      wsg50::encode_response({CommandId::kLoop, StatusCode::kSuccess, wsg50::Bytes{{1, 2, 3, 4}}}));
+  EXPECT_EQ(read_frame(),
+            (wsg50::Frame{0x46, {0x00, 0x00, 0x38, 0x01}}));  // 31.2 °C as int16 tenths
 }
 
 }  // namespace

@@ -21,7 +21,8 @@ using palpa::test::run_until;
 
 void run_for(asio::io_context& io, std::chrono::milliseconds d) {
   const auto deadline = std::chrono::steady_clock::now() + d;
-  run_until(io, [&] { return std::chrono::steady_clock::now() >= deadline; }, d + 1s);
+  run_until(
+      io, [&] { return std::chrono::steady_clock::now() >= deadline; }, d + 1s);
 }
 
 SessionConfig config_for(std::uint16_t port) {
@@ -52,22 +53,24 @@ struct ResponseOutcome {
 class Wsg50SessionTest : public ::testing::Test {
  protected:
   void start_emulator(sim::Wsg50EmulatorConfig cfg = {}, sim::KinematicFingerConfig model = {}) {
-    emulator_ = std::make_unique<sim::Wsg50Emulator>(io_, std::move(cfg),
-                                                     std::make_unique<sim::KinematicFingerModel>(model));
+    emulator_ = std::make_unique<sim::Wsg50Emulator>(
+        io_, std::move(cfg), std::make_unique<sim::KinematicFingerModel>(model));
     auto started = emulator_->start();
     ASSERT_TRUE(started.ok()) << started.error().message;
   }
   void connect(SessionConfig cfg) {
     session_ = std::make_unique<Session>(io_, std::move(cfg));
     session_->start();
-    ASSERT_TRUE(run_until(io_, [&] { return session_->connection_state() == ConnectionState::kConnected; }));
+    ASSERT_TRUE(run_until(
+        io_, [&] { return session_->connection_state() == ConnectionState::kConnected; }));
     // The first width sample is the answer to enabling its auto-update (§5).
     ASSERT_TRUE(run_until(io_, [&] { return session_->state().width.sequence > 0; }));
   }
   void connect() { connect(config_for(emulator_->tcp_port())); }
   GripperResult<void> wait(Outcome& o) {
     EXPECT_TRUE(run_until(io_, [&] { return o.ready(); }));
-    return o.result.value_or(fail(GripperError{GripperError::Kind::kTimeout, {}, {}, "test hang guard"}));
+    return o.result.value_or(
+        fail(GripperError{GripperError::Kind::kTimeout, {}, {}, "test hang guard"}));
   }
   // Waits until a width sample newer than now has arrived.
   double fresh_width() {
@@ -79,7 +82,8 @@ class Wsg50SessionTest : public ::testing::Test {
     if (session_) {
       bool closed = false;
       session_->shutdown([&] { closed = true; });
-      run_until(io_, [&] { return closed; }, 3s);
+      run_until(
+          io_, [&] { return closed; }, 3s);
     }
   }
 
@@ -105,7 +109,8 @@ TEST_F(Wsg50SessionTest, HomingReferencesTheGripperAndOpensIt) {
   ASSERT_TRUE(h.ok()) << h.error().describe();
   EXPECT_TRUE(emulator_->system_state().referenced());
   EXPECT_NEAR(fresh_width(), 0.110, 1e-6);
-  ASSERT_TRUE(run_until(io_, [&] { return session_->state().system && session_->state().system->referenced(); }));
+  ASSERT_TRUE(run_until(
+      io_, [&] { return session_->state().system && session_->state().system->referenced(); }));
 }
 
 TEST_F(Wsg50SessionTest, PositionStepsReachTheirTargets) {
@@ -195,7 +200,8 @@ TEST_F(Wsg50SessionTest, AutoUpdateAt100HzFor10sLosesAndReordersNothing) {
   std::vector<float> sent;
   bool announced = false;
   StreamParser tap_parser;
-  emulator_->set_tap([&](transport::Direction d, std::span<const std::uint8_t> bytes, transport::Clock::time_point) {
+  emulator_->set_tap([&](transport::Direction d, std::span<const std::uint8_t> bytes,
+                         transport::Clock::time_point) {
     if (d != transport::Direction::kSent || announced) {
       return;
     }
@@ -223,7 +229,8 @@ TEST_F(Wsg50SessionTest, AutoUpdateAt100HzFor10sLosesAndReordersNothing) {
     }
   });
   session_->start();
-  ASSERT_TRUE(run_until(io_, [&] { return session_->connection_state() == ConnectionState::kConnected; }));
+  ASSERT_TRUE(
+      run_until(io_, [&] { return session_->connection_state() == ConnectionState::kConnected; }));
   Outcome move;
   session_->move(0.110, 0.011, move.done());  // 10 s of steady motion: every sample differs
   run_for(io_, 10s);
@@ -252,13 +259,16 @@ TEST_F(Wsg50SessionTest, EmulatorRunsOnAFasterClock) {
   sim::KinematicFingerConfig model;
   model.initial_width = 0.0;
   // 100 mm at the minimum speed of 5 mm/s: 20 s of simulated time, 0.4 s of real time at ×50.
-  emulator_ = std::make_unique<sim::Wsg50Emulator>(io_, cfg, std::make_unique<sim::KinematicFingerModel>(model),
-                                                   std::make_shared<sim::SimClock>(50.0));
+  emulator_ = std::make_unique<sim::Wsg50Emulator>(
+      io_, cfg, std::make_unique<sim::KinematicFingerModel>(model),
+      std::make_shared<sim::SimClock>(50.0));
   ASSERT_TRUE(emulator_->start().ok());
   connect();
   Outcome move;
   session_->move(0.100, 0.001, move.done());
-  ASSERT_TRUE(run_until(io_, [&] { return move.ready(); }, 10s)) << "the emulator ignored its clock's scale";
+  ASSERT_TRUE(run_until(
+      io_, [&] { return move.ready(); }, 10s))
+      << "the emulator ignored its clock's scale";
   ASSERT_TRUE(move.result->ok());
   EXPECT_NEAR(fresh_width(), 0.100, 1e-6);
 }
@@ -276,11 +286,13 @@ TEST_F(Wsg50SessionTest, ReconnectsAfterTheEmulatorRestarts) {
     }
   });
   emulator_.reset();  // switched off
-  ASSERT_TRUE(run_until(io_, [&] { return session_->connection_state() == ConnectionState::kFaulted; }));
+  ASSERT_TRUE(
+      run_until(io_, [&] { return session_->connection_state() == ConnectionState::kFaulted; }));
   run_for(io_, 300ms);  // a few refused attempts with backoff
   cfg.tcp_port = port;
   start_emulator(cfg);
-  ASSERT_TRUE(run_until(io_, [&] { return session_->connection_state() == ConnectionState::kConnected; }));
+  ASSERT_TRUE(
+      run_until(io_, [&] { return session_->connection_state() == ConnectionState::kConnected; }));
   EXPECT_EQ(session_->state().connects, 2U);
   ASSERT_GE(transitions.size(), 3U);
   EXPECT_EQ(transitions.front(), ConnectionState::kFaulted);
@@ -346,9 +358,10 @@ TEST_F(Wsg50SessionTest, ScriptResponsesDeliverFingertipFrames) {
   c.tactile_finger = 1;
   std::vector<std::pair<int, ByteVec>> frames;
   session_ = std::make_unique<Session>(io_, c);
-  session_->on_tactile([&](int finger, std::span<const std::uint8_t, kTactileFrameSize> f, Timestamp) {
-    frames.emplace_back(finger, ByteVec(f.begin(), f.end()));
-  });
+  session_->on_tactile(
+      [&](int finger, std::span<const std::uint8_t, kTactileFrameSize> f, Timestamp) {
+        frames.emplace_back(finger, ByteVec(f.begin(), f.end()));
+      });
   session_->start();
   ASSERT_TRUE(run_until(io_, [&] { return frames.size() >= 5; }));
   session_->on_tactile({});  // `frames` ends with this scope
@@ -416,7 +429,9 @@ class FakeGripper {
  public:
   using Reply = std::function<std::optional<ByteVec>(const Frame&)>;
   FakeGripper(asio::io_context& io, Reply reply)
-      : acceptor_(io, {asio::ip::make_address("127.0.0.1"), 0}), socket_(io), reply_(std::move(reply)) {
+      : acceptor_(io, {asio::ip::make_address("127.0.0.1"), 0}),
+        socket_(io),
+        reply_(std::move(reply)) {
     acceptor_.async_accept(socket_, [this](error_code ec) {
       if (!ec) {
         read();
@@ -426,7 +441,8 @@ class FakeGripper {
   std::uint16_t port() const { return acceptor_.local_endpoint().port(); }
   const std::vector<Frame>& received() const { return received_; }
   bool saw(std::uint8_t id) const {
-    return std::any_of(received_.begin(), received_.end(), [&](const Frame& f) { return f.id == id; });
+    return std::any_of(received_.begin(), received_.end(),
+                       [&](const Frame& f) { return f.id == id; });
   }
   const ByteVec& raw() const { return raw_; }
 
@@ -479,7 +495,8 @@ TEST(Wsg50SessionFaults, ATimedOutMotionSendsStopAndFaults) {
   asio::io_context io;
   FakeGripper fake(io, [](const Frame& f) -> std::optional<ByteVec> {
     if (f.id == 0x20) {
-      return encode_response(Response{CommandId::kHoming, StatusCode::kCmdPending, {}});  // then silence
+      return encode_response(
+          Response{CommandId::kHoming, StatusCode::kCmdPending, {}});  // then silence
     }
     return std::nullopt;
   });
@@ -495,14 +512,16 @@ TEST(Wsg50SessionFaults, ATimedOutMotionSendsStopAndFaults) {
   EXPECT_EQ(s.connection_state(), ConnectionState::kFaulted);
   ASSERT_TRUE(run_until(io, [&] { return fake.saw(0x22); }));
   EXPECT_TRUE(contains(fake.raw(), kStopFrame));
-  EXPECT_NE(s.state().last_fault.find("no final answer"), std::string::npos) << s.state().last_fault;
+  EXPECT_NE(s.state().last_fault.find("no final answer"), std::string::npos)
+      << s.state().last_fault;
 }
 
 TEST(Wsg50SessionFaults, ANonsensicalReplySendsStopAndFaults) {
   asio::io_context io;
   FakeGripper fake(io, [](const Frame& f) -> std::optional<ByteVec> {
     if (f.id == 0x21) {
-      return encode_frame(0x21, ByteVec{0x00, 0x00, 0x01});  // success with data on a status-only command
+      return encode_frame(0x21,
+                          ByteVec{0x00, 0x00, 0x01});  // success with data on a status-only command
     }
     return std::nullopt;
   });

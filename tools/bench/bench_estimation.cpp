@@ -44,7 +44,8 @@ constexpr const char* kSoftTrace = "balea.palpa.s105.jsonl";
 Trace load(const std::string& name) {
   std::ifstream in(std::string(PALPA_BENCH_SOURCE_DIR) + "/tests/data/traces/" + name);
   auto trace = read_trace(in);
-  if (!trace) throw std::runtime_error(name + ": " + trace.error().message);
+  if (!trace)
+    throw std::runtime_error(name + ": " + trace.error().message);
   return *trace;
 }
 
@@ -80,19 +81,22 @@ const Trace& cached(const char* name, std::size_t samples) {
   static std::map<std::pair<std::string, std::size_t>, Trace> cache;
   const auto key = std::make_pair(std::string(name), samples);
   auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, stretched(load(name), samples)).first;
+  if (it == cache.end())
+    it = cache.emplace(key, stretched(load(name), samples)).first;
   return it->second;
 }
 
 std::string text_of(const Trace& trace) {
   std::ostringstream out;
-  if (!write_trace(out, trace)) throw std::runtime_error("write_trace failed");
+  if (!write_trace(out, trace))
+    throw std::runtime_error("write_trace failed");
   return out.str();
 }
 
 SensorCorrection correction_of(const Trace& trace) {
   auto c = free_air_tare(trace);
-  if (!c) throw std::runtime_error(c.error().message);
+  if (!c)
+    throw std::runtime_error(c.error().message);
   calibrate_crosstalk(trace, *c);
   return *c;
 }
@@ -100,8 +104,8 @@ SensorCorrection correction_of(const Trace& trace) {
 void samples_counter(benchmark::State& state, const Trace& trace) {
   state.counters["samples"] = static_cast<double>(trace.samples.size());
   // Constant across N where the cost grows linearly.
-  state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(trace.samples.size()),
-                                                       benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["samples_per_s"] = benchmark::Counter(
+      static_cast<double>(trace.samples.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void BM_ReadTrace(benchmark::State& state) {
@@ -121,7 +125,8 @@ void BM_Tare(benchmark::State& state) {
   const Trace& trace = cached(kSoftTrace, static_cast<std::size_t>(state.range(0)));
   for (auto _ : state) {
     auto c = free_air_tare(trace);
-    if (c) benchmark::DoNotOptimize(calibrate_crosstalk(trace, *c));
+    if (c)
+      benchmark::DoNotOptimize(calibrate_crosstalk(trace, *c));
     benchmark::DoNotOptimize(c);
   }
   samples_counter(state, trace);
@@ -132,7 +137,8 @@ void BM_MassCom(benchmark::State& state) {
   const SensorCorrection c = correction_of(trace);
   for (auto _ : state) {
     auto poses = rotate_pose_means(trace, c);
-    if (!poses) state.SkipWithError(poses.error().message.c_str());
+    if (!poses)
+      state.SkipWithError(poses.error().message.c_str());
     auto fit = fit_mass_com(*poses, Method::kPalpa);
     benchmark::DoNotOptimize(fit);
   }
@@ -143,8 +149,8 @@ void BM_PadModel(benchmark::State& state) {
   const Trace& trace = cached(kRigidTrace, static_cast<std::size_t>(state.range(0)));
   const SensorCorrection c = correction_of(trace);
   for (auto _ : state) {
-    auto fit = fit_pad_model(step_means(trace, Phase::kPadCalibration, c), Method::kPalpa,
-                             std::nullopt);
+    auto fit =
+        fit_pad_model(step_means(trace, Phase::kPadCalibration, c), Method::kPalpa, std::nullopt);
     benchmark::DoNotOptimize(fit);
   }
   samples_counter(state, trace);
@@ -155,8 +161,8 @@ void BM_Stiffness(benchmark::State& state) {
   const SensorCorrection c = correction_of(trace);
   const PadEstimate pad = *trace.header.pad;
   for (auto _ : state) {
-    auto fit = fit_stiffness(step_means(trace, Phase::kSqueeze, c), pad, Method::kPalpa,
-                             std::nullopt);
+    auto fit =
+        fit_stiffness(step_means(trace, Phase::kSqueeze, c), pad, Method::kPalpa, std::nullopt);
     benchmark::DoNotOptimize(fit);
   }
   samples_counter(state, trace);
@@ -191,7 +197,8 @@ void BM_EndToEnd1MB(benchmark::State& state) {
   for (auto _ : state) {
     std::istringstream in(text);
     auto trace = read_trace(in);
-    if (!trace) state.SkipWithError(trace.error().message.c_str());
+    if (!trace)
+      state.SkipWithError(trace.error().message.c_str());
     const std::string json = to_json(estimate_trace(*trace, "bench")).dump();
     benchmark::DoNotOptimize(json);
   }
@@ -209,7 +216,8 @@ void BM_PlanRotatePoses(benchmark::State& state) {
   std::size_t poses = 0;
   for (auto _ : state) {
     auto plan = plan_rotate_poses(q0, r_f_g, o);
-    if (!plan) state.SkipWithError(plan.error().message.c_str());
+    if (!plan)
+      state.SkipWithError(plan.error().message.c_str());
     poses = plan->poses.size();
     benchmark::DoNotOptimize(plan);
   }

@@ -1,6 +1,7 @@
 // What palpad's io thread does between two FRI cycles when a run begins: Explorer::start(). Run:
 // build/<dir>/bench/bench_explorer [--mlockall] [Google Benchmark options]
-//   BM_ExplorerConstruct     a new explorer, the samples' storage for max_run_time (600 s at 100 Hz)
+//   BM_ExplorerConstruct     a new explorer, the samples' storage for max_run_time (600 s at 100
+//   Hz)
 //                            reserved: palpad does this once, at start-up
 //   BM_ExplorerStart/p       start() on an explorer that has run before, then abort() and the cycle
 //                            that ends the run: the motion planning (lift and rotate poses, slide
@@ -55,7 +56,8 @@ CycleInput bench_input(const ExplorerOptions& o) {
   in.q << 0, 0.6, 0, -1.2, 0, 1.34159, 0;
   in.rotation_base_grasp = palpa::estimation::grasp_rotation(in.q, o.rotation_flange_grasp);
   in.commanding = true;
-  for (auto& f : in.fingers) f.ok = true;
+  for (auto& f : in.fingers)
+    f.ok = true;
   in.gripper.connected = true;
   in.gripper.width = 0.07;
   return in;
@@ -119,7 +121,8 @@ int main(int argc, char** argv) {
   }
   if (lock) {
     if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-      std::fprintf(stderr, "bench_explorer: mlockall: %s (figures without it)\n", std::strerror(errno));
+      std::fprintf(stderr, "bench_explorer: mlockall: %s (figures without it)\n",
+                   std::strerror(errno));
     } else {
       std::fprintf(stderr, "bench_explorer: all memory locked, as palpad with realtime.mlockall\n");
     }
@@ -127,7 +130,8 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 128 * 1024);
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
-  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
+  if (benchmark::ReportUnrecognizedArguments(n, args.data()))
+    return 2;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

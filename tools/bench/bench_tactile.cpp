@@ -58,19 +58,34 @@ std::shared_ptr<const Calibration> network_30_20() {
   std::uniform_real_distribution<double> u(-0.3, 0.3);
   const auto fill = [&](std::size_t n) {
     std::vector<double> v(n);
-    for (double& x : v) x = u(rng);
+    for (double& x : v)
+      x = u(rng);
     return v;
   };
   std::vector<NetworkLayer> layers;
-  layers.push_back({LayerKind::kMapMinMax, 25, 25, Activation::kLinear,
-                    std::vector<double>(25, -1.0), std::vector<double>(25, 1.0), {}});
-  layers.push_back({LayerKind::kFullyConnected, 25, 30, Activation::kTansig, fill(30), {}, fill(750)});
-  layers.push_back({LayerKind::kFullyConnected, 30, 20, Activation::kTansig, fill(20), {}, fill(600)});
-  layers.push_back({LayerKind::kFullyConnected, 20, 6, Activation::kLinear, fill(6), {}, fill(120)});
-  layers.push_back({LayerKind::kMapMinMaxReverse, 6, 6, Activation::kLinear,
-                    std::vector<double>(6, -20.0), std::vector<double>(6, 20.0), {}});
+  layers.push_back({LayerKind::kMapMinMax,
+                    25,
+                    25,
+                    Activation::kLinear,
+                    std::vector<double>(25, -1.0),
+                    std::vector<double>(25, 1.0),
+                    {}});
+  layers.push_back(
+      {LayerKind::kFullyConnected, 25, 30, Activation::kTansig, fill(30), {}, fill(750)});
+  layers.push_back(
+      {LayerKind::kFullyConnected, 30, 20, Activation::kTansig, fill(20), {}, fill(600)});
+  layers.push_back(
+      {LayerKind::kFullyConnected, 20, 6, Activation::kLinear, fill(6), {}, fill(120)});
+  layers.push_back({LayerKind::kMapMinMaxReverse,
+                    6,
+                    6,
+                    Activation::kLinear,
+                    std::vector<double>(6, -20.0),
+                    std::vector<double>(6, 20.0),
+                    {}});
   auto net = NetworkCalibration::from_layers(std::move(layers), "net_30_20");
-  if (!net) return nullptr;
+  if (!net)
+    return nullptr;
   return std::make_shared<NetworkCalibration>(std::move(net).value());
 }
 
@@ -95,7 +110,8 @@ CpuSplit thread_rusage() {
 
 void per_frame_counters(benchmark::State& state, double cpu_seconds) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
-  const double per_frame = cpu_seconds / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
+  const double per_frame =
+      cpu_seconds / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
   state.counters["cpu_ns_per_frame"] = 1e9 * per_frame;
   // cpu s per frame × 1000 frames/s (two fingers at 500 Hz) × 100 %
   state.counters["pct_core_2x500Hz"] = per_frame * 1000.0 * 100.0;
@@ -152,7 +168,8 @@ void BM_TwoSessions500Hz(benchmark::State& state, bool collect) {
     palpa::asio::io_context sim_io;
     palpa::asio::io_context io;
     auto clock = std::make_shared<st::RealTimeClock>();
-    auto zero = std::make_shared<st::FunctionWrenchSource>([](double) { return Wrench::Zero().eval(); });
+    auto zero =
+        std::make_shared<st::FunctionWrenchSource>([](double) { return Wrench::Zero().eval(); });
     std::shared_ptr<st::FingerEmulator> emulators[2];
     for (int i = 0; i < 2; ++i) {
       auto model = st::FingerModel::from_file(finger_file("sim1/K_sim1.txt"), st::SensorEffects{},
@@ -160,8 +177,9 @@ void BM_TwoSessions500Hz(benchmark::State& state, bool collect) {
       st::EmulatorOptions eo;
       eo.pty = i == 0;
       eo.tcp = i == 1;
-      auto e = model ? st::FingerEmulator::create(sim_io, std::move(model).value(), zero, clock, eo)
-                     : palpa::Result<std::shared_ptr<st::FingerEmulator>>(palpa::fail(model.error()));
+      auto e = model
+                   ? st::FingerEmulator::create(sim_io, std::move(model).value(), zero, clock, eo)
+                   : palpa::Result<std::shared_ptr<st::FingerEmulator>>(palpa::fail(model.error()));
       if (!e) {
         state.SkipWithError(e.error().message.c_str());
         return;
@@ -189,30 +207,35 @@ void BM_TwoSessions500Hz(benchmark::State& state, bool collect) {
             io, palpa::transport::SerialLineOptions{emulators[0]->pty_path(), 1'000'000, 1, true}),
         lo);
     auto s2 = LockstepSession::create(
-        io, fingers[1], std::make_unique<TcpFingerLink>(io, "127.0.0.1", emulators[1]->tcp_port()), lo);
+        io, fingers[1], std::make_unique<TcpFingerLink>(io, "127.0.0.1", emulators[1]->tcp_port()),
+        lo);
     s1->start();
     s2->start();
     const CpuSplit c0 = thread_rusage();
     const auto t0 = std::chrono::steady_clock::now();
     io.run_for(std::chrono::seconds(5));
     const CpuSplit c1 = thread_rusage();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double user = c1.user - c0.user, system = c1.system - c0.system;
     s1->stop();
     s2->stop();
     io.poll();
     palpa::asio::post(sim_io, [&] {
-      for (auto& e : emulators) e->close();
+      for (auto& e : emulators)
+        e->close();
       work.reset();
     });
     sim_thread.join();
-    const double frames = static_cast<double>(fingers[0]->stats().frames + fingers[1]->stats().frames);
+    const double frames =
+        static_cast<double>(fingers[0]->stats().frames + fingers[1]->stats().frames);
     state.counters["session_thread_pct_core"] = 100.0 * (user + system) / wall;
     state.counters["session_user_pct"] = 100.0 * user / wall;
     state.counters["session_sys_pct"] = 100.0 * system / wall;
     // The cost at the nominal 1000 frames/s, from the cost per frame actually received.
     state.counters["session_us_per_frame"] = frames > 0 ? 1e6 * (user + system) / frames : 0.0;
-    state.counters["pct_core_at_2x500Hz"] = frames > 0 ? 100.0 * 1000.0 * (user + system) / frames : 0.0;
+    state.counters["pct_core_at_2x500Hz"] =
+        frames > 0 ? 100.0 * 1000.0 * (user + system) / frames : 0.0;
     // Per period of 2 ms (both fingers): how often the session thread slept and was woken again,
     // and how often it was preempted (load, not the sessions' doing).
     const double periods = 500.0 * wall;

@@ -20,14 +20,17 @@ namespace ip = asio::ip;
 constexpr std::size_t kLoopPayload = 4;  // loop request: 12 bytes, answer: 14 bytes
 
 void BM_DecodeFrames(benchmark::State& state) {
-  // A realistic mix: auto-update answers, a pending and a final motion answer, split at odd offsets.
+  // A realistic mix: auto-update answers, a pending and a final motion answer, split at odd
+  // offsets.
   ByteVec stream;
   for (int i = 0; i < 1000; ++i) {
-    const auto f = wsg50::encode_response({wsg50::CommandId::kGetOpeningWidth, wsg50::StatusCode::kSuccess,
-                                           static_cast<float>(i) * 0.1F});
+    const auto f =
+        wsg50::encode_response({wsg50::CommandId::kGetOpeningWidth, wsg50::StatusCode::kSuccess,
+                                static_cast<float>(i) * 0.1F});
     stream.insert(stream.end(), f.begin(), f.end());
     if (i % 100 == 0) {
-      const auto p = wsg50::encode_response({wsg50::CommandId::kMove, wsg50::StatusCode::kCmdPending, {}});
+      const auto p =
+          wsg50::encode_response({wsg50::CommandId::kMove, wsg50::StatusCode::kCmdPending, {}});
       stream.insert(stream.end(), p.begin(), p.end());
     }
   }
@@ -51,7 +54,9 @@ BENCHMARK(BM_DecodeFrames)->Unit(benchmark::kMicrosecond);
 // The servers: a WSG 50 emulator and a plain echo, both on 127.0.0.1, on one thread.
 class Servers {
  public:
-  Servers() : emulator_(io_, sim::Wsg50EmulatorConfig{}), acceptor_(io_, {ip::make_address("127.0.0.1"), 0}) {
+  Servers()
+      : emulator_(io_, sim::Wsg50EmulatorConfig{}),
+        acceptor_(io_, {ip::make_address("127.0.0.1"), 0}) {
     if (!emulator_.start().ok()) {
       std::fprintf(stderr, "bench_wsg50: emulator did not start\n");
       std::exit(1);
@@ -70,16 +75,18 @@ class Servers {
   struct Echo : std::enable_shared_from_this<Echo> {
     explicit Echo(ip::tcp::socket s) : socket(std::move(s)) {}
     void read() {
-      socket.async_read_some(asio::buffer(buf), [self = shared_from_this()](error_code ec, std::size_t n) {
-        if (ec) {
-          return;
-        }
-        asio::async_write(self->socket, asio::buffer(self->buf, n), [self](error_code ec2, std::size_t) {
-          if (!ec2) {
-            self->read();
-          }
-        });
-      });
+      socket.async_read_some(asio::buffer(buf),
+                             [self = shared_from_this()](error_code ec, std::size_t n) {
+                               if (ec) {
+                                 return;
+                               }
+                               asio::async_write(self->socket, asio::buffer(self->buf, n),
+                                                 [self](error_code ec2, std::size_t) {
+                                                   if (!ec2) {
+                                                     self->read();
+                                                   }
+                                                 });
+                             });
     }
     ip::tcp::socket socket;
     std::array<std::uint8_t, 256> buf{};
@@ -172,8 +179,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     if (s == times_.end() || e == times_.end() || e->second <= 0) {
       return;
     }
-    std::printf("\nround trip: session→emulator %.1f us, plain TCP echo %.1f us, ratio %.2f\n", s->second, e->second,
-                s->second / e->second);
+    std::printf("\nround trip: session→emulator %.1f us, plain TCP echo %.1f us, ratio %.2f\n",
+                s->second, e->second, s->second / e->second);
   }
 
  private:

@@ -1,9 +1,9 @@
 // palpactl estimate TRACE... [--method palpa|thesis] [--json]: the estimators on traces, offline.
 #include <cmath>
-#include <iomanip>
-#include <memory>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>

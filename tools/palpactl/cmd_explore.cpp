@@ -44,7 +44,8 @@ extern "C" void on_sigint(int) {
   if (fd < 0) {
     return;
   }
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&g_abort_address), g_abort_address_size) == 0) {
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&g_abort_address), g_abort_address_size) ==
+      0) {
     const ssize_t written = ::write(fd, kAbortLine, sizeof kAbortLine - 1);
     (void)written;
   }
@@ -97,7 +98,10 @@ class ProgressPrinter {
     }
     const double fraction = number_or(n.params, "fraction", 0.0);
     std::ostringstream line;
-    line << "[" << (fraction < 0.1 ? "  " : fraction < 1.0 ? " " : "")
+    line << "["
+         << (fraction < 0.1   ? "  "
+             : fraction < 1.0 ? " "
+                              : "")
          << static_cast<int>(fraction * 100.0 + 0.5) << "%] " << string_or(n.params, "phase")
          << " step " << integer_or(n.params, "step", 0);
     if (const long long steps = integer_or(n.params, "steps", -1); steps >= 0) {
@@ -148,9 +152,10 @@ std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
       params["phases"] = split_list(opts->phases);
     }
     ProgressPrinter printer(::isatty(STDOUT_FILENO) == 1);
-    DaemonCall call{.method = "explore",
-                    .params = params,
-                    .timeout = std::chrono::milliseconds(static_cast<long long>(opts->timeout_min * 60e3))};
+    DaemonCall call{
+        .method = "explore",
+        .params = params,
+        .timeout = std::chrono::milliseconds(static_cast<long long>(opts->timeout_min * 60e3))};
     call.before = [&global, &printer](RpcClient& client) -> int {
       if (!global.json) {
         if (auto s = client.call("subscribe"); !s) {
@@ -176,11 +181,11 @@ std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
 std::function<int()> setup_abort(CLI::App& app, const GlobalOptions& global) {
   app.description("stop the running exploration safely (the run is kept, as aborted)");
   return [&global]() -> int {
-    return call_palpad(global,
-                       {.method = "abort", .params = json{{"reason", "requested with palpactl abort"}}},
-                       json_or(global, [](std::ostream& out, const json& result) {
-                         out << "run " << result.value("run_id", json()).dump() << ": abort requested\n";
-                       }));
+    return call_palpad(
+        global, {.method = "abort", .params = json{{"reason", "requested with palpactl abort"}}},
+        json_or(global, [](std::ostream& out, const json& result) {
+          out << "run " << result.value("run_id", json()).dump() << ": abort requested\n";
+        }));
   };
 }
 

@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "config/config.hpp"
-#include "store/store.hpp"
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/evaluation.hpp"
 #include "estimation/recognition/from_estimate.hpp"
 #include "estimation/recognition/recognizer.hpp"
 #include "estimation/trace.hpp"
+#include "store/store.hpp"
 #include "tools/palpactl/command.hpp"
 
 namespace {
@@ -65,7 +65,8 @@ rec::RecognitionConfig thesis_config(const ModelOptions& o) {
 void add_config_options(CLI::App& app, ModelOptions& o) {
   app.add_option("--seed", o.seed, "seed of the augmentation and the forest");
   app.add_option("--trees", o.trees, "palpa forest: number of trees")->check(CLI::Range(1, 10000));
-  app.add_option("--max-depth", o.max_depth, "palpa forest: maximum depth")->check(CLI::Range(1, 20));
+  app.add_option("--max-depth", o.max_depth, "palpa forest: maximum depth")
+      ->check(CLI::Range(1, 20));
   app.add_option("--min-sample-count", o.min_sample_count, "palpa forest: smallest node split")
       ->check(CLI::PositiveNumber);
   app.add_option("--active-vars", o.active_vars, "palpa forest: features tried per split")
@@ -79,9 +80,9 @@ void add_config_options(CLI::App& app, ModelOptions& o) {
 // Every *.jsonl under `dir` (sorted by path, so that a trial's index is stable) with a label,
 // through the estimators. Traces without a label or without the features recognition needs are
 // skipped with the reason in `skipped`.
-palpa::Result<std::vector<rec::LabelledFeatures>> load_traces(const std::string& dir,
-                                                              std::vector<std::string>& skipped,
-                                                              std::vector<std::string>* names = nullptr) {
+palpa::Result<std::vector<rec::LabelledFeatures>> load_traces(
+    const std::string& dir, std::vector<std::string>& skipped,
+    std::vector<std::string>* names = nullptr) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
     return palpa::fail(dir + ": not a directory");
@@ -141,7 +142,8 @@ palpa::Result<std::string> store_path(const ModelOptions& o) {
   }
   try {
     // The model file may be the one being trained: it need not exist yet.
-    return palpa::daemon::load_config(config, palpa::daemon::ModelFile::kMayBeMissing).store.database.string();
+    return palpa::daemon::load_config(config, palpa::daemon::ModelFile::kMayBeMissing)
+        .store.database.string();
   } catch (const palpa::daemon::ConfigError& e) {
     return palpa::fail(config + ": " + e.what());
   }
@@ -150,9 +152,9 @@ palpa::Result<std::string> store_path(const ModelOptions& o) {
 // The finished, labelled runs of palpad's store, read-only (palpad may be writing it), each with
 // the estimate palpad stored for it. Runs that are not finished, have no label, no estimate or lack
 // a feature are skipped with the reason in `skipped`.
-palpa::Result<std::vector<rec::LabelledFeatures>> load_store(const std::string& path,
-                                                             std::vector<std::string>& skipped,
-                                                             std::vector<std::string>* names = nullptr) {
+palpa::Result<std::vector<rec::LabelledFeatures>> load_store(
+    const std::string& path, std::vector<std::string>& skipped,
+    std::vector<std::string>* names = nullptr) {
   auto reader = palpa::store::StoreReader::open(path);
   if (!reader) {
     return palpa::fail(reader.error().message);
@@ -176,7 +178,8 @@ palpa::Result<std::vector<rec::LabelledFeatures>> load_store(const std::string& 
       skipped.push_back(name + ": no estimate");
       continue;
     }
-    auto estimate = palpa::estimation::estimate_from_json(json::parse(*run.estimate_json, nullptr, false));
+    auto estimate =
+        palpa::estimation::estimate_from_json(json::parse(*run.estimate_json, nullptr, false));
     if (!estimate) {
       skipped.push_back(name + ": stored estimate unreadable: " + estimate.error().message);
       continue;
@@ -192,14 +195,15 @@ palpa::Result<std::vector<rec::LabelledFeatures>> load_store(const std::string& 
     }
   }
   if (out.empty()) {
-    return palpa::fail("store " + path + ": no finished, labelled run with the features recognition needs");
+    return palpa::fail("store " + path +
+                       ": no finished, labelled run with the features recognition needs");
   }
   return out;
 }
 
-palpa::Result<std::vector<rec::LabelledFeatures>> load_examples(const ModelOptions& o,
-                                                                std::vector<std::string>& skipped,
-                                                                std::vector<std::string>* names = nullptr) {
+palpa::Result<std::vector<rec::LabelledFeatures>> load_examples(
+    const ModelOptions& o, std::vector<std::string>& skipped,
+    std::vector<std::string>* names = nullptr) {
   if (!o.db) {
     return load_traces(o.traces, skipped, names);
   }
@@ -226,7 +230,8 @@ std::string pad(std::string s, std::size_t width) {
   return s.size() < width ? std::string(width - s.size(), ' ') + s : s;
 }
 
-void print_confusion(std::ostream& out, const rec::ClosedSetEvaluation& ev, const std::string& title) {
+void print_confusion(std::ostream& out, const rec::ClosedSetEvaluation& ev,
+                     const std::string& title) {
   std::size_t w = 8;
   for (const auto& c : ev.classes) {
     w = std::max(w, c.size() + 1);
@@ -348,8 +353,9 @@ int run_evaluate(const ModelOptions& o, const palpactl::GlobalOptions& global) {
     if (open_ev) {
       json per = json::object();
       for (std::size_t c = 0; c < open_ev->classes.size(); ++c) {
-        per[open_ev->classes[c]] = {{"unknown_share", open_ev->unknown_share[c]},
-                                    {"known_wrongly_unknown_share", open_ev->known_unknown_share[c]}};
+        per[open_ev->classes[c]] = {
+            {"unknown_share", open_ev->unknown_share[c]},
+            {"known_wrongly_unknown_share", open_ev->known_unknown_share[c]}};
       }
       out["open_set"] = {{"left_out", per},
                          {"mean_unknown_share", open_ev->mean_unknown_share},
@@ -400,7 +406,8 @@ int run_evaluate(const ModelOptions& o, const palpactl::GlobalOptions& global) {
     out << "\nleave-one-object-out (open set)\n";
     row("left out", "unknown", "known wrongly", "");
     for (std::size_t c = 0; c < open_ev->classes.size(); ++c) {
-      row(open_ev->classes[c], pct(open_ev->unknown_share[c]), pct(open_ev->known_unknown_share[c]), "");
+      row(open_ev->classes[c], pct(open_ev->unknown_share[c]), pct(open_ev->known_unknown_share[c]),
+          "");
     }
     row("mean", pct(open_ev->mean_unknown_share), pct(open_ev->known_wrongly_unknown_share), "");
     out << "(" << open_ev->unknown_tests << " tests of left-out objects, " << open_ev->known_tests
@@ -446,7 +453,8 @@ int run_features(const ModelOptions& o) {
       value.push_back(x->value[j]);
       spread.push_back(x->std[j]);
     }
-    rows.push_back({{"name", names[i]}, {"label", (*data)[i].label}, {"value", value}, {"std", spread}});
+    rows.push_back(
+        {{"name", names[i]}, {"label", (*data)[i].label}, {"value", value}, {"std", spread}});
   }
   json features = json::array();
   for (auto n : rec::kFeatureNames) {
@@ -473,10 +481,11 @@ std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global)
   // --db [STORE]: the finished, labelled runs of palpad's store (read-only).
   auto add_sources = [&o](CLI::App& cmd) {
     auto* traces = cmd.add_option("--traces", o->traces, "folder of labelled palpa-trace v1 files");
-    auto* db = cmd.add_option("--db", o->db_path,
-                              "palpad's store: the finished runs with a label (default: store.database "
-                              "of --config)")
-                   ->expected(0, 1);
+    auto* db =
+        cmd.add_option("--db", o->db_path,
+                       "palpad's store: the finished runs with a label (default: store.database "
+                       "of --config)")
+            ->expected(0, 1);
     traces->excludes(db);
     cmd.add_option("--config", o->config,
                    std::string("palpad configuration naming the store (default ") + kDefaultConfig +
@@ -492,16 +501,19 @@ std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global)
 
   auto* evaluate = app.add_subcommand("evaluate", "leave-one-trial-out cross-validation");
   evaluate->fallthrough();
-  evaluate->add_option("--traces", o->traces, "folder of labelled palpa-trace v1 files")->required();
-  evaluate->add_option("--method", o->method,
-                       "palpa (default), or thesis: the thesis baseline beside palpa")
+  evaluate->add_option("--traces", o->traces, "folder of labelled palpa-trace v1 files")
+      ->required();
+  evaluate
+      ->add_option("--method", o->method,
+                   "palpa (default), or thesis: the thesis baseline beside palpa")
       ->check(CLI::IsMember({"palpa", "thesis"}));
   evaluate->add_flag("--open-set", o->open_set,
                      "also leave each object out: how often it comes back unknown");
   add_config_options(*evaluate, *o);
 
   auto* features = app.add_subcommand(
-      "features", "the scaled feature vectors and hyperparameters as one JSON object (for comparisons)");
+      "features",
+      "the scaled feature vectors and hyperparameters as one JSON object (for comparisons)");
   features->fallthrough();
   auto* features_db = add_sources(*features);
   add_config_options(*features, *o);
@@ -513,7 +525,8 @@ std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global)
       }
       o->db = db->count() > 0;
       if (o->traces.empty() && !o->db) {
-        std::cerr << "palpactl model " << cmd->get_name() << ": give --traces DIR or --db [STORE]\n";
+        std::cerr << "palpactl model " << cmd->get_name()
+                  << ": give --traces DIR or --db [STORE]\n";
         return palpactl::kUsage;
       }
       return cmd == train ? run_train(*o, global) : run_features(*o);

@@ -30,7 +30,8 @@ std::string fixed(double value, int decimals) {
   return buf;
 }
 
-palpa::Result<rec::Recognition> recognize_trace(const rec::Recognizer& model, const std::string& path) {
+palpa::Result<rec::Recognition> recognize_trace(const rec::Recognizer& model,
+                                                const std::string& path) {
   std::ifstream in(path);
   if (!in) {
     return palpa::fail("cannot open");

@@ -59,8 +59,8 @@ void print_human(const json& s, std::ostream& out) {
   if (s.contains("daemon") && s["daemon"].is_object()) {
     const json& d = s["daemon"];
     out << "palpad " << scalar_text(d.value("version", json())) << ", pid "
-        << scalar_text(d.value("pid", json())) << ", up " << duration_text(number_or(d, "uptime", 0.0))
-        << "\n";
+        << scalar_text(d.value("pid", json())) << ", up "
+        << duration_text(number_or(d, "uptime", 0.0)) << "\n";
     out << "  config      " << scalar_text(d.value("config", json())) << "\n";
     out << "  socket      " << scalar_text(d.value("socket", json()))
         << (bool_or(d, "socket_activated", false) ? " (from systemd)" : "") << "\n";
@@ -106,10 +106,9 @@ void print_human(const json& s, std::ostream& out) {
 std::function<int()> setup(CLI::App& app, const GlobalOptions& global) {
   app.description("devices, connection quality, timing statistics, current phase");
   return [&global]() -> int {
-    return call_palpad(global, {.method = "status"},
-                       json_or(global, [](std::ostream& out, const json& status) {
-                         print_human(status, out);
-                       }));
+    return call_palpad(
+        global, {.method = "status"},
+        json_or(global, [](std::ostream& out, const json& status) { print_human(status, out); }));
   };
 }
 

@@ -20,7 +20,8 @@ struct GlobalOptions {
 
 // A command adds its subcommand and options to `app` and returns the function that runs it once
 // the command line has been parsed.
-using CommandSetup = std::function<std::function<int()>(CLI::App& app, const GlobalOptions& global)>;
+using CommandSetup =
+    std::function<std::function<int()>(CLI::App& app, const GlobalOptions& global)>;
 
 struct CommandEntry {
   std::string name;
@@ -39,5 +40,6 @@ struct CommandRegistrar {
 
 #define PALPACTL_CONCAT_INNER(a, b) a##b
 #define PALPACTL_CONCAT(a, b) PALPACTL_CONCAT_INNER(a, b)
-#define PALPACTL_COMMAND(name, setup) \
-  static const ::palpactl::CommandRegistrar PALPACTL_CONCAT(palpactl_registrar_, __LINE__)(name, setup)
+#define PALPACTL_COMMAND(name, setup)                                                            \
+  static const ::palpactl::CommandRegistrar PALPACTL_CONCAT(palpactl_registrar_, __LINE__)(name, \
+                                                                                           setup)

@@ -18,16 +18,19 @@ std::string fmt(const char* format, double value) {
   const std::string f(format);
   const int digits = f[2] - '0';
   std::ostringstream out;
-  if (f.back() == 'f') out << std::fixed;
+  if (f.back() == 'f')
+    out << std::fixed;
   out << std::setprecision(digits) << value;
   return out.str();
 }
 
 std::string value_std(const std::optional<double>& v, const std::optional<double>& s,
                       const char* format, double scale = 1.0) {
-  if (!v) return "—";
+  if (!v)
+    return "—";
   std::string out = fmt(format, *v * scale);
-  if (s) out += " ± " + fmt(format, *s * scale);
+  if (s)
+    out += " ± " + fmt(format, *s * scale);
   return out;
 }
 
@@ -39,7 +42,8 @@ void print_estimate(std::ostream& out, const Estimate& e) {
       << to_string(e.method) << "]\n";
   auto row = [&](const char* name, const std::string& value) {
     out << "  " << name;
-    for (std::size_t i = std::string(name).size(); i < 12; ++i) out << ' ';
+    for (std::size_t i = std::string(name).size(); i < 12; ++i)
+      out << ' ';
     out << value << '\n';
   };
   row("mass", e.mass ? value_std(e.mass->value, e.mass->std, "%.4f") + " kg" : "—");
@@ -81,9 +85,9 @@ void print_estimate(std::ostream& out, const Estimate& e) {
   if (e.friction) {
     row("mu_s", value_std(e.friction->mu_s, e.friction->mu_s_std, "%.3f"));
     row("mu_k", value_std(e.friction->mu_k, e.friction->mu_k_std, "%.3f"));
-    row("sigma", e.friction->sigma ? value_std(e.friction->sigma, e.friction->sigma_std, "%.2f") +
-                                         " N·s/m"
-                                   : "—");
+    row("sigma", e.friction->sigma
+                     ? value_std(e.friction->sigma, e.friction->sigma_std, "%.2f") + " N·s/m"
+                     : "—");
   } else {
     row("friction", "—");
   }

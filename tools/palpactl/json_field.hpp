@@ -17,7 +17,8 @@ inline const nlohmann::json* member(const nlohmann::json& j, std::string_view ke
   return it == j.end() ? nullptr : &*it;
 }
 
-inline std::string string_or(const nlohmann::json& j, std::string_view key, std::string fallback = {}) {
+inline std::string string_or(const nlohmann::json& j, std::string_view key,
+                             std::string fallback = {}) {
   const auto* m = member(j, key);
   return m != nullptr && m->is_string() ? m->get<std::string>() : fallback;
 }

@@ -32,8 +32,8 @@ int main(int argc, char** argv) {
   } else {
     global.socket = kDefaultSocket;
   }
-  app.add_option("--socket", global.socket, "palpad's socket (default $PALPA_SOCKET or " +
-                                                std::string(kDefaultSocket) + ")");
+  app.add_option("--socket", global.socket,
+                 "palpad's socket (default $PALPA_SOCKET or " + std::string(kDefaultSocket) + ")");
   app.add_flag("--json", global.json, "print JSON only, one object per result");
 
   std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
@@ -56,8 +56,8 @@ int main(int argc, char** argv) {
       } catch (const nlohmann::json::exception& e) {
         // The commands read the daemon's answers defensively; this is the last line for an answer
         // of a shape no command expected.
-        std::cerr << "palpactl: " << sub->get_name() << ": palpad's answer has an unexpected shape: "
-                  << e.what() << "\n";
+        std::cerr << "palpactl: " << sub->get_name()
+                  << ": palpad's answer has an unexpected shape: " << e.what() << "\n";
         return kFailed;
       }
     }

@@ -180,7 +180,8 @@ palpa::Result<json, RpcFailure> RpcClient::call(const std::string& method, const
       if (m["id"].is_null() && m.contains("error")) {
         const json& e = m["error"];
         return fail(RpcFailure{RpcFailure::Kind::rpc, string_or(e, "message", "error"),
-                               static_cast<int>(integer_or(e, "code", 0)), e.value("data", json(nullptr))});
+                               static_cast<int>(integer_or(e, "code", 0)),
+                               e.value("data", json(nullptr))});
       }
       continue;
     }
@@ -191,7 +192,8 @@ palpa::Result<json, RpcFailure> RpcClient::call(const std::string& method, const
             RpcFailure{RpcFailure::Kind::protocol, "palpad sent a malformed error", 0, nullptr});
       }
       return fail(RpcFailure{RpcFailure::Kind::rpc, string_or(e, "message", "error"),
-                             static_cast<int>(integer_or(e, "code", 0)), e.value("data", json(nullptr))});
+                             static_cast<int>(integer_or(e, "code", 0)),
+                             e.value("data", json(nullptr))});
     }
     if (!m.contains("result")) {
       return fail(RpcFailure{RpcFailure::Kind::protocol,

@@ -52,8 +52,8 @@ void print_recognition(std::ostream& out, const nlohmann::json& r) {
   if (unknown != r.end() && unknown->is_boolean() && unknown->get<bool>()) {
     out << "unknown";
   } else if (r.contains("label") && r["label"].is_string()) {
-    out << r["label"].get<std::string>() << " (p " << number(r.value("probability", nlohmann::json()), 2)
-        << ")";
+    out << r["label"].get<std::string>() << " (p "
+        << number(r.value("probability", nlohmann::json()), 2) << ")";
   } else {
     out << "?";
   }
@@ -68,7 +68,8 @@ void print_recognition(std::ostream& out, const nlohmann::json& r) {
     out << "  candidates  ";
     for (const auto& c : r["candidates"]) {
       if (c.is_object() && c.contains("label") && c["label"].is_string()) {
-        out << ' ' << c["label"].get<std::string>() << ' ' << number(c.value("probability", nlohmann::json()), 2);
+        out << ' ' << c["label"].get<std::string>() << ' '
+            << number(c.value("probability", nlohmann::json()), 2);
       }
     }
     out << "\n";

@@ -3,11 +3,11 @@
 // each), all on loopback and on the world's clock. Once every endpoint listens it writes
 // DIR/endpoints.json, DIR/palpad.yaml and DIR/truth.json (the simulated object's properties) and
 // prints "palpa-sim ready: DIR". With --record-trace FILE it serves nothing: it runs the scripted
-// exploration of the world (trace_recorder.hpp), writes it as a palpa-trace with its truth beside it
-// and exits.
+// exploration of the world (trace_recorder.hpp), writes it as a palpa-trace with its truth beside
+// it and exits.
+#include <yaml-cpp/yaml.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -32,8 +32,8 @@
 
 #include "drivers/tactile/calibration.hpp"
 #include "palpa/asio.hpp"
-#include "palpa/result.hpp"
 #include "palpa/memory_lock.hpp"
+#include "palpa/result.hpp"
 #include "tools/sim/fri/controller_emulator.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/world/catalog.hpp"
@@ -78,7 +78,7 @@ struct Options {
 // What palpa-sim takes from the palpad configuration it starts from (config/sim.yaml).
 struct FingerSetup {
   std::string name;
-  std::string model;  // "linear" or "network"
+  std::string model;     // "linear" or "network"
   fs::path calibration;  // absolute
 };
 
@@ -90,9 +90,10 @@ struct SimSetup {
 };
 
 std::string yaml_error(const std::string& file, const YAML::Exception& e) {
-  if (e.mark.is_null()) return file + ": " + e.msg;
-  return file + ": line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1) +
-         ": " + e.msg;
+  if (e.mark.is_null())
+    return file + ": " + e.msg;
+  return file + ": line " + std::to_string(e.mark.line + 1) + ", column " +
+         std::to_string(e.mark.column + 1) + ": " + e.msg;
 }
 
 Result<SimSetup> load_setup(const std::string& file) {
@@ -106,14 +107,17 @@ Result<SimSetup> load_setup(const std::string& file) {
   }
   const fs::path base = fs::absolute(fs::path(file)).parent_path();
   try {
-    if (!s.root.IsMap()) return fail(file + ": not a YAML mapping");
+    if (!s.root.IsMap())
+      return fail(file + ": not a YAML mapping");
     const YAML::Node fri = s.root["fri"];
-    if (!fri || !fri.IsMap()) return fail(file + ": fri: required");
+    if (!fri || !fri.IsMap())
+      return fail(file + ": fri: required");
     if (fri["send_period_ms"]) {
       const auto period = fri["send_period_ms"].as<std::int64_t>();
       // The emulated controller supports 1 … 10 ms (the client accepts up to 100).
       if (period < 1 || period > 10) {
-        return fail(file + ": fri.send_period_ms: palpa-sim's controller supports 1..10, got " + std::to_string(period));
+        return fail(file + ": fri.send_period_ms: palpa-sim's controller supports 1..10, got " +
+                    std::to_string(period));
       }
       s.send_period_ms = static_cast<std::uint32_t>(period);
     }
@@ -128,14 +132,16 @@ Result<SimSetup> load_setup(const std::string& file) {
       }
     }
     const YAML::Node fingers = s.root["fingers"];
-    if (!fingers || !fingers.IsSequence() || fingers.size() != 2) return fail(file + ": fingers: must list exactly 2");
+    if (!fingers || !fingers.IsSequence() || fingers.size() != 2)
+      return fail(file + ": fingers: must list exactly 2");
     for (std::size_t i = 0; i < 2; ++i) {
       const std::string where = file + ": fingers[" + std::to_string(i) + "]";
       const YAML::Node f = fingers[i];
       FingerSetup& out = s.fingers[i];
       out.name = f["name"] ? f["name"].as<std::string>() : "finger" + std::to_string(i + 1);
       const YAML::Node cal = f["calibration"];
-      if (!cal || !cal["file"]) return fail(where + ".calibration.file: required");
+      if (!cal || !cal["file"])
+        return fail(where + ".calibration.file: required");
       out.model = cal["model"] ? cal["model"].as<std::string>() : "network";
       if (out.model != "linear" && out.model != "network") {
         return fail(where + ".calibration.model: must be linear or network, got " + out.model);
@@ -155,22 +161,27 @@ Result<fs::path> prepare_runtime_dir(const std::string& requested) {
   fs::path dir;
   if (requested.empty()) {
     const char* xdg = std::getenv("XDG_RUNTIME_DIR");
-    const fs::path parent = xdg != nullptr && *xdg != '\0' && fs::is_directory(xdg) ? fs::path(xdg) : fs::path("/tmp");
+    const fs::path parent =
+        xdg != nullptr && *xdg != '\0' && fs::is_directory(xdg) ? fs::path(xdg) : fs::path("/tmp");
     std::string templ = (parent / "palpa-sim.XXXXXX").string();
     if (::mkdtemp(templ.data()) == nullptr) {
-      return fail("runtime dir: cannot create a folder in " + parent.string() + ": " + std::strerror(errno));
+      return fail("runtime dir: cannot create a folder in " + parent.string() + ": " +
+                  std::strerror(errno));
     }
     dir = templ;
   } else {
     dir = fs::absolute(requested).lexically_normal();
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (ec) return fail("runtime dir " + dir.string() + ": cannot create: " + ec.message());
-    if (!fs::is_directory(dir)) return fail("runtime dir " + dir.string() + ": not a directory");
+    if (ec)
+      return fail("runtime dir " + dir.string() + ": cannot create: " + ec.message());
+    if (!fs::is_directory(dir))
+      return fail("runtime dir " + dir.string() + ": not a directory");
   }
   const fs::path probe = dir / ".palpa-sim-probe";
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (fd < 0) return fail("runtime dir " + dir.string() + ": not writable: " + std::strerror(errno));
+  if (fd < 0)
+    return fail("runtime dir " + dir.string() + ": not writable: " + std::strerror(errno));
   ::close(fd);
   ::unlink(probe.c_str());
   if ((dir / "palpad.sock").string().size() > kMaxSocketPath) {
@@ -187,11 +198,13 @@ Status write_file(const fs::path& path, const std::string& text) {
     std::ofstream out(tmp, std::ios::trunc);
     out << text;
     out.flush();
-    if (!out) return fail("cannot write " + tmp.string());
+    if (!out)
+      return fail("cannot write " + tmp.string());
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
-  if (ec) return fail("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  if (ec)
+    return fail("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
   return {};
 }
 
@@ -206,12 +219,16 @@ Result<std::unique_ptr<palpa::sim::fri::ControllerEmulator>> start_controller(
     asio::ip::udp::socket probe(io);
     error_code ec;
     probe.open(asio::ip::udp::v4(), ec);
-    if (!ec) probe.bind({controller_ip, 0}, ec);
+    if (!ec)
+      probe.bind({controller_ip, 0}, ec);
     if (ec) {
-      return fail(std::string("cannot bind the FRI controller's address ") + kControllerAddress + ": " + ec.message() +
-                  " (palpa-sim's controller sends from a second loopback address with the client's port number, "
-                  "protocols.md §5; on Linux all of 127.0.0.0/8 is loopback, elsewhere add the alias, "
-                  "e.g. `ifconfig lo0 alias 127.0.0.2`)");
+      return fail(
+          std::string("cannot bind the FRI controller's address ") + kControllerAddress + ": " +
+          ec.message() +
+          " (palpa-sim's controller sends from a second loopback address with the client's port "
+          "number, "
+          "protocols.md §5; on Linux all of 127.0.0.0/8 is loopback, elsewhere add the alias, "
+          "e.g. `ifconfig lo0 alias 127.0.0.2`)");
     }
   }
   std::string last_error = "no attempt";
@@ -219,8 +236,10 @@ Result<std::unique_ptr<palpa::sim::fri::ControllerEmulator>> start_controller(
     asio::ip::udp::socket reserve(io);
     error_code ec;
     reserve.open(asio::ip::udp::v4(), ec);
-    if (!ec) reserve.bind({client_ip, 0}, ec);
-    if (ec) return fail(std::string("cannot bind a UDP port on ") + kClientAddress + ": " + ec.message());
+    if (!ec)
+      reserve.bind({client_ip, 0}, ec);
+    if (ec)
+      return fail(std::string("cannot bind a UDP port on ") + kClientAddress + ": " + ec.message());
     const std::uint16_t port = reserve.local_endpoint().port();
     config.bind = {controller_ip, port};
     config.client = {client_ip, port};
@@ -233,7 +252,8 @@ Result<std::unique_ptr<palpa::sim::fri::ControllerEmulator>> start_controller(
     }
     return emulator;  // `reserve` closes here: the port on 127.0.0.1 is palpad's
   }
-  return fail("FRI controller: no UDP port free on both loopback addresses (last: " + last_error + ")");
+  return fail("FRI controller: no UDP port free on both loopback addresses (last: " + last_error +
+              ")");
 }
 
 std::string format_number(double v) {
@@ -242,9 +262,9 @@ std::string format_number(double v) {
   return s.str();
 }
 
-std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_port, std::uint16_t wsg_port,
-                        const std::array<std::uint16_t, 2>& finger_ports, const palpa::sim::WorldConfig& world,
-                        const Options& options) {
+std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_port,
+                        std::uint16_t wsg_port, const std::array<std::uint16_t, 2>& finger_ports,
+                        const palpa::sim::WorldConfig& world, const Options& options) {
   YAML::Node root = YAML::Clone(setup.root);
   root["api"]["socket"] = (dir / "palpad.sock").string();
   YAML::Node fri = root["fri"];
@@ -270,7 +290,8 @@ std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_p
   YAML::Node rotation(YAML::NodeType::Sequence);
   rotation.SetStyle(YAML::EmitterStyle::Flow);
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) rotation.push_back(world.rotation_flange_grasp(r, c));
+    for (int c = 0; c < 3; ++c)
+      rotation.push_back(world.rotation_flange_grasp(r, c));
   }
   root["tool"]["R_f_g"] = rotation;
   root["tool"]["d_offset"] = format_number(world.d_offset);  // -0.008, not its 17 digits
@@ -278,9 +299,10 @@ std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_p
   root["store"]["capture_dir"] = (dir / "captures").string();
 
   YAML::Emitter out;
-  out << YAML::Comment("Written by palpa-sim for this simulator (object " + options.object + ", seed " +
-                       std::to_string(options.seed) + ", speed " + format_number(options.speed) +
-                       "), from " + fs::absolute(options.config).lexically_normal().string() + ".");
+  out << YAML::Comment("Written by palpa-sim for this simulator (object " + options.object +
+                       ", seed " + std::to_string(options.seed) + ", speed " +
+                       format_number(options.speed) + "), from " +
+                       fs::absolute(options.config).lexically_normal().string() + ".");
   out << YAML::Newline << root;
   return std::string(out.c_str()) + "\n";
 }
@@ -290,20 +312,24 @@ std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_p
 nlohmann::json truth_json(const palpa::sim::WorldConfig& config, std::uint64_t seed) {
   const palpa::sim::ObjectSpec& object = config.object;
   const bool rigid = object.stiffness.kind == palpa::sim::StiffnessKind::kRigid;
-  return {
-      {"object", object.name},
-      {"seed", seed},
-      {"mass", object.mass},
-      {"com", object.com},
-      {"width", object.width},
-      {"stiffness",
-       {{"model", rigid ? "rigid" : object.stiffness.kind == palpa::sim::StiffnessKind::kLinear ? "linear" : "power"},
-        {"k", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.k)},
-        {"n", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.n)}}},
-      {"mu_s", object.friction.mu_s},
-      {"mu_k", object.friction.mu_k},
-      {"sigma", object.friction.sigma},
-      {"pad", {{"k", config.pad.k}, {"n", config.pad.n}, {"shear_stiffness", config.pad.shear_stiffness}}}};
+  return {{"object", object.name},
+          {"seed", seed},
+          {"mass", object.mass},
+          {"com", object.com},
+          {"width", object.width},
+          {"stiffness",
+           {{"model", rigid                                                         ? "rigid"
+                      : object.stiffness.kind == palpa::sim::StiffnessKind::kLinear ? "linear"
+                                                                                    : "power"},
+            {"k", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.k)},
+            {"n", rigid ? nlohmann::json() : nlohmann::json(object.stiffness.n)}}},
+          {"mu_s", object.friction.mu_s},
+          {"mu_k", object.friction.mu_k},
+          {"sigma", object.friction.sigma},
+          {"pad",
+           {{"k", config.pad.k},
+            {"n", config.pad.n},
+            {"shear_stiffness", config.pad.shear_stiffness}}}};
 }
 
 // --record-trace FILE: the scripted exploration of a fresh world as a palpa-trace, and its truth in
@@ -331,7 +357,8 @@ int record_trace(const Options& options, const palpa::sim::WorldConfig& config) 
   }
   const fs::path path = options.record_trace;
   std::string stem = path.string();
-  if (stem.ends_with(".jsonl")) stem.resize(stem.size() - 6);
+  if (stem.ends_with(".jsonl"))
+    stem.resize(stem.size() - 6);
   const fs::path truth_path = stem + ".truth.json";
   nlohmann::json truth = truth_json(config, options.seed);
   truth["label"] = config.object.name;
@@ -344,15 +371,17 @@ int record_trace(const Options& options, const palpa::sim::WorldConfig& config) 
                                 {"crosstalk_xy", {p.crosstalk_xy.x(), p.crosstalk_xy.y()}},
                                 {"drift_force_per_sqrt_min", p.drift_per_sqrt_min}});
   }
-  for (const auto& [file, content] : {std::pair{path, text.str()}, std::pair{truth_path, truth.dump(1) + "\n"}}) {
+  for (const auto& [file, content] :
+       {std::pair{path, text.str()}, std::pair{truth_path, truth.dump(1) + "\n"}}) {
     if (auto written = write_file(file, content); !written) {
       std::cerr << "palpa-sim: " << written.error().message << std::endl;
       return 1;
     }
   }
-  std::cout << "palpa-sim: recorded " << config.object.name << " (seed " << options.seed << "): "
-            << trace->samples.size() << " samples, " << format_number(world.time()) << " s of world time, in "
-            << path.string() << "; truth in " << truth_path.string() << std::endl;
+  std::cout << "palpa-sim: recorded " << config.object.name << " (seed " << options.seed
+            << "): " << trace->samples.size() << " samples, " << format_number(world.time())
+            << " s of world time, in " << path.string() << "; truth in " << truth_path.string()
+            << std::endl;
   return 0;
 }
 
@@ -362,17 +391,22 @@ int run(const Options& options) {
     return 1;
   };
   if (!std::isfinite(options.speed) || options.speed <= 0.0 || options.speed > kMaxSpeed) {
-    return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) + "], got " +
-                 std::to_string(options.speed));
+    return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) +
+                 "], got " + std::to_string(options.speed));
   }
   auto catalog = palpa::sim::load_catalog(options.catalog);
-  if (!catalog) return error(catalog.error().message);
+  if (!catalog)
+    return error(catalog.error().message);
   auto world_config = palpa::sim::world_config(*catalog, options.object, options.seed);
-  if (!world_config) return error(world_config.error().message);
-  if (auto valid = palpa::sim::validate(*world_config); !valid) return error(valid.error().message);
-  if (!options.record_trace.empty()) return record_trace(options, *world_config);
+  if (!world_config)
+    return error(world_config.error().message);
+  if (auto valid = palpa::sim::validate(*world_config); !valid)
+    return error(valid.error().message);
+  if (!options.record_trace.empty())
+    return record_trace(options, *world_config);
   auto setup = load_setup(options.config);
-  if (!setup) return error(setup.error().message);
+  if (!setup)
+    return error(setup.error().message);
 
   // Each fingertip is read by palpad with the calibration file its palpad.yaml names; the
   // emulator's forward model is made from that same file.
@@ -382,14 +416,17 @@ int run(const Options& options) {
     const auto format = f.model == "linear" ? palpa::tactile::CalibrationFormat::kLinear
                                             : palpa::tactile::CalibrationFormat::kNetwork;
     auto calibration = palpa::tactile::load_calibration(f.calibration.string(), format);
-    if (!calibration) return error(calibration.error().message);
+    if (!calibration)
+      return error(calibration.error().message);
     auto model = palpa::sim::forward_model_for(**calibration, options.seed * 2 + i);
-    if (!model) return error(f.calibration.string() + ": " + model.error().message);
+    if (!model)
+      return error(f.calibration.string() + ": " + model.error().message);
     models.push_back(std::move(*model));
   }
 
   auto dir = prepare_runtime_dir(options.runtime_dir);
-  if (!dir) return error(dir.error().message);
+  if (!dir)
+    return error(dir.error().message);
 
   // A peer closing its end must not kill the simulator.
   std::signal(SIGPIPE, SIG_IGN);
@@ -416,7 +453,8 @@ int run(const Options& options) {
   }
   fri_config.timestamp_clock = now;
   const double tick_seconds = 1e-3 * static_cast<double>(setup->send_period_ms);
-  fri_config.on_tick = [&driver, &world_now, tick_seconds](palpa::sim::fri::ControllerEmulator& controller) {
+  fri_config.on_tick = [&driver, &world_now,
+                        tick_seconds](palpa::sim::fri::ControllerEmulator& controller) {
     world_now += tick_seconds;
     driver.sync();
     // The cell's robot application opens the FRI session and starts the overlay motion; here that
@@ -431,7 +469,8 @@ int run(const Options& options) {
   std::unique_ptr<palpa::sim::fri::ControllerEmulator> controller;
   try {
     auto started = start_controller(io, fri_config);
-    if (!started) return error(started.error().message);
+    if (!started)
+      return error(started.error().message);
     controller = std::move(*started);
   } catch (const std::exception& e) {
     return error(std::string("FRI controller: ") + e.what());
@@ -439,15 +478,18 @@ int run(const Options& options) {
   driver.set_joint_source([&controller] {
     palpa::estimation::JointVector q;
     const pf::JointArray& a = controller->joint_position();
-    for (std::size_t j = 0; j < pf::kJointCount; ++j) q(static_cast<Eigen::Index>(j)) = a[j];
+    for (std::size_t j = 0; j < pf::kJointCount; ++j)
+      q(static_cast<Eigen::Index>(j)) = a[j];
     return q;
   });
 
   palpa::sim::Wsg50EmulatorConfig wsg_config;
   wsg_config.address = kClientAddress;
-  palpa::sim::Wsg50Emulator gripper(io, wsg_config, std::make_unique<palpa::sim::WorldFingerModel>(driver),
+  palpa::sim::Wsg50Emulator gripper(io, wsg_config,
+                                    std::make_unique<palpa::sim::WorldFingerModel>(driver),
                                     std::make_shared<palpa::sim::SimClock>(options.speed));
-  if (auto started = gripper.start(); !started) return error("WSG 50: " + started.error().message);
+  if (auto started = gripper.start(); !started)
+    return error("WSG 50: " + started.error().message);
 
   auto tactile_clock = std::make_shared<palpa::sim::WorldTactileClock>(world);
   std::vector<std::shared_ptr<palpa::sim::tactile::FingerEmulator>> fingers;
@@ -459,9 +501,11 @@ int run(const Options& options) {
     fo.tcp = true;
     fo.tcp_address = kClientAddress;
     auto finger = palpa::sim::tactile::FingerEmulator::create(
-        io, std::move(models[i]), std::make_shared<palpa::sim::WorldWrenchSource>(driver, static_cast<int>(i) + 1),
+        io, std::move(models[i]),
+        std::make_shared<palpa::sim::WorldWrenchSource>(driver, static_cast<int>(i) + 1),
         tactile_clock, fo);
-    if (!finger) return error(fo.name + ": " + finger.error().message);
+    if (!finger)
+      return error(fo.name + ": " + finger.error().message);
     fingers.push_back(*finger);
   }
 
@@ -471,11 +515,13 @@ int run(const Options& options) {
   const fs::path endpoints_path = *dir / "endpoints.json";
   std::string yaml;
   try {
-    yaml = palpad_yaml(*setup, *dir, fri_port, gripper.tcp_port(), finger_ports, *world_config, options);
+    yaml = palpad_yaml(*setup, *dir, fri_port, gripper.tcp_port(), finger_ports, *world_config,
+                       options);
   } catch (const YAML::Exception& e) {
     return error(yaml_error(options.config, e));
   }
-  if (auto written = write_file(yaml_path, yaml); !written) return error(written.error().message);
+  if (auto written = write_file(yaml_path, yaml); !written)
+    return error(written.error().message);
 
   const nlohmann::json truth = truth_json(*world_config, options.seed);
   if (auto written = write_file(*dir / "truth.json", truth.dump(2) + "\n"); !written) {
@@ -501,14 +547,15 @@ int run(const Options& options) {
       {"gripper", {{"transport", "tcp"}, {"host", kClientAddress}, {"port", gripper.tcp_port()}}},
       {"fingers", nlohmann::json::array()}};
   for (std::size_t i = 0; i < 2; ++i) {
-    endpoints["fingers"].push_back({{"name", setup->fingers[i].name},
-                                    {"transport", "tcp"},
-                                    {"host", kClientAddress},
-                                    {"port", finger_ports[i]},
-                                    {"pty", fingers[i]->pty_path()},
-                                    {"pty_device", fingers[i]->pty_slave()},
-                                    {"calibration", {{"model", setup->fingers[i].model},
-                                                     {"file", setup->fingers[i].calibration.string()}}}});
+    endpoints["fingers"].push_back(
+        {{"name", setup->fingers[i].name},
+         {"transport", "tcp"},
+         {"host", kClientAddress},
+         {"port", finger_ports[i]},
+         {"pty", fingers[i]->pty_path()},
+         {"pty_device", fingers[i]->pty_slave()},
+         {"calibration",
+          {{"model", setup->fingers[i].model}, {"file", setup->fingers[i].calibration.string()}}}});
   }
   if (auto written = write_file(endpoints_path, endpoints.dump(2) + "\n"); !written) {
     return error(written.error().message);
@@ -516,17 +563,20 @@ int run(const Options& options) {
 
   asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](const error_code& ec, int) {
-    if (ec) return;
+    if (ec)
+      return;
     controller->stop();
     gripper.stop();
-    for (auto& f : fingers) f->close();
+    for (auto& f : fingers)
+      f->close();
     io.stop();
   });
 
   std::cout << "palpa-sim ready: " << dir->string() << std::endl;
   io.run();
 
-  // Gone: endpoints.json no longer names live endpoints (palpad.yaml, the store and the captures stay).
+  // Gone: endpoints.json no longer names live endpoints (palpad.yaml, the store and the captures
+  // stay).
   std::error_code ignored;
   fs::remove(endpoints_path, ignored);
   return 0;
@@ -537,25 +587,31 @@ int run(const Options& options) {
 int main(int argc, char** argv) {
   Options options;
   CLI::App app{
-      "palpa-sim: the simulated cell (KUKA FRI controller, WSG 50, two fingertip sensors) around one "
-      "physical world, on loopback. Writes DIR/endpoints.json and DIR/palpad.yaml once every endpoint "
+      "palpa-sim: the simulated cell (KUKA FRI controller, WSG 50, two fingertip sensors) around "
+      "one "
+      "physical world, on loopback. Writes DIR/endpoints.json and DIR/palpad.yaml once every "
+      "endpoint "
       "listens, then prints \"palpa-sim ready: DIR\"; SIGTERM or SIGINT end it.",
       "palpa-sim"};
   app.add_option("--catalog", options.catalog, "object catalog (config/catalog.yaml)")->required();
-  app.add_option("--object", options.object, "name of the catalog object between the fingers")->required();
-  app.add_option("--seed", options.seed, "seed of everything random in the world (same seed, same world)")
+  app.add_option("--object", options.object, "name of the catalog object between the fingers")
+      ->required();
+  app.add_option("--seed", options.seed,
+                 "seed of everything random in the world (same seed, same world)")
       ->capture_default_str();
-  app.add_option("--speed", options.speed, "world time per wall time (1 = real time; every emulator follows)")
+  app.add_option("--speed", options.speed,
+                 "world time per wall time (1 = real time; every emulator follows)")
       ->capture_default_str();
   app.add_option("--runtime-dir", options.runtime_dir,
                  "folder for endpoints.json, palpad.yaml, the socket, store and captures "
                  "(default: a fresh folder under $XDG_RUNTIME_DIR or /tmp)");
   app.add_option("--config", options.config, "the palpad configuration the simulator starts from")
       ->capture_default_str();
-  app.add_option("--record-trace", options.record_trace,
-                 "serve nothing: run a scripted exploration of the world, write it to FILE as a "
-                 "palpa-trace (for `palpactl estimate FILE`) and its truth beside it (FILE's .jsonl "
-                 "replaced by .truth.json), and exit")
+  app.add_option(
+         "--record-trace", options.record_trace,
+         "serve nothing: run a scripted exploration of the world, write it to FILE as a "
+         "palpa-trace (for `palpactl estimate FILE`) and its truth beside it (FILE's .jsonl "
+         "replaced by .truth.json), and exit")
       ->type_name("FILE");
   try {
     app.parse(argc, argv);
@@ -564,7 +620,8 @@ int main(int argc, char** argv) {
   }
   // The emulators answer palpad on deadlines of milliseconds: no page of theirs may wait for the
   // disk (common/palpa/memory_lock.hpp). Where refused the simulator runs on, and says so.
-  if (const std::string refused = palpa::lock_all_memory(); !refused.empty() && !palpa::kAddressSanitizer) {
+  if (const std::string refused = palpa::lock_all_memory();
+      !refused.empty() && !palpa::kAddressSanitizer) {
     std::cerr << "palpa-sim: memory not locked: " << refused << "\n";
   }
   try {

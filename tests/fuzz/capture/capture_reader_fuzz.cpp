@@ -12,7 +12,9 @@ using namespace palpa::capture;
 
 namespace {
 
-Endpoint ep(std::uint8_t last, std::uint16_t port) { return Endpoint{{192, 168, 1, last}, port}; }
+Endpoint ep(std::uint8_t last, std::uint16_t port) {
+  return Endpoint{{192, 168, 1, last}, port};
+}
 
 // The corpus's addresses (corpus/*: 192.168.1.10 palpad, .20 the WSG 50, .147 the controller), and
 // a wildcard link so that any TCP traffic goes through reassembly.

@@ -16,15 +16,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (counts.ok()) {
     // A decoded frame re-encodes to the same bytes, and every count has 12 bits.
     auto frame = encode_frame(*counts);
-    if (!frame.ok()) std::abort();
+    if (!frame.ok())
+      std::abort();
     for (std::size_t i = 0; i < kFrameSize; ++i) {
-      if ((*frame)[i] != data[i]) std::abort();
+      if ((*frame)[i] != data[i])
+        std::abort();
     }
   } else if (size == kFrameSize && counts.error().code != FrameErrorCode::kHighNibble) {
     std::abort();
   }
-  static const auto calibration =
-      std::make_shared<LinearCalibration>(LinearMatrix::Constant(0.5));
+  static const auto calibration = std::make_shared<LinearCalibration>(LinearMatrix::Constant(0.5));
   PipelineOptions options;
   options.bias_discard = 1;
   options.bias_average = 2;

@@ -42,7 +42,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::abort();
       }
       // Decoding is stable: what a decoded message encodes to decodes to the same message (compared
-      // as bytes, so NaN fields compare equal; flag bits the protocol does not define are dropped once).
+      // as bytes, so NaN fields compare equal; flag bits the protocol does not define are dropped
+      // once).
       if (auto q = decode_request(f)) {
         const auto bytes = encode_request(*q);
         auto frame = decode_frame(bytes);

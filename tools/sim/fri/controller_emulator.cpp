@@ -24,16 +24,21 @@ EmulatorClock::EmulatorClock(double time_scale) : scale_(time_scale), start_(Rea
   }
 }
 
-void EmulatorClock::restart() noexcept { start_ = Real::now(); }
+void EmulatorClock::restart() noexcept {
+  start_ = Real::now();
+}
 
-double EmulatorClock::now() const noexcept { return emulated(Real::now() - start_); }
+double EmulatorClock::now() const noexcept {
+  return emulated(Real::now() - start_);
+}
 
 double EmulatorClock::emulated(Real::duration real_span) const noexcept {
   return std::chrono::duration<double>(real_span).count() * scale_;
 }
 
 EmulatorClock::Real::duration EmulatorClock::real(double emulated_seconds) const noexcept {
-  return std::chrono::duration_cast<Real::duration>(std::chrono::duration<double>(emulated_seconds / scale_));
+  return std::chrono::duration_cast<Real::duration>(
+      std::chrono::duration<double>(emulated_seconds / scale_));
 }
 
 pf::JointArray EmulatorConfig::iiwa7_max_speed() noexcept {
@@ -46,9 +51,11 @@ ControllerEmulator::ControllerEmulator(asio::io_context& io, const EmulatorConfi
   if (config.send_period_ms < 1 || config.send_period_ms > 10) {
     throw std::invalid_argument("fri emulator: send_period_ms must be 1 … 10");
   }
-  if (config.receive_multiplier < 1) throw std::invalid_argument("fri emulator: receive_multiplier must be >= 1");
+  if (config.receive_multiplier < 1)
+    throw std::invalid_argument("fri emulator: receive_multiplier must be >= 1");
   for (double v : config.max_joint_speed) {
-    if (!std::isfinite(v) || v <= 0.0) throw std::invalid_argument("fri emulator: max_joint_speed must be positive");
+    if (!std::isfinite(v) || v <= 0.0)
+      throw std::invalid_argument("fri emulator: max_joint_speed must be positive");
   }
   actual_ = config.initial_joint_position;
   setpoint_ = actual_;
@@ -81,10 +88,13 @@ void ControllerEmulator::stop() noexcept {
   socket_.close(ignored);
 }
 
-asio::ip::udp::endpoint ControllerEmulator::local_endpoint() const { return socket_.local_endpoint(); }
+asio::ip::udp::endpoint ControllerEmulator::local_endpoint() const {
+  return socket_.local_endpoint();
+}
 
 void ControllerEmulator::open_session() noexcept {
-  if (state_ != SessionState::kIdle) return;
+  if (state_ != SessionState::kIdle)
+    return;
   session_open_ = true;
   rating_.reset();
   ticks_since_answer_ = 0;
@@ -104,7 +114,8 @@ void ControllerEmulator::schedule() noexcept {
   tick_scheduled_ = next_tick_;
   timer_.expires_at(next_tick_);
   timer_.async_wait([this](const error_code& ec) {
-    if (!ec && running_) tick();
+    if (!ec && running_)
+      tick();
   });
 }
 
@@ -138,15 +149,18 @@ void ControllerEmulator::tick() noexcept {
         rating_.add(Answer::kMissed);
         ++stats_.missed;
         ticks_since_answer_ = 0;
-        if (sequence_ != 0) missed_through_ = sequence_ - 1;
+        if (sequence_ != 0)
+          missed_through_ = sequence_ - 1;
       }
     }
   }
   update_state();
   step_joints(1e-3 * config_.send_period_ms);
-  if (config_.on_tick) config_.on_tick(*this);
+  if (config_.on_tick)
+    config_.on_tick(*this);
   send_monitoring();
-  if (state_ != SessionState::kIdle) ++ticks_since_answer_;
+  if (state_ != SessionState::kIdle)
+    ++ticks_since_answer_;
   schedule();
   // Held up after the send (the client, below this thread on the same core, waited too).
   last_tick_end_ = clock_.real_now();
@@ -156,17 +170,19 @@ void ControllerEmulator::tick() noexcept {
   }
 }
 
-void ControllerEmulator::note_stall(EmulatorClock::Real::time_point from, EmulatorClock::Real::time_point to) noexcept {
+void ControllerEmulator::note_stall(EmulatorClock::Real::time_point from,
+                                    EmulatorClock::Real::time_point to) noexcept {
   stalls_[next_stall_] = Stall{from, to};
   next_stall_ = (next_stall_ + 1) % stalls_.size();
 }
 
-EmulatorClock::Real::duration ControllerEmulator::stalled_within(EmulatorClock::Real::time_point from,
-                                                                 EmulatorClock::Real::time_point to) const noexcept {
+EmulatorClock::Real::duration ControllerEmulator::stalled_within(
+    EmulatorClock::Real::time_point from, EmulatorClock::Real::time_point to) const noexcept {
   EmulatorClock::Real::duration total{};
   for (const Stall& s : stalls_) {
     const auto overlap = std::min(s.to, to) - std::max(s.from, from);
-    if (overlap > EmulatorClock::Real::duration::zero()) total += overlap;
+    if (overlap > EmulatorClock::Real::duration::zero())
+      total += overlap;
   }
   return total;
 }
@@ -175,10 +191,12 @@ void ControllerEmulator::update_state() noexcept {
   const Quality q = rating_.quality();
   switch (state_) {
     case SessionState::kIdle:
-      if (session_open_) state_ = SessionState::kMonitoringWait;
+      if (session_open_)
+        state_ = SessionState::kMonitoringWait;
       break;
     case SessionState::kMonitoringWait:
-      if (q >= Quality::kGood) state_ = SessionState::kMonitoringReady;
+      if (q >= Quality::kGood)
+        state_ = SessionState::kMonitoringReady;
       break;
     case SessionState::kMonitoringReady:
       if (q < Quality::kGood) {
@@ -206,7 +224,8 @@ void ControllerEmulator::update_state() noexcept {
       }
       break;
   }
-  if (state_ != SessionState::kCommandingActive) setpoint_ = actual_;
+  if (state_ != SessionState::kCommandingActive)
+    setpoint_ = actual_;
 }
 
 // Quality POOR while commanding: the controller disposes the FRI session and stops the overlay
@@ -241,10 +260,12 @@ void ControllerEmulator::send_monitoring() noexcept {
   const pf::JointArray zeros{};
   m.measured_joint_position = actual_;
   m.measured_torque = zeros;
-  if (!pf::uses_schema_2(config_.version)) m.commanded_joint_position = setpoint_;
+  if (!pf::uses_schema_2(config_.version))
+    m.commanded_joint_position = setpoint_;
   m.commanded_torque = zeros;
   m.external_torque = zeros;
-  if (config_.version == pf::Version::k2_7) m.external_force = pf::CartesianArray{};
+  if (config_.version == pf::Version::k2_7)
+    m.external_force = pf::CartesianArray{};
   std::int64_t ns = 0;
   if (config_.timestamp_clock) {
     ns = static_cast<std::int64_t>(std::llround(std::max(0.0, config_.timestamp_clock()) * 1e9));
@@ -253,11 +274,16 @@ void ControllerEmulator::send_monitoring() noexcept {
                                         std::chrono::duration<double>(clock_.now()));
     ns = std::chrono::duration_cast<std::chrono::nanoseconds>(wall.time_since_epoch()).count();
   }
-  m.timestamp = pf::TimeStamp{static_cast<std::uint32_t>(ns / 1'000'000'000), static_cast<std::uint32_t>(ns % 1'000'000'000)};
-  m.connection_info = pf::ConnectionInfo{state_, rating_.quality(), config_.send_period_ms, config_.receive_multiplier};
-  const bool overlay = state_ == SessionState::kCommandingWait || state_ == SessionState::kCommandingActive;
-  if (overlay) m.ipo_joint_position = actual_;  // present only while a joint overlay runs (§3.6.2)
-  m.client_command_mode = overlay ? pf::ClientCommandMode::kPosition : pf::ClientCommandMode::kNoCommand;
+  m.timestamp = pf::TimeStamp{static_cast<std::uint32_t>(ns / 1'000'000'000),
+                              static_cast<std::uint32_t>(ns % 1'000'000'000)};
+  m.connection_info = pf::ConnectionInfo{state_, rating_.quality(), config_.send_period_ms,
+                                         config_.receive_multiplier};
+  const bool overlay =
+      state_ == SessionState::kCommandingWait || state_ == SessionState::kCommandingActive;
+  if (overlay)
+    m.ipo_joint_position = actual_;  // present only while a joint overlay runs (§3.6.2)
+  m.client_command_mode =
+      overlay ? pf::ClientCommandMode::kPosition : pf::ClientCommandMode::kNoCommand;
   m.overlay_type = overlay ? pf::OverlayType::kJoint : pf::OverlayType::kNone;
   m.tracking_performance = state_ == SessionState::kCommandingActive ? 1.0 : 0.0;
 
@@ -274,7 +300,8 @@ void ControllerEmulator::send_monitoring() noexcept {
   last_sent_ = after;
   const auto half_deadline = real_period_ * config_.receive_multiplier / 2;
   slot = Sent{sequence_, before, true, after - before > half_deadline};
-  if (before - tick_scheduled_ > half_deadline) ++stats_.late_sends;
+  if (before - tick_scheduled_ > half_deadline)
+    ++stats_.late_sends;
   if (ec) {
     ++stats_.send_errors;
   } else {
@@ -285,25 +312,29 @@ void ControllerEmulator::send_monitoring() noexcept {
 
 void ControllerEmulator::arm_receive() noexcept {
   socket_.async_wait(asio::ip::udp::socket::wait_read, [this](const error_code& ec) {
-    if (!running_ || ec == asio::error::operation_aborted) return;
+    if (!running_ || ec == asio::error::operation_aborted)
+      return;
     drain_answers();
     arm_receive();
   });
 }
 
 void ControllerEmulator::drain_answers() noexcept {
-  if (!running_) return;
+  if (!running_)
+    return;
   for (;;) {
     sockaddr_storage from{};
     const auto d = receive_stamped(socket_.native_handle(), rx_, MSG_DONTWAIT, &from);
-    if (!d) return;  // EAGAIN: nothing more waiting
+    if (!d)
+      return;  // EAGAIN: nothing more waiting
     std::memcpy(sender_.data(), &from, std::min<std::size_t>(d->sender_size, sizeof from));
     sender_.resize(d->sender_size);
     on_answer(d->size, d->arrival);
   }
 }
 
-void ControllerEmulator::on_answer(std::size_t bytes, std::chrono::steady_clock::time_point now) noexcept {
+void ControllerEmulator::on_answer(std::size_t bytes,
+                                   std::chrono::steady_clock::time_point now) noexcept {
   if (sender_ != config_.client) {
     ++stats_.foreign;
     return;
@@ -314,7 +345,8 @@ void ControllerEmulator::on_answer(std::size_t bytes, std::chrono::steady_clock:
     return;
   }
   ++stats_.answers;
-  if (last_client_sequence_ && command.header.sequence != *last_client_sequence_ + 1) ++stats_.client_sequence_gaps;
+  if (last_client_sequence_ && command.header.sequence != *last_client_sequence_ + 1)
+    ++stats_.client_sequence_gaps;
   last_client_sequence_ = command.header.sequence;
 
   const std::uint32_t reflected = command.header.reflected_sequence;
@@ -330,15 +362,19 @@ void ControllerEmulator::on_answer(std::size_t bytes, std::chrono::steady_clock:
     if (missed_through_ && reflected <= *missed_through_) {
       ++stats_.answered_after_missed;  // already counted as missed
     } else if (slot.held_up) {
-      ++stats_.held_up_sends;  // this thread stalled inside send_to: the latency is not the client's
+      ++stats_
+            .held_up_sends;  // this thread stalled inside send_to: the latency is not the client's
       ticks_since_answer_ = 0;
     } else if (state_ != SessionState::kIdle) {
       const double deadline = 1e-3 * config_.send_period_ms * config_.receive_multiplier;
       const double seconds = clock_.emulated(latency);
-      const Answer a = seconds <= deadline / 2 ? Answer::kPrompt : seconds <= deadline ? Answer::kSlow : Answer::kLate;
+      const Answer a = seconds <= deadline / 2 ? Answer::kPrompt
+                       : seconds <= deadline   ? Answer::kSlow
+                                               : Answer::kLate;
       // Late only because of a stall of this thread while the answer was on its way: without the
       // stall's overlap the answer would have been in time.
-      const auto overlap = a == Answer::kLate ? stalled_within(slot.at, now) : EmulatorClock::Real::duration{};
+      const auto overlap =
+          a == Answer::kLate ? stalled_within(slot.at, now) : EmulatorClock::Real::duration{};
       if (a == Answer::kLate && overlap > EmulatorClock::Real::duration::zero() &&
           clock_.emulated(latency - overlap) <= deadline) {
         ++stats_.stalled_answers;

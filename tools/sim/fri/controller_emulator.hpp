@@ -1,11 +1,12 @@
 // The controller side of KUKA FRI for tests, benchmarks and palpa-sim: a monitoring message every
-// send period to the client, always with connection info (protocols.md §3.3, §3.9); the session state
-// machine of §3.7 driven by the quality rule of quality_rating.hpp; joints that follow the client's
-// commanded positions within velocity limits. 1.x encoding by default, 2.x / 2.7 framing selectable.
+// send period to the client, always with connection info (protocols.md §3.3, §3.9); the session
+// state machine of §3.7 driven by the quality rule of quality_rating.hpp; joints that follow the
+// client's commanded positions within velocity limits. 1.x encoding by default, 2.x / 2.7 framing
+// selectable.
 //
 // Runs on the io_context it is given, single-threaded: call its methods from that context's thread
-// (or before it runs). Time is kept in one place, EmulatorClock, whose time_scale lets it run faster
-// (or slower) than real time.
+// (or before it runs). Time is kept in one place, EmulatorClock, whose time_scale lets it run
+// faster (or slower) than real time.
 #pragma once
 
 #include <array>
@@ -31,8 +32,8 @@ class EmulatorClock {
   explicit EmulatorClock(double time_scale);
   void restart() noexcept;
   Real::time_point real_now() const noexcept { return Real::now(); }
-  double now() const noexcept;                                // emulated seconds since restart
-  double emulated(Real::duration real) const noexcept;        // a real span in emulated seconds
+  double now() const noexcept;                                  // emulated seconds since restart
+  double emulated(Real::duration real) const noexcept;          // a real span in emulated seconds
   Real::duration real(double emulated_seconds) const noexcept;  // an emulated span in real time
   double time_scale() const noexcept { return scale_; }
 
@@ -45,8 +46,8 @@ class ControllerEmulator;
 
 struct EmulatorConfig {
   asio::ip::udp::endpoint bind{asio::ip::make_address_v4("127.0.0.1"), 0};
-  asio::ip::udp::endpoint client;  // where monitoring messages go; answers are taken only from it
-  std::uint32_t send_period_ms = 1;     // 1 … 10
+  asio::ip::udp::endpoint client;    // where monitoring messages go; answers are taken only from it
+  std::uint32_t send_period_ms = 1;  // 1 … 10
   std::uint32_t receive_multiplier = 1;
   pf::Version version = pf::Version::k1;
   pf::JointArrayEncoding joint_encoding = pf::JointArrayEncoding::kUnpacked;
@@ -67,31 +68,33 @@ struct EmulatorConfig {
 };
 
 struct EmulatorStats {
-  std::uint64_t sent = 0;            // monitoring messages
+  std::uint64_t sent = 0;  // monitoring messages
   std::uint64_t send_errors = 0;
-  std::uint64_t answers = 0;         // command messages decoded from the client
+  std::uint64_t answers = 0;  // command messages decoded from the client
   std::uint64_t prompt = 0, slow = 0, late = 0, missed = 0;  // quality classifications
   std::uint64_t answered_after_missed = 0;
   std::uint64_t reflected_errors = 0;      // reflectedSequenceCounter not a recent, newer sequence
   std::uint64_t client_sequence_gaps = 0;  // client sequenceCounter not previous + 1
   std::uint64_t undecodable = 0;
-  std::uint64_t foreign = 0;               // datagrams not from the client
-  std::uint64_t commands_applied = 0;      // joint positions taken in COMMANDING_ACTIVE
-  std::uint64_t commands_rejected = 0;     // non-finite joint positions, ignored
-  std::uint64_t sessions_aborted = 0;      // commanding ended because the quality fell to POOR
+  std::uint64_t foreign = 0;            // datagrams not from the client
+  std::uint64_t commands_applied = 0;   // joint positions taken in COMMANDING_ACTIVE
+  std::uint64_t commands_rejected = 0;  // non-finite joint positions, ignored
+  std::uint64_t sessions_aborted = 0;   // commanding ended because the quality fell to POOR
   // The emulator's own lateness, counted apart from the client's (a loaded machine can hold up the
   // emulator's thread; the client is not blamed for that):
-  std::uint64_t overruns = 0;         // ticks more than one period late: the grid restarts
-  std::uint64_t late_sends = 0;       // messages sent more than D/2 after their tick was due
-  std::uint64_t held_up_sends = 0;    // answers not rated because send_to itself took over D/2
-  std::uint64_t deferred_checks = 0;  // due answers checked a tick later: D had not yet passed since
-                                      // the first unanswered message left, or this tick was held up
-  std::uint64_t held_up_ticks = 0;    // ticks that started more than D/10 after they were due, or
-                                      // took over D/10 from the send to their end
-  std::uint64_t stalled_answers = 0;  // answers after D not rated late: in time but for a stall of
-                                      // this thread (a held-up tick) while the answer was on its way
-  double max_joint_speed_seen = 0.0;       // max |Δq| / Δt over all joints, rad/s (emulated time)
-  pf::Histogram<5000> round_trip{1000};    // send → answer, real time, 1 µs bins up to 5 ms
+  std::uint64_t overruns = 0;       // ticks more than one period late: the grid restarts
+  std::uint64_t late_sends = 0;     // messages sent more than D/2 after their tick was due
+  std::uint64_t held_up_sends = 0;  // answers not rated because send_to itself took over D/2
+  std::uint64_t deferred_checks =
+      0;                            // due answers checked a tick later: D had not yet passed since
+                                    // the first unanswered message left, or this tick was held up
+  std::uint64_t held_up_ticks = 0;  // ticks that started more than D/10 after they were due, or
+                                    // took over D/10 from the send to their end
+  std::uint64_t stalled_answers =
+      0;  // answers after D not rated late: in time but for a stall of
+          // this thread (a held-up tick) while the answer was on its way
+  double max_joint_speed_seen = 0.0;     // max |Δq| / Δt over all joints, rad/s (emulated time)
+  pf::Histogram<5000> round_trip{1000};  // send → answer, real time, 1 µs bins up to 5 ms
 };
 
 class ControllerEmulator {
@@ -108,7 +111,8 @@ class ControllerEmulator {
   void set_client(const asio::ip::udp::endpoint& client) noexcept { config_.client = client; }
 
   // The robot application: start an overlay motion (MONITORING_READY → COMMANDING_WAIT → ACTIVE),
-  // end it (→ MONITORING_READY), or reopen a session that bad quality closed (IDLE → MONITORING_WAIT).
+  // end it (→ MONITORING_READY), or reopen a session that bad quality closed (IDLE →
+  // MONITORING_WAIT).
   void request_motion() noexcept { motion_requested_ = true; }
   void end_motion() noexcept { motion_requested_ = false; }
   void open_session() noexcept;
@@ -123,7 +127,8 @@ class ControllerEmulator {
  private:
   struct Sent {
     std::uint32_t sequence = 0;
-    EmulatorClock::Real::time_point at;  // just before send_to: what the round trip is measured from
+    EmulatorClock::Real::time_point
+        at;  // just before send_to: what the round trip is measured from
     bool valid = false;
     bool held_up = false;  // after − at above D/2: the client's answer time cannot be judged
   };
@@ -151,7 +156,8 @@ class ControllerEmulator {
   struct Stall {
     EmulatorClock::Real::time_point from{}, to{};
   };
-  void note_stall(EmulatorClock::Real::time_point from, EmulatorClock::Real::time_point to) noexcept;
+  void note_stall(EmulatorClock::Real::time_point from,
+                  EmulatorClock::Real::time_point to) noexcept;
   EmulatorClock::Real::duration stalled_within(EmulatorClock::Real::time_point from,
                                                EmulatorClock::Real::time_point to) const noexcept;
   std::array<Stall, 8> stalls_{};
@@ -171,7 +177,8 @@ class ControllerEmulator {
   std::uint32_t sequence_ = 0;
   std::optional<std::uint32_t> last_client_sequence_;
   std::optional<std::uint32_t> last_reflected_;
-  std::optional<std::uint32_t> missed_through_;  // answers to sequences up to this one were counted missed
+  std::optional<std::uint32_t>
+      missed_through_;  // answers to sequences up to this one were counted missed
   std::array<Sent, kSentRing> sent_{};
 
   pf::JointArray actual_{};

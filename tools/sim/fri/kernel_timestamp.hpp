@@ -25,12 +25,13 @@ inline constexpr std::size_t kTimestampControlSize = CMSG_SPACE(sizeof(timespec)
 // The arrival time of the datagram `msg` was filled with: `now` less the age of its kernel stamp.
 // `now` itself when there is no stamp (SO_TIMESTAMPNS off, control buffer too small) or the stamp
 // lies ahead of the realtime clock (it was stepped back): then reading time is the best there is.
-inline std::chrono::steady_clock::time_point kernel_arrival(const msghdr& msg,
-                                                            std::chrono::steady_clock::time_point now) noexcept {
+inline std::chrono::steady_clock::time_point kernel_arrival(
+    const msghdr& msg, std::chrono::steady_clock::time_point now) noexcept {
   // CMSG_FIRSTHDR/CMSG_NXTHDR take a non-const msghdr but only read it.
   auto& m = const_cast<msghdr&>(msg);
   for (cmsghdr* c = CMSG_FIRSTHDR(&m); c != nullptr; c = CMSG_NXTHDR(&m, c)) {
-    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS || c->cmsg_len < CMSG_LEN(sizeof(timespec))) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS ||
+        c->cmsg_len < CMSG_LEN(sizeof(timespec))) {
       continue;
     }
     timespec stamp{};
@@ -39,7 +40,8 @@ inline std::chrono::steady_clock::time_point kernel_arrival(const msghdr& msg,
     ::clock_gettime(CLOCK_REALTIME, &real);
     const auto ago = std::chrono::seconds(real.tv_sec - stamp.tv_sec) +
                      std::chrono::nanoseconds(real.tv_nsec - stamp.tv_nsec);
-    if (ago.count() < 0) return now;
+    if (ago.count() < 0)
+      return now;
     return now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(ago);
   }
   return now;
@@ -53,7 +55,8 @@ struct StampedDatagram {
 
 // Reads one datagram from `fd` (SO_TIMESTAMPNS on) into `buffer` with recvmsg(`flags`), and the
 // sender's address into `sender` when given. Nothing on an error (EAGAIN under MSG_DONTWAIT).
-inline std::optional<StampedDatagram> receive_stamped(int fd, std::span<std::uint8_t> buffer, int flags = 0,
+inline std::optional<StampedDatagram> receive_stamped(int fd, std::span<std::uint8_t> buffer,
+                                                      int flags = 0,
                                                       sockaddr_storage* sender = nullptr) noexcept {
   iovec iov{buffer.data(), buffer.size()};
   alignas(cmsghdr) char control[kTimestampControlSize];
@@ -67,9 +70,10 @@ inline std::optional<StampedDatagram> receive_stamped(int fd, std::span<std::uin
   msg.msg_control = control;
   msg.msg_controllen = sizeof control;
   const ssize_t n = ::recvmsg(fd, &msg, flags);
-  if (n < 0) return std::nullopt;
-  return StampedDatagram{static_cast<std::size_t>(n), kernel_arrival(msg, std::chrono::steady_clock::now()),
-                         msg.msg_namelen};
+  if (n < 0)
+    return std::nullopt;
+  return StampedDatagram{static_cast<std::size_t>(n),
+                         kernel_arrival(msg, std::chrono::steady_clock::now()), msg.msg_namelen};
 }
 
 }  // namespace palpa::sim::fri

@@ -44,17 +44,17 @@ class FingerEmulator::StreamPort final : public FingerEmulator::Port,
 
  private:
   void read() {
-    stream_.async_read_some(asio::buffer(in_), [self = this->shared_from_this()](error_code ec,
-                                                                                 std::size_t n) {
-      auto owner = self->owner_.lock();
-      if (ec || !owner || owner->closed_) {
-        self->close();
-        return;
-      }
-      owner->answer(self->in_.data(), n, self->pending_);
-      self->flush();
-      self->read();
-    });
+    stream_.async_read_some(asio::buffer(in_),
+                            [self = this->shared_from_this()](error_code ec, std::size_t n) {
+                              auto owner = self->owner_.lock();
+                              if (ec || !owner || owner->closed_) {
+                                self->close();
+                                return;
+                              }
+                              owner->answer(self->in_.data(), n, self->pending_);
+                              self->flush();
+                              self->read();
+                            });
   }
 
   void flush() {
@@ -64,16 +64,16 @@ class FingerEmulator::StreamPort final : public FingerEmulator::Port,
     writing_ = true;
     out_.swap(pending_);
     pending_.clear();
-    asio::async_write(stream_, asio::buffer(out_), [self = this->shared_from_this()](error_code ec,
-                                                                                     std::size_t) {
-      self->writing_ = false;
-      self->out_.clear();
-      if (ec) {
-        self->close();
-        return;
-      }
-      self->flush();
-    });
+    asio::async_write(stream_, asio::buffer(out_),
+                      [self = this->shared_from_this()](error_code ec, std::size_t) {
+                        self->writing_ = false;
+                        self->out_.clear();
+                        if (ec) {
+                          self->close();
+                          return;
+                        }
+                        self->flush();
+                      });
   }
 
   std::weak_ptr<FingerEmulator> owner_;
@@ -156,8 +156,8 @@ Status FingerEmulator::open_pty() {
     ::close(master);
     return fail(options_.name + ": pty: " + ec.message());
   }
-  ports_.push_back(std::make_shared<StreamPort<asio::posix::stream_descriptor>>(
-      weak_from_this(), std::move(stream)));
+  ports_.push_back(std::make_shared<StreamPort<asio::posix::stream_descriptor>>(weak_from_this(),
+                                                                                std::move(stream)));
   return {};
 }
 
@@ -169,9 +169,12 @@ Status FingerEmulator::open_tcp() {
   }
   const asio::ip::tcp::endpoint endpoint(address, options_.tcp_port);
   acceptor_.open(endpoint.protocol(), ec);
-  if (!ec) acceptor_.set_option(asio::socket_base::reuse_address(true), ec);
-  if (!ec) acceptor_.bind(endpoint, ec);
-  if (!ec) acceptor_.listen(asio::socket_base::max_listen_connections, ec);
+  if (!ec)
+    acceptor_.set_option(asio::socket_base::reuse_address(true), ec);
+  if (!ec)
+    acceptor_.bind(endpoint, ec);
+  if (!ec)
+    acceptor_.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) {
     return fail(options_.name + ": tcp " + options_.tcp_address + ":" +
                 std::to_string(options_.tcp_port) + ": " + ec.message());

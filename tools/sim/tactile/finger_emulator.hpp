@@ -30,10 +30,10 @@ struct EmulatorOptions {
 };
 
 struct EmulatorStats {
-  std::uint64_t frames = 0;      // answers to 'a'
-  std::uint64_t handshakes = 0;  // answers to 'z'
-  std::uint64_t ignored = 0;     // other bytes
-  std::uint64_t connections = 0; // TCP clients accepted
+  std::uint64_t frames = 0;       // answers to 'a'
+  std::uint64_t handshakes = 0;   // answers to 'z'
+  std::uint64_t ignored = 0;      // other bytes
+  std::uint64_t connections = 0;  // TCP clients accepted
 };
 
 class FingerEmulator : public std::enable_shared_from_this<FingerEmulator> {

@@ -51,7 +51,8 @@ FingerModel::FingerModel(const Response& response, SensorEffects effects, std::u
 Counts FingerModel::quantise(const Volts& volts) const {
   Counts counts{};
   for (std::size_t k = 0; k < counts.size(); ++k) {
-    const double c = std::round(volts(static_cast<Eigen::Index>(k)) / palpa::tactile::kVoltsPerCount);
+    const double c =
+        std::round(volts(static_cast<Eigen::Index>(k)) / palpa::tactile::kVoltsPerCount);
     counts[k] = static_cast<std::uint16_t>(std::clamp(c, 0.0, double{palpa::tactile::kMaxCount}));
   }
   return counts;

@@ -1,8 +1,8 @@
 // The simulated finger's forward model: true wrench → 25 taxel counts, consistent with the linear
-// calibration C shipped for it (config/fingers/): V = pinv(C) · w' + rest, then 12-bit quantisation,
-// where w' is the true wrench plus the effects of physics.md §2 (noise, constant offset, normal-to-
-// shear crosstalk, slow drift; sizes from catalog.yaml `sensor:`). A session de-biasing in free air
-// and applying C recovers w' to within the quantisation.
+// calibration C shipped for it (config/fingers/): V = pinv(C) · w' + rest, then 12-bit
+// quantisation, where w' is the true wrench plus the effects of physics.md §2 (noise, constant
+// offset, normal-to- shear crosstalk, slow drift; sizes from catalog.yaml `sensor:`). A session
+// de-biasing in free air and applying C recovers w' to within the quantisation.
 #pragma once
 
 #include "drivers/tactile/linear_calibration.hpp"
@@ -45,15 +45,16 @@ class FingerModel {
   static Result<FingerModel> from_file(const std::string& path, SensorEffects effects,
                                        std::uint64_t seed);
 
-  // Counts for the true wrench at simulated time t (s; non-decreasing between calls, for the drift).
+  // Counts for the true wrench at simulated time t (s; non-decreasing between calls, for the
+  // drift).
   Counts counts_for(const Wrench& wrench, double t);
   // Same, without noise, offset, crosstalk or drift: what an ideal finger would read.
   Counts ideal_counts_for(const Wrench& wrench) const;
 
   const Response& response() const noexcept { return response_; }  // pinv(C), V per N / N·m
-  const Volts& rest_volts() const noexcept { return rest_; }        // unloaded taxel voltages
-  const Wrench& offset() const noexcept { return offset_; }         // the constant offset drawn
-  const Wrench& drift() const noexcept { return drift_; }           // the drift so far
+  const Volts& rest_volts() const noexcept { return rest_; }       // unloaded taxel voltages
+  const Wrench& offset() const noexcept { return offset_; }        // the constant offset drawn
+  const Wrench& drift() const noexcept { return drift_; }          // the drift so far
 
  private:
   FingerModel(const Response& response, SensorEffects effects, std::uint64_t seed);

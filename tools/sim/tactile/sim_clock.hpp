@@ -21,7 +21,8 @@ class RealTimeClock final : public SimClock {
   explicit RealTimeClock(double scale = 1.0)
       : start_(std::chrono::steady_clock::now()), scale_(scale) {}
   double now() const override {
-    return scale_ * std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    return scale_ *
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
 
  private:

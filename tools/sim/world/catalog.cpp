@@ -146,8 +146,10 @@ SensorSpec parse_sensor(const YAML::Node& node, const std::string& path) {
   s.crosstalk = required_number(node, path, "crosstalk");
   s.drift_force = required_number(node, path, "drift_force");
   s.rate = required_number(node, path, "rate");
-  for (auto [v, key] : {std::pair{s.noise_force, "noise_force"}, {s.noise_moment, "noise_moment"},
-                        {s.bias_force, "bias_force"}, {s.bias_moment, "bias_moment"},
+  for (auto [v, key] : {std::pair{s.noise_force, "noise_force"},
+                        {s.noise_moment, "noise_moment"},
+                        {s.bias_force, "bias_force"},
+                        {s.bias_moment, "bias_moment"},
                         {s.drift_force, "drift_force"}}) {
     non_negative(v, join(path, key));
   }
@@ -306,7 +308,8 @@ Result<Catalog> parse_catalog(std::string_view text, std::string_view origin) {
   try {
     root = YAML::Load(std::string(text));
   } catch (const YAML::ParserException& e) {
-    return fail(prefix + "line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    return fail(prefix + "line " + std::to_string(e.mark.line + 1) +
+                ": YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     return fail(prefix + "YAML error: " + e.msg);
   }

@@ -36,6 +36,8 @@ double ContactModel::force_at_width(double width) const {
   return 0.5 * (lo + hi);
 }
 
-double ContactModel::width_at_force(double force) const { return contact_width() - closure(force); }
+double ContactModel::width_at_force(double force) const {
+  return contact_width() - closure(force);
+}
 
 }  // namespace palpa::sim

@@ -9,12 +9,14 @@ namespace palpa::sim {
 
 class ContactModel {
  public:
-  ContactModel(const PadSpec& pad, const StiffnessSpec& object, double object_width, double d_offset);
+  ContactModel(const PadSpec& pad, const StiffnessSpec& object, double object_width,
+               double d_offset);
 
   // Gripper width at which the pads first touch the object.
   double contact_width() const { return object_width_ - d_offset_; }
 
-  // Closing displacement beyond contact taken up at grip force f: Δ = (f/k_pad)^(1/n_pad) + δ_obj(f).
+  // Closing displacement beyond contact taken up at grip force f: Δ = (f/k_pad)^(1/n_pad) +
+  // δ_obj(f).
   double pad_compression(double force) const;
   double object_compression(double force) const;
   double closure(double force) const { return pad_compression(force) + object_compression(force); }

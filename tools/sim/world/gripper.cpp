@@ -6,7 +6,9 @@
 namespace palpa::sim {
 
 Gripper::Gripper(const GripperSpec& spec, double width)
-    : spec_(spec), width_(std::clamp(width, 0.0, spec.max_width)), acceleration_(spec.acceleration) {}
+    : spec_(spec),
+      width_(std::clamp(width, 0.0, spec.max_width)),
+      acceleration_(spec.acceleration) {}
 
 bool Gripper::moving() const {
   return mode_ == GripperMode::kMoving || mode_ == GripperMode::kGrasping;
@@ -35,14 +37,18 @@ void Gripper::set_acceleration(double acceleration) {
   acceleration_ = std::clamp(acceleration, 1e-3, 10.0);
 }
 
-void Gripper::release(double width, double speed) { move(width, speed); }
+void Gripper::release(double width, double speed) {
+  move(width, speed);
+}
 
 void Gripper::stop() {
   velocity_ = 0.0;
   mode_ = GripperMode::kIdle;
 }
 
-void Gripper::set_force_limit(double force) { force_limit_ = std::clamp(force, 0.0, spec_.max_force); }
+void Gripper::set_force_limit(double force) {
+  force_limit_ = std::clamp(force, 0.0, spec_.max_force);
+}
 
 void Gripper::set_width(double width) {
   velocity_ = 0.0;
@@ -97,7 +103,8 @@ void Gripper::step(double dt, const ContactModel* contact) {
       } else {
         // Force control: the width relaxes towards the one where the grip equals the limit.
         const double goal = contact->width_at_force(force_limit_);
-        const double rate = std::clamp((goal - width_) / spec_.force_time_constant, -speed_, speed_);
+        const double rate =
+            std::clamp((goal - width_) / spec_.force_time_constant, -speed_, speed_);
         velocity_ = rate;
         width_ += rate * dt;
       }

@@ -10,33 +10,34 @@
 namespace palpa::sim {
 
 struct GripperSpec {
-  double max_width = 0.110;     // m, stroke of the WSG 50-110
-  double max_speed = 0.420;     // m/s
-  double acceleration = 0.5;    // m/s²
-  double max_force = 80.0;      // N
+  double max_width = 0.110;           // m, stroke of the WSG 50-110
+  double max_speed = 0.420;           // m/s
+  double acceleration = 0.5;          // m/s²
+  double max_force = 80.0;            // N
   double force_time_constant = 0.02;  // s, of the force loop while holding
 };
 
 enum class GripperMode {
-  kIdle,        // standing still (after a motion ended or was stopped)
-  kMoving,      // pre-position towards a target width
-  kBlocked,     // a position motion stopped at the force limit
-  kGrasping,    // closing until contact
-  kHolding,     // force control at the force limit on a part
-  kNoPartFound, // a grasp closed to its end without touching anything
-  kPartLost,    // holding, and the part left the fingers
+  kIdle,         // standing still (after a motion ended or was stopped)
+  kMoving,       // pre-position towards a target width
+  kBlocked,      // a position motion stopped at the force limit
+  kGrasping,     // closing until contact
+  kHolding,      // force control at the force limit on a part
+  kNoPartFound,  // a grasp closed to its end without touching anything
+  kPartLost,     // holding, and the part left the fingers
 };
 
 class Gripper {
  public:
   Gripper(const GripperSpec& spec, double width);
 
-  void move(double width, double speed);      // pre-position (clamp on block)
-  // Closes until contact, then holds at the force limit; gives up (kNoPartFound) at `give_up_width`.
+  void move(double width, double speed);  // pre-position (clamp on block)
+  // Closes until contact, then holds at the force limit; gives up (kNoPartFound) at
+  // `give_up_width`.
   void grasp(double speed, double give_up_width = 0.0);
   // Moves at a signed speed (positive opens) until the end of the stroke or a block.
   void velocity(double speed);
-  void release(double width, double speed);   // open to `width`
+  void release(double width, double speed);  // open to `width`
   void stop();
   void set_force_limit(double force);
   void set_acceleration(double acceleration);

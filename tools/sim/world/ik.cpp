@@ -1,7 +1,7 @@
 #include "tools/sim/world/ik.hpp"
 
-#include <Eigen/Geometry>
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 
 namespace palpa::sim {
 
@@ -26,10 +26,9 @@ Vector6d pose_error(const GraspPose& target, const GraspPose& now) {
 
 }  // namespace
 
-std::optional<estimation::JointVector> solve_grasp_ik(const GraspPose& target,
-                                                       const estimation::JointVector& seed,
-                                                       const Eigen::Matrix3d& rotation_flange_grasp,
-                                                       const Eigen::Vector3d& position_flange_grasp) {
+std::optional<estimation::JointVector> solve_grasp_ik(
+    const GraspPose& target, const estimation::JointVector& seed,
+    const Eigen::Matrix3d& rotation_flange_grasp, const Eigen::Vector3d& position_flange_grasp) {
   estimation::JointVector q = seed;
   constexpr double kStep = 1e-7;
   constexpr double kDamping = 1e-4;
@@ -43,7 +42,8 @@ std::optional<estimation::JointVector> solve_grasp_ik(const GraspPose& target,
     for (int j = 0; j < estimation::kJointCount; ++j) {
       estimation::JointVector dq = q;
       dq(j) += kStep;
-      jacobian.col(j) = pose_error(grasp_pose(dq, rotation_flange_grasp, position_flange_grasp), now) / kStep;
+      jacobian.col(j) =
+          pose_error(grasp_pose(dq, rotation_flange_grasp, position_flange_grasp), now) / kStep;
     }
     const Eigen::Matrix<double, 6, 6> jjt =
         jacobian * jacobian.transpose() + kDamping * Eigen::Matrix<double, 6, 6>::Identity();

@@ -22,8 +22,8 @@ GraspPose grasp_pose(const estimation::JointVector& q, const Eigen::Matrix3d& ro
 // Starts from `seed` (the current joints) and iterates; nullopt when it does not converge to within
 // 1e-6 m and 1e-6 rad inside the joint limits.
 std::optional<estimation::JointVector> solve_grasp_ik(const GraspPose& target,
-                                                       const estimation::JointVector& seed,
-                                                       const Eigen::Matrix3d& rotation_flange_grasp,
-                                                       const Eigen::Vector3d& position_flange_grasp);
+                                                      const estimation::JointVector& seed,
+                                                      const Eigen::Matrix3d& rotation_flange_grasp,
+                                                      const Eigen::Vector3d& position_flange_grasp);
 
 }  // namespace palpa::sim

@@ -17,23 +17,25 @@ using Wrench = Eigen::Matrix<double, 6, 1>;  // [Fx, Fy, Fz, Mx, My, Mz], sensor
 
 // One finger's drawn parameters (the "sensors" member of a truth file).
 struct SensorParams {
-  double noise_force = 0.0;    // N, σ per frame and axis
-  double noise_moment = 0.0;   // N·m
+  double noise_force = 0.0;   // N, σ per frame and axis
+  double noise_moment = 0.0;  // N·m
   Wrench bias = Wrench::Zero();
   Eigen::Vector2d crosstalk_xy = Eigen::Vector2d::Zero();  // Fx += cx·Fz, Fy += cy·Fz
-  double drift_per_sqrt_min = 0.0;  // N/√min per force axis
+  double drift_per_sqrt_min = 0.0;                         // N/√min per force axis
 };
 
 // Draws a finger's parameters around the catalog figures: noise and drift within ±15 % and ±50 % of
 // the catalog value, offsets uniform within the catalog bound, crosstalk of random sign with a
-// magnitude between half the bound and the bound (the 1–5 % of physics.md §2 for the catalog's 3 %).
+// magnitude between half the bound and the bound (the 1–5 % of physics.md §2 for the catalog's 3
+// %).
 SensorParams draw_sensor_params(const SensorSpec& spec, std::mt19937_64& rng);
 
 class SensorEffects {
  public:
   SensorEffects(const SensorParams& params, std::uint64_t seed);
 
-  // A new sensor frame `dt` after the previous one: advances the drift and draws this frame's noise.
+  // A new sensor frame `dt` after the previous one: advances the drift and draws this frame's
+  // noise.
   Wrench frame(const Wrench& truth, double dt);
 
   const SensorParams& params() const { return params_; }

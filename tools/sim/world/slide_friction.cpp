@@ -2,7 +2,8 @@
 
 namespace palpa::sim {
 
-SlideFriction::SlideFriction(double shear_stiffness, const FrictionSpec& friction, double stop_speed)
+SlideFriction::SlideFriction(double shear_stiffness, const FrictionSpec& friction,
+                             double stop_speed)
     : k_t_(shear_stiffness), friction_(friction), stop_speed_(stop_speed) {}
 
 void SlideFriction::release() {

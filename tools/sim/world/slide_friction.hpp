@@ -1,6 +1,6 @@
 // Tangential contact of one finger on an object held fixed (physics.md §3.4): the pad shears
-// elastically (F_t = k_t·x) until |F_t| reaches μ_s·F_n, then slips with μ_k·F_n + σ·|v| against the
-// motion; when the motion stops the pad stays sheared at the Coulomb level μ_k·F_n.
+// elastically (F_t = k_t·x) until |F_t| reaches μ_s·F_n, then slips with μ_k·F_n + σ·|v| against
+// the motion; when the motion stops the pad stays sheared at the Coulomb level μ_k·F_n.
 #pragma once
 
 #include <Eigen/Core>

@@ -84,8 +84,8 @@ class Recorder {
     run(seconds, [] { return false; });
   }
 
-  // Moves the grasp frame to `target` in `duration` (joint waypoints every 10 ms), then waits for the
-  // arm to settle. False if the arm cannot reach a waypoint.
+  // Moves the grasp frame to `target` in `duration` (joint waypoints every 10 ms), then waits for
+  // the arm to settle. False if the arm cannot reach a waypoint.
   bool move_grasp(const GraspPose& target, double duration) {
     const GraspPose start{w_.grasp_rotation(), w_.grasp_position()};
     const Eigen::Quaterniond q0(start.rotation);
@@ -196,9 +196,9 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
     r.run(2.0, [&] { return !g.moving(); });
     r.event(EventKind::kSettled);
     r.run(plan.step_hold);
-    // On a rigid object the pads alone take the displacement (f ∝ Δ²): steps of the pad calibration's
-    // size give 10 steps below the force limit where 0.3 mm steps gave 4 (the shared traces squeeze
-    // their rigid tomato soup can in 0.1 mm steps).
+    // On a rigid object the pads alone take the displacement (f ∝ Δ²): steps of the pad
+    // calibration's size give 10 steps below the force limit where 0.3 mm steps gave 4 (the shared
+    // traces squeeze their rigid tomato soup can in 0.1 mm steps).
     closing_steps(plan.squeeze_steps, rigid ? plan.pad_step : plan.squeeze_step);
     r.end();
   }
@@ -214,10 +214,11 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
   }
   r.begin(Phase::kRotate);
   const double tilt = plan.tilt_deg * kDeg;
-  const std::pair<Eigen::Vector3d, double> poses[] = {
-      {Eigen::Vector3d::UnitX(), 0.0},         {Eigen::Vector3d::UnitX(), tilt},
-      {Eigen::Vector3d::UnitZ(), tilt},        {Eigen::Vector3d::UnitZ(), -tilt},
-      {Eigen::Vector3d::UnitX(), 0.5 * tilt}};
+  const std::pair<Eigen::Vector3d, double> poses[] = {{Eigen::Vector3d::UnitX(), 0.0},
+                                                      {Eigen::Vector3d::UnitX(), tilt},
+                                                      {Eigen::Vector3d::UnitZ(), tilt},
+                                                      {Eigen::Vector3d::UnitZ(), -tilt},
+                                                      {Eigen::Vector3d::UnitX(), 0.5 * tilt}};
   int step = 0;
   for (const auto& [axis, angle] : poses) {
     r.set_step(step++);

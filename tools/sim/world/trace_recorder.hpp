@@ -14,29 +14,32 @@
 namespace palpa::sim {
 
 struct RecordingPlan {
-  // A pad_calibration phase on a rigid object instead of contact and squeeze; the trace then carries
-  // no pad model in its header. Unset: the pads are calibrated on a rigid object. (The shared traces
-  // calibrate only on resin_block; their rigid tomato soup can is squeezed with the gripper's pad.)
+  // A pad_calibration phase on a rigid object instead of contact and squeeze; the trace then
+  // carries no pad model in its header. Unset: the pads are calibrated on a rigid object. (The
+  // shared traces calibrate only on resin_block; their rigid tomato soup can is squeezed with the
+  // gripper's pad.)
   std::optional<bool> pad_calibration;
-  double sample_rate = 100.0;        // Hz
-  double approach_speed = 0.001;     // m/s, closing until contact
-  double contact_threshold = 0.10;   // N, true grip force that ends the approach
-  int pad_steps = 10;                // pad_calibration (rigid objects)
-  double pad_step = 1.25e-4;         // m
+  double sample_rate = 100.0;       // Hz
+  double approach_speed = 0.001;    // m/s, closing until contact
+  double contact_threshold = 0.10;  // N, true grip force that ends the approach
+  int pad_steps = 10;               // pad_calibration (rigid objects)
+  double pad_step = 1.25e-4;        // m
   int squeeze_steps = 10;
-  double squeeze_step = 3e-4;        // m (position steps, the object resting; pad_step if rigid)
-  double squeeze_force_limit = 12.0; // N, the step that would pass it is not made
-  double step_hold = 0.6;            // s after each settled step
-  double grip_force = 8.0;           // N, rotate (force control)
-  double lift = 0.06;                // m, above the support before rotating
-  double tilt_deg = 40.0;            // rotate poses: start, +tilt about grasp x, ±tilt about z, +tilt/2 about x
-  double pose_move = 1.5;            // s per pose motion
-  double pose_hold = 1.0;            // s
-  double slide_grip = 4.0;           // N
-  double slide_open_margin = 0.002;  // m beyond the contact width: the fingers leave the object first
+  double squeeze_step = 3e-4;         // m (position steps, the object resting; pad_step if rigid)
+  double squeeze_force_limit = 12.0;  // N, the step that would pass it is not made
+  double step_hold = 0.6;             // s after each settled step
+  double grip_force = 8.0;            // N, rotate (force control)
+  double lift = 0.06;                 // m, above the support before rotating
+  double tilt_deg =
+      40.0;  // rotate poses: start, +tilt about grasp x, ±tilt about z, +tilt/2 about x
+  double pose_move = 1.5;   // s per pose motion
+  double pose_hold = 1.0;   // s
+  double slide_grip = 4.0;  // N
+  double slide_open_margin =
+      0.002;  // m beyond the contact width: the fingers leave the object first
   double slide_speeds[2] = {0.0025, 0.014};  // m/s, the second in the opposite direction
-  double slide_time = 2.0;           // s of motion per speed
-  double slide_hold = 2.0;           // s after each stop
+  double slide_time = 2.0;                   // s of motion per speed
+  double slide_hold = 2.0;                   // s after each stop
 };
 
 // Runs the plan on `world` (which must be fresh: object on its support, fingers open) and returns

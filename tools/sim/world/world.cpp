@@ -53,7 +53,8 @@ const char* to_string(ObjectState state) {
   return "?";
 }
 
-Result<WorldConfig> world_config(const Catalog& catalog, std::string_view object, std::uint64_t seed) {
+Result<WorldConfig> world_config(const Catalog& catalog, std::string_view object,
+                                 std::uint64_t seed) {
   auto spec = catalog.object(object);
   if (!spec) {
     return fail(spec.error().message);
@@ -94,7 +95,8 @@ Status validate(const WorldConfig& c) {
     return fail("weight share parameters out of range");
   }
   if (!(c.object.mass > 0.0) || !(c.pad.shear_stiffness > 0.0) || !(c.shear_damping_ratio >= 0.0)) {
-    return fail("the object's mass, the pads' shear stiffness and shear_damping_ratio must be positive");
+    return fail(
+        "the object's mass, the pads' shear stiffness and shear_damping_ratio must be positive");
   }
   return {};
 }
@@ -105,9 +107,9 @@ World::World(const WorldConfig& config, const Draws& draws)
     : config_(config),
       contact_(config.pad, config.object.stiffness, config.object.width, config.d_offset),
       arm_(config.arm, config.q0),
-      gripper_(config.gripper, config.initial_width.value_or(std::min(
-                                   config.gripper.max_width,
-                                   config.object.width - config.d_offset + 0.005))),
+      gripper_(config.gripper,
+               config.initial_width.value_or(std::min(
+                   config.gripper.max_width, config.object.width - config.d_offset + 0.005))),
       effects_{SensorEffects(draws.params[0], draws.sensor_seeds[0]),
                SensorEffects(draws.params[1], draws.sensor_seeds[1])},
       friction_{SlideFriction(config.pad.shear_stiffness, config.object.friction),
@@ -118,8 +120,8 @@ World::World(const WorldConfig& config, const Draws& draws)
       share_moment_mean_(draws.share_moment),
       share_force_(draws.share_force),
       share_moment_(draws.share_moment) {
-  frame_period_steps_ =
-      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (config_.sensor.rate * config_.dt))));
+  frame_period_steps_ = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(std::llround(1.0 / (config_.sensor.rate * config_.dt))));
   update_kinematics();
   previous_position_ = grasp_position_;
   previous_rotation_ = rotation_base_grasp_;
@@ -148,7 +150,9 @@ Eigen::Vector3d World::com_in_grasp() const {
   return Eigen::AngleAxisd(pivot_angle_, Eigen::Vector3d::UnitZ()) * r0;
 }
 
-double World::torsion_limit() const { return 2.0 * config_.torsion_coefficient * gripper_.force(); }
+double World::torsion_limit() const {
+  return 2.0 * config_.torsion_coefficient * gripper_.force();
+}
 
 void World::update_kinematics() {
   const auto flange = estimation::flange_pose(arm_.position());
@@ -169,7 +173,8 @@ void World::step() {
   update_kinematics();
   grasp_velocity_ = (grasp_position_ - previous_position_) / dt;
   previous_position_ = grasp_position_;
-  const double turned = Eigen::AngleAxisd(previous_rotation_.transpose() * rotation_base_grasp_).angle();
+  const double turned =
+      Eigen::AngleAxisd(previous_rotation_.transpose() * rotation_base_grasp_).angle();
   previous_rotation_ = rotation_base_grasp_;
   update_object_motion();
 
@@ -226,8 +231,8 @@ void World::update_object_state(double grip) {
       }
       break;
     case ObjectState::kCarried: {
-      const Eigen::Vector3d load = config_.object.mass *
-                                   (Eigen::Vector3d(0.0, 0.0, -kGravity) - object_acceleration_);
+      const Eigen::Vector3d load =
+          config_.object.mass * (Eigen::Vector3d(0.0, 0.0, -kGravity) - object_acceleration_);
       if (grip <= 0.0 || hold_capacity < load.norm()) {
         // The grip opened (or can no longer hold it): the object falls onto its support below.
         state_ = ObjectState::kAway;
@@ -269,7 +274,8 @@ void World::update_wrenches(double grip) {
   const double dt = config_.dt;
   const double half = 0.5 * d_f();
   // Grasp-frame forces and moments (about each sensor origin, grasp axes) on finger 1 and 2.
-  std::array<Eigen::Vector3d, 2> force{Eigen::Vector3d(0.0, 0.0, -grip), Eigen::Vector3d(0.0, 0.0, grip)};
+  std::array<Eigen::Vector3d, 2> force{Eigen::Vector3d(0.0, 0.0, -grip),
+                                       Eigen::Vector3d(0.0, 0.0, grip)};
   std::array<Eigen::Vector3d, 2> moment{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 
   slide_velocity_.setZero();

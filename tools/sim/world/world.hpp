@@ -1,6 +1,7 @@
-// The physical world of palpa-sim, stepped with a fixed dt: the arm carrying the gripper through the
-// tool transform, the gripper's fingers against the pads and the object, the object on its support or
-// carried by the fingers, and what each fingertip sensor reads (docs/sim.md describes the model).
+// The physical world of palpa-sim, stepped with a fixed dt: the arm carrying the gripper through
+// the tool transform, the gripper's fingers against the pads and the object, the object on its
+// support or carried by the fingers, and what each fingertip sensor reads (docs/sim.md describes
+// the model).
 //
 // Pure and deterministic: no sockets, no wall clock; the same configuration and seed and the same
 // calls at the same steps give bit-identical output.
@@ -15,8 +16,8 @@
 #include <random>
 #include <string_view>
 
-#include "robot/kinematics.hpp"
 #include "palpa/result.hpp"
+#include "robot/kinematics.hpp"
 #include "tools/sim/world/arm.hpp"
 #include "tools/sim/world/catalog.hpp"
 #include "tools/sim/world/contact.hpp"
@@ -31,25 +32,27 @@ struct WorldConfig {
   PadSpec pad;
   SensorSpec sensor;
   std::uint64_t seed = 1;
-  double dt = 0.001;        // s, world step
+  double dt = 0.001;         // s, world step
   double d_offset = -0.008;  // m, d_f = width + d_offset (physics.md §1)
   // Tool transform flange → grasp: the rotation of the test traces' header, the grasp point 0.2 m
   // out along the flange axis (WSG 50 plus fingers).
   Eigen::Matrix3d rotation_flange_grasp =
       (Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished();
   Eigen::Vector3d position_flange_grasp{0.0, 0.0, 0.20};
-  // Start pose: grasp line horizontal, gravity along −y of the grasp frame (the traces' start pose).
-  estimation::JointVector q0 = (estimation::JointVector() << 0, 0.6, 0, -1.2, 0, 1.34159, 0).finished();
+  // Start pose: grasp line horizontal, gravity along −y of the grasp frame (the traces' start
+  // pose).
+  estimation::JointVector q0 =
+      (estimation::JointVector() << 0, 0.6, 0, -1.2, 0, 1.34159, 0).finished();
   ArmSpec arm;
   GripperSpec gripper;
   std::optional<double> initial_width;  // m; default: 5 mm wider than the contact width
-  // Support rule (docs/sim.md): the object rests on its support, its grasp point at the height where
-  // it was placed; it leaves the support only once the grasp point is `lift_height` above that with
-  // a grip that can hold it, and is put down again when the grasp point comes back to within
-  // `place_tolerance` of that height.
+  // Support rule (docs/sim.md): the object rests on its support, its grasp point at the height
+  // where it was placed; it leaves the support only once the grasp point is `lift_height` above
+  // that with a grip that can hold it, and is put down again when the grasp point comes back to
+  // within `place_tolerance` of that height.
   double lift_height = 0.04;
   double place_tolerance = 0.001;
-  double capture_radius = 0.02;  // m: fingers back around an object left on its support
+  double capture_radius = 0.02;        // m: fingers back around an object left on its support
   double torsion_coefficient = 0.004;  // m: torsional friction limit per finger = this · grip force
   double pivot_rate = 1.0;             // rad/s while the object pivots in the grasp
   // A carried object hangs on the pads' tangential compliance (pad.shear_stiffness per finger): it
@@ -62,13 +65,14 @@ struct WorldConfig {
   // a still hold carries no load fluctuation, as in the shared traces.
   double share_spread = 0.15;
   double share_variation = 0.1;
-  double share_angle = 0.5;  // rad
+  double share_angle = 0.5;   // rad
   double width_noise = 2e-6;  // m, σ of the width encoder reading
   double grip_noise = 0.05;   // N, σ of the gripper's own force reading
 };
 
 // The configuration for one catalog object with everything else at its defaults.
-Result<WorldConfig> world_config(const Catalog& catalog, std::string_view object, std::uint64_t seed);
+Result<WorldConfig> world_config(const Catalog& catalog, std::string_view object,
+                                 std::uint64_t seed);
 // Checks what the world relies on (dt, rates, the object fitting the stroke, ...).
 Status validate(const WorldConfig& config);
 
@@ -99,7 +103,7 @@ class World {
   // Kinematics of this step.
   const Eigen::Matrix3d& grasp_rotation() const { return rotation_base_grasp_; }  // R_b→g
   const Eigen::Vector3d& grasp_position() const { return grasp_position_; }       // base frame
-  Eigen::Vector3d gravity_in_grasp() const;                                        // g_g
+  Eigen::Vector3d gravity_in_grasp() const;                                       // g_g
   double d_f() const { return gripper_.width() + config_.d_offset; }
 
   ObjectState object_state() const { return state_; }
@@ -151,7 +155,7 @@ class World {
   Eigen::Matrix3d previous_rotation_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d grasp_position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d previous_position_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d grasp_velocity_ = Eigen::Vector3d::Zero();      // base frame
+  Eigen::Vector3d grasp_velocity_ = Eigen::Vector3d::Zero();  // base frame
   // The carried object on the pads' shear compliance (base frame); at rest relative to the grasp
   // point while it is not carried.
   Eigen::Vector3d object_position_ = Eigen::Vector3d::Zero();

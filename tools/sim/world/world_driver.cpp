@@ -13,7 +13,9 @@ void WorldDriver::set_joint_source(std::function<estimation::JointVector()> sour
   last_joints_.reset();
 }
 
-void WorldDriver::sync() { sync_to(now_()); }
+void WorldDriver::sync() {
+  sync_to(now_());
+}
 
 void WorldDriver::sync_to(double t) {
   const double dt = world_.config().dt;

@@ -1,6 +1,7 @@
 // Runs the world on one clock: every emulator asks the driver to bring the world up to the present
 // before it reads or commands it, so that the three devices see one world at one time (in palpa-sim
-// the FRI controller's clock, `--speed`). Single-threaded: call it from the io_context's thread only.
+// the FRI controller's clock, `--speed`). Single-threaded: call it from the io_context's thread
+// only.
 #pragma once
 
 #include <functional>

@@ -43,7 +43,9 @@ void WorldFingerModel::halt() {
   }
 }
 
-void WorldFingerModel::advance(double /*dt*/) { driver_.sync(); }
+void WorldFingerModel::advance(double /*dt*/) {
+  driver_.sync();
+}
 
 FingerReading WorldFingerModel::reading() const {
   const World& w = driver_.world();
@@ -61,7 +63,8 @@ MotionOutcome WorldFingerModel::outcome() const {
       return MotionOutcome::kRunning;
     case GripperMode::kHolding:
       // Gripped once the force loop has reached the limit (the WSG reports the grasp then).
-      return g.force() >= 0.95 * g.force_limit() ? MotionOutcome::kGripped : MotionOutcome::kRunning;
+      return g.force() >= 0.95 * g.force_limit() ? MotionOutcome::kGripped
+                                                 : MotionOutcome::kRunning;
     case GripperMode::kBlocked:
       return MotionOutcome::kBlocked;
     case GripperMode::kNoPartFound:
@@ -73,6 +76,8 @@ MotionOutcome WorldFingerModel::outcome() const {
   return MotionOutcome::kIdle;
 }
 
-double WorldFingerModel::stroke() const { return driver_.world().config().gripper.max_width; }
+double WorldFingerModel::stroke() const {
+  return driver_.world().config().gripper.max_width;
+}
 
 }  // namespace palpa::sim

@@ -218,7 +218,8 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
   }
 
   double clamp_speed(float speed_mm_s) const {
-    return std::clamp(static_cast<double>(std::abs(speed_mm_s)), static_cast<double>(config.limits.min_speed_mm_s),
+    return std::clamp(static_cast<double>(std::abs(speed_mm_s)),
+                      static_cast<double>(config.limits.min_speed_mm_s),
                       static_cast<double>(config.limits.max_speed_mm_s)) *
            kMm;
   }
@@ -228,12 +229,18 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     advance();
     const FingerReading r = model->reading();
     switch (id) {
-      case CommandId::kGetSystemState: return state_flags();
-      case CommandId::kGetGraspingState: return grasp_state;
-      case CommandId::kGetOpeningWidth: return static_cast<float>(r.width / kMm);
-      case CommandId::kGetSpeed: return static_cast<float>(r.speed / kMm);
-      case CommandId::kGetForce: return static_cast<float>(r.force);
-      default: return {};
+      case CommandId::kGetSystemState:
+        return state_flags();
+      case CommandId::kGetGraspingState:
+        return grasp_state;
+      case CommandId::kGetOpeningWidth:
+        return static_cast<float>(r.width / kMm);
+      case CommandId::kGetSpeed:
+        return static_cast<float>(r.speed / kMm);
+      case CommandId::kGetForce:
+        return static_cast<float>(r.force);
+      default:
+        return {};
     }
   }
 
@@ -265,13 +272,14 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     auto& sub = peer.subscriptions.at(raw);
     sub.next += clock->to_real(sub.period_ms * 1e-3);
     sub.timer->expires_at(sub.next);
-    sub.timer->async_wait([self = shared_from_this(), weak = peer.weak_from_this(), raw](error_code ec) {
-      auto p = weak.lock();
-      if (ec || !p || !p->subscriptions.contains(raw)) {
-        return;
-      }
-      self->update_tick(*p, raw);
-    });
+    sub.timer->async_wait(
+        [self = shared_from_this(), weak = peer.weak_from_this(), raw](error_code ec) {
+          auto p = weak.lock();
+          if (ec || !p || !p->subscriptions.contains(raw)) {
+            return;
+          }
+          self->update_tick(*p, raw);
+        });
   }
 
   void update_tick(Peer& peer, std::uint8_t raw) {
@@ -340,12 +348,14 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
       advance();
       const double base = r.relative ? model->reading().width : 0.0;
       const double target = base + static_cast<double>(r.width_mm) * kMm;
-      if (soft_limits && (target < static_cast<double>(soft_limits->minus_mm) * kMm || target > static_cast<double>(soft_limits->plus_mm) * kMm)) {
+      if (soft_limits && (target < static_cast<double>(soft_limits->minus_mm) * kMm ||
+                          target > static_cast<double>(soft_limits->plus_mm) * kMm)) {
         send(peer, id, StatusCode::kRangeError);
         return;
       }
       grasp_state = GraspingState::kPositioning;
-      start_motion(peer, id, MotionGoal{MotionKind::kPosition, target, clamp_speed(r.speed_mm_s), 0, 0});
+      start_motion(peer, id,
+                   MotionGoal{MotionKind::kPosition, target, clamp_speed(r.speed_mm_s), 0, 0});
     } else if constexpr (std::is_same_v<T, req::Stop>) {
       abort_motion();
       send(peer, id, StatusCode::kSuccess);
@@ -361,24 +371,29 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
         grasp_state = GraspingState::kGrasping;
       }
       start_motion(peer, id,
-                   MotionGoal{MotionKind::kGrasp, static_cast<double>(r.width_mm) * kMm, clamp_speed(r.speed_mm_s), 0, 0});
+                   MotionGoal{MotionKind::kGrasp, static_cast<double>(r.width_mm) * kMm,
+                              clamp_speed(r.speed_mm_s), 0, 0});
     } else if constexpr (std::is_same_v<T, req::Release>) {
       if (!fast_stop && referenced && !motion) {
         grasp_state = GraspingState::kReleasing;
       }
       start_motion(peer, id,
-                   MotionGoal{MotionKind::kRelease, static_cast<double>(r.width_mm) * kMm, clamp_speed(r.speed_mm_s), 0, 0});
+                   MotionGoal{MotionKind::kRelease, static_cast<double>(r.width_mm) * kMm,
+                              clamp_speed(r.speed_mm_s), 0, 0});
     } else if constexpr (std::is_same_v<T, req::SetAcceleration>) {
       acceleration = std::clamp(static_cast<double>(r.acceleration_mm_s2),
                                 static_cast<double>(config.limits.min_acceleration_mm_s2),
-                                static_cast<double>(config.limits.max_acceleration_mm_s2)) * kMm;
+                                static_cast<double>(config.limits.max_acceleration_mm_s2)) *
+                     kMm;
       send(peer, id, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::GetAcceleration>) {
       send(peer, id, StatusCode::kSuccess, static_cast<float>(acceleration / kMm));
     } else if constexpr (std::is_same_v<T, req::SetForceLimit>) {
       // Out-of-range arguments are clamped by the gripper (§1.7).
-      force_limit = std::clamp(static_cast<double>(r.force), static_cast<double>(config.limits.min_force),
-                               static_cast<double>(overdrive ? config.limits.overdrive_force : config.limits.nominal_force));
+      force_limit =
+          std::clamp(static_cast<double>(r.force), static_cast<double>(config.limits.min_force),
+                     static_cast<double>(overdrive ? config.limits.overdrive_force
+                                                   : config.limits.nominal_force));
       send(peer, id, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::GetForceLimit>) {
       send(peer, id, StatusCode::kSuccess, static_cast<float>(force_limit));
@@ -402,10 +417,13 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
       overdrive = r.enable;
       send(peer, id, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::Tare>) {
-      send(peer, id, grasp_state == GraspingState::kHolding ? StatusCode::kAccessDenied : StatusCode::kSuccess);
-    } else if constexpr (std::is_same_v<T, req::GetSystemState> || std::is_same_v<T, req::GetGraspingState> ||
-                         std::is_same_v<T, req::GetOpeningWidth> || std::is_same_v<T, req::GetSpeed> ||
-                         std::is_same_v<T, req::GetForce>) {
+      send(peer, id,
+           grasp_state == GraspingState::kHolding ? StatusCode::kAccessDenied
+                                                  : StatusCode::kSuccess);
+    } else if constexpr (std::is_same_v<T, req::GetSystemState> ||
+                         std::is_same_v<T, req::GetGraspingState> ||
+                         std::is_same_v<T, req::GetOpeningWidth> ||
+                         std::is_same_v<T, req::GetSpeed> || std::is_same_v<T, req::GetForce>) {
       poll(peer, id, r.update);
     } else if constexpr (std::is_same_v<T, req::GetGraspingStatistics>) {
       send(peer, id, StatusCode::kSuccess, stats);
@@ -423,9 +441,11 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
       send(peer, id, StatusCode::kSuccess, DeviceTag{tag});
     } else if constexpr (std::is_same_v<T, req::GetSystemLimits>) {
       send(peer, id, StatusCode::kSuccess, config.limits);
-    } else if constexpr (std::is_same_v<T, req::FingerPowerControl> || std::is_same_v<T, req::Finger2PowerControl>) {
+    } else if constexpr (std::is_same_v<T, req::FingerPowerControl> ||
+                         std::is_same_v<T, req::Finger2PowerControl>) {
       send(peer, id, StatusCode::kSuccess);
-    } else if constexpr (std::is_same_v<T, req::ScriptRead> || std::is_same_v<T, req::ScriptPosition> ||
+    } else if constexpr (std::is_same_v<T, req::ScriptRead> ||
+                         std::is_same_v<T, req::ScriptPosition> ||
                          std::is_same_v<T, req::ScriptVelocity>) {
       script(peer, id, r);
     } else {
@@ -446,7 +466,8 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     }
     if (id == CommandId::kScriptPosition) {
       start_motion(peer, id,
-                   MotionGoal{MotionKind::kPosition, static_cast<double>(r.width_mm) * kMm, clamp_speed(r.speed_mm_s), 0, 0},
+                   MotionGoal{MotionKind::kPosition, static_cast<double>(r.width_mm) * kMm,
+                              clamp_speed(r.speed_mm_s), 0, 0},
                    false);
     } else if (id == CommandId::kScriptVelocity) {
       if (r.speed_mm_s == 0.0F) {
@@ -457,7 +478,8 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
           motion_timer.cancel();
         }
       } else {
-        const double v = std::copysign(clamp_speed(r.speed_mm_s), static_cast<double>(r.speed_mm_s));
+        const double v =
+            std::copysign(clamp_speed(r.speed_mm_s), static_cast<double>(r.speed_mm_s));
         start_motion(peer, id, MotionGoal{MotionKind::kVelocity, 0, v, 0, 0}, false);
       }
     }
@@ -629,11 +651,14 @@ void Wsg50Emulator::Impl::udp_receive() {
                                 });
 }
 
-Wsg50Emulator::Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config, std::unique_ptr<FingerModel> model,
+Wsg50Emulator::Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config,
+                             std::unique_ptr<FingerModel> model,
                              std::shared_ptr<const SimClock> clock)
     : impl_(std::make_shared<Impl>(io, std::move(config), std::move(model), std::move(clock))) {}
 
-Wsg50Emulator::~Wsg50Emulator() { stop(); }
+Wsg50Emulator::~Wsg50Emulator() {
+  stop();
+}
 
 Status Wsg50Emulator::start() {
   auto& im = *impl_;
@@ -654,8 +679,8 @@ Status Wsg50Emulator::start() {
     im.acceptor.listen(asio::socket_base::max_listen_connections, ec);
   }
   if (ec) {
-    return fail("wsg50 emulator: tcp " + im.config.address + ":" + std::to_string(im.config.tcp_port) + ": " +
-                ec.message());
+    return fail("wsg50 emulator: tcp " + im.config.address + ":" +
+                std::to_string(im.config.tcp_port) + ": " + ec.message());
   }
   if (im.config.udp) {
     const ip::udp::endpoint uep(address, im.config.udp_port);
@@ -664,8 +689,8 @@ Status Wsg50Emulator::start() {
       im.udp_socket.bind(uep, ec);
     }
     if (ec) {
-      return fail("wsg50 emulator: udp " + im.config.address + ":" + std::to_string(im.config.udp_port) + ": " +
-                  ec.message());
+      return fail("wsg50 emulator: udp " + im.config.address + ":" +
+                  std::to_string(im.config.udp_port) + ": " + ec.message());
     }
     im.udp_peer = std::make_shared<UdpPeer>(im.udp_socket, im.config.max_payload);
     im.udp_receive();
@@ -705,12 +730,26 @@ std::uint16_t Wsg50Emulator::udp_port() const {
   return ec ? 0 : ep.port();
 }
 
-std::size_t Wsg50Emulator::connection_count() const { return impl_->peers.size(); }
-FingerModel& Wsg50Emulator::model() { return *impl_->model; }
-wsg50::SystemState Wsg50Emulator::system_state() const { return impl_->state_flags(); }
-bool Wsg50Emulator::fast_stop() const { return impl_->fast_stop; }
-double Wsg50Emulator::force_limit() const { return impl_->force_limit; }
-void Wsg50Emulator::set_tap(transport::Tap tap) { impl_->tap = std::move(tap); }
-std::uint64_t Wsg50Emulator::checksum_errors() const { return impl_->checksum_errors; }
+std::size_t Wsg50Emulator::connection_count() const {
+  return impl_->peers.size();
+}
+FingerModel& Wsg50Emulator::model() {
+  return *impl_->model;
+}
+wsg50::SystemState Wsg50Emulator::system_state() const {
+  return impl_->state_flags();
+}
+bool Wsg50Emulator::fast_stop() const {
+  return impl_->fast_stop;
+}
+double Wsg50Emulator::force_limit() const {
+  return impl_->force_limit;
+}
+void Wsg50Emulator::set_tap(transport::Tap tap) {
+  impl_->tap = std::move(tap);
+}
+std::uint64_t Wsg50Emulator::checksum_errors() const {
+  return impl_->checksum_errors;
+}
 
 }  // namespace palpa::sim

@@ -1,9 +1,9 @@
 // A WSG 50 on loopback (protocols.md §1, §1.11, §5): TCP (and optionally UDP) on 127.0.0.1 with
 // OS-chosen ports, speaking the real frames through the driver's codec. Motion commands answer
 // E_CMD_PENDING then their final status; auto-updates run at the requested period; a bad CRC is
-// answered E_CHECKSUM_ERROR under the received id, an unknown id E_CMD_UNKNOWN; a TCP connection that
-// drops without the disconnect announcement puts it into FAST STOP; 0xB0–0xB2 answer with fingertip
-// bytes when a script layout is configured.
+// answered E_CHECKSUM_ERROR under the received id, an unknown id E_CMD_UNKNOWN; a TCP connection
+// that drops without the disconnect announcement puts it into FAST STOP; 0xB0–0xB2 answer with
+// fingertip bytes when a script layout is configured.
 //
 // Runs on the io_context it is given, single-threaded; all time comes from one SimClock.
 #pragma once
@@ -49,7 +49,8 @@ struct Wsg50EmulatorConfig {
 class Wsg50Emulator {
  public:
   // `model` defaults to a KinematicFingerModel; `clock` to a real-time SimClock.
-  Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config, std::unique_ptr<FingerModel> model = nullptr,
+  Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config,
+                std::unique_ptr<FingerModel> model = nullptr,
                 std::shared_ptr<const SimClock> clock = nullptr);
   ~Wsg50Emulator();
   Wsg50Emulator(const Wsg50Emulator&) = delete;
@@ -68,7 +69,8 @@ class Wsg50Emulator {
   wsg50::SystemState system_state() const;
   bool fast_stop() const;
   double force_limit() const;  // N
-  // Every byte the emulator sends or receives, on any connection (Direction as seen by the gripper).
+  // Every byte the emulator sends or receives, on any connection (Direction as seen by the
+  // gripper).
   void set_tap(transport::Tap tap);
   // Frames with a bad CRC received so far.
   std::uint64_t checksum_errors() const;

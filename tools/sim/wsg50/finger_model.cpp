@@ -78,7 +78,8 @@ void KinematicFingerModel::step(double dt) {
       width_ = limit_width;
       speed_ = 0;
       held_force_ = goal_.kind == MotionKind::kGrasp ? goal_.force_limit : 0;
-      outcome_ = goal_.kind == MotionKind::kGrasp ? MotionOutcome::kGripped : MotionOutcome::kBlocked;
+      outcome_ =
+          goal_.kind == MotionKind::kGrasp ? MotionOutcome::kGripped : MotionOutcome::kBlocked;
       return;
     }
   }

@@ -14,16 +14,16 @@ struct MotionGoal {
   double width = 0;         // target opening width (kVelocity: unused)
   double speed = 0;         // magnitude; kVelocity: signed, positive opens
   double acceleration = 0;  // magnitude
-  double force_limit = 0;   // grasping force limit; also the force at which a move counts as blocked
+  double force_limit = 0;  // grasping force limit; also the force at which a move counts as blocked
 };
 
 enum class MotionOutcome {
-  kIdle,      // nothing commanded since the last outcome was taken
+  kIdle,  // nothing commanded since the last outcome was taken
   kRunning,
-  kReached,   // target width reached
-  kBlocked,   // a position or velocity motion stopped against an obstacle (force limit reached)
-  kGripped,   // a grasp reached the force limit on a part: holding
-  kNoPart,    // a grasp closed past the nominal width without meeting a part
+  kReached,  // target width reached
+  kBlocked,  // a position or velocity motion stopped against an obstacle (force limit reached)
+  kGripped,  // a grasp reached the force limit on a part: holding
+  kNoPart,   // a grasp closed past the nominal width without meeting a part
 };
 
 struct FingerReading {
@@ -45,7 +45,7 @@ class FingerModel {
 };
 
 struct KinematicFingerConfig {
-  double stroke = 0.110;          // WSG 50-110 (§1.7 system limits)
+  double stroke = 0.110;  // WSG 50-110 (§1.7 system limits)
   double initial_width = 0.055;
   double no_part_margin = 0.010;  // a grasp gives up this far below its nominal width
   // An optional part between the fingers: contact at `part_width`, force = stiffness × squeeze.

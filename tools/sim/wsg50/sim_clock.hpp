@@ -15,10 +15,13 @@ class SimClock {
 
   double scale() const noexcept { return scale_; }
   // Simulated seconds since construction.
-  double now() const noexcept { return std::chrono::duration<double>(Real::now() - start_).count() * scale_; }
+  double now() const noexcept {
+    return std::chrono::duration<double>(Real::now() - start_).count() * scale_;
+  }
   // The real duration that `sim_seconds` of simulated time take.
   Real::duration to_real(double sim_seconds) const noexcept {
-    return std::chrono::duration_cast<Real::duration>(std::chrono::duration<double>(sim_seconds / scale_));
+    return std::chrono::duration_cast<Real::duration>(
+        std::chrono::duration<double>(sim_seconds / scale_));
   }
 
  private:
