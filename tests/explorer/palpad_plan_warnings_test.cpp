@@ -127,23 +127,29 @@ TEST(ExplorerPalpadPlanWarnings, ThePosePlannersWarningsAreInTheRunsResult) {
                            R"({"label":"denkmit_m","phases":["contact","rotate"]}})"
                            "\n"));
   // Aborted once the explorer runs (an abort before, while palpad biases the fingertips, cancels
-  // the start and leaves no run).
-  bool aborted = false;
-  const auto end = std::chrono::steady_clock::now() + 60s;
-  while (!aborted && std::chrono::steady_clock::now() < end) {
-    const json s = cell.status();
-    if (s.is_object() && s["explorer"].is_object() && s["explorer"].value("running", false)) {
-      const RunResult a = cell.ctl({"abort"});
-      aborted = a.exit_code == 0;
-    } else {
-      std::this_thread::sleep_for(50ms);
+  // the start and leaves no run). The run may also end by itself first (under AddressSanitizer a
+  // fingertip sample can be older than max_finger_age at the contact's start): its result carries
+  // the plan's warnings all the same, since the plan is made when the run starts.
+  bool abort_sent = false;
+  json answer;
+  const auto end = std::chrono::steady_clock::now() + 120s;
+  while (!answer.is_object() && std::chrono::steady_clock::now() < end) {
+    if (!abort_sent) {
+      const json s = cell.status();
+      if (s.is_object() && s["explorer"].is_object() && s["explorer"].value("running", false)) {
+        abort_sent = cell.ctl({"abort"}).exit_code == 0;
+      }
+    }
+    const std::optional<std::string> line = explore.read_line(abort_sent ? 1000ms : 50ms);
+    if (line) {
+      const json message = json::parse(*line, nullptr, false);
+      if (message.is_object() && message.contains("id")) {
+        answer = message;
+      }
     }
   }
-  ASSERT_TRUE(aborted) << "the run did not start\n" << cell.log();
-  const std::optional<std::string> line = explore.read_line(60s);
-  ASSERT_TRUE(line) << "no answer to explore\n" << cell.log();
-  const json answer = json::parse(*line, nullptr, false);
-  ASSERT_TRUE(answer.is_object() && answer.contains("result")) << *line;
+  ASSERT_TRUE(answer.is_object()) << "no answer to explore\n" << cell.log();
+  ASSERT_TRUE(answer.contains("result")) << answer.dump(2) << "\n" << cell.log();
   const json& result = answer["result"];
   EXPECT_EQ(result.value("status", ""), "aborted") << result.dump(2);
   ASSERT_TRUE(result["warnings"].is_array()) << result.dump(2);
