@@ -30,7 +30,7 @@ enum class GateKind { kWsg50, kFinger };
 
 class CaptureGate {
  public:
-  static constexpr std::size_t kPrologueBytes = 64 * 1024;
+  static constexpr std::size_t kPrologueBytes = std::size_t{64} * 1024;
   static constexpr std::size_t kPrologueRecords = 1024;
 
   struct Entry {

@@ -14,6 +14,7 @@
 #include "capture/packet.hpp"
 #include "capture/pcapng.hpp"
 #include "palpa/byte_order.hpp"
+#include "palpa/errno_text.hpp"
 
 namespace palpa::capture {
 namespace {
@@ -564,7 +565,7 @@ Result<Capture, CaptureError> load_capture(const std::filesystem::path& path,
                                            const ReadOptions& options) {
   std::unique_ptr<std::FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
   if (!f) {
-    return fail(CaptureError{0, std::strerror(errno), path.string()});
+    return fail(CaptureError{0, palpa::errno_text(errno), path.string()});
   }
   return load(std::move(f), path.string(), options);
 }
@@ -578,7 +579,7 @@ Result<Capture, CaptureError> load_capture(std::span<const std::uint8_t> bytes,
   std::unique_ptr<std::FILE, FileCloser> f(
       fmemopen(const_cast<std::uint8_t*>(bytes.data()), bytes.size(), "rb"));
   if (!f) {
-    return fail(CaptureError{0, std::strerror(errno), name});
+    return fail(CaptureError{0, palpa::errno_text(errno), name});
   }
   return load(std::move(f), name, options);
 }

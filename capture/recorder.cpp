@@ -16,6 +16,7 @@
 #include "capture/packet.hpp"
 #include "capture/pcapng.hpp"
 #include "palpa/bounded_queue.hpp"
+#include "palpa/errno_text.hpp"
 #include "palpa/leave_realtime.hpp"
 
 namespace palpa::capture {
@@ -235,7 +236,7 @@ struct Recorder::Impl {
       }
       if (n <= 0) {
         const int err = n < 0 ? errno : EIO;
-        note_error("capture " + options.path.string() + ": write failed: " + std::strerror(err),
+        note_error("capture " + options.path.string() + ": write failed: " + palpa::errno_text(err),
                    err);
         failed = true;
         // Cut a partly written block off, so the file stays readable up to the last whole one.
@@ -321,7 +322,7 @@ Result<std::unique_ptr<Recorder>> Recorder::open(RecorderOptions options) {
   }
   impl->fd = ::open(impl->options.path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (impl->fd < 0) {
-    return fail(where + std::strerror(errno));
+    return fail(where + palpa::errno_text(errno));
   }
   // The header is written by the writer thread with everything else: a full disk is then one
   // counted error, the same at the start of a run as in its middle.
@@ -411,12 +412,14 @@ Status Recorder::close() {
   }
   if (m.fd >= 0) {
     if (!m.failed && ::fsync(m.fd) != 0 && errno != EINVAL) {
-      m.note_error("capture " + m.options.path.string() + ": fsync failed: " + std::strerror(errno),
-                   errno);
+      m.note_error(
+          "capture " + m.options.path.string() + ": fsync failed: " + palpa::errno_text(errno),
+          errno);
     }
     if (::close(m.fd) != 0 && !m.failed) {
-      m.note_error("capture " + m.options.path.string() + ": close failed: " + std::strerror(errno),
-                   errno);
+      m.note_error(
+          "capture " + m.options.path.string() + ": close failed: " + palpa::errno_text(errno),
+          errno);
     }
     m.fd = -1;
   }

@@ -675,6 +675,8 @@ void ReplayDatagrams::attach(Receiver receiver) {
   }
 }
 
+// the replay engine's write answers errors as values; only allocation failure could escape.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void ReplayDatagrams::send_datagram(std::span<const std::uint8_t> datagram) noexcept {
   if (auto e = engine_.lock()) {
     (void)e->write(capture::Device::kFri, datagram);

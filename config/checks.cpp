@@ -45,11 +45,11 @@ void check_socket_path(const std::string& where, const fs::path& socket) {
 
 void check_rotation(const std::string& where, const std::array<double, 9>& r) {
   double worst = 0;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t j = 0; j < 3; ++j) {
       double dot = 0;
-      for (int k = 0; k < 3; ++k) {
-        dot += r[static_cast<std::size_t>(3 * i + k)] * r[static_cast<std::size_t>(3 * j + k)];
+      for (std::size_t k = 0; k < 3; ++k) {
+        dot += r[3 * i + k] * r[3 * j + k];
       }
       worst = std::max(worst, std::abs(dot - (i == j ? 1.0 : 0.0)));
     }

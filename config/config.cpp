@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "config/keys.hpp"
+#include "palpa/errno_text.hpp"
 
 namespace palpa::daemon {
 
@@ -44,7 +45,7 @@ Config load_config(const fs::path& file, ModelFile model) {
   const fs::path absolute = fs::absolute(file, ec).lexically_normal();
   std::ifstream in(absolute, std::ios::binary);
   if (!in) {
-    throw ConfigError(file.string() + ": cannot read: " + std::strerror(errno));
+    throw ConfigError(file.string() + ": cannot read: " + palpa::errno_text(errno));
   }
   std::ostringstream text;
   text << in.rdbuf();

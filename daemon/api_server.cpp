@@ -15,15 +15,17 @@
 #include <deque>
 #include <vector>
 
+#include "palpa/errno_text.hpp"
+
 namespace palpa::daemon {
 
 namespace fs = std::filesystem;
-using stream = asio::local::stream_protocol;
+using Stream = asio::local::stream_protocol;
 using nlohmann::json;
 
 class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<ApiConnection> {
  public:
-  ApiConnection(ApiServer& server, stream::socket socket, std::uint64_t id)
+  ApiConnection(ApiServer& server, Stream::socket socket, std::uint64_t id)
       : server_(&server), socket_(std::move(socket)), id_(id) {
     ucred cred{};
     socklen_t len = sizeof cred;
@@ -87,7 +89,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     }
     open_ = false;
     error_code ec;
-    socket_.shutdown(stream::socket::shutdown_both, ec);
+    socket_.shutdown(Stream::socket::shutdown_both, ec);
     socket_.close(ec);
     out_.clear();
     queued_bytes_ = 0;
@@ -206,7 +208,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
   }
 
   ApiServer* server_;
-  stream::socket socket_;
+  Stream::socket socket_;
   std::uint64_t id_;
   PeerCredentials peer_;
   std::array<char, 8192> chunk_{};
@@ -223,6 +225,9 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
 ApiServer::ApiServer(asio::io_context& io, ApiConfig config, const MethodRegistry& methods)
     : io_(io), config_(std::move(config)), methods_(methods), acceptor_(io), retry_timer_(io) {}
 
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 ApiServer::~ApiServer() {
   stop();
 }
@@ -234,12 +239,12 @@ void ApiServer::on_disconnect(std::function<void(std::uint64_t)> callback) {
 Status ApiServer::listen() {
   const int n = sd_listen_fds(1);
   if (n < 0) {
-    return fail(std::string("socket activation: ") + std::strerror(-n));
+    return fail(std::string("socket activation: ") + palpa::errno_text(-n));
   }
   for (int fd = SD_LISTEN_FDS_START; fd < SD_LISTEN_FDS_START + n; ++fd) {
     if (sd_is_socket_unix(fd, SOCK_STREAM, 1, nullptr, 0) > 0) {
       error_code ec;
-      acceptor_.assign(stream(), fd, ec);
+      acceptor_.assign(Stream(), fd, ec);
       if (ec) {
         return fail("socket activation: cannot use fd " + std::to_string(fd) + ": " + ec.message());
       }
@@ -285,9 +290,9 @@ Status ApiServer::bind_path() {
     }
     // A socket file nobody listens on is what a crashed palpad leaves; a live one is another
     // daemon.
-    stream::socket probe(io_);
+    Stream::socket probe(io_);
     error_code ec;
-    probe.connect(stream::endpoint(path_.string()), ec);
+    probe.connect(Stream::endpoint(path_.string()), ec);
     if (!ec) {
       return fail(where + ": another process is listening on it");
     }
@@ -295,12 +300,12 @@ Status ApiServer::bind_path() {
     ::unlink(path_.c_str());
   }
   error_code ec;
-  acceptor_.open(stream(), ec);
+  acceptor_.open(Stream(), ec);
   if (!ec) {
     // Bind with no permissions at all, then open up to the configured mode: no moment in which the
     // socket is more open than configured.
     const mode_t old = ::umask(0777);
-    acceptor_.bind(stream::endpoint(path_.string()), ec);
+    acceptor_.bind(Stream::endpoint(path_.string()), ec);
     ::umask(old);
   }
   if (ec) {
@@ -317,15 +322,16 @@ Status ApiServer::bind_path() {
     const int rc = getgrnam_r(config_.group.c_str(), &grp, buf.data(), buf.size(), &found);
     if (found == nullptr) {
       return fail("api.group: no such group \"" + config_.group + "\"" +
-                  (rc != 0 ? std::string(": ") + std::strerror(rc) : ""));
+                  (rc != 0 ? std::string(": ") + palpa::errno_text(rc) : ""));
     }
     if (::chown(path_.c_str(), static_cast<uid_t>(-1), grp.gr_gid) != 0) {
       return fail("api.group: cannot give " + path_.string() + " to group " + config_.group + ": " +
-                  std::strerror(errno));
+                  palpa::errno_text(errno));
     }
   }
   if (::chmod(path_.c_str(), static_cast<mode_t>(config_.mode)) != 0) {
-    return fail("api.mode: cannot set the mode of " + path_.string() + ": " + std::strerror(errno));
+    return fail("api.mode: cannot set the mode of " + path_.string() + ": " +
+                palpa::errno_text(errno));
   }
   acceptor_.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) {
@@ -339,7 +345,7 @@ Status ApiServer::bind_path() {
 }
 
 void ApiServer::accept() {
-  acceptor_.async_accept([this](error_code ec, stream::socket socket) {
+  acceptor_.async_accept([this](error_code ec, Stream::socket socket) {
     if (stopped_ || ec == asio::error::operation_aborted) {
       return;
     }

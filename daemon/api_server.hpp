@@ -24,6 +24,9 @@ class ApiConnection;
 class ApiServer {
  public:
   ApiServer(asio::io_context& io, ApiConfig config, const MethodRegistry& methods);
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   ~ApiServer();
   ApiServer(const ApiServer&) = delete;
   ApiServer& operator=(const ApiServer&) = delete;

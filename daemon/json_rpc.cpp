@@ -98,7 +98,9 @@ void MethodRegistry::handle_request(const json& request, const CallContext& ctx,
       return;
     }
   }
-  auto reply_error = [&](RpcError e) { done(has_id ? make_error_response(id, e) : json(nullptr)); };
+  auto reply_error = [&](const RpcError& e) {
+    done(has_id ? make_error_response(id, e) : json(nullptr));
+  };
   const auto version = request.find("jsonrpc");
   if (version == request.end() || !version->is_string() || *version != "2.0") {
     reply_error({kInvalidRequest, "invalid request: \"jsonrpc\" must be \"2.0\"", nullptr});
@@ -164,7 +166,7 @@ void MethodRegistry::handle_line(std::string_view line, const CallContext& ctx,
     return;
   }
   if (!message.is_array()) {
-    handle_request(message, ctx, [send](json response) {
+    handle_request(message, ctx, [send](const json& response) {
       if (!response.is_null()) {
         send(to_line(response));
       }

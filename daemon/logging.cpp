@@ -93,6 +93,8 @@ int syslog_priority(LogLevel level) {
 LogStyle detect_log_style() {
   // systemd.exec(5): JOURNAL_STREAM is "device:inode" of the stream connected to the journal; it is
   // inherited by children whose stderr may point elsewhere, so compare it with our stderr.
+  // read once at start, before palpad starts a thread.
+  // NOLINTNEXTLINE(concurrency-mt-unsafe)
   if (const char* js = std::getenv("JOURNAL_STREAM"); js != nullptr && *js != '\0') {
     struct stat st {};
     unsigned long long dev = 0;
@@ -100,30 +102,30 @@ LogStyle detect_log_style() {
     if (std::sscanf(js, "%llu:%llu", &dev, &ino) == 2 && fstat(STDERR_FILENO, &st) == 0 &&
         static_cast<unsigned long long>(st.st_dev) == dev &&
         static_cast<unsigned long long>(st.st_ino) == ino) {
-      return LogStyle::journald;
+      return LogStyle::kJournald;
     }
   }
-  return isatty(STDERR_FILENO) == 1 ? LogStyle::terminal : LogStyle::plain;
+  return isatty(STDERR_FILENO) == 1 ? LogStyle::kTerminal : LogStyle::kPlain;
 }
 
 void setup_logging(LogStyle style, LogLevel level) {
   std::shared_ptr<spdlog::logger> logger;
   auto formatter = std::make_unique<spdlog::pattern_formatter>();
   switch (style) {
-    case LogStyle::terminal: {
+    case LogStyle::kTerminal: {
       auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
       logger = std::make_shared<spdlog::logger>("palpad", sink);
       formatter->set_pattern("%H:%M:%S.%e %^%-5l%$ %v");
       break;
     }
-    case LogStyle::journald: {
+    case LogStyle::kJournald: {
       auto sink = std::make_shared<spdlog::sinks::stderr_sink_mt>();
       logger = std::make_shared<spdlog::logger>("palpad", sink);
       // journald adds the time and the unit; the line carries only the priority and the text.
       formatter->add_flag<SyslogPriorityFlag>('N').set_pattern("%N%v");
       break;
     }
-    case LogStyle::plain: {
+    case LogStyle::kPlain: {
       auto sink = std::make_shared<spdlog::sinks::stderr_sink_mt>();
       logger = std::make_shared<spdlog::logger>("palpad", sink);
       formatter->set_pattern("%Y-%m-%d %H:%M:%S.%e [%l] %v");

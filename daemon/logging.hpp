@@ -9,7 +9,7 @@
 
 namespace palpa::daemon {
 
-enum class LogStyle { terminal, journald, plain };
+enum class LogStyle { kTerminal, kJournald, kPlain };
 
 // Which style stderr calls for.
 LogStyle detect_log_style();

@@ -19,6 +19,7 @@
 #include "daemon/exploration/run_controller.hpp"
 #include "daemon/logging.hpp"
 #include "daemon/recognition_model.hpp"
+#include "palpa/program_main.hpp"
 
 namespace {
 
@@ -178,7 +179,9 @@ int run_replay(Config config, const std::string& capture_file, double speed) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+int run_main(int argc, char** argv) {
   using namespace palpa::daemon;
   CLI::App cli{
       "palpad: the palpa daemon (KUKA FRI, WSG 50, fingertip sensors, JSON-RPC socket API)"};
@@ -266,4 +269,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   return app.run();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return palpa::run_program("palpad", [&] { return run_main(argc, argv); });
 }

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "palpa/errno_text.hpp"
 #include "palpa/memory_lock.hpp"
 
 namespace palpa::daemon {
@@ -35,7 +36,7 @@ RealtimeReport apply_realtime(const RealtimeConfig& config) {
       const int e = errno;
       r.scheduling.message =
           "SCHED_FIFO priority " + std::to_string(config.priority) +
-          " refused: " + std::strerror(e) +
+          " refused: " + palpa::errno_text(e) +
           " (needs CAP_SYS_NICE or RLIMIT_RTPRIO >= " + std::to_string(config.priority) +
           ", which is " + rlimit_text(RLIMIT_RTPRIO) + "; under systemd: LimitRTPRIO=)";
     }

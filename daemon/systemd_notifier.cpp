@@ -7,9 +7,13 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "palpa/errno_text.hpp"
+
 namespace palpa::daemon {
 
 SystemdNotifier::SystemdNotifier(asio::io_context& io) : timer_(io) {
+  // constructed at start, before palpad starts a thread.
+  // NOLINTNEXTLINE(concurrency-mt-unsafe)
   const char* socket = std::getenv("NOTIFY_SOCKET");
   enabled_ = socket != nullptr && *socket != '\0';
   std::uint64_t usec = 0;
@@ -25,7 +29,7 @@ void SystemdNotifier::send(const std::string& message) const {
   }
   const int rc = sd_notify(0, message.c_str());
   if (rc < 0) {
-    spdlog::warn("systemd: sd_notify failed: {}", std::strerror(-rc));
+    spdlog::warn("systemd: sd_notify failed: {}", palpa::errno_text(-rc));
   }
 }
 

@@ -120,20 +120,23 @@ Result<Estimate> estimate_from_json(const json& j) {
   }
   Estimate e;
   if (const auto it = j.find("trace"); it != j.end()) {
-    if (!it->is_string())
+    if (!it->is_string()) {
       return field_error("trace", "not a string");
+    }
     e.trace = it->get<std::string>();
   } else {
     return field_error("trace", "missing");
   }
   if (const json* label = sub_object(j, "label")) {
-    if (!label->is_string())
+    if (!label->is_string()) {
       return field_error("label", "not a string");
+    }
     e.label = label->get<std::string>();
   }
   if (const json* method = sub_object(j, "method")) {
-    if (!method->is_string())
+    if (!method->is_string()) {
       return field_error("method", "not a string");
+    }
     const auto& m = method->get_ref<const std::string&>();
     if (m == "thesis") {
       e.method = Method::kThesis;
@@ -144,19 +147,23 @@ Result<Estimate> estimate_from_json(const json& j) {
     }
   }
   if (const json* mass = sub_object(j, "mass")) {
-    if (!mass->is_object())
+    if (!mass->is_object()) {
       return field_error("mass", "not an object");
+    }
     auto v = req_number(*mass, "value", "mass");
-    if (!v)
+    if (!v) {
       return fail(v.error());
+    }
     auto s = req_number(*mass, "std", "mass");
-    if (!s)
+    if (!s) {
       return fail(s.error());
+    }
     e.mass = MassEstimate{*v, *s};
   }
   if (const json* com = sub_object(j, "com")) {
-    if (!com->is_object())
+    if (!com->is_object()) {
       return field_error("com", "not an object");
+    }
     ComEstimate c;
     for (const char* name : {"value", "std", "observable"}) {
       const auto it = com->find(name);
@@ -179,48 +186,57 @@ Result<Estimate> estimate_from_json(const json& j) {
         return field_error("com.std" + at, "not a finite number");
       }
       c.std[i] = s.get<double>();
-      if (!o.is_boolean())
+      if (!o.is_boolean()) {
         return field_error("com.observable" + at, "not a boolean");
+      }
       c.observable[i] = o.get<bool>();
     }
     e.com = c;
   }
   auto cond = opt_number(j, "condition_number", "");
-  if (!cond)
+  if (!cond) {
     return fail(cond.error());
+  }
   e.condition_number = *cond;
   if (const json* pad = sub_object(j, "pad")) {
-    if (!pad->is_object())
+    if (!pad->is_object()) {
       return field_error("pad", "not an object");
+    }
     PadEstimate p;
     const auto model = pad->find("model");
-    if (model == pad->end() || !model->is_string())
+    if (model == pad->end() || !model->is_string()) {
       return field_error("pad.model", "not a string");
+    }
     p.model = model->get<std::string>();
     if (p.model != "quadratic" && p.model != "power") {
       return field_error("pad.model", "neither \"quadratic\" nor \"power\"");
     }
     auto k = req_number(*pad, "k", "pad");
-    if (!k)
+    if (!k) {
       return fail(k.error());
+    }
     p.k = *k;
     auto n = opt_number(*pad, "n", "pad");
-    if (!n)
+    if (!n) {
       return fail(n.error());
+    }
     p.n = n->value_or(2.0);
     auto s = opt_number(*pad, "std", "pad");
-    if (!s)
+    if (!s) {
       return fail(s.error());
+    }
     p.std = *s;
     auto ns = opt_number(*pad, "n_std", "pad");
-    if (!ns)
+    if (!ns) {
       return fail(ns.error());
+    }
     p.n_std = *ns;
     e.pad = p;
   }
   if (const json* st = sub_object(j, "stiffness")) {
-    if (!st->is_object())
+    if (!st->is_object()) {
       return field_error("stiffness", "not an object");
+    }
     StiffnessEstimate s;
     const auto model = st->find("model");
     if (model == st->end() || !model->is_string()) {
@@ -240,8 +256,9 @@ Result<Estimate> estimate_from_json(const json& j) {
     const char* names[] = {"k", "n", "std", "n_std", "contact_width"};
     for (std::size_t i = 0; i < 5; ++i) {
       auto x = opt_number(*st, names[i], "stiffness");
-      if (!x)
+      if (!x) {
         return fail(x.error());
+      }
       *targets[i] = *x;
     }
     if (s.model != StiffnessModel::kRigid && !s.k) {
@@ -250,14 +267,16 @@ Result<Estimate> estimate_from_json(const json& j) {
     e.stiffness = s;
   }
   if (const json* fr = sub_object(j, "friction")) {
-    if (!fr->is_object())
+    if (!fr->is_object()) {
       return field_error("friction", "not an object");
+    }
     FrictionEstimate f;
     for (auto [name, target] :
          {std::pair{"mu_s", &f.mu_s}, std::pair{"mu_k", &f.mu_k}, std::pair{"sigma", &f.sigma}}) {
       auto x = opt_number(*fr, name, "friction");
-      if (!x)
+      if (!x) {
         return fail(x.error());
+      }
       *target = *x;
     }
     if (const json* std = sub_object(*fr, "std")) {
@@ -267,8 +286,9 @@ Result<Estimate> estimate_from_json(const json& j) {
       std::optional<double>* targets[] = {&f.mu_s_std, &f.mu_k_std, &f.sigma_std};
       for (std::size_t i = 0; i < 3; ++i) {
         const json& x = (*std)[i];
-        if (x.is_null())
+        if (x.is_null()) {
           continue;
+        }
         if (!x.is_number() || !std::isfinite(x.get<double>())) {
           return field_error("friction.std[" + std::to_string(i) + "]", "not a finite number");
         }
@@ -278,11 +298,13 @@ Result<Estimate> estimate_from_json(const json& j) {
     e.friction = f;
   }
   if (const auto it = j.find("warnings"); it != j.end() && !it->is_null()) {
-    if (!it->is_array())
+    if (!it->is_array()) {
       return field_error("warnings", "not an array");
+    }
     for (const json& w : *it) {
-      if (!w.is_string())
+      if (!w.is_string()) {
         return field_error("warnings", "not an array of strings");
+      }
       e.warnings.push_back(w.get<std::string>());
     }
   }

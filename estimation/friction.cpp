@@ -17,16 +17,19 @@ struct Mean {
 template <class F>
 Mean mean_of(std::size_t begin, std::size_t end, F&& f) {
   Mean m;
-  if (end <= begin)
+  if (end <= begin) {
     return m;
+  }
   double sum = 0.0;
-  for (std::size_t i = begin; i < end; ++i)
+  for (std::size_t i = begin; i < end; ++i) {
     sum += f(i);
+  }
   m.n = end - begin;
   m.value = sum / static_cast<double>(m.n);
   double sq = 0.0;
-  for (std::size_t i = begin; i < end; ++i)
+  for (std::size_t i = begin; i < end; ++i) {
     sq += std::pow(f(i) - m.value, 2);
+  }
   m.var = m.n > 1 ? sq / static_cast<double>(m.n - 1) / static_cast<double>(m.n)
                   : std::numeric_limits<double>::infinity();
   return m;
@@ -51,8 +54,9 @@ std::vector<SlideSample> slide_samples(const Trace& trace, const SensorCorrectio
   std::map<int, std::size_t> last_moving;
   for (std::size_t i = 0; i < trace.samples.size(); ++i) {
     const Sample& s = trace.samples[i];
-    if (s.phase != Phase::kSlide)
+    if (s.phase != Phase::kSlide) {
       continue;
+    }
     const Wrench w1 = correction.apply(s.f1, 1);
     const Wrench w2 = correction.apply(s.f2, 2);
     SlideSample o;
@@ -61,18 +65,21 @@ std::vector<SlideSample> slide_samples(const Trace& trace, const SensorCorrectio
     // Grasp frame: R_s2→g = diag(−1, 1, −1).
     o.tangential = Eigen::Vector2d(w1(0) - w2(0), w1(1) + w2(1));
     o.normal = -(w1(2) + w2(2));
-    if (s.v)
+    if (s.v) {
       o.velocity = Eigen::Vector2d(s.v->x(), s.v->y());
-    if (o.velocity.norm() > options.moving_speed)
+    }
+    if (o.velocity.norm() > options.moving_speed) {
       last_moving[s.step] = i;
+    }
     out.push_back(o);
   }
   // Second pass: mark the samples after each step's stop.
   std::size_t k = 0;
   for (std::size_t i = 0; i < trace.samples.size(); ++i) {
     const Sample& s = trace.samples[i];
-    if (s.phase != Phase::kSlide)
+    if (s.phase != Phase::kSlide) {
       continue;
+    }
     SlideSample& o = out[k++];
     if (const auto it = stop_index.find(s.step); it != stop_index.end()) {
       o.after_stop = i >= it->second;
@@ -92,8 +99,9 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   // The still hold before the first motion tares the tangential force (the grip's crosstalk and
   // drift since the free-air tare); the last samples before motion are left out.
   std::size_t first_motion = 0;
-  while (first_motion < s.size() && !moving(first_motion))
+  while (first_motion < s.size() && !moving(first_motion)) {
     ++first_motion;
+  }
   if (first_motion == s.size()) {
     return fail("slide: the fingers never moved");
   }
@@ -113,8 +121,9 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   std::vector<StepRange> steps;
   for (std::size_t i = 0; i < s.size();) {
     std::size_t j = i;
-    while (j < s.size() && s[j].step == s[i].step)
+    while (j < s.size() && s[j].step == s[i].step) {
       ++j;
+    }
     steps.push_back({s[i].step, i, j});
     i = j;
   }
@@ -145,8 +154,9 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
         ++n_moving;
       }
     }
-    if (n_moving < 5)
+    if (n_moving < 5) {
       continue;
+    }
     const Eigen::Vector2d u = v_sum.normalized();
     r.direction = -u;  // friction on the fingers opposes their motion relative to the object
     auto ratio = [&](std::size_t i) {
@@ -156,11 +166,13 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
       return (s[i].tangential - tare).norm() / std::max(s[i].normal, 1e-9);
     };
     r.normal = mean_of(st.begin, st.end, [&](std::size_t i) { return s[i].normal; }).value;
-    if (r.normal < options.min_normal_force)
+    if (r.normal < options.min_normal_force) {
       continue;
+    }
     std::size_t motion_begin = st.begin;
-    while (motion_begin < stop && !moving(motion_begin))
+    while (motion_begin < stop && !moving(motion_begin)) {
       ++motion_begin;
+    }
     // Post-stop plateau.
     std::size_t plateau_begin = stop;
     while (plateau_begin < st.end &&
@@ -171,8 +183,9 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     }
     r.plateau = method == Method::kThesis ? mean_of(plateau_begin, st.end, magnitude_ratio)
                                           : mean_of(plateau_begin, st.end, ratio);
-    if (plateau_begin < st.end)
+    if (plateau_begin < st.end) {
       r.t_plateau = 0.5 * (s[plateau_begin].t + s[st.end - 1].t);
+    }
     // Break-away: the first peak of the ratio while moving, the one that rises from rest. A motion
     // that falters re-sticks the sliding contact and a later peak rises from the sliding level
     // (seen through palpa-sim when an FRI cycle holds the arm for a tick); its short ramp is not
@@ -233,13 +246,15 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     if (last - ramp_begin + 1 >= 4) {
       const double t_first = s[ramp_begin].t;
       Ramp ramp;
-      for (std::size_t i = ramp_begin; i <= last; ++i)
+      for (std::size_t i = ramp_begin; i <= last; ++i) {
         ramp.add(s[i].t - t_first, ratio(i));
+      }
       Line line = line_of(ramp, s[last].t - t_first);
       while (last + 1 < stop) {
         const double predicted = line.at_last + line.slope * (s[last + 1].t - s[last].t);
-        if (std::abs(ratio(last + 1) - predicted) > 4.0 * std::sqrt(line.noise_var))
+        if (std::abs(ratio(last + 1) - predicted) > 4.0 * std::sqrt(line.noise_var)) {
           break;
+        }
         ++last;
         ramp.add(s[last].t - t_first, ratio(last));
         line = line_of(ramp, s[last].t - t_first);
@@ -257,14 +272,17 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     }
     // Steady sliding: from slide_skip after the break-away to the stop.
     std::size_t slide_begin = last + 1;
-    while (slide_begin < stop && s[slide_begin].t < s[last].t + options.slide_skip)
+    while (slide_begin < stop && s[slide_begin].t < s[last].t + options.slide_skip) {
       ++slide_begin;
+    }
     std::size_t slide_end = slide_begin;
-    while (slide_end < stop && moving(slide_end))
+    while (slide_end < stop && moving(slide_end)) {
       ++slide_end;
+    }
     r.sliding = mean_of(slide_begin, slide_end, ratio);
-    if (slide_begin < slide_end)
+    if (slide_begin < slide_end) {
       r.t_sliding = 0.5 * (s[slide_begin].t + s[slide_end - 1].t);
+    }
     const Mean speed =
         mean_of(slide_begin, slide_end, [&](std::size_t i) { return s[i].velocity.norm(); });
     r.speed = speed.value;
@@ -291,13 +309,15 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   // μ_s: the slowest step with a break-away estimate.
   const StepResult* slowest = nullptr;
   for (const auto& r : results) {
-    if (r.mu_s && (slowest == nullptr || r.speed < slowest->speed))
+    if (r.mu_s && (slowest == nullptr || r.speed < slowest->speed)) {
       slowest = &r;
+    }
   }
   if (slowest != nullptr) {
     out.mu_s = slowest->mu_s;
-    if (std::isfinite(slowest->mu_s_var))
+    if (std::isfinite(slowest->mu_s_var)) {
       out.mu_s_std = std::sqrt(slowest->mu_s_var);
+    }
   }
   // μ_k: mean of the plateaus; the tare's error enters each along that step's direction, so it
   // partly cancels between opposite directions. The shear's drift since the tare is taken as
@@ -307,8 +327,9 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   Eigen::Vector2d dir_sum = Eigen::Vector2d::Zero();
   std::size_t n = 0;
   for (const auto& r : results) {
-    if (r.plateau.n < 2)
+    if (r.plateau.n < 2) {
       continue;
+    }
     sum += r.plateau.value;
     var += r.plateau.var + drift_var(r.t_plateau - t_tare) / (r.normal * r.normal);
     dir_sum += r.direction / r.normal;
@@ -328,8 +349,9 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   double wsum = 0.0, wsig = 0.0;
   std::size_t n_sigma = 0;
   for (const auto& r : results) {
-    if (r.plateau.n < 2 || r.sliding.n < 2 || r.speed <= 0.0)
+    if (r.plateau.n < 2 || r.sliding.n < 2 || r.speed <= 0.0) {
       continue;
+    }
     const double scale = r.normal / (2.0 * r.speed);
     const double sig = (r.sliding.value - r.plateau.value) * scale;
     // The shear's drift between sliding and plateau does not cancel in their difference.

@@ -67,8 +67,9 @@ Result<PadFit> fit_thesis(const std::vector<StepMean>& steps, std::optional<doub
   std::size_t n = 0;
   for (const auto& s : steps) {
     const double d = *contact - s.width;
-    if (d <= 0.0)
+    if (d <= 0.0) {
       continue;
+    }
     num += s.force * d * d;
     den += d * d * d * d;
     ++n;
@@ -83,8 +84,9 @@ Result<PadFit> fit_thesis(const std::vector<StepMean>& steps, std::optional<doub
   double rss = 0.0;
   for (const auto& s : steps) {
     const double d = *contact - s.width;
-    if (d <= 0.0)
+    if (d <= 0.0) {
       continue;
+    }
     rss += std::pow(s.force - fit.pad.k * d * d, 2);
   }
   fit.pad.std = std::sqrt(rss / static_cast<double>(n > 1 ? n - 1 : 1) / den);
@@ -102,8 +104,9 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
   }
   std::vector<StepMean> in_contact;
   for (const auto& s : steps) {
-    if (s.force > options.min_force)
+    if (s.force > options.min_force) {
       in_contact.push_back(s);
+    }
   }
   if (in_contact.size() < 4) {
     return fail("pad_calibration: fewer than 4 steps in contact");
@@ -134,8 +137,9 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
       const double e = free_n ? th(2) : 2.0;
       for (std::size_t i = 0; i < in_contact.size(); ++i) {
         const double d = th(0) - in_contact[i].width;
-        if (d <= 0.0 || e <= 0.0)
+        if (d <= 0.0 || e <= 0.0) {
           return Eigen::VectorXd();
+        }
         r(static_cast<Eigen::Index>(i)) =
             (in_contact[i].force - k * std::pow(d, e)) / std::sqrt(in_contact[i].force_var);
       }

@@ -93,8 +93,9 @@ IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
     for (int pass = 0; pass <= kJointCount; ++pass) {
       JointMatrix w = JointMatrix::Zero();
       for (int k = 0; k < kJointCount; ++k) {
-        if (active[static_cast<std::size_t>(k)])
+        if (active[static_cast<std::size_t>(k)]) {
           w(k, k) = 1.0;
+        }
       }
       const Eigen::Vector3d e_r_left = e_r - jac.bottomRows<3>() * fixed;
       const Eigen::Vector3d e_p_left = e_p - jac.topRows<3>() * fixed;
@@ -112,8 +113,9 @@ IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
       step += null * (kSeedGain * (task.seed - q));
       step = w * step;
       const double largest = step.cwiseAbs().maxCoeff();
-      if (largest > kMaxStep)
+      if (largest > kMaxStep) {
         step *= kMaxStep / largest;
+      }
       bool crossed = false;
       for (int k = 0; k < kJointCount; ++k) {
         const double next = q(k) + step(k);
@@ -124,15 +126,17 @@ IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
         }
       }
       dq = step + fixed;
-      if (!crossed)
+      if (!crossed) {
         break;
+      }
     }
     for (int k = 0; k < kJointCount; ++k) {
       q(k) = std::clamp(q(k) + dq(k), -bound(k), bound(k));
     }
     // Converged, or stuck against the limits: further iterations would not change the answer.
-    if (dq.cwiseAbs().maxCoeff() < 1e-10)
+    if (dq.cwiseAbs().maxCoeff() < 1e-10) {
       break;
+    }
   }
   const Pose pose = flange_pose(q);
   out.q = q;
@@ -147,8 +151,9 @@ IkOutcome run_ik(const IkTask& task, JointVector q, const IkOptions& options) {
 std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
                                     const Eigen::Vector3d& target_position, const JointVector& seed,
                                     const IkOptions& options) {
-  if (!seed.allFinite())
+  if (!seed.allFinite()) {
     return std::nullopt;
+  }
   const JointVector bound = joint_limits().array() - options.joint_margin;
   const JointVector start = seed.cwiseMax(-bound).cwiseMin(bound);
   IkTask task;
@@ -163,8 +168,9 @@ std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
     }
     return std::nullopt;
   };
-  if (auto q = accept(run_ik(task, start, options)))
+  if (auto q = accept(run_ik(task, start, options))) {
     return q;
+  }
   // A tilt in place is mostly a wrist move: solve the rotation with joints 5-7 alone, then let
   // all joints bring the held point back from there.
   IkTask wrist = task;
@@ -172,8 +178,9 @@ std::optional<JointVector> solve_ik(const Eigen::Matrix3d& target_rotation,
   wrist.movable = {false, false, false, false, true, true, true};
   const IkOutcome w = run_ik(wrist, start, options);
   if (w.rotation_error < 10.0 * kRotationTolerance) {
-    if (auto q = accept(run_ik(task, w.q, options)))
+    if (auto q = accept(run_ik(task, w.q, options))) {
       return q;
+    }
   }
   return std::nullopt;
 }
@@ -246,6 +253,9 @@ Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d&
     // moment bound, so that the set stays balanced about this axis.
     bool placed = false;
     std::string limited_by;
+    // the tilts tried are the repeated differences, bit for bit the plans that the recorded
+    // captures (tests/data) hold.
+    // NOLINTNEXTLINE(clang-analyzer-security.FloatLoopCounter)
     for (double tilt = options.tilt; tilt >= options.min_tilt - 1e-12; tilt -= options.tilt_step) {
       std::array<PlannedPose, 2> pair;
       bool ok = true;
@@ -257,16 +267,18 @@ Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d&
         const double bound = moment_bound(g);
         if (bound > options.max_grasp_moment) {
           ok = false;
-          if (limited_by.empty())
+          if (limited_by.empty()) {
             limited_by = "the gravity moment bound";
+          }
           break;
         }
         const Eigen::Matrix3d r_flange = r * r_f_g.transpose();
         const auto q = solve_ik(r_flange, grasp_point, q0, ik);
         if (!q) {
           ok = false;
-          if (limited_by.empty())
+          if (limited_by.empty()) {
             limited_by = "the joint limits";
+          }
           break;
         }
         pair[k].q = *q;
@@ -276,8 +288,9 @@ Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d&
         pair[k].tilt = sign * tilt;
         pair[k].grasp_moment_bound = bound;
       }
-      if (!ok)
+      if (!ok) {
         continue;
+      }
       if (std::abs(tilt - options.tilt) > 1e-9) {
         plan.warnings.push_back(reduced(axis, tilt, limited_by));
       }

@@ -36,8 +36,9 @@ Result<StiffnessFit> fit_thesis(const std::vector<StepMean>& steps, const PadEst
   std::vector<std::pair<double, double>> pts;
   for (const auto& s : steps) {
     const double delta = *contact - s.width - pad_compression(pad, s.force);
-    if (s.force <= options.min_force)
+    if (s.force <= options.min_force) {
       continue;
+    }
     num += s.force * delta;
     den += delta * delta;
     pts.emplace_back(delta, s.force);
@@ -49,8 +50,9 @@ Result<StiffnessFit> fit_thesis(const std::vector<StepMean>& steps, const PadEst
   const double k = num / den;
   StiffnessFit fit;
   double rss = 0.0;
-  for (const auto& [d, f] : pts)
+  for (const auto& [d, f] : pts) {
     rss += (f - k * d) * (f - k * d);
+  }
   fit.rss_linear = rss;
   if (!(k > 0.0) || k > options.rigid_stiffness) {
     fit.estimate = rigid(*contact);
@@ -95,8 +97,9 @@ LinearFit fit_linear(const std::vector<Point>& pts) {
       const double var = p.var * std::pow(1.0 + std::max(0.0, k) * p.dpad, 2);
       out.rss += std::pow(p.force - k * (out.w0 - p.x), 2) / var;
     }
-    if (!(k > 0.0))
+    if (!(k > 0.0)) {
       break;
+    }
   }
   return out;
 }
@@ -133,8 +136,9 @@ Result<StiffnessFit> fit_palpa(const std::vector<StepMean>& steps, const PadEsti
   std::vector<Point> pts;
   double f_max = 0.0;
   for (const auto& s : steps) {
-    if (s.force <= options.min_force)
+    if (s.force <= options.min_force) {
       continue;
+    }
     const double dp = pad_compression(pad, s.force);
     pts.push_back({s.width + dp, s.force, s.force_var, dp / (pad.n * s.force)});
     f_max = std::max(f_max, s.force);
@@ -174,10 +178,12 @@ Result<StiffnessFit> fit_palpa(const std::vector<StepMean>& steps, const PadEsti
   }
   std::vector<std::pair<double, double>> starts;
   for (double w0 : {lin.w0, x_widest + 5e-6, x_widest + 30e-6, x_widest + 100e-6}) {
-    if (!(w0 > x_widest))
+    if (!(w0 > x_widest)) {
       continue;
-    for (double n0 : {1.0, 1.5, 2.0})
+    }
+    for (double n0 : {1.0, 1.5, 2.0}) {
       starts.emplace_back(w0, n0);
+    }
   }
   for (const auto& [w0_start, n0] : starts) {
     Eigen::VectorXd th(3);
@@ -192,13 +198,15 @@ Result<StiffnessFit> fit_palpa(const std::vector<StepMean>& steps, const PadEsti
       }
       auto residuals = [&](const Eigen::VectorXd& p) -> Eigen::VectorXd {
         Eigen::VectorXd res(static_cast<Eigen::Index>(pts.size()));
-        if (p(2) <= 0.2 || p(2) > 5.0)
+        if (p(2) <= 0.2 || p(2) > 5.0) {
           return Eigen::VectorXd();
+        }
         const double k = std::exp(p(1));
         for (std::size_t i = 0; i < pts.size(); ++i) {
           const double d = p(0) - pts[i].x;
-          if (d <= 0.0)
+          if (d <= 0.0) {
             return Eigen::VectorXd();
+          }
           res(static_cast<Eigen::Index>(i)) =
               (pts[i].force - k * std::pow(d, p(2))) / std::sqrt(var[i]);
         }
@@ -247,19 +255,22 @@ Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const Pad
     return fit_thesis(steps, pad, thesis_contact_width, options);
   }
   auto fit = fit_palpa(steps, pad, options);
-  if (!fit || fit->estimate.model == StiffnessModel::kRigid)
+  if (!fit || fit->estimate.model == StiffnessModel::kRigid) {
     return fit;
+  }
   // The pad model's own error moves every step's pad share the same way: a systematic error the
   // residuals cannot show. Propagated by refitting with k_pad moved by a small relative step.
   const double pad_rel_std = pad.std ? *pad.std / pad.k : options.pad_rel_std;
-  if (!(pad_rel_std > 0.0))
+  if (!(pad_rel_std > 0.0)) {
     return fit;
+  }
   constexpr double kStep = 1e-3;
   PadEstimate moved = pad;
   moved.k *= 1.0 + kStep;
   const auto other = fit_palpa(steps, moved, options);
-  if (!other || other->estimate.model != fit->estimate.model)
+  if (!other || other->estimate.model != fit->estimate.model) {
     return fit;
+  }
   StiffnessEstimate& e = fit->estimate;
   const double dk = (*other->estimate.k - *e.k) / kStep * pad_rel_std;
   e.std = std::sqrt(*e.std * *e.std + dk * dk);

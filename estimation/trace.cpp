@@ -237,18 +237,24 @@ Result<EventKind> event_kind_of(const LineContext& ctx, const json& value) {
     return ctx.error("event", "not a string");
   }
   const auto& s = value.get_ref<const std::string&>();
-  if (s == "phase_start")
+  if (s == "phase_start") {
     return EventKind::kPhaseStart;
-  if (s == "phase_end")
+  }
+  if (s == "phase_end") {
     return EventKind::kPhaseEnd;
-  if (s == "settled")
+  }
+  if (s == "settled") {
     return EventKind::kSettled;
-  if (s == "contact")
+  }
+  if (s == "contact") {
     return EventKind::kContact;
-  if (s == "stop")
+  }
+  if (s == "stop") {
     return EventKind::kStop;
-  if (s == "abort")
+  }
+  if (s == "abort") {
     return EventKind::kAbort;
+  }
   return ctx.error("event", "unknown event \"" + s + "\"");
 }
 
@@ -478,16 +484,21 @@ Status write_trace(std::ostream& out, const Trace& trace) {
   if (!std::isfinite(h.d_offset)) {
     return fail("header: field d_offset: not finite");
   }
-  if (h.label)
+  if (h.label) {
     header["label"] = *h.label;
-  if (h.created)
+  }
+  if (h.created) {
     header["created"] = *h.created;
-  if (h.source)
+  }
+  if (h.source) {
     header["source"] = *h.source;
-  if (h.rotation_flange_grasp)
+  }
+  if (h.rotation_flange_grasp) {
     header["tool"] = {{"R_f_g", rotation_json(*h.rotation_flange_grasp)}};
-  if (h.pad)
+  }
+  if (h.pad) {
     header["pad"] = {{"model", h.pad->model}, {"k", h.pad->k}, {"n", h.pad->n}};
+  }
   out << header.dump() << '\n';
 
   std::size_t next_event = 0;
@@ -496,14 +507,18 @@ Status write_trace(std::ostream& out, const Trace& trace) {
            trace.events[next_event].sample_index <= sample_index) {
       const Event& e = trace.events[next_event++];
       json j = {{"t", e.t}, {"event", to_string(e.kind)}};
-      if (e.phase)
+      if (e.phase) {
         j["phase"] = to_string(*e.phase);
-      if (e.step)
+      }
+      if (e.step) {
         j["step"] = *e.step;
-      if (e.width)
+      }
+      if (e.width) {
         j["width"] = *e.width;
-      if (e.reason)
+      }
+      if (e.reason) {
         j["reason"] = *e.reason;
+      }
       out << j.dump() << '\n';
     }
   };
@@ -514,17 +529,21 @@ Status write_trace(std::ostream& out, const Trace& trace) {
       return fail("sample " + std::to_string(i) + ": not finite");
     }
     json j = {{"t", s.t}, {"phase", to_string(s.phase)}, {"step", s.step}};
-    if (s.rotation)
+    if (s.rotation) {
       j["R"] = rotation_json(*s.rotation);
-    if (s.q)
+    }
+    if (s.q) {
       j["q"] = vector_json(*s.q);
+    }
     j["width"] = s.width;
-    if (s.grip)
+    if (s.grip) {
       j["grip"] = *s.grip;
+    }
     j["f1"] = vector_json(s.f1);
     j["f2"] = vector_json(s.f2);
-    if (s.v)
+    if (s.v) {
       j["v"] = vector_json(*s.v);
+    }
     out << j.dump() << '\n';
   }
   write_events_before(std::numeric_limits<std::size_t>::max());

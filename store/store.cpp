@@ -379,8 +379,7 @@ struct Store::Impl {
       batch.clear();
       while (batch.size() < options.batch_rows && queue.try_pop([&](Item& item) {
         batch.push_back(std::move(item));
-        item.line.clear();
-        item.request = nullptr;
+        item = Item{};  // the slot is left empty, not in a moved-from state
       })) {
       }
       if (batch.empty()) {

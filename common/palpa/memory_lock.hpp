@@ -14,6 +14,7 @@
 #include <cstring>
 #include <string>
 
+#include "palpa/errno_text.hpp"
 #include "palpa/sanitizer.hpp"
 
 namespace palpa {
@@ -36,7 +37,7 @@ inline std::string lock_all_memory() {
     return {};
   }
   const int e = errno;
-  return std::string("mlockall refused: ") + std::strerror(e) + " (RLIMIT_MEMLOCK is " +
+  return std::string("mlockall refused: ") + palpa::errno_text(e) + " (RLIMIT_MEMLOCK is " +
          rlimit_text(RLIMIT_MEMLOCK) + " bytes; needs CAP_IPC_LOCK or a large enough limit)";
 }
 

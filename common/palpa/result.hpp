@@ -78,6 +78,8 @@ class [[nodiscard]] Result {
 template <class E>
 class [[nodiscard]] Result<void, E> {
  public:
+  // defaulted; E must be default-constructible without throwing (Error, CodecError are).
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   Result() = default;
   template <class G>
   Result(Unexpected<G> u)

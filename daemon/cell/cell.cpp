@@ -341,7 +341,7 @@ json Cell::arm_status() const {
 
 void Cell::home_gripper(std::function<void(Status)> done) {
   gripper_homing_ = true;
-  gripper_->homing([this, done = std::move(done)](wsg50::GripperResult<void> r) {
+  gripper_->homing([this, done = std::move(done)](const wsg50::GripperResult<void>& r) {
     gripper_homing_ = false;
     if (r) {
       gripper_homed_ = true;
@@ -360,7 +360,7 @@ void Cell::home_gripper(std::function<void(Status)> done) {
 
 void Cell::acknowledge_gripper_fault(std::function<void(Status)> done) {
   gripper_->acknowledge_fast_stop(
-      [this, done = std::move(done)](wsg50::GripperResult<void> r) mutable {
+      [this, done = std::move(done)](const wsg50::GripperResult<void>& r) mutable {
         if (!r) {
           done(fail("gripper: the FAST STOP acknowledgement was refused: " + r.error().describe()));
           return;

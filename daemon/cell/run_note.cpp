@@ -19,12 +19,23 @@ constexpr const char* kKey = "palpa_run";
 constexpr int kVersion = 1;
 constexpr const char* kResultKey = "palpa_result";
 constexpr int kResultVersion = 1;
+// "path.key", or "key" at the top.
+std::string join_path(const std::string& path, const std::string& key) {
+  if (path.empty()) {
+    return key;
+  }
+  std::string joined = path;
+  joined += '.';
+  joined += key;
+  return joined;
+}
+
 // The first difference between two JSON values below `path`.
 std::optional<ResultDifference> first_difference(const std::string& path, const json& a,
                                                  const json& b) {
   if (a.is_object() && b.is_object()) {
     for (const auto& [key, value] : a.items()) {
-      const std::string name = path.empty() ? key : path + "." + key;
+      const std::string name = join_path(path, key);
       if (!b.contains(key)) {
         return ResultDifference{name, value.dump(), "missing"};
       }
@@ -34,7 +45,7 @@ std::optional<ResultDifference> first_difference(const std::string& path, const 
     }
     for (const auto& [key, value] : b.items()) {
       if (!a.contains(key)) {
-        return ResultDifference{path.empty() ? key : path + "." + key, "missing", value.dump()};
+        return ResultDifference{join_path(path, key), "missing", value.dump()};
       }
     }
     return std::nullopt;

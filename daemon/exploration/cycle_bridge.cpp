@@ -216,7 +216,7 @@ void CycleBridge::hand_over_gripper_done(std::uint32_t id, bool ok, std::string_
 
 void CycleBridge::run_gripper_command(const explorer::GripperCommand& c) {
   wsg50::Session& g = cell_->gripper();
-  auto done = [this, id = c.id](wsg50::GripperResult<void> r) {
+  auto done = [this, id = c.id](const wsg50::GripperResult<void>& r) {
     const std::string message = r ? std::string() : r.error().describe();
     // Not at once: at the FRI cycle the capture fixes, so that a replay hands it over at the same
     // cycle (gripper_completions.hpp).

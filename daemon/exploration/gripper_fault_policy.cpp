@@ -11,7 +11,7 @@ namespace palpa::daemon {
 using nlohmann::json;
 
 void acknowledge_gripper_fault(App& app, Cell& cell, bool run_busy, bool release,
-                               const CallContext& ctx, Responder respond) {
+                               const CallContext& ctx, const Responder& respond) {
   if (run_busy) {
     respond(fail(
         operation_failed("ack_fault: an exploration is running; palpactl abort stops it first")));
@@ -45,7 +45,7 @@ void acknowledge_gripper_fault(App& app, Cell& cell, bool run_busy, bool release
   }
   spdlog::warn("gripper: acknowledging FAST STOP / fault{} (grip force {:.1f} N{})", who, force,
                release ? ", release confirmed" : "");
-  cell.acknowledge_gripper_fault([&app, &cell, respond](Status s) {
+  cell.acknowledge_gripper_fault([&app, &cell, respond](const Status& s) {
     if (!s) {
       respond(fail(operation_failed("ack_fault: " + s.error().message)));
       return;

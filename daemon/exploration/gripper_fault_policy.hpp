@@ -17,6 +17,6 @@ inline constexpr double kHeldForce = 1.0;
 // Acknowledges the gripper's FAST STOP or fault unless a run is going on (`run_busy`), the gripper
 // is not connected, or it may hold an object and `release` was not given; answers `respond`.
 void acknowledge_gripper_fault(App& app, Cell& cell, bool run_busy, bool release,
-                               const CallContext& ctx, Responder respond);
+                               const CallContext& ctx, const Responder& respond);
 
 }  // namespace palpa::daemon

@@ -92,7 +92,8 @@ void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcom
   });
 }
 
-void RunFinisher::recognize_stored(store::Store& store, std::int64_t run_id, Responder respond) {
+void RunFinisher::recognize_stored(store::Store& store, std::int64_t run_id,
+                                   const Responder& respond) {
   const std::string what = "recognize: run " + std::to_string(run_id) + ": ";
   if (!recognizer_) {
     respond(fail(operation_failed("recognize: no model configured (recognition.model)")));

@@ -37,6 +37,8 @@ class RunFinisher {
     std::optional<std::string> label;
     std::vector<std::string> plan_warnings;  // the explorer's, copied on the io thread
   };
+  // its implicit moves are noexcept; clang-tidy 14 reads the defaulted members as throwing.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   struct Outcome {
     std::int64_t run_id = 0;
     bool final_estimate = false;
@@ -53,7 +55,7 @@ class RunFinisher {
   // io_context thread. The view must stay valid until then.
   void finish(Job job, store::Store& store, std::function<void(Outcome)> done);
   // `recognize`: a stored run's estimate through the configured model; answered on the io thread.
-  void recognize_stored(store::Store& store, std::int64_t run_id, Responder respond);
+  void recognize_stored(store::Store& store, std::int64_t run_id, const Responder& respond);
 
  private:
   asio::io_context& io_;

@@ -13,8 +13,8 @@ ExplorerOptions options_from_config(const Config& config) {
   o.limits.joint_speed_limit = config.limits.joint_speed_limit;
   o.limits.max_force = config.limits.max_force;
   o.limits.max_torque = config.limits.max_torque;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) {
+  for (Eigen::Index r = 0; r < 3; ++r) {
+    for (Eigen::Index c = 0; c < 3; ++c) {
       o.rotation_flange_grasp(r, c) = config.tool.R_f_g[static_cast<std::size_t>(3 * r + c)];
     }
   }

@@ -58,16 +58,18 @@ void ClientSession::arm() noexcept {
 }
 
 bool ClientSession::from_controller() const noexcept {
-  if (!config_.controller_address)
+  if (!config_.controller_address) {
     return true;
+  }
   return sender_.address() == *config_.controller_address &&
          sender_.port() == config_.controller_port.value_or(local_port_);
 }
 
 void ClientSession::on_receive(const error_code& ec, std::size_t bytes) noexcept {
   const Clock::time_point received = Clock::now();
-  if (!running_ || ec == asio::error::operation_aborted)
+  if (!running_ || ec == asio::error::operation_aborted) {
     return;
+  }
   if (ec) {
     ++stats_.receive_errors;
   } else {
@@ -82,15 +84,17 @@ void ClientSession::inject(std::span<const std::uint8_t> datagram,
   // Cut to the receive buffer as the socket does, so an oversized datagram is rejected the same
   // way.
   const std::size_t n = std::min(datagram.size(), rx_.size());
-  if (n > 0)
+  if (n > 0) {
     std::memcpy(rx_.data(), datagram.data(), n);
+  }
   sender_ = from;
   process(n, received);
 }
 
 void ClientSession::process(std::size_t bytes, Clock::time_point received) noexcept {
-  if (tap_ != nullptr && from_controller())
+  if (tap_ != nullptr && from_controller()) {
     tap_->datagram(false, {rx_.data(), bytes}, received);
+  }
   if (++stats_.datagrams; !from_controller()) {
     ++stats_.foreign_datagrams;
   } else if (auto decoded = decode_monitoring({rx_.data(), bytes}, config_.version, state_.message);
@@ -151,8 +155,9 @@ void ClientSession::account_timing(Clock::time_point received, std::uint32_t per
   const std::uint32_t sequence = state_.message.header.sequence;
   if (last_sequence_ && sequence != *last_sequence_ + 1) {
     ++stats_.sequence_gaps;
-    if (sequence > *last_sequence_)
+    if (sequence > *last_sequence_) {
       stats_.lost_messages += sequence - *last_sequence_ - 1;
+    }
   }
   last_sequence_ = sequence;
   if (last_receive_) {
@@ -162,10 +167,12 @@ void ClientSession::account_timing(Clock::time_point received, std::uint32_t per
     if (period_ms != 0) {
       const double period_ns = 1e6 * period_ms;
       const double ratio = static_cast<double>(interval) / period_ns;
-      if (ratio > 1.0 + config_.late_margin)
+      if (ratio > 1.0 + config_.late_margin) {
         ++stats_.late_arrival;
-      if (ratio >= 1.5)
+      }
+      if (ratio >= 1.5) {
         stats_.missed_cycles += static_cast<std::uint64_t>(std::lround(ratio)) - 1;
+      }
     }
   }
   last_receive_ = received;
@@ -186,8 +193,9 @@ void ClientSession::account_state(const ConnectionInfo& connection) noexcept {
       entering_active_ = true;
     }
   }
-  if (connection.quality < stats_.quality)
+  if (connection.quality < stats_.quality) {
     ++stats_.quality_drops;
+  }
   stats_.session_state = now;
   stats_.quality = connection.quality;
   stats_.send_period_ms = connection.send_period_ms.value_or(0);
@@ -205,10 +213,12 @@ void ClientSession::build_command(SessionState state, const std::optional<JointA
     case SessionState::kMonitoringReady:
       // 1.x LBRClient::monitor() answers with the commanded positions, 2.x with the header only
       // (§3.7).
-      if (!uses_schema_2(config_.version))
+      if (!uses_schema_2(config_.version)) {
         command_.joint_position = m.commanded_joint_position;
-      if (m.measured_joint_position)
+      }
+      if (m.measured_joint_position) {
         guard_.track(*m.measured_joint_position);
+      }
       return;
     case SessionState::kCommandingWait:
       // Mirror the interpolator until commanding starts (§3.7); it is also the guard's reference.
@@ -251,8 +261,9 @@ void ClientSession::send(Clock::time_point received, std::uint32_t period_ms) no
     socket_.send_to(asio::buffer(tx_.data(), *encoded), reply_to_, 0, ec);
   }
   const Clock::time_point sent = Clock::now();
-  if (tap_ != nullptr && !ec)
+  if (tap_ != nullptr && !ec) {
     tap_->datagram(true, {tx_.data(), *encoded}, sent);
+  }
   if (ec) {
     ++stats_.send_errors;
   } else {

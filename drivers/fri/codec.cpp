@@ -83,8 +83,9 @@ constexpr std::array<std::uint32_t, 256> make_crc_table() {
   std::array<std::uint32_t, 256> table{};
   for (std::uint32_t n = 0; n < 256; ++n) {
     std::uint32_t c = n;
-    for (int k = 0; k < 8; ++k)
+    for (int k = 0; k < 8; ++k) {
       c = (c & 1U) ? 0xEDB88320U ^ (c >> 1) : c >> 1;
+    }
     table[n] = c;
   }
   return table;
@@ -98,10 +99,12 @@ constexpr std::size_t kFrameOverhead = 8;  // 2.7: uint32 length + uint32 CRC
 
 DecodeError classify(const pb_istream_t& stream) {
   const char* message = PB_GET_ERROR(&stream);
-  if (std::strcmp(message, "missing required field") == 0)
+  if (std::strcmp(message, "missing required field") == 0) {
     return DecodeError::kMissingRequiredField;
-  if (std::strcmp(message, "array overflow") == 0)
+  }
+  if (std::strcmp(message, "array overflow") == 0) {
     return DecodeError::kArrayOverLimit;
+  }
   if (std::strcmp(message, "string overflow") == 0 || std::strcmp(message, "bytes overflow") == 0) {
     return DecodeError::kStringOverLimit;
   }
@@ -120,8 +123,9 @@ std::int32_t raw(const E& e) {
 
 template <class E>
 bool to_enum(std::int32_t v, std::int32_t max, E& out) {
-  if (v < 0 || v > max)
+  if (v < 0 || v > max) {
     return false;
+  }
   out = static_cast<E>(v);
   return true;
 }
@@ -130,18 +134,23 @@ bool to_enum(std::int32_t v, std::int32_t max, E& out) {
 // payload.
 Result<std::span<const std::uint8_t>, DecodeError> unframe(std::span<const std::uint8_t> datagram,
                                                            Version version) {
-  if (datagram.size() > kMaxDatagramSize)
+  if (datagram.size() > kMaxDatagramSize) {
     return fail(DecodeError::kTooLong);
-  if (!uses_framing(version))
+  }
+  if (!uses_framing(version)) {
     return datagram;
-  if (datagram.size() < kFrameOverhead)
+  }
+  if (datagram.size() < kFrameOverhead) {
     return fail(DecodeError::kFramingLength);
+  }
   const std::uint32_t length = load_le32(datagram.data());
-  if (length != datagram.size() - kFrameOverhead)
+  if (length != datagram.size() - kFrameOverhead) {
     return fail(DecodeError::kFramingLength);
+  }
   const auto payload = datagram.subspan(4, length);
-  if (crc32(payload) != load_le32(datagram.data() + 4 + length))
+  if (crc32(payload) != load_le32(datagram.data() + 4 + length)) {
     return fail(DecodeError::kCrcMismatch);
+  }
   return payload;
 }
 
@@ -149,10 +158,12 @@ Result<std::span<const std::uint8_t>, DecodeError> unframe(std::span<const std::
 // messages in the SDK's decoder (§3.3), so it is rejected.
 bool joints(bool has, const fri_JointValues& v, std::optional<JointArray>& out) {
   out.reset();
-  if (!has || v.value_count == 0)
+  if (!has || v.value_count == 0) {
     return true;
-  if (v.value_count != kJointCount)
+  }
+  if (v.value_count != kJointCount) {
     return false;
+  }
   JointArray a{};
   std::copy_n(v.value, kJointCount, a.begin());
   out = a;
@@ -167,41 +178,48 @@ DecodeResult convert(const fri_FRIMonitoringMessage& m, Version version, Monitor
   out = MonitoringMessage{};
   out.header = {m.header.messageIdentifier, m.header.sequenceCounter,
                 m.header.reflectedSequenceCounter};
-  if (out.header.message_id != kMonitoringMessageId)
+  if (out.header.message_id != kMonitoringMessageId) {
     return fail(DecodeError::kWrongMessageIdentifier);
+  }
   const bool v2 = uses_schema_2(version);
 
   if (m.has_robotInfo) {
     const auto& r = m.robotInfo;
     RobotInfo info;
-    if (r.has_numberOfJoints)
+    if (r.has_numberOfJoints) {
       info.joint_count = r.numberOfJoints;
+    }
     if (r.has_safetyState) {
       SafetyState s{};
-      if (!to_enum(raw(r.safetyState), 3, s))
+      if (!to_enum(raw(r.safetyState), 3, s)) {
         return fail(DecodeError::kEnumOutOfRange);
+      }
       info.safety_state = s;
     }
     if (r.driveState_count != 0) {
-      if (r.driveState_count != kJointCount)
+      if (r.driveState_count != kJointCount) {
         return fail(DecodeError::kArrayCountWrong);
+      }
       std::array<DriveState, kJointCount> drives{};
       for (std::size_t i = 0; i < kJointCount; ++i) {
-        if (!to_enum(raw(r.driveState[i]), 2, drives[i]))
+        if (!to_enum(raw(r.driveState[i]), 2, drives[i])) {
           return fail(DecodeError::kEnumOutOfRange);
+        }
       }
       info.drive_state = drives;
     }
     if (r.has_operationMode) {
       OperationMode o{};
-      if (!to_enum(raw(r.operationMode), 2, o))
+      if (!to_enum(raw(r.operationMode), 2, o)) {
         return fail(DecodeError::kEnumOutOfRange);
+      }
       info.operation_mode = o;
     }
     if (r.has_controlMode) {
       ControlMode c{};
-      if (!to_enum(raw(r.controlMode), 3, c))
+      if (!to_enum(raw(r.controlMode), 3, c)) {
         return fail(DecodeError::kEnumOutOfRange);
+      }
       info.control_mode = c;
     }
     out.robot_info = info;
@@ -214,32 +232,38 @@ DecodeResult convert(const fri_FRIMonitoringMessage& m, Version version, Monitor
         joints(d.has_measuredTorque, d.measuredTorque, out.measured_torque) &&
         joints(d.has_commandedTorque, d.commandedTorque, out.commanded_torque) &&
         joints(d.has_externalTorque, d.externalTorque, out.external_torque);
-    if (!v2)
+    if (!v2) {
       ok = ok && joints(d.has_commandedJointPosition, d.commandedJointPosition,
                         out.commanded_joint_position);
-    if (!ok)
+    }
+    if (!ok) {
       return fail(DecodeError::kArrayCountWrong);
+    }
     if (version == Version::k2_7 && d.has_externalForce && d.externalForce.element_count != 0) {
-      if (d.externalForce.element_count != 6)
+      if (d.externalForce.element_count != 6) {
         return fail(DecodeError::kArrayCountWrong);
+      }
       CartesianArray f{};
       std::copy_n(d.externalForce.element, 6, f.begin());
       out.external_force = f;
     }
     if (v2 && d.has_measuredCartesianPose) {
       const auto& p = d.measuredCartesianPose;
-      if (p.matrix_count > 7)
+      if (p.matrix_count > 7) {
         return fail(DecodeError::kArrayOverLimit);
-      if (p.matrix_count != 7)
+      }
+      if (p.matrix_count != 7) {
         return fail(DecodeError::kArrayCountWrong);
+      }
       QuaternionPose pose{};
       std::copy_n(p.matrix, 7, pose.begin());
       out.measured_cartesian_pose = pose;
     }
     if (v2 && d.has_measuredRedundancyInformation) {
       const std::int32_t s = raw(d.measuredRedundancyInformation.strategy);
-      if (s != 0 && s != 4)
+      if (s != 0 && s != 4) {
         return fail(DecodeError::kEnumOutOfRange);
+      }
       out.measured_redundancy =
           Redundancy{static_cast<std::uint8_t>(s), d.measuredRedundancyInformation.value};
     }
@@ -250,8 +274,9 @@ DecodeResult convert(const fri_FRIMonitoringMessage& m, Version version, Monitor
       }
     }
     out.read_io_count = static_cast<std::uint8_t>(d.readIORequest_count);
-    if (d.has_timestamp)
+    if (d.has_timestamp) {
       out.timestamp = TimeStamp{d.timestamp.sec, d.timestamp.nanosec};
+    }
   }
 
   if (m.has_connectionInfo) {
@@ -261,10 +286,12 @@ DecodeResult convert(const fri_FRIMonitoringMessage& m, Version version, Monitor
         !to_enum(raw(c.quality), 3, info.quality)) {
       return fail(DecodeError::kEnumOutOfRange);
     }
-    if (c.has_sendPeriod)
+    if (c.has_sendPeriod) {
       info.send_period_ms = c.sendPeriod;
-    if (c.has_receiveMultiplier)
+    }
+    if (c.has_receiveMultiplier) {
       info.receive_multiplier = c.receiveMultiplier;
+    }
     out.connection_info = info;
   }
 
@@ -275,20 +302,24 @@ DecodeResult convert(const fri_FRIMonitoringMessage& m, Version version, Monitor
     }
     if (i.has_clientCommandMode) {
       ClientCommandMode mode{};
-      if (!to_enum(raw(i.clientCommandMode), v2 ? 4 : 3, mode))
+      if (!to_enum(raw(i.clientCommandMode), v2 ? 4 : 3, mode)) {
         return fail(DecodeError::kEnumOutOfRange);
+      }
       out.client_command_mode = mode;
     }
     if (i.has_overlayType) {
       OverlayType o{};
-      if (!to_enum(raw(i.overlayType), 2, o))
+      if (!to_enum(raw(i.overlayType), 2, o)) {
         return fail(DecodeError::kEnumOutOfRange);
+      }
       out.overlay_type = o;
     }
-    if (i.has_trackingPerformance)
+    if (i.has_trackingPerformance) {
       out.tracking_performance = i.trackingPerformance;
-    if (v2 && i.has_cartesianPose && i.cartesianPose.matrix_count > 7)
+    }
+    if (v2 && i.has_cartesianPose && i.cartesianPose.matrix_count > 7) {
       return fail(DecodeError::kArrayOverLimit);
+    }
   }
 
   for (pb_size_t k = 0; k < m.requestedTransformations_count; ++k) {
@@ -304,18 +335,21 @@ DecodeResult convert(const fri_FRICommandMessage& m, Version version, CommandMes
   out = CommandMessage{};
   out.header = {m.header.messageIdentifier, m.header.sequenceCounter,
                 m.header.reflectedSequenceCounter};
-  if (out.header.message_id != kCommandMessageId)
+  if (out.header.message_id != kCommandMessageId) {
     return fail(DecodeError::kWrongMessageIdentifier);
-  if (!m.has_commandData)
+  }
+  if (!m.has_commandData) {
     return {};
+  }
   const auto& d = m.commandData;
   if (!joints(d.has_jointPosition, d.jointPosition, out.joint_position) ||
       !joints(d.has_jointTorque, d.jointTorque, out.joint_torque)) {
     return fail(DecodeError::kArrayCountWrong);
   }
   if (d.has_cartesianWrenchFeedForward && d.cartesianWrenchFeedForward.element_count != 0) {
-    if (d.cartesianWrenchFeedForward.element_count != 6)
+    if (d.cartesianWrenchFeedForward.element_count != 6) {
       return fail(DecodeError::kArrayCountWrong);
+    }
     CartesianArray w{};
     std::copy_n(d.cartesianWrenchFeedForward.element, 6, w.begin());
     out.wrench = w;
@@ -335,13 +369,15 @@ template <class PbMessage, class Message>
 DecodeResult decode(std::span<const std::uint8_t> datagram, Version version,
                     const pb_msgdesc_t* fields, Message& out) {
   auto payload = unframe(datagram, version);
-  if (!payload)
+  if (!payload) {
     return fail(payload.error());
+  }
   // Stack storage of a few kB: nanopb resets it to the defaults before decoding (§3.3).
   PbMessage message{};
   pb_istream_t stream = pb_istream_from_buffer(payload->data(), payload->size());
-  if (!pb_decode(&stream, fields, &message))
+  if (!pb_decode(&stream, fields, &message)) {
     return fail(classify(stream));
+  }
   return convert(message, version, out);
 }
 
@@ -365,11 +401,13 @@ bool put_double(Stream* s, std::uint32_t field, double v) {
 
 bool put_doubles(Stream* s, std::uint32_t field, std::span<const double> values, bool packed) {
   if (packed) {
-    if (!pb_encode_tag(s, PB_WT_STRING, field) || !pb_encode_varint(s, 8 * values.size()))
+    if (!pb_encode_tag(s, PB_WT_STRING, field) || !pb_encode_varint(s, 8 * values.size())) {
       return false;
+    }
     for (const double& v : values) {
-      if (!pb_encode_fixed64(s, &v))
+      if (!pb_encode_fixed64(s, &v)) {
         return false;
+      }
     }
     return true;
   }
@@ -381,11 +419,13 @@ bool put_doubles(Stream* s, std::uint32_t field, std::span<const double> values,
 template <class Body>
 bool put_message(Stream* s, std::uint32_t field, const Body& body) {
   Stream sizing = PB_OSTREAM_SIZING;
-  if (!body(&sizing))
+  if (!body(&sizing)) {
     return false;
+  }
   const std::size_t length = sizing.bytes_written;
-  if (!pb_encode_tag(s, PB_WT_STRING, field) || !pb_encode_varint(s, length))
+  if (!pb_encode_tag(s, PB_WT_STRING, field) || !pb_encode_varint(s, length)) {
     return false;
+  }
   const std::size_t before = s->bytes_written;
   return body(s) && s->bytes_written - before == length;
 }
@@ -399,15 +439,17 @@ bool put_header(Stream* s, const Header& h) {
 
 bool put_joints(Stream* s, std::uint32_t field, const std::optional<JointArray>& q,
                 JointArrayEncoding e) {
-  if (!q)
+  if (!q) {
     return true;
+  }
   return put_message(
       s, field, [&](Stream* t) { return put_doubles(t, 1, *q, e == JointArrayEncoding::kPacked); });
 }
 
 bool put_cartesian(Stream* s, std::uint32_t field, const std::optional<CartesianArray>& v) {
-  if (!v)
+  if (!v) {
     return true;
+  }
   return put_message(s, field,
                      [&](Stream* t) { return put_doubles(t, 1, *v, true); });  // packed, §3.3
 }
@@ -415,25 +457,31 @@ bool put_cartesian(Stream* s, std::uint32_t field, const std::optional<Cartesian
 bool put_robot_info(Stream* s, const RobotInfo& r, JointArrayEncoding e) {
   return put_message(s, 2, [&](Stream* t) {
     bool ok = true;
-    if (r.joint_count)
+    if (r.joint_count) {
       ok = ok && put_int(t, 1, *r.joint_count);
-    if (r.safety_state)
+    }
+    if (r.safety_state) {
       ok = ok && put_int(t, 2, static_cast<std::int64_t>(*r.safety_state));
+    }
     if (r.drive_state) {
       if (e == JointArrayEncoding::kPacked) {
         ok = ok && pb_encode_tag(t, PB_WT_STRING, 5) &&
              pb_encode_varint(t, kJointCount);  // values < 128
-        for (const DriveState d : *r.drive_state)
+        for (const DriveState d : *r.drive_state) {
           ok = ok && pb_encode_varint(t, static_cast<std::uint64_t>(d));
+        }
       } else {
-        for (const DriveState d : *r.drive_state)
+        for (const DriveState d : *r.drive_state) {
           ok = ok && put_int(t, 5, static_cast<std::int64_t>(d));
+        }
       }
     }
-    if (r.operation_mode)
+    if (r.operation_mode) {
       ok = ok && put_int(t, 6, static_cast<std::int64_t>(*r.operation_mode));
-    if (r.control_mode)
+    }
+    if (r.control_mode) {
       ok = ok && put_int(t, 7, static_cast<std::int64_t>(*r.control_mode));
+    }
     return ok;
   });
 }
@@ -447,18 +495,21 @@ bool has_monitor_data(const MonitoringMessage& m) {
 bool put_monitoring(Stream* s, const MonitoringMessage& m, Version version, JointArrayEncoding e) {
   const bool v2 = uses_schema_2(version);
   bool ok = put_header(s, m.header);
-  if (m.robot_info)
+  if (m.robot_info) {
     ok = ok && put_robot_info(s, *m.robot_info, e);
+  }
   if (has_monitor_data(m)) {
     ok = ok && put_message(s, 3, [&](Stream* t) {
            bool k = put_joints(t, 1, m.measured_joint_position, e) &&
                     put_joints(t, 2, m.measured_torque, e);
-           if (!v2)
+           if (!v2) {
              k = k && put_joints(t, 3, m.commanded_joint_position, e);
+           }
            k = k && put_joints(t, 4, m.commanded_torque, e) &&
                put_joints(t, 5, m.external_torque, e);
-           if (version == Version::k2_7)
+           if (version == Version::k2_7) {
              k = k && put_cartesian(t, 6, m.external_force);
+           }
            if (v2 && m.measured_cartesian_pose) {
              k = k && put_message(t, 9, [&](Stream* u) {
                    return pb_encode_tag(u, PB_WT_STRING, 1) &&
@@ -486,22 +537,27 @@ bool put_monitoring(Stream* s, const MonitoringMessage& m, Version version, Join
     ok = ok && put_message(s, 4, [&](Stream* t) {
            bool k = put_int(t, 1, static_cast<std::int64_t>(c.session_state)) &&
                     put_int(t, 2, static_cast<std::int64_t>(c.quality));
-           if (c.send_period_ms)
+           if (c.send_period_ms) {
              k = k && put_varint(t, 3, *c.send_period_ms);
-           if (c.receive_multiplier)
+           }
+           if (c.receive_multiplier) {
              k = k && put_varint(t, 4, *c.receive_multiplier);
+           }
            return k;
          });
   }
   if (m.ipo_joint_position || m.client_command_mode || m.overlay_type || m.tracking_performance) {
     ok = ok && put_message(s, 5, [&](Stream* t) {
            bool k = put_joints(t, 1, m.ipo_joint_position, e);
-           if (m.client_command_mode)
+           if (m.client_command_mode) {
              k = k && put_int(t, 10, static_cast<std::int64_t>(*m.client_command_mode));
-           if (m.overlay_type)
+           }
+           if (m.overlay_type) {
              k = k && put_int(t, 11, static_cast<std::int64_t>(*m.overlay_type));
-           if (m.tracking_performance)
+           }
+           if (m.tracking_performance) {
              k = k && put_double(t, 12, *m.tracking_performance);
+           }
            return k;
          });
   }
@@ -523,15 +579,18 @@ template <class Body>
 EncodeResult encode(Version version, std::span<std::uint8_t> out, const Body& body) {
   const std::size_t capacity = std::min(out.size(), kMaxDatagramSize);
   const std::size_t overhead = uses_framing(version) ? kFrameOverhead : 0;
-  if (capacity < overhead)
+  if (capacity < overhead) {
     return fail(EncodeError::kBufferTooSmall);
+  }
   std::uint8_t* payload = out.data() + (overhead != 0 ? 4 : 0);
   Stream stream = pb_ostream_from_buffer(payload, capacity - overhead);
-  if (!body(&stream))
+  if (!body(&stream)) {
     return fail(EncodeError::kBufferTooSmall);
+  }
   const std::size_t length = stream.bytes_written;
-  if (overhead == 0)
+  if (overhead == 0) {
     return length;
+  }
   store_le32(out.data(), static_cast<std::uint32_t>(length));
   store_le32(payload + length, crc32({payload, length}));
   return length + overhead;
@@ -541,8 +600,9 @@ EncodeResult encode(Version version, std::span<std::uint8_t> out, const Body& bo
 
 std::uint32_t crc32(std::span<const std::uint8_t> bytes) noexcept {
   std::uint32_t c = 0xFFFFFFFFU;
-  for (const std::uint8_t b : bytes)
+  for (const std::uint8_t b : bytes) {
     c = kCrcTable[(c ^ b) & 0xFFU] ^ (c >> 8);
+  }
   return c ^ 0xFFFFFFFFU;
 }
 

@@ -18,8 +18,9 @@ JointArray GuardConfig::iiwa7_limits() noexcept {
 }
 
 JointArray GuardConfig::negated(JointArray a) noexcept {
-  for (double& v : a)
+  for (double& v : a) {
     v = -v;
+  }
   return a;
 }
 

@@ -35,14 +35,99 @@ class Histogram {
 
   // Upper edge of the bin holding quantile q (0..1), or the maximum when it falls in the last bin.
   std::int64_t quantile_ns(double q) const noexcept {
-    if (count_ == 0)
-      return 0;
+    if (count_ == 0) {
+      {
+        {
+          {
+            {
+              {
+                {
+                  {
+                    {
+                      {
+                        {
+                          {
+                            {
+                              {
+                                {
+                                  {
+                                    {
+                                      {
+                                        {
+                                          {
+                                            { return 0; }
+                                          }
+                                        }
+                                      }
+                                    }
+                                  }
+                                }
+                              }
+                            }
+                          }
+                        }
+                      }
+                    }
+                  }
+                }
+              }
+            }
+          }
+        }
+      }
+    }
     const auto rank = static_cast<std::uint64_t>(q * static_cast<double>(count_ - 1));
     std::uint64_t seen = 0;
     for (std::size_t i = 0; i < N; ++i) {
       seen += bins_[i];
-      if (seen > rank)
-        return i + 1 == N ? max_ns_ : std::min(static_cast<std::int64_t>(i + 1) * bin_ns_, max_ns_);
+      if (seen > rank) {
+        {
+          {
+            {
+              {
+                {
+                  {
+                    {
+                      {
+                        {
+                          {
+                            {
+                              {
+                                {
+                                  {
+                                    {
+                                      {
+                                        {
+                                          {
+                                            {
+                                              {
+                                                return i + 1 == N
+                                                           ? max_ns_
+                                                           : std::min(
+                                                                 static_cast<std::int64_t>(i + 1) *
+                                                                     bin_ns_,
+                                                                 max_ns_);
+                                              }
+                                            }
+                                          }
+                                        }
+                                      }
+                                    }
+                                  }
+                                }
+                              }
+                            }
+                          }
+                        }
+                      }
+                    }
+                  }
+                }
+              }
+            }
+          }
+        }
+      }
     }
     return max_ns_;
   }

@@ -23,8 +23,9 @@ nlohmann::json to_json(const Histogram<N>& h) {
 inline nlohmann::json to_json(const CycleStats& s) {
   nlohmann::json decode = nlohmann::json::object();
   for (std::size_t i = 0; i < kDecodeErrorCount; ++i) {
-    if (s.decode_errors[i] != 0)
-      decode[to_string(static_cast<DecodeError>(i))] = s.decode_errors[i];
+    if (s.decode_errors[i] != 0) {
+      { decode[to_string(static_cast<DecodeError>(i))] = s.decode_errors[i]; }
+    }
   }
   nlohmann::json j = {
       {"session_state", to_string(s.session_state)},
@@ -54,14 +55,20 @@ inline nlohmann::json to_json(const CycleStats& s) {
       {"guard_stop", to_string(s.guard_stop)},
       {"guard_holds", s.guard_holds},
   };
-  if (s.last_decode_error)
-    j["last_decode_error"] = to_string(*s.last_decode_error);
-  if (s.commanding_ended_to)
-    j["commanding_ended_to"] = to_string(*s.commanding_ended_to);
-  if (s.commanding_ended_quality)
-    j["commanding_ended_quality"] = to_string(*s.commanding_ended_quality);
-  if (s.guard_stop != GuardStop::kNone)
-    j["guard_stop_joint"] = s.guard_stop_joint + 1;  // 1-based, like A1…A7
+  if (s.last_decode_error) {
+    { j["last_decode_error"] = to_string(*s.last_decode_error); }
+  }
+  if (s.commanding_ended_to) {
+    { j["commanding_ended_to"] = to_string(*s.commanding_ended_to); }
+  }
+  if (s.commanding_ended_quality) {
+    { j["commanding_ended_quality"] = to_string(*s.commanding_ended_quality); }
+  }
+  if (s.guard_stop != GuardStop::kNone) {
+    {
+      j["guard_stop_joint"] = s.guard_stop_joint + 1;  // 1-based, like A1…A7
+    }
+  }
   return j;
 }
 

@@ -2,6 +2,7 @@
 
 #include "drivers/tactile/linear_calibration.hpp"
 #include "drivers/tactile/network_calibration.hpp"
+#include "palpa/errno_text.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -13,7 +14,7 @@ namespace palpa::tactile {
 Result<std::string> read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    return fail(path + ": cannot open: " + std::strerror(errno));
+    return fail(path + ": cannot open: " + palpa::errno_text(errno));
   }
   std::ostringstream text;
   text << in.rdbuf();

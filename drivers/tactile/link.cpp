@@ -143,8 +143,8 @@ void TcpFingerLink::async_open(std::function<void(Status)> handler) {
   close();
   resolver_.async_resolve(
       host_, std::to_string(port_),
-      [this, handler = std::move(handler)](error_code ec,
-                                           asio::ip::tcp::resolver::results_type results) mutable {
+      [this, handler = std::move(handler)](
+          error_code ec, const asio::ip::tcp::resolver::results_type& results) mutable {
         if (ec) {
           handler(fail(describe() + ": resolve: " + ec.message()));
           return;

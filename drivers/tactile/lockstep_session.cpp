@@ -19,7 +19,7 @@ std::shared_ptr<LockstepSession> LockstepSession::create(asio::io_context& io,
                                                          std::unique_ptr<FingerLink> link,
                                                          LockstepOptions options) {
   return std::shared_ptr<LockstepSession>(
-      new LockstepSession(io, std::move(finger), std::move(link), options));
+      new LockstepSession(io, std::move(finger), std::move(link), std::move(options)));
 }
 
 LockstepSession::LockstepSession(asio::io_context& io, std::shared_ptr<TactileFinger> finger,
@@ -27,7 +27,7 @@ LockstepSession::LockstepSession(asio::io_context& io, std::shared_ptr<TactileFi
     : io_(io),
       finger_(std::move(finger)),
       link_(std::move(link)),
-      options_(options),
+      options_(std::move(options)),
       pace_(io),
       deadline_(io) {
   if (options_.rate > 0.0) {
@@ -71,7 +71,7 @@ void LockstepSession::tap(TapDirection direction, std::span<const std::uint8_t> 
 
 void LockstepSession::open() {
   phase_ = Phase::kOpening;
-  link_->async_open([self = shared_from_this()](Status status) {
+  link_->async_open([self = shared_from_this()](const Status& status) {
     if (!self->running_) {
       return;
     }

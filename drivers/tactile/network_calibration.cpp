@@ -217,42 +217,51 @@ class Reader {
     switch (l.kind) {
       case LayerKind::kPca: {
         auto n_in = whole("nIn", 1, kMax);
-        if (!n_in)
+        if (!n_in) {
           return fail(n_in.error());
+        }
         auto n_out = whole("nOut", 1, kMax);
-        if (!n_out)
+        if (!n_out) {
           return fail(n_out.error());
+        }
         l.inputs = *n_in;
         l.outputs = *n_out;
-        if (Status s = values("mean", size_of(l.inputs), l.a); !s)
+        if (Status s = values("mean", size_of(l.inputs), l.a); !s) {
           return s;
+        }
         return values("U", size_of(l.inputs) * size_of(l.outputs), l.m);
       }
       case LayerKind::kMapMinMax:
       case LayerKind::kMapMinMaxReverse: {
         auto n = whole("n", 1, kMax);
-        if (!n)
+        if (!n) {
           return fail(n.error());
+        }
         l.inputs = l.outputs = *n;
-        if (Status s = values("min", size_of(l.inputs), l.a); !s)
+        if (Status s = values("min", size_of(l.inputs), l.a); !s) {
           return s;
+        }
         return values("max", size_of(l.inputs), l.b);
       }
       case LayerKind::kFullyConnected: {
         auto n_in = whole("nIn", 1, kMax);
-        if (!n_in)
+        if (!n_in) {
           return fail(n_in.error());
+        }
         auto n_neurons = whole("nNeurons", 1, kMax);
-        if (!n_neurons)
+        if (!n_neurons) {
           return fail(n_neurons.error());
+        }
         auto act = whole("activation", 1, 2);
-        if (!act)
+        if (!act) {
           return fail(act.error());
+        }
         l.inputs = *n_in;
         l.outputs = *n_neurons;
         l.activation = static_cast<Activation>(*act);
-        if (Status s = values("W", size_of(l.inputs) * size_of(l.outputs), l.m); !s)
+        if (Status s = values("W", size_of(l.inputs) * size_of(l.outputs), l.m); !s) {
           return s;
+        }
         return values("b", size_of(l.outputs), l.a);
       }
     }
@@ -382,27 +391,33 @@ std::string NetworkCalibration::format(const std::vector<NetworkLayer>& layers) 
       case LayerKind::kPca:
         put(l.inputs);
         put(l.outputs);
-        for (double v : l.a)
+        for (double v : l.a) {
           put(v);
-        for (double v : l.m)
+        }
+        for (double v : l.m) {
           put(v);
+        }
         break;
       case LayerKind::kMapMinMax:
       case LayerKind::kMapMinMaxReverse:
         put(l.inputs);
-        for (double v : l.a)
+        for (double v : l.a) {
           put(v);
-        for (double v : l.b)
+        }
+        for (double v : l.b) {
           put(v);
+        }
         break;
       case LayerKind::kFullyConnected:
         put(l.inputs);
         put(l.outputs);
         put(static_cast<double>(static_cast<int>(l.activation)));
-        for (double v : l.m)
+        for (double v : l.m) {
           put(v);
-        for (double v : l.a)
+        }
+        for (double v : l.a) {
           put(v);
+        }
         break;
     }
   }

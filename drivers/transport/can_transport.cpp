@@ -10,6 +10,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "palpa/errno_text.hpp"
+
 namespace palpa::transport {
 
 std::shared_ptr<CanTransport> CanTransport::create(asio::io_context& io, CanOptions options) {
@@ -38,7 +40,7 @@ void CanTransport::do_connect(ConnectHandler handler) {
   stream_.reset();
   error_code ec;
   const auto failed = [&](const char* step, int err) {
-    last_error_ = std::string(step) + ": " + std::strerror(err);
+    last_error_ = std::string(step) + ": " + palpa::errno_text(err);
     ec = error_code(err, boost::system::system_category());
   };
   if (auto valid = validate(options_.ids); !valid) {
@@ -108,8 +110,8 @@ void CanTransport::do_read_some(std::span<std::uint8_t> buffer, IoHandler handle
   });
 }
 
-void CanTransport::write_next(std::shared_ptr<std::vector<CanFrame>> frames, std::size_t index,
-                              std::size_t total, IoHandler handler) {
+void CanTransport::write_next(const std::shared_ptr<std::vector<CanFrame>>& frames,
+                              std::size_t index, std::size_t total, IoHandler handler) {
   if (index == frames->size()) {
     asio::post(io_, [h = std::move(handler), total] { h(error_code{}, total); });
     return;

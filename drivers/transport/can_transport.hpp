@@ -36,7 +36,7 @@ class CanTransport final : public ByteTransport {
   void do_write(std::span<const std::uint8_t> bytes, IoHandler handler) override;
 
  private:
-  void write_next(std::shared_ptr<std::vector<CanFrame>> frames, std::size_t index,
+  void write_next(const std::shared_ptr<std::vector<CanFrame>>& frames, std::size_t index,
                   std::size_t total, IoHandler handler);
 
   asio::io_context& io_;

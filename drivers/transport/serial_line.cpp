@@ -9,6 +9,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "palpa/errno_text.hpp"
+
 namespace palpa::transport {
 namespace {
 
@@ -32,10 +34,6 @@ constexpr tcflag_t kBother = 0010000;
 constexpr unsigned kIbshift = 16;  // CBAUD to CIBAUD
 constexpr unsigned long kTcgets2 = _IOR('T', 0x2A, KernelTermios2);
 constexpr unsigned long kTcsets2 = _IOW('T', 0x2B, KernelTermios2);
-
-std::string errno_text(int e) {
-  return std::strerror(e);
-}
 
 Unexpected<Error> os_fail(const std::string& name, const char* step, int e) {
   return fail(name + ": " + step + ": " + errno_text(e));

@@ -480,6 +480,8 @@ StatusCode CodecError::status() const noexcept {
   return code == CodecErrc::kUnknownCommand ? StatusCode::kCmdUnknown : StatusCode::kCmdFormatError;
 }
 
+// std::visit throws only for a valueless variant, and a Request is never left valueless.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 CommandId request_id(const Request& r) noexcept {
   return std::visit([](const auto& v) { return std::decay_t<decltype(v)>::kId; }, r);
 }

@@ -310,6 +310,8 @@ struct CodecError {
   StatusCode status() const noexcept;
 };
 
+// std::visit throws only for a valueless variant, and a Request is never left valueless.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 CommandId request_id(const Request& r) noexcept;
 std::vector<std::uint8_t> request_payload(const Request& r);
 std::vector<std::uint8_t> encode_request(const Request& r);  // a whole frame

@@ -136,16 +136,16 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     bool got_pending = false;
   };
 
-  Impl(asio::io_context& io_, SessionConfig config_,
-       std::shared_ptr<transport::ByteTransport> override_)
-      : io(io_),
-        config(std::move(config_)),
-        transport_override(std::move(override_)),
+  Impl(asio::io_context& io_context, SessionConfig session_config,
+       std::shared_ptr<transport::ByteTransport> transport)
+      : io(io_context),
+        config(std::move(session_config)),
+        transport_override(std::move(transport)),
         parser(config.max_payload),
-        connect_timer(io_),
-        backoff_timer(io_),
-        script_timer(io_),
-        linger_timer(io_),
+        connect_timer(io_context),
+        backoff_timer(io_context),
+        script_timer(io_context),
+        linger_timer(io_context),
         backoff(config.backoff_initial) {}
 
   // --- state publication ----------------------------------------------------------------------
@@ -230,7 +230,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
       subscribed.insert(id);
       send_request(
           std::move(r),
-          [self = shared_from_this(), id](GripperResult<Response> res) {
+          [self = shared_from_this(), id](const GripperResult<Response>& res) {
             if (!res.ok()) {
               self->subscribed.erase(id);
             }
@@ -544,7 +544,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
         self->script_outstanding = true;
         self->send_request(
             req::ScriptRead{},
-            [self](GripperResult<Response> r) {
+            [self](const GripperResult<Response>& r) {
               self->script_outstanding = false;
               if (!r.ok() && r.error().kind == GripperError::Kind::kStatus &&
                   r.error().status == StatusCode::kCmdUnknown) {
@@ -580,7 +580,9 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     auto frame = std::make_shared<const ByteVec>(encode_request(req::Disconnect{}));
     pending[static_cast<std::uint8_t>(CommandId::kDisconnect)].push_back(std::make_shared<Pending>(
         Pending{req::Disconnect{}, CommandId::kDisconnect, frame,
-                [self = shared_from_this()](GripperResult<Response>) { self->finish_shutdown(); },
+                [self = shared_from_this()](const GripperResult<Response>&) {
+                  self->finish_shutdown();
+                },
                 nullptr, true, false}));
     link->shutdown_when_drained = true;
     link->write(frame);
@@ -642,6 +644,9 @@ Session::Session(asio::io_context& io, SessionConfig config,
                  std::shared_ptr<transport::ByteTransport> transport)
     : impl_(std::make_shared<Impl>(io, std::move(config), std::move(transport))) {}
 
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 Session::~Session() {
   // Without a running io_context there is no graceful close; drop the link and every timer.
   auto& im = *impl_;

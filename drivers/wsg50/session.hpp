@@ -126,6 +126,9 @@ class Session {
   // `transport` overrides the one config.transport describes (tests, replay).
   Session(asio::io_context& io, SessionConfig config,
           std::shared_ptr<transport::ByteTransport> transport = nullptr);
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;

@@ -11,7 +11,10 @@ double lower_gamma_p(double a, double x) {
   if (x <= 0.0) {
     return 0.0;
   }
-  const double log_prefix = a * std::log(x) - x - std::lgamma(a);
+  // lgamma_r, not std::lgamma: lgamma writes the sign to the global signgam, a race between the
+  // threads that recognise (a > 0 here, so the sign is +1 and not needed).
+  int sign = 0;
+  const double log_prefix = a * std::log(x) - x - lgamma_r(a, &sign);
   if (x < a + 1.0) {
     double term = 1.0 / a;
     double sum = term;

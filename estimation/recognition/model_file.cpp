@@ -61,6 +61,8 @@ Result<FeatureVector> read_vector(const cv::FileNode& n, const std::string& what
   return v;
 }
 
+// `var` names a declaration, it cannot be parenthesised.
+// NOLINTNEXTLINE(bugprone-macro-parentheses)
 #define PALPA_READ(var, expr)     \
   auto var##_r = (expr);          \
   if (!var##_r) {                 \
@@ -278,7 +280,7 @@ Result<Recognizer> Recognizer::load(const std::string& path) {
         }
         for (const auto& other : r.classes_) {
           if (other.label == label) {
-            return fail(where + ": label '" + label + "' twice");
+            return fail(where + (": label '" + label + "' twice"));
           }
         }
         s.label = label;

@@ -30,8 +30,9 @@ std::uint64_t thread_allocations() noexcept {
 
 void* operator new(std::size_t size) {
   count();
-  if (void* p = std::malloc(size == 0 ? 1 : size))
+  if (void* p = std::malloc(size == 0 ? 1 : size)) {
     return p;
+  }
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t size) {

@@ -37,7 +37,8 @@ class DaemonJsonRpc : public ::testing::Test {
 
   std::vector<json> call(const std::string& line) {
     std::vector<json> out;
-    registry_.handle_line(line, {}, [&out](std::string s) { out.push_back(json::parse(s)); });
+    registry_.handle_line(line, {},
+                          [&out](const std::string& s) { out.push_back(json::parse(s)); });
     return out;
   }
 
@@ -133,7 +134,7 @@ TEST_F(DaemonJsonRpc, BatchAnswersTogether) {
 TEST_F(DaemonJsonRpc, AsyncMethodAnswersLaterAndOnce) {
   std::vector<json> out;
   registry_.handle_line(R"({"jsonrpc":"2.0","id":9,"method":"later"})", {},
-                        [&out](std::string s) { out.push_back(json::parse(s)); });
+                        [&out](const std::string& s) { out.push_back(json::parse(s)); });
   EXPECT_TRUE(out.empty());
   ASSERT_EQ(pending_.size(), 1u);
   pending_[0](json("done"));

@@ -33,8 +33,9 @@ struct Row {
 };
 
 std::string fmt(const std::optional<double>& v, int digits, bool sign) {
-  if (!v)
+  if (!v) {
     return "–";
+  }
   std::ostringstream out;
   out << std::fixed << std::setprecision(digits) << (sign ? std::showpos : std::noshowpos) << *v;
   return out.str();
@@ -43,8 +44,9 @@ std::string fmt(const std::optional<double>& v, int digits, bool sign) {
 Row row_of(const Estimate& e, const nlohmann::json& truth) {
   Row r;
   const double m = truth["mass"].get<double>();
-  if (e.mass)
+  if (e.mass) {
     r.mass_pct = 100.0 * (e.mass->value - m) / m;
+  }
   if (e.com) {
     double worst = 0.0;
     bool any = false;
@@ -56,8 +58,9 @@ Row row_of(const Estimate& e, const nlohmann::json& truth) {
       worst = std::max(worst, std::abs(*e.com->value[i] - truth["com"][i].get<double>()) * 1e3);
       any = true;
     }
-    if (any)
+    if (any) {
       r.com_mm = worst;
+    }
   }
   const auto& ts = truth["stiffness"];
   if (e.stiffness) {
@@ -72,23 +75,27 @@ Row row_of(const Estimate& e, const nlohmann::json& truth) {
       if (const auto s = secant_stiffness(*e.stiffness, f)) {
         r.stiffness_pct = 100.0 * (*s - expected) / expected;
       }
-      if (e.stiffness->model == StiffnessModel::kPower)
+      if (e.stiffness->model == StiffnessModel::kPower) {
         r.stiffness_note = " (power)";
+      }
     }
   }
   if (e.friction) {
-    if (e.friction->mu_s)
+    if (e.friction->mu_s) {
       r.mu_s = *e.friction->mu_s - truth["mu_s"].get<double>();
-    if (e.friction->mu_k)
+    }
+    if (e.friction->mu_k) {
       r.mu_k = *e.friction->mu_k - truth["mu_k"].get<double>();
+    }
   }
   return r;
 }
 
 std::string com_cell(const Row& r) {
   std::string s = fmt(r.com_mm, 2, false);
-  if (r.not_observable > 0)
+  if (r.not_observable > 0) {
     s += " (" + std::to_string(r.not_observable) + " n/o)";
+  }
   return s;
 }
 
@@ -107,8 +114,9 @@ int main(int argc, char** argv) {
   for (const auto& entry : fs::recursive_directory_iterator(argv[1])) {
     fs::path truth = entry.path();
     truth.replace_extension(".truth.json");
-    if (entry.path().extension() == ".jsonl" && fs::exists(truth))
+    if (entry.path().extension() == ".jsonl" && fs::exists(truth)) {
       paths.push_back(entry.path());
+    }
   }
   std::sort(paths.begin(), paths.end());
   std::fputs(

@@ -48,23 +48,27 @@ struct Scatter {
   }
   double observed() const {
     double mean = 0, sq = 0;
-    for (double e : errors)
+    for (double e : errors) {
       mean += e;
+    }
     mean /= static_cast<double>(errors.size());
-    for (double e : errors)
+    for (double e : errors) {
       sq += (e - mean) * (e - mean);
+    }
     return std::sqrt(sq / static_cast<double>(errors.size() - 1));
   }
   double mean_error() const {
     double mean = 0;
-    for (double e : errors)
+    for (double e : errors) {
       mean += e;
+    }
     return mean / static_cast<double>(errors.size());
   }
   double reported() const {
     double sq = 0;
-    for (double s : stds)
+    for (double s : stds) {
       sq += s * s;
+    }
     return std::sqrt(sq / static_cast<double>(stds.size()));
   }
   void expect_consistent(const char* what) const {
@@ -94,8 +98,9 @@ TEST(EstimationMonteCarlo, MassAndComStdMatchScatter) {
   const int per_pose = 100;
   std::vector<Eigen::Vector3d> gravities{Eigen::Vector3d(0, -9.81, 0)};
   for (const auto& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ()}) {
-    for (double s : {1.0, -1.0})
+    for (double s : {1.0, -1.0}) {
       gravities.push_back(rotated_gravity(axis, s * 40.0 * std::numbers::pi / 180.0));
+    }
   }
   Scatter mass, cx, cy, cz;
   for (int seed = 0; seed < trials(); ++seed) {
@@ -146,8 +151,9 @@ std::vector<StepMean> squeeze_steps(std::mt19937_64& rng, double k_obj, double n
     s.width = w0 - closing;
     s.samples = 60;
     double sum = 0;
-    for (std::size_t j = 0; j < s.samples; ++j)
+    for (std::size_t j = 0; j < s.samples; ++j) {
       sum += f + nf(rng);
+    }
     s.force = sum / static_cast<double>(s.samples);
     s.force_var = noise * noise / static_cast<double>(s.samples);
     out.push_back(s);
@@ -252,8 +258,9 @@ std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, d
     out.push_back(s);
     t += dt;
   };
-  for (int i = 0; i < 100; ++i)
+  for (int i = 0; i < 100; ++i) {
     push(0, 0.0, 0.0, false);
+  }
   for (std::size_t k = 0; k < speeds.size(); ++k) {
     const int step = static_cast<int>(k);
     const double dir = k % 2 == 0 ? -1.0 : 1.0;  // fingers move −y, then +y
@@ -265,15 +272,17 @@ std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, d
     for (int i = 0; i < 250; ++i) {
       if (!slipping) {
         level += -dir * kt * speeds[k] * dt * (i == 0 ? start_phase : 1.0);
-        if (std::abs(level) >= mu_s * fn)
+        if (std::abs(level) >= mu_s * fn) {
           slipping = true;
+        }
       }
       const double ft = slipping ? -dir * (mu_k * fn + 2.0 * sigma * speeds[k]) : level;
       push(step, ft, v, false);
     }
     level = -dir * mu_k * fn;
-    for (int i = 0; i < 150; ++i)
+    for (int i = 0; i < 150; ++i) {
       push(step, level, 0.0, true);
+    }
   }
   return out;
 }

@@ -106,8 +106,9 @@ TEST(EstimationPosePlanner, TraceStartGivesABalancedCrossReducedToTheJointLimits
   // Balanced: each axis is tilted by the same angle both ways, so gravity averages out across the
   // start gravity (q0's gravity is along −y to 3·10⁻⁶ rad only, hence the projection).
   Eigen::Vector3d g_sum = Eigen::Vector3d::Zero();
-  for (const auto& p : plan->poses)
+  for (const auto& p : plan->poses) {
     g_sum += p.gravity;
+  }
   const Eigen::Vector3d g0 = plan->poses[0].gravity.normalized();
   EXPECT_LT((g_sum - g_sum.dot(g0) * g0).norm(), 1e-6);
   EXPECT_LT(std::abs(g0.y() + 1.0), 1e-9);
@@ -172,8 +173,9 @@ TEST(EstimationPosePlanner, TiltAboutTheGraspLineIsReducedForAHeavyObject) {
   }
   EXPECT_TRUE(reduced);
   bool moment_warning = false;
-  for (const auto& w : plan->warnings)
+  for (const auto& w : plan->warnings) {
     moment_warning |= w.find("moment") != std::string::npos;
+  }
   EXPECT_TRUE(moment_warning);
 }
 

@@ -14,9 +14,9 @@
 namespace palpa::estimation {
 namespace {
 
-const char* kHeader =
+const char* k_header =
     R"({"format":"palpa-trace","version":1,"label":"x","d_offset":-0.008,"tool":{"R_f_g":[1,0,0,0,1,0,0,0,1]},"pad":{"model":"quadratic","k":5.3e6,"n":2.0},"future":{"a":1}})";
-const char* kSample =
+const char* k_sample =
     R"({"t":0.5,"phase":"rotate","step":2,"R":[1,0,0,0,1,0,0,0,1],"width":0.05,"grip":5.0,"f1":[0.1,0.2,-5,0.001,0.002,0.003],"f2":[0,0,-5,0,0,0],"unknown":7})";
 
 Result<Trace> parse(const std::string& text) {
@@ -25,9 +25,9 @@ Result<Trace> parse(const std::string& text) {
 }
 
 TEST(EstimationTrace, ReadsHeaderSamplesAndEventsIgnoringUnknownFields) {
-  const std::string text = std::string(kHeader) + "\n" +
+  const std::string text = std::string(k_header) + "\n" +
                            R"({"t":0.4,"event":"settled","phase":"rotate","step":2})" + "\n" +
-                           kSample + "\n";
+                           k_sample + "\n";
   auto trace = parse(text);
   ASSERT_TRUE(trace) << trace.error().message;
   EXPECT_EQ(trace->header.label, "x");
@@ -74,7 +74,7 @@ TEST(EstimationTrace, ErrorsNameTheLineAndField) {
        "line 2: field t: missing"},
   };
   for (const auto& c : cases) {
-    auto trace = parse(std::string(kHeader) + "\n" + c.line + "\n");
+    auto trace = parse(std::string(k_header) + "\n" + c.line + "\n");
     ASSERT_FALSE(trace) << c.line;
     EXPECT_NE(trace.error().message.find(c.expected), std::string::npos)
         << c.line << " -> " << trace.error().message;
@@ -99,14 +99,14 @@ TEST(EstimationTrace, RejectsBadHeadersAndDecreasingTime) {
       R"({"t":2,"phase":"contact","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})";
   const std::string s2 =
       R"({"t":1,"phase":"contact","step":0,"width":0.05,"f1":[0,0,0,0,0,0],"f2":[0,0,0,0,0,0]})";
-  auto t = parse(std::string(kHeader) + "\n" + s1 + "\n" + s2 + "\n");
+  auto t = parse(std::string(k_header) + "\n" + s1 + "\n" + s2 + "\n");
   ASSERT_FALSE(t);
   EXPECT_NE(t.error().message.find("line 3: field t: decreases"), std::string::npos);
 }
 
 TEST(EstimationTrace, WriteThenReadGivesTheSameTrace) {
-  auto trace = parse(std::string(kHeader) + "\n" +
-                     R"({"t":0.4,"event":"settled","phase":"rotate","step":2})" + "\n" + kSample +
+  auto trace = parse(std::string(k_header) + "\n" +
+                     R"({"t":0.4,"event":"settled","phase":"rotate","step":2})" + "\n" + k_sample +
                      "\n" + R"({"t":0.6,"event":"abort","reason":"fault"})" + "\n");
   ASSERT_TRUE(trace);
   std::ostringstream out;
@@ -169,13 +169,16 @@ TEST(EstimationTrace, WrittenNumbersReadBackBitExact) {
     s.step = steps[i % steps.size()];
     s.width = std::abs(take());
     s.grip = take();
-    for (int k = 0; k < 6; ++k)
+    for (int k = 0; k < 6; ++k) {
       s.f1(k) = take();
-    for (int k = 0; k < 6; ++k)
+    }
+    for (int k = 0; k < 6; ++k) {
       s.f2(k) = take();
+    }
     s.q = Eigen::Matrix<double, 7, 1>();
-    for (int k = 0; k < 7; ++k)
+    for (int k = 0; k < 7; ++k) {
       (*s.q)(k) = take();
+    }
     s.v = Eigen::Vector3d(take(), take(), take());
     trace.samples.push_back(s);
   }
@@ -193,14 +196,18 @@ TEST(EstimationTrace, WrittenNumbersReadBackBitExact) {
     EXPECT_EQ(b.step, a.step);
     std::vector<std::pair<double, double>> pairs = {
         {a.t, b.t}, {a.width, b.width}, {*a.grip, *b.grip}};
-    for (int k = 0; k < 6; ++k)
+    for (int k = 0; k < 6; ++k) {
       pairs.emplace_back(a.f1(k), b.f1(k));
-    for (int k = 0; k < 6; ++k)
+    }
+    for (int k = 0; k < 6; ++k) {
       pairs.emplace_back(a.f2(k), b.f2(k));
-    for (int k = 0; k < 7; ++k)
+    }
+    for (int k = 0; k < 7; ++k) {
       pairs.emplace_back((*a.q)(k), (*b.q)(k));
-    for (int k = 0; k < 3; ++k)
+    }
+    for (int k = 0; k < 3; ++k) {
       pairs.emplace_back((*a.v)(k), (*b.v)(k));
+    }
     for (const auto& [written, read] : pairs) {
       ASSERT_EQ(bits(read), bits(written))
           << "sample " << i << ": wrote " << written << ", read " << read;

@@ -32,14 +32,16 @@ std::vector<fs::path> traces_with_truth() {
   std::vector<fs::path> out;
   const fs::path root = fs::path(PALPA_TEST_DATA_DIR) / "traces";
   for (const auto& entry : fs::recursive_directory_iterator(root)) {
-    if (!kWithRecognitionTrials && entry.path().parent_path().filename() == "recognition")
+    if (!kWithRecognitionTrials && entry.path().parent_path().filename() == "recognition") {
       continue;
+    }
     const std::string name = entry.path().filename().string();
     if (name.size() > 6 && name.ends_with(".jsonl")) {
       fs::path truth = entry.path();
       truth.replace_extension(".truth.json");
-      if (fs::exists(truth))
+      if (fs::exists(truth)) {
         out.push_back(entry.path());
+      }
     }
   }
   std::sort(out.begin(), out.end());
@@ -57,16 +59,18 @@ nlohmann::json truth_of(const fs::path& trace) {
 Estimate run(const fs::path& path, Method method) {
   static std::map<std::pair<std::string, Method>, Estimate> estimates;
   const auto key = std::make_pair(path.string(), method);
-  if (const auto it = estimates.find(key); it != estimates.end())
+  if (const auto it = estimates.find(key); it != estimates.end()) {
     return it->second;
+  }
   static std::map<std::string, Trace> traces;
   auto it = traces.find(path.string());
   if (it == traces.end()) {
     std::ifstream in(path);
     auto trace = read_trace(in);
     EXPECT_TRUE(trace) << path << ": " << trace.error().message;
-    if (!trace)
+    if (!trace) {
       return {};
+    }
     it = traces.emplace(path.string(), std::move(*trace)).first;
   }
   EstimationOptions o;
@@ -145,8 +149,9 @@ TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
     ASSERT_TRUE(e.mass && e.com && e.stiffness && e.friction);
     EXPECT_LT(std::abs(e.mass->value - truth["mass"].get<double>()), 4.0 * e.mass->std);
     for (std::size_t i = 0; i < 3; ++i) {
-      if (!e.com->value[i])
+      if (!e.com->value[i]) {
         continue;
+      }
       EXPECT_LT(std::abs(*e.com->value[i] - truth["com"][i].get<double>()), 4.0 * e.com->std[i])
           << "component " << i;
     }
@@ -169,8 +174,9 @@ TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
   double palpa_k = 0, thesis_k = 0;
   int n = 0, n_k = 0;
   for (const auto& path : traces_with_truth()) {
-    if (path.parent_path().filename() == "recognition")
+    if (path.parent_path().filename() == "recognition") {
       continue;
+    }
     const auto truth = truth_of(path);
     const Estimate p = run(path, Method::kPalpa);
     const Estimate t = run(path, Method::kThesis);
@@ -202,8 +208,9 @@ TEST(EstimationTraces, ThesisPoseTracesReportReasons) {
   EXPECT_FALSE(e.com->observable[2]);
   EXPECT_GT(*e.condition_number, 100.0);
   bool warned = false;
-  for (const auto& w : e.warnings)
+  for (const auto& w : e.warnings) {
     warned = warned || w.find("com z") != std::string::npos;
+  }
   EXPECT_TRUE(warned);
 }
 

@@ -25,14 +25,16 @@ struct CountingHarness : Harness {
     world.advance_to(static_cast<double>(cycles) * period);
     port.report(explorer);
     CycleInput in = input();
-    if (tamper)
+    if (tamper) {
       tamper(in);
+    }
     const std::uint64_t before = palpa::test::allocations();
     last_output = explorer.cycle(in);
     in_cycle += palpa::test::allocations() - before;
     ++cycles_counted;
-    if (last_output.joint_target)
+    if (last_output.joint_target) {
       world.arm().command(*last_output.joint_target);
+    }
   }
 };
 
@@ -52,8 +54,9 @@ TEST(ExplorerAllocation, NoAllocationInAnyCycleOfAWholeRun) {
   CountingHarness h(wc, o);
   h.step();
   ASSERT_TRUE(h.explorer.start({"balea", {}}).ok());
-  while (h.explorer.running() && h.cycles < 40000)
+  while (h.explorer.running() && h.cycles < 40000) {
     h.step();
+  }
   ASSERT_FALSE(h.explorer.running());
   ASSERT_EQ(h.sink.status, RunStatus::kCompleted);
   EXPECT_GT(h.cycles_counted, 2000u);
@@ -67,8 +70,9 @@ TEST(ExplorerAllocation, NoAllocationInTheCycleThatAborts) {
   CountingHarness h(wc, options_for(wc));
   h.step();
   ASSERT_TRUE(h.explorer.start({"balea", {Phase::kContact, Phase::kSqueeze}}).ok());
-  while (h.explorer.running() && h.explorer.trace().samples.size() < 400)
+  while (h.explorer.running() && h.explorer.trace().samples.size() < 400) {
     h.step();
+  }
   ASSERT_TRUE(h.explorer.running());
   // A long reason, beyond any small-string buffer.
   h.tamper = [](CycleInput& in) { in.fingers[1].ok = false; };
@@ -96,12 +100,14 @@ TEST(ExplorerAllocation, TheSampleStorageIsReservedOnceNotAtEachStart) {
   for (int run = 0; run < 2; ++run) {
     ASSERT_TRUE(h.explorer.start({"balea", {Phase::kContact, Phase::kSqueeze}}).ok());
     EXPECT_TRUE(h.explorer.trace().samples.empty()) << "run " << run;
-    while (h.explorer.running() && h.explorer.trace().samples.size() < 200)
+    while (h.explorer.running() && h.explorer.trace().samples.size() < 200) {
       h.step();
+    }
     ASSERT_EQ(h.explorer.trace().samples.size(), 200u);
     h.explorer.abort("enough");
-    while (h.explorer.running())
+    while (h.explorer.running()) {
       h.step();
+    }
     EXPECT_EQ(h.explorer.trace().samples.data(), storage) << "run " << run;
   }
 }

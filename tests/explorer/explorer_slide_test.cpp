@@ -48,8 +48,9 @@ TEST(EstimationExplorerSlide, BothStepsFindTheSlidingAndTheHold) {
   ASSERT_FALSE(samples.empty());
   // The tared normal force of the pair is the world's 6 N slide grip.
   double normal = 0.0;
-  for (const auto& s : samples)
+  for (const auto& s : samples) {
     normal += s.normal;
+  }
   normal /= static_cast<double>(samples.size());
   EXPECT_NEAR(normal, 6.0, 0.3);
   // The friction estimator on these samples alone.

@@ -68,8 +68,9 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
       estimate_run(h.explorer.completed_trace(), options, h.explorer.plan_warnings(),
                    h.explorer.trace().header.label.value_or("run"));
   h.explorer.set_estimate(e);
-  for (const auto& w : e.warnings)
+  for (const auto& w : e.warnings) {
     std::printf("warning: %s\n", w.c_str());
+  }
   const auto& truth = wc.object;
   ASSERT_TRUE(e.mass);
   std::printf("mass %.4f kg (truth %.4f)\n", e.mass->value, truth.mass);

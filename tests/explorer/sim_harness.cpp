@@ -11,8 +11,9 @@ namespace palpa::daemon::explorer::test {
 const sim::Catalog& catalog() {
   static const sim::Catalog c = [] {
     auto loaded = sim::load_catalog(std::string(PALPA_SOURCE_DIR) + "/config/catalog.yaml");
-    if (!loaded)
+    if (!loaded) {
       throw std::runtime_error(loaded.error().message);
+    }
     return *loaded;
   }();
   return c;
@@ -20,8 +21,9 @@ const sim::Catalog& catalog() {
 
 sim::WorldConfig world_config_for(const std::string& object, std::uint64_t seed) {
   auto c = sim::world_config(catalog(), object, seed);
-  if (!c)
+  if (!c) {
     throw std::runtime_error(c.error().message);
+  }
   return *c;
 }
 
@@ -78,8 +80,9 @@ void SimGripperPort::command(const GripperCommand& c) noexcept {
 void SimGripperPort::report(Explorer& explorer) {
   const sim::Gripper& g = world_.gripper();
   for (auto& p : pending_) {
-    if (!p.active)
+    if (!p.active) {
       continue;
+    }
     bool done = false;
     bool ok = true;
     switch (p.kind) {
@@ -112,18 +115,21 @@ void RecordingSink::sample(const estimation::Sample&) noexcept {
   ++samples;
 }
 void RecordingSink::event(const estimation::Event& e) noexcept {
-  if (event_kinds.size() < event_kinds.capacity())
+  if (event_kinds.size() < event_kinds.capacity()) {
     event_kinds.push_back(e.kind);
+  }
 }
 void RecordingSink::progress(const Progress& p) noexcept {
   ++progress_calls;
-  if (p.fraction + 1e-12 < last_fraction)
+  if (p.fraction + 1e-12 < last_fraction) {
     fraction_monotonic = false;
+  }
   last_fraction = p.fraction;
 }
 void RecordingSink::phase_ended(Phase phase) noexcept {
-  if (ended.size() < ended.capacity())
+  if (ended.size() < ended.capacity()) {
     ended.push_back(phase);
+  }
 }
 void RecordingSink::finished(const RunOutcome& outcome) noexcept {
   status = outcome.status;
@@ -163,8 +169,9 @@ CycleOutput Harness::cycle() {
   port.report(explorer);
   max_grip = std::max(max_grip, world.gripper().force());
   CycleInput in = input();
-  if (tamper)
+  if (tamper) {
     tamper(in);
+  }
   last_input = in;
   last_output = explorer.cycle(in);
   if (last_output.joint_target) {
@@ -190,8 +197,9 @@ bool Harness::run_until(const std::function<bool()>& until, double seconds) {
   const std::uint64_t end = cycles + static_cast<std::uint64_t>(std::llround(seconds / period));
   while (explorer.running() && cycles < end) {
     cycle();
-    if (until())
+    if (until()) {
       return true;
+    }
   }
   return false;
 }

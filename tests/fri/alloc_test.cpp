@@ -21,11 +21,13 @@ namespace {
 class SineHook : public ExplorerHook {
  public:
   std::optional<JointArray> on_cycle(const RobotState& s) noexcept override {
-    if (s.session_state != SessionState::kCommandingActive || !s.message.ipo_joint_position)
+    if (s.session_state != SessionState::kCommandingActive || !s.message.ipo_joint_position) {
       return std::nullopt;
+    }
     ++cycles;
-    if (s.grasp_rotation)
+    if (s.grasp_rotation) {
       checksum += (*s.grasp_rotation)(0, 0);
+    }
     JointArray q = *s.message.ipo_joint_position;
     q[0] += 1e-4 * std::sin(1e-3 * static_cast<double>(cycles));
     return q;

@@ -52,11 +52,13 @@ TEST(FriCodec, WrenchIsAppendedPackedInsideCommandData) {
   EXPECT_EQ(bytes[12], 0x75);  // commandData length
   Bytes expected = kExampleCommand;
   expected[12] = 0x75;
-  for (std::uint8_t b : Bytes{0x12, 0x32, 0x0A, 0x30})
+  for (std::uint8_t b : Bytes{0x12, 0x32, 0x0A, 0x30}) {
     expected.push_back(b);
+  }
   PbWriter doubles;
-  for (double d : {1.0, 2.0, 3.0, 0.0, 0.0, 0.0})
+  for (double d : {1.0, 2.0, 3.0, 0.0, 0.0, 0.0}) {
     doubles.fixed64(d);
+  }
   expected.insert(expected.end(), doubles.bytes.begin(), doubles.bytes.end());
   EXPECT_EQ(bytes, expected);
 }
@@ -69,8 +71,9 @@ TEST(FriCodec, HeaderOnlyCommandRawAndIn27Framing) {
   EXPECT_EQ(encode(m, Version::k2_5), raw);
   Bytes framed{0x0A, 0x00, 0x00, 0x00};
   framed.insert(framed.end(), raw.begin(), raw.end());
-  for (std::uint8_t b : Bytes{0xFB, 0xBF, 0xD6, 0x86})
+  for (std::uint8_t b : Bytes{0xFB, 0xBF, 0xD6, 0x86}) {
     framed.push_back(b);
+  }
   EXPECT_EQ(encode(m, Version::k2_7), framed);
 
   CommandMessage back;
@@ -102,8 +105,9 @@ PbWriter monitoring(bool packed, std::uint32_t id = kMonitoringMessageId) {
   const std::initializer_list<double> ipo{0.11, -0.21, 0.31, -0.41, 0.51, -0.61, 0.71};
   PbWriter robot;
   robot.uint_field(1, 7).uint_field(2, 0);
-  for (int i = 0; i < 7; ++i)
+  for (int i = 0; i < 7; ++i) {
     robot.uint_field(5, 2);
+  }
   robot.uint_field(6, 2).uint_field(7, 0);
   PbWriter ts;
   ts.uint_field(1, 1700000000).uint_field(2, 250000000);
@@ -205,8 +209,9 @@ TEST(FriCodec, MonitoringRoundTripsInEveryVersionAndEncoding) {
       msg.external_force = v == Version::k2_7
                                ? std::optional<CartesianArray>(CartesianArray{1, 2, 3, 4, 5, 6})
                                : std::nullopt;
-      if (uses_schema_2(v))
+      if (uses_schema_2(v)) {
         msg.measured_cartesian_pose = QuaternionPose{100, 200, 300, 1, 0, 0, 0};
+      }
       std::array<std::uint8_t, kMaxDatagramSize> buffer{};
       auto n = encode_monitoring(msg, v, e, buffer);
       ASSERT_TRUE(n.ok());
@@ -317,8 +322,9 @@ TEST(FriCodecRejects, TooManyTransformations) {
   m.message(1, test::header(kMonitoringMessageId, 1, 0));
   PbWriter t;
   t.string_field(1, "tool");
-  for (int i = 0; i < 6; ++i)
+  for (int i = 0; i < 6; ++i) {
     m.message(6, t);
+  }
   EXPECT_EQ(monitoring_error(m.bytes), DecodeError::kArrayOverLimit);
 }
 
@@ -408,12 +414,14 @@ TEST(FriCodecRejects, DatagramAbove1500Bytes) {
 Bytes framed(const Bytes& payload) {
   Bytes out(4);
   const auto n = static_cast<std::uint32_t>(payload.size());
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 4; ++i) {
     out[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(n >> (8 * i));
+  }
   out.insert(out.end(), payload.begin(), payload.end());
   const std::uint32_t c = crc32(payload);
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 4; ++i) {
     out.push_back(static_cast<std::uint8_t>(c >> (8 * i)));
+  }
   return out;
 }
 

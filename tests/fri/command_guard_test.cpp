@@ -62,8 +62,9 @@ TEST(FriCommandGuard, NonFiniteStopsAndHolds) {
 TEST(FriCommandGuard, JointLimitsOfTheIiwa7) {
   const JointArray limits = GuardConfig::iiwa7_limits();
   const double expected[] = {170, 120, 170, 120, 170, 120, 175};
-  for (std::size_t i = 0; i < kJointCount; ++i)
+  for (std::size_t i = 0; i < kJointCount; ++i) {
     EXPECT_DOUBLE_EQ(limits[i], expected[i] * kDeg);
+  }
 
   GuardConfig c = config();
   c.max_joint_speed = 100.0;  // only the limits matter here

@@ -66,12 +66,14 @@ class TrajectoryHook : public ExplorerHook {
       for (std::size_t lag = 1; lag <= 3 && lag <= cycle_; ++lag) {
         const JointArray& c = sent_[(cycle_ - lag) % sent_.size()];
         double worst = 0.0;
-        for (std::size_t i = 0; i < kJointCount; ++i)
+        for (std::size_t i = 0; i < kJointCount; ++i) {
           worst = std::max(worst, std::fabs(measured[i] - c[i]));
+        }
         best = std::min(best, worst);
       }
-      if (cycle_ >= 3)
+      if (cycle_ >= 3) {
         max_tracking_error = std::max(max_tracking_error.load(), best);
+      }
     }
     JointArray q = *start_;
     const double t = static_cast<double>(cycle_) * s.sample_time;
@@ -157,8 +159,9 @@ TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < end) {
     emulator_io.call([&] {
-      if (emulator.state() == SessionState::kIdle)
+      if (emulator.state() == SessionState::kIdle) {
         emulator.open_session();
+      }
       emulator.request_motion();
       return 0;
     });

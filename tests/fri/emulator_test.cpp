@@ -152,8 +152,9 @@ TEST(FriEmulator, Version27FramingWithPackedJointArrays) {
   ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
   const CycleStats s = rig.client_stats();
   EXPECT_EQ(s.send_period_ms, 2U);
-  for (std::uint64_t n : s.decode_errors)
+  for (std::uint64_t n : s.decode_errors) {
     EXPECT_EQ(n, 0U);
+  }
   const EmulatorStats es = rig.emulator_stats();
   EXPECT_EQ(es.undecodable, 0U);
   EXPECT_EQ(es.reflected_errors, 0U);

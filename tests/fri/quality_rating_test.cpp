@@ -11,13 +11,15 @@ using palpa::fri::Quality;
 TEST(FriQualityRating, StartsPoorAndRisesWithPromptAnswers) {
   QualityRating r(QualityRule{});  // window 100, good ≤ 2 bad, fair ≤ 10 bad
   EXPECT_EQ(r.quality(), Quality::kPoor);
-  for (int i = 0; i < 89; ++i)
+  for (int i = 0; i < 89; ++i) {
     r.add(Answer::kPrompt);
+  }
   EXPECT_EQ(r.quality(), Quality::kPoor);  // 11 "missed" left in the window
   r.add(Answer::kPrompt);
   EXPECT_EQ(r.quality(), Quality::kFair);  // 10
-  for (int i = 0; i < 8; ++i)
+  for (int i = 0; i < 8; ++i) {
     r.add(Answer::kPrompt);
+  }
   EXPECT_EQ(r.quality(), Quality::kGood);  // 2
   r.add(Answer::kPrompt);
   r.add(Answer::kPrompt);
@@ -26,8 +28,9 @@ TEST(FriQualityRating, StartsPoorAndRisesWithPromptAnswers) {
 
 TEST(FriQualityRating, SlowAnswersCostExcellence) {
   QualityRating r(QualityRule{});
-  for (int i = 0; i < 100; ++i)
+  for (int i = 0; i < 100; ++i) {
     r.add(Answer::kPrompt);
+  }
   r.add(Answer::kSlow);
   EXPECT_EQ(r.quality(), Quality::kExcellent);
   r.add(Answer::kSlow);
@@ -36,10 +39,12 @@ TEST(FriQualityRating, SlowAnswersCostExcellence) {
 
 TEST(FriQualityRating, ConsecutiveMissesArePoorAtOnce) {
   QualityRating r(QualityRule{});
-  for (int i = 0; i < 100; ++i)
+  for (int i = 0; i < 100; ++i) {
     r.add(Answer::kPrompt);
-  for (int i = 0; i < 4; ++i)
+  }
+  for (int i = 0; i < 4; ++i) {
     r.add(Answer::kMissed);
+  }
   EXPECT_EQ(r.quality(), Quality::kFair);
   r.add(Answer::kLate);
   EXPECT_EQ(r.quality(), Quality::kPoor);  // 5 in a row
@@ -49,8 +54,9 @@ TEST(FriQualityRating, ConsecutiveMissesArePoorAtOnce) {
 
 TEST(FriQualityRating, ScatteredLateAnswers) {
   QualityRating r(QualityRule{});
-  for (int i = 0; i < 100; ++i)
+  for (int i = 0; i < 100; ++i) {
     r.add(i % 10 == 0 ? Answer::kLate : Answer::kPrompt);
+  }
   EXPECT_EQ(r.quality(), Quality::kFair);  // 10 bad
   r.add(Answer::kLate);
   EXPECT_EQ(r.quality(), Quality::kFair);  // the oldest (bad) left, 10 again

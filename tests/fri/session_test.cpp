@@ -27,8 +27,9 @@ class RecordingHook : public ExplorerHook {
     std::lock_guard lock(mutex);
     states.push_back(s.session_state);
     last = s;
-    if (!command)
+    if (!command) {
       return std::nullopt;
+    }
     return command;
   }
   std::mutex mutex;
@@ -40,8 +41,9 @@ class RecordingHook : public ExplorerHook {
 class FriSession : public ::testing::Test {
  protected:
   void start(ClientConfig config = {}) {
-    if (config.local.port() == 30200)
+    if (config.local.port() == 30200) {
       config.local = kLoopbackAny;
+    }
     session_.emplace(io_.io, config, hook_);
     session_->start();
     client_ = session_->local_endpoint();
@@ -51,11 +53,12 @@ class FriSession : public ::testing::Test {
     return io_.call([this] { return session_->stats(); });
   }
   void TearDown() override {
-    if (session_)
+    if (session_) {
       io_.call([this] {
         session_->stop();
         return 0;
       });
+    }
     io_.join();
   }
 
@@ -253,11 +256,13 @@ TEST_F(FriSession, BadDatagramsAreCountedByReasonAndNotAnswered) {
 TEST_F(FriSession, SequenceGapsAndSessionChangesAreCounted) {
   start();
   FakeController controller;
-  for (std::uint32_t seq : {10U, 11U, 14U})
+  for (std::uint32_t seq : {10U, 11U, 14U}) {
     controller.send(monitoring_message(seq, SessionState::kCommandingActive), client_);
+  }
   controller.send(monitoring_message(15, SessionState::kMonitoringWait), client_);
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < 4; ++i) {
     ASSERT_TRUE(controller.receive().has_value());
+  }
   const CycleStats s = stats();
   EXPECT_EQ(s.sequence_gaps, 1U);
   EXPECT_EQ(s.lost_messages, 2U);
@@ -309,8 +314,9 @@ TEST(FriLatenessWarnings, AtMostOnePerIntervalAndOnlyWithNews) {
 
 TEST(FriHistogram, QuantilesFromBins) {
   Histogram<100> h(10);
-  for (int i = 0; i < 1000; ++i)
+  for (int i = 0; i < 1000; ++i) {
     h.add(i);  // 0 … 999 ns, 10 ns bins, last bin ≥ 990
+  }
   EXPECT_EQ(h.count(), 1000U);
   EXPECT_EQ(h.max_ns(), 999);
   EXPECT_EQ(h.quantile_ns(0.5), 500);

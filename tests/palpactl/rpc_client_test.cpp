@@ -74,7 +74,7 @@ TEST_F(DaemonRpcClient, ErrorsComeBackWithTheirCode) {
   ASSERT_TRUE(client.ok());
   auto r = client->call("refuse");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().kind, RpcFailure::Kind::rpc);
+  EXPECT_EQ(r.error().kind, RpcFailure::Kind::kRpc);
   EXPECT_EQ(r.error().code, kOperationFailed);
   EXPECT_EQ(r.error().message, "no exploration running");
   EXPECT_EQ(palpactl::exit_code_for(r.error()), 1);
@@ -135,7 +135,7 @@ TEST_F(DaemonRpcClient, NoDaemonIsUnreachableAndNamesTheSocket) {
   const std::string path = (dir_ / "other.sock").string();
   auto client = RpcClient::connect(path);
   ASSERT_FALSE(client.ok());
-  EXPECT_EQ(client.error().kind, RpcFailure::Kind::unreachable);
+  EXPECT_EQ(client.error().kind, RpcFailure::Kind::kUnreachable);
   EXPECT_EQ(client.error().message,
             "cannot reach palpad at " + path + ": No such file or directory");
   EXPECT_EQ(palpactl::exit_code_for(client.error()), 3);

@@ -22,7 +22,7 @@ const fs::path kDir = fs::path(PALPA_TEST_DATA_DIR) / "traces" / "recognition";
 class RecognitionTraces : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    data_ = new std::vector<LabelledFeatures>();
+    data = new std::vector<LabelledFeatures>();
     std::vector<fs::path> paths;
     if (fs::is_directory(kDir)) {
       for (const auto& e : fs::directory_iterator(kDir)) {
@@ -39,25 +39,25 @@ class RecognitionTraces : public ::testing::Test {
       auto tf = features_of_trace(*trace, p.string());
       ASSERT_TRUE(tf.label) << p;
       ASSERT_TRUE(scale(tf.features)) << p << ": " << scale(tf.features).error().message;
-      data_->push_back({*tf.label, tf.features});
+      data->push_back({*tf.label, tf.features});
     }
   }
   static void TearDownTestSuite() {
-    delete data_;
-    data_ = nullptr;
+    delete data;
+    data = nullptr;
   }
   void SetUp() override {
-    ASSERT_EQ(data_->size(), 28u) << "expected the 28 recognition traces in " << kDir;
+    ASSERT_EQ(data->size(), 28u) << "expected the 28 recognition traces in " << kDir;
   }
-  static std::vector<LabelledFeatures>* data_;
+  static std::vector<LabelledFeatures>* data;
 };
 
-std::vector<LabelledFeatures>* RecognitionTraces::data_ = nullptr;
+std::vector<LabelledFeatures>* RecognitionTraces::data = nullptr;
 
 TEST_F(RecognitionTraces, LeaveOneTrialOutBesideTheThesisBaseline) {
-  auto palpa = leave_one_trial_out(*data_, RecognitionConfig{});
+  auto palpa = leave_one_trial_out(*data, RecognitionConfig{});
   ASSERT_TRUE(palpa) << palpa.error().message;
-  auto thesis = leave_one_trial_out(*data_, RecognitionConfig::thesis());
+  auto thesis = leave_one_trial_out(*data, RecognitionConfig::thesis());
   ASSERT_TRUE(thesis) << thesis.error().message;
   ASSERT_EQ(palpa->classes.size(), 7u);
   for (std::size_t c = 0; c < palpa->classes.size(); ++c) {
@@ -76,7 +76,7 @@ TEST_F(RecognitionTraces, LeaveOneTrialOutBesideTheThesisBaseline) {
 }
 
 TEST_F(RecognitionTraces, LeftOutObjectsComeBackUnknown) {
-  auto ev = leave_one_object_out(*data_, RecognitionConfig{});
+  auto ev = leave_one_object_out(*data, RecognitionConfig{});
   ASSERT_TRUE(ev) << ev.error().message;
   for (std::size_t c = 0; c < ev->classes.size(); ++c) {
     std::printf("left out %-12s unknown %5.1f %%  known wrongly unknown %5.1f %%\n",

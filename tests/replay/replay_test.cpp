@@ -496,8 +496,9 @@ WsgRun record_wsg(const fs::path& file) {
                 map(t), bytes);
   });
   s.on_state([&](const wsg::GripperState& st, wsg::StateChange c) {
-    if (c == wsg::StateChange::kWidth)
+    if (c == wsg::StateChange::kWidth) {
       run.widths.push_back(st.width.value);
+    }
   });
   s.start();
   homing_and_move(io, s, run, 0.05);
@@ -527,8 +528,9 @@ TEST(ReplayWsg50, HomingAndMoveReplayIdentically) {
   WsgRun replayed;
   wsg::Session s(io, wsg_config(1), set->stream(cap::Device::kWsg50));
   s.on_state([&](const wsg::GripperState& st, wsg::StateChange c) {
-    if (c == wsg::StateChange::kWidth)
+    if (c == wsg::StateChange::kWidth) {
       replayed.widths.push_back(st.width.value);
+    }
   });
   s.start();
   homing_and_move(io, s, replayed, 0.05);
@@ -585,8 +587,9 @@ TEST(ReplayWsg50, ADifferentMoveIsReportedAtItsFirstByte) {
   }
   ASSERT_NE(move_packet, 0U);
   std::size_t offset = 0;
-  while (recorded_move[offset] == other_move[offset])
+  while (recorded_move[offset] == other_move[offset]) {
     ++offset;
+  }
 
   asio::io_context io;
   auto set = open_replay(io, file, {.links = kWsgLinks});
@@ -622,10 +625,12 @@ std::vector<std::size_t> packet_blocks(const Bytes& f) {
     std::uint32_t len = 0;
     std::memcpy(&type, f.data() + off, 4);
     std::memcpy(&len, f.data() + off + 4, 4);
-    if (type == 6)
+    if (type == 6) {
       out.push_back(off);
-    if (len == 0)
+    }
+    if (len == 0) {
       break;
+    }
     off += len;
   }
   return out;
@@ -1015,12 +1020,14 @@ class DriftHook final : public pf::ExplorerHook {
  public:
   explicit DriftHook(double step) : step_(step) {}
   std::optional<pf::JointArray> on_cycle(const pf::RobotState& s) noexcept override {
-    if (s.session_state != pf::SessionState::kCommandingActive || !s.message.ipo_joint_position)
+    if (s.session_state != pf::SessionState::kCommandingActive || !s.message.ipo_joint_position) {
       return std::nullopt;
+    }
     pf::JointArray q = *s.message.ipo_joint_position;
     ++cycles_;
-    for (double& v : q)
+    for (double& v : q) {
       v += step_ * static_cast<double>(cycles_);
+    }
     return q;
   }
 
@@ -1251,8 +1258,9 @@ TEST_P(ReplayTcpdump, SegmentsOutOfOrderAndRetransmittedAreReassembled) {
   std::array<std::uint8_t, 64> buf{};
   std::function<void()> read = [&] {
     t->async_read_some(buf, [&](error_code ec, std::size_t n) {
-      if (ec)
+      if (ec) {
         return;
+      }
       got.insert(got.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
       read();
     });

@@ -18,8 +18,9 @@ TEST(EstimationKinematics, StraightUpAtZero) {
 TEST(EstimationKinematics, JointAxesFollowKukaDirections) {
   const auto axes = rotation_jacobian(JointVector::Zero());
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ(), y = Eigen::Vector3d::UnitY();
-  for (int i : {0, 2, 4, 6})
+  for (int i : {0, 2, 4, 6}) {
     EXPECT_TRUE(axes.col(i).isApprox(z, 1e-12)) << i;
+  }
   EXPECT_TRUE(axes.col(1).isApprox(y, 1e-12));
   EXPECT_TRUE(axes.col(5).isApprox(y, 1e-12));
   EXPECT_TRUE(axes.col(3).isApprox(-y, 1e-12));

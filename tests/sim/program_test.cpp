@@ -53,8 +53,9 @@ struct TempDir {
   fs::path path;
   TempDir() {
     std::string t = (fs::temp_directory_path() / "palpa-sim-test.XXXXXX").string();
-    if (::mkdtemp(t.data()) == nullptr)
+    if (::mkdtemp(t.data()) == nullptr) {
       throw std::runtime_error("mkdtemp failed");
+    }
     path = t;
   }
   ~TempDir() {
@@ -75,10 +76,12 @@ struct Sim {
                                        "--speed", std::to_string(speed), "--runtime-dir",
                                        (dir.path / "rt").string()});
     const auto ready = process->wait_ready(20s);
-    if (!ready)
+    if (!ready) {
       throw std::runtime_error("palpa-sim not ready: " + process->err());
-    if (fs::path(*ready) != dir.path / "rt")
+    }
+    if (fs::path(*ready) != dir.path / "rt") {
       throw std::runtime_error("ready line names " + *ready);
+    }
     endpoints = SimProcess::read_json((dir.path / "rt" / "endpoints.json").string());
   }
   fs::path rt() const { return dir.path / "rt"; }
@@ -158,14 +161,17 @@ struct FriRecorder final : fri::ExplorerHook {
     ++per_state[static_cast<std::size_t>(s.session_state) % per_state.size()];
     if (s.message.timestamp) {
       const double t = s.message.timestamp->sec + 1e-9 * s.message.timestamp->nanosec;
-      if (t < last_timestamp)
+      if (t < last_timestamp) {
         timestamps_increase = false;
+      }
       last_timestamp = t;
     }
-    if (s.message.measured_joint_position)
+    if (s.message.measured_joint_position) {
       measured = *s.message.measured_joint_position;
-    if (s.session_state != fri::SessionState::kCommandingActive || !measured)
+    }
+    if (s.session_state != fri::SessionState::kCommandingActive || !measured) {
       return std::nullopt;
+    }
     if (!active) {
       active = true;
       start = *measured;
@@ -259,10 +265,11 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
       io, [&] { return gripper.connection_state() == wsg50::ConnectionState::kConnected; }, 10s));
   std::optional<bool> homed;
   std::string homing_error;
-  gripper.homing([&](wsg50::GripperResult<void> r) {
+  gripper.homing([&](const wsg50::GripperResult<void>& r) {
     homed = r.ok();
-    if (!r)
+    if (!r) {
       homing_error = r.error().describe();
+    }
   });
   ASSERT_TRUE(run_until(
       io, [&] { return homed.has_value(); }, 15s));
@@ -283,7 +290,8 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
 
   constexpr double kGrip = 8.0;
   std::optional<bool> grasped;
-  gripper.grasp(object->width, 0.1, kGrip, [&](wsg50::GripperResult<void> r) { grasped = r.ok(); });
+  gripper.grasp(object->width, 0.1, kGrip,
+                [&](const wsg50::GripperResult<void>& r) { grasped = r.ok(); });
   ASSERT_TRUE(run_until(
       io, [&] { return grasped.has_value(); }, 15s));
   EXPECT_TRUE(*grasped);
@@ -304,8 +312,9 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
     EXPECT_LE(f->stats().bad_frames, f->stats().timeouts + f->stats().short_reads) << f->name();
   }
 
-  for (auto& s : sessions)
+  for (auto& s : sessions) {
     s->stop();
+  }
   client.stop();
   bool shut = false;
   gripper.shutdown([&] { shut = true; });
@@ -340,8 +349,9 @@ TEST(SimProgram, FingertipAnswersOnItsPseudoTerminal) {
     got += static_cast<std::size_t>(n);
   }
   // 12-bit counts, little-endian, the high byte's upper nibble zero (§2.3).
-  for (std::size_t k = 1; k < frame.size(); k += 2)
+  for (std::size_t k = 1; k < frame.size(); k += 2) {
     EXPECT_EQ(frame[k] & 0xF0, 0) << k;
+  }
   ::close(fd);
   EXPECT_EQ(sim.process->terminate(10s), 0) << sim.process->err();
 }
@@ -352,8 +362,9 @@ TEST(SimProgram, TwoSimulatorsSideBySideShareNoPort) {
   std::set<int> tcp;
   for (const Sim* s : {&first, &second}) {
     tcp.insert(s->endpoints["gripper"]["port"].get<int>());
-    for (const auto& f : s->endpoints["fingers"])
+    for (const auto& f : s->endpoints["fingers"]) {
       tcp.insert(f["port"].get<int>());
+    }
   }
   EXPECT_EQ(tcp.size(), 6U);
   EXPECT_NE(first.endpoints["fri"]["port"], second.endpoints["fri"]["port"]);

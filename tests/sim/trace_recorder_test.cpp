@@ -37,14 +37,16 @@ TEST(SimTraceRecorder, LinearObjectTraceHasThePhasesAndThePhysics) {
   int contact_events = 0;
   int stops = 0;
   for (const auto& e : t.events) {
-    if (e.kind == EventKind::kPhaseStart)
+    if (e.kind == EventKind::kPhaseStart) {
       ++starts[static_cast<int>(*e.phase)];
+    }
     if (e.kind == EventKind::kContact) {
       ++contact_events;
       EXPECT_NEAR(*e.width, 0.070, 2e-4);  // object width − d_offset
     }
-    if (e.kind == EventKind::kStop)
+    if (e.kind == EventKind::kStop) {
       ++stops;
+    }
   }
   EXPECT_EQ(starts[static_cast<int>(Phase::kContact)], 1);
   EXPECT_EQ(starts[static_cast<int>(Phase::kSqueeze)], 1);
@@ -83,8 +85,9 @@ TEST(SimTraceRecorder, RigidObjectCalibratesThePads) {
   EXPECT_FALSE(t.header.pad.has_value());  // the trace carries its own pad_calibration
   int settled = 0;
   for (const auto& e : t.events) {
-    if (e.kind == EventKind::kSettled && e.phase == Phase::kPadCalibration)
+    if (e.kind == EventKind::kSettled && e.phase == Phase::kPadCalibration) {
       ++settled;
+    }
   }
   EXPECT_EQ(settled, 10);
 }

@@ -90,8 +90,9 @@ Truth truth_file(const fs::path& trace) {
   const auto j = nlohmann::json::parse(in);
   Truth t;
   t.mass = j["mass"].get<double>();
-  for (std::size_t i = 0; i < 3; ++i)
+  for (std::size_t i = 0; i < 3; ++i) {
     t.com[i] = j["com"][i].get<double>();
+  }
   t.stiffness_model = j["stiffness"]["model"].get<std::string>();
   if (t.stiffness_model != "rigid") {
     t.k = j["stiffness"]["k"].get<double>();
@@ -134,8 +135,9 @@ Trace record(const Case& c, double* pivot_angle) {
   plan.pad_calibration = c.pad_calibration;
   auto trace = record_exploration(w, plan);
   EXPECT_TRUE(trace.ok()) << (trace.ok() ? "" : trace.error().message);
-  if (!trace.ok())
+  if (!trace.ok()) {
     return {};
+  }
   *pivot_angle = w.pivot_angle();
   std::stringstream text;
   EXPECT_TRUE(estimation::write_trace(text, *trace).ok());
@@ -186,13 +188,16 @@ std::vector<Segment> holds(const Trace& t, std::initializer_list<Phase> phases, 
                            std::size_t skip) {
   std::vector<Segment> out;
   for (const auto& e : t.events) {
-    if (e.kind != kind || !e.phase)
+    if (e.kind != kind || !e.phase) {
       continue;
-    if (std::find(phases.begin(), phases.end(), *e.phase) == phases.end())
+    }
+    if (std::find(phases.begin(), phases.end(), *e.phase) == phases.end()) {
       continue;
+    }
     const Segment s = after(t, e, skip);
-    if (s.end > s.begin + 10)
+    if (s.end > s.begin + 10) {
       out.push_back(s);
+    }
   }
   return out;
 }
@@ -203,8 +208,9 @@ double pooled_std(const Trace& t, const std::vector<Segment>& segments, const au
   double dof = 0.0;
   for (const auto& s : segments) {
     const double n = static_cast<double>(s.end - s.begin);
-    if (n < 5)
+    if (n < 5) {
       continue;
+    }
     double st = 0, sy = 0, stt = 0, sty = 0;
     for (std::size_t i = s.begin; i < s.end; ++i) {
       const double x = t.samples[i].t - t.samples[s.begin].t;
@@ -233,8 +239,9 @@ const estimation::Wrench& finger(const Sample& s, std::size_t f) {
 
 estimation::Wrench mean_wrench(const Trace& t, const Segment& s, std::size_t f) {
   estimation::Wrench m = estimation::Wrench::Zero();
-  for (std::size_t i = s.begin; i < s.end; ++i)
+  for (std::size_t i = s.begin; i < s.end; ++i) {
     m += finger(t.samples[i], f);
+  }
   return m / static_cast<double>(std::max<std::size_t>(1, s.end - s.begin));
 }
 
@@ -264,14 +271,18 @@ struct Stats {
 Stats stats_of(const Trace& t, double mass) {
   Stats st;
   for (const auto& e : t.events) {
-    if (e.kind == EventKind::kPhaseStart)
+    if (e.kind == EventKind::kPhaseStart) {
       st.phases.push_back(estimation::to_string(*e.phase));
-    if (e.kind == EventKind::kContact)
+    }
+    if (e.kind == EventKind::kContact) {
       ++st.contact_events;
-    if (e.kind == EventKind::kStop)
+    }
+    if (e.kind == EventKind::kStop) {
       ++st.slide_stops;
-    if (e.kind == EventKind::kSettled && e.phase == Phase::kRotate)
+    }
+    if (e.kind == EventKind::kSettled && e.phase == Phase::kRotate) {
       ++st.rotate_poses;
+    }
     if (e.kind == EventKind::kSettled &&
         (e.phase == Phase::kSqueeze || e.phase == Phase::kPadCalibration)) {
       ++st.closing_holds;
@@ -279,8 +290,9 @@ Stats stats_of(const Trace& t, double mass) {
   }
   std::vector<double> dts;
   for (std::size_t i = 1; i < t.samples.size(); ++i) {
-    if (t.samples[i].phase == t.samples[i - 1].phase)
+    if (t.samples[i].phase == t.samples[i - 1].phase) {
       dts.push_back(t.samples[i].t - t.samples[i - 1].t);
+    }
   }
   std::nth_element(dts.begin(), dts.begin() + static_cast<long>(dts.size() / 2), dts.end());
   st.sample_period = dts.empty() ? 0.0 : dts[dts.size() / 2];
@@ -324,13 +336,15 @@ Stats stats_of(const Trace& t, double mass) {
     const estimation::Wrench m = tared(s, f);
     Eigen::Vector3d force = m.head<3>();
     force.head<2>() -= st.crosstalk[f] * m(2);
-    if (f == 1)
+    if (f == 1) {
       force = Eigen::Vector3d(-force.x(), force.y(), -force.z());
+    }
     return force;
   };
   auto normal = [&](const Segment& s) { return -0.5 * (tared(s, 0)(2) + tared(s, 1)(2)); };
-  for (const auto& s : closing)
+  for (const auto& s : closing) {
     st.squeeze_force = std::max(st.squeeze_force, normal(s));
+  }
   for (const auto& s : rotate) {
     st.rotate_force += normal(s) / static_cast<double>(rotate.size());
     const Eigen::Matrix3d r = *t.samples[s.begin].rotation;
@@ -343,8 +357,9 @@ Stats stats_of(const Trace& t, double mass) {
     // The direction of the motion that stopped: the mean v of this step's moving samples.
     Eigen::Vector2d v = Eigen::Vector2d::Zero();
     for (const auto& sample : t.samples) {
-      if (sample.phase == Phase::kSlide && sample.step == s.step && sample.v)
+      if (sample.phase == Phase::kSlide && sample.step == s.step && sample.v) {
         v += sample.v->head<2>();
+      }
     }
     for (std::size_t f = 0; f < 2; ++f) {
       const Eigen::Vector2d ft = grasp_force(s, f).head<2>();
@@ -368,8 +383,9 @@ struct Row {
 };
 
 std::string cell(std::optional<double> v, double scale) {
-  if (!v)
+  if (!v) {
     return "-";
+  }
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", *v * scale);
   return buf;
@@ -383,8 +399,9 @@ void check_estimate(const estimation::Estimate& e, const Truth& truth, bool sim,
   auto put = [&](const std::string& quantity, double t, std::optional<double> v, double scale) {
     auto it = std::find_if(rows.begin(), rows.end(),
                            [&](const Row& r) { return r.quantity == quantity; });
-    if (it == rows.end())
+    if (it == rows.end()) {
       it = rows.insert(rows.end(), Row{quantity, t, {}, {}, scale});
+    }
     (sim ? it->sim : it->shared) = v;
   };
   ASSERT_TRUE(e.mass);
@@ -448,8 +465,9 @@ void print_stats(const std::string& object, const Stats& sim, const Stats& share
       out.crosstalk_min = std::min(out.crosstalk_min, s.crosstalk[f].cwiseAbs().minCoeff());
       out.crosstalk_max = std::max(out.crosstalk_max, s.crosstalk[f].cwiseAbs().maxCoeff());
     }
-    for (double r : s.plateau_ratio)
+    for (double r : s.plateau_ratio) {
       out.plateau += r / static_cast<double>(s.plateau_ratio.size());
+    }
     return out;
   };
   const Summary a = summary(sim);
@@ -571,8 +589,9 @@ TEST_P(SimTraceSimilarity, LikeTheSharedTraceAndEstimatedAsWell) {
   }
   expect_ratio(a.width_noise, b.width_noise, "width reading noise");
   ASSERT_EQ(a.grip_noise.has_value(), b.grip_noise.has_value());
-  if (a.grip_noise && b.grip_noise)
+  if (a.grip_noise && b.grip_noise) {
     expect_ratio(*a.grip_noise, *b.grip_noise, "grip reading noise");
+  }
   expect_ratio(a.squeeze_force, b.squeeze_force, "largest closing force");
   expect_ratio(a.rotate_force, b.rotate_force, "rotate grip force");
   expect_ratio(a.slide_force, b.slide_force, "slide normal force");

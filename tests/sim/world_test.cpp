@@ -302,11 +302,13 @@ TEST(SimWorld, FreeAirReadingsCarryNoiseAndOffset) {
     }
   }
   double mean = 0, var = 0;
-  for (double v : fx)
+  for (double v : fx) {
     mean += v;
+  }
   mean /= static_cast<double>(fx.size());
-  for (double v : fx)
+  for (double v : fx) {
     var += (v - mean) * (v - mean);
+  }
   var /= static_cast<double>(fx.size() - 1);
   const SensorParams& p = w.sensor_params(1);
   EXPECT_NEAR(std::sqrt(var) / p.noise_force, 1.0, 0.05);
@@ -326,8 +328,9 @@ std::vector<double> scripted_readings(std::uint64_t seed) {
     while (w.time() < end) {
       w.step();
       for (int f : {1, 2}) {
-        for (int i = 0; i < 6; ++i)
+        for (int i = 0; i < 6; ++i) {
           out.push_back(w.reading(f)(i));
+        }
       }
       out.push_back(w.width_reading());
     }
@@ -352,8 +355,9 @@ TEST(SimWorld, SameSeedSameWorldDifferentSeedDifferentWorld) {
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
   ASSERT_EQ(a.size(), c.size());
   std::size_t differing = 0;
-  for (std::size_t i = 0; i < a.size(); ++i)
+  for (std::size_t i = 0; i < a.size(); ++i) {
     differing += a[i] != c[i] ? 1u : 0u;
+  }
   EXPECT_GT(differing, a.size() * 9 / 10);
 }
 

@@ -57,8 +57,9 @@ std::vector<std::string> small_network_lines() {
   l.push_back("0.5 " + repeat("0", 24));
   l.push_back("1 0");
   l.push_back("0 2");
-  for (int i = 2; i < 25; ++i)
+  for (int i = 2; i < 25; ++i) {
     l.push_back("0 0");
+  }
   l.push_back("2 2");
   l.push_back("-1 0");
   l.push_back("1 4");
@@ -231,8 +232,9 @@ TEST(TactileLinear, ParsesSixRowsOfTwentyFiveAndMultiplies) {
   auto lin = LinearCalibration::parse("\n" + linear_text(6, 25) + "\n", "K.txt");
   ASSERT_TRUE(lin.ok()) << lin.error().message;
   Volts v = Volts::Zero();
-  for (int i = 0; i < 6; ++i)
+  for (int i = 0; i < 6; ++i) {
     v(i) = 0.1 * (i + 1);
+  }
   v(20) = 9.0;  // column 20 is zero in every row
   Wrench w;
   lin->evaluate(v, w);

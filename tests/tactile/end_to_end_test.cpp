@@ -130,17 +130,20 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
   });
 
   const auto start = std::chrono::steady_clock::now();
-  for (auto& s : sessions)
+  for (auto& s : sessions) {
     s->start();
+  }
   const bool done = run_until(
       io, [&] { return fingers[0]->stats().frames >= 5000 && fingers[1]->stats().frames >= 5000; },
       std::chrono::seconds(60));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  for (auto& s : sessions)
+  for (auto& s : sessions) {
     s->stop();
-  for (auto& s : sim)
+  }
+  for (auto& s : sim) {
     s.emulator->close();
+  }
   io.poll();
   ASSERT_TRUE(done) << "finger1 " << fingers[0]->stats().frames << " frames, finger2 "
                     << fingers[1]->stats().frames << " frames; " << sessions[0]->last_error()

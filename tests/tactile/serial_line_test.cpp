@@ -26,10 +26,12 @@ struct Pty {
     }
   }
   ~Pty() {
-    if (master >= 0)
+    if (master >= 0) {
       ::close(master);
-    if (slave >= 0)
+    }
+    if (slave >= 0) {
       ::close(slave);
+    }
   }
 };
 

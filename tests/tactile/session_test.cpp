@@ -233,8 +233,9 @@ class HandFinger {
     }
   }
   ~HandFinger() {
-    if (slave_ >= 0)
+    if (slave_ >= 0) {
       ::close(slave_);
+    }
   }
   const std::string& path() const { return path_; }
   std::vector<std::vector<std::uint8_t>> answers;
@@ -258,8 +259,9 @@ class HandFinger {
             rest_.assign(answer.begin() + static_cast<std::ptrdiff_t>(late_split), answer.end());
             timer_.expires_after(late_by);
             timer_.async_wait([this](palpa::error_code e) {
-              if (!e)
+              if (!e) {
                 send(rest_);
+              }
             });
           } else {
             send(answer);
@@ -337,8 +339,9 @@ TEST_P(TactileReading, AnswerCutShortIsCountedAfterItsDeadline) {
   HandFinger hand(io);
   ASSERT_FALSE(hand.path().empty());
   const std::vector<std::uint8_t> frame = hand_frame();
-  for (int i = 0; i < 5; ++i)
+  for (int i = 0; i < 5; ++i) {
     hand.answers.push_back(frame);
+  }
   hand.answers.emplace_back(frame.begin(), frame.begin() + 30);
   hand.answers.push_back(frame);
   // The deadline is what the short answer waits for; long for the reason given above.
@@ -372,7 +375,7 @@ TEST(TactileLink, AnIdleSerialLinkDoesNotWakeTheThreadForArrivingBytes) {
   palpa::asio::io_context io;
   tt::SerialFingerLink link(io, {::ttyname(slave), 1'000'000, 1, false});
   bool opened = false;
-  link.async_open([&](palpa::Status s) { opened = s.ok(); });
+  link.async_open([&](const palpa::Status& s) { opened = s.ok(); });
   ASSERT_TRUE(run_until(
       io, [&] { return opened; }, 5s));
   // One asynchronous read: the link is now watched.

@@ -12,6 +12,7 @@
 #include "drivers/transport/can_framing.hpp"
 #include "drivers/transport/can_transport.hpp"
 #include "drivers/wsg50/frame.hpp"
+#include "palpa/errno_text.hpp"
 
 namespace palpa::transport {
 namespace {
@@ -107,7 +108,7 @@ TEST(TransportCanSocket, CarriesAWsgFrameOverVcan) {
   const int probe = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
   if (probe < 0) {
     GTEST_SKIP()
-        << "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: " << std::strerror(errno)
+        << "socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: " << palpa::errno_text(errno)
         << " — this kernel has no SocketCAN; the CAN framing is covered by TransportCanFraming";
   }
   ::close(probe);

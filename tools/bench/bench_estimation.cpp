@@ -44,8 +44,9 @@ constexpr const char* kSoftTrace = "balea.palpa.s105.jsonl";
 Trace load(const std::string& name) {
   std::ifstream in(std::string(PALPA_BENCH_SOURCE_DIR) + "/tests/data/traces/" + name);
   auto trace = read_trace(in);
-  if (!trace)
+  if (!trace) {
     throw std::runtime_error(name + ": " + trace.error().message);
+  }
   return *trace;
 }
 
@@ -81,22 +82,25 @@ const Trace& cached(const char* name, std::size_t samples) {
   static std::map<std::pair<std::string, std::size_t>, Trace> cache;
   const auto key = std::make_pair(std::string(name), samples);
   auto it = cache.find(key);
-  if (it == cache.end())
+  if (it == cache.end()) {
     it = cache.emplace(key, stretched(load(name), samples)).first;
+  }
   return it->second;
 }
 
 std::string text_of(const Trace& trace) {
   std::ostringstream out;
-  if (!write_trace(out, trace))
+  if (!write_trace(out, trace)) {
     throw std::runtime_error("write_trace failed");
+  }
   return out.str();
 }
 
 SensorCorrection correction_of(const Trace& trace) {
   auto c = free_air_tare(trace);
-  if (!c)
+  if (!c) {
     throw std::runtime_error(c.error().message);
+  }
   calibrate_crosstalk(trace, *c);
   return *c;
 }
@@ -125,8 +129,9 @@ void BM_Tare(benchmark::State& state) {
   const Trace& trace = cached(kSoftTrace, static_cast<std::size_t>(state.range(0)));
   for (auto _ : state) {
     auto c = free_air_tare(trace);
-    if (c)
+    if (c) {
       benchmark::DoNotOptimize(calibrate_crosstalk(trace, *c));
+    }
     benchmark::DoNotOptimize(c);
   }
   samples_counter(state, trace);
@@ -137,8 +142,9 @@ void BM_MassCom(benchmark::State& state) {
   const SensorCorrection c = correction_of(trace);
   for (auto _ : state) {
     auto poses = rotate_pose_means(trace, c);
-    if (!poses)
+    if (!poses) {
       state.SkipWithError(poses.error().message.c_str());
+    }
     auto fit = fit_mass_com(*poses, Method::kPalpa);
     benchmark::DoNotOptimize(fit);
   }
@@ -197,8 +203,9 @@ void BM_EndToEnd1MB(benchmark::State& state) {
   for (auto _ : state) {
     std::istringstream in(text);
     auto trace = read_trace(in);
-    if (!trace)
+    if (!trace) {
       state.SkipWithError(trace.error().message.c_str());
+    }
     const std::string json = to_json(estimate_trace(*trace, "bench")).dump();
     benchmark::DoNotOptimize(json);
   }
@@ -216,8 +223,9 @@ void BM_PlanRotatePoses(benchmark::State& state) {
   std::size_t poses = 0;
   for (auto _ : state) {
     auto plan = plan_rotate_poses(q0, r_f_g, o);
-    if (!plan)
+    if (!plan) {
       state.SkipWithError(plan.error().message.c_str());
+    }
     poses = plan->poses.size();
     benchmark::DoNotOptimize(plan);
   }

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "daemon/explorer/explorer.hpp"
+#include "palpa/errno_text.hpp"
 #include "robot/kinematics.hpp"
 
 namespace {
@@ -56,8 +57,9 @@ CycleInput bench_input(const ExplorerOptions& o) {
   in.q << 0, 0.6, 0, -1.2, 0, 1.34159, 0;
   in.rotation_base_grasp = palpa::estimation::grasp_rotation(in.q, o.rotation_flange_grasp);
   in.commanding = true;
-  for (auto& f : in.fingers)
+  for (auto& f : in.fingers) {
     f.ok = true;
+  }
   in.gripper.connected = true;
   in.gripper.width = 0.07;
   return in;
@@ -122,7 +124,7 @@ int main(int argc, char** argv) {
   if (lock) {
     if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
       std::fprintf(stderr, "bench_explorer: mlockall: %s (figures without it)\n",
-                   std::strerror(errno));
+                   palpa::errno_text(errno).c_str());
     } else {
       std::fprintf(stderr, "bench_explorer: all memory locked, as palpad with realtime.mlockall\n");
     }
@@ -130,8 +132,9 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 128 * 1024);
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
-  if (benchmark::ReportUnrecognizedArguments(n, args.data()))
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) {
     return 2;
+  }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -75,8 +75,9 @@ bool make_realtime(std::thread& t, int priority, int cpu) {
 double load_average() {
   double l = 0.0;
   if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1)
+    if (std::fscanf(f, "%lf", &l) != 1) {
       l = 0.0;
+    }
     std::fclose(f);
   }
   return l;
@@ -118,8 +119,9 @@ Figures run_phase(int seconds, bool load) {
     for (unsigned i = 0; i < cores; ++i) {
       burners.emplace_back([&stop] {
         volatile std::uint64_t x = 0;
-        while (!stop.load(std::memory_order_relaxed))
+        while (!stop.load(std::memory_order_relaxed)) {
           x = x + 1;
+        }
       });
     }
   }
@@ -144,10 +146,12 @@ Figures run_phase(int seconds, bool load) {
   std::function<void()> keep_commanding = [&] {
     application.expires_after(std::chrono::milliseconds(100));
     application.async_wait([&](const error_code& e) {
-      if (e)
+      if (e) {
         return;
-      if (emulator.state() == SessionState::kIdle)
+      }
+      if (emulator.state() == SessionState::kIdle) {
         emulator.open_session();
+      }
       emulator.request_motion();
       keep_commanding();
     });
@@ -177,8 +181,9 @@ Figures run_phase(int seconds, bool load) {
     error_code e;
     while (!stop.load()) {
       const std::size_t n = echo_server.receive_from(asio::buffer(buffer), from, 0, e);
-      if (e)
+      if (e) {
         break;
+      }
       echo_server.send_to(asio::buffer(buffer.data(), n), from, 0, e);
     }
   });
@@ -190,13 +195,15 @@ Figures run_phase(int seconds, bool load) {
     while (!stop.load()) {
       std::this_thread::sleep_until(next);
       next += std::chrono::milliseconds(1);
-      if (const auto now = Clock::now(); now > next)
+      if (const auto now = Clock::now(); now > next) {
         next = now + std::chrono::microseconds(500);
+      }
       const auto t0 = Clock::now();
       error_code e;
       pinger.send_to(asio::buffer(sample.data(), echo_size), echo_endpoint, 0, e);
-      if (e)
+      if (e) {
         continue;
+      }
       const auto arrived = sim::fri::receive_stamped(pinger.native_handle(), buffer);
       if (!arrived) {
         ++f.echo_lost;
@@ -205,8 +212,9 @@ Figures run_phase(int seconds, bool load) {
       const auto ns =
           std::chrono::duration_cast<std::chrono::nanoseconds>(arrived->arrival - t0).count();
       f.echo.add(ns);
-      if (ns > 1'000'000)
+      if (ns > 1'000'000) {
         ++f.echo_over_period;  // what the emulator would rate late or missed
+      }
     }
   });
 
@@ -250,8 +258,9 @@ Figures run_phase(int seconds, bool load) {
   f.client_handler = cs.handler;
   f.client_missed = cs.missed_cycles;
   f.client_late = cs.late_handler + cs.late_arrival;
-  for (auto& t : burners)
+  for (auto& t : burners) {
     t.join();
+  }
   return f;
 }
 
@@ -308,9 +317,11 @@ int main(int argc, char** argv) {
   }
   std::printf("FRI client vs emulator at 1 kHz, %d s per phase, %u cores\n", seconds,
               std::thread::hardware_concurrency());
-  if (phases != "load")
+  if (phases != "load") {
     report("idle", run_phase(seconds, false));
-  if (phases != "idle")
+  }
+  if (phases != "idle") {
     report("CPU load on every core", run_phase(seconds, true));
+  }
   return 0;
 }

@@ -61,10 +61,12 @@ struct Hook final : fri::ExplorerHook {
   std::optional<fri::JointArray> on_cycle(const fri::RobotState& s) noexcept override {
     ++messages;
     const bool now_active = s.session_state == fri::SessionState::kCommandingActive;
-    if (was_active && !now_active)
+    if (was_active && !now_active) {
       ++left_active;
-    if (was_active && s.quality < fri::Quality::kGood)
+    }
+    if (was_active && s.quality < fri::Quality::kGood) {
       ++below_good;
+    }
     was_active = was_active || now_active;
     if (!now_active || !s.message.measured_joint_position) {
       active = false;
@@ -88,17 +90,20 @@ double cpu_seconds_of(int pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto close = text.rfind(')');
-  if (close == std::string::npos)
+  if (close == std::string::npos) {
     return 0.0;
+  }
   std::istringstream rest(text.substr(close + 2));
   std::string field;
   double utime = 0.0;
   double stime = 0.0;
   for (int i = 3; i <= 15 && rest >> field; ++i) {
-    if (i == 14)
+    if (i == 14) {
       utime = std::stod(field);
-    if (i == 15)
+    }
+    if (i == 15) {
       stime = std::stod(field);
+    }
   }
   return (utime + stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
 }
@@ -138,8 +143,9 @@ void run_speed(const std::string& sim_binary, double speed, double seconds) {
   wsg50::Session gripper(io, wc);
   std::uint64_t gripper_updates = 0;
   gripper.on_state([&](const wsg50::GripperState&, wsg50::StateChange c) {
-    if (c == wsg50::StateChange::kWidth)
+    if (c == wsg50::StateChange::kWidth) {
       ++gripper_updates;
+    }
   });
   gripper.start();
 
@@ -173,8 +179,9 @@ void run_speed(const std::string& sim_binary, double speed, double seconds) {
 
   // Until commanding (or 10 s), then the measured window.
   const auto give_up = Clock::now() + 10s;
-  while (!hook.active && Clock::now() < give_up)
+  while (!hook.active && Clock::now() < give_up) {
     io.run_for(10ms);
+  }
   const bool reached = hook.active;
   const std::uint64_t m0 = hook.messages;
   const std::uint64_t f0 = fingers[0]->stats().frames + fingers[1]->stats().frames;
@@ -185,8 +192,9 @@ void run_speed(const std::string& sim_binary, double speed, double seconds) {
   const auto w0 = Clock::now();
   const auto end =
       w0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-  while (Clock::now() < end)
+  while (Clock::now() < end) {
     io.run_for(10ms);
+  }
   const double wall = std::chrono::duration<double>(Clock::now() - w0).count();
   const double sim_cpu = cpu_seconds_of(pid) - sim_cpu0;
   const double own_cpu = own_cpu_seconds() - own_cpu0;
@@ -211,17 +219,20 @@ void run_speed(const std::string& sim_binary, double speed, double seconds) {
       100.0 * sim_cpu / wall, 100.0 * own_cpu / wall);
   std::fflush(stdout);
 
-  for (auto& s : sessions)
+  for (auto& s : sessions) {
     s->stop();
+  }
   client.stop();
   bool shut = false;
   gripper.shutdown([&] { shut = true; });
   const auto stop_by = Clock::now() + 1s;
-  while (!shut && Clock::now() < stop_by)
+  while (!shut && Clock::now() < stop_by) {
     io.run_for(10ms);
+  }
   const int rc = sim.terminate(10s);
-  if (rc != 0)
+  if (rc != 0) {
     std::cout << "palpa-sim exited " << rc << ": " << sim.err() << "\n";
+  }
   fs::remove_all(dir);
 }
 
@@ -241,11 +252,13 @@ int main(int argc, char** argv) {
       speeds.push_back(std::stod(a));
     }
   }
-  if (speeds.empty())
+  if (speeds.empty()) {
     speeds = {1, 2, 5, 10, 20, 50};
+  }
   std::cout << "palpa-sim " << sim_binary << ", " << seconds
             << " s per speed, clients on one thread\n";
-  for (double x : speeds)
+  for (double x : speeds) {
     run_speed(sim_binary, x, seconds);
+  }
   return 0;
 }

@@ -58,8 +58,9 @@ std::shared_ptr<const Calibration> network_30_20() {
   std::uniform_real_distribution<double> u(-0.3, 0.3);
   const auto fill = [&](std::size_t n) {
     std::vector<double> v(n);
-    for (double& x : v)
+    for (double& x : v) {
       x = u(rng);
+    }
     return v;
   };
   std::vector<NetworkLayer> layers;
@@ -84,8 +85,9 @@ std::shared_ptr<const Calibration> network_30_20() {
                     std::vector<double>(6, 20.0),
                     {}});
   auto net = NetworkCalibration::from_layers(std::move(layers), "net_30_20");
-  if (!net)
+  if (!net) {
     return nullptr;
+  }
   return std::make_shared<NetworkCalibration>(std::move(net).value());
 }
 
@@ -222,8 +224,9 @@ void BM_TwoSessions500Hz(benchmark::State& state, bool collect) {
     s2->stop();
     io.poll();
     palpa::asio::post(sim_io, [&] {
-      for (auto& e : emulators)
+      for (auto& e : emulators) {
         e->close();
+      }
       work.reset();
     });
     sim_thread.join();

@@ -128,7 +128,7 @@ void BM_RoundTripSessionToEmulator(benchmark::State& state) {
   for (auto _ : state) {
     bool done = false;
     bool ok = false;
-    session.request(wsg50::req::Loop{payload}, [&](wsg50::GripperResult<wsg50::Response> r) {
+    session.request(wsg50::req::Loop{payload}, [&](const wsg50::GripperResult<wsg50::Response>& r) {
       done = true;
       ok = r.ok();
     });

@@ -7,6 +7,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <iostream>
@@ -102,8 +103,8 @@ class ProgressPrinter {
          << (fraction < 0.1   ? "  "
              : fraction < 1.0 ? " "
                               : "")
-         << static_cast<int>(fraction * 100.0 + 0.5) << "%] " << string_or(n.params, "phase")
-         << " step " << integer_or(n.params, "step", 0);
+         << std::lround(fraction * 100.0) << "%] " << string_or(n.params, "phase") << " step "
+         << integer_or(n.params, "step", 0);
     if (const long long steps = integer_or(n.params, "steps", -1); steps >= 0) {
       line << "/" << steps;
     }

@@ -226,7 +226,7 @@ std::string pct(double share) {
   return buf;
 }
 
-std::string pad(std::string s, std::size_t width) {
+std::string pad(const std::string& s, std::size_t width) {
   return s.size() < width ? std::string(width - s.size(), ' ') + s : s;
 }
 

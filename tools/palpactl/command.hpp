@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <array>
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <vector>
@@ -19,20 +21,30 @@ struct GlobalOptions {
 };
 
 // A command adds its subcommand and options to `app` and returns the function that runs it once
-// the command line has been parsed.
-using CommandSetup =
-    std::function<std::function<int()>(CLI::App& app, const GlobalOptions& global)>;
+// the command line has been parsed. A plain function and a fixed table, so that registering a
+// command during static initialisation cannot throw (cert-err58-cpp).
+using CommandSetup = std::function<int()> (*)(CLI::App& app, const GlobalOptions& global);
 
 struct CommandEntry {
-  std::string name;
-  CommandSetup setup;
+  const char* name = nullptr;
+  CommandSetup setup = nullptr;
 };
 
-std::vector<CommandEntry>& command_table();
+struct CommandTable {
+  std::array<CommandEntry, 32> entries{};
+  std::size_t count = 0;
+  std::size_t overflow = 0;  // registrations beyond the table: main refuses to run
+};
+CommandTable& command_table() noexcept;
 
 struct CommandRegistrar {
-  CommandRegistrar(std::string name, CommandSetup setup) {
-    command_table().push_back({std::move(name), std::move(setup)});
+  CommandRegistrar(const char* name, CommandSetup setup) noexcept {
+    CommandTable& t = command_table();
+    if (t.count < t.entries.size()) {
+      t.entries[t.count++] = {name, setup};
+    } else {
+      ++t.overflow;
+    }
   }
 };
 

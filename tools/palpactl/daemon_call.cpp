@@ -6,7 +6,7 @@
 namespace palpactl {
 
 int report(const std::string& what, const RpcFailure& failure) {
-  if (failure.kind == RpcFailure::Kind::rpc) {
+  if (failure.kind == RpcFailure::Kind::kRpc) {
     // palpad's own message names the method and what it was asked ("run 42: no such run").
     std::cerr << "palpactl: " << failure.message << "\n";
   } else {

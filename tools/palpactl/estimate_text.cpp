@@ -18,19 +18,22 @@ std::string fmt(const char* format, double value) {
   const std::string f(format);
   const int digits = f[2] - '0';
   std::ostringstream out;
-  if (f.back() == 'f')
+  if (f.back() == 'f') {
     out << std::fixed;
+  }
   out << std::setprecision(digits) << value;
   return out.str();
 }
 
 std::string value_std(const std::optional<double>& v, const std::optional<double>& s,
                       const char* format, double scale = 1.0) {
-  if (!v)
+  if (!v) {
     return "—";
+  }
   std::string out = fmt(format, *v * scale);
-  if (s)
+  if (s) {
     out += " ± " + fmt(format, *s * scale);
+  }
   return out;
 }
 
@@ -42,8 +45,9 @@ void print_estimate(std::ostream& out, const Estimate& e) {
       << to_string(e.method) << "]\n";
   auto row = [&](const char* name, const std::string& value) {
     out << "  " << name;
-    for (std::size_t i = std::string(name).size(); i < 12; ++i)
+    for (std::size_t i = std::string(name).size(); i < 12; ++i) {
       out << ' ';
+    }
     out << value << '\n';
   };
   row("mass", e.mass ? value_std(e.mass->value, e.mass->std, "%.4f") + " kg" : "—");

@@ -6,6 +6,13 @@
 #include <string_view>
 
 #include <nlohmann/json.hpp>
+#include <utility>
+
+#include <utility>
+
+#include <utility>
+
+#include <utility>
 
 namespace palpactl {
 
@@ -20,7 +27,8 @@ inline const nlohmann::json* member(const nlohmann::json& j, std::string_view ke
 inline std::string string_or(const nlohmann::json& j, std::string_view key,
                              std::string fallback = {}) {
   const auto* m = member(j, key);
-  return m != nullptr && m->is_string() ? m->get<std::string>() : fallback;
+  return m != nullptr && m->is_string() ? m->get<std::string>()
+                                        : std::move(std::move(std::move(std::move(fallback))));
 }
 
 inline double number_or(const nlohmann::json& j, std::string_view key, double fallback) {

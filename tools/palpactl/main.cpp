@@ -5,28 +5,31 @@
 
 #include <nlohmann/json.hpp>
 
+#include "palpa/program_main.hpp"
 #include "tools/palpactl/command.hpp"
 
 namespace palpactl {
 
-std::vector<CommandEntry>& command_table() {
-  static std::vector<CommandEntry> table;
+CommandTable& command_table() noexcept {
+  static CommandTable table;
   return table;
 }
 
 }  // namespace palpactl
 
 namespace {
-constexpr const char* kDefaultSocket = "/run/palpa/palpad.sock";
-}
 
-int main(int argc, char** argv) {
+constexpr const char* kDefaultSocket = "/run/palpa/palpad.sock";
+
+int run_main(int argc, char** argv) {
   using namespace palpactl;
   CLI::App app{"palpactl: drive palpad, and run palpa's offline tools"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("palpactl ") + PALPA_VERSION);
 
   GlobalOptions global;
+  // palpactl reads its environment before any thread.
+  // NOLINTNEXTLINE(concurrency-mt-unsafe)
   if (const char* env = std::getenv("PALPA_SOCKET"); env != nullptr && *env != '\0') {
     global.socket = env;
   } else {
@@ -36,8 +39,15 @@ int main(int argc, char** argv) {
                  "palpad's socket (default $PALPA_SOCKET or " + std::string(kDefaultSocket) + ")");
   app.add_flag("--json", global.json, "print JSON only, one object per result");
 
+  const CommandTable& table = command_table();
+  if (table.overflow != 0) {
+    std::cerr << "palpactl: " << table.overflow << " command(s) beyond the command table's "
+              << table.entries.size() << " entries (tools/palpactl/command.hpp)\n";
+    return palpa::kExitSoftware;  // a build that cannot work
+  }
   std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
-  for (const auto& entry : command_table()) {
+  for (std::size_t i = 0; i < table.count; ++i) {
+    const CommandEntry& entry = table.entries[i];
     auto* sub = app.add_subcommand(entry.name);
     // Every command takes --json after its name as well.
     sub->add_flag("--json", global.json, "print JSON only, one object per result");
@@ -63,4 +73,10 @@ int main(int argc, char** argv) {
     }
   }
   return kUsage;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return palpa::run_program("palpactl", [&] { return run_main(argc, argv); });
 }

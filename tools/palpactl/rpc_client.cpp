@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "palpa/errno_text.hpp"
 #include "tools/palpactl/json_field.hpp"
 
 namespace palpactl {
@@ -22,7 +23,8 @@ constexpr std::size_t kMaxAnswerBytes = 64u << 20;
 }  // namespace
 
 int exit_code_for(const RpcFailure& failure) {
-  return failure.kind == RpcFailure::Kind::unreachable || failure.kind == RpcFailure::Kind::timeout
+  return failure.kind == RpcFailure::Kind::kUnreachable ||
+                 failure.kind == RpcFailure::Kind::kTimeout
              ? 3
              : 1;
 }
@@ -31,22 +33,22 @@ palpa::Result<RpcClient, RpcFailure> RpcClient::connect(const std::string& socke
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   if (socket_path.empty() || socket_path.size() >= sizeof addr.sun_path) {
-    return fail(RpcFailure{RpcFailure::Kind::unreachable,
+    return fail(RpcFailure{RpcFailure::Kind::kUnreachable,
                            "cannot reach palpad at " + socket_path + ": not a valid socket path", 0,
                            nullptr});
   }
   std::memcpy(addr.sun_path, socket_path.data(), socket_path.size());
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) {
-    return fail(RpcFailure{RpcFailure::Kind::unreachable,
-                           std::string("cannot create a socket: ") + std::strerror(errno), 0,
+    return fail(RpcFailure{RpcFailure::Kind::kUnreachable,
+                           std::string("cannot create a socket: ") + palpa::errno_text(errno), 0,
                            nullptr});
   }
   if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
     const int e = errno;
     ::close(fd);
-    return fail(RpcFailure{RpcFailure::Kind::unreachable,
-                           "cannot reach palpad at " + socket_path + ": " + std::strerror(e), 0,
+    return fail(RpcFailure{RpcFailure::Kind::kUnreachable,
+                           "cannot reach palpad at " + socket_path + ": " + palpa::errno_text(e), 0,
                            nullptr});
   }
   return RpcClient(fd, socket_path);
@@ -82,7 +84,7 @@ RpcClient::~RpcClient() {
 }
 
 RpcFailure RpcClient::lost(const std::string& what) const {
-  return RpcFailure{RpcFailure::Kind::unreachable, "lost palpad at " + path_ + ": " + what, 0,
+  return RpcFailure{RpcFailure::Kind::kUnreachable, "lost palpad at " + path_ + ": " + what, 0,
                     nullptr};
 }
 
@@ -93,19 +95,19 @@ palpa::Result<json, RpcFailure> RpcClient::read_message(Clock::time_point deadli
       in_.erase(0, nl + 1);
       json message = json::parse(line, nullptr, false);
       if (message.is_discarded()) {
-        return fail(RpcFailure{RpcFailure::Kind::protocol,
+        return fail(RpcFailure{RpcFailure::Kind::kProtocol,
                                "palpad at " + path_ + " sent a line that is not JSON", 0, nullptr});
       }
       return message;
     }
     if (in_.size() > kMaxAnswerBytes) {
-      return fail(RpcFailure{RpcFailure::Kind::protocol,
+      return fail(RpcFailure{RpcFailure::Kind::kProtocol,
                              "palpad at " + path_ + " sent an over-long line", 0, nullptr});
     }
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
     if (left <= 0) {
-      return fail(RpcFailure{RpcFailure::Kind::timeout,
+      return fail(RpcFailure{RpcFailure::Kind::kTimeout,
                              "no answer from palpad at " + path_ + " in time", 0, nullptr});
     }
     pollfd p{fd_, POLLIN, 0};
@@ -114,7 +116,7 @@ palpa::Result<json, RpcFailure> RpcClient::read_message(Clock::time_point deadli
       if (errno == EINTR) {
         continue;
       }
-      return fail(lost(std::strerror(errno)));
+      return fail(lost(palpa::errno_text(errno)));
     }
     if (rc == 0) {
       continue;
@@ -125,7 +127,7 @@ palpa::Result<json, RpcFailure> RpcClient::read_message(Clock::time_point deadli
       if (errno == EINTR || errno == EAGAIN) {
         continue;
       }
-      return fail(lost(std::strerror(errno)));
+      return fail(lost(palpa::errno_text(errno)));
     }
     if (n == 0) {
       return fail(lost("it closed the connection"));
@@ -149,7 +151,7 @@ palpa::Result<json, RpcFailure> RpcClient::call(const std::string& method, const
       if (errno == EINTR) {
         continue;
       }
-      return fail(lost(std::strerror(errno)));
+      return fail(lost(palpa::errno_text(errno)));
     }
     sent += static_cast<std::size_t>(n);
   }
@@ -161,7 +163,7 @@ palpa::Result<json, RpcFailure> RpcClient::call(const std::string& method, const
     }
     json& m = *message;
     if (!m.is_object()) {
-      return fail(RpcFailure{RpcFailure::Kind::protocol,
+      return fail(RpcFailure{RpcFailure::Kind::kProtocol,
                              "palpad sent a message that is not an object", 0, nullptr});
     }
     if (!m.contains("id")) {
@@ -179,7 +181,7 @@ palpa::Result<json, RpcFailure> RpcClient::call(const std::string& method, const
       // An error without a usable id (a parse error, "too many clients") still ends this call.
       if (m["id"].is_null() && m.contains("error")) {
         const json& e = m["error"];
-        return fail(RpcFailure{RpcFailure::Kind::rpc, string_or(e, "message", "error"),
+        return fail(RpcFailure{RpcFailure::Kind::kRpc, string_or(e, "message", "error"),
                                static_cast<int>(integer_or(e, "code", 0)),
                                e.value("data", json(nullptr))});
       }
@@ -189,14 +191,14 @@ palpa::Result<json, RpcFailure> RpcClient::call(const std::string& method, const
       const json& e = m["error"];
       if (!e.is_object()) {
         return fail(
-            RpcFailure{RpcFailure::Kind::protocol, "palpad sent a malformed error", 0, nullptr});
+            RpcFailure{RpcFailure::Kind::kProtocol, "palpad sent a malformed error", 0, nullptr});
       }
-      return fail(RpcFailure{RpcFailure::Kind::rpc, string_or(e, "message", "error"),
+      return fail(RpcFailure{RpcFailure::Kind::kRpc, string_or(e, "message", "error"),
                              static_cast<int>(integer_or(e, "code", 0)),
                              e.value("data", json(nullptr))});
     }
     if (!m.contains("result")) {
-      return fail(RpcFailure{RpcFailure::Kind::protocol,
+      return fail(RpcFailure{RpcFailure::Kind::kProtocol,
                              "palpad's response has neither result nor error", 0, nullptr});
     }
     return std::move(m["result"]);

@@ -16,12 +16,12 @@ namespace palpactl {
 
 struct RpcFailure {
   enum class Kind {
-    unreachable,  // no daemon on the socket, or it went away: exit code 3
-    timeout,      // connected, but no answer in time: exit code 3
-    protocol,     // the daemon's answer is not JSON-RPC
-    rpc,          // the daemon answered with a JSON-RPC error: exit code 1
+    kUnreachable,  // no daemon on the socket, or it went away: exit code 3
+    kTimeout,      // connected, but no answer in time: exit code 3
+    kProtocol,     // the daemon's answer is not JSON-RPC
+    kRpc,          // the daemon answered with a JSON-RPC error: exit code 1
   };
-  Kind kind = Kind::unreachable;
+  Kind kind = Kind::kUnreachable;
   std::string message;  // says which socket when the daemon cannot be reached
   int code = 0;         // JSON-RPC error code (rpc)
   nlohmann::json data;  // JSON-RPC error data (rpc)

@@ -32,7 +32,9 @@
 
 #include "drivers/tactile/calibration.hpp"
 #include "palpa/asio.hpp"
+#include "palpa/errno_text.hpp"
 #include "palpa/memory_lock.hpp"
+#include "palpa/program_main.hpp"
 #include "palpa/result.hpp"
 #include "tools/sim/fri/controller_emulator.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
@@ -90,8 +92,9 @@ struct SimSetup {
 };
 
 std::string yaml_error(const std::string& file, const YAML::Exception& e) {
-  if (e.mark.is_null())
+  if (e.mark.is_null()) {
     return file + ": " + e.msg;
+  }
   return file + ": line " + std::to_string(e.mark.line + 1) + ", column " +
          std::to_string(e.mark.column + 1) + ": " + e.msg;
 }
@@ -101,17 +104,19 @@ Result<SimSetup> load_setup(const std::string& file) {
   try {
     s.root = YAML::LoadFile(file);
   } catch (const YAML::BadFile&) {
-    return fail(file + ": cannot read: " + std::strerror(errno));
+    return fail(file + ": cannot read: " + palpa::errno_text(errno));
   } catch (const YAML::Exception& e) {
     return fail(yaml_error(file, e));
   }
   const fs::path base = fs::absolute(fs::path(file)).parent_path();
   try {
-    if (!s.root.IsMap())
+    if (!s.root.IsMap()) {
       return fail(file + ": not a YAML mapping");
+    }
     const YAML::Node fri = s.root["fri"];
-    if (!fri || !fri.IsMap())
+    if (!fri || !fri.IsMap()) {
       return fail(file + ": fri: required");
+    }
     if (fri["send_period_ms"]) {
       const auto period = fri["send_period_ms"].as<std::int64_t>();
       // The emulated controller supports 1 … 10 ms (the client accepts up to 100).
@@ -132,16 +137,18 @@ Result<SimSetup> load_setup(const std::string& file) {
       }
     }
     const YAML::Node fingers = s.root["fingers"];
-    if (!fingers || !fingers.IsSequence() || fingers.size() != 2)
+    if (!fingers || !fingers.IsSequence() || fingers.size() != 2) {
       return fail(file + ": fingers: must list exactly 2");
+    }
     for (std::size_t i = 0; i < 2; ++i) {
       const std::string where = file + ": fingers[" + std::to_string(i) + "]";
       const YAML::Node f = fingers[i];
       FingerSetup& out = s.fingers[i];
       out.name = f["name"] ? f["name"].as<std::string>() : "finger" + std::to_string(i + 1);
       const YAML::Node cal = f["calibration"];
-      if (!cal || !cal["file"])
+      if (!cal || !cal["file"]) {
         return fail(where + ".calibration.file: required");
+      }
       out.model = cal["model"] ? cal["model"].as<std::string>() : "network";
       if (out.model != "linear" && out.model != "network") {
         return fail(where + ".calibration.model: must be linear or network, got " + out.model);
@@ -160,28 +167,33 @@ Result<SimSetup> load_setup(const std::string& file) {
 Result<fs::path> prepare_runtime_dir(const std::string& requested) {
   fs::path dir;
   if (requested.empty()) {
+    // read at start, before palpa-sim starts a thread.
+    // NOLINTNEXTLINE(concurrency-mt-unsafe)
     const char* xdg = std::getenv("XDG_RUNTIME_DIR");
     const fs::path parent =
         xdg != nullptr && *xdg != '\0' && fs::is_directory(xdg) ? fs::path(xdg) : fs::path("/tmp");
     std::string templ = (parent / "palpa-sim.XXXXXX").string();
     if (::mkdtemp(templ.data()) == nullptr) {
       return fail("runtime dir: cannot create a folder in " + parent.string() + ": " +
-                  std::strerror(errno));
+                  palpa::errno_text(errno));
     }
     dir = templ;
   } else {
     dir = fs::absolute(requested).lexically_normal();
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (ec)
+    if (ec) {
       return fail("runtime dir " + dir.string() + ": cannot create: " + ec.message());
-    if (!fs::is_directory(dir))
+    }
+    if (!fs::is_directory(dir)) {
       return fail("runtime dir " + dir.string() + ": not a directory");
+    }
   }
   const fs::path probe = dir / ".palpa-sim-probe";
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (fd < 0)
-    return fail("runtime dir " + dir.string() + ": not writable: " + std::strerror(errno));
+  if (fd < 0) {
+    return fail("runtime dir " + dir.string() + ": not writable: " + palpa::errno_text(errno));
+  }
   ::close(fd);
   ::unlink(probe.c_str());
   if ((dir / "palpad.sock").string().size() > kMaxSocketPath) {
@@ -198,13 +210,15 @@ Status write_file(const fs::path& path, const std::string& text) {
     std::ofstream out(tmp, std::ios::trunc);
     out << text;
     out.flush();
-    if (!out)
+    if (!out) {
       return fail("cannot write " + tmp.string());
+    }
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
-  if (ec)
+  if (ec) {
     return fail("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  }
   return {};
 }
 
@@ -219,8 +233,9 @@ Result<std::unique_ptr<palpa::sim::fri::ControllerEmulator>> start_controller(
     asio::ip::udp::socket probe(io);
     error_code ec;
     probe.open(asio::ip::udp::v4(), ec);
-    if (!ec)
+    if (!ec) {
       probe.bind({controller_ip, 0}, ec);
+    }
     if (ec) {
       return fail(
           std::string("cannot bind the FRI controller's address ") + kControllerAddress + ": " +
@@ -236,10 +251,12 @@ Result<std::unique_ptr<palpa::sim::fri::ControllerEmulator>> start_controller(
     asio::ip::udp::socket reserve(io);
     error_code ec;
     reserve.open(asio::ip::udp::v4(), ec);
-    if (!ec)
+    if (!ec) {
       reserve.bind({client_ip, 0}, ec);
-    if (ec)
+    }
+    if (ec) {
       return fail(std::string("cannot bind a UDP port on ") + kClientAddress + ": " + ec.message());
+    }
     const std::uint16_t port = reserve.local_endpoint().port();
     config.bind = {controller_ip, port};
     config.client = {client_ip, port};
@@ -290,8 +307,9 @@ std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_p
   YAML::Node rotation(YAML::NodeType::Sequence);
   rotation.SetStyle(YAML::EmitterStyle::Flow);
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c)
+    for (int c = 0; c < 3; ++c) {
       rotation.push_back(world.rotation_flange_grasp(r, c));
+    }
   }
   root["tool"]["R_f_g"] = rotation;
   root["tool"]["d_offset"] = format_number(world.d_offset);  // -0.008, not its 17 digits
@@ -357,8 +375,9 @@ int record_trace(const Options& options, const palpa::sim::WorldConfig& config) 
   }
   const fs::path path = options.record_trace;
   std::string stem = path.string();
-  if (stem.ends_with(".jsonl"))
+  if (stem.ends_with(".jsonl")) {
     stem.resize(stem.size() - 6);
+  }
   const fs::path truth_path = stem + ".truth.json";
   nlohmann::json truth = truth_json(config, options.seed);
   truth["label"] = config.object.name;
@@ -395,18 +414,23 @@ int run(const Options& options) {
                  "], got " + std::to_string(options.speed));
   }
   auto catalog = palpa::sim::load_catalog(options.catalog);
-  if (!catalog)
+  if (!catalog) {
     return error(catalog.error().message);
+  }
   auto world_config = palpa::sim::world_config(*catalog, options.object, options.seed);
-  if (!world_config)
+  if (!world_config) {
     return error(world_config.error().message);
-  if (auto valid = palpa::sim::validate(*world_config); !valid)
+  }
+  if (auto valid = palpa::sim::validate(*world_config); !valid) {
     return error(valid.error().message);
-  if (!options.record_trace.empty())
+  }
+  if (!options.record_trace.empty()) {
     return record_trace(options, *world_config);
+  }
   auto setup = load_setup(options.config);
-  if (!setup)
+  if (!setup) {
     return error(setup.error().message);
+  }
 
   // Each fingertip is read by palpad with the calibration file its palpad.yaml names; the
   // emulator's forward model is made from that same file.
@@ -416,17 +440,20 @@ int run(const Options& options) {
     const auto format = f.model == "linear" ? palpa::tactile::CalibrationFormat::kLinear
                                             : palpa::tactile::CalibrationFormat::kNetwork;
     auto calibration = palpa::tactile::load_calibration(f.calibration.string(), format);
-    if (!calibration)
+    if (!calibration) {
       return error(calibration.error().message);
+    }
     auto model = palpa::sim::forward_model_for(**calibration, options.seed * 2 + i);
-    if (!model)
+    if (!model) {
       return error(f.calibration.string() + ": " + model.error().message);
+    }
     models.push_back(std::move(*model));
   }
 
   auto dir = prepare_runtime_dir(options.runtime_dir);
-  if (!dir)
+  if (!dir) {
     return error(dir.error().message);
+  }
 
   // A peer closing its end must not kill the simulator.
   std::signal(SIGPIPE, SIG_IGN);
@@ -469,8 +496,9 @@ int run(const Options& options) {
   std::unique_ptr<palpa::sim::fri::ControllerEmulator> controller;
   try {
     auto started = start_controller(io, fri_config);
-    if (!started)
+    if (!started) {
       return error(started.error().message);
+    }
     controller = std::move(*started);
   } catch (const std::exception& e) {
     return error(std::string("FRI controller: ") + e.what());
@@ -478,8 +506,9 @@ int run(const Options& options) {
   driver.set_joint_source([&controller] {
     palpa::estimation::JointVector q;
     const pf::JointArray& a = controller->joint_position();
-    for (std::size_t j = 0; j < pf::kJointCount; ++j)
+    for (std::size_t j = 0; j < pf::kJointCount; ++j) {
       q(static_cast<Eigen::Index>(j)) = a[j];
+    }
     return q;
   });
 
@@ -488,8 +517,9 @@ int run(const Options& options) {
   palpa::sim::Wsg50Emulator gripper(io, wsg_config,
                                     std::make_unique<palpa::sim::WorldFingerModel>(driver),
                                     std::make_shared<palpa::sim::SimClock>(options.speed));
-  if (auto started = gripper.start(); !started)
+  if (auto started = gripper.start(); !started) {
     return error("WSG 50: " + started.error().message);
+  }
 
   auto tactile_clock = std::make_shared<palpa::sim::WorldTactileClock>(world);
   std::vector<std::shared_ptr<palpa::sim::tactile::FingerEmulator>> fingers;
@@ -504,8 +534,9 @@ int run(const Options& options) {
         io, std::move(models[i]),
         std::make_shared<palpa::sim::WorldWrenchSource>(driver, static_cast<int>(i) + 1),
         tactile_clock, fo);
-    if (!finger)
+    if (!finger) {
       return error(fo.name + ": " + finger.error().message);
+    }
     fingers.push_back(*finger);
   }
 
@@ -520,8 +551,9 @@ int run(const Options& options) {
   } catch (const YAML::Exception& e) {
     return error(yaml_error(options.config, e));
   }
-  if (auto written = write_file(yaml_path, yaml); !written)
+  if (auto written = write_file(yaml_path, yaml); !written) {
     return error(written.error().message);
+  }
 
   const nlohmann::json truth = truth_json(*world_config, options.seed);
   if (auto written = write_file(*dir / "truth.json", truth.dump(2) + "\n"); !written) {
@@ -563,12 +595,14 @@ int run(const Options& options) {
 
   asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](const error_code& ec, int) {
-    if (ec)
+    if (ec) {
       return;
+    }
     controller->stop();
     gripper.stop();
-    for (auto& f : fingers)
+    for (auto& f : fingers) {
       f->close();
+    }
     io.stop();
   });
 
@@ -584,7 +618,9 @@ int run(const Options& options) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+int run_main(int argc, char** argv) {
   Options options;
   CLI::App app{
       "palpa-sim: the simulated cell (KUKA FRI controller, WSG 50, two fingertip sensors) around "
@@ -630,4 +666,10 @@ int main(int argc, char** argv) {
     std::cerr << "palpa-sim: " << e.what() << std::endl;
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return palpa::run_program("palpa-sim", [&] { return run_main(argc, argv); });
 }

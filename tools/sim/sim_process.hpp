@@ -27,18 +27,21 @@ class SimProcess {
   SimProcess(const std::string& binary, const std::vector<std::string>& args) {
     int out[2];
     int err[2];
-    if (::pipe2(out, O_CLOEXEC) != 0 || ::pipe2(err, O_CLOEXEC) != 0)
-      throw std::runtime_error("pipe failed");
+    if (::pipe2(out, O_CLOEXEC) != 0 || ::pipe2(err, O_CLOEXEC) != 0) {
+      { throw std::runtime_error("pipe failed"); }
+    }
     pid_ = ::fork();
-    if (pid_ < 0)
-      throw std::runtime_error("fork failed");
+    if (pid_ < 0) {
+      { throw std::runtime_error("fork failed"); }
+    }
     if (pid_ == 0) {
       ::dup2(out[1], STDOUT_FILENO);
       ::dup2(err[1], STDERR_FILENO);
       std::vector<char*> argv;
       argv.push_back(const_cast<char*>(binary.c_str()));
-      for (const auto& a : args)
-        argv.push_back(const_cast<char*>(a.c_str()));
+      for (const auto& a : args) {
+        { argv.push_back(const_cast<char*>(a.c_str())); }
+      }
       argv.push_back(nullptr);
       ::execv(binary.c_str(), argv.data());
       ::_exit(127);
@@ -71,8 +74,9 @@ class SimProcess {
       if (at != std::string::npos && nl != std::string::npos && nl > at) {
         return out_text_.substr(at + marker.size(), nl - at - marker.size());
       }
-      if (!pump(deadline))
-        return std::nullopt;
+      if (!pump(deadline)) {
+        { return std::nullopt; }
+      }
     }
     return std::nullopt;
   }
@@ -84,8 +88,9 @@ class SimProcess {
   }
 
   int wait_exit(std::chrono::milliseconds timeout) {
-    if (exit_code_)
-      return *exit_code_;
+    if (exit_code_) {
+      { return *exit_code_; }
+    }
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
       int status = 0;
@@ -111,8 +116,9 @@ class SimProcess {
 
   static nlohmann::json read_json(const std::string& path) {
     std::ifstream in(path);
-    if (!in)
-      throw std::runtime_error("cannot read " + path);
+    if (!in) {
+      { throw std::runtime_error("cannot read " + path); }
+    }
     return nlohmann::json::parse(in);
   }
 
@@ -123,8 +129,9 @@ class SimProcess {
         deadline - std::chrono::steady_clock::now());
     pollfd fds[2] = {{out_, POLLIN, 0}, {err_, POLLIN, 0}};
     const int n = ::poll(fds, 2, static_cast<int>(std::max<long>(0, left.count())));
-    if (n <= 0)
-      return true;
+    if (n <= 0) {
+      { return true; }
+    }
     bool open = true;
     char buf[4096];
     if ((fds[0].revents & (POLLIN | POLLHUP)) != 0) {
@@ -137,8 +144,9 @@ class SimProcess {
     }
     if ((fds[1].revents & (POLLIN | POLLHUP)) != 0) {
       const ssize_t got = ::read(err_, buf, sizeof buf);
-      if (got > 0)
-        err_text_.append(buf, static_cast<std::size_t>(got));
+      if (got > 0) {
+        { err_text_.append(buf, static_cast<std::size_t>(got)); }
+      }
     }
     return open;
   }

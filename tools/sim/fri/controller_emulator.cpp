@@ -51,11 +51,13 @@ ControllerEmulator::ControllerEmulator(asio::io_context& io, const EmulatorConfi
   if (config.send_period_ms < 1 || config.send_period_ms > 10) {
     throw std::invalid_argument("fri emulator: send_period_ms must be 1 … 10");
   }
-  if (config.receive_multiplier < 1)
+  if (config.receive_multiplier < 1) {
     throw std::invalid_argument("fri emulator: receive_multiplier must be >= 1");
+  }
   for (double v : config.max_joint_speed) {
-    if (!std::isfinite(v) || v <= 0.0)
+    if (!std::isfinite(v) || v <= 0.0) {
       throw std::invalid_argument("fri emulator: max_joint_speed must be positive");
+    }
   }
   actual_ = config.initial_joint_position;
   setpoint_ = actual_;
@@ -81,6 +83,9 @@ void ControllerEmulator::start() {
   tick();
 }
 
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void ControllerEmulator::stop() noexcept {
   running_ = false;
   error_code ignored;
@@ -93,14 +98,18 @@ asio::ip::udp::endpoint ControllerEmulator::local_endpoint() const {
 }
 
 void ControllerEmulator::open_session() noexcept {
-  if (state_ != SessionState::kIdle)
+  if (state_ != SessionState::kIdle) {
     return;
+  }
   session_open_ = true;
   rating_.reset();
   ticks_since_answer_ = 0;
   missed_through_ = sequence_ == 0 ? std::nullopt : std::optional<std::uint32_t>(sequence_ - 1);
 }
 
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void ControllerEmulator::schedule() noexcept {
   next_tick_ += real_period_;
   const auto now = clock_.real_now();
@@ -114,11 +123,15 @@ void ControllerEmulator::schedule() noexcept {
   tick_scheduled_ = next_tick_;
   timer_.expires_at(next_tick_);
   timer_.async_wait([this](const error_code& ec) {
-    if (!ec && running_)
+    if (!ec && running_) {
       tick();
+    }
   });
 }
 
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void ControllerEmulator::tick() noexcept {
   // A tick that runs over D/10 late shows this thread could not run in the meantime (its timer
   // wake-up is otherwise within tens of microseconds): on a shared machine the client (at no higher
@@ -149,18 +162,21 @@ void ControllerEmulator::tick() noexcept {
         rating_.add(Answer::kMissed);
         ++stats_.missed;
         ticks_since_answer_ = 0;
-        if (sequence_ != 0)
+        if (sequence_ != 0) {
           missed_through_ = sequence_ - 1;
+        }
       }
     }
   }
   update_state();
   step_joints(1e-3 * config_.send_period_ms);
-  if (config_.on_tick)
+  if (config_.on_tick) {
     config_.on_tick(*this);
+  }
   send_monitoring();
-  if (state_ != SessionState::kIdle)
+  if (state_ != SessionState::kIdle) {
     ++ticks_since_answer_;
+  }
   schedule();
   // Held up after the send (the client, below this thread on the same core, waited too).
   last_tick_end_ = clock_.real_now();
@@ -181,8 +197,9 @@ EmulatorClock::Real::duration ControllerEmulator::stalled_within(
   EmulatorClock::Real::duration total{};
   for (const Stall& s : stalls_) {
     const auto overlap = std::min(s.to, to) - std::max(s.from, from);
-    if (overlap > EmulatorClock::Real::duration::zero())
+    if (overlap > EmulatorClock::Real::duration::zero()) {
       total += overlap;
+    }
   }
   return total;
 }
@@ -191,12 +208,14 @@ void ControllerEmulator::update_state() noexcept {
   const Quality q = rating_.quality();
   switch (state_) {
     case SessionState::kIdle:
-      if (session_open_)
+      if (session_open_) {
         state_ = SessionState::kMonitoringWait;
+      }
       break;
     case SessionState::kMonitoringWait:
-      if (q >= Quality::kGood)
+      if (q >= Quality::kGood) {
         state_ = SessionState::kMonitoringReady;
+      }
       break;
     case SessionState::kMonitoringReady:
       if (q < Quality::kGood) {
@@ -224,8 +243,9 @@ void ControllerEmulator::update_state() noexcept {
       }
       break;
   }
-  if (state_ != SessionState::kCommandingActive)
+  if (state_ != SessionState::kCommandingActive) {
     setpoint_ = actual_;
+  }
 }
 
 // Quality POOR while commanding: the controller disposes the FRI session and stops the overlay
@@ -260,12 +280,14 @@ void ControllerEmulator::send_monitoring() noexcept {
   const pf::JointArray zeros{};
   m.measured_joint_position = actual_;
   m.measured_torque = zeros;
-  if (!pf::uses_schema_2(config_.version))
+  if (!pf::uses_schema_2(config_.version)) {
     m.commanded_joint_position = setpoint_;
+  }
   m.commanded_torque = zeros;
   m.external_torque = zeros;
-  if (config_.version == pf::Version::k2_7)
+  if (config_.version == pf::Version::k2_7) {
     m.external_force = pf::CartesianArray{};
+  }
   std::int64_t ns = 0;
   if (config_.timestamp_clock) {
     ns = static_cast<std::int64_t>(std::llround(std::max(0.0, config_.timestamp_clock()) * 1e9));
@@ -280,8 +302,9 @@ void ControllerEmulator::send_monitoring() noexcept {
                                          config_.receive_multiplier};
   const bool overlay =
       state_ == SessionState::kCommandingWait || state_ == SessionState::kCommandingActive;
-  if (overlay)
+  if (overlay) {
     m.ipo_joint_position = actual_;  // present only while a joint overlay runs (§3.6.2)
+  }
   m.client_command_mode =
       overlay ? pf::ClientCommandMode::kPosition : pf::ClientCommandMode::kNoCommand;
   m.overlay_type = overlay ? pf::OverlayType::kJoint : pf::OverlayType::kNone;
@@ -300,8 +323,9 @@ void ControllerEmulator::send_monitoring() noexcept {
   last_sent_ = after;
   const auto half_deadline = real_period_ * config_.receive_multiplier / 2;
   slot = Sent{sequence_, before, true, after - before > half_deadline};
-  if (before - tick_scheduled_ > half_deadline)
+  if (before - tick_scheduled_ > half_deadline) {
     ++stats_.late_sends;
+  }
   if (ec) {
     ++stats_.send_errors;
   } else {
@@ -312,21 +336,27 @@ void ControllerEmulator::send_monitoring() noexcept {
 
 void ControllerEmulator::arm_receive() noexcept {
   socket_.async_wait(asio::ip::udp::socket::wait_read, [this](const error_code& ec) {
-    if (!running_ || ec == asio::error::operation_aborted)
+    if (!running_ || ec == asio::error::operation_aborted) {
       return;
+    }
     drain_answers();
     arm_receive();
   });
 }
 
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void ControllerEmulator::drain_answers() noexcept {
-  if (!running_)
+  if (!running_) {
     return;
+  }
   for (;;) {
     sockaddr_storage from{};
     const auto d = receive_stamped(socket_.native_handle(), rx_, MSG_DONTWAIT, &from);
-    if (!d)
+    if (!d) {
       return;  // EAGAIN: nothing more waiting
+    }
     std::memcpy(sender_.data(), &from, std::min<std::size_t>(d->sender_size, sizeof from));
     sender_.resize(d->sender_size);
     on_answer(d->size, d->arrival);
@@ -345,8 +375,9 @@ void ControllerEmulator::on_answer(std::size_t bytes,
     return;
   }
   ++stats_.answers;
-  if (last_client_sequence_ && command.header.sequence != *last_client_sequence_ + 1)
+  if (last_client_sequence_ && command.header.sequence != *last_client_sequence_ + 1) {
     ++stats_.client_sequence_gaps;
+  }
   last_client_sequence_ = command.header.sequence;
 
   const std::uint32_t reflected = command.header.reflected_sequence;

@@ -106,6 +106,9 @@ class ControllerEmulator {
 
   // Binds (throws boost::system::system_error on failure) and starts sending; the session opens.
   void start();
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   void stop() noexcept;
   asio::ip::udp::endpoint local_endpoint() const;
   void set_client(const asio::ip::udp::endpoint& client) noexcept { config_.client = client; }
@@ -134,7 +137,13 @@ class ControllerEmulator {
   };
   static constexpr std::size_t kSentRing = 1024;
 
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   void schedule() noexcept;
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   void tick() noexcept;
   void update_state() noexcept;
   void abort_session() noexcept;
@@ -142,6 +151,9 @@ class ControllerEmulator {
   void send_monitoring() noexcept;
   void arm_receive() noexcept;
   // Reads every datagram waiting on the socket, each with the kernel's arrival time.
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   void drain_answers() noexcept;
   void on_answer(std::size_t bytes, std::chrono::steady_clock::time_point arrived) noexcept;
 

@@ -40,8 +40,11 @@ inline std::chrono::steady_clock::time_point kernel_arrival(
     ::clock_gettime(CLOCK_REALTIME, &real);
     const auto ago = std::chrono::seconds(real.tv_sec - stamp.tv_sec) +
                      std::chrono::nanoseconds(real.tv_nsec - stamp.tv_nsec);
-    if (ago.count() < 0)
-      return now;
+    if (ago.count() < 0) {
+      {
+        { return now; }
+      }
+    }
     return now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(ago);
   }
   return now;
@@ -70,8 +73,11 @@ inline std::optional<StampedDatagram> receive_stamped(int fd, std::span<std::uin
   msg.msg_control = control;
   msg.msg_controllen = sizeof control;
   const ssize_t n = ::recvmsg(fd, &msg, flags);
-  if (n < 0)
-    return std::nullopt;
+  if (n < 0) {
+    {
+      { return std::nullopt; }
+    }
+  }
   return StampedDatagram{static_cast<std::size_t>(n),
                          kernel_arrival(msg, std::chrono::steady_clock::now()), msg.msg_namelen};
 }

@@ -55,10 +55,28 @@ class QualityRating {
 
   void add(Answer a) noexcept {
     const Answer old = history_[next_];
-    if (is_bad(old))
-      --bad_;
-    if (old == Answer::kSlow)
-      --slow_;
+    if (is_bad(old)) {
+      {
+        {
+          {
+            {
+              { --bad_; }
+            }
+          }
+        }
+      }
+    }
+    if (old == Answer::kSlow) {
+      {
+        {
+          {
+            {
+              { --slow_; }
+            }
+          }
+        }
+      }
+    }
     history_[next_] = a;
     next_ = (next_ + 1) % rule_.window;
     if (is_bad(a)) {
@@ -67,18 +85,54 @@ class QualityRating {
     } else {
       consecutive_bad_ = 0;
     }
-    if (a == Answer::kSlow)
-      ++slow_;
+    if (a == Answer::kSlow) {
+      {
+        {
+          {
+            {
+              { ++slow_; }
+            }
+          }
+        }
+      }
+    }
   }
 
   palpa::fri::Quality quality() const noexcept {
     using palpa::fri::Quality;
-    if (bad_ > rule_.fair_max_bad || consecutive_bad_ >= rule_.poor_consecutive_bad)
-      return Quality::kPoor;
-    if (bad_ > rule_.good_max_bad)
-      return Quality::kFair;
-    if (bad_ > 0 || slow_ > rule_.excellent_max_slow)
-      return Quality::kGood;
+    if (bad_ > rule_.fair_max_bad || consecutive_bad_ >= rule_.poor_consecutive_bad) {
+      {
+        {
+          {
+            {
+              { return Quality::kPoor; }
+            }
+          }
+        }
+      }
+    }
+    if (bad_ > rule_.good_max_bad) {
+      {
+        {
+          {
+            {
+              { return Quality::kFair; }
+            }
+          }
+        }
+      }
+    }
+    if (bad_ > 0 || slow_ > rule_.excellent_max_slow) {
+      {
+        {
+          {
+            {
+              { return Quality::kGood; }
+            }
+          }
+        }
+      }
+    }
     return Quality::kExcellent;
   }
 

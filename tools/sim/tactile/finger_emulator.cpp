@@ -1,6 +1,7 @@
 #include "tools/sim/tactile/finger_emulator.hpp"
 
 #include "drivers/tactile/frame_codec.hpp"
+#include "palpa/errno_text.hpp"
 
 #include <fcntl.h>
 #include <pty.h>
@@ -135,18 +136,19 @@ Status FingerEmulator::open_pty() {
   raw.c_cc[VTIME] = 0;
   int master = -1;
   if (::openpty(&master, &slave_fd_, nullptr, &raw, nullptr) != 0) {
-    return fail(options_.name + ": openpty: " + std::strerror(errno));
+    return fail(options_.name + ": openpty: " + palpa::errno_text(errno));
   }
   ::fcntl(master, F_SETFD, FD_CLOEXEC);
   ::fcntl(slave_fd_, F_SETFD, FD_CLOEXEC);
-  const char* name = ::ttyname(slave_fd_);
-  slave_name_ = name != nullptr ? name : "";
+  // ttyname_r, not ttyname: the emulators of both fingers start on their own threads.
+  std::array<char, 256> name{};
+  slave_name_ = ::ttyname_r(slave_fd_, name.data(), name.size()) == 0 ? name.data() : "";
   if (!options_.pty_link.empty()) {
     ::unlink(options_.pty_link.c_str());
     if (::symlink(slave_name_.c_str(), options_.pty_link.c_str()) != 0) {
       const int e = errno;
       ::close(master);
-      return fail(options_.name + ": symlink " + options_.pty_link + ": " + std::strerror(e));
+      return fail(options_.name + ": symlink " + options_.pty_link + ": " + palpa::errno_text(e));
     }
   }
   asio::posix::stream_descriptor stream(io_);
@@ -169,12 +171,15 @@ Status FingerEmulator::open_tcp() {
   }
   const asio::ip::tcp::endpoint endpoint(address, options_.tcp_port);
   acceptor_.open(endpoint.protocol(), ec);
-  if (!ec)
+  if (!ec) {
     acceptor_.set_option(asio::socket_base::reuse_address(true), ec);
-  if (!ec)
+  }
+  if (!ec) {
     acceptor_.bind(endpoint, ec);
-  if (!ec)
+  }
+  if (!ec) {
     acceptor_.listen(asio::socket_base::max_listen_connections, ec);
+  }
   if (ec) {
     return fail(options_.name + ": tcp " + options_.tcp_address + ":" +
                 std::to_string(options_.tcp_port) + ": " + ec.message());

@@ -54,15 +54,15 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     bool answer = true;  // false for script goals: they get no final response
   };
 
-  Impl(asio::io_context& io_, Wsg50EmulatorConfig config_, std::unique_ptr<FingerModel> model_,
-       std::shared_ptr<const SimClock> clock_)
-      : io(io_),
-        config(std::move(config_)),
-        model(model_ ? std::move(model_) : std::make_unique<KinematicFingerModel>()),
-        clock(clock_ ? std::move(clock_) : std::make_shared<SimClock>()),
-        acceptor(io_),
-        udp_socket(io_),
-        motion_timer(io_),
+  Impl(asio::io_context& io_context, Wsg50EmulatorConfig emulator_config,
+       std::unique_ptr<FingerModel> finger_model, std::shared_ptr<const SimClock> sim_clock)
+      : io(io_context),
+        config(std::move(emulator_config)),
+        model(finger_model ? std::move(finger_model) : std::make_unique<KinematicFingerModel>()),
+        clock(sim_clock ? std::move(sim_clock) : std::make_shared<SimClock>()),
+        acceptor(io_context),
+        udp_socket(io_context),
+        motion_timer(io_context),
         referenced(config.start_referenced),
         force_limit(config.force_limit),
         acceleration(config.acceleration) {
@@ -329,55 +329,55 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
   template <class T>
   void on(Peer& peer, const T& r) {
     using wsg50::CommandId;
-    constexpr CommandId id = T::kId;
+    constexpr CommandId kId = T::kId;
     if constexpr (std::is_same_v<T, req::Loop>) {
-      send(peer, id, StatusCode::kSuccess, Bytes{r.data});
+      send(peer, kId, StatusCode::kSuccess, Bytes{r.data});
     } else if constexpr (std::is_same_v<T, req::Disconnect>) {
       peer.announced_disconnect = true;
       abort_motion();  // §1.7: aborts any motion
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::Homing>) {
       const auto dir = static_cast<std::uint8_t>(r.direction);
       if (dir > 2) {
-        send(peer, id, StatusCode::kInvalidParameter);
+        send(peer, kId, StatusCode::kInvalidParameter);
         return;
       }
       MotionGoal g{MotionKind::kHoming, dir == 2 ? 0.0 : model->stroke(), 0.05, 0, 0};
-      start_motion(peer, id, g);
+      start_motion(peer, kId, g);
     } else if constexpr (std::is_same_v<T, req::Move>) {
       advance();
       const double base = r.relative ? model->reading().width : 0.0;
       const double target = base + static_cast<double>(r.width_mm) * kMm;
       if (soft_limits && (target < static_cast<double>(soft_limits->minus_mm) * kMm ||
                           target > static_cast<double>(soft_limits->plus_mm) * kMm)) {
-        send(peer, id, StatusCode::kRangeError);
+        send(peer, kId, StatusCode::kRangeError);
         return;
       }
       grasp_state = GraspingState::kPositioning;
-      start_motion(peer, id,
+      start_motion(peer, kId,
                    MotionGoal{MotionKind::kPosition, target, clamp_speed(r.speed_mm_s), 0, 0});
     } else if constexpr (std::is_same_v<T, req::Stop>) {
       abort_motion();
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::FastStop>) {
       fast_stop = true;
       abort_motion();
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::AckFastStop>) {
       fast_stop = false;
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::Grasp>) {
       if (!fast_stop && referenced && !motion) {
         grasp_state = GraspingState::kGrasping;
       }
-      start_motion(peer, id,
+      start_motion(peer, kId,
                    MotionGoal{MotionKind::kGrasp, static_cast<double>(r.width_mm) * kMm,
                               clamp_speed(r.speed_mm_s), 0, 0});
     } else if constexpr (std::is_same_v<T, req::Release>) {
       if (!fast_stop && referenced && !motion) {
         grasp_state = GraspingState::kReleasing;
       }
-      start_motion(peer, id,
+      start_motion(peer, kId,
                    MotionGoal{MotionKind::kRelease, static_cast<double>(r.width_mm) * kMm,
                               clamp_speed(r.speed_mm_s), 0, 0});
     } else if constexpr (std::is_same_v<T, req::SetAcceleration>) {
@@ -385,72 +385,72 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
                                 static_cast<double>(config.limits.min_acceleration_mm_s2),
                                 static_cast<double>(config.limits.max_acceleration_mm_s2)) *
                      kMm;
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::GetAcceleration>) {
-      send(peer, id, StatusCode::kSuccess, static_cast<float>(acceleration / kMm));
+      send(peer, kId, StatusCode::kSuccess, static_cast<float>(acceleration / kMm));
     } else if constexpr (std::is_same_v<T, req::SetForceLimit>) {
       // Out-of-range arguments are clamped by the gripper (§1.7).
       force_limit =
           std::clamp(static_cast<double>(r.force), static_cast<double>(config.limits.min_force),
                      static_cast<double>(overdrive ? config.limits.overdrive_force
                                                    : config.limits.nominal_force));
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::GetForceLimit>) {
-      send(peer, id, StatusCode::kSuccess, static_cast<float>(force_limit));
+      send(peer, kId, StatusCode::kSuccess, static_cast<float>(force_limit));
     } else if constexpr (std::is_same_v<T, req::SetSoftLimits>) {
       if (!(r.minus_mm < r.plus_mm)) {
-        send(peer, id, StatusCode::kInvalidParameter);
+        send(peer, kId, StatusCode::kInvalidParameter);
         return;
       }
       soft_limits = SoftLimits{r.minus_mm, r.plus_mm};
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::GetSoftLimits>) {
       if (!soft_limits) {
-        send(peer, id, StatusCode::kNotAvailable);
+        send(peer, kId, StatusCode::kNotAvailable);
         return;
       }
-      send(peer, id, StatusCode::kSuccess, *soft_limits);
+      send(peer, kId, StatusCode::kSuccess, *soft_limits);
     } else if constexpr (std::is_same_v<T, req::ClearSoftLimits>) {
       soft_limits.reset();
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::OverdriveMode>) {
       overdrive = r.enable;
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::Tare>) {
-      send(peer, id,
+      send(peer, kId,
            grasp_state == GraspingState::kHolding ? StatusCode::kAccessDenied
                                                   : StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::GetSystemState> ||
                          std::is_same_v<T, req::GetGraspingState> ||
                          std::is_same_v<T, req::GetOpeningWidth> ||
                          std::is_same_v<T, req::GetSpeed> || std::is_same_v<T, req::GetForce>) {
-      poll(peer, id, r.update);
+      poll(peer, kId, r.update);
     } else if constexpr (std::is_same_v<T, req::GetGraspingStatistics>) {
-      send(peer, id, StatusCode::kSuccess, stats);
+      send(peer, kId, StatusCode::kSuccess, stats);
       if (r.reset) {
         stats = {};
       }
     } else if constexpr (std::is_same_v<T, req::GetTemperature>) {
-      send(peer, id, StatusCode::kSuccess, Temperature{312});
+      send(peer, kId, StatusCode::kSuccess, Temperature{312});
     } else if constexpr (std::is_same_v<T, req::GetSystemInfo>) {
-      send(peer, id, StatusCode::kSuccess, config.info);
+      send(peer, kId, StatusCode::kSuccess, config.info);
     } else if constexpr (std::is_same_v<T, req::SetDeviceTag>) {
       tag = r.tag;
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::GetDeviceTag>) {
-      send(peer, id, StatusCode::kSuccess, DeviceTag{tag});
+      send(peer, kId, StatusCode::kSuccess, DeviceTag{tag});
     } else if constexpr (std::is_same_v<T, req::GetSystemLimits>) {
-      send(peer, id, StatusCode::kSuccess, config.limits);
+      send(peer, kId, StatusCode::kSuccess, config.limits);
     } else if constexpr (std::is_same_v<T, req::FingerPowerControl> ||
                          std::is_same_v<T, req::Finger2PowerControl>) {
-      send(peer, id, StatusCode::kSuccess);
+      send(peer, kId, StatusCode::kSuccess);
     } else if constexpr (std::is_same_v<T, req::ScriptRead> ||
                          std::is_same_v<T, req::ScriptPosition> ||
                          std::is_same_v<T, req::ScriptVelocity>) {
-      script(peer, id, r);
+      script(peer, kId, r);
     } else {
       // Finger info/flags/data: this gripper has no FMF fingers whose data it could report.
-      send(peer, id, StatusCode::kNotAvailable);
+      send(peer, kId, StatusCode::kNotAvailable);
     }
   }
 
@@ -588,7 +588,7 @@ struct TcpPeer final : Peer {
   }
   bool is_tcp() const override { return true; }
 
-  void read(std::shared_ptr<Wsg50Emulator::Impl> owner) {
+  void read(const std::shared_ptr<Wsg50Emulator::Impl>& owner) {
     auto self = std::static_pointer_cast<TcpPeer>(shared_from_this());
     socket.async_read_some(asio::buffer(buffer), [self, owner](error_code ec, std::size_t n) {
       if (ec) {
@@ -656,6 +656,9 @@ Wsg50Emulator::Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config,
                              std::shared_ptr<const SimClock> clock)
     : impl_(std::make_shared<Impl>(io, std::move(config), std::move(model), std::move(clock))) {}
 
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 Wsg50Emulator::~Wsg50Emulator() {
   stop();
 }

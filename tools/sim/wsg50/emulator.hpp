@@ -52,6 +52,9 @@ class Wsg50Emulator {
   Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config,
                 std::unique_ptr<FingerModel> model = nullptr,
                 std::shared_ptr<const SimClock> clock = nullptr);
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   ~Wsg50Emulator();
   Wsg50Emulator(const Wsg50Emulator&) = delete;
   Wsg50Emulator& operator=(const Wsg50Emulator&) = delete;
