@@ -62,13 +62,14 @@ Result<FeatureVector> read_vector(const cv::FileNode& n, const std::string& what
 }
 
 // `var` names a declaration, it cannot be parenthesised.
-// NOLINTNEXTLINE(bugprone-macro-parentheses)
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define PALPA_READ(var, expr)     \
   auto var##_r = (expr);          \
   if (!var##_r) {                 \
     return fail(var##_r.error()); \
   }                               \
   const auto var = *var##_r
+// NOLINTEND(bugprone-macro-parentheses)
 
 Result<RecognitionConfig> read_config(const cv::FileNode& n) {
   if (n.empty() || !n.isMap()) {
@@ -280,7 +281,7 @@ Result<Recognizer> Recognizer::load(const std::string& path) {
         }
         for (const auto& other : r.classes_) {
           if (other.label == label) {
-            return fail(where + (": label '" + label + "' twice"));
+            return fail(std::string(where).append(": label '").append(label).append("' twice"));
           }
         }
         s.label = label;
