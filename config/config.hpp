@@ -35,6 +35,11 @@ struct ApiConfig {
   std::size_t max_line_bytes = 65536;  // longest request line a client may send
   std::size_t max_clients = 128;       // connections at once; more are refused
   std::size_t client_write_buffer_bytes = 1 << 20;  // unread output per client before it is dropped
+  // Socket roles and bounds (issue 16, docs/interfaces.md "Roles").
+  std::string operator_group;  // members may move the robot; root and palpad's user always may
+  std::size_t max_answer_bytes = std::size_t{8} << 20;  // a longer answer is an error answer
+  std::size_t max_batch = 64;                           // calls in one JSON-RPC batch
+  std::uint32_t idle_timeout_s = 3600;  // a client silent this long is closed; 0: never
 
   bool operator==(const ApiConfig&) const = default;
 };

@@ -100,6 +100,10 @@ const Keys<ApiConfig>& api_keys() {
       integer("max_line_bytes", &ApiConfig::max_line_bytes, 256, 16 << 20),
       integer("max_clients", &ApiConfig::max_clients, 1, 4096),
       integer("client_write_buffer_bytes", &ApiConfig::client_write_buffer_bytes, 4096, 1 << 30),
+      text("operator_group", &ApiConfig::operator_group, Quote::kDouble),
+      integer("max_answer_bytes", &ApiConfig::max_answer_bytes, 4096, 1 << 30),
+      integer("max_batch", &ApiConfig::max_batch, 1, 4096),
+      integer("idle_timeout_s", &ApiConfig::idle_timeout_s, 0, 7 * 24 * 3600),
   };
   return keys;
 }

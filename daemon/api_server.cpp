@@ -1,6 +1,7 @@
 #include "daemon/api_server.hpp"
 
 #include <grp.h>
+#include <pwd.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -9,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -23,22 +25,33 @@ namespace fs = std::filesystem;
 using Stream = asio::local::stream_protocol;
 using nlohmann::json;
 
+// The reserved abort slot's connection is for one call: closed if it says nothing for this long.
+constexpr std::chrono::seconds kAbortSlotIdle{5};
+
 class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<ApiConnection> {
  public:
-  ApiConnection(ApiServer& server, Stream::socket socket, std::uint64_t id)
-      : server_(&server), socket_(std::move(socket)), id_(id) {
+  ApiConnection(ApiServer& server, Stream::socket socket, std::uint64_t id, bool abort_slot)
+      : server_(&server),
+        socket_(std::move(socket)),
+        id_(id),
+        abort_slot_(abort_slot),
+        idle_timer_(server.io_) {
     ucred cred{};
     socklen_t len = sizeof cred;
     if (getsockopt(socket_.native_handle(), SOL_SOCKET, SO_PEERCRED, &cred, &len) == 0) {
       peer_ = {cred.pid, cred.uid, cred.gid};
+      role_ = server.role_of(peer_);
     }
   }
 
   void start() {
-    spdlog::info("api: client {} connected: pid {} uid {} gid {}", id_, peer_.pid, peer_.uid,
-                 peer_.gid);
+    spdlog::info("api: client {} connected: pid {} uid {} gid {}, {}{}", id_, peer_.pid, peer_.uid,
+                 peer_.gid, to_string(role_), abort_slot_ ? " (in the slot kept for abort)" : "");
+    arm_idle_timer();
     read();
   }
+
+  void waits_for_notifications() override { subscribed_ = true; }
 
   std::uint64_t id() const override { return id_; }
   PeerCredentials credentials() const override { return peer_; }
@@ -93,6 +106,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     socket_.close(ec);
     out_.clear();
     queued_bytes_ = 0;
+    idle_timer_.cancel();
     ApiServer* server = server_;
     const auto self = shared_from_this();  // stay alive while the server forgets us
     server->remove(id_);
@@ -140,14 +154,30 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       if (line.find_first_not_of(" \t") == std::string::npos) {
         continue;
       }
-      const CallContext ctx{shared_from_this()};
+      const CallContext ctx{shared_from_this(), role_, abort_slot_};
       std::weak_ptr<ApiConnection> weak = weak_from_this();
-      server_->methods_.handle_line(line, ctx, [weak](std::string response) {
-        if (auto c = weak.lock()) {
-          c->send_line(std::move(response));
-        }
-      });
+      ++pending_;
+      server_->methods_.handle_line(
+          line, ctx,
+          [weak](std::string response) {
+            if (auto c = weak.lock()) {
+              c->send_line(std::move(response));
+            }
+          },
+          [weak] {
+            if (auto c = weak.lock()) {
+              c->call_finished();
+            }
+          });
+      if (abort_slot_) {
+        // The reserved slot serves one line; what follows it is not read. It closes once that
+        // line is answered and the answer written.
+        served_ = true;
+        close_if_served();
+        return;
+      }
     }
+    arm_idle_timer();
     if (!open_ || closing_) {
       return;
     }
@@ -159,6 +189,46 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     }
     in_.append(rest);
     read();
+  }
+
+  void call_finished() {
+    if (pending_ > 0) {
+      --pending_;
+    }
+    close_if_served();
+  }
+
+  void close_if_served() {
+    if (abort_slot_ && served_ && pending_ == 0 && open_ && !writing_) {
+      close();
+    }
+  }
+
+  // The idle clock restarts with every chunk read; when it runs out the client is closed unless a
+  // call is pending or it waits for notifications.
+  void arm_idle_timer() {
+    const std::uint32_t seconds = server_->config_.idle_timeout_s;
+    if (!abort_slot_ && seconds == 0) {
+      return;
+    }
+    const auto timeout =
+        abort_slot_ ? std::chrono::seconds(kAbortSlotIdle) : std::chrono::seconds(seconds);
+    idle_timer_.expires_after(timeout);
+    idle_timer_.async_wait([weak = weak_from_this()](error_code ec) {
+      auto c = weak.lock();
+      if (ec || !c || !c->open_) {
+        return;
+      }
+      if (c->pending_ > 0 || c->subscribed_) {
+        c->arm_idle_timer();
+        return;
+      }
+      spdlog::info("api: client {} closed: idle for {} s ({})", c->id_,
+                   c->abort_slot_ ? kAbortSlotIdle.count()
+                                  : static_cast<long>(c->server_->config_.idle_timeout_s),
+                   c->abort_slot_ ? "the slot kept for abort" : "api.idle_timeout_s");
+      c->close();
+    });
   }
 
   void reject_long_line() {
@@ -204,12 +274,20 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       write();
     } else if (closing_) {
       close();
+    } else {
+      close_if_served();
     }
   }
 
   ApiServer* server_;
   Stream::socket socket_;
   std::uint64_t id_;
+  bool abort_slot_;
+  asio::steady_timer idle_timer_;
+  Role role_ = Role::kObserver;  // no credentials: the least
+  std::size_t pending_ = 0;      // lines whose calls have not all been handled
+  bool subscribed_ = false;
+  bool served_ = false;  // the abort slot's one line has been read
   PeerCredentials peer_;
   std::array<char, 8192> chunk_{};
   std::string in_;
@@ -236,7 +314,65 @@ void ApiServer::on_disconnect(std::function<void(std::uint64_t)> callback) {
   disconnect_callbacks_.push_back(std::move(callback));
 }
 
+namespace {
+
+Result<gid_t> group_id(const std::string& name, const std::string& key) {
+  std::vector<char> buf(16384);
+  group grp{};
+  group* found = nullptr;
+  const int rc = getgrnam_r(name.c_str(), &grp, buf.data(), buf.size(), &found);
+  if (found == nullptr) {
+    return fail(key + ": no such group \"" + name + "\"" +
+                (rc != 0 ? std::string(": ") + palpa::errno_text(rc) : ""));
+  }
+  return grp.gr_gid;
+}
+
+// The peer's supplementary groups, from the group database for its uid's user (SO_PEERCRED gives
+// only the primary gid).
+bool in_group(uid_t uid, gid_t primary, gid_t wanted) {
+  if (primary == wanted) {
+    return true;
+  }
+  std::vector<char> buf(16384);
+  passwd pw{};
+  passwd* found = nullptr;
+  if (getpwuid_r(uid, &pw, buf.data(), buf.size(), &found) != 0 || found == nullptr) {
+    return false;
+  }
+  std::vector<gid_t> groups(64);
+  int count = static_cast<int>(groups.size());
+  if (getgrouplist(pw.pw_name, pw.pw_gid, groups.data(), &count) < 0) {
+    groups.resize(static_cast<std::size_t>(count));
+    if (getgrouplist(pw.pw_name, pw.pw_gid, groups.data(), &count) < 0) {
+      return false;
+    }
+  }
+  groups.resize(static_cast<std::size_t>(count));
+  return std::find(groups.begin(), groups.end(), wanted) != groups.end();
+}
+
+}  // namespace
+
+Role ApiServer::role_of(const PeerCredentials& peer) const {
+  if (peer.uid == 0 || peer.uid == ::geteuid()) {
+    return Role::kOperator;
+  }
+  if (operator_gid_ && peer.uid != static_cast<uid_t>(-1) &&
+      in_group(peer.uid, peer.gid, *operator_gid_)) {
+    return Role::kOperator;
+  }
+  return Role::kObserver;
+}
+
 Status ApiServer::listen() {
+  if (!config_.operator_group.empty()) {
+    auto gid = group_id(config_.operator_group, "api.operator_group");
+    if (!gid) {
+      return fail(gid.error());
+    }
+    operator_gid_ = *gid;
+  }
   const int n = sd_listen_fds(1);
   if (n < 0) {
     return fail(std::string("socket activation: ") + palpa::errno_text(-n));
@@ -316,15 +452,11 @@ Status ApiServer::bind_path() {
     file_inode_ = st.st_ino;
   }
   if (!config_.group.empty()) {
-    std::vector<char> buf(16384);
-    group grp{};
-    group* found = nullptr;
-    const int rc = getgrnam_r(config_.group.c_str(), &grp, buf.data(), buf.size(), &found);
-    if (found == nullptr) {
-      return fail("api.group: no such group \"" + config_.group + "\"" +
-                  (rc != 0 ? std::string(": ") + palpa::errno_text(rc) : ""));
+    auto gid = group_id(config_.group, "api.group");
+    if (!gid) {
+      return fail(gid.error());
     }
-    if (::chown(path_.c_str(), static_cast<uid_t>(-1), grp.gr_gid) != 0) {
+    if (::chown(path_.c_str(), static_cast<uid_t>(-1), *gid) != 0) {
       return fail("api.group: cannot give " + path_.string() + " to group " + config_.group + ": " +
                   palpa::errno_text(errno));
     }
@@ -360,9 +492,13 @@ void ApiServer::accept() {
       });
       return;
     }
-    if (connections_.size() >= config_.max_clients) {
-      spdlog::warn("api: refusing a client: {} clients connected (api.max_clients)",
-                   connections_.size());
+    const std::size_t ordinary = connections_.size() - (abort_slot_ ? 1 : 0);
+    const bool into_abort_slot = ordinary >= config_.max_clients && !abort_slot_;
+    if (ordinary >= config_.max_clients && abort_slot_) {
+      spdlog::warn(
+          "api: refusing a client: {} clients connected (api.max_clients) and the slot "
+          "kept for abort is taken",
+          connections_.size());
       const std::string line =
           to_line(make_error_response(nullptr, {kServerBusy,
                                                 "too many clients (api.max_clients is " +
@@ -376,8 +512,12 @@ void ApiServer::accept() {
       socket.close(wec);
     } else {
       const std::uint64_t id = next_id_++;
-      auto connection = std::make_shared<ApiConnection>(*this, std::move(socket), id);
+      auto connection =
+          std::make_shared<ApiConnection>(*this, std::move(socket), id, into_abort_slot);
       connections_.emplace(id, connection);
+      if (into_abort_slot) {
+        abort_slot_ = id;
+      }
       connection->start();
     }
     accept();
@@ -385,6 +525,9 @@ void ApiServer::accept() {
 }
 
 void ApiServer::remove(std::uint64_t id) {
+  if (abort_slot_ == id) {
+    abort_slot_.reset();
+  }
   if (connections_.erase(id) != 0) {
     for (const auto& cb : disconnect_callbacks_) {
       cb(id);

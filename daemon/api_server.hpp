@@ -2,7 +2,12 @@
 // listening socket comes from systemd (socket activation) or is bound at the configured path. Every
 // client is bounded: a request line longer than api.max_line_bytes is answered with an error and
 // the connection closed; a client whose unread output exceeds api.client_write_buffer_bytes is
-// dropped. Nothing here blocks the event loop.
+// dropped. A client silent for api.idle_timeout_s (no call pending, not subscribed) is closed.
+// Roles (docs/interfaces.md "Roles"): each connection's role is decided once, at accept, from
+// SO_PEERCRED: root, palpad's own user and members of api.operator_group are operators, everyone
+// else an observer; the registry checks it per method. One connection is admitted above
+// api.max_clients, into the slot kept for `abort`: it may call abort, status and version once.
+// Nothing here blocks the event loop.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +15,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "config/config.hpp"
@@ -42,6 +48,10 @@ class ApiServer {
   bool socket_activated() const { return activated_; }
   std::size_t client_count() const { return connections_.size(); }
 
+  // The role of a peer: operator when its uid is 0 or palpad's euid, or its gid or one of its
+  // supplementary groups (the group database, for its uid's user) is api.operator_group.
+  Role role_of(const PeerCredentials& peer) const;
+
   // Called with the connection id when a client goes (closed, dropped or at stop()).
   void on_disconnect(std::function<void(std::uint64_t)> callback);
 
@@ -61,6 +71,8 @@ class ApiServer {
   bool owns_file_ = false;
   std::uint64_t file_inode_ = 0;
   bool stopped_ = false;
+  std::optional<gid_t> operator_gid_;        // api.operator_group, resolved at listen()
+  std::optional<std::uint64_t> abort_slot_;  // the connection in the reserved slot
   std::uint64_t next_id_ = 1;
   std::map<std::uint64_t, std::shared_ptr<ApiConnection>> connections_;
   std::vector<std::function<void(std::uint64_t)>> disconnect_callbacks_;

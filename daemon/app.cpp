@@ -106,18 +106,30 @@ void App::register_builtin_methods() {
   });
   // No exploration runs until the explorer exists and starts one; it replaces this section.
   status_.set_section("phase", [] { return json("idle"); });
-  methods_.register_method("status", [this](const json& params, const CallContext&) -> RpcResult {
-    if (auto ok = expect_no_params("status", params); !ok) {
-      return fail(ok.error());
-    }
-    return status_.snapshot();
-  });
-  methods_.register_method("version", [this](const json& params, const CallContext&) -> RpcResult {
-    if (auto ok = expect_no_params("version", params); !ok) {
-      return fail(ok.error());
-    }
-    return json{{"name", "palpad"}, {"version", PALPA_VERSION}, {"methods", methods_.names()}};
-  });
+  // Both read only, and both callable from the slot kept for abort (api_server.hpp).
+  const MethodAccess read_only = observer_access(true);
+  methods_.register_method(
+      "status",
+      [this](const json& params, const CallContext&) -> RpcResult {
+        if (auto ok = expect_no_params("status", params); !ok) {
+          return fail(ok.error());
+        }
+        return status_.snapshot();
+      },
+      read_only);
+  methods_.register_method(
+      "version",
+      [this](const json& params, const CallContext& ctx) -> RpcResult {
+        if (auto ok = expect_no_params("version", params); !ok) {
+          return fail(ok.error());
+        }
+        return json{{"name", "palpad"},
+                    {"version", PALPA_VERSION},
+                    {"methods", methods_.names()},
+                    {"role", to_string(ctx.role)},
+                    {"role_methods", methods_.names_for(ctx.role)}};
+      },
+      read_only);
 }
 
 std::string App::status_line() const {
@@ -152,6 +164,8 @@ Status App::start() {
       spdlog::info("real-time: {}", o->message);
     }
   }
+  methods_.set_operator_group(config_.api.operator_group);
+  methods_.set_limits({config_.api.max_answer_bytes, config_.api.max_batch});
   api_ = std::make_unique<ApiServer>(io_, config_.api, methods_);
   if (auto s = api_->listen(); !s) {
     return s;
@@ -188,20 +202,45 @@ void App::reload() {
     spdlog::warn("SIGHUP: no configuration file to re-read");
     return;
   }
-  notifier_.reloading();
-  Config next;
-  try {
-    next = load_config(config_.source);
-    // A model that does not load is refused as at start (the running one stays until a restart).
-    if (auto model = load_recognition_model(next.recognition); !model) {
-      throw ConfigError(model.error().message);
-    }
-  } catch (const ConfigError& e) {
-    spdlog::error("SIGHUP: {}: {}; keeping the running configuration", config_.source.string(),
-                  e.what());
-    notifier_.ready(status_line());
+  if (reloading_) {
+    spdlog::warn("SIGHUP: a re-read is already in progress; this one is ignored");
     return;
   }
+  reloading_ = true;
+  notifier_.reloading();
+  // Reading the file and loading the model (milliseconds to seconds) happen on the reload worker,
+  // not on the io thread that runs the FRI cycle (issue 16); the result is applied back here.
+  reload_worker_.post([this, source = config_.source] {
+    std::optional<Config> next;
+    std::string error;
+    try {
+      next = load_config(source);
+      // A model that does not load is refused as at start (the running one stays until a
+      // restart).
+      if (auto model = load_recognition_model(next->recognition); !model) {
+        throw ConfigError(model.error().message);
+      }
+    } catch (const ConfigError& e) {
+      next.reset();
+      error = e.what();
+    }
+    asio::post(io_, [this, next = std::move(next), error = std::move(error)]() mutable {
+      reloading_ = false;
+      if (stopping_) {
+        return;
+      }
+      if (!next) {
+        spdlog::error("SIGHUP: {}: {}; keeping the running configuration",
+                      config_.source.string(), error);
+        notifier_.ready(status_line());
+        return;
+      }
+      apply_reload(std::move(*next));
+    });
+  });
+}
+
+void App::apply_reload(Config next) {
   if (options_.socket) {
     next.api.socket = *options_.socket;
   }

@@ -20,6 +20,7 @@
 #include "daemon/realtime.hpp"
 #include "daemon/systemd_notifier.hpp"
 #include "palpa/asio.hpp"
+#include "palpa/worker_thread.hpp"
 #include "palpa/result.hpp"
 
 namespace palpa::daemon {
@@ -55,7 +56,8 @@ class App {
   int run();
   // Ends the loop cleanly: stop handlers, STOPPING=1, sockets closed.
   void request_stop(std::string_view reason);
-  // Re-reads the configuration file and applies what changes without touching device sessions.
+  // Re-reads the configuration file (on the reload worker) and applies, back on the io thread,
+  // what changes without touching device sessions.
   void reload();
 
   asio::io_context& io() { return io_; }
@@ -80,6 +82,7 @@ class App {
 
  private:
   void register_builtin_methods();
+  void apply_reload(Config next);
   void wait_for_signal();
   std::string status_line() const;
 
@@ -97,6 +100,10 @@ class App {
   std::vector<std::function<Status()>> start_handlers_;
   std::vector<std::function<void()>> stop_handlers_;
   bool stopping_ = false;
+  bool reloading_ = false;
+  // Configuration re-reads (SIGHUP): file and model loading off the io thread. Declared last: it is
+  // joined first, before the members its jobs' answers would use.
+  WorkerThread reload_worker_;
 };
 
 }  // namespace palpa::daemon

@@ -52,16 +52,91 @@ json make_notification(std::string_view method, const json& params) {
   return {{"jsonrpc", "2.0"}, {"method", method}, {"params", params}};
 }
 
-void MethodRegistry::register_method(std::string name, MethodHandler handler) {
-  if (!methods_.emplace(name, Entry{std::move(handler), {}}).second) {
+std::string_view to_string(Role role) {
+  return role == Role::kOperator ? "operator" : "observer";
+}
+
+MethodAccess observer_access(bool abort_slot) {
+  MethodAccess a;
+  a.role = Role::kObserver;
+  a.abort_slot = abort_slot;
+  return a;
+}
+
+MethodAccess operator_access(bool abort_slot) {
+  MethodAccess a;
+  a.role = Role::kOperator;
+  a.abort_slot = abort_slot;
+  return a;
+}
+
+void MethodRegistry::register_method(std::string name, MethodHandler handler, MethodAccess access) {
+  if (!methods_.emplace(name, Entry{std::move(handler), {}, std::move(access)}).second) {
     throw std::logic_error("JSON-RPC method registered twice: " + name);
   }
 }
 
-void MethodRegistry::register_async_method(std::string name, AsyncMethodHandler handler) {
-  if (!methods_.emplace(name, Entry{{}, std::move(handler)}).second) {
+void MethodRegistry::register_async_method(std::string name, AsyncMethodHandler handler,
+                                           MethodAccess access) {
+  if (!methods_.emplace(name, Entry{{}, std::move(handler), std::move(access)}).second) {
     throw std::logic_error("JSON-RPC method registered twice: " + name);
   }
+}
+
+std::vector<std::string> MethodRegistry::names_for(Role role) const {
+  std::vector<std::string> out;
+  for (const auto& [name, entry] : methods_) {
+    if (role == Role::kOperator || entry.access.role == Role::kObserver) {
+      out.push_back(name);
+    }
+  }
+  return out;
+}
+
+std::optional<RpcError> MethodRegistry::refusal(const std::string& method, const Entry& entry,
+                                                const CallContext& ctx) const {
+  if (ctx.abort_slot && !entry.access.abort_slot) {
+    std::string allowed;
+    for (const auto& [name, e] : methods_) {
+      if (e.access.abort_slot) {
+        allowed += (allowed.empty() ? "" : ", ") + name;
+      }
+    }
+    return RpcError{kNotPermitted,
+                    method +
+                        ": this connection is in the slot kept for abort (api.max_clients "
+                        "clients are connected); it may call only " +
+                        allowed,
+                    nullptr};
+  }
+  if (ctx.role == Role::kOperator || entry.access.role == Role::kObserver) {
+    return std::nullopt;
+  }
+  if (entry.access.also_admits && entry.access.also_admits(ctx)) {
+    return std::nullopt;
+  }
+  std::string message = method + " needs the operator role";
+  if (!entry.access.also_admits_text.empty()) {
+    message += " " + entry.access.also_admits_text;
+  }
+  message += operator_group_.empty()
+                 ? " (api.operator_group is not set: only root and palpad's own user are operators)"
+                 : " (api.operator_group: " + operator_group_ + ")";
+  return RpcError{kNotPermitted, std::move(message),
+                  json{{"role", to_string(ctx.role)}, {"needs", to_string(entry.access.role)}}};
+}
+
+std::string MethodRegistry::bounded_line(const json& response) const {
+  std::string line = to_line(response);
+  if (line.size() <= limits_.max_answer_bytes) {
+    return line;
+  }
+  const json id = response.is_object() ? response.value("id", json()) : json();
+  return to_line(make_error_response(
+      id, {kAnswerTooLarge,
+           "answer too large: " + std::to_string(line.size()) + " bytes, api.max_answer_bytes is " +
+               std::to_string(limits_.max_answer_bytes),
+           nullptr}));
 }
 
 bool MethodRegistry::has(std::string_view name) const {
@@ -132,6 +207,10 @@ void MethodRegistry::handle_request(const json& request, const CallContext& ctx,
     reply_error({kMethodNotFound, "method not found: " + method, nullptr});
     return;
   }
+  if (auto refused = refusal(method, entry->second, ctx)) {
+    reply_error(*refused);
+    return;
+  }
   auto finish = [has_id, id, done](RpcResult result) {
     if (!has_id) {
       done(nullptr);
@@ -158,18 +237,26 @@ void MethodRegistry::handle_request(const json& request, const CallContext& ctx,
 }
 
 void MethodRegistry::handle_line(std::string_view line, const CallContext& ctx,
-                                 const std::function<void(std::string)>& send) const {
+                                 const std::function<void(std::string)>& send,
+                                 const std::function<void()>& finished) const {
+  const auto finish_line = [finished] {
+    if (finished) {
+      finished();
+    }
+  };
   json message = json::parse(line.begin(), line.end(), nullptr, false);
   if (message.is_discarded()) {
     send(to_line(
         make_error_response(nullptr, {kParseError, "parse error: not valid JSON", nullptr})));
+    finish_line();
     return;
   }
   if (!message.is_array()) {
-    handle_request(message, ctx, [send](const json& response) {
+    handle_request(message, ctx, [this, send, finish_line](const json& response) {
       if (!response.is_null()) {
-        send(to_line(response));
+        send(bounded_line(response));
       }
+      finish_line();
     });
     return;
   }
@@ -177,23 +264,53 @@ void MethodRegistry::handle_line(std::string_view line, const CallContext& ctx,
   if (message.empty()) {
     send(to_line(
         make_error_response(nullptr, {kInvalidRequest, "invalid request: empty batch", nullptr})));
+    finish_line();
     return;
   }
+  if (message.size() > limits_.max_batch) {
+    send(to_line(make_error_response(
+        nullptr, {kInvalidRequest,
+                  "invalid request: a batch of " + std::to_string(message.size()) +
+                      " calls; api.max_batch is " + std::to_string(limits_.max_batch),
+                  nullptr})));
+    finish_line();
+    return;
+  }
+  // Each response is serialised as it arrives and counted against api.max_answer_bytes: the
+  // batch's answer as a whole stays within the bound (a response that would pass it is replaced by
+  // an error naming the bound), so a batch of exports cannot make palpad hold gigabytes.
   struct Batch {
-    std::vector<json> responses;
+    std::string joined;
+    std::size_t count = 0;
     std::size_t pending = 0;
     std::function<void(std::string)> send;
+    std::function<void()> finished;
   };
   auto batch = std::make_shared<Batch>();
   batch->pending = message.size();
   batch->send = send;
+  batch->finished = finish_line;
   for (const auto& request : message) {
-    handle_request(request, ctx, [batch](json response) {
+    handle_request(request, ctx, [this, batch](const json& response) {
       if (!response.is_null()) {
-        batch->responses.push_back(std::move(response));
+        std::string answer = bounded_line(response);
+        if (batch->joined.size() + answer.size() + 2 > limits_.max_answer_bytes) {
+          answer = to_line(make_error_response(
+              response.value("id", json()),
+              {kAnswerTooLarge,
+               "answer too large: the batch's answer would pass api.max_answer_bytes (" +
+                   std::to_string(limits_.max_answer_bytes) + ")",
+               nullptr}));
+        }
+        batch->joined += batch->count++ == 0 ? "[" : ",";
+        batch->joined += answer;
       }
-      if (--batch->pending == 0 && !batch->responses.empty()) {
-        batch->send(to_line(json(std::move(batch->responses))));
+      if (--batch->pending == 0) {
+        if (batch->count > 0) {
+          batch->joined += "]";
+          batch->send(std::move(batch->joined));
+        }
+        batch->finished();
       }
     });
   }

@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,7 +29,14 @@ enum RpcErrorCode : int {
   kInternalError = -32603,
   kServerBusy = -32000,       // too many clients
   kOperationFailed = -32001,  // the method ran and failed (device fault, limit, ...)
+  kNotPermitted = -32002,     // the caller's role (or the abort slot) does not admit the method
+  kAnswerTooLarge = -32003,   // the answer would exceed api.max_answer_bytes
 };
+
+// Who may call what (docs/interfaces.md "Roles"). An observer reads; an operator also moves the
+// robot. A connection's role is decided once, at accept, from SO_PEERCRED (api_server.cpp).
+enum class Role { kObserver, kOperator };
+std::string_view to_string(Role role);
 
 struct RpcError {
   int code = kInternalError;
@@ -59,10 +67,17 @@ class RpcPeer {
   // Sends {"jsonrpc":"2.0","method":method,"params":params}; false when the client has gone or was
   // dropped for not reading.
   virtual bool notify(std::string_view method, const nlohmann::json& params) = 0;
+  // The client waits for notifications (`subscribe`): silence is not idleness (api.idle_timeout_s).
+  virtual void waits_for_notifications() {}
 };
 
 struct CallContext {
   std::shared_ptr<RpcPeer> peer;  // null in calls that do not come from a connection
+  // Calls that do not come from a connection are palpad's own (and the unit tests'): operator.
+  Role role = Role::kOperator;
+  // The connection was admitted into the slot kept for `abort` above api.max_clients: only the
+  // methods registered with `abort_slot` may be called on it.
+  bool abort_slot = false;
 };
 
 // Answers a call that finishes later. Call it once; later calls, and calls after the client has
@@ -88,29 +103,70 @@ bool no_params(const nlohmann::json& params);
 // For handlers that take no parameters: null, {} and [] pass, anything else is kInvalidParams.
 Result<void, RpcError> expect_no_params(std::string_view method, const nlohmann::json& params);
 
+// Who may call a method: part of its registration, checked before its handler runs. A method
+// registered without saying is an operator's.
+struct MethodAccess {
+  Role role = Role::kOperator;
+  // Callable on a connection in the reserved abort slot (abort, status, version).
+  bool abort_slot = false;
+  // Also admits a caller below `role` when it returns true (abort: the client that started the
+  // run). Called on the io thread; must be quick.
+  std::function<bool(const CallContext&)> also_admits;
+  // Said in the refusal after the role ("or be the client that started the run").
+  std::string also_admits_text;
+};
+
+MethodAccess observer_access(bool abort_slot = false);
+MethodAccess operator_access(bool abort_slot = false);
+
+// The bounds of one line's answer (docs/interfaces.md, api.max_answer_bytes / api.max_batch).
+struct AnswerLimits {
+  std::size_t max_answer_bytes = std::size_t{8} << 20;
+  std::size_t max_batch = 64;
+};
+
 class MethodRegistry {
  public:
   // Registering a name twice is a programming error: std::logic_error (at start-up only).
-  void register_method(std::string name, MethodHandler handler);
-  void register_async_method(std::string name, AsyncMethodHandler handler);
+  void register_method(std::string name, MethodHandler handler, MethodAccess access = {});
+  void register_async_method(std::string name, AsyncMethodHandler handler,
+                             MethodAccess access = {});
   bool has(std::string_view name) const;
   std::vector<std::string> names() const;
+  // The methods each role may call, for the docs and `version`.
+  std::vector<std::string> names_for(Role role) const;
+
+  // Named in a refusal, so that the operator knows what to change ("api.operator_group: NAME").
+  void set_operator_group(std::string group) { operator_group_ = std::move(group); }
+  void set_limits(AnswerLimits limits) { limits_ = limits; }
+  const AnswerLimits& limits() const { return limits_; }
 
   // Handles one line (one request, a batch, or garbage). `send` gets each response line, without
   // the newline, now or — for async methods — later; a notification (no "id") gets none.
+  // `finished`, if given, is called once every call of the line has been handled (answered or, for
+  // a notification, run): the connection's idle clock does not run while a call is pending.
   void handle_line(std::string_view line, const CallContext& ctx,
-                   const std::function<void(std::string)>& send) const;
+                   const std::function<void(std::string)>& send,
+                   const std::function<void()>& finished = {}) const;
 
  private:
   struct Entry {
     MethodHandler sync;
     AsyncMethodHandler async;
+    MethodAccess access;
   };
+  // Null when ctx may call the method, else the refusal.
+  std::optional<RpcError> refusal(const std::string& method, const Entry& entry,
+                                  const CallContext& ctx) const;
+  // The response line, or an error response naming the bound if it is longer.
+  std::string bounded_line(const nlohmann::json& response) const;
   // Runs one parsed request; `done` gets the response object, or null for a notification.
   void handle_request(const nlohmann::json& request, const CallContext& ctx,
                       std::function<void(nlohmann::json)> done) const;
 
   std::map<std::string, Entry, std::less<>> methods_;
+  std::string operator_group_;
+  AnswerLimits limits_;
 };
 
 // Serialises a response or notification; never throws (invalid UTF-8 is replaced).

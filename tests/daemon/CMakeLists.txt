@@ -5,7 +5,12 @@ palpa_add_gtest(NAME daemon_palpad_test SOURCES palpad_test.cpp process.cpp LIBS
   KIND integration)
 palpa_add_gtest(NAME daemon_systemd_units_test SOURCES systemd_units_test.cpp process.cpp LIBS palpa_daemon
   KIND integration)
+# Roles, the abort slot, answer/batch bounds and the idle timeout, with an observer that is really
+# `nobody` (needs root; skipped otherwise).
+palpa_add_gtest(NAME daemon_socket_roles_test SOURCES socket_roles_test.cpp process.cpp
+  LIBS palpa_daemon nlohmann_json::nlohmann_json KIND integration)
 if(PALPA_BUILD_TESTS)
+  add_dependencies(daemon_socket_roles_test palpad)
   # These run the real programs.
   add_dependencies(daemon_palpad_test palpad palpactl)
   add_dependencies(daemon_systemd_units_test palpad)

@@ -161,5 +161,118 @@ TEST_F(DaemonJsonRpc, NoParamsHelper) {
   EXPECT_EQ(bad.error().message, "status takes no parameters");
 }
 
+// Roles and bounds (issue 16): the registry checks a method's role before its handler runs.
+class DaemonJsonRpcAccess : public ::testing::Test {
+ protected:
+  DaemonJsonRpcAccess() {
+    registry_.register_method(
+        "read", [](const json&, const CallContext&) -> RpcResult { return json("data"); },
+        observer_access(true));
+    registry_.register_method("move", [this](const json&, const CallContext&) -> RpcResult {
+      ++moves_;
+      return json(true);
+    });  // registered without a role: an operator's
+    MethodAccess stop = operator_access(true);
+    stop.also_admits = [this](const CallContext&) { return owner_; };
+    stop.also_admits_text = "or to be the client that started the run";
+    registry_.register_method(
+        "stop", [](const json&, const CallContext&) -> RpcResult { return json("stopped"); }, stop);
+    registry_.register_method("big", [](const json& params, const CallContext&) -> RpcResult {
+      return json(std::string(params.at(0).get<std::size_t>(), 'x'));
+    });
+    registry_.set_operator_group("palpa-operators");
+    registry_.set_limits({.max_answer_bytes = 4096, .max_batch = 3});
+  }
+
+  std::vector<json> call(const std::string& line, const CallContext& ctx) {
+    std::vector<json> out;
+    bool finished = false;
+    registry_.handle_line(
+        line, ctx, [&out](const std::string& s) { out.push_back(json::parse(s)); },
+        [&finished] { finished = true; });
+    EXPECT_TRUE(finished) << line;
+    return out;
+  }
+
+  MethodRegistry registry_;
+  int moves_ = 0;
+  bool owner_ = false;
+};
+
+TEST_F(DaemonJsonRpcAccess, AnObserverIsRefusedAnOperatorsMethodWithTheRoleNamed) {
+  CallContext observer;
+  observer.role = Role::kObserver;
+  auto r = call(R"({"jsonrpc":"2.0","id":1,"method":"move"})", observer);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["error"]["code"], -32002);
+  EXPECT_EQ(r[0]["error"]["message"],
+            "move needs the operator role (api.operator_group: palpa-operators)");
+  EXPECT_EQ(moves_, 0);
+  r = call(R"({"jsonrpc":"2.0","id":2,"method":"read"})", observer);
+  EXPECT_EQ(r[0]["result"], "data");
+  r = call(R"({"jsonrpc":"2.0","id":3,"method":"move"})", CallContext{});
+  EXPECT_EQ(r[0]["result"], true);
+  EXPECT_EQ(moves_, 1);
+  EXPECT_EQ(registry_.names_for(Role::kObserver), std::vector<std::string>{"read"});
+}
+
+TEST_F(DaemonJsonRpcAccess, AlsoAdmitsLetsTheRunsOwnerStopIt) {
+  CallContext observer;
+  observer.role = Role::kObserver;
+  auto r = call(R"({"jsonrpc":"2.0","id":1,"method":"stop"})", observer);
+  EXPECT_EQ(r[0]["error"]["message"],
+            "stop needs the operator role or to be the client that started the run "
+            "(api.operator_group: palpa-operators)");
+  owner_ = true;
+  r = call(R"({"jsonrpc":"2.0","id":2,"method":"stop"})", observer);
+  EXPECT_EQ(r[0]["result"], "stopped");
+}
+
+TEST_F(DaemonJsonRpcAccess, TheAbortSlotAdmitsOnlyItsMethods) {
+  CallContext slot;
+  slot.abort_slot = true;  // even an operator's connection
+  auto r = call(R"({"jsonrpc":"2.0","id":1,"method":"move"})", slot);
+  EXPECT_EQ(r[0]["error"]["code"], -32002);
+  EXPECT_EQ(r[0]["error"]["message"],
+            "move: this connection is in the slot kept for abort (api.max_clients clients are "
+            "connected); it may call only read, stop");
+  r = call(R"({"jsonrpc":"2.0","id":2,"method":"stop"})", slot);
+  EXPECT_EQ(r[0]["result"], "stopped");
+}
+
+TEST_F(DaemonJsonRpcAccess, AnAnswerOverTheBoundIsAnErrorNamingIt) {
+  auto r = call(R"({"jsonrpc":"2.0","id":1,"method":"big","params":[100]})", CallContext{});
+  EXPECT_EQ(r[0]["result"].get<std::string>().size(), 100u);
+  r = call(R"({"jsonrpc":"2.0","id":2,"method":"big","params":[5000]})", CallContext{});
+  EXPECT_EQ(r[0]["id"], 2);
+  EXPECT_EQ(r[0]["error"]["code"], -32003);
+  EXPECT_NE(r[0]["error"]["message"].get<std::string>().find("api.max_answer_bytes is 4096"),
+            std::string::npos)
+      << r[0].dump();
+  // A batch's answers count together: the third 1500-byte answer would pass 4096.
+  r = call(R"([{"jsonrpc":"2.0","id":1,"method":"big","params":[1500]},)"
+           R"({"jsonrpc":"2.0","id":2,"method":"big","params":[1500]},)"
+           R"({"jsonrpc":"2.0","id":3,"method":"big","params":[1500]}])",
+           CallContext{});
+  ASSERT_EQ(r.size(), 1u);
+  ASSERT_EQ(r[0].size(), 3u);
+  EXPECT_TRUE(r[0][0].contains("result"));
+  EXPECT_TRUE(r[0][1].contains("result"));
+  EXPECT_EQ(r[0][2]["id"], 3);
+  EXPECT_EQ(r[0][2]["error"]["code"], -32003);
+  EXPECT_LE(to_line(r[0]).size(), 4096u);
+}
+
+TEST_F(DaemonJsonRpcAccess, ABatchIsBoundedInCount) {
+  const std::string c = R"({"jsonrpc":"2.0","id":1,"method":"read"})";
+  auto r = call("[" + c + "," + c + "," + c + "]", CallContext{});
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].size(), 3u);
+  r = call("[" + c + "," + c + "," + c + "," + c + "]", CallContext{});
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0]["error"]["code"], -32600);
+  EXPECT_EQ(r[0]["error"]["message"], "invalid request: a batch of 4 calls; api.max_batch is 3");
+}
+
 }  // namespace
 }  // namespace palpa::daemon

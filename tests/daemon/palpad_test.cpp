@@ -332,11 +332,14 @@ TEST(DaemonPalpad, RefusesClientsBeyondTheLimit) {
   ASSERT_TRUE(b.send(request(2, "version")));
   EXPECT_EQ(read_json(a)["id"], 1);
   EXPECT_EQ(read_json(b)["id"], 2);
+  // The third is admitted into the slot kept for abort (socket_roles_test.cpp); the fourth is not.
   LineClient third(d.socket());
-  const json e = read_json(third);
+  ASSERT_TRUE(third.connected());
+  LineClient fourth(d.socket());
+  const json e = read_json(fourth);
   EXPECT_EQ(e["error"]["code"], -32000);
   EXPECT_EQ(e["error"]["message"], "too many clients (api.max_clients is 2)");
-  EXPECT_TRUE(third.closed_by_server());
+  EXPECT_TRUE(fourth.closed_by_server());
   EXPECT_EQ(d.stop(), 0);
 }
 
