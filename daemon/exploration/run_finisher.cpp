@@ -94,34 +94,36 @@ void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcom
 
 void RunFinisher::recognize_stored(store::Store& store, std::int64_t run_id,
                                    const Responder& respond) {
-  const std::string what = "recognize: run " + std::to_string(run_id) + ": ";
   if (!recognizer_) {
     respond(fail(operation_failed("recognize: no model configured (recognition.model)")));
     return;
   }
-  auto info = store.get_run(run_id);
-  if (!info) {
-    respond(fail(operation_failed(what + info.error().message)));
-    return;
-  }
-  if (!info->estimate_json) {
-    respond(fail(operation_failed(what + "no estimate (the run made none)")));
-    return;
-  }
-  auto estimate = estimation::estimate_from_json(json::parse(*info->estimate_json, nullptr, false));
-  if (!estimate) {
-    respond(
-        fail(operation_failed(what + "stored estimate unreadable: " + estimate.error().message)));
-    return;
-  }
-  // On the worker, where the model is used after each run: one recognition at a time.
-  worker_.post([this, run_id, what, e = std::move(*estimate), respond] {
-    auto r = recognition::recognize_estimate(*recognizer_, e);
-    RpcResult answer = r ? RpcResult(recognition::to_json(*r, "run " + std::to_string(run_id)))
-                         : RpcResult(fail(operation_failed(what + r.error().message)));
-    if (answer) {
-      (*answer)["run_id"] = run_id;
-    }
+  // All of it on the worker, where the model is used after each run: the store read too, which
+  // may wait for an export's read transaction (issue 16); the answer comes back on the io thread.
+  worker_.post([this, &store, run_id, respond] {
+    const std::string what = "recognize: run " + std::to_string(run_id) + ": ";
+    RpcResult answer = [&]() -> RpcResult {
+      auto info = store.get_run(run_id);
+      if (!info) {
+        return fail(operation_failed(what + info.error().message));
+      }
+      if (!info->estimate_json) {
+        return fail(operation_failed(what + "no estimate (the run made none)"));
+      }
+      auto estimate =
+          estimation::estimate_from_json(json::parse(*info->estimate_json, nullptr, false));
+      if (!estimate) {
+        return fail(
+            operation_failed(what + "stored estimate unreadable: " + estimate.error().message));
+      }
+      auto r = recognition::recognize_estimate(*recognizer_, *estimate);
+      if (!r) {
+        return fail(operation_failed(what + r.error().message));
+      }
+      json j = recognition::to_json(*r, "run " + std::to_string(run_id));
+      j["run_id"] = run_id;
+      return j;
+    }();
     asio::post(io_,
                [respond, answer = std::move(answer)]() mutable { respond(std::move(answer)); });
   });
