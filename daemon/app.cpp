@@ -230,8 +230,8 @@ void App::reload() {
         return;
       }
       if (!next) {
-        spdlog::error("SIGHUP: {}: {}; keeping the running configuration",
-                      config_.source.string(), error);
+        spdlog::error("SIGHUP: {}: {}; keeping the running configuration", config_.source.string(),
+                      error);
         notifier_.ready(status_line());
         return;
       }

@@ -20,8 +20,8 @@
 #include "daemon/realtime.hpp"
 #include "daemon/systemd_notifier.hpp"
 #include "palpa/asio.hpp"
-#include "palpa/worker_thread.hpp"
 #include "palpa/result.hpp"
+#include "palpa/worker_thread.hpp"
 
 namespace palpa::daemon {
 
