@@ -92,7 +92,11 @@ struct GripperConfig {
   CanConfig can;                    // can
   int timeout_ms = 1000;            // a request without its response for this long fails
   int auto_update_period_ms = 10;   // periodic 0x43/0x44/0x45 updates (§1.3); 0: poll
-  double force_limit = 40.0;        // N, set on the gripper with command 0x32
+  double force_limit = 40.0;        // N, set (0x32) and read back (0x33) on every connect; the
+                              // ceiling of every force limit palpad sends (protocols.md §1.7)
+  // m, both or neither: set (0x34) and read back (0x35) on every connect; unset: left as they are.
+  std::optional<double> soft_limit_minus;
+  std::optional<double> soft_limit_plus;
 
   bool operator==(const GripperConfig&) const = default;
 };

@@ -75,6 +75,28 @@ const Keys<CanConfig>& can_keys() {
   return keys;
 }
 
+namespace {
+
+// An optional opening width in m within the WSG 50's 110 mm stroke (protocols.md §1.7, 0x53);
+// written only when set.
+Key<GripperConfig> optional_width(const char* name, std::optional<double> GripperConfig::*m) {
+  return custom<GripperConfig>(
+             name,
+             [=](SectionReader& s, GripperConfig& c, const ReadContext&) {
+               if (s.has(name)) {
+                 double v = 0;
+                 s.number(name, v, 0.0, 0.110);
+                 c.*m = v;
+               } else {
+                 s.take(name);
+               }
+             },
+             [=](YAML::Emitter& out, const GripperConfig& c) { out << format_number(*(c.*m)); })
+      .written_if([=](const GripperConfig& c) { return (c.*m).has_value(); });
+}
+
+}  // namespace
+
 const Keys<GripperConfig>& gripper_keys() {
   static const Keys<GripperConfig> keys{
       enumeration("transport", &GripperConfig::transport, kGripperTransports)
@@ -109,6 +131,21 @@ const Keys<GripperConfig>& gripper_keys() {
       integer("timeout_ms", &GripperConfig::timeout_ms, 10, 60000),
       integer("auto_update_period_ms", &GripperConfig::auto_update_period_ms, 0, 65535),
       number("force_limit", &GripperConfig::force_limit, 5.0, 80.0),
+      optional_width("soft_limit_minus", &GripperConfig::soft_limit_minus),
+      optional_width("soft_limit_plus", &GripperConfig::soft_limit_plus)
+          .then([](const SectionReader& s, GripperConfig& c, const ReadContext&) {
+            if (c.soft_limit_minus.has_value() != c.soft_limit_plus.has_value()) {
+              fail_at(s.key_path(c.soft_limit_minus ? "soft_limit_plus" : "soft_limit_minus"),
+                      std::string("required with gripper.") +
+                          (c.soft_limit_minus ? "soft_limit_minus" : "soft_limit_plus"));
+            }
+            if (c.soft_limit_minus && !(*c.soft_limit_minus < *c.soft_limit_plus)) {
+              fail_at(s.key_path("soft_limit_plus"),
+                      "must be greater than gripper.soft_limit_minus (" +
+                          format_number(*c.soft_limit_minus) + "), got " +
+                          format_number(*c.soft_limit_plus));
+            }
+          }),
   };
   return keys;
 }

@@ -128,6 +128,10 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     });
   }
   gripper_->on_state([this](const wsg50::GripperState& state, wsg50::StateChange change) {
+    if (change == wsg50::StateChange::kLimits) {
+      log_gripper_limits(state);
+      return;
+    }
     if (change != wsg50::StateChange::kConnection) {
       return;
     }
@@ -339,6 +343,47 @@ json Cell::arm_status() const {
   return j;
 }
 
+namespace {
+
+// The configuration key a limits fault is about (wsg50::LimitItem).
+std::string_view limit_key(wsg50::LimitItem item) {
+  switch (item) {
+    case wsg50::LimitItem::kForceLimit:
+      return "gripper.force_limit";
+    case wsg50::LimitItem::kSoftLimitMinus:
+      return "gripper.soft_limit_minus";
+    case wsg50::LimitItem::kSoftLimitPlus:
+      return "gripper.soft_limit_plus";
+    case wsg50::LimitItem::kNone:
+      break;
+  }
+  return "gripper";
+}
+
+std::string limits_fault_text(const wsg50::GripperState& s) {
+  return std::string(limit_key(s.limits_fault_item)) + ": " + s.limits_fault;
+}
+
+}  // namespace
+
+bool Cell::gripper_ready() const {
+  const wsg50::LimitsState limits = gripper_->state().limits;
+  return gripper_homed_ &&
+         (limits == wsg50::LimitsState::kVerified || limits == wsg50::LimitsState::kNotConfigured);
+}
+
+void Cell::log_gripper_limits(const wsg50::GripperState& s) {
+  if (s.limits == wsg50::LimitsState::kFault) {
+    spdlog::error("gripper: limits fault, the gripper is not used for a run: {}",
+                  limits_fault_text(s));
+  } else if (s.limits == wsg50::LimitsState::kVerified) {
+    spdlog::info("gripper: force limit {} N{} set and read back", s.force_limit.value_or(0.0),
+                 s.soft_limits ? fmt::format(", soft limits {} m / {} m", s.soft_limits->first,
+                                             s.soft_limits->second)
+                               : std::string());
+  }
+}
+
 void Cell::home_gripper(std::function<void(Status)> done) {
   gripper_homing_ = true;
   gripper_->homing([this, done = std::move(done)](const wsg50::GripperResult<void>& r) {
@@ -378,13 +423,30 @@ void Cell::acknowledge_gripper_fault(std::function<void(Status)> done) {
 json Cell::gripper_status() const {
   const wsg50::GripperState& s = gripper_->state();
   std::string state(wsg50::connection_state_name(s.connection));
-  if (s.connection == wsg50::ConnectionState::kConnected && !gripper_homed_) {
-    state = gripper_homing_ ? "homing" : "not homed";
+  if (s.connection == wsg50::ConnectionState::kConnected) {
+    if (s.limits == wsg50::LimitsState::kFault) {
+      state = "limits fault: " + limits_fault_text(s);  // explore's refusal quotes it
+    } else if (!gripper_homed_) {
+      state = gripper_homing_ ? "homing" : "not homed";
+    } else if (s.limits == wsg50::LimitsState::kPending) {
+      state = "verifying limits";
+    }
   }
   json j = {{"state", state},
             {"homed", gripper_homed_},
             {"connects", s.connects},
-            {"fast_stop", s.fast_stop}};
+            {"fast_stop", s.fast_stop},
+            {"limits", std::string(wsg50::limits_state_name(s.limits))},
+            {"force_clamps", s.force_clamps}};
+  if (s.force_limit) {
+    j["force_limit"] = *s.force_limit;
+  }
+  if (s.soft_limits) {
+    j["soft_limits"] = {s.soft_limits->first, s.soft_limits->second};
+  }
+  if (s.limits == wsg50::LimitsState::kFault) {
+    j["limits_fault"] = limits_fault_text(s);
+  }
   if (s.width.sequence > 0) {
     j["width"] = s.width.value;
   }

@@ -60,7 +60,8 @@ class Cell : private fri::ClientSession::DatagramTap {
   const std::string& finger_name(std::size_t index) const;
   // The WSG 50 refuses motion until it is homed (E_NOT_INITIALIZED): the cell homes it once it is
   // connected, after every (re)connection.
-  bool gripper_ready() const { return gripper_homed_; }
+  // Homed, and its limits (gripper.force_limit, soft limits) read back as configured.
+  bool gripper_ready() const;
   // The chunks the WSG 50 session has read (its transport's reads, live or replayed): where in the
   // exchange a gripper answer came (exploration/gripper_completions.hpp).
   std::uint64_t gripper_reads() const { return gripper_reads_; }
@@ -110,6 +111,7 @@ class Cell : private fri::ClientSession::DatagramTap {
                   std::chrono::steady_clock::time_point when) noexcept;
   void build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& hook);
   void home_gripper(std::function<void(Status)> done);
+  void log_gripper_limits(const wsg50::GripperState& s);
   capture::Timestamp wall(std::chrono::steady_clock::time_point when) const noexcept;
 
   asio::io_context& io_;

@@ -85,6 +85,11 @@ wsg50::SessionConfig gripper_session_config(const Config& config) {
   // few mm/s takes longer than the session's default bound on one motion.
   c.motion_timeout = std::chrono::seconds(120);
   c.update_period_ms = static_cast<std::uint16_t>(g.auto_update_period_ms);
+  // Set and read back on every connect; the ceiling of every grip force sent (wsg50/session.hpp).
+  c.force_ceiling = g.force_limit;
+  if (g.soft_limit_minus && g.soft_limit_plus) {
+    c.soft_limits = std::pair{*g.soft_limit_minus, *g.soft_limit_plus};
+  }
   // Fingers carried in the gripper's 0xB0 script response are polled by the gripper session.
   for (std::size_t i = 0; i < config.fingers.size(); ++i) {
     if (config.fingers[i].transport == FingerTransport::kWsgScript) {

@@ -4,7 +4,11 @@
 // and fails everything pending); split across files, that rule would have no one place to read.
 #include "drivers/wsg50/session.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <set>
@@ -22,7 +26,34 @@ GripperError make_error(GripperError::Kind kind, CommandId id, std::string messa
   return GripperError{kind, id, status, std::move(message)};
 }
 
+// A limit read back equals the one sent when it differs by float32 rounding at most (both cross
+// the wire as float32, §1.2; a gripper that keeps them in another precision may round once more).
+bool same_on_the_wire(double asked, double read) {
+  return std::fabs(asked - read) <=
+         4.0 * static_cast<double>(FLT_EPSILON) * std::max(1.0, std::fabs(asked));
+}
+
+std::string shortest(double v) {
+  std::array<char, 32> buf{};
+  std::snprintf(buf.data(), buf.size(), "%.7g", v);
+  return buf.data();
+}
+
 }  // namespace
+
+std::string_view limits_state_name(LimitsState s) {
+  switch (s) {
+    case LimitsState::kNotConfigured:
+      return "not configured";
+    case LimitsState::kPending:
+      return "pending";
+    case LimitsState::kVerified:
+      return "verified";
+    case LimitsState::kFault:
+      return "fault";
+  }
+  return "unknown";
+}
 
 std::string_view connection_state_name(ConnectionState s) {
   switch (s) {
@@ -207,6 +238,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     set_connection(ConnectionState::kConnected);
     read_loop(g);
     subscribe();
+    apply_limits(g);
     if (config.script_poll_period_ms > 0) {
       state_script_polling = true;
       schedule_script_poll(g);
@@ -241,6 +273,136 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     enable(req::GetSpeed{}, config.update_period_ms, false);
     enable(req::GetForce{}, config.update_period_ms, false);
     enable(req::GetSystemState{}, config.state_period_ms, true);
+  }
+
+  // --- limits (session.hpp, protocols.md §1.7 0x32–0x35) ------------------------------------
+  void set_limits(LimitsState s, LimitItem item = LimitItem::kNone, std::string why = {}) {
+    state.limits = s;
+    state.limits_fault_item = item;
+    state.limits_fault = std::move(why);
+    publish(StateChange::kLimits);
+  }
+
+  // Set the force limit, read it back, then the soft limits (when configured). Every step checks
+  // the generation: an answer from a connection that has since faulted is not this one's.
+  void apply_limits(std::uint64_t g) {
+    state.force_limit.reset();
+    state.soft_limits.reset();
+    if (!config.force_ceiling) {
+      set_limits(LimitsState::kNotConfigured);
+      return;
+    }
+    set_limits(LimitsState::kPending);
+    const double asked = static_cast<double>(static_cast<float>(*config.force_ceiling));
+    const auto self = shared_from_this();
+    send_request(
+        req::SetForceLimit{static_cast<float>(asked)},
+        [self, g, asked](const GripperResult<Response>& set) {
+          if (g != self->generation) {
+            return;
+          }
+          if (!set.ok()) {
+            self->set_limits(LimitsState::kFault, LimitItem::kForceLimit,
+                             "force limit: setting " + shortest(asked) +
+                                 " N was refused: " + set.error().describe());
+            return;
+          }
+          self->send_request(
+              req::GetForceLimit{},
+              [self, g, asked](const GripperResult<Response>& get) {
+                if (g != self->generation) {
+                  return;
+                }
+                const float* read = get.ok() ? std::get_if<float>(&get.value().data) : nullptr;
+                if (read == nullptr) {
+                  self->set_limits(LimitsState::kFault, LimitItem::kForceLimit,
+                                   "force limit: asked " + shortest(asked) +
+                                       " N, reading it back failed: " +
+                                       (get.ok() ? std::string("no value in the answer")
+                                                 : get.error().describe()));
+                  return;
+                }
+                self->state.force_limit = static_cast<double>(*read);
+                if (!same_on_the_wire(asked, static_cast<double>(*read))) {
+                  self->set_limits(LimitsState::kFault, LimitItem::kForceLimit,
+                                   "force limit: asked " + shortest(asked) +
+                                       " N, the gripper reads back " +
+                                       shortest(static_cast<double>(*read)) + " N");
+                  return;
+                }
+                self->apply_soft_limits(g);
+              },
+              true);
+        },
+        true);
+  }
+
+  void apply_soft_limits(std::uint64_t g) {
+    if (!config.soft_limits) {
+      set_limits(LimitsState::kVerified);
+      return;
+    }
+    const double minus = static_cast<double>(static_cast<float>(config.soft_limits->first / kMm));
+    const double plus = static_cast<double>(static_cast<float>(config.soft_limits->second / kMm));
+    const auto self = shared_from_this();
+    const std::string asked = shortest(minus) + " mm / " + shortest(plus) + " mm";
+    send_request(
+        req::SetSoftLimits{static_cast<float>(minus), static_cast<float>(plus)},
+        [self, g, minus, plus, asked](const GripperResult<Response>& set) {
+          if (g != self->generation) {
+            return;
+          }
+          if (!set.ok()) {
+            self->set_limits(
+                LimitsState::kFault, LimitItem::kSoftLimitMinus,
+                "soft limits: setting " + asked + " was refused: " + set.error().describe());
+            return;
+          }
+          self->send_request(
+              req::GetSoftLimits{},
+              [self, g, minus, plus, asked](const GripperResult<Response>& get) {
+                if (g != self->generation) {
+                  return;
+                }
+                const SoftLimits* read =
+                    get.ok() ? std::get_if<SoftLimits>(&get.value().data) : nullptr;
+                if (read == nullptr) {
+                  self->set_limits(LimitsState::kFault, LimitItem::kSoftLimitMinus,
+                                   "soft limits: asked " + asked + ", reading them back failed: " +
+                                       (get.ok() ? std::string("no value in the answer")
+                                                 : get.error().describe()));
+                  return;
+                }
+                const auto read_minus = static_cast<double>(read->minus_mm);
+                const auto read_plus = static_cast<double>(read->plus_mm);
+                self->state.soft_limits = std::pair{read_minus * kMm, read_plus * kMm};
+                const bool minus_ok = same_on_the_wire(minus, read_minus);
+                if (!minus_ok || !same_on_the_wire(plus, read_plus)) {
+                  self->set_limits(
+                      LimitsState::kFault,
+                      minus_ok ? LimitItem::kSoftLimitPlus : LimitItem::kSoftLimitMinus,
+                      "soft limits: asked " + asked + ", the gripper reads back " +
+                          shortest(read_minus) + " mm / " + shortest(read_plus) + " mm");
+                  return;
+                }
+                self->set_limits(LimitsState::kVerified);
+              },
+              true);
+        },
+        true);
+  }
+
+  // The one place a force limit is bounded before it is sent (session.hpp).
+  void clamp_force_limit(Request& r) {
+    auto* set = std::get_if<req::SetForceLimit>(&r);
+    if (set == nullptr || !config.force_ceiling) {
+      return;
+    }
+    const auto ceiling = static_cast<float>(*config.force_ceiling);
+    if (!(set->force <= ceiling)) {  // NaN too: a raw request is not checked otherwise
+      set->force = ceiling;
+      ++state.force_clamps;
+    }
   }
 
   void read_loop(std::uint64_t g) {
@@ -280,6 +442,9 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     }
     ++generation;
     state.last_fault = reason;
+    if (config.force_ceiling) {
+      set_limits(LimitsState::kPending);  // the next connect sets and verifies them again
+    }
     fail_all(GripperError::Kind::kTransport, "link faulted: " + reason);
     connect_timer.cancel();
     script_timer.cancel();
@@ -359,6 +524,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
                                                 "auto-updated by the session; read state()"));
       return;
     }
+    clamp_force_limit(r);
     auto p = std::make_shared<Pending>();
     p->frame = std::make_shared<const ByteVec>(encode_request(r));
     p->request = std::move(r);
@@ -810,6 +976,10 @@ void Session::acknowledge_fast_stop(Done done) {
             if (auto im = weak.lock(); im && r.ok()) {
               im->state.fast_stop = false;
               im->publish(StateChange::kSystemState);
+              if (im->state.limits == LimitsState::kFault) {
+                // A gripper in FAST STOP may have refused them: try once more, now it is cleared.
+                im->apply_limits(im->generation);
+              }
             }
             d(std::move(r));
           });

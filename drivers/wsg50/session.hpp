@@ -15,6 +15,15 @@
 // update_period_ms and of the system state on change; the latest sample of each is in state(), and
 // on_state() sees every one of them in arrival order.
 //
+// Limits (protocols.md §1.7, 0x32–0x36): with force_ceiling set, every connect (the first and each
+// reconnect) sets the gripper's force limit to it and, when soft_limits is set, the soft limits,
+// then reads both back. A value read back that differs from the one sent beyond float32 rounding,
+// or a refused set/get, leaves state().limits at kFault with limits_fault saying what was asked and
+// what was read; the link stays up (dropping it would put a real gripper into FAST STOP, §1.11)
+// and the owner must not use the gripper for a run until the next connect verifies them. Every
+// force limit sent afterwards (set_force_limit(), grasp()'s, or a raw 0x32 through request()) that
+// exceeds the ceiling is clamped to it and counted in state().force_clamps.
+//
 // Fingertip bytes through the gripper (§1.8, §1.9): when the gripper runs the SUN/REF script, every
 // 0xB0–0xB2 response carries one 50-byte fingertip frame; on_tactile() receives each of them as
 //   void(int finger, std::span<const std::uint8_t, 50> frame, transport::Clock::time_point
@@ -31,6 +40,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <variant>
 
 #include "drivers/transport/byte_transport.hpp"
@@ -68,7 +78,24 @@ struct SessionConfig {
   std::uint16_t script_poll_period_ms = 0;  // 0xB0 polling by the session; 0: none
   int tactile_finger = 0;
   std::size_t max_payload = kDefaultMaxPayload;
+  // N: set on every connect, read back, and the ceiling of every force limit sent; unset: the
+  // session neither sets nor clamps the gripper's force limit.
+  std::optional<double> force_ceiling;
+  // m (minus, plus): set on every connect and read back; needs force_ceiling. Unset: the session
+  // leaves the gripper's soft limits as they are.
+  std::optional<std::pair<double, double>> soft_limits;
 };
+
+// Where the limits of SessionConfig stand on the current connection.
+enum class LimitsState {
+  kNotConfigured,  // no force_ceiling: nothing to verify
+  kPending,        // set and being read back (or not connected)
+  kVerified,       // read back equal to what was sent
+  kFault,          // refused, or read back different: limits_fault says which
+};
+std::string_view limits_state_name(LimitsState s);
+// Which limit a limits fault is about (the owner names its configuration key).
+enum class LimitItem { kNone, kForceLimit, kSoftLimitMinus, kSoftLimitPlus };
 
 struct Sample {
   double value = 0;  // SI
@@ -87,10 +114,16 @@ struct GripperState {
       false;  // SF_FAST_STOP in the latest system state, or E_ACCESS_DENIED seen on motion
   std::uint64_t connects = 0;  // successful connects so far
   std::string last_fault;      // why the session last went to faulted
+  LimitsState limits = LimitsState::kNotConfigured;
+  LimitItem limits_fault_item = LimitItem::kNone;
+  std::string limits_fault;           // "force limit: asked 20 N, read back 15 N"
+  std::optional<double> force_limit;  // N, as last read back
+  std::optional<std::pair<double, double>> soft_limits;  // m, as last read back
+  std::uint64_t force_clamps = 0;  // force limits clamped to force_ceiling before sending
 };
 
 // What changed when on_state() is called.
-enum class StateChange { kConnection, kWidth, kSpeed, kForce, kSystemState };
+enum class StateChange { kConnection, kWidth, kSpeed, kForce, kSystemState, kLimits };
 
 struct GripperError {
   enum class Kind {
@@ -149,7 +182,7 @@ class Session {
   // Motion commands complete with the final status (after E_CMD_PENDING).
   void homing(Done done);
   void move(double width, double speed, Done done);
-  // Sets the force limit first when one is given, then grasps.
+  // Sets the force limit first when one is given (clamped to force_ceiling), then grasps.
   void grasp(double width, double speed, std::optional<double> force_limit, Done done);
   void release(double width, double speed, Done done);
   void stop(Done done);

@@ -389,7 +389,8 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     } else if constexpr (std::is_same_v<T, req::GetAcceleration>) {
       send(peer, kId, StatusCode::kSuccess, static_cast<float>(acceleration / kMm));
     } else if constexpr (std::is_same_v<T, req::SetForceLimit>) {
-      // Out-of-range arguments are clamped by the gripper (§1.7).
+      // What a real gripper answers to a force outside its range is open (protocols.md §1.7): the
+      // emulator clamps to its system limits, and the host's read-back (0x33) then shows it.
       force_limit =
           std::clamp(static_cast<double>(r.force), static_cast<double>(config.limits.min_force),
                      static_cast<double>(overdrive ? config.limits.overdrive_force
@@ -747,6 +748,10 @@ bool Wsg50Emulator::fast_stop() const {
 }
 double Wsg50Emulator::force_limit() const {
   return impl_->force_limit;
+}
+
+std::optional<wsg50::SoftLimits> Wsg50Emulator::soft_limits() const {
+  return impl_->soft_limits;
 }
 void Wsg50Emulator::set_tap(transport::Tap tap) {
   impl_->tap = std::move(tap);

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "drivers/transport/byte_transport.hpp"
@@ -40,7 +41,7 @@ struct Wsg50EmulatorConfig {
   ScriptLayout script = ScriptLayout::kNone;
   TactileProvider tactile;
   double motion_tick = 0.002;  // s of simulated time between motion checks
-  double force_limit = 40.0;   // N, at power-up
+  double force_limit = 40.0;   // N, at power-up (the real one's default is not in protocols.md)
   double acceleration = 0.5;   // m/s², at power-up
   wsg50::SystemInfo info{1, 2, 0x4100, 12345};
   wsg50::SystemLimits limits{110.0F, 5.0F, 420.0F, 100.0F, 5000.0F, 5.0F, 80.0F, 160.0F};
@@ -71,7 +72,8 @@ class Wsg50Emulator {
   FingerModel& model();
   wsg50::SystemState system_state() const;
   bool fast_stop() const;
-  double force_limit() const;  // N
+  double force_limit() const;  // N; config.force_limit until a client sets it (0x32)
+  std::optional<wsg50::SoftLimits> soft_limits() const;  // mm; none until set (0x34), after 0x36
   // Every byte the emulator sends or receives, on any connection (Direction as seen by the
   // gripper).
   void set_tap(transport::Tap tap);
