@@ -23,3 +23,10 @@ palpa_add_gtest(NAME daemon_gripper_ack_test SOURCES gripper_ack_test.cpp proces
 if(TARGET daemon_gripper_ack_test)
   add_dependencies(daemon_gripper_ack_test palpad palpactl)
 endif()
+# gripper.force_limit and soft limits set on connect and read back: the WSG 50 emulator in the
+# test's process, palpad against it.
+palpa_add_gtest(NAME daemon_gripper_limits_test SOURCES gripper_limits_test.cpp process.cpp
+  LIBS palpa_daemon palpa_sim_wsg50 nlohmann_json::nlohmann_json KIND integration)
+if(TARGET daemon_gripper_limits_test)
+  add_dependencies(daemon_gripper_limits_test palpad palpactl)
+endif()

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "drivers/wsg50/session.hpp"
+#include "palpad_child.hpp"
 #include "process.hpp"
 #include "tests/common/run_until.hpp"
 #include "tools/sim/wsg50/emulator.hpp"
@@ -89,54 +90,6 @@ class StoppedGripper {
   std::unique_ptr<sim::Wsg50Emulator> emulator_;
   std::thread thread_;
   std::string error_;
-};
-
-class Palpad {
- public:
-  explicit Palpad(std::uint16_t gripper_port) {
-    std::string config = test_config(dir_ / "palpad.sock");
-    const std::string fixed = "gripper:\n  host: 127.0.0.1\n  port: 11000\n";
-    const auto at = config.find(fixed);
-    EXPECT_NE(at, std::string::npos) << config;
-    config.replace(at, fixed.size(),
-                   "gripper:\n  host: 127.0.0.1\n  port: " + std::to_string(gripper_port) + "\n");
-    write_file(dir_ / "palpad.yaml", config);
-    ChildOptions options;
-    options.stderr_file = dir_ / "palpad.log";
-    child_ = std::make_unique<Child>(std::vector<std::string>{palpad_binary().string(), "--config",
-                                                              (dir_ / "palpad.yaml").string()},
-                                     options);
-  }
-  ~Palpad() {
-    child_->signal(SIGTERM);
-    (void)child_->wait(30s);
-  }
-  RunResult ctl(std::vector<std::string> args) const {
-    args.insert(args.begin(),
-                {palpactl_binary().string(), "--socket", (dir_ / "palpad.sock").string()});
-    return run(args);
-  }
-  json gripper() const {
-    const RunResult r = ctl({"status", "--json"});
-    const json j = json::parse(r.out, nullptr, false);
-    return j.is_object() && j.contains("devices") ? j["devices"].value("gripper", json()) : json();
-  }
-  // Waits until the gripper's status satisfies `until` (a hang guard, not a timing check).
-  bool wait_gripper(const std::function<bool(const json&)>& until) const {
-    for (int i = 0; i < 600; ++i) {
-      const json g = gripper();
-      if (g.is_object() && until(g)) {
-        return true;
-      }
-      std::this_thread::sleep_for(100ms);
-    }
-    return false;
-  }
-  std::string log() const { return read_file(dir_ / "palpad.log"); }
-
- private:
-  TempDir dir_;
-  std::unique_ptr<Child> child_;
 };
 
 bool refused_homing(const json& g) {
