@@ -106,6 +106,23 @@ TEST(DaemonConfig, AFullFileIsReadAsWritten) {
   EXPECT_EQ(c.explorer.rotate_grip_force, 18.0);
 }
 
+TEST(DaemonConfig, GripperLimitsAreReadAndWrittenBack) {
+  const Config d = parse_config(kMinimal, "/etc/palpa");
+  EXPECT_EQ(d.gripper.force_limit, 40.0);
+  EXPECT_FALSE(d.gripper.soft_limit_minus.has_value());
+  EXPECT_FALSE(d.gripper.soft_limit_plus.has_value());
+  EXPECT_EQ(to_yaml(d).find("soft_limit"), std::string::npos) << to_yaml(d);
+  const Config c =
+      parse_config(replaced(kMinimal, "host: 192.168.1.20\n",
+                            "host: 192.168.1.20\n  force_limit: 20\n  soft_limit_minus: 0.002\n"
+                            "  soft_limit_plus: 0.105\n"),
+                   "/etc/palpa");
+  EXPECT_EQ(c.gripper.force_limit, 20.0);
+  EXPECT_EQ(c.gripper.soft_limit_minus, 0.002);
+  EXPECT_EQ(c.gripper.soft_limit_plus, 0.105);
+  EXPECT_EQ(parse_config(to_yaml(c), "/etc/palpa"), c) << to_yaml(c);
+}
+
 TEST(DaemonConfig, ExplorerMotionKeysAreReadAndDefaulted) {
   const Config d = parse_config(kMinimal, "/etc/palpa");
   EXPECT_EQ(d.explorer.slide_speeds, (std::vector<double>{0.0025, 0.014}));
@@ -224,6 +241,22 @@ INSTANTIATE_TEST_SUITE_P(
         Broken{replaced(kMinimal, "  host: 192.168.1.20\n",
                         "  transport: can\n  can: {tx_id: 0x800}\n"),
                "gripper.can.tx_id: must be 0..2047, got 2048"},
+        Broken{
+            replaced(kMinimal, "host: 192.168.1.20\n", "host: 192.168.1.20\n  force_limit: 90\n"),
+            "gripper.force_limit: must be 5..80, got 90"},
+        Broken{replaced(kMinimal, "host: 192.168.1.20\n",
+                        "host: 192.168.1.20\n  soft_limit_minus: 0.01\n"),
+               "gripper.soft_limit_plus: required with gripper.soft_limit_minus"},
+        Broken{replaced(kMinimal, "host: 192.168.1.20\n",
+                        "host: 192.168.1.20\n  soft_limit_plus: 0.1\n"),
+               "gripper.soft_limit_minus: required with gripper.soft_limit_plus"},
+        Broken{replaced(kMinimal, "host: 192.168.1.20\n",
+                        "host: 192.168.1.20\n  soft_limit_minus: 0.05\n  soft_limit_plus: 0.05\n"),
+               "gripper.soft_limit_plus: must be greater than gripper.soft_limit_minus (0.05), "
+               "got 0.05"},
+        Broken{replaced(kMinimal, "host: 192.168.1.20\n",
+                        "host: 192.168.1.20\n  soft_limit_minus: 0\n  soft_limit_plus: 0.2\n"),
+               "gripper.soft_limit_plus: must be 0..0.11, got 0.2"},
         Broken{kMinimal.substr(0, kMinimal.find("  - transport: serial\n    device: /dev/ttyUSB1")),
                "fingers: must list exactly 2 fingers, got 1"},
         Broken{
