@@ -7,6 +7,8 @@
 #include <istream>
 #include <limits>
 #include <ostream>
+#include <streambuf>
+#include <string>
 #include <string_view>
 
 namespace palpa::estimation {
@@ -414,14 +416,54 @@ const char* to_string(EventKind kind) {
   return "abort";
 }
 
+namespace {
+
+// Reads one line into `text` (without its '\n'), the last one also without a final '\n', like
+// std::getline; but never keeps more than `max` bytes: a longer line is kTooLong.
+enum class LineRead { kLine, kEnd, kTooLong };
+LineRead read_bounded_line(std::istream& in, std::string& text, std::size_t max) {
+  text.clear();
+  std::istream::sentry sentry(in, /*noskipws=*/true);
+  if (!sentry) {
+    return LineRead::kEnd;
+  }
+  std::streambuf* buf = in.rdbuf();
+  bool any = false;
+  while (true) {
+    const int c = buf->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      in.setstate(std::ios::eofbit);
+      return any ? LineRead::kLine : LineRead::kEnd;
+    }
+    any = true;
+    if (c == '\n') {
+      return LineRead::kLine;
+    }
+    if (text.size() == max) {
+      return LineRead::kTooLong;
+    }
+    text.push_back(static_cast<char>(c));
+  }
+}
+
+}  // namespace
+
 Result<Trace> read_trace(std::istream& in) {
   Trace trace;
   std::string text;
   std::size_t line_no = 0;
   bool have_header = false;
   double last_t = -std::numeric_limits<double>::infinity();
-  while (std::getline(in, text)) {
+  while (true) {
+    const LineRead got = read_bounded_line(in, text, kMaxTraceLineBytes);
+    if (got == LineRead::kEnd) {
+      break;
+    }
     ++line_no;
+    if (got == LineRead::kTooLong) {
+      return fail("line " + std::to_string(line_no) + ": longer than " +
+                  std::to_string(kMaxTraceLineBytes) + " bytes (the bound of one trace line)");
+    }
     const LineContext ctx{line_no};
     if (text.find_first_not_of(" \t\r") == std::string::npos) {
       continue;

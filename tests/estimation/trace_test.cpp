@@ -104,6 +104,24 @@ TEST(EstimationTrace, RejectsBadHeadersAndDecreasingTime) {
   EXPECT_NE(t.error().message.find("line 3: field t: decreases"), std::string::npos);
 }
 
+TEST(EstimationTrace, ALineLongerThanTheBoundIsAnErrorNamingItsNumber) {
+  // Exactly at the bound the line is read (and fails as JSON, being padding); one byte more is
+  // refused before it is parsed, naming the line and the bound.
+  const std::string at_bound(kMaxTraceLineBytes, ' ');
+  const std::string over = std::string(kMaxTraceLineBytes + 1, 'x');
+  auto ok = parse(std::string(k_header) + "\n" + at_bound + "\n" + k_sample + "\n");
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_EQ(ok->samples.size(), 1u);
+  auto r = parse(std::string(k_header) + "\n" + k_sample + "\n" + over + "\n");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().message, "line 3: longer than " + std::to_string(kMaxTraceLineBytes) +
+                                   " bytes (the bound of one trace line)");
+  // Without a final newline too.
+  auto last = parse(std::string(k_header) + "\n" + over);
+  ASSERT_FALSE(last);
+  EXPECT_NE(last.error().message.find("line 2: longer than"), std::string::npos);
+}
+
 TEST(EstimationTrace, WriteThenReadGivesTheSameTrace) {
   auto trace = parse(std::string(k_header) + "\n" +
                      R"({"t":0.4,"event":"settled","phase":"rotate","step":2})" + "\n" + k_sample +
