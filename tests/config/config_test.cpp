@@ -189,6 +189,24 @@ void PrintTo(const Broken& b, std::ostream* os) {
   *os << b.message;
 }
 
+// Found by tests/fuzz/config: a string that is not UTF-8 (here a lone continuation byte in a host)
+// loaded, and to_yaml wrote it back as text that loaded to another host. YAML is UTF-8: refused.
+TEST(DaemonConfig, TextThatIsNotUtf8IsRefusedNamingTheKey) {
+  EXPECT_EQ(error_of(replaced(kMinimal, "host: 192.168.1.20",
+                              "host: 192.168.\x88"
+                              "1.20")),
+            "gripper.host: must be UTF-8 text, got bytes that are not");
+  EXPECT_EQ(error_of(replaced(kMinimal, "host: 192.168.1.20",
+                              "host: 192.168.\xC0\xAE"
+                              "1.20")),
+            "gripper.host: must be UTF-8 text, got bytes that are not");  // overlong '.'
+  // UTF-8 text passes, and survives the round trip.
+  const Config c =
+      parse_config(replaced(kMinimal, "host: 192.168.1.20", "host: k\xC3\xBChlschrank"), "/base");
+  EXPECT_EQ(c.gripper.host, "k\xC3\xBChlschrank");
+  EXPECT_EQ(parse_config(to_yaml(c), "/base").gripper.host, c.gripper.host);
+}
+
 class DaemonConfigBroken : public ::testing::TestWithParam<Broken> {};
 
 TEST_P(DaemonConfigBroken, GivesItsExactMessage) {
