@@ -1,0 +1,13 @@
+# palpad's configuration loader (config/: yaml-cpp and the key table), loading from text, its
+# sources compiled here directly (instrumented, so that the fuzzer sees their coverage); seeded with
+# the shipped configurations (config/*.yaml, copied into corpus/).
+file(GLOB palpa_config_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/*.cpp)
+palpa_add_fuzzer(NAME config_fuzz
+  SOURCES config_fuzz.cpp ${palpa_config_sources}
+  LIBS palpa_common yaml-cpp
+  CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus
+  RUNS 5000)  # yaml-cpp under ASan + UBSan: about 60 runs/s on a busy 2-core machine
+if(TARGET config_fuzz)
+  target_include_directories(config_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(config_fuzz PRIVATE PALPA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
