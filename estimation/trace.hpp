@@ -74,7 +74,7 @@ struct Trace {
 // ignored (trace-v1.md). Blank lines are skipped. A line longer than kMaxTraceLineBytes (without
 // its '\n') is an error naming the line and the bound: a trace comes from outside (a file, an
 // import), and one endless line must not make the reader allocate whatever it holds.
-inline constexpr std::size_t kMaxTraceLineBytes = 64 * 1024;  // real lines are < 1 KiB
+inline constexpr std::size_t kMaxTraceLineBytes = 65536;  // 64 KiB; real lines are < 1 KiB
 Result<Trace> read_trace(std::istream& in);
 
 // One header line, then samples and events in file order (events placed by sample_index).
