@@ -7,6 +7,7 @@ option(PALPA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PALPA_BUILD_BENCH "Build the benchmarks in tools/bench" ON)
 option(PALPA_BUILD_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 option(PALPA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PALPA_TSAN "Build with ThreadSanitizer (the tsan preset; not with PALPA_SANITIZE)" OFF)
 option(PALPA_WERROR "Treat warnings as errors" ON)
 option(PALPA_FUZZ_ONLY "Configure only what the fuzzers need (the clang fuzz preset)" OFF)
 

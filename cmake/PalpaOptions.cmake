@@ -16,6 +16,20 @@ if(PALPA_SANITIZE)
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(palpa_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
+# ThreadSanitizer (the tsan preset): for the tests that start threads (label "threads"). It cannot
+# be combined with ASan. GCC 12's -Wtsan says that std::atomic_thread_fence is not instrumented;
+# palpa does not use fences, but the system headers' inline code (Asio) may, and the warning must
+# not be an error there.
+if(PALPA_TSAN)
+  if(PALPA_SANITIZE)
+    message(FATAL_ERROR "PALPA_TSAN and PALPA_SANITIZE (ASan) cannot be combined")
+  endif()
+  target_compile_options(palpa_sanitizers INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(palpa_sanitizers INTERFACE -Wno-error=tsan)
+  endif()
+  target_link_options(palpa_sanitizers INTERFACE -fsanitize=thread)
+endif()
 
 # Everything palpa builds links this one.
 add_library(palpa_flags INTERFACE)

@@ -9,7 +9,24 @@ set(PALPA_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 #                tools/test runs these alone, after the others (`ctest -LE long`, then
 #                `ctest -j1 -L long`)
 #   fuzz         a libFuzzer target's short run (palpa_add_fuzzer; the clang fuzz preset only)
+#   threads      added to either kind: the test starts threads, or palpad (the store's worker, the
+#                capture recorder, palpad's io / worker / logging threads); the tsan preset runs
+#                these under ThreadSanitizer. They are named in PALPA_THREAD_TESTS below, and the
+#                target palpa_thread_tests builds them (and, by their dependencies, the programs
+#                they start) without the rest.
 #
+set(PALPA_THREAD_TESTS
+  common_worker_thread_test          # palpa::WorkerThread alone
+  store_test store_crash_test        # the store and its writer
+  capture_test                       # the capture recorder's thread
+  daemon_palpad_test                 # palpad end to end: socket, signals, palpactl
+  explorer_palpad_plan_warnings_test # palpad against palpa-sim: an exploration, the run controller,
+                                     # its worker, the store and the capture of a run
+)
+if(PALPA_BUILD_TESTS AND NOT TARGET palpa_thread_tests)
+  add_custom_target(palpa_thread_tests)
+endif()
+
 # palpa_add_gtest(NAME name SOURCES a.cpp ... LIBS lib ... [KIND unit|integration] [LONG] [TIMEOUT s])
 function(palpa_add_gtest)
   cmake_parse_arguments(T "LONG" "NAME;TIMEOUT;KIND" "SOURCES;LIBS" ${ARGN})
@@ -29,6 +46,9 @@ function(palpa_add_gtest)
   if(T_LONG)
     list(APPEND labels long)
   endif()
+  if(T_NAME IN_LIST PALPA_THREAD_TESTS)
+    list(APPEND labels threads)
+  endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main palpa_flags)
   target_compile_definitions(${T_NAME} PRIVATE
@@ -39,6 +59,9 @@ function(palpa_add_gtest)
     set(T_TIMEOUT 300)
   endif()
   set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${labels}")
+  if(T_NAME IN_LIST PALPA_THREAD_TESTS)
+    add_dependencies(palpa_thread_tests ${T_NAME})
+  endif()
 endfunction()
 
 # palpa_add_fuzzer(NAME name SOURCES a.cpp ... LIBS ... [CORPUS dir] [RUNS n] [MAX_LEN bytes])
