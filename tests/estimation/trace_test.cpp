@@ -164,7 +164,7 @@ TEST(EstimationTrace, WrittenNumbersReadBackBitExact) {
                                 2.8883864528816175e-05,
                                 9007199254740993.0};
   std::mt19937_64 rng(7);
-  while (values.size() < 30 * 24) {
+  while (values.size() < std::size_t{30} * 24) {
     const double d = std::bit_cast<double>(rng());
     if (std::isfinite(d)) {
       values.push_back(d);
