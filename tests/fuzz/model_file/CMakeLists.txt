@@ -15,3 +15,7 @@ palpa_add_fuzzer(NAME model_file_fuzz
 if(TARGET model_file_fuzz)
   target_include_directories(model_file_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
+# hang/filestorage_open_spins.yaml (found by this fuzzer, not in the corpus: unfixed): OpenCV 4.6's
+# cv::FileStorage YAML parser spins inside FileStorage::Impl::open on it (minutes, no end seen);
+# Recognizer::load calls it first, before any check of palpa's. Reproduce with
+# `model_file_fuzz -timeout=15 hang/filestorage_open_spins.yaml`.
