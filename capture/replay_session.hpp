@@ -169,6 +169,8 @@ class ReplayDatagrams final : public DatagramSink {
   explicit ReplayDatagrams(std::weak_ptr<ReplayEngine> engine, asio::ip::udp::endpoint from);
   // Where the recorded monitoring datagrams go (the session's inject()); starts the replay.
   void attach(Receiver receiver);
+  // The replay engine's write answers errors as values; only allocation failure could escape.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   void send_datagram(std::span<const std::uint8_t> datagram) noexcept override;
 
   // For the engine.
