@@ -103,7 +103,7 @@ const Keys<ApiConfig>& api_keys() {
       text("operator_group", &ApiConfig::operator_group, Quote::kDouble),
       integer("max_answer_bytes", &ApiConfig::max_answer_bytes, 4096, 1 << 30),
       integer("max_batch", &ApiConfig::max_batch, 1, 4096),
-      integer("idle_timeout_s", &ApiConfig::idle_timeout_s, 0, 7 * 24 * 3600),
+      integer("idle_timeout_s", &ApiConfig::idle_timeout_s, 0, 604800),  // a week
   };
   return keys;
 }
