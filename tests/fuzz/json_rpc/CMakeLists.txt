@@ -8,7 +8,7 @@ palpa_add_fuzzer(NAME json_rpc_fuzz
           ${PROJECT_SOURCE_DIR}/daemon/exploration/rpc_params.cpp
   LIBS palpa_asio Eigen3::Eigen spdlog::spdlog nlohmann_json::nlohmann_json
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus
-  RUNS 20000)
+  RUNS 5000)  # short: tools/test's budget; the 10^6-run checks are by hand
 if(TARGET json_rpc_fuzz)
   target_include_directories(json_rpc_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 endif()

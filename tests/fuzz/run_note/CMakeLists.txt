@@ -7,7 +7,7 @@ palpa_add_fuzzer(NAME run_note_fuzz
           ${PROJECT_SOURCE_DIR}/capture/pcapng.cpp
   LIBS palpa_asio Eigen3::Eigen nlohmann_json::nlohmann_json
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus
-  RUNS 20000)
+  RUNS 5000)  # short: tools/test's budget; the 10^6-run checks are by hand
 if(TARGET run_note_fuzz)
   target_include_directories(run_note_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 endif()

@@ -5,7 +5,7 @@ palpa_add_fuzzer(NAME trace_reader_fuzz
   SOURCES trace_reader_fuzz.cpp ${PROJECT_SOURCE_DIR}/estimation/trace.cpp
   LIBS palpa_common Eigen3::Eigen nlohmann_json::nlohmann_json
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus
-  RUNS 20000
+  RUNS 3000  # short: tools/test's budget; the 10^6-run checks are by hand
   MAX_LEN 16384)
 if(TARGET trace_reader_fuzz)
   target_include_directories(trace_reader_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
