@@ -1,3 +1,6 @@
+// The FRI codec (codec.hpp): palpa's messages to and from nanopb for the three wire variants of
+// protocols.md §3.2. Over ~500 lines because each field's checks sit beside its copy (one job, read
+// top to bottom against §3.5/§3.6); splitting by variant would repeat the shared fields.
 #include "drivers/fri/codec.hpp"
 
 #include <pb_decode.h>

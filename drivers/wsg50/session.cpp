@@ -1,5 +1,6 @@
 // The WSG 50 session (session.hpp). Longer than palpa's ~500 lines on purpose: Session::Impl is one
-// connection state machine (connect, request queue and deadlines, auto-update, FAST STOP, shutdown)
+// connection state machine (connect, limits set and read back, request queue and deadlines,
+// auto-update, FAST STOP, shutdown)
 // whose handlers share its members and its safety rule (a timeout or a nonsensical reply sends STOP
 // and fails everything pending); split across files, that rule would have no one place to read.
 #include "drivers/wsg50/session.hpp"
