@@ -153,13 +153,13 @@ void register_exploration_methods(App& app, RunController& runs) {
       operator_access());
   m.register_async_method(
       "ack_fault",
-      [&runs](const json& params, const CallContext& ctx, Responder respond) {
+      [&runs](const json& params, const CallContext& ctx, const Responder& respond) {
         auto release = parse_ack_fault_params(params);
         if (!release) {
           respond(fail(release.error()));
           return;
         }
-        runs.acknowledge_gripper_fault(*release, ctx, std::move(respond));
+        runs.acknowledge_gripper_fault(*release, ctx, respond);
       },
       operator_access());
   // Always admitted: from the slot kept above api.max_clients, and from the client (same uid)
@@ -214,13 +214,13 @@ void register_exploration_methods(App& app, RunController& runs) {
       observer_access());
   m.register_async_method(
       "recognize",
-      [&runs](const json& params, const CallContext&, Responder respond) {
+      [&runs](const json& params, const CallContext&, const Responder& respond) {
         auto id = parse_recognize_params(params);
         if (!id) {
           respond(fail(id.error()));
           return;
         }
-        runs.recognize(*id, std::move(respond));
+        runs.recognize(*id, respond);
       },
       observer_access());
   const std::size_t answer_limit = app.config().api.max_answer_bytes;

@@ -460,12 +460,12 @@ RpcResult RunController::abort(std::string reason, const CallContext& ctx) {
 }
 
 void RunController::acknowledge_gripper_fault(bool release, const CallContext& ctx,
-                                              Responder respond) {
-  daemon::acknowledge_gripper_fault(app_, *cell_, state_.busy(), release, ctx, std::move(respond));
+                                              const Responder& respond) {
+  daemon::acknowledge_gripper_fault(app_, *cell_, state_.busy(), release, ctx, respond);
 }
 
-void RunController::recognize(std::int64_t run_id, Responder respond) {
-  finisher_->recognize_stored(*store_, run_id, std::move(respond));
+void RunController::recognize(std::int64_t run_id, const Responder& respond) {
+  finisher_->recognize_stored(*store_, run_id, respond);
 }
 
 void RunController::answer_from_worker(Responder respond,

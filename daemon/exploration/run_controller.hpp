@@ -68,11 +68,11 @@ class RunController final : private CycleBridge::Listener {
   // run's reason).
   RpcResult abort(std::string reason, const CallContext& ctx);
   // `ack_fault` (gripper_fault_policy.hpp), refused while busy.
-  void acknowledge_gripper_fault(bool release, const CallContext& ctx, Responder respond);
+  void acknowledge_gripper_fault(bool release, const CallContext& ctx, const Responder& respond);
   // `subscribe`.
   void subscribe(std::weak_ptr<RpcPeer> peer) { subscribers_.add(std::move(peer)); }
   // `recognize`.
-  void recognize(std::int64_t run_id, Responder respond);
+  void recognize(std::int64_t run_id, const Responder& respond);
   // Runs `work` (a store read) on the worker and answers with its result on the io thread: a
   // whole run's trace is megabytes of text, and `palpactl export` during a run must not make the
   // FRI answers late.

@@ -663,7 +663,7 @@ TEST_F(CaptureTest, TsharkDissectsFriAsUdpOnItsPortAndTheWsgStreamAsTcpOnItsPort
           " -Y 'ip.checksum.status==1 && (udp.checksum.status==1 || tcp.checksum.status==1)' -T "
           "fields -e frame.number 2>/dev/null");
   EXPECT_EQ(static_cast<std::size_t>(std::count(good.begin(), good.end(), '\n')),
-            fri + wsg + finger2 + 2 * 3);
+            fri + wsg + finger2 + std::size_t{2} * 3);
   // The serial records, with the DLT_USER0 mapping of docs/capture.md.
   const std::string serial =
       run(base +

@@ -121,7 +121,7 @@ TEST(EstimationPosePlanner, TraceStartGivesABalancedCrossReducedToTheJointLimits
         mass_com_design(Eigen::Vector3d(0, -9.81 * std::cos(th), 9.81 * std::sin(th)));
     rows.topRows<3>() /= o.noise_force;
     rows.bottomRows<3>() /= o.noise_moment;
-    a.middleRows(6 * i, 6) = rows;
+    a.middleRows(Eigen::Index{6} * i, 6) = rows;
   }
   EXPECT_GT(column_scaled_condition(a), 10 * plan->expected_condition_number);
 }

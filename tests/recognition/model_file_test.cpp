@@ -135,7 +135,7 @@ TEST_F(RecognitionModelFile, TruncatedFilesAreRefused) {
 TEST_F(RecognitionModelFile, CorruptFilesAreRefused) {
   expect_refused((dir_ / "missing.yaml").string(), "cannot open");
   expect_refused(write("empty.yaml", ""), "");
-  expect_refused(write("garbage.yaml", std::string("\x01\x02{{[[: :]]\n\xff", 14)), "");
+  expect_refused(write("garbage.yaml", std::string("\x01\x02{{[[: :]]\n\xff")), "");
   expect_refused(write("other.yaml", "%YAML:1.0\n---\nformat: \"something else\"\nversion: 1\n"),
                  "format is 'something else'");
 

@@ -56,7 +56,7 @@ TEST(TactileEndToEnd, PtyAndTcpAt500HzFor10sLoseNoFrame) {
   const char* names[2] = {"sim1/K_sim1.txt", "sim2/K_sim2.txt"};
   for (int i = 0; i < 2; ++i) {
     auto model = st::FingerModel::from_file(finger_file(names[i]), st::SensorEffects::none(),
-                                            static_cast<std::uint64_t>(i + 1));
+                                            static_cast<std::uint64_t>(i) + 1);
     ASSERT_TRUE(model.ok()) << model.error().message;
     st::EmulatorOptions options;
     options.name = i == 0 ? "sim1" : "sim2";
