@@ -65,8 +65,9 @@ enum class FriFraming {
 struct FriConfig {
   std::string local_address = "0.0.0.0";
   std::uint16_t port = 30200;
-  std::string controller_address;  // empty: answer whoever sent the last monitoring message (§3.1)
+  std::string controller_address;  // empty: monitor only, never command (issue 16)
   int send_period_ms = 5;          // the robot application's FRI send period
+  int receive_multiplier = 1;      // FRIConfiguration.setReceiveMultiplier(): answers every n-th
   FriFraming framing = FriFraming::kV1;
   fri::Quality min_quality =
       fri::Quality::kGood;      // below this the explorer does not command (§3.5)
@@ -126,10 +127,13 @@ struct FingerConfig {
 };
 
 struct LimitsConfig {
-  double max_grip_force = 15.0;    // N, never exceeded in any phase (fragile objects)
-  double joint_speed_limit = 0.5;  // rad/s, every joint
-  double max_force = 30.0;         // N, magnitude of either fingertip's force
-  double max_torque = 1.0;         // N·m, magnitude of either fingertip's moment
+  double max_grip_force = 15.0;  // N, never exceeded in any phase (fragile objects)
+  // rad/s per joint (A1…A7); the YAML gives one number for all or seven, each at most the iiwa 7's
+  // rated speed (robot/kinematics.hpp).
+  std::array<double, 7> joint_speed_limit{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
+  double joint_limit_margin_deg = 3.0;  // the guard's joint limits: this far inside the iiwa 7's
+  double max_force = 30.0;              // N, magnitude of either fingertip's force
+  double max_torque = 1.0;              // N·m, magnitude of either fingertip's moment
 
   bool operator==(const LimitsConfig&) const = default;
 };

@@ -21,6 +21,7 @@ const Keys<FriConfig>& fri_keys() {
             }
           }),
       integer("send_period_ms", &FriConfig::send_period_ms, 1, 100, Need::kRequired),
+      integer("receive_multiplier", &FriConfig::receive_multiplier, 1, 100),
       enumeration("framing", &FriConfig::framing, kFramings, Need::kOptional, Quote::kDouble),
       enumeration("min_quality", &FriConfig::min_quality, kQualities),
       number("late_margin_ms", &FriConfig::late_margin_ms, 0.01, 100.0)

@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
+#include <numbers>
 #include <system_error>
 
 #include "config/checks.hpp"
 #include "config/device_keys.hpp"
+#include "robot/kinematics.hpp"
 
 namespace palpa::daemon::config_schema {
 namespace {
@@ -146,12 +148,51 @@ const Keys<RealtimeConfig>& realtime_keys() {
   return keys;
 }
 
+// limits.joint_speed_limit: one number for every joint, or seven (A1…A7), each 0.01 rad/s up to
+// the joint's rated speed (robot/kinematics.hpp). Written back as one number when all are equal.
+Key<LimitsConfig> joint_speed_limit() {
+  constexpr const char* kName = "joint_speed_limit";
+  return custom<LimitsConfig>(
+      kName,
+      [](SectionReader& s, LimitsConfig& c, const ReadContext&) {
+        const YAML::Node n = s.take(kName);
+        if (!n.IsDefined()) {
+          return;
+        }
+        const std::string where = s.key_path(kName);
+        const std::size_t count = c.joint_speed_limit.size();
+        if (!n.IsScalar() && !(n.IsSequence() && n.size() == count)) {
+          fail_at(where, "must be a number or a list of 7 numbers (rad/s), got " + describe(n));
+        }
+        for (std::size_t i = 0; i < count; ++i) {
+          const YAML::Node v = n.IsScalar() ? n : n[i];
+          const auto speed = v.IsScalar() ? parse_double(v.Scalar()) : std::nullopt;
+          const double rated = estimation::kRatedJointSpeedDegPerS[i] * std::numbers::pi / 180.0;
+          const std::string at = n.IsScalar() ? where : where + "[" + std::to_string(i) + "]";
+          const double value = speed.value_or(0.0);
+          if (!speed || !(value >= 0.01 && value <= rated)) {
+            fail_at(at, "must be 0.01.." + format_number(rated) + " (A" + std::to_string(i + 1) +
+                            "'s rated speed, rad/s), got " + describe(v));
+          }
+          c.joint_speed_limit[i] = value;
+        }
+      },
+      [](YAML::Emitter& out, const LimitsConfig& c) {
+        const auto& v = c.joint_speed_limit;
+        if (std::all_of(v.begin(), v.end(), [&](double x) { return x == v[0]; })) {
+          out << format_number(v[0]);
+        } else {
+          write_numbers(out, v);
+        }
+      });
+}
+
 const Keys<LimitsConfig>& limits_keys() {
   static const Keys<LimitsConfig> keys{
       number("max_grip_force", &LimitsConfig::max_grip_force, 0.1,
              80.0),  // the WSG 50's strongest grip
-      number("joint_speed_limit", &LimitsConfig::joint_speed_limit, 0.01,
-             1.7),  // below the iiwa 7's slowest axis
+      joint_speed_limit(),
+      number("joint_limit_margin_deg", &LimitsConfig::joint_limit_margin_deg, 0.0, 30.0),
       number("max_force", &LimitsConfig::max_force, 0.1, 200.0),
       number("max_torque", &LimitsConfig::max_torque, 0.01, 20.0),
   };

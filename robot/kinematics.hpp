@@ -17,6 +17,12 @@ inline constexpr std::array<double, kJointCount> kJointLimitDeg{170.0, 120.0, 17
                                                                 170.0, 120.0, 175.0};
 JointVector joint_limits();  // rad
 
+// Rated joint speeds of the iiwa 7 R800, deg/s: 98, 98, 100, 130, 140, 180, 180 (KUKA, "LBR iiwa
+// specification", axis data of the LBR iiwa 7 R800). limits.joint_speed_limit stays at or below
+// them.
+inline constexpr std::array<double, kJointCount> kRatedJointSpeedDegPerS{98.0,  98.0,  100.0, 130.0,
+                                                                         140.0, 180.0, 180.0};
+
 // True when every |q_i| <= limit_i - margin (margin in rad); false for a non-finite joint.
 bool within_joint_limits(const JointVector& q, double margin = 0.0);
 

@@ -175,6 +175,10 @@ Status Cell::start() {
     // No socket: the replay delivers the monitoring datagrams and takes the answers.
     replay_->attach_fri(*arm_);
   }
+  if (arm_->guard().monitor_only()) {
+    spdlog::warn(
+        "fri: no fri.controller_address configured: monitoring only, the robot is never commanded");
+  }
   try {
     if (!replay_) {
       arm_->start();
@@ -337,8 +341,12 @@ json Cell::arm_status() const {
   }
   j["state"] = state;
   j["local"] = config_.fri.local_address + ":" + std::to_string(config_.fri.port);
-  if (arm_->guard().stopped()) {
-    j["guard_stop"] = fri::to_string(arm_->guard().stop_reason());
+  if (s.guard_stop != fri::GuardStop::kNone) {
+    j["guard_stop"] = fri::to_string(s.guard_stop);
+    j["guard_stop_detail"] = fri::describe(s.guard_stop_detail);
+  }
+  if (s.monitor_only) {
+    j["monitor_only"] = "no fri.controller_address: monitoring only, never commands";
   }
   return j;
 }

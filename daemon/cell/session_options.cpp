@@ -1,6 +1,7 @@
 // The device sessions' options from palpad's configuration (session_options.hpp).
 #include "daemon/cell/session_options.hpp"
 
+#include <numbers>
 #include <string>
 
 #include "capture/format.hpp"
@@ -41,7 +42,15 @@ fri::ClientConfig fri_client_config(const Config& config) {
     c.controller_address = parse_address(config.fri.controller_address, "fri.controller_address");
   }
   c.version = fri_version(config.fri.framing);
-  c.guard.max_joint_speed = config.limits.joint_speed_limit;
+  c.send_period_ms = static_cast<std::uint32_t>(config.fri.send_period_ms);
+  c.receive_multiplier = static_cast<std::uint32_t>(config.fri.receive_multiplier);
+  // The guard's joint limits: limits.joint_limit_margin_deg inside the iiwa 7's (kinematics.hpp).
+  const double margin = config.limits.joint_limit_margin_deg * std::numbers::pi / 180.0;
+  for (std::size_t i = 0; i < fri::kJointCount; ++i) {
+    c.guard.upper_limit[i] -= margin;
+    c.guard.lower_limit[i] += margin;
+    c.guard.max_joint_speed[i] = config.limits.joint_speed_limit[i];
+  }
   // fri.late_margin_ms is absolute; the session counts lateness as a fraction of the send period.
   c.late_margin = config.fri.late_margin_ms / static_cast<double>(config.fri.send_period_ms);
   const auto& r = config.tool.R_f_g;

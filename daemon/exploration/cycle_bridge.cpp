@@ -50,6 +50,7 @@ std::optional<fri::JointArray> CycleBridge::on_cycle(const fri::RobotState& stat
       in.q[static_cast<Eigen::Index>(j)] = q[j];
     }
   }
+  in.guard_stopped = state.guard_stop != fri::GuardStop::kNone;
   in.rotation_base_grasp = state.grasp_rotation.value_or(Eigen::Matrix3d::Identity());
   // A quality dip below the minimum is tolerated for fri.timeout_ms (the controller itself ends
   // commanding at POOR); longer, and the explorer stops as for a lost stream.

@@ -7,6 +7,7 @@
 
 #include "daemon/exploration/gripper_fault_policy.hpp"
 #include "daemon/exploration/rpc_methods.hpp"
+#include "daemon/explorer/safety.hpp"
 #include "estimation/estimate_json.hpp"
 
 namespace palpa::daemon {
@@ -147,7 +148,12 @@ void RunController::on_wake() {
   }
   if (m.finished_pending && !creating) {
     m.finished_pending = false;
-    end_run(m.finished_status, m.finished_reason);
+    std::string reason = m.finished_reason;
+    if (reason == explorer::kGuardStopReason && cell_->arm().guard().stopped()) {
+      // The guard's detail (joint, value, limit), formatted here, off the cycle path.
+      reason += ": " + fri::describe(cell_->arm().guard().stop_detail());
+    }
+    end_run(m.finished_status, reason);
   }
   resume_waiting_start();
 }
@@ -195,6 +201,18 @@ void RunController::explore(const explorer::ExploreRequest& request, Responder r
     respond(fail(operation_failed(
         "explore: the robot controller's FRI session is IDLE (closed); the robot application must "
         "open it in commanding mode")));
+    return;
+  }
+  if (cell_->arm().guard().monitor_only()) {
+    respond(fail(operation_failed(
+        "explore: no fri.controller_address is configured: palpad monitors the robot and never "
+        "commands it")));
+    return;
+  }
+  if (cell_->arm().guard().stopped()) {
+    respond(fail(operation_failed("explore: the FRI command guard stopped (" +
+                                  fri::describe(cell_->arm().guard().stop_detail()) +
+                                  "); palpactl ack-fault acknowledges it")));
     return;
   }
   if (!cell_->gripper_ready()) {
@@ -461,6 +479,21 @@ RpcResult RunController::abort(std::string reason, const CallContext& ctx) {
 
 void RunController::acknowledge_gripper_fault(bool release, const CallContext& ctx,
                                               const Responder& respond) {
+  // ack_fault covers the FRI command guard too: a stop holds every command until acknowledged.
+  if (!state_.busy() && cell_->arm().guard().stopped()) {
+    spdlog::warn("fri: acknowledging the command guard stop ({})",
+                 fri::describe(cell_->arm().guard().stop_detail()));
+    cell_->arm().clear_guard_stop();
+    app_.refresh_status();
+    const wsg50::GripperState& g = cell_->gripper().state();
+    if (!g.fast_stop && cell_->gripper_ready()) {
+      respond(json{{"acknowledged", true},
+                   {"guard", "cleared"},
+                   {"homed", true},
+                   {"message", "FRI command guard stop acknowledged"}});
+      return;
+    }
+  }
   daemon::acknowledge_gripper_fault(app_, *cell_, state_.busy(), release, ctx, respond);
 }
 

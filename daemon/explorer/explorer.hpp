@@ -71,6 +71,8 @@ struct CycleInput {
   estimation::JointVector q = estimation::JointVector::Zero();  // measured joints
   Eigen::Matrix3d rotation_base_grasp = Eigen::Matrix3d::Identity();  // R_b→g from FK
   bool commanding = false;  // COMMANDING_ACTIVE and quality >= the configured minimum
+  // The FRI command guard stopped (drivers/fri/command_guard.hpp): the arm is held, the run ends.
+  bool guard_stopped = false;
   std::array<FingerInput, 2> fingers{};
   GripperInput gripper;
 };

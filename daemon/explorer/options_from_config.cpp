@@ -10,7 +10,9 @@ ExplorerOptions options_from_config(const Config& config) {
   ExplorerOptions o;
   o.phases = config.explorer.phases;
   o.limits.max_grip_force = config.limits.max_grip_force;
-  o.limits.joint_speed_limit = config.limits.joint_speed_limit;
+  // The planner moves every joint at one speed: the slowest of the per-joint limits.
+  o.limits.joint_speed_limit = *std::min_element(config.limits.joint_speed_limit.begin(),
+                                                 config.limits.joint_speed_limit.end());
   o.limits.max_force = config.limits.max_force;
   o.limits.max_torque = config.limits.max_torque;
   for (Eigen::Index r = 0; r < 3; ++r) {

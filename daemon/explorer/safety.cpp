@@ -23,6 +23,10 @@ const char* const kFingerTorque[2] = {"finger 1: moment above limits.max_torque"
 
 const char* safety_check(const SafetyInput& s, const ExplorerOptions& o, int& slip_run) noexcept {
   const CycleInput& in = s.in;
+  if (in.guard_stopped) {
+    // The run controller appends the guard's detail off the cycle path (kGuardStopReason).
+    return kGuardStopReason;
+  }
   if (!in.commanding) {
     return "FRI commanding lost (session not COMMANDING_ACTIVE or quality below the minimum)";
   }

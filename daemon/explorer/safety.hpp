@@ -11,6 +11,9 @@
 
 namespace palpa::daemon::explorer {
 
+// The abort reason of a run the FRI command guard stopped.
+inline constexpr const char* kGuardStopReason = "FRI command guard stop";
+
 struct SafetyInput {
   const CycleInput& in;
   const std::array<estimation::Wrench, 2>& tare;  // the run's free-air tare (zero before it)

@@ -11,16 +11,41 @@ namespace palpa::fri {
 
 using Clock = std::chrono::steady_clock;
 
+namespace {
+
+// The guard as the session runs it: the step time from the configured period and multiplier, and
+// monitor-only without a controller address (issue 16).
+GuardConfig session_guard(const ClientConfig& config) {
+  if (config.send_period_ms < 1 || config.receive_multiplier < 1) {
+    throw std::invalid_argument("fri client: send_period_ms and receive_multiplier must be >= 1");
+  }
+  GuardConfig g = config.guard;
+  g.step_time = 1e-3 * config.send_period_ms * config.receive_multiplier;
+  g.monitor_only = g.monitor_only || !config.controller_address;
+  return g;
+}
+
+}  // namespace
+
 ClientSession::ClientSession(asio::io_context& io, const ClientConfig& config, ExplorerHook& hook)
     : config_(config),
       hook_(hook),
-      guard_(config.guard),
+      guard_(session_guard(config)),
       socket_(io),
       local_port_(config.local.port()) {
   if (!std::isfinite(config.late_margin) || config.late_margin <= 0.0) {
     throw std::invalid_argument(
         "fri client: late_margin must be a positive fraction of the send period");
   }
+  stats_.monitor_only = guard_.monitor_only();
+  state_.monitor_only = guard_.monitor_only();
+}
+
+void ClientSession::clear_guard_stop() noexcept {
+  guard_.clear_stop();
+  retrack_ = true;
+  stats_.guard_stop = GuardStop::kNone;
+  stats_.guard_stop_detail = {};
 }
 
 void ClientSession::start() {
@@ -50,7 +75,7 @@ void ClientSession::resume(const ResumePoint& point) noexcept {
   sequence_ = point.sequence;
   send_counter_ = point.send_counter;
   stats_.session_state = point.state;  // no "entering COMMANDING_ACTIVE" on the first datagram
-  guard_.track(point.reference);
+  guard_.track(point.reference, GuardSource::kCommand);
 }
 
 void ClientSession::arm() noexcept {
@@ -111,7 +136,8 @@ void ClientSession::cycle(Clock::time_point received) noexcept {
   const MonitoringMessage& m = state_.message;
   // Absent connection info decodes as defaults (§3.3): IDLE, POOR, no period, multiplier 0.
   const ConnectionInfo connection = m.connection_info.value_or(ConnectionInfo{});
-  const std::uint32_t period_ms = connection.send_period_ms.value_or(0);
+  // Timing is judged against the configured period: the datagram's own claim is not trusted.
+  const std::uint32_t period_ms = config_.send_period_ms;
   ++stats_.cycles;
   account_timing(received, period_ms);
   account_state(connection);
@@ -119,13 +145,18 @@ void ClientSession::cycle(Clock::time_point received) noexcept {
     ++stats_.idle_cycles;
     return;
   }
+  check_connection(connection);
+  check_positions();
 
   state_.session_state = connection.session_state;
   state_.quality = connection.quality;
   state_.sample_time = 1e-3 * period_ms;
   state_.received_at = received;
   state_.guard_stop = guard_.stop_reason();
-  if (m.measured_joint_position) {
+  state_.guard_stop_detail = guard_.stop_detail();
+  if (m.measured_joint_position &&
+      std::all_of(m.measured_joint_position->begin(), m.measured_joint_position->end(),
+                  [](double q) { return std::isfinite(q); })) {
     const estimation::JointVector q =
         Eigen::Map<const estimation::JointVector>(m.measured_joint_position->data());
     state_.grasp_rotation = estimation::grasp_rotation(q, config_.rotation_flange_grasp);
@@ -134,21 +165,51 @@ void ClientSession::cycle(Clock::time_point received) noexcept {
   }
   const std::optional<JointArray> proposal = hook_.on_cycle(state_);
 
-  // Commands are applied once per receiveMultiplier messages; an unknown period is taken as the
-  // shortest one (1 ms), which gives the smallest allowed step.
-  const std::uint32_t multiplier =
-      std::max<std::uint32_t>(connection.receive_multiplier.value_or(1), 1);
-  const double step_time = 1e-3 * std::max<std::uint32_t>(period_ms, 1) * multiplier;
-  build_command(connection.session_state, proposal, step_time);
+  // Commands are applied once per configured receiveMultiplier messages; the guard's step is the
+  // configured period × multiplier (command_guard.hpp).
+  build_command(connection.session_state, proposal);
 
-  // §3.7 step 7: answer every receiveMultiplier-th message (0 or 1: every message).
-  if (++send_counter_ >= connection.receive_multiplier.value_or(0)) {
+  // §3.7 step 7: answer every receiveMultiplier-th message — the configured one: a datagram that
+  // says otherwise has stopped the guard above, and the answers keep their configured rhythm.
+  if (++send_counter_ >= config_.receive_multiplier) {
     send_counter_ = 0;
     send(received, period_ms);
   }
   stats_.guard_stop = guard_.stop_reason();
   stats_.guard_stop_joint = guard_.stop_joint();
+  stats_.guard_stop_detail = guard_.stop_detail();
   stats_.guard_holds = guard_.held_cycles();
+}
+
+void ClientSession::check_connection(const ConnectionInfo& connection) noexcept {
+  // A period or multiplier other than the configured one means the robot application changed
+  // under palpa (or the sender is not the controller): one such message stops the guard, which an
+  // operator acknowledges (docs/protocols.md, "What palpa checks"). 0 and 1 both mean "every
+  // message" (§3.7).
+  const std::uint32_t multiplier =
+      std::max<std::uint32_t>(connection.receive_multiplier.value_or(0), 1);
+  if (connection.send_period_ms != config_.send_period_ms) {
+    ++stats_.protocol_faults;
+    guard_.protocol_fault(GuardSource::kSendPeriod, connection.send_period_ms.value_or(0),
+                          config_.send_period_ms);
+  } else if (multiplier != config_.receive_multiplier) {
+    ++stats_.protocol_faults;
+    guard_.protocol_fault(GuardSource::kReceiveMultiplier, multiplier, config_.receive_multiplier);
+  }
+}
+
+void ClientSession::check_positions() noexcept {
+  // Every decoded position that can reach a command or the guard's reference, every cycle.
+  const MonitoringMessage& m = state_.message;
+  if (m.measured_joint_position) {
+    guard_.check(*m.measured_joint_position, GuardSource::kMeasured);
+  }
+  if (m.commanded_joint_position) {
+    guard_.check(*m.commanded_joint_position, GuardSource::kCommanded);
+  }
+  if (m.ipo_joint_position) {
+    guard_.check(*m.ipo_joint_position, GuardSource::kIpo);
+  }
 }
 
 void ClientSession::account_timing(Clock::time_point received, std::uint32_t period_ms) noexcept {
@@ -202,46 +263,58 @@ void ClientSession::account_state(const ConnectionInfo& connection) noexcept {
   stats_.receive_multiplier = connection.receive_multiplier.value_or(0);
 }
 
-void ClientSession::build_command(SessionState state, const std::optional<JointArray>& proposal,
-                                  double step_time) noexcept {
+void ClientSession::track_robot() noexcept {
+  // The interpolator's position, else the measured one (§3.7); an unsafe one is not taken.
+  const MonitoringMessage& m = state_.message;
+  if (m.ipo_joint_position) {
+    guard_.track(*m.ipo_joint_position, GuardSource::kIpo);
+  } else if (m.measured_joint_position) {
+    guard_.track(*m.measured_joint_position, GuardSource::kMeasured);
+  }
+}
+
+void ClientSession::build_command(SessionState state,
+                                  const std::optional<JointArray>& proposal) noexcept {
   const MonitoringMessage& m = state_.message;
   command_ = CommandMessage{};
+  // What a hold sends: the last safe command, or nothing when no safe position was ever seen.
+  const auto hold = [this]() -> std::optional<JointArray> {
+    if (guard_.has_reference()) {
+      return guard_.last_safe();
+    }
+    return std::nullopt;
+  };
   switch (state) {
     case SessionState::kIdle:
       return;
     case SessionState::kMonitoringWait:
     case SessionState::kMonitoringReady:
-      // 1.x LBRClient::monitor() answers with the commanded positions, 2.x with the header only
-      // (§3.7).
-      if (!uses_schema_2(config_.version)) {
-        command_.joint_position = m.commanded_joint_position;
-      }
       if (m.measured_joint_position) {
-        guard_.track(*m.measured_joint_position);
+        guard_.track(*m.measured_joint_position, GuardSource::kMeasured);
+      }
+      // 1.x LBRClient::monitor() answers with the commanded positions, 2.x with the header only
+      // (§3.7). The echo is checked like every other position (check_positions()).
+      if (!uses_schema_2(config_.version)) {
+        command_.joint_position = guard_.stopped() ? hold() : m.commanded_joint_position;
       }
       return;
     case SessionState::kCommandingWait:
       // Mirror the interpolator until commanding starts (§3.7); it is also the guard's reference.
-      if (m.ipo_joint_position) {
-        guard_.track(*m.ipo_joint_position);
-        command_.joint_position = m.ipo_joint_position;
-      } else if (m.measured_joint_position) {
-        guard_.track(*m.measured_joint_position);
-        command_.joint_position = m.measured_joint_position;
-      }
+      // An unsafe position is not taken (it stops the guard): the last safe one is sent instead.
+      track_robot();
+      command_.joint_position = hold();
       return;
     case SessionState::kCommandingActive:
       // The first command's step is measured from where the interpolator is when commanding starts
-      // (the mirrored position when COMMANDING_WAIT came first).
-      if (entering_active_) {
-        entering_active_ = false;
-        if (m.ipo_joint_position) {
-          guard_.track(*m.ipo_joint_position);
-        } else if (m.measured_joint_position) {
-          guard_.track(*m.measured_joint_position);
-        }
+      // (the mirrored position when COMMANDING_WAIT came first), or after an acknowledged stop.
+      if ((entering_active_ || retrack_) && !guard_.stopped()) {
+        track_robot();
       }
-      command_.joint_position = guard_.apply(proposal, step_time);
+      entering_active_ = false;
+      retrack_ = false;
+      if (guard_.has_reference()) {
+        command_.joint_position = guard_.apply(proposal);
+      }
       ++stats_.commands_sent;
       return;
   }

@@ -28,13 +28,16 @@ struct RobotState {
   MonitoringMessage message;  // everything the controller sent
   SessionState session_state = SessionState::kIdle;
   Quality quality = Quality::kPoor;
-  double sample_time = 0.0;  // s between monitoring messages (sendPeriod · 1 ms); 0 if not sent
+  double sample_time = 0.0;  // s between monitoring messages: the configured send period
   std::chrono::steady_clock::time_point received_at;
   // R_b→g from the measured joint positions (robot/kinematics.hpp), when they were sent.
   std::optional<Eigen::Matrix3d> grasp_rotation;
   // Why the guard stopped the exploration; while stopped the session holds the last safe command
   // and ignores the hook's commands until CommandGuard::clear_stop().
   GuardStop guard_stop = GuardStop::kNone;
+  GuardStopDetail guard_stop_detail;  // joint, value and limit of the stop (describe() formats it)
+  // No controller address configured: the session monitors and never commands (the guard holds).
+  bool monitor_only = false;
 };
 
 // Implemented by the daemon's explorer. Called in the receive handler for every non-IDLE monitoring
@@ -50,10 +53,16 @@ class ExplorerHook {
 struct ClientConfig {
   asio::ip::udp::endpoint local{asio::ip::address_v4::any(), 30200};  // §3.1 default port
   // With a controller address, datagrams from anyone else are dropped, as the SDK's connect() does;
-  // the controller's port defaults to the client's own port number (§3.1).
+  // the controller's port defaults to the client's own port number (§3.1). Without one the session
+  // only monitors: any sender could otherwise move the robot, so the guard never takes a command.
   std::optional<asio::ip::address> controller_address;
   std::optional<std::uint16_t> controller_port;
   Version version = Version::k1;
+  // The robot application's FRI send period and receive multiplier (fri.send_period_ms,
+  // fri.receive_multiplier). A monitoring message that says otherwise is a protocol fault that
+  // stops the guard; the guard's step time is their product (guard.step_time is set from them).
+  std::uint32_t send_period_ms = 1;
+  std::uint32_t receive_multiplier = 1;
   GuardConfig guard;
   // A cycle is late when receive → send takes more than late_margin × send period, or when the
   // message comes more than (1 + late_margin) × send period after the previous one.
@@ -106,8 +115,10 @@ class ClientSession {
   void resume(const ResumePoint& point) noexcept;
 
   const CycleStats& stats() const noexcept { return stats_; }
-  CommandGuard& guard() noexcept { return guard_; }
   const CommandGuard& guard() const noexcept { return guard_; }
+  // The operator acknowledged the guard stop (on the io thread): commands are accepted again, and
+  // the guard's reference is taken afresh from the robot on the next commanding cycle.
+  void clear_guard_stop() noexcept;
   std::uint64_t handler_fallback_allocations() const noexcept {
     return receive_memory_.fallback_allocations();
   }
@@ -130,8 +141,10 @@ class ClientSession {
   void account_timing(std::chrono::steady_clock::time_point received,
                       std::uint32_t send_period_ms) noexcept;
   void account_state(const ConnectionInfo& connection) noexcept;
-  void build_command(SessionState state, const std::optional<JointArray>& proposal,
-                     double step_time) noexcept;
+  void check_connection(const ConnectionInfo& connection) noexcept;
+  void check_positions() noexcept;
+  void build_command(SessionState state, const std::optional<JointArray>& proposal) noexcept;
+  void track_robot() noexcept;
   void send(std::chrono::steady_clock::time_point received, std::uint32_t send_period_ms) noexcept;
 
   ClientConfig config_;
@@ -145,6 +158,7 @@ class ClientSession {
   std::uint16_t local_port_ = 0;
   bool running_ = false;
   bool entering_active_ = false;
+  bool retrack_ = false;  // clear_guard_stop(): take the reference from the robot again
   HandlerMemory receive_memory_;
   // One more byte than the limit, so that an oversized datagram is seen (truncated) and rejected.
   std::array<std::uint8_t, kMaxDatagramSize + 1> rx_{};

@@ -172,6 +172,9 @@ struct CycleStats {
   std::uint64_t missed_cycles = 0;  // send periods without any monitoring message
   std::uint64_t late_handler = 0;   // receive → send above margin × send period
   std::uint64_t late_arrival = 0;   // message interval above (1 + margin) × send period
+  // Non-IDLE monitoring messages whose sendPeriod or receiveMultiplier is not the configured one:
+  // each stops the guard (the robot application changed under palpa).
+  std::uint64_t protocol_faults = 0;
 
   PeriodHistogram period{20'000};
   HandlerHistogram handler{1'000};
@@ -190,7 +193,9 @@ struct CycleStats {
   std::uint64_t quality_drops = 0;                  // changes to a lower quality
   GuardStop guard_stop = GuardStop::kNone;
   std::uint8_t guard_stop_joint = 0;
+  GuardStopDetail guard_stop_detail;
   std::uint64_t guard_holds = 0;
+  bool monitor_only = false;  // no controller address: never commands
 };
 
 // Rate-limited lateness warnings: at most one per interval, and only when one of the lateness

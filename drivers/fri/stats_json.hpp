@@ -46,6 +46,8 @@ inline nlohmann::json to_json(const CycleStats& s) {
       {"missed_cycles", s.missed_cycles},
       {"late_handler", s.late_handler},
       {"late_arrival", s.late_arrival},
+      {"protocol_faults", s.protocol_faults},
+      {"monitor_only", s.monitor_only},
       {"period", to_json(s.period)},
       {"handler", to_json(s.handler)},
       {"state_changes", s.state_changes},
@@ -67,6 +69,7 @@ inline nlohmann::json to_json(const CycleStats& s) {
   if (s.guard_stop != GuardStop::kNone) {
     {
       j["guard_stop_joint"] = s.guard_stop_joint + 1;  // 1-based, like A1…A7
+      j["guard_stop_detail"] = describe(s.guard_stop_detail);
     }
   }
   return j;

@@ -113,7 +113,7 @@ TEST(ExplorerStart, RefusesGripForcesAboveTheMaximum) {
 TEST(ExplorerOptionsFromConfig, MapsTheLimitsToolAndExplorerSections) {
   Config c;
   c.limits.max_grip_force = 12.0;
-  c.limits.joint_speed_limit = 0.3;
+  c.limits.joint_speed_limit.fill(0.3);
   c.tool.R_f_g = {0, 0, 1, -1, 0, 0, 0, -1, 0};
   c.tool.d_offset = -0.008;
   c.explorer.phases = {Phase::kPadCalibration, Phase::kSlide};

@@ -7,3 +7,4 @@ palpa_add_gtest(NAME fri_emulator_test SOURCES emulator_test.cpp LIBS palpa_sim_
 # The issue's 60 s run at 1 kHz, then a client made late on purpose: the one long test (run alone,
 # `ctest -j1 -L long`). Its threads run SCHED_FIFO where allowed (see the test's header comment).
 palpa_add_gtest(NAME fri_emulator_long_test SOURCES emulator_long_test.cpp LIBS palpa_sim_fri LONG TIMEOUT 240)
+palpa_add_gtest(NAME fri_adversarial_test SOURCES adversarial_test.cpp LIBS palpa_fri)

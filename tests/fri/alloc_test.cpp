@@ -43,7 +43,7 @@ TEST(FriAllocation, NoAllocationAcross100000Cycles) {
   SineHook hook;
   ClientConfig config;
   config.local = {asio::ip::make_address_v4("127.0.0.1"), 0};
-  config.guard.max_joint_speed = 1.0;
+  config.guard.max_joint_speed = GuardConfig::filled(1.0);
   ClientSession session(io.io, config, hook);
   session.start();
   const auto client = session.local_endpoint();
