@@ -147,6 +147,7 @@ TEST(FriEmulator, Version27FramingWithPackedJointArrays) {
   e.version = Version::k2_7;
   e.joint_encoding = JointArrayEncoding::kPacked;
   e.send_period_ms = 2;
+  c.send_period_ms = 2;
   Rig rig(c, e);
   rig.request_motion();
   ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
@@ -164,7 +165,9 @@ TEST(FriEmulator, Version27FramingWithPackedJointArrays) {
 TEST(FriEmulator, ReceiveMultiplierHalvesTheAnswers) {
   EmulatorConfig e;
   e.receive_multiplier = 2;
-  Rig rig({}, e);
+  ClientConfig config;
+  config.receive_multiplier = 2;  // configured as the robot application's (issue 16)
+  Rig rig(config, e);
   ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kMonitoringReady; }));
   ASSERT_TRUE(eventually([&] { return rig.emulator_stats().sent >= 400; }));
   const EmulatorStats s = rig.emulator_stats();

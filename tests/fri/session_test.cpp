@@ -38,6 +38,14 @@ class RecordingHook : public ExplorerHook {
   std::optional<JointArray> command;
 };
 
+// A session that commands: the controller's address is configured (without one the session only
+// monitors, issue 16).
+ClientConfig commanding_from(const FakeController& controller, ClientConfig config = {}) {
+  config.controller_address = controller.endpoint().address();
+  config.controller_port = controller.endpoint().port();
+  return config;
+}
+
 class FriSession : public ::testing::Test {
  protected:
   void start(ClientConfig config = {}) {
@@ -125,8 +133,8 @@ TEST_F(FriSession, CommandingWaitMirrorsTheInterpolator) {
 }
 
 TEST_F(FriSession, CommandingActiveSendsTheExplorersCommandOrHolds) {
-  start();
   FakeController controller;
+  start(commanding_from(controller));
   const MonitoringMessage wait = monitoring_message(1, SessionState::kCommandingWait);
   controller.send(wait, client_);
   ASSERT_TRUE(controller.receive().has_value());
@@ -151,8 +159,8 @@ TEST_F(FriSession, CommandingActiveSendsTheExplorersCommandOrHolds) {
 }
 
 TEST_F(FriSession, RejectedCommandStopsTheExplorationAndHolds) {
-  start();
   FakeController controller;
+  start(commanding_from(controller));
   const MonitoringMessage wait = monitoring_message(1, SessionState::kCommandingWait);
   controller.send(wait, client_);
   ASSERT_TRUE(controller.receive().has_value());
@@ -177,7 +185,9 @@ TEST_F(FriSession, RejectedCommandStopsTheExplorationAndHolds) {
 }
 
 TEST_F(FriSession, EveryReceiveMultiplierthMessageIsAnswered) {
-  start();
+  ClientConfig config;
+  config.receive_multiplier = 3;
+  start(config);
   FakeController controller;
   for (std::uint32_t seq = 0; seq < 9; ++seq) {
     controller.send(monitoring_message(seq, SessionState::kMonitoringReady, 3U), client_);
@@ -187,12 +197,22 @@ TEST_F(FriSession, EveryReceiveMultiplierthMessageIsAnswered) {
     ASSERT_TRUE(answer.has_value());
     EXPECT_EQ(answer->header.reflected_sequence, expected);
   }
-  controller.send(monitoring_message(9, SessionState::kMonitoringReady, 0U),
-                  client_);  // 0: every message
+  EXPECT_EQ(stats().protocol_faults, 0U);
+  // A message claiming another multiplier (0: every message) is a protocol fault: the answers keep
+  // the configured rhythm, and the guard stops with the received and the configured value.
+  for (std::uint32_t seq = 9; seq < 12; ++seq) {
+    controller.send(monitoring_message(seq, SessionState::kMonitoringReady, 0U), client_);
+  }
   auto answer = controller.receive();
   ASSERT_TRUE(answer.has_value());
-  EXPECT_EQ(answer->header.reflected_sequence, 9U);
+  EXPECT_EQ(answer->header.reflected_sequence, 11U);
   EXPECT_EQ(answer->header.sequence, 3U);
+  const CycleStats s = stats();
+  EXPECT_EQ(s.protocol_faults, 3U);
+  EXPECT_EQ(s.guard_stop, GuardStop::kProtocolFault);
+  EXPECT_EQ(s.guard_stop_detail.source, GuardSource::kReceiveMultiplier);
+  EXPECT_EQ(s.guard_stop_detail.value, 1.0);
+  EXPECT_EQ(s.guard_stop_detail.limit, 3.0);
 }
 
 TEST_F(FriSession, RepliesGoToTheSenderOfTheLatestMonitoringMessage) {

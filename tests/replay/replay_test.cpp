@@ -1060,16 +1060,25 @@ constexpr std::uint32_t kFriCycles = 40;
 
 // The real session on a socket; this test's own blocking socket plays the controller and records
 // both directions as the cell's recorder would.
+// A session that commands needs its controller's address (issue 16); in a replay there is no socket
+// and the address only says "commanding".
+pf::ClientConfig commanding_config(std::uint16_t controller_port = 30201) {
+  pf::ClientConfig cfg;
+  cfg.controller_address = asio::ip::make_address("127.0.0.1");
+  cfg.controller_port = controller_port;
+  return cfg;
+}
+
 pf::CycleStats record_fri(const fs::path& file) {
   asio::io_context io;
   DriftHook hook(1e-5);
-  pf::ClientConfig cfg;
-  cfg.local = asio::ip::udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0);
-  pf::ClientSession session(io, cfg, hook);
-  session.start();
   asio::io_context cio;
   asio::ip::udp::socket controller(
       cio, asio::ip::udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0));
+  pf::ClientConfig cfg = commanding_config(controller.local_endpoint().port());
+  cfg.local = asio::ip::udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0);
+  pf::ClientSession session(io, cfg, hook);
+  session.start();
   timeval tv{5, 0};  // a hang guard
   ::setsockopt(controller.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   auto rec = open_recorder(file, kFriLinks);
@@ -1110,7 +1119,7 @@ TEST(ReplayFri, ClientSessionAnswersTheRecordedMonitoringIdentically) {
   auto set = open_replay(io, file, {.links = kFriLinks});
   ASSERT_TRUE(set.ok()) << set.error().describe();
   DriftHook hook(1e-5);
-  pf::ClientSession session(io, pf::ClientConfig{}, hook);
+  pf::ClientSession session(io, commanding_config(), hook);
   set->attach_fri(session);
   ASSERT_TRUE(run_until(io, [&] { return set->finished() || set->first_divergence(); }))
       << set->progress().describe();
@@ -1133,7 +1142,7 @@ TEST(ReplayFri, AnotherCommandIsTheFirstDifference) {
   auto set = open_replay(io, file, {.links = kFriLinks});
   ASSERT_TRUE(set.ok());
   DriftHook hook(2e-5);
-  pf::ClientSession session(io, pf::ClientConfig{}, hook);
+  pf::ClientSession session(io, commanding_config(), hook);
   set->attach_fri(session);
   ASSERT_TRUE(run_until(io, [&] { return set->finished() || set->first_divergence(); }));
   ASSERT_TRUE(set->first_divergence().has_value());

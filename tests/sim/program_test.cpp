@@ -203,6 +203,8 @@ TEST(SimProgram, EveryDeviceAnswersThroughTheProjectsDrivers) {
   fri::ClientConfig fc;
   fc.local = {asio::ip::make_address("127.0.0.1"), e["fri"]["port"].get<std::uint16_t>()};
   fc.controller_address = asio::ip::make_address("127.0.0.2");
+  // The period the simulator sends with, as endpoints.json says (the guard refuses any other).
+  fc.send_period_ms = e["fri"]["send_period_ms"].get<std::uint32_t>();
   fri::ClientSession client(io, fc, hook);
   client.start();
 
