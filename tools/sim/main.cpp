@@ -37,6 +37,7 @@
 #include "palpa/program_main.hpp"
 #include "palpa/result.hpp"
 #include "tools/sim/fri/controller_emulator.hpp"
+#include "tools/sim/fri/fault_injection.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/world/catalog.hpp"
 #include "tools/sim/world/trace_recorder.hpp"
@@ -75,6 +76,7 @@ struct Options {
   std::string runtime_dir;
   std::string config = PALPA_SIM_DEFAULT_CONFIG;
   std::string record_trace;  // FILE: record an exploration of the world instead of serving
+  std::string fri_fault;  // KIND: the controller's test fault (tools/sim/fri/fault_injection.hpp)
 };
 
 // What palpa-sim takes from the palpad configuration it starts from (config/sim.yaml).
@@ -480,9 +482,29 @@ int run(const Options& options) {
   }
   fri_config.timestamp_clock = now;
   const double tick_seconds = 1e-3 * static_cast<double>(setup->send_period_ms);
-  fri_config.on_tick = [&driver, &world_now,
+  std::optional<palpa::sim::fri::FriFaultInjector> fault;
+  if (!options.fri_fault.empty()) {
+    const auto kind = palpa::sim::fri::parse_fri_fault(options.fri_fault);
+    if (!kind) {
+      return error("--fri-fault: must be one of " + std::string(palpa::sim::fri::kFriFaultNames) +
+                   ", got \"" + options.fri_fault + "\"");
+    }
+    fault.emplace(*kind);
+    fri_config.before_send = [&fault, &world_now](pf::MonitoringMessage& m) {
+      const bool before = fault->injected_sequence().has_value();
+      fault->apply(m);
+      if (!before && fault->injected_sequence()) {
+        std::cerr << "palpa-sim: --fri-fault injected in monitoring message "
+                  << *fault->injected_sequence() << " at world time " << world_now << " s\n";
+      }
+    };
+  }
+  fri_config.on_tick = [&driver, &world_now, &fault,
                         tick_seconds](palpa::sim::fri::ControllerEmulator& controller) {
     world_now += tick_seconds;
+    if (fault) {
+      fault->observe(controller);
+    }
     driver.sync();
     // The cell's robot application opens the FRI session and starts the overlay motion; here that
     // happens as soon as the controller can: a session closed by bad quality is reopened, and a
@@ -649,6 +671,11 @@ int run_main(int argc, char** argv) {
          "palpa-trace (for `palpactl estimate FILE`) and its truth beside it (FILE's .jsonl "
          "replaced by .truth.json), and exit")
       ->type_name("FILE");
+  app.add_option("--fri-fault", options.fri_fault,
+                 "test hook: once palpad's commands have moved the arm, one monitoring message "
+                 "carries this fault for palpad's command guard to catch (" +
+                     std::string(palpa::sim::fri::kFriFaultNames) + ")")
+      ->type_name("KIND");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

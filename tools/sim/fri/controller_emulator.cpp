@@ -310,6 +310,9 @@ void ControllerEmulator::send_monitoring() noexcept {
   m.overlay_type = overlay ? pf::OverlayType::kJoint : pf::OverlayType::kNone;
   m.tracking_performance = state_ == SessionState::kCommandingActive ? 1.0 : 0.0;
 
+  if (config_.before_send) {
+    config_.before_send(m);
+  }
   const auto encoded = pf::encode_monitoring(m, config_.version, config_.joint_encoding, tx_);
   if (!encoded) {
     ++stats_.send_errors;

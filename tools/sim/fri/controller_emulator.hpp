@@ -61,8 +61,11 @@ struct EmulatorConfig {
   // fields (the simulated world's time); unset, the wall clock at start plus the emulated time.
   // on_tick: called once per send period, after the joints stepped and before the message is
   // sent (the simulator brings its world up to date and plays the robot application there).
+  // before_send: called with each monitoring message just before it is encoded (palpa-sim's
+  // --fri-fault, fault_injection.hpp, edits it there).
   std::function<double()> timestamp_clock;
   std::function<void(ControllerEmulator&)> on_tick;
+  std::function<void(pf::MonitoringMessage&)> before_send;
 
   static pf::JointArray iiwa7_max_speed() noexcept;
 };
