@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace palpa::daemon {
@@ -44,13 +45,21 @@ std::optional<fri::JointArray> CycleBridge::on_cycle(const fri::RobotState& stat
   explorer::CycleInput in;
   in.t = clock_;
   in.dt = dt;
-  if (state.message.measured_joint_position) {
-    const auto& q = *state.message.measured_joint_position;
-    for (std::size_t j = 0; j < q.size(); ++j) {
-      in.q[static_cast<Eigen::Index>(j)] = q[j];
+  const auto& measured = state.message.measured_joint_position;
+  const bool measured_finite = measured && std::all_of(measured->begin(), measured->end(),
+                                                       [](double q) { return std::isfinite(q); });
+  if (measured_finite) {
+    for (std::size_t j = 0; j < measured->size(); ++j) {
+      last_finite_q_[static_cast<Eigen::Index>(j)] = (*measured)[j];
     }
   }
+  in.q = last_finite_q_;
   in.guard_stopped = state.guard_stop != fri::GuardStop::kNone;
+  if (in.guard_stopped && !guard_stopped_) {
+    mailbox_.guard_stop_pending = true;
+    wake();
+  }
+  guard_stopped_ = in.guard_stopped;
   in.rotation_base_grasp = state.grasp_rotation.value_or(Eigen::Matrix3d::Identity());
   // A quality dip below the minimum is tolerated for fri.timeout_ms (the controller itself ends
   // commanding at POOR); longer, and the explorer stops as for a lost stream.
@@ -61,8 +70,8 @@ std::optional<fri::JointArray> CycleBridge::on_cycle(const fri::RobotState& stat
   }
   const bool quality_ok =
       !quality_low_since_ || clock_ - *quality_low_since_ <= 1e-3 * config_.fri.timeout_ms;
-  in.commanding = state.session_state == fri::SessionState::kCommandingActive &&
-                  state.message.measured_joint_position.has_value() && quality_ok;
+  in.commanding =
+      state.session_state == fri::SessionState::kCommandingActive && measured_finite && quality_ok;
   for (std::size_t i = 0; i < 2; ++i) {
     const tactile::FingerReading& r = cell_->finger(i).latest();
     if (r.sample.seq != finger_seq_[i]) {  // a new sample: its age counts from this cycle

@@ -59,6 +59,8 @@ class CycleBridge final : public fri::ExplorerHook,
     bool finished_pending = false;
     explorer::RunStatus finished_status = explorer::RunStatus::kCompleted;
     std::string finished_reason;  // capacity reserved: assigned on the cycle without allocating
+    // The FRI command guard stopped on this cycle (run or not): the io thread publishes it.
+    bool guard_stop_pending = false;
   };
 
   CycleBridge(asio::io_context& io, const Config& config, RunState& state, Listener& listener);
@@ -128,7 +130,11 @@ class CycleBridge final : public fri::ExplorerHook,
   std::size_t gripper_dropped_ = 0;
   std::uint64_t store_dropped_ = 0;
 
-  double clock_ = 0.0;                       // s, the run clock: the sum of the FRI sample times
+  double clock_ = 0.0;  // s, the run clock: the sum of the FRI sample times
+  // The latest measured joints that were all finite: a message with a NaN or infinite joint (the
+  // guard stops on it, issue 16) never becomes the position the explorer holds or plans from.
+  estimation::JointVector last_finite_q_ = estimation::JointVector::Zero();
+  bool guard_stopped_ = false;               // the guard's state on the previous cycle
   std::optional<double> quality_low_since_;  // run clock since the FRI quality is below the minimum
   std::array<std::uint64_t, 2> finger_seq_{};
   std::array<double, 2> finger_seen_{};  // run clock when the finger's latest sample was first seen

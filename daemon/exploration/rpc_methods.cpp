@@ -185,7 +185,7 @@ void register_exploration_methods(App& app, RunController& runs) {
         }
         ctx.peer->waits_for_notifications();
         runs.subscribe(ctx.peer);
-        return json{{"subscribed", true}, {"notifications", {"progress", "phase", "run"}}};
+        return json{{"subscribed", true}, {"notifications", {"progress", "phase", "run", "guard"}}};
       },
       observer_access());
   // The store's reads (a whole run's trace is megabytes of text) are done on the worker, not on

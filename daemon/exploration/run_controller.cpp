@@ -118,6 +118,10 @@ void RunController::on_wake() {
     capture_->stop_recording();
   }
   bridge_.send_gripper_commands();
+  if (m.guard_stop_pending) {
+    m.guard_stop_pending = false;
+    publish_guard_state();
+  }
   // A run's first phase can start before the store has given the run its id (on_run_begun):
   // its notes wait for the id, so that the log and the subscribers see which run they are of.
   const std::optional<std::int64_t> run_id = state_.run_id();
@@ -477,6 +481,19 @@ RpcResult RunController::abort(std::string reason, const CallContext& ctx) {
       {"run_id", run_id ? json(*run_id) : json(nullptr)}, {"aborting", true}, {"reason", reason}};
 }
 
+void RunController::publish_guard_state() {
+  // The "guard" notification (docs/interfaces.md): a stop, with its detail, or its acknowledgement.
+  const fri::CommandGuard& guard = cell_->arm().guard();
+  json params{{"stopped", guard.stopped()}};
+  if (guard.stopped()) {
+    params["reason"] = fri::describe(guard.stop_detail());
+    spdlog::error("fri: command guard stopped: {}; commands held until palpactl ack-fault",
+                  params["reason"].get<std::string>());
+  }
+  subscribers_.publish("guard", params);
+  app_.refresh_status();
+}
+
 void RunController::acknowledge_gripper_fault(bool release, const CallContext& ctx,
                                               const Responder& respond) {
   // ack_fault covers the FRI command guard too: a stop holds every command until acknowledged.
@@ -484,6 +501,7 @@ void RunController::acknowledge_gripper_fault(bool release, const CallContext& c
     spdlog::warn("fri: acknowledging the command guard stop ({})",
                  fri::describe(cell_->arm().guard().stop_detail()));
     cell_->arm().clear_guard_stop();
+    publish_guard_state();
     app_.refresh_status();
     const wsg50::GripperState& g = cell_->gripper().state();
     if (!g.fast_stop && cell_->gripper_ready()) {

@@ -90,6 +90,8 @@ class RunController final : private CycleBridge::Listener {
   void init(std::optional<transport::ReplaySet> replay);
   void on_wake() override;
   void on_stream_silent();
+  // Publishes the FRI command guard's state ("guard" notification) and logs a stop (io thread).
+  void publish_guard_state();
   void wait_for_gripper(const explorer::ExploreRequest& request, Responder respond);
   void resume_waiting_start();  // on_wake: the waiting run starts once the gripper is done
   void cancel_waiting_start(const std::string& reason);

@@ -15,6 +15,7 @@
 #include <sched.h>
 #include <sqlite3.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -173,7 +174,8 @@ class Cable {
 class SimulatedCell {
  public:
   explicit SimulatedCell(const std::string& object,
-                         const std::function<void(YAML::Node&)>& edit = nullptr) {
+                         const std::function<void(YAML::Node&)>& edit = nullptr,
+                         const std::vector<std::string>& sim_args = {}) {
     ChildOptions sim_options;
     sim_options.stdout_file = dir_ / "sim.log";
     sim_options.stderr_file = dir_ / "sim.err";
@@ -181,6 +183,7 @@ class SimulatedCell {
     argv.insert(argv.end(), {sim_binary().string(), "--catalog", catalog_file().string(),
                              "--object", object, "--seed", "3", "--speed", std::to_string(kSpeed),
                              "--runtime-dir", dir_.path().string()});
+    argv.insert(argv.end(), sim_args.begin(), sim_args.end());
     sim_ = std::make_unique<Child>(argv, sim_options);
     if (!wait_for_file(dir_ / "endpoints.json", 30s)) {
       return;
@@ -505,6 +508,156 @@ TEST(IntegrationRuns, AnExploreRightAfterARunWaitsForTheGripperAndRuns) {
                       ? "waited for the gripper"
                       : "found the gripper idle")
               << std::endl;
+    return true;
+  });
+}
+
+// ---- the FRI command guard ----------------------------------------------------------------------
+
+// A `subscribe`d connection to palpad's socket, as a script would hold one: every notification line
+// it receives, until it is destroyed.
+class Subscription {
+ public:
+  explicit Subscription(const fs::path& socket) : fd_(::socket(AF_UNIX, SOCK_STREAM, 0)) {
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", socket.c_str());
+    if (fd_ < 0 || ::connect(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+      return;
+    }
+    const std::string request = R"({"jsonrpc":"2.0","id":1,"method":"subscribe"})"
+                                "\n";
+    if (::write(fd_, request.data(), request.size()) != static_cast<ssize_t>(request.size())) {
+      return;
+    }
+    reader_ = std::thread([this] {
+      std::string buffer;
+      char chunk[4096];
+      for (;;) {
+        pollfd p{fd_, POLLIN, 0};
+        if (stop_ || ::poll(&p, 1, 100) < 0) {
+          return;
+        }
+        if ((p.revents & POLLIN) == 0) {
+          continue;
+        }
+        const ssize_t n = ::read(fd_, chunk, sizeof chunk);
+        if (n <= 0) {
+          return;
+        }
+        buffer.append(chunk, static_cast<std::size_t>(n));
+        for (std::size_t end; (end = buffer.find('\n')) != std::string::npos;) {
+          std::lock_guard lock(mutex_);
+          lines_.push_back(json::parse(buffer.substr(0, end), nullptr, false));
+          buffer.erase(0, end + 1);
+        }
+      }
+    });
+  }
+  ~Subscription() {
+    stop_ = true;
+    if (reader_.joinable()) {
+      reader_.join();
+    }
+    if (fd_ >= 0) {
+      ::close(fd_);
+    }
+  }
+  // The params of every notification named `method` received so far.
+  std::vector<json> notifications(const std::string& method) {
+    std::lock_guard lock(mutex_);
+    std::vector<json> out;
+    for (const json& l : lines_) {
+      if (l.is_object() && l.value("method", "") == method) {
+        out.push_back(l["params"]);
+      }
+    }
+    return out;
+  }
+
+ private:
+  int fd_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::vector<json> lines_;
+  std::thread reader_;
+};
+
+// Issue 16: palpa-sim's controller puts a NaN into A4's measured position once palpad's commands
+// have moved the arm (--fri-fault, docs/sim.md). The guard stops: the run is aborted with the
+// guard's reason in the cycle that carried it, `status` shows the stop, the next explore is refused
+// with the reason until `palpactl ack-fault`, and then a new run is admitted.
+TEST(IntegrationGuard, AGuardStopAbortsTheRunAndHoldsExploreUntilAcknowledged) {
+  with_attempts([&] {
+    SimulatedCell cell("denkmit_m", nullptr, {"--fri-fault", "nan-measured"});
+    EXPECT_TRUE(cell.ready()) << cell.log();
+    if (!cell.ready()) {
+      return true;
+    }
+    Subscription subscription(cell.path("palpad.sock"));
+    const RunResult first = cell.ctl({"--json", "explore"}, 300s);
+    const json result = json::parse(first.out.substr(0, first.out.find('\n')), nullptr, false);
+    if (lost_commanding(result)) {
+      return false;
+    }
+    const std::string reason = "FRI command guard stop: A4 measured position not finite";
+    EXPECT_NE(first.exit_code, 0);
+    if (!result.is_object() || !result.contains("run_id")) {
+      ADD_FAILURE() << first.out << first.err << cell.log();
+      return true;
+    }
+    const std::int64_t id = result["run_id"].get<std::int64_t>();
+    const std::vector<json> rows = exported_rows(cell, id);
+    std::string phase;
+    for (const json& row : rows) {
+      if (row.value("event", "") == "abort") {
+        phase = row.value("phase", "");
+      }
+    }
+    expect_safe_abort(cell, result, phase, reason);
+    std::cout << "guard stop aborted the run in " << phase << std::endl;
+
+    // palpactl run and status show the guard's reason.
+    const RunResult shown = cell.ctl({"run", std::to_string(id)});
+    EXPECT_NE(shown.out.find(reason), std::string::npos) << shown.out;
+    const RunResult status = cell.ctl({"status"});
+    EXPECT_NE(status.out.find("guard stop"), std::string::npos) << status.out;
+    EXPECT_NE(status.out.find("A4 measured position not finite"), std::string::npos) << status.out;
+
+    // Held until acknowledged.
+    const RunResult refused = cell.ctl({"--json", "explore", "--phases", "contact"}, 60s);
+    EXPECT_NE(refused.exit_code, 0);
+    EXPECT_NE((refused.out + refused.err).find("FRI command guard stopped"), std::string::npos)
+        << refused.out << refused.err;
+    const RunResult ack = cell.ctl({"ack-fault"}, 60s);
+    EXPECT_EQ(ack.exit_code, 0) << ack.out << ack.err;
+    // Subscribers saw the stop, with its reason, and its acknowledgement.
+    const std::vector<json> guard = subscription.notifications("guard");
+    EXPECT_EQ(guard.size(), 2u) << cell.log();
+    if (guard.size() != 2) {
+      return true;
+    }
+    EXPECT_EQ(guard[0]["stopped"], true);
+    EXPECT_EQ(guard[0].value("reason", ""), "A4 measured position not finite (nan)");
+    EXPECT_EQ(guard[1]["stopped"], false);
+    const std::vector<json> runs = subscription.notifications("run");
+    EXPECT_FALSE(runs.empty());
+    const std::string published = runs.empty() ? "" : runs.back().value("reason", "");
+    EXPECT_NE(published.find(reason), std::string::npos) << published;
+    const RunResult again = cell.ctl({"--json", "explore", "--phases", "contact"}, 300s);
+    const json second = json::parse(again.out.substr(0, again.out.find('\n')), nullptr, false);
+    if (lost_commanding(second)) {
+      return false;
+    }
+    // Admitted: a new run starts. The fingers still hold the object (explorer.on_abort: hold), so
+    // the run ends at once with "not free at the start" — the operator takes the object out first;
+    // palpa-sim has no operator's hands yet (issue 17), so a finished run cannot follow here.
+    if (!second.is_object() || !second.contains("run_id")) {
+      ADD_FAILURE() << "not admitted: " << again.out << again.err;
+      return true;
+    }
+    EXPECT_EQ(second["run_id"], id + 1);
+    EXPECT_EQ(second.value("reason", "").find("guard"), std::string::npos) << second.dump();
     return true;
   });
 }
