@@ -162,7 +162,9 @@ Key<LimitsConfig> joint_speed_limit() {
         const std::string where = s.key_path(kName);
         const std::size_t count = c.joint_speed_limit.size();
         if (!n.IsScalar() && !(n.IsSequence() && n.size() == count)) {
-          fail_at(where, "must be a number or a list of 7 numbers (rad/s), got " + describe(n));
+          fail_at(where,
+                  "must be a number or a list of 7 numbers (rad/s), got " +
+                      (n.IsSequence() ? "a list of " + std::to_string(n.size()) : describe(n)));
         }
         for (std::size_t i = 0; i < count; ++i) {
           const YAML::Node v = n.IsScalar() ? n : n[i];
@@ -171,8 +173,11 @@ Key<LimitsConfig> joint_speed_limit() {
           const std::string at = n.IsScalar() ? where : where + "[" + std::to_string(i) + "]";
           const double value = speed.value_or(0.0);
           if (!speed || !(value >= 0.01 && value <= rated)) {
-            fail_at(at, "must be 0.01.." + format_number(rated) + " (A" + std::to_string(i + 1) +
-                            "'s rated speed, rad/s), got " + describe(v));
+            char range[64];
+            std::snprintf(range, sizeof range, "0.01..%.3f rad/s (A%zu's rated %g deg/s)", rated,
+                          i + 1, estimation::kRatedJointSpeedDegPerS[i]);
+            fail_at(at, std::string("must be ") + range + ", got " +
+                            (v.IsScalar() ? v.Scalar() : describe(v)));
           }
           c.joint_speed_limit[i] = value;
         }

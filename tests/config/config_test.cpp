@@ -154,6 +154,31 @@ TEST(DaemonConfig, ExplorerMotionKeysAreReadAndDefaulted) {
   EXPECT_EQ(parse_config(to_yaml(c), "/etc/palpa"), c);
 }
 
+// Issue 16: the guard's keys — one speed or seven, the joint-limit margin, the receive multiplier.
+TEST(DaemonConfig, GuardKeysAreReadAndWrittenBack) {
+  const Config d = parse_config(kMinimal, "/etc/palpa");
+  EXPECT_EQ(d.fri.receive_multiplier, 1);
+  EXPECT_EQ(d.limits.joint_limit_margin_deg, 3.0);
+  for (double v : d.limits.joint_speed_limit) {
+    EXPECT_EQ(v, 0.5);
+  }
+  const Config one = parse_config(kMinimal + "limits:\n  joint_speed_limit: 0.3\n", "/etc/palpa");
+  for (double v : one.limits.joint_speed_limit) {
+    EXPECT_EQ(v, 0.3);
+  }
+  EXPECT_EQ(parse_config(to_yaml(one), "/etc/palpa"), one);
+  const Config c = parse_config(
+      replaced(kMinimal, "send_period_ms: 5", "send_period_ms: 5\n  receive_multiplier: 2") +
+          "limits:\n  joint_speed_limit: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]\n"
+          "  joint_limit_margin_deg: 10\n",
+      "/etc/palpa");
+  EXPECT_EQ(c.fri.receive_multiplier, 2);
+  EXPECT_EQ(c.limits.joint_limit_margin_deg, 10.0);
+  EXPECT_EQ(c.limits.joint_speed_limit[0], 0.1);
+  EXPECT_EQ(c.limits.joint_speed_limit[6], 0.7);
+  EXPECT_EQ(parse_config(to_yaml(c), "/etc/palpa"), c) << to_yaml(c);
+}
+
 TEST(DaemonConfig, ShippedFilesAreValid) {
   for (const char* name : {"palpad.yaml", "sim.yaml"}) {
     SCOPED_TRACE(name);
@@ -293,6 +318,20 @@ INSTANTIATE_TEST_SUITE_P(
         Broken{replaced(kMinimal, "device: /dev/ttyUSB0\n",
                         "device: /dev/ttyUSB0\n    timeout_ms: 100\n    fault_time_ms: 50\n"),
                "fingers[0].fault_time_ms: must be at least fingers[0].timeout_ms (100), got 50"},
+        Broken{kMinimal + "limits:\n  joint_speed_limit: [0.5, 0.5]\n",
+               "limits.joint_speed_limit: must be a number or a list of 7 numbers (rad/s), got a "
+               "list of 2"},
+        Broken{kMinimal + "limits:\n  joint_speed_limit: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 3.2]\n",
+               "limits.joint_speed_limit[6]: must be 0.01..3.142 rad/s (A7's rated 180 deg/s), "
+               "got 3.2"},
+        Broken{
+            kMinimal + "limits:\n  joint_speed_limit: 1.8\n",
+            "limits.joint_speed_limit: must be 0.01..1.710 rad/s (A1's rated 98 deg/s), got 1.8"},
+        Broken{kMinimal + "limits:\n  joint_limit_margin_deg: 45\n",
+               "limits.joint_limit_margin_deg: must be 0..30, got 45"},
+        Broken{
+            replaced(kMinimal, "send_period_ms: 5", "send_period_ms: 5\n  receive_multiplier: 0"),
+            "fri.receive_multiplier: must be 1..100, got 0"},
         Broken{kMinimal + "realtime:\n  priority: 120\n",
                "realtime.priority: must be 1..99 or off, got 120"},
         Broken{kMinimal + "realtime:\n  mlockall: maybe\n",
