@@ -712,22 +712,28 @@ TEST(IntegrationRecognition, PalpadWithAModelRecognisesTheExploredObject) {
 
 class AbortInPhase : public ::testing::TestWithParam<std::string> {};
 
+// With every client slot taken (api.max_clients: 3 — the exploration's palpactl, a subscriber and
+// one more connected once the run is in the phase), the abort still reaches palpad through the slot
+// kept for it (issue 16, docs/interfaces.md "Roles"), as Ctrl-C in `palpactl explore` does.
 TEST_P(AbortInPhase, StopsTheRunWithTheReasonAndKeepsTheSamples) {
   const std::string phase = GetParam();
   with_attempts([&] {
-    SimulatedCell cell("box_1");
+    SimulatedCell cell("box_1", [](YAML::Node& c) { c["api"]["max_clients"] = 3; });
     EXPECT_TRUE(cell.ready()) << cell.log();
     if (!cell.ready()) {
       return true;
     }
     Exploration exploration(cell, "box_1");
+    Subscription subscriber(cell.path("palpad.sock"));
     if (const auto verdict = missed_phase(cell, exploration, phase, 0.0)) {
       return *verdict;
     }
-    std::this_thread::sleep_for(500ms);  // into the phase's motion
+    std::this_thread::sleep_for(500ms);  // into the phase's motion (the last status call closed)
+    Subscription third(cell.path("palpad.sock"));
     const RunResult a = cell.ctl({"abort"});
     EXPECT_EQ(a.exit_code, 0) << a.out << a.err;
     const json result = exploration.result();
+    EXPECT_NE(cell.log().find("slot kept for abort"), std::string::npos) << cell.log();
     if (lost_commanding(result)) {
       return false;
     }
