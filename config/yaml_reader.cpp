@@ -7,6 +7,8 @@
 #include <limits>
 #include <system_error>
 
+#include "palpa/utf8.hpp"
+
 namespace palpa::daemon::config_schema {
 
 namespace fs = std::filesystem;
@@ -14,54 +16,6 @@ namespace fs = std::filesystem;
 void fail_at(const std::string& path, const std::string& reason) {
   throw ConfigError(path + ": " + reason);
 }
-
-namespace {
-
-// YAML text is UTF-8 (YAML 1.2 §5.2), but yaml-cpp passes any bytes through: a string that is not
-// UTF-8 would be written back (to_yaml) as different text than was read.
-bool is_utf8(std::string_view s) {
-  std::size_t i = 0;
-  while (i < s.size()) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    std::size_t extra = 0;
-    std::uint32_t cp = 0;
-    if (c < 0x80) {
-      ++i;
-      continue;
-    }
-    if ((c & 0xE0U) == 0xC0U) {
-      extra = 1;
-      cp = c & 0x1FU;
-    } else if ((c & 0xF0U) == 0xE0U) {
-      extra = 2;
-      cp = c & 0x0FU;
-    } else if ((c & 0xF8U) == 0xF0U) {
-      extra = 3;
-      cp = c & 0x07U;
-    } else {
-      return false;
-    }
-    if (i + extra >= s.size()) {
-      return false;
-    }
-    for (std::size_t k = 1; k <= extra; ++k) {
-      const auto cc = static_cast<unsigned char>(s[i + k]);
-      if ((cc & 0xC0U) != 0x80U) {
-        return false;
-      }
-      cp = (cp << 6U) | (cc & 0x3FU);
-    }
-    // Overlong forms, surrogates and code points above U+10FFFF are not UTF-8.
-    static constexpr std::uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};
-    if (cp < kMin[extra] || (cp >= 0xD800 && cp <= 0xDFFF) || cp > 0x10FFFF) {
-      return false;
-    }
-    i += extra + 1;
-  }
-  return true;
-}
-
-}  // namespace
 
 std::string join(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
@@ -213,7 +167,7 @@ void SectionReader::string(const std::string& key, std::string& out, bool requir
     return;
   }
   out = scalar(key, n, "a string");
-  if (!is_utf8(out)) {
+  if (!palpa::is_utf8(out)) {
     fail_at(key_path(key), "must be UTF-8 text, got bytes that are not");
   }
   if (required && out.empty()) {
