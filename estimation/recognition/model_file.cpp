@@ -5,13 +5,71 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string_view>
+#include <system_error>
 
 #include "estimation/recognition/forest.hpp"
+#include "palpa/utf8.hpp"
 
 namespace palpa::recognition {
 namespace {
 
 constexpr const char* kEndMarker = "palpa-recognition-model end";
+
+// A model of hundreds of trees is a few MiB; far more is not a model palpactl wrote.
+constexpr std::uintmax_t kMaxModelBytes = 64U << 20U;
+
+// The file's text, once it has the form cv::FileStorage writes: UTF-8, no control character but
+// tab and line ends, "%YAML:1.0" and "---" as its first two lines and no other directive or
+// document marker. OpenCV 4.6's YAML parser is not safe on anything else: the fuzzer found a file
+// (tests/fuzz/model_file/hang/) on which it spins forever, which would hang palpad's start or its
+// SIGHUP reload. The text read here is what is parsed (no second open of the path).
+Result<std::string> read_model_text(const std::string& path) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) {
+    return fail("cannot open the model file");
+  }
+  if (size > kMaxModelBytes) {
+    return fail("the model file has " + std::to_string(size) + " bytes, more than a model (" +
+                std::to_string(kMaxModelBytes) + ")");
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!in || !in.read(text.data(), static_cast<std::streamsize>(size))) {
+    return fail("cannot read the model file");
+  }
+  if (!palpa::is_utf8(text)) {
+    return fail("not a model file: bytes that are not UTF-8 text");
+  }
+  std::size_t line = 1;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) {
+      end = text.size();
+    }
+    std::string_view l(text.data() + start, end - start);
+    if (!l.empty() && l.back() == '\r') {
+      l.remove_suffix(1);  // a CR LF line end
+    }
+    for (const char c : l) {
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r') {
+        return fail("line " + std::to_string(line) + ": a control character: not a model file");
+      }
+    }
+    const bool directive = l.rfind('%', 0) == 0;
+    const bool marker = l.rfind("---", 0) == 0;
+    if ((line == 1 && l != "%YAML:1.0") || (line == 2 && l != "---") ||
+        (line > 2 && (directive || marker))) {
+      return fail("line " + std::to_string(line) +
+                  ": not a model file (it starts \"%YAML:1.0\", \"---\" and holds one document)");
+    }
+    start = end + 1;
+    ++line;
+  }
+  return text;
+}
 
 void write_vector(cv::FileStorage& fs, const char* name, const FeatureVector& v) {
   fs << name << "[:";
@@ -203,14 +261,10 @@ Status Recognizer::save(const std::string& path) const {
 Result<Recognizer> Recognizer::load(const std::string& path) {
   // A lambda so that it may fill the private members; every error gets the path in front.
   auto load_checked = [&path]() -> Result<Recognizer> {
-    {
-      std::ifstream probe(path);
-      if (!probe) {
-        return fail("cannot open the model file");
-      }
-    }
+    PALPA_READ(text, read_model_text(path));
     try {
-      cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
+      cv::FileStorage fs(
+          text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
       if (!fs.isOpened()) {
         return fail("not a YAML model file");
       }

@@ -163,5 +163,27 @@ TEST_F(RecognitionModelFile, CorruptFilesAreRefused) {
   expect_refused(write("method.yaml", t), "hyperparameters.method");
 }
 
+// Issue 16: OpenCV's YAML parser spins forever on some inputs (the fuzzer's find in
+// tests/fuzz/model_file/hang/); the reader refuses anything that is not the form cv::FileStorage
+// writes before OpenCV sees it. The file below took that spin; it must be refused at once.
+TEST_F(RecognitionModelFile, TextNotInTheWrittenFormIsRefusedBeforeOpenCvParsesIt) {
+  expect_refused(PALPA_SOURCE_DIR "/tests/fuzz/model_file/hang/filestorage_open_spins.yaml",
+                 "not a model file");
+  expect_refused(write("directive.yaml", text_ + "%YAML:1.0\n"), "not a model file");
+  expect_refused(write("second.yaml", text_ + "---\nformat: x\n"), "holds one document");
+  expect_refused(write("control.yaml", splice(text_, text_.find("format"), 0, "\x07")),
+                 "a control character");
+  expect_refused(write("latin1.yaml", splice(text_, text_.find("format"), 0, "\xe9")),
+                 "not UTF-8 text");
+  // Tabs, CR LF line ends and UTF-8 in a comment are text: the model loads.
+  std::string crlf;
+  for (const char c : text_) {
+    crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  }
+  crlf = splice(crlf, crlf.find("format"), 0, "# Küchenwaage\t\r\n");
+  auto m = Recognizer::load(write("crlf.yaml", crlf));
+  EXPECT_TRUE(m) << m.error().message;
+}
+
 }  // namespace
 }  // namespace palpa::recognition
