@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <system_error>
 
@@ -55,13 +56,20 @@ Key<S> number_list(const char* name, std::array<double, N> S::*m, double lo, dou
           fail_at(where, "must be a list of " + std::to_string(N) + " numbers, got " + describe(n));
         }
         for (std::size_t i = 0; i < N; ++i) {
-          const auto v = n[i].IsScalar() ? parse_double(n[i].Scalar()) : std::nullopt;
-          if (!v || !(*v >= lo && *v <= hi)) {
+          // NaN unless it parses, so that one range check refuses both. (Not an optional read
+          // after the check: GCC 12 at -O1, the tsan preset, calls that maybe-uninitialized.)
+          double v = std::numeric_limits<double>::quiet_NaN();
+          if (n[i].IsScalar()) {
+            if (const auto parsed = parse_double(n[i].Scalar())) {
+              v = *parsed;
+            }
+          }
+          if (!(v >= lo && v <= hi)) {
             fail_at(where + "[" + std::to_string(i) + "]", "must be " + format_number(lo) + ".." +
                                                                format_number(hi) + ", got " +
                                                                describe(n[i]));
           }
-          (c.*m)[i] = *v;
+          (c.*m)[i] = v;
         }
       },
       [=](YAML::Emitter& out, const S& c) { write_numbers(out, c.*m); });
