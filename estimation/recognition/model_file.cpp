@@ -21,9 +21,11 @@ constexpr std::uintmax_t kMaxModelBytes = 64U << 20U;
 
 // The file's text, once it has the form cv::FileStorage writes: UTF-8, no control character but
 // tab and line ends, "%YAML:1.0" and "---" as its first two lines and no other directive or
-// document marker. OpenCV 4.6's YAML parser is not safe on anything else: the fuzzer found a file
-// (tests/fuzz/model_file/hang/) on which it spins forever, which would hang palpad's start or its
-// SIGHUP reload. The text read here is what is parsed (no second open of the path).
+// document marker. OpenCV 4.6's YAML parser spins forever on some files (the fuzzer's finds in
+// tests/fuzz/model_file/hang/), which would hang palpad's start or its SIGHUP reload. This check
+// refuses the first of them, with its control bytes and second document; it does NOT close the
+// problem: the second is plain text of this form (tests/fuzz/model_file/CMakeLists.txt). The text
+// read here is what is parsed (no second open of the path).
 Result<std::string> read_model_text(const std::string& path) {
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);

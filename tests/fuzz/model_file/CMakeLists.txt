@@ -17,7 +17,9 @@ palpa_add_fuzzer(NAME model_file_fuzz
 if(TARGET model_file_fuzz)
   target_include_directories(model_file_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
-# hang/filestorage_open_spins.yaml (found by this fuzzer, not in the corpus: unfixed): OpenCV 4.6's
-# cv::FileStorage YAML parser spins inside FileStorage::Impl::open on it (minutes, no end seen);
-# Recognizer::load calls it first, before any check of palpa's. Reproduce with
-# `model_file_fuzz -timeout=15 hang/filestorage_open_spins.yaml`.
+# hang/ (found by this fuzzer, not in the corpus: unfixed): OpenCV 4.6's cv::FileStorage YAML parser
+# spins inside FileStorage::Impl::open on these (minutes, no end seen). Recognizer::load now refuses
+# filestorage_open_spins.yaml before OpenCV sees it (control bytes, a second document), but
+# filestorage_spins_on_text.yaml is plain UTF-8 text of the form FileStorage writes, found within
+# 14 000 runs after that check. Reproduce with `model_file_fuzz -timeout=15 hang/FILE`. A fix needs
+# the model parsed by a reader that cannot spin (or in a process that can be killed).
