@@ -1,7 +1,6 @@
 #include "daemon/api_server.hpp"
 
 #include <grp.h>
-#include <pwd.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -40,7 +39,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     socklen_t len = sizeof cred;
     if (getsockopt(socket_.native_handle(), SOL_SOCKET, SO_PEERCRED, &cred, &len) == 0) {
       peer_ = {cred.pid, cred.uid, cred.gid};
-      role_ = server.role_of(peer_);
+      role_ = server.role_of(peer_, socket_.native_handle());
     }
   }
 
@@ -328,38 +327,38 @@ Result<gid_t> group_id(const std::string& name, const std::string& key) {
   return grp.gr_gid;
 }
 
-// The peer's supplementary groups, from the group database for its uid's user (SO_PEERCRED gives
-// only the primary gid).
-bool in_group(uid_t uid, gid_t primary, gid_t wanted) {
+// Whether the peer has `wanted` as its primary group (SO_PEERCRED) or among its supplementary
+// groups as the kernel recorded them when it connected (SO_PEERGROUPS, Linux 4.13). No user
+// database lookup: on the io thread, which answers FRI, an NSS lookup may wait on LDAP. These are
+// the groups the process really had (a user added to the group logs in again, as for the socket's
+// own file mode). Unreadable: not a member (an observer).
+bool in_group(int fd, gid_t primary, gid_t wanted) {
   if (primary == wanted) {
     return true;
   }
-  std::vector<char> buf(16384);
-  passwd pw{};
-  passwd* found = nullptr;
-  if (getpwuid_r(uid, &pw, buf.data(), buf.size(), &found) != 0 || found == nullptr) {
-    return false;
-  }
   std::vector<gid_t> groups(64);
-  int count = static_cast<int>(groups.size());
-  if (getgrouplist(pw.pw_name, pw.pw_gid, groups.data(), &count) < 0) {
-    groups.resize(static_cast<std::size_t>(count));
-    if (getgrouplist(pw.pw_name, pw.pw_gid, groups.data(), &count) < 0) {
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    auto len = static_cast<socklen_t>(groups.size() * sizeof(gid_t));
+    if (getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, groups.data(), &len) == 0) {
+      groups.resize(len / sizeof(gid_t));
+      return std::find(groups.begin(), groups.end(), wanted) != groups.end();
+    }
+    if (errno != ERANGE) {
       return false;
     }
+    groups.resize(len / sizeof(gid_t) + 1);  // len says how many there are
   }
-  groups.resize(static_cast<std::size_t>(count));
-  return std::find(groups.begin(), groups.end(), wanted) != groups.end();
+  return false;
 }
 
 }  // namespace
 
-Role ApiServer::role_of(const PeerCredentials& peer) const {
+Role ApiServer::role_of(const PeerCredentials& peer, int fd) const {
   if (peer.uid == 0 || peer.uid == ::geteuid()) {
     return Role::kOperator;
   }
   if (operator_gid_ && peer.uid != static_cast<uid_t>(-1) &&
-      in_group(peer.uid, peer.gid, *operator_gid_)) {
+      in_group(fd, peer.gid, *operator_gid_)) {
     return Role::kOperator;
   }
   return Role::kObserver;

@@ -49,8 +49,9 @@ class ApiServer {
   std::size_t client_count() const { return connections_.size(); }
 
   // The role of a peer: operator when its uid is 0 or palpad's euid, or its gid or one of its
-  // supplementary groups (the group database, for its uid's user) is api.operator_group.
-  Role role_of(const PeerCredentials& peer) const;
+  // supplementary groups (the kernel's, SO_PEERGROUPS on the connection `fd`) is
+  // api.operator_group.
+  Role role_of(const PeerCredentials& peer, int fd) const;  // fd: the connection (SO_PEERGROUPS)
 
   // Called with the connection id when a client goes (closed, dropped or at stop()).
   void on_disconnect(std::function<void(std::uint64_t)> callback);

@@ -78,7 +78,9 @@ class Daemon {
 
 // Connects as `nobody` (a forked child drops root first), sends `lines` one at a time and returns
 // one answer line for each ("" when none came).
-std::vector<std::string> as_nobody(const fs::path& socket, const std::vector<std::string>& lines) {
+// `groups`: the child's supplementary groups (none by default).
+std::vector<std::string> as_nobody(const fs::path& socket, const std::vector<std::string>& lines,
+                                   const std::vector<gid_t>& groups = {}) {
   int pipe_fds[2];
   if (::pipe(pipe_fds) != 0) {
     return {};
@@ -86,7 +88,8 @@ std::vector<std::string> as_nobody(const fs::path& socket, const std::vector<std
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::close(pipe_fds[0]);
-    if (::setgroups(0, nullptr) != 0 || ::setgid(kNobody) != 0 || ::setuid(kNobody) != 0) {
+    if (::setgroups(groups.size(), groups.data()) != 0 || ::setgid(kNobody) != 0 ||
+        ::setuid(kNobody) != 0) {
       ::_exit(2);
     }
     {
@@ -182,6 +185,24 @@ TEST_F(DaemonSocketRoles, TheOperatorGroupMakesItsMembersOperators) {
   ASSERT_EQ(answers.size(), 2u);
   EXPECT_EQ(json::parse(answers[0], nullptr, false)["result"]["role"], "operator") << answers[0];
   EXPECT_EQ(json::parse(answers[1], nullptr, false)["error"]["code"], -32001) << answers[1];
+}
+
+// A supplementary group counts as the process has it (SO_PEERGROUPS), not as the group database
+// lists it: nobody is no member of `daemon` in /etc/group, but this client process has it.
+TEST_F(DaemonSocketRoles, ASupplementaryGroupOfTheProcessMakesItAnOperator) {
+  const group* g = ::getgrnam("daemon");
+  if (g == nullptr) {
+    GTEST_SKIP() << "no group daemon on this machine";
+  }
+  const gid_t daemon_gid = g->gr_gid;
+  Daemon d("  operator_group: daemon\n");
+  ASSERT_TRUE(d.ready()) << d.log();
+  const auto without = as_nobody(d.socket(), {request(1, "version")});
+  ASSERT_EQ(without.size(), 1u);
+  EXPECT_EQ(json::parse(without[0], nullptr, false)["result"]["role"], "observer") << without[0];
+  const auto with = as_nobody(d.socket(), {request(1, "version")}, {daemon_gid});
+  ASSERT_EQ(with.size(), 1u);
+  EXPECT_EQ(json::parse(with[0], nullptr, false)["result"]["role"], "operator") << with[0];
 }
 
 TEST_F(DaemonSocketRoles, AnUnknownOperatorGroupStopsTheStart) {
