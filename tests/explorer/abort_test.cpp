@@ -2,6 +2,7 @@
 // the grip) and what start() refuses.
 #include "abort_support.hpp"
 #include "config/config.hpp"
+#include "daemon/explorer/safety.hpp"
 
 namespace palpa::daemon::explorer::test {
 namespace {
@@ -45,6 +46,17 @@ TEST(ExplorerAbort, MeasuredGripAboveTheMaximum) {
   f.h.tamper = [&](CycleInput& in) { in.gripper.force = f.options.limits.max_grip_force + 0.5; };
   f.h.cycle();
   expect_safe_abort(f.h, "grip force above limits.max_grip_force", Phase::kRotate);
+}
+
+// Issue 16: the FRI command guard's stop ends the run in the very cycle it is first seen, whatever
+// else that cycle says (the joints keep commanding here).
+TEST(ExplorerAbort, AGuardStopAbortsInTheCycleItIsSeen) {
+  Fixture f;
+  ASSERT_TRUE(f.h.explorer.start({}).ok());
+  ASSERT_TRUE(until_rotating(f.h));
+  f.h.tamper = [](CycleInput& in) { in.guard_stopped = true; };
+  f.h.cycle();
+  expect_safe_abort(f.h, kGuardStopReason, Phase::kRotate);
 }
 
 TEST(ExplorerAbort, RequestHoldsTheGripByDefault) {
