@@ -123,10 +123,14 @@ TEST(FriEmulatorLong, SixtySecondsAt1msThenALateClient) {
   TrajectoryHook hook;
   ClientConfig c;
   c.local = {asio::ip::make_address_v4("127.0.0.1"), 0};
+  // The client commands only its configured controller (issue 16): the emulator on 127.0.0.2 with
+  // the client's port number, as palpa-sim and the cell do (protocols.md §5).
+  c.controller_address = asio::ip::make_address("127.0.0.2");
   ClientSession client(client_io.io, c, hook);
   client.start();
   EmulatorConfig e;
   e.send_period_ms = 1;
+  e.bind = {asio::ip::make_address_v4("127.0.0.2"), client.local_endpoint().port()};
   e.client = client.local_endpoint();
   e.initial_joint_position = JointArray{0.0, 0.5, 0.0, -1.0, 0.0, 0.8, 0.0};
   ControllerEmulator emulator(emulator_io.io, e);
