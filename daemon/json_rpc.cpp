@@ -16,12 +16,45 @@ RpcError operation_failed(std::string message, json data) {
   return RpcError{kOperationFailed, std::move(message), std::move(data)};
 }
 
+Responder::Responder(std::function<void(RpcResult)> send)
+    : state_(std::make_shared<State>(State{std::move(send), nullptr, nullptr})) {}
+
+Responder::Responder(std::function<void(RpcResult)> send,
+                     std::function<void(PreparedAnswer)> send_line, json id)
+    : state_(std::make_shared<State>(State{std::move(send), std::move(send_line), std::move(id)})) {
+}
+
 void Responder::operator()(RpcResult result) const {
-  if (send_ && *send_) {
-    auto send = std::move(*send_);
-    *send_ = nullptr;
+  if (state_ && !state_->done && state_->send) {
+    state_->done = true;
+    auto send = std::move(state_->send);
+    state_->send_line = nullptr;
     send(std::move(result));
   }
+}
+
+void Responder::operator()(PreparedAnswer answer) const {
+  if (answer.line.empty()) {
+    (*this)(std::move(answer.result));
+    return;
+  }
+  if (state_ && !state_->done && state_->send_line) {
+    state_->done = true;
+    auto send_line = std::move(state_->send_line);
+    state_->send = nullptr;
+    send_line(std::move(answer));
+  }
+}
+
+PreparedAnswer Responder::prepare(RpcResult result) const {
+  PreparedAnswer a;
+  if (!state_ || !state_->send_line || !result) {
+    a.result = std::move(result);  // errors are small: answered the usual way
+    return a;
+  }
+  a.id = state_->id;
+  a.line = to_line(make_result_response(state_->id, std::move(result).value()));
+  return a;
 }
 
 bool no_params(const json& params) {
@@ -38,6 +71,10 @@ Result<void, RpcError> expect_no_params(std::string_view method, const json& par
 
 std::string to_line(const json& message) {
   return message.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+json make_result_response(const json& id, json result) {
+  return {{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}};
 }
 
 json make_error_response(const json& id, const RpcError& error) {
@@ -126,17 +163,20 @@ std::optional<RpcError> MethodRegistry::refusal(const std::string& method, const
                   json{{"role", to_string(ctx.role)}, {"needs", to_string(entry.access.role)}}};
 }
 
-std::string MethodRegistry::bounded_line(const json& response) const {
-  std::string line = to_line(response);
+std::string MethodRegistry::bounded_line(std::string line, const json& id) const {
   if (line.size() <= limits_.max_answer_bytes) {
     return line;
   }
-  const json id = response.is_object() ? response.value("id", json()) : json();
   return to_line(make_error_response(
       id, {kAnswerTooLarge,
            "answer too large: " + std::to_string(line.size()) + " bytes, api.max_answer_bytes is " +
                std::to_string(limits_.max_answer_bytes),
            nullptr}));
+}
+
+std::string MethodRegistry::bounded_line(const json& response) const {
+  return bounded_line(to_line(response),
+                      response.is_object() ? response.value("id", json()) : json());
 }
 
 bool MethodRegistry::has(std::string_view name) const {
@@ -152,12 +192,17 @@ std::vector<std::string> MethodRegistry::names() const {
 }
 
 void MethodRegistry::handle_request(const json& request, const CallContext& ctx,
-                                    std::function<void(json)> done) const {
+                                    std::function<void(std::string, const json&)> done) const {
+  // Every answer leaves as a line within api.max_answer_bytes; "" for a notification.
+  const auto done_json = [this, done](const json& response) {
+    done(response.is_null() ? std::string() : bounded_line(response),
+         response.is_object() ? response.value("id", json()) : json());
+  };
   // §4: a request is an object with "jsonrpc": "2.0", a string "method", optional structured
   // "params" and an optional "id" (string, number or null). Without "id" it is a notification.
   if (!request.is_object()) {
-    done(make_error_response(nullptr,
-                             {kInvalidRequest, "invalid request: not a JSON object", nullptr}));
+    done_json(make_error_response(
+        nullptr, {kInvalidRequest, "invalid request: not a JSON object", nullptr}));
     return;
   }
   const auto id_it = request.find("id");
@@ -167,14 +212,14 @@ void MethodRegistry::handle_request(const json& request, const CallContext& ctx,
     if (id_it->is_string() || id_it->is_number() || id_it->is_null()) {
       id = *id_it;
     } else {
-      done(make_error_response(
+      done_json(make_error_response(
           nullptr, {kInvalidRequest, "invalid request: \"id\" must be a string, a number or null",
                     nullptr}));
       return;
     }
   }
   auto reply_error = [&](const RpcError& e) {
-    done(has_id ? make_error_response(id, e) : json(nullptr));
+    done_json(has_id ? make_error_response(id, e) : json(nullptr));
   };
   const auto version = request.find("jsonrpc");
   if (version == request.end() || !version->is_string() || *version != "2.0") {
@@ -211,13 +256,13 @@ void MethodRegistry::handle_request(const json& request, const CallContext& ctx,
     reply_error(*refused);
     return;
   }
-  auto finish = [has_id, id, done](RpcResult result) {
+  auto finish = [has_id, id, done_json](RpcResult result) {
     if (!has_id) {
-      done(nullptr);
+      done_json(nullptr);
     } else if (result) {
-      done(json{{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result).value()}});
+      done_json(make_result_response(id, std::move(result).value()));
     } else {
-      done(make_error_response(id, result.error()));
+      done_json(make_error_response(id, result.error()));
     }
   };
   // Handlers validate their params; nlohmann's accessors throw on a wrong type, which is the
@@ -226,7 +271,12 @@ void MethodRegistry::handle_request(const json& request, const CallContext& ctx,
     if (entry->second.sync) {
       finish(entry->second.sync(params, ctx));
     } else {
-      entry->second.async(params, ctx, Responder(finish));
+      // A call with an id may be answered with a line prepared off the io thread.
+      auto send_line = [this, done](PreparedAnswer a) {
+        done(bounded_line(std::move(a.line), a.id), a.id);
+      };
+      entry->second.async(params, ctx,
+                          has_id ? Responder(finish, send_line, id) : Responder(finish));
     }
   } catch (const json::exception& e) {
     finish(fail(invalid_params(std::string("invalid params: ") + e.what())));
@@ -252,9 +302,9 @@ void MethodRegistry::handle_line(std::string_view line, const CallContext& ctx,
     return;
   }
   if (!message.is_array()) {
-    handle_request(message, ctx, [this, send, finish_line](const json& response) {
-      if (!response.is_null()) {
-        send(bounded_line(response));
+    handle_request(message, ctx, [send, finish_line](std::string answer, const json& /*id*/) {
+      if (!answer.empty()) {
+        send(std::move(answer));
       }
       finish_line();
     });
@@ -291,16 +341,14 @@ void MethodRegistry::handle_line(std::string_view line, const CallContext& ctx,
   batch->send = send;
   batch->finished = finish_line;
   for (const auto& request : message) {
-    handle_request(request, ctx, [this, batch](const json& response) {
-      if (!response.is_null()) {
-        std::string answer = bounded_line(response);
+    handle_request(request, ctx, [this, batch](std::string answer, const json& id) {
+      if (!answer.empty()) {
         if (batch->joined.size() + answer.size() + 2 > limits_.max_answer_bytes) {
           answer = to_line(make_error_response(
-              response.value("id", json()),
-              {kAnswerTooLarge,
-               "answer too large: the batch's answer would pass api.max_answer_bytes (" +
-                   std::to_string(limits_.max_answer_bytes) + ")",
-               nullptr}));
+              id, {kAnswerTooLarge,
+                   "answer too large: the batch's answer would pass api.max_answer_bytes (" +
+                       std::to_string(limits_.max_answer_bytes) + ")",
+                   nullptr}));
         }
         batch->joined += batch->count++ == 0 ? "[" : ",";
         batch->joined += answer;

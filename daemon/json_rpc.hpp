@@ -80,16 +80,38 @@ struct CallContext {
   bool abort_slot = false;
 };
 
+// An answer serialised where it was made (palpad's worker thread): for a call from a connection,
+// its whole response line, so that the io thread, which answers FRI, only writes it — a multi-MB
+// `export` is never dumped there (issue 16 item 5). Made by Responder::prepare().
+struct PreparedAnswer {
+  std::string line;                     // the response line; empty: use `result`
+  nlohmann::json id;                    // the call's id, for an error naming api.max_answer_bytes
+  RpcResult result = fail(RpcError{});  // without a line (palpad's own calls, notifications)
+};
+
 // Answers a call that finishes later. Call it once; later calls, and calls after the client has
 // gone, do nothing.
 class Responder {
  public:
-  explicit Responder(std::function<void(RpcResult)> send)
-      : send_(std::make_shared<std::function<void(RpcResult)>>(std::move(send))) {}
+  explicit Responder(std::function<void(RpcResult)> send);
+  // A call from a connection: `send_line` takes a prepared response line; `id` is the call's.
+  Responder(std::function<void(RpcResult)> send, std::function<void(PreparedAnswer)> send_line,
+            nlohmann::json id);
   void operator()(RpcResult result) const;
+  void operator()(PreparedAnswer answer) const;
+  // Serialises `result` as this call's answer on the calling thread (it only reads what the
+  // constructor set, so a worker thread may call it); hand the value to operator() on the io
+  // thread.
+  PreparedAnswer prepare(RpcResult result) const;
 
  private:
-  std::shared_ptr<std::function<void(RpcResult)>> send_;
+  struct State {
+    std::function<void(RpcResult)> send;
+    std::function<void(PreparedAnswer)> send_line;  // empty: no prepared lines
+    nlohmann::json id;
+    bool done = false;
+  };
+  std::shared_ptr<State> state_;
 };
 
 // params is the request's "params": an object, an array, or null when absent.
@@ -160,9 +182,11 @@ class MethodRegistry {
                                   const CallContext& ctx) const;
   // The response line, or an error response naming the bound if it is longer.
   std::string bounded_line(const nlohmann::json& response) const;
-  // Runs one parsed request; `done` gets the response object, or null for a notification.
+  // A prepared line within the bound, or an error response for `id` naming it.
+  std::string bounded_line(std::string line, const nlohmann::json& id) const;
+  // Runs one parsed request; `done` gets the response line ("" for a notification) and the id.
   void handle_request(const nlohmann::json& request, const CallContext& ctx,
-                      std::function<void(nlohmann::json)> done) const;
+                      std::function<void(std::string, const nlohmann::json&)> done) const;
 
   std::map<std::string, Entry, std::less<>> methods_;
   std::string operator_group_;
@@ -171,6 +195,7 @@ class MethodRegistry {
 
 // Serialises a response or notification; never throws (invalid UTF-8 is replaced).
 std::string to_line(const nlohmann::json& message);
+nlohmann::json make_result_response(const nlohmann::json& id, nlohmann::json result);
 nlohmann::json make_error_response(const nlohmann::json& id, const RpcError& error);
 nlohmann::json make_notification(std::string_view method, const nlohmann::json& params);
 

@@ -522,9 +522,10 @@ void RunController::recognize(std::int64_t run_id, const Responder& respond) {
 void RunController::answer_from_worker(Responder respond,
                                        std::function<RpcResult(store::Store&)> work) {
   worker_.post([this, respond = std::move(respond), work = std::move(work)]() mutable {
-    RpcResult result = work(*store_);
-    asio::post(app_.io(), [respond = std::move(respond), result = std::move(result)]() mutable {
-      respond(std::move(result));
+    // Serialised here, not on the io thread: an export's answer is megabytes (issue 16 item 5).
+    PreparedAnswer answer = respond.prepare(work(*store_));
+    asio::post(app_.io(), [respond = std::move(respond), answer = std::move(answer)]() mutable {
+      respond(std::move(answer));
     });
   });
 }

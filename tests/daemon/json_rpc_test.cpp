@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "daemon/json_rpc.hpp"
@@ -143,6 +144,37 @@ TEST_F(DaemonJsonRpc, AsyncMethodAnswersLaterAndOnce) {
   EXPECT_EQ(out[0], json::parse(R"({"jsonrpc":"2.0","id":9,"result":"done"})"));
 }
 
+// Issue 16 item 5: an answer prepared on another thread (as palpad's worker prepares an export) is
+// the same line the io thread would have made, once, and errors and notifications go the usual way.
+TEST_F(DaemonJsonRpc, AnAnswerPreparedOnAnotherThreadIsTheSameLine) {
+  std::vector<std::string> lines;
+  const auto send = [&lines](const std::string& s) { lines.push_back(s); };
+  registry_.handle_line(R"({"jsonrpc":"2.0","id":"a","method":"later"})", {}, send);
+  registry_.handle_line(R"({"jsonrpc":"2.0","id":"b","method":"later"})", {}, send);
+  registry_.handle_line(R"({"jsonrpc":"2.0","id":"c","method":"later"})", {}, send);
+  registry_.handle_line(R"({"jsonrpc":"2.0","method":"later"})", {}, send);  // a notification
+  ASSERT_EQ(pending_.size(), 4u);
+  const json result = {{"trace", std::string(1000, 'x')}, {"run_id", 3}};
+  PreparedAnswer prepared;
+  std::thread([&] { prepared = pending_[0].prepare(result); }).join();
+  EXPECT_FALSE(prepared.line.empty());
+  pending_[0](std::move(prepared));
+  pending_[0](json("again"));  // answered once
+  pending_[1](result);         // the usual way, for comparison
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0], to_line(json{{"jsonrpc", "2.0"}, {"id", "a"}, {"result", result}}));
+  EXPECT_EQ(json::parse(lines[0])["result"], json::parse(lines[1])["result"]);
+  // An error is not prepared: it is answered as before.
+  PreparedAnswer error = pending_[2].prepare(fail(operation_failed("no such run")));
+  EXPECT_TRUE(error.line.empty());
+  pending_[2](std::move(error));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(json::parse(lines[2])["error"]["message"], "no such run");
+  // A notification gets no answer, prepared or not.
+  pending_[3](pending_[3].prepare(result));
+  EXPECT_EQ(lines.size(), 3u);
+}
+
 TEST_F(DaemonJsonRpc, RegistryListsNamesAndRefusesDuplicates) {
   EXPECT_TRUE(registry_.has("add"));
   EXPECT_FALSE(registry_.has("sub"));
@@ -261,6 +293,22 @@ TEST_F(DaemonJsonRpcAccess, AnAnswerOverTheBoundIsAnErrorNamingIt) {
   EXPECT_EQ(r[0][2]["id"], 3);
   EXPECT_EQ(r[0][2]["error"]["code"], -32003);
   EXPECT_LE(to_line(r[0]).size(), 4096u);
+}
+
+TEST_F(DaemonJsonRpcAccess, APreparedAnswerOverTheBoundIsAnErrorNamingIt) {
+  std::vector<Responder> pending;
+  registry_.register_async_method(
+      "prepared",
+      [&pending](const json&, const CallContext&, Responder r) { pending.push_back(std::move(r)); },
+      observer_access());
+  std::vector<json> out;
+  registry_.handle_line(R"({"jsonrpc":"2.0","id":7,"method":"prepared"})", CallContext{},
+                        [&out](const std::string& s) { out.push_back(json::parse(s)); });
+  ASSERT_EQ(pending.size(), 1u);
+  pending[0](pending[0].prepare(json(std::string(5000, 'y'))));
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0]["id"], 7);
+  EXPECT_EQ(out[0]["error"]["code"], -32003) << out[0].dump();
 }
 
 TEST_F(DaemonJsonRpcAccess, ABatchIsBoundedInCount) {

@@ -56,11 +56,13 @@ MethodRegistry make_registry() {
   m.register_async_method("ack_fault", [](const json& params, const CallContext&, Responder r) {
     r(answer(parse_ack_fault_params(params)));
   });
-  for (const char* name : {"run", "export"}) {
-    m.register_async_method(name, [name](const json& params, const CallContext&, Responder r) {
-      r(answer(parse_run_id_params(name, params)));
-    });
-  }
+  m.register_async_method("run", [](const json& params, const CallContext&, Responder r) {
+    r(answer(parse_run_id_params("run", params)));
+  });
+  // As palpad answers export: prepared (serialised) first, as its worker thread does.
+  m.register_async_method("export", [](const json& params, const CallContext&, Responder r) {
+    r(r.prepare(answer(parse_run_id_params("export", params))));
+  });
   m.register_async_method("recognize", [](const json& params, const CallContext&, Responder r) {
     // Answered twice: the second call must do nothing (Responder's contract).
     r(answer(parse_recognize_params(params)));
