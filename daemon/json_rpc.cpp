@@ -191,8 +191,9 @@ std::vector<std::string> MethodRegistry::names() const {
   return out;
 }
 
-void MethodRegistry::handle_request(const json& request, const CallContext& ctx,
-                                    std::function<void(std::string, const json&)> done) const {
+void MethodRegistry::handle_request(
+    const json& request, const CallContext& ctx,
+    const std::function<void(std::string, const json&)>& done) const {
   // Every answer leaves as a line within api.max_answer_bytes; "" for a notification.
   const auto done_json = [this, done](const json& response) {
     done(response.is_null() ? std::string() : bounded_line(response),

@@ -186,7 +186,7 @@ class MethodRegistry {
   std::string bounded_line(std::string line, const nlohmann::json& id) const;
   // Runs one parsed request; `done` gets the response line ("" for a notification) and the id.
   void handle_request(const nlohmann::json& request, const CallContext& ctx,
-                      std::function<void(std::string, const nlohmann::json&)> done) const;
+                      const std::function<void(std::string, const nlohmann::json&)>& done) const;
 
   std::map<std::string, Entry, std::less<>> methods_;
   std::string operator_group_;
