@@ -68,18 +68,20 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     if (!open_ || closing_) {
       return;
     }
-    line.push_back('\n');
+    // The line end is its own buffer in the gathered write (write()): appending it here would
+    // copy an answer of megabytes (an exported trace) into a new allocation on this thread, which
+    // answers FRI — measured as missed cycles by tools/bench/socket_load.
+    const std::size_t bytes = line.size() + 1;
     // The bound is on what a client leaves unread: one answer of any size (an exported trace of a
     // long run is megabytes) goes out when nothing else is pending.
-    if (queued_bytes_ > 0 &&
-        queued_bytes_ + line.size() > server_->config_.client_write_buffer_bytes) {
+    if (queued_bytes_ > 0 && queued_bytes_ + bytes > server_->config_.client_write_buffer_bytes) {
       spdlog::warn(
           "api: client {} dropped: it does not read its answers ({} bytes unread, limit {})", id_,
-          queued_bytes_ + line.size(), server_->config_.client_write_buffer_bytes);
+          queued_bytes_ + bytes, server_->config_.client_write_buffer_bytes);
       close();
       return;
     }
-    queued_bytes_ += line.size();
+    queued_bytes_ += bytes;
     out_.push_back(std::move(line));
     if (!writing_) {
       write();
@@ -246,8 +248,10 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     writing_ = true;
     // Everything queued goes out in one gathered write.
     buffers_.clear();
+    static constexpr char kLineEnd = '\n';
     for (const auto& s : out_) {
       buffers_.emplace_back(asio::buffer(s));
+      buffers_.emplace_back(asio::buffer(&kLineEnd, 1));
     }
     in_flight_ = out_.size();
     asio::async_write(socket_, buffers_, [self = shared_from_this()](error_code ec, std::size_t n) {
