@@ -66,8 +66,11 @@ struct FriConfig {
   std::string local_address = "0.0.0.0";
   std::uint16_t port = 30200;
   std::string controller_address;  // empty: monitor only, never command (issue 16)
-  int send_period_ms = 5;          // the robot application's FRI send period
-  int receive_multiplier = 1;      // FRIConfiguration.setReceiveMultiplier(): answers every n-th
+  // The port the controller sends from; unset: fri.port, as the real controller does (§3.1).
+  // palpa-sim's --fri-endpoint reply sends from another one.
+  std::optional<std::uint16_t> controller_port;
+  int send_period_ms = 5;      // the robot application's FRI send period
+  int receive_multiplier = 1;  // FRIConfiguration.setReceiveMultiplier(): answers every n-th
   FriFraming framing = FriFraming::kV1;
   fri::Quality min_quality =
       fri::Quality::kGood;      // below this the explorer does not command (§3.5)

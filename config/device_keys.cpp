@@ -20,6 +20,24 @@ const Keys<FriConfig>& fri_keys() {
               check_ip_address(s.key_path("controller_address"), c.controller_address);
             }
           }),
+      custom<FriConfig>(
+          "controller_port",
+          [](SectionReader& s, FriConfig& c, const ReadContext&) {
+            if (s.has("controller_port")) {
+              std::uint16_t port = 0;
+              s.integer("controller_port", port, 1, 65535);
+              c.controller_port = port;
+            } else {
+              s.take("controller_port");
+            }
+          },
+          [](YAML::Emitter& out, const FriConfig& c) {
+            if (c.controller_port) {
+              out << *c.controller_port;
+            } else {
+              out << YAML::Null;
+            }
+          }),
       integer("send_period_ms", &FriConfig::send_period_ms, 1, 100, Need::kRequired),
       integer("receive_multiplier", &FriConfig::receive_multiplier, 1, 100),
       enumeration("framing", &FriConfig::framing, kFramings, Need::kOptional, Quote::kDouble),

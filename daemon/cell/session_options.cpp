@@ -41,6 +41,7 @@ fri::ClientConfig fri_client_config(const Config& config) {
   if (!config.fri.controller_address.empty()) {
     c.controller_address = parse_address(config.fri.controller_address, "fri.controller_address");
   }
+  c.controller_port = config.fri.controller_port;
   c.version = fri_version(config.fri.framing);
   c.send_period_ms = static_cast<std::uint32_t>(config.fri.send_period_ms);
   c.receive_multiplier = static_cast<std::uint32_t>(config.fri.receive_multiplier);
@@ -128,8 +129,9 @@ std::vector<capture::DeviceLink> capture_links(const Config& config) {
   fri_link.device = capture::Device::kFri;
   fri_link.link = capture::Link::kUdp;
   fri_link.local = endpoint(config.fri.local_address, config.fri.port);
-  // The controller sends from the client's own port number (protocols.md §3.1).
-  fri_link.remote = endpoint(config.fri.controller_address, config.fri.port);
+  // The controller sends from the client's own port number (protocols.md §3.1) unless configured.
+  fri_link.remote =
+      endpoint(config.fri.controller_address, config.fri.controller_port.value_or(config.fri.port));
   links.push_back(fri_link);
   if (config.gripper.transport == GripperTransport::kTcp ||
       config.gripper.transport == GripperTransport::kUdp) {

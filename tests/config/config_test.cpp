@@ -179,6 +179,20 @@ TEST(DaemonConfig, GuardKeysAreReadAndWrittenBack) {
   EXPECT_EQ(parse_config(to_yaml(c), "/etc/palpa"), c) << to_yaml(c);
 }
 
+// fri.controller_port: unset on a cell (the controller sends from fri.port, §3.1); palpa-sim's
+// --fri-endpoint reply writes it.
+TEST(DaemonConfig, ControllerPortIsOptionalAndWrittenBack) {
+  const Config d = parse_config(kMinimal, "/etc/palpa");
+  EXPECT_FALSE(d.fri.controller_port);
+  EXPECT_EQ(parse_config(to_yaml(d), "/etc/palpa"), d) << to_yaml(d);
+  const Config c = parse_config(
+      replaced(kMinimal, "send_period_ms: 5", "send_period_ms: 5\n  controller_port: 30201"),
+      "/etc/palpa");
+  ASSERT_TRUE(c.fri.controller_port);
+  EXPECT_EQ(*c.fri.controller_port, 30201);
+  EXPECT_EQ(parse_config(to_yaml(c), "/etc/palpa"), c) << to_yaml(c);
+}
+
 TEST(DaemonConfig, ShippedFilesAreValid) {
   for (const char* name : {"palpad.yaml", "sim.yaml"}) {
     SCOPED_TRACE(name);
@@ -270,6 +284,8 @@ INSTANTIATE_TEST_SUITE_P(
                "fri.framing: must be one of \"1.x\", \"2.7\", got \"3.0\""},
         Broken{replaced(kMinimal, "send_period_ms: 5", "send_period_ms: 5\n  port: http"),
                "fri.port: must be an integer, got \"http\""},
+        Broken{replaced(kMinimal, "send_period_ms: 5", "send_period_ms: 5\n  controller_port: 0"),
+               "fri.controller_port: must be 1..65535, got 0"},
         Broken{replaced(kMinimal, "send_period_ms: 5", "send_period_ms: 5\n  late_margin_ms: 5"),
                "fri.late_margin_ms: must be less than fri.send_period_ms (5), got 5"},
         Broken{replaced(kMinimal, "send_period_ms: 5", "send_period_ms: 5\n  local_address: robot"),

@@ -37,6 +37,7 @@
 #include "palpa/program_main.hpp"
 #include "palpa/result.hpp"
 #include "tools/sim/fri/controller_emulator.hpp"
+#include "tools/sim/fri/controller_endpoints.hpp"
 #include "tools/sim/fri/fault_injection.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/world/catalog.hpp"
@@ -61,10 +62,8 @@ using palpa::Status;
 
 namespace {
 
+// Where palpad finds the gripper and the fingertips (the FRI endpoints: controller_endpoints.hpp).
 constexpr const char* kClientAddress = "127.0.0.1";
-// The controller sends from a second loopback address with the client's own port number, as the
-// real controller does from its own address (protocols.md §5).
-constexpr const char* kControllerAddress = "127.0.0.2";
 constexpr double kMaxSpeed = 1000.0;
 constexpr std::size_t kMaxSocketPath = 107;  // sun_path minus the terminating NUL
 
@@ -77,6 +76,8 @@ struct Options {
   std::string config = PALPA_SIM_DEFAULT_CONFIG;
   std::string record_trace;  // FILE: record an exploration of the world instead of serving
   std::string fri_fault;  // KIND: the controller's test fault (tools/sim/fri/fault_injection.hpp)
+  std::string fri_endpoint = "loopback";  // controller_endpoints.hpp
+  std::uint16_t fri_port = 0;             // the client's FRI port P; 0: a free one
 };
 
 // What palpa-sim takes from the palpad configuration it starts from (config/sim.yaml).
@@ -224,72 +225,25 @@ Status write_file(const fs::path& path, const std::string& text) {
   return {};
 }
 
-// The FRI controller: a UDP port P that is free on the client's address (palpad binds it later) and
-// that the controller can bind on 127.0.0.2. The OS chooses P on 127.0.0.1; a P already taken on
-// 127.0.0.2 (another simulator's controller) is given back and another one drawn.
-Result<std::unique_ptr<palpa::sim::fri::ControllerEmulator>> start_controller(
-    asio::io_context& io, palpa::sim::fri::EmulatorConfig config) {
-  const auto client_ip = asio::ip::make_address_v4(kClientAddress);
-  const auto controller_ip = asio::ip::make_address_v4(kControllerAddress);
-  {
-    asio::ip::udp::socket probe(io);
-    error_code ec;
-    probe.open(asio::ip::udp::v4(), ec);
-    if (!ec) {
-      probe.bind({controller_ip, 0}, ec);
-    }
-    if (ec) {
-      return fail(
-          std::string("cannot bind the FRI controller's address ") + kControllerAddress + ": " +
-          ec.message() +
-          " (palpa-sim's controller sends from a second loopback address with the client's port "
-          "number, "
-          "protocols.md §5; on Linux all of 127.0.0.0/8 is loopback, elsewhere add the alias, "
-          "e.g. `ifconfig lo0 alias 127.0.0.2`)");
-    }
-  }
-  std::string last_error = "no attempt";
-  for (int attempt = 0; attempt < 64; ++attempt) {
-    asio::ip::udp::socket reserve(io);
-    error_code ec;
-    reserve.open(asio::ip::udp::v4(), ec);
-    if (!ec) {
-      reserve.bind({client_ip, 0}, ec);
-    }
-    if (ec) {
-      return fail(std::string("cannot bind a UDP port on ") + kClientAddress + ": " + ec.message());
-    }
-    const std::uint16_t port = reserve.local_endpoint().port();
-    config.bind = {controller_ip, port};
-    config.client = {client_ip, port};
-    auto emulator = std::make_unique<palpa::sim::fri::ControllerEmulator>(io, config);
-    try {
-      emulator->start();
-    } catch (const boost::system::system_error& e) {
-      last_error = std::string(kControllerAddress) + ":" + std::to_string(port) + ": " + e.what();
-      continue;
-    }
-    return emulator;  // `reserve` closes here: the port on 127.0.0.1 is palpad's
-  }
-  return fail("FRI controller: no UDP port free on both loopback addresses (last: " + last_error +
-              ")");
-}
-
 std::string format_number(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
 }
 
-std::string palpad_yaml(SimSetup setup, const fs::path& dir, std::uint16_t fri_port,
+std::string palpad_yaml(SimSetup setup, const fs::path& dir,
+                        const palpa::sim::fri::StartedController& fri_endpoints,
                         std::uint16_t wsg_port, const std::array<std::uint16_t, 2>& finger_ports,
                         const palpa::sim::WorldConfig& world, const Options& options) {
   YAML::Node root = YAML::Clone(setup.root);
   root["api"]["socket"] = (dir / "palpad.sock").string();
   YAML::Node fri = root["fri"];
-  fri["local_address"] = kClientAddress;
-  fri["port"] = fri_port;
-  fri["controller_address"] = kControllerAddress;
+  fri["local_address"] = fri_endpoints.client_bind;
+  fri["port"] = fri_endpoints.client.port();
+  fri["controller_address"] = fri_endpoints.controller.address().to_string();
+  if (fri_endpoints.controller.port() != fri_endpoints.client.port()) {
+    fri["controller_port"] = fri_endpoints.controller.port();
+  }
   YAML::Node gripper = root["gripper"];
   gripper["transport"] = "tcp";
   gripper["host"] = kClientAddress;
@@ -515,16 +469,24 @@ int run(const Options& options) {
       controller.request_motion();
     }
   };
-  std::unique_ptr<palpa::sim::fri::ControllerEmulator> controller;
+  const auto endpoint_mode = palpa::sim::fri::parse_fri_endpoint(options.fri_endpoint);
+  if (!endpoint_mode) {
+    return error("--fri-endpoint: must be one of " +
+                 std::string(palpa::sim::fri::kFriEndpointNames) + ", got \"" +
+                 options.fri_endpoint + "\"");
+  }
+  palpa::sim::fri::StartedController fri_endpoints;
   try {
-    auto started = start_controller(io, fri_config);
+    auto started =
+        palpa::sim::fri::start_controller(io, fri_config, *endpoint_mode, options.fri_port);
     if (!started) {
-      return error(started.error().message);
+      return error("FRI controller: " + started.error().message);
     }
-    controller = std::move(*started);
+    fri_endpoints = std::move(*started);
   } catch (const std::exception& e) {
     return error(std::string("FRI controller: ") + e.what());
   }
+  auto& controller = fri_endpoints.emulator;
   driver.set_joint_source([&controller] {
     palpa::estimation::JointVector q;
     const pf::JointArray& a = controller->joint_position();
@@ -562,13 +524,12 @@ int run(const Options& options) {
     fingers.push_back(*finger);
   }
 
-  const std::uint16_t fri_port = controller->local_endpoint().port();
   const std::array<std::uint16_t, 2> finger_ports{fingers[0]->tcp_port(), fingers[1]->tcp_port()};
   const fs::path yaml_path = *dir / "palpad.yaml";
   const fs::path endpoints_path = *dir / "endpoints.json";
   std::string yaml;
   try {
-    yaml = palpad_yaml(*setup, *dir, fri_port, gripper.tcp_port(), finger_ports, *world_config,
+    yaml = palpad_yaml(*setup, *dir, fri_endpoints, gripper.tcp_port(), finger_ports, *world_config,
                        options);
   } catch (const YAML::Exception& e) {
     return error(yaml_error(options.config, e));
@@ -592,10 +553,13 @@ int run(const Options& options) {
       {"socket", (*dir / "palpad.sock").string()},
       {"fri",
        {{"transport", "udp"},
-        {"host", kControllerAddress},
-        {"port", fri_port},
-        {"client_host", kClientAddress},
-        {"client_port", fri_port},
+        {"endpoint", palpa::sim::fri::to_string(fri_endpoints.mode)},
+        {"host", fri_endpoints.controller.address().to_string()},
+        {"port", fri_endpoints.controller.port()},
+        {"client_host", fri_endpoints.client.address().to_string()},
+        {"client_port", fri_endpoints.client.port()},
+        {"client_bind", fri_endpoints.client_bind},
+        {"namespace", fri_endpoints.netns ? fri_endpoints.netns->name() : std::string()},
         {"send_period_ms", setup->send_period_ms},
         {"framing", setup->version == pf::Version::k2_7 ? "2.7" : "1.x"}}},
       {"gripper", {{"transport", "tcp"}, {"host", kClientAddress}, {"port", gripper.tcp_port()}}},
@@ -676,6 +640,16 @@ int run_main(int argc, char** argv) {
                  "carries this fault for palpad's command guard to catch (" +
                      std::string(palpa::sim::fri::kFriFaultNames) + ")")
       ->type_name("KIND");
+  app.add_option("--fri-endpoint", options.fri_endpoint,
+                 "where the FRI controller sends from (docs/sim.md): loopback (127.0.0.2:P to "
+                 "127.0.0.1:P), reply (127.0.0.1:Q to P on any address, for clients that answer "
+                 "the sender), netns (P in a network namespace of its own, for clients that "
+                 "bind INADDR_ANY:P and connect() to controller:P; root)")
+      ->capture_default_str();
+  app.add_option("--fri-port", options.fri_port,
+                 "the FRI client's UDP port P (the KUKA SDK's default is 30200); default: a free "
+                 "one, named in endpoints.json")
+      ->type_name("P");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -65,7 +65,13 @@ ControllerEmulator::ControllerEmulator(asio::io_context& io, const EmulatorConfi
 }
 
 void ControllerEmulator::start() {
-  socket_.open(config_.bind.protocol());
+  if (config_.socket_fd >= 0) {
+    const int fd = config_.socket_fd;
+    config_.socket_fd = -1;  // owned by socket_ now, even if assign throws (asio closes it then)
+    socket_.assign(config_.bind.protocol(), fd);
+  } else {
+    socket_.open(config_.bind.protocol());
+  }
   socket_.bind(config_.bind);
   // The kernel's arrival time of each answer: the rating must judge the client, not how late this
   // process (sharing the CPU with palpad and the rest of the world) got round to reading it.

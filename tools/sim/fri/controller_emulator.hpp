@@ -46,7 +46,11 @@ class ControllerEmulator;
 
 struct EmulatorConfig {
   asio::ip::udp::endpoint bind{asio::ip::make_address_v4("127.0.0.1"), 0};
-  asio::ip::udp::endpoint client;    // where monitoring messages go; answers are taken only from it
+  asio::ip::udp::endpoint client;  // where monitoring messages go; answers are taken only from it
+  // An open, unbound IPv4 UDP socket that start() binds to `bind` instead of opening its own (the
+  // emulator owns it from then on): palpa-sim's --fri-endpoint netns creates it inside another
+  // network namespace (network_namespace.hpp). -1: the emulator opens one here.
+  int socket_fd = -1;
   std::uint32_t send_period_ms = 1;  // 1 … 10
   std::uint32_t receive_multiplier = 1;
   pf::Version version = pf::Version::k1;
