@@ -40,6 +40,7 @@ Status run_ip(const std::vector<std::string>& args) {
     line += (line.empty() ? "" : " ") + a;
   }
   std::vector<char*> argv;
+  argv.reserve(argv_text.size() + 1);
   for (auto& a : argv_text) {
     argv.push_back(a.data());
   }

@@ -34,8 +34,8 @@ class NetworkNamespace {
   Result<int> open_udp_socket() const;
 
  private:
-  NetworkNamespace(std::string name, std::string host_interface, asio::ip::address_v4 host,
-                   asio::ip::address_v4 inside)
+  NetworkNamespace(std::string name, std::string host_interface, const asio::ip::address_v4& host,
+                   const asio::ip::address_v4& inside)
       : name_(std::move(name)),
         host_interface_(std::move(host_interface)),
         host_(host),
