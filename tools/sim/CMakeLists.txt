@@ -8,6 +8,7 @@ palpa_add_component(NAME palpa_sim_world DIR ${CMAKE_CURRENT_SOURCE_DIR}/world
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(palpa-sim main.cpp)
   target_link_libraries(palpa-sim PRIVATE palpa_sim_world CLI11::CLI11 nlohmann_json::nlohmann_json)
-  # Without --config, palpa-sim starts from the source tree's config/sim.yaml.
+  # Without --config, palpa-sim starts from the installed sim.yaml when it runs installed
+  # (PALPA_SIM_INSTALLED_CONFIG, cmake/Packaging.cmake), else from the source tree's config/sim.yaml.
   target_compile_definitions(palpa-sim PRIVATE PALPA_SIM_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/sim.yaml")
 endif()

@@ -50,6 +50,10 @@
 #ifndef PALPA_SIM_DEFAULT_CONFIG
 #define PALPA_SIM_DEFAULT_CONFIG "config/sim.yaml"
 #endif
+// The installed sim.yaml, relative to the installed palpa-sim's folder (cmake/Packaging.cmake).
+#ifndef PALPA_SIM_INSTALLED_CONFIG
+#define PALPA_SIM_INSTALLED_CONFIG "../share/palpa/sim.yaml"
+#endif
 
 namespace fs = std::filesystem;
 namespace pf = palpa::fri;
@@ -74,10 +78,25 @@ struct Options {
   std::uint64_t seed = 1;
   double speed = 1.0;
   std::string runtime_dir;
-  std::string config = PALPA_SIM_DEFAULT_CONFIG;
+  std::string config;        // default_config() unless --config
   std::string record_trace;  // FILE: record an exploration of the world instead of serving
   std::string fri_fault;  // KIND: the controller's test fault (tools/sim/fri/fault_injection.hpp)
 };
+
+// Without --config: the installed sim.yaml beside the installed palpa-sim (the Debian package's
+// /usr/share/palpa/sim.yaml for /usr/bin/palpa-sim, or wherever the package was unpacked), else the
+// source tree's config/sim.yaml, for the palpa-sim of a build tree (tools/demo, the tests).
+std::string default_config() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = (self.parent_path() / PALPA_SIM_INSTALLED_CONFIG).lexically_normal();
+    if (fs::is_regular_file(installed, ec)) {
+      return installed.string();
+    }
+  }
+  return PALPA_SIM_DEFAULT_CONFIG;
+}
 
 // What palpa-sim takes from the palpad configuration it starts from (config/sim.yaml).
 struct FingerSetup {
@@ -644,6 +663,7 @@ namespace {
 
 int run_main(int argc, char** argv) {
   Options options;
+  options.config = default_config();
   CLI::App app{
       "palpa-sim: the simulated cell (KUKA FRI controller, WSG 50, two fingertip sensors) around "
       "one "
