@@ -54,8 +54,8 @@ result, on stdout (the shapes of the project's docs/interfaces.md).
 
 *ack-fault* [*--release*]
 	Acknowledge a stop of the FRI command guard, and the gripper's FAST STOP or fault; palpad then
-	homes the gripper (the fingers open). Needs an operator. Refused during a run, and while the gripper measures a
-	grip force, unless *--release*: the object is supported.
+	homes the gripper (the fingers open). Needs an operator. Refused during a run, and while the
+	gripper measures a grip force, unless *--release*: the object is supported.
 
 *runs*
 	The stored explorations, newest last.
