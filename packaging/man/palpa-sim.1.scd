@@ -10,7 +10,7 @@ palpa-sim - the simulated palpa cell: KUKA FRI controller, WSG 50 and two finger
 
 # SYNOPSIS
 
-*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--runtime-dir* _DIR_] [*--config* _FILE_]
+*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_]
 
 *palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] *--record-trace* _FILE_
 
@@ -64,6 +64,17 @@ prints *palpa-sim ready:* _DIR_ on stdout. *palpa-sim ... --runtime-dir* _D_ *&*
 	Test hook: once palpad's commands have moved the arm, one monitoring message carries this
 	fault, for palpad's command guard to catch: *nan-measured* (a measured joint position is NaN)
 	or *send-period* (the message's send period one more than configured).
+
+*--fri-endpoint* _MODE_
+	Where the FRI controller sends from. *loopback* (the default): from 127.0.0.2:P to
+	127.0.0.1:P. *reply*: from 127.0.0.1:Q to P, for a client that answers the sender (the KUKA
+	FRI Client SDK started without a controller address). *netns*: from P inside a network
+	namespace of its own behind a veth pair, for a client that binds INADDR_ANY:P and connects
+	to controller:P (the SDK given the controller's address); needs root and *ip*(8).
+
+*--fri-port* _P_
+	The FRI client's UDP port (the SDK's default is 30200). Default: a free one, named in
+	_endpoints.json_.
 
 *-h*, *--help*
 	Print the options and exit.
