@@ -1,31 +1,45 @@
-// The model file: one YAML file (cv::FileStorage) holding palpa's metadata and the OpenCV forest.
-// docs/recognition.md describes the layout. Loading never trusts the file: every member is checked
-// for its type and range, the forest's structure is checked before it is used, and an OpenCV
-// exception (a YAML parse error, a malformed forest node) becomes an error value here.
+// The model file, version 2: one JSON text holding palpa's metadata and palpa's own forest
+// (forest.hpp), written and read here with nlohmann::json; docs/recognition.md describes the
+// layout. No OpenCV parser sees the file: OpenCV 4.6's cv::FileStorage, which read version 1
+// (YAML), spins forever on some hostile files (tests/fuzz/model_file/hang/), and a model file is
+// outside input (palpad loads it at start and on SIGHUP). Loading never trusts the file: its size
+// is bounded, its nesting too before it is parsed, every member is checked for its type and range,
+// and the trees are checked so that the walk terminates and stays in range before the model is
+// used.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <set>
+#include <span>
 #include <string_view>
 #include <system_error>
 
 #include "estimation/recognition/forest.hpp"
-#include "palpa/utf8.hpp"
 
 namespace palpa::recognition {
 namespace {
 
-constexpr const char* kEndMarker = "palpa-recognition-model end";
+using nlohmann::json;
+using nlohmann::ordered_json;
 
-// A model of hundreds of trees is a few MiB; far more is not a model palpactl wrote.
+// A model of hundreds of trees is a few MiB; far more is not a model palpactl wrote. The parsed
+// text takes up to about ten times its size in memory (a small number is a 16-byte json value).
 constexpr std::uintmax_t kMaxModelBytes = 64U << 20U;
 
-// The file's text, once it has the form cv::FileStorage writes: UTF-8, no control character but
-// tab and line ends, "%YAML:1.0" and "---" as its first two lines and no other directive or
-// document marker. OpenCV 4.6's YAML parser spins forever on some files (the fuzzer's finds in
-// tests/fuzz/model_file/hang/), which would hang palpad's start or its SIGHUP reload. This check
-// refuses the first of them, with its control bytes and second document; it does NOT close the
-// problem: the second is plain text of this form (tests/fuzz/model_file/CMakeLists.txt). The text
-// read here is what is parsed (no second open of the path).
+// The format nests 4 deep (the file, the trees, a tree, a node). nlohmann's parser itself does not
+// recurse, but a text of 64 MiB of '[' would still make 64 million arrays: deeper is refused before
+// parsing.
+constexpr int kMaxNesting = 8;
+
+// palpactl's command that writes a model (docs/recognition.md, "Commands").
+constexpr const char* kTrainAgain = "train the model again (palpactl model train ...)";
+
 Result<std::string> read_model_text(const std::string& path) {
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
@@ -41,84 +55,208 @@ Result<std::string> read_model_text(const std::string& path) {
   if (!in || !in.read(text.data(), static_cast<std::streamsize>(size))) {
     return fail("cannot read the model file");
   }
-  if (!palpa::is_utf8(text)) {
-    return fail("not a model file: bytes that are not UTF-8 text");
-  }
-  std::size_t line = 1;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) {
-      end = text.size();
-    }
-    std::string_view l(text.data() + start, end - start);
-    if (!l.empty() && l.back() == '\r') {
-      l.remove_suffix(1);  // a CR LF line end
-    }
-    for (const char c : l) {
-      if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r') {
-        return fail("line " + std::to_string(line) + ": a control character: not a model file");
-      }
-    }
-    const bool directive = l.rfind('%', 0) == 0;
-    const bool marker = l.rfind("---", 0) == 0;
-    if ((line == 1 && l != "%YAML:1.0") || (line == 2 && l != "---") ||
-        (line > 2 && (directive || marker))) {
-      return fail("line " + std::to_string(line) +
-                  ": not a model file (it starts \"%YAML:1.0\", \"---\" and holds one document)");
-    }
-    start = end + 1;
-    ++line;
-  }
   return text;
 }
 
-void write_vector(cv::FileStorage& fs, const char* name, const FeatureVector& v) {
-  fs << name << "[:";
-  for (int j = 0; j < kFeatureCount; ++j) {
-    fs << v[j];
+// "byte N (line L, column C)" of a 0-based offset into text.
+std::string where_in(const std::string& text, std::size_t offset) {
+  offset = std::min(offset, text.size());
+  std::size_t line = 1;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i < offset; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
   }
-  fs << "]";
+  return "byte " + std::to_string(offset) + " (line " + std::to_string(line) + ", column " +
+         std::to_string(offset - line_start + 1) + ")";
 }
 
-Result<std::string> read_string(const cv::FileNode& n, const std::string& what) {
-  if (n.empty() || !n.isString()) {
+// Refuses a text whose arrays and objects nest deeper than kMaxNesting. It follows JSON's lexical
+// rules (brackets inside strings do not count), so up to the first error nlohmann reports it sees
+// the structure nlohmann builds.
+Status check_nesting(const std::string& text) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;  // the escaped character, whatever it is
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting) {
+        return fail("not a model file: nested deeper than " + std::to_string(kMaxNesting) + " at " +
+                    where_in(text, i));
+      }
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return {};
+}
+
+// nlohmann's reason without its prefix ("[json.exception.parse_error.101] parse error at line 1,
+// column 2: ") and without the text it last read, at most 200 characters of printable ASCII: the
+// file's bytes do not reach a log.
+std::string parse_reason(const json::exception& e) {
+  std::string what = e.what();
+  if (const auto id = what.find("] ");
+      what.rfind("[json.exception.", 0) == 0 && id != std::string::npos) {
+    what = what.substr(id + 2);
+  }
+  if (what.rfind("parse error", 0) == 0) {
+    if (const auto colon = what.find(": "); colon != std::string::npos) {
+      what = what.substr(colon + 2);
+    }
+  }
+  if (const auto last_read = what.find("; last read: "); last_read != std::string::npos) {
+    const auto expected = what.rfind("; expected ");
+    what = what.substr(0, last_read) +
+           (expected != std::string::npos && expected > last_read ? what.substr(expected) : "");
+  }
+  what = what.substr(0, 200);
+  for (char& c : what) {
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) {
+      c = '?';
+    }
+  }
+  return what;
+}
+
+Result<json> parse_model_text(const std::string& text) {
+  // Version 1 was YAML written by cv::FileStorage: refused unread, so that OpenCV's parser (and
+  // its hang) is never reached from a file.
+  if (text.rfind("%YAML", 0) == 0) {
+    return fail(std::string("a version-1 model file (YAML), this palpa reads version ") +
+                std::to_string(kModelVersion) + " only: " + kTrainAgain);
+  }
+  if (auto s = check_nesting(text); !s) {
+    return fail(s.error());
+  }
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.byte counts the characters read, the one in error included.
+    return fail("not valid JSON at " + where_in(text, e.byte > 0 ? e.byte - 1 : 0) + ": " +
+                parse_reason(e));
+  } catch (const json::exception& e) {
+    // A number beyond the double range (out_of_range.406): nlohmann gives no position, its
+    // message names the number.
+    return fail("not valid JSON: " + parse_reason(e));
+  }
+}
+
+// The members of each object of the file (docs/recognition.md, "Model file").
+constexpr std::array<std::string_view, 9> kTopLevelMembers = {
+    "format",  "version",         "trained", "palpa_version", "features",
+    "scaling", "hyperparameters", "classes", "trees"};
+constexpr std::array<std::string_view, 3> kScalingMembers = {"transforms", "rigid_log_stiffness",
+                                                             "reference_force"};
+constexpr std::array<std::string_view, 7> kClassMembers = {
+    "label", "trials", "rigid", "mean", "trial_std", "estimate_std", "spread"};
+
+// The member `key` of object `o`, or null when it is absent.
+const json* member(const json& o, const char* key) {
+  const auto it = o.find(key);
+  return it == o.end() ? nullptr : &*it;
+}
+
+// An object with exactly the members `keys` (a typo or a member of another version is refused).
+Status check_object(const json& o, std::span<const std::string_view> keys,
+                    const std::string& what) {
+  if (!o.is_object()) {
+    return fail(what + ": missing or not an object");
+  }
+  for (const auto& item : o.items()) {
+    bool known = false;
+    for (const auto k : keys) {
+      known = known || item.key() == k;
+    }
+    if (!known) {
+      return fail(what + ": unknown member '" + item.key() + "'");
+    }
+  }
+  for (const auto k : keys) {
+    if (!o.contains(k)) {
+      return fail(what + ": no member '" + std::string(k) + "'");
+    }
+  }
+  return {};
+}
+
+Result<std::string> read_string(const json& o, const char* key, const std::string& what) {
+  const json* v = member(o, key);
+  if (v == nullptr || !v->is_string()) {
     return fail(what + ": missing or not a string");
   }
-  return n.string();
+  return v->get<std::string>();
 }
 
-Result<double> read_real(const cv::FileNode& n, const std::string& what) {
-  if (n.empty() || !(n.isReal() || n.isInt())) {
-    return fail(what + ": missing or not a number");
+Result<double> read_number(const json& v, const std::string& what) {
+  if (!v.is_number()) {
+    return fail(what + ": not a number");
   }
-  const double v = n.real();
-  if (!std::isfinite(v)) {
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) {
     return fail(what + ": not finite");
   }
-  return v;
+  return x;
 }
 
-Result<int> read_int(const cv::FileNode& n, const std::string& what) {
-  if (n.empty() || !n.isInt()) {
-    return fail(what + ": missing or not an integer");
+Result<double> read_real(const json& o, const char* key, const std::string& what) {
+  const json* v = member(o, key);
+  if (v == nullptr) {
+    return fail(what + ": missing");
   }
-  return static_cast<int>(n);
+  return read_number(*v, what);
 }
 
-Result<FeatureVector> read_vector(const cv::FileNode& n, const std::string& what) {
-  if (n.empty() || !n.isSeq() || static_cast<int>(n.size()) != kFeatureCount) {
+Result<int> read_int_value(const json& v, const std::string& what) {
+  if (v.is_number_unsigned()) {
+    const auto u = v.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+      return fail(what + ": out of range");
+    }
+    return static_cast<int>(u);
+  }
+  if (v.is_number_integer()) {
+    const auto i = v.get<std::int64_t>();
+    if (i < std::numeric_limits<int>::min() || i > std::numeric_limits<int>::max()) {
+      return fail(what + ": out of range");
+    }
+    return static_cast<int>(i);
+  }
+  return fail(what + ": not an integer");
+}
+
+Result<int> read_int(const json& o, const char* key, const std::string& what) {
+  const json* v = member(o, key);
+  if (v == nullptr) {
+    return fail(what + ": missing");
+  }
+  return read_int_value(*v, what);
+}
+
+Result<FeatureVector> read_vector(const json& o, const char* key, const std::string& what) {
+  const json* v = member(o, key);
+  if (v == nullptr || !v->is_array() || v->size() != static_cast<std::size_t>(kFeatureCount)) {
     return fail(what + ": expected a list of " + std::to_string(kFeatureCount) + " numbers");
   }
-  FeatureVector v;
+  FeatureVector out;
   for (int j = 0; j < kFeatureCount; ++j) {
-    auto x = read_real(n[j], what + "[" + std::to_string(j) + "]");
+    auto x = read_number((*v)[static_cast<std::size_t>(j)], what + "[" + std::to_string(j) + "]");
     if (!x) {
       return fail(x.error());
     }
-    v[j] = *x;
+    out[j] = *x;
   }
-  return v;
+  return out;
 }
 
 // `var` names a declaration, it cannot be parenthesised.
@@ -131,32 +269,78 @@ Result<FeatureVector> read_vector(const cv::FileNode& n, const std::string& what
   const auto var = *var##_r
 // NOLINTEND(bugprone-macro-parentheses)
 
-Result<RecognitionConfig> read_config(const cv::FileNode& n) {
-  if (n.empty() || !n.isMap()) {
-    return fail("hyperparameters: missing");
+Status check_features_and_scaling(const json& root) {
+  const json* features = member(root, "features");
+  const json* scaling = member(root, "scaling");
+  if (scaling == nullptr) {
+    return fail("scaling: missing");
+  }
+  if (auto s = check_object(*scaling, kScalingMembers, "scaling"); !s) {
+    return s;
+  }
+  const json* transforms = member(*scaling, "transforms");
+  if (features == nullptr || !features->is_array() ||
+      features->size() != static_cast<std::size_t>(kFeatureCount) || !transforms->is_array() ||
+      transforms->size() != static_cast<std::size_t>(kFeatureCount)) {
+    return fail("features/scaling: expected " + std::to_string(kFeatureCount) + " entries");
+  }
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kFeatureCount); ++j) {
+    const json& f = (*features)[j];
+    const json& t = (*transforms)[j];
+    if (!f.is_string() || f.get_ref<const std::string&>() != kFeatureNames[j] || !t.is_string() ||
+        t.get_ref<const std::string&>() != kFeatureScaling[j]) {
+      return fail("features/scaling: entry " + std::to_string(j) + " differs from this palpa's");
+    }
+  }
+  PALPA_READ(rigid_log_k,
+             read_real(*scaling, "rigid_log_stiffness", "scaling.rigid_log_stiffness"));
+  PALPA_READ(f_ref, read_real(*scaling, "reference_force", "scaling.reference_force"));
+  if (rigid_log_k != kRigidLogStiffness || f_ref != kReferenceForce) {
+    return fail("scaling: constants differ from this palpa's");
+  }
+  return {};
+}
+
+constexpr std::array<std::string_view, 14> kHyperparameters = {"method",
+                                                               "n_trees",
+                                                               "max_depth",
+                                                               "min_sample_count",
+                                                               "active_var_count",
+                                                               "samples_per_estimate",
+                                                               "thesis_samples_per_estimate",
+                                                               "thesis_relative_noise",
+                                                               "open_set_quantile",
+                                                               "min_spread_log_mass",
+                                                               "min_spread_log_stiffness",
+                                                               "min_spread_mu",
+                                                               "seed",
+                                                               "training_samples"};
+
+Result<RecognitionConfig> read_config(const json& n) {
+  if (auto s = check_object(n, kHyperparameters, "hyperparameters"); !s) {
+    return fail(s.error());
   }
   RecognitionConfig c;
-  PALPA_READ(method, read_string(n["method"], "hyperparameters.method"));
+  PALPA_READ(method, read_string(n, "method", "hyperparameters.method"));
   const auto m = method_from_name(method);
   if (!m) {
     return fail("hyperparameters.method: unknown method '" + method + "'");
   }
   c.method = *m;
-  PALPA_READ(n_trees, read_int(n["n_trees"], "hyperparameters.n_trees"));
-  PALPA_READ(max_depth, read_int(n["max_depth"], "hyperparameters.max_depth"));
-  PALPA_READ(min_sample_count, read_int(n["min_sample_count"], "hyperparameters.min_sample_count"));
-  PALPA_READ(active_var_count, read_int(n["active_var_count"], "hyperparameters.active_var_count"));
+  PALPA_READ(n_trees, read_int(n, "n_trees", "hyperparameters.n_trees"));
+  PALPA_READ(max_depth, read_int(n, "max_depth", "hyperparameters.max_depth"));
+  PALPA_READ(min_sample_count, read_int(n, "min_sample_count", "hyperparameters.min_sample_count"));
+  PALPA_READ(active_var_count, read_int(n, "active_var_count", "hyperparameters.active_var_count"));
   c.forest = ForestParams{n_trees, max_depth, min_sample_count, active_var_count};
-  PALPA_READ(spe, read_int(n["samples_per_estimate"], "hyperparameters.samples_per_estimate"));
-  PALPA_READ(tspe, read_int(n["thesis_samples_per_estimate"],
+  PALPA_READ(spe, read_int(n, "samples_per_estimate", "hyperparameters.samples_per_estimate"));
+  PALPA_READ(tspe, read_int(n, "thesis_samples_per_estimate",
                             "hyperparameters.thesis_samples_per_estimate"));
-  PALPA_READ(trn, read_real(n["thesis_relative_noise"], "hyperparameters.thesis_relative_noise"));
-  PALPA_READ(q, read_real(n["open_set_quantile"], "hyperparameters.open_set_quantile"));
-  PALPA_READ(msm, read_real(n["min_spread_log_mass"], "hyperparameters.min_spread_log_mass"));
+  PALPA_READ(trn, read_real(n, "thesis_relative_noise", "hyperparameters.thesis_relative_noise"));
+  PALPA_READ(q, read_real(n, "open_set_quantile", "hyperparameters.open_set_quantile"));
+  PALPA_READ(msm, read_real(n, "min_spread_log_mass", "hyperparameters.min_spread_log_mass"));
   PALPA_READ(msk,
-             read_real(n["min_spread_log_stiffness"], "hyperparameters.min_spread_log_stiffness"));
-  PALPA_READ(msu, read_real(n["min_spread_mu"], "hyperparameters.min_spread_mu"));
-  PALPA_READ(seed, read_string(n["seed"], "hyperparameters.seed"));
+             read_real(n, "min_spread_log_stiffness", "hyperparameters.min_spread_log_stiffness"));
+  PALPA_READ(msu, read_real(n, "min_spread_mu", "hyperparameters.min_spread_mu"));
   c.samples_per_estimate = spe;
   c.thesis_samples_per_estimate = tspe;
   c.thesis_relative_noise = trn;
@@ -164,93 +348,205 @@ Result<RecognitionConfig> read_config(const cv::FileNode& n) {
   c.min_spread_log_mass = msm;
   c.min_spread_log_stiffness = msk;
   c.min_spread_mu = msu;
-  try {
-    std::size_t used = 0;
-    c.seed = std::stoull(seed, &used);
-    if (used != seed.size()) {
-      return fail("hyperparameters.seed: not a decimal number");
-    }
-  } catch (const std::exception&) {
-    return fail("hyperparameters.seed: not a decimal number");
+  const json& seed = n["seed"];
+  if (!seed.is_number_unsigned()) {
+    return fail("hyperparameters.seed: not an unsigned 64-bit integer");
   }
+  c.seed = seed.get<std::uint64_t>();
   if (auto s = c.validate(); !s) {
     return fail("hyperparameters: " + s.error().message);
   }
   return c;
 }
 
+Result<ClassStats> read_class(const json& n, const std::string& where,
+                              const RecognitionConfig& config) {
+  if (auto s = check_object(n, kClassMembers, where); !s) {
+    return fail(s.error());
+  }
+  ClassStats s;
+  PALPA_READ(label, read_string(n, "label", where + ".label"));
+  PALPA_READ(trials, read_int(n, "trials", where + ".trials"));
+  const json& rigid = n["rigid"];
+  if (!rigid.is_boolean()) {
+    return fail(where + ".rigid: not true or false");
+  }
+  PALPA_READ(mean, read_vector(n, "mean", where + ".mean"));
+  PALPA_READ(trial_std, read_vector(n, "trial_std", where + ".trial_std"));
+  PALPA_READ(estimate_std, read_vector(n, "estimate_std", where + ".estimate_std"));
+  PALPA_READ(spread, read_vector(n, "spread", where + ".spread"));
+  if (label.empty() || trials < 1) {
+    return fail(where + ": empty label or no trials");
+  }
+  s.label = label;
+  s.trials = trials;
+  s.rigid = rigid.get<bool>();
+  s.mean = mean;
+  s.trial_std = trial_std;
+  s.estimate_std = estimate_std;
+  s.spread = spread;
+  if ((s.trial_std.array() < 0.0).any() || (s.estimate_std.array() < 0.0).any() ||
+      (spread - detail::spread_of(s, config)).cwiseAbs().maxCoeff() > 1e-9) {
+    return fail(where + ": spreads inconsistent");
+  }
+  return s;
+}
+
+// A node: [feature, threshold, left, right] (inner) or [class] (leaf). The threshold is OpenCV's
+// float: a number that is not exactly a float is refused, so the walk compares as OpenCV did.
+Result<ForestNode> read_node(const json& v, const std::string& where) {
+  ForestNode n;
+  if (v.is_array() && v.size() == 1) {
+    PALPA_READ(cls, read_int_value(v[0], where + "[0] (class)"));
+    n.cls = cls;
+    return n;
+  }
+  if (!v.is_array() || v.size() != 4) {
+    return fail(where + ": not [feature, threshold, left, right] or [class]");
+  }
+  PALPA_READ(feature, read_int_value(v[0], where + "[0] (feature)"));
+  PALPA_READ(threshold, read_number(v[1], where + "[1] (threshold)"));
+  PALPA_READ(left, read_int_value(v[2], where + "[2] (left)"));
+  PALPA_READ(right, read_int_value(v[3], where + "[3] (right)"));
+  constexpr auto kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
+  if (!(std::abs(threshold) <= kFloatMax) ||
+      static_cast<double>(static_cast<float>(threshold)) != threshold) {
+    return fail(where + "[1] (threshold): not a single-precision number");
+  }
+  if (feature == ForestNode::kLeaf) {
+    return fail(where + "[0] (feature): out of range");  // -1 marks a leaf in memory only
+  }
+  n.feature = feature;
+  n.threshold = static_cast<float>(threshold);
+  n.left = left;
+  n.right = right;
+  return n;
+}
+
+Result<Recognizer::Forest> read_trees(const json& root, const RecognitionConfig& config,
+                                      int n_classes) {
+  const json* trees = member(root, "trees");
+  if (trees == nullptr || !trees->is_array()) {
+    return fail("trees: missing or not a list");
+  }
+  Recognizer::Forest forest;
+  for (std::size_t t = 0; t < trees->size(); ++t) {
+    const json& tree = (*trees)[t];
+    const std::string where = "trees[" + std::to_string(t) + "]";
+    if (!tree.is_array()) {
+      return fail(where + ": not a list of nodes");
+    }
+    std::vector<ForestNode> nodes;
+    nodes.reserve(tree.size());
+    for (std::size_t i = 0; i < tree.size(); ++i) {
+      PALPA_READ(node, read_node(tree[i], where + "[" + std::to_string(i) + "]"));
+      nodes.push_back(node);
+    }
+    forest.trees.push_back(std::move(nodes));
+  }
+  if (auto s = detail::check_forest(forest, config.forest.n_trees, n_classes); !s) {
+    return fail(s.error());
+  }
+  return forest;
+}
+
+ordered_json vector_json(const FeatureVector& v) {
+  ordered_json a = ordered_json::array();
+  for (int j = 0; j < kFeatureCount; ++j) {
+    a.push_back(v[j]);
+  }
+  return a;
+}
+
+// The file's text: one member per line, a class or a tree per line, each value as nlohmann dumps
+// it (numbers in the shortest form that reads back to the same double, bit for bit).
+std::string model_text(const ModelInfo& info, const std::vector<ClassStats>& classes,
+                       const Recognizer::Forest& forest) {
+  const auto& c = info.config;
+  ordered_json features = ordered_json::array();
+  ordered_json transforms = ordered_json::array();
+  for (std::size_t j = 0; j < static_cast<std::size_t>(kFeatureCount); ++j) {
+    features.push_back(std::string(kFeatureNames[j]));
+    transforms.push_back(std::string(kFeatureScaling[j]));
+  }
+  const ordered_json scaling = {{"transforms", transforms},
+                                {"rigid_log_stiffness", kRigidLogStiffness},
+                                {"reference_force", kReferenceForce}};
+  const ordered_json hyperparameters = {
+      {"method", std::string(method_name(c.method))},
+      {"n_trees", c.forest.n_trees},
+      {"max_depth", c.forest.max_depth},
+      {"min_sample_count", c.forest.min_sample_count},
+      {"active_var_count", c.forest.active_var_count},
+      {"samples_per_estimate", c.samples_per_estimate},
+      {"thesis_samples_per_estimate", c.thesis_samples_per_estimate},
+      {"thesis_relative_noise", c.thesis_relative_noise},
+      {"open_set_quantile", c.open_set_quantile},
+      {"min_spread_log_mass", c.min_spread_log_mass},
+      {"min_spread_log_stiffness", c.min_spread_log_stiffness},
+      {"min_spread_mu", c.min_spread_mu},
+      {"seed", c.seed},
+      {"training_samples", info.training_samples}};
+  std::string out = "{\n";
+  auto line = [&out](const char* key, const ordered_json& value) {
+    out.append(" \"").append(key).append("\": ").append(value.dump()).append(",\n");
+  };
+  line("format", std::string(kModelFormat));
+  line("version", kModelVersion);
+  line("trained", info.trained);
+  line("palpa_version", info.palpa_version);
+  line("features", features);
+  line("scaling", scaling);
+  line("hyperparameters", hyperparameters);
+  out += " \"classes\": [\n";
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    const auto& s = classes[i];
+    const ordered_json cls = {{"label", s.label},
+                              {"trials", s.trials},
+                              {"rigid", s.rigid},
+                              {"mean", vector_json(s.mean)},
+                              {"trial_std", vector_json(s.trial_std)},
+                              {"estimate_std", vector_json(s.estimate_std)},
+                              {"spread", vector_json(s.spread)}};
+    out.append("  ").append(cls.dump()).append(i + 1 < classes.size() ? ",\n" : "\n");
+  }
+  out += " ],\n \"trees\": [\n";
+  for (std::size_t t = 0; t < forest.trees.size(); ++t) {
+    ordered_json tree = ordered_json::array();
+    for (const auto& n : forest.trees[t]) {
+      if (n.feature == ForestNode::kLeaf) {
+        tree.push_back(ordered_json::array({n.cls}));
+      } else {
+        tree.push_back(
+            ordered_json::array({n.feature, static_cast<double>(n.threshold), n.left, n.right}));
+      }
+    }
+    out.append("  ").append(tree.dump()).append(t + 1 < forest.trees.size() ? ",\n" : "\n");
+  }
+  out += " ]\n}\n";
+  return out;
+}
+
 }  // namespace
 
 Status Recognizer::save(const std::string& path) const {
+  std::string text;
+  try {
+    text = model_text(info_, classes_, *forest_);
+  } catch (const json::exception& e) {  // a label that is not UTF-8
+    return fail("cannot write " + path + ": " + e.what());
+  }
   // Written beside the target and renamed, so that a reader never sees half a model.
   const std::string tmp = path + ".tmp";
-  try {
-    cv::FileStorage fs(tmp, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-    if (!fs.isOpened()) {
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(tmp, ignored);
       return fail("cannot write " + tmp);
     }
-    const auto& c = info_.config;
-    fs.writeComment("palpa recognition model: see docs/recognition.md");
-    fs << "format" << std::string(kModelFormat);
-    fs << "version" << kModelVersion;
-    fs << "trained" << info_.trained;
-    fs << "palpa_version" << info_.palpa_version;
-    fs << "features"
-       << "[:";
-    for (auto n : kFeatureNames) {
-      fs << std::string(n);
-    }
-    fs << "]";
-    fs << "scaling"
-       << "{";
-    fs << "transforms"
-       << "[:";
-    for (auto t : kFeatureScaling) {
-      fs << std::string(t);
-    }
-    fs << "]";
-    fs << "rigid_log_stiffness" << kRigidLogStiffness;
-    fs << "reference_force" << kReferenceForce;
-    fs << "}";
-    fs << "hyperparameters"
-       << "{";
-    fs << "method" << std::string(method_name(c.method));
-    fs << "n_trees" << c.forest.n_trees;
-    fs << "max_depth" << c.forest.max_depth;
-    fs << "min_sample_count" << c.forest.min_sample_count;
-    fs << "active_var_count" << c.forest.active_var_count;
-    fs << "samples_per_estimate" << c.samples_per_estimate;
-    fs << "thesis_samples_per_estimate" << c.thesis_samples_per_estimate;
-    fs << "thesis_relative_noise" << c.thesis_relative_noise;
-    fs << "open_set_quantile" << c.open_set_quantile;
-    fs << "min_spread_log_mass" << c.min_spread_log_mass;
-    fs << "min_spread_log_stiffness" << c.min_spread_log_stiffness;
-    fs << "min_spread_mu" << c.min_spread_mu;
-    fs << "seed" << std::to_string(c.seed);
-    fs << "training_samples" << info_.training_samples;
-    fs << "}";
-    fs << "classes"
-       << "[";
-    for (const auto& s : classes_) {
-      fs << "{";
-      fs << "label" << s.label;
-      fs << "trials" << s.trials;
-      fs << "rigid" << (s.rigid ? 1 : 0);
-      write_vector(fs, "mean", s.mean);
-      write_vector(fs, "trial_std", s.trial_std);
-      write_vector(fs, "estimate_std", s.estimate_std);
-      write_vector(fs, "spread", s.spread);
-      fs << "}";
-    }
-    fs << "]";
-    fs << "forest"
-       << "{";
-    forest_->trees->write(fs);
-    fs << "}";
-    fs << "end" << std::string(kEndMarker);
-    fs.release();
-  } catch (const cv::Exception& e) {
-    return fail("cannot write " + tmp + ": " + e.what());
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
@@ -263,123 +559,70 @@ Status Recognizer::save(const std::string& path) const {
 Result<Recognizer> Recognizer::load(const std::string& path) {
   // A lambda so that it may fill the private members; every error gets the path in front.
   auto load_checked = [&path]() -> Result<Recognizer> {
-    PALPA_READ(text, read_model_text(path));
-    try {
-      cv::FileStorage fs(
-          text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-      if (!fs.isOpened()) {
-        return fail("not a YAML model file");
-      }
-      const auto root = fs.root();
-      PALPA_READ(format, read_string(root["format"], "format"));
-      if (format != kModelFormat) {
-        return fail("format is '" + format + "', not '" + std::string(kModelFormat) + "'");
-      }
-      PALPA_READ(version, read_int(root["version"], "version"));
-      if (version != kModelVersion) {
-        return fail("model version " + std::to_string(version) + ", this palpa reads version " +
-                    std::to_string(kModelVersion) + " only: train the model again");
-      }
-      if (!root["end"].isString() || root["end"].string() != kEndMarker) {
-        return fail("no end marker: the file is truncated or was edited");
-      }
-      const auto features = root["features"];
-      const auto transforms = root["scaling"]["transforms"];
-      if (!features.isSeq() || static_cast<int>(features.size()) != kFeatureCount ||
-          !transforms.isSeq() || static_cast<int>(transforms.size()) != kFeatureCount) {
-        return fail("features/scaling: expected " + std::to_string(kFeatureCount) + " entries");
-      }
-      for (int j = 0; j < kFeatureCount; ++j) {
-        if (!features[j].isString() ||
-            features[j].string() != kFeatureNames[static_cast<std::size_t>(j)] ||
-            !transforms[j].isString() ||
-            transforms[j].string() != kFeatureScaling[static_cast<std::size_t>(j)]) {
-          return fail("features/scaling: entry " + std::to_string(j) +
-                      " differs from this palpa's");
-        }
-      }
-      PALPA_READ(rigid_log_k,
-                 read_real(root["scaling"]["rigid_log_stiffness"], "scaling.rigid_log_stiffness"));
-      PALPA_READ(f_ref, read_real(root["scaling"]["reference_force"], "scaling.reference_force"));
-      if (rigid_log_k != kRigidLogStiffness || f_ref != kReferenceForce) {
-        return fail("scaling: constants differ from this palpa's");
-      }
-
-      Recognizer r;
-      PALPA_READ(config, read_config(root["hyperparameters"]));
-      PALPA_READ(trained, read_string(root["trained"], "trained"));
-      PALPA_READ(palpa_version, read_string(root["palpa_version"], "palpa_version"));
-      PALPA_READ(training_samples,
-                 read_int(root["hyperparameters"]["training_samples"], "training_samples"));
-      r.info_.version = version;
-      r.info_.config = config;
-      r.info_.trained = trained;
-      r.info_.palpa_version = palpa_version;
-      r.info_.training_samples = training_samples;
-
-      const auto classes = root["classes"];
-      if (!classes.isSeq() || classes.size() < 2) {
-        return fail("classes: expected a list of at least two objects");
-      }
-      for (std::size_t i = 0; i < classes.size(); ++i) {
-        const auto n = classes[static_cast<int>(i)];
-        const std::string where = "classes[" + std::to_string(i) + "]";
-        ClassStats s;
-        PALPA_READ(label, read_string(n["label"], where + ".label"));
-        PALPA_READ(trials, read_int(n["trials"], where + ".trials"));
-        PALPA_READ(rigid, read_int(n["rigid"], where + ".rigid"));
-        PALPA_READ(mean, read_vector(n["mean"], where + ".mean"));
-        PALPA_READ(trial_std, read_vector(n["trial_std"], where + ".trial_std"));
-        PALPA_READ(estimate_std, read_vector(n["estimate_std"], where + ".estimate_std"));
-        PALPA_READ(spread, read_vector(n["spread"], where + ".spread"));
-        if (label.empty() || trials < 1 || (rigid != 0 && rigid != 1)) {
-          return fail(where + ": empty label, no trials or bad rigid flag");
-        }
-        for (const auto& other : r.classes_) {
-          if (other.label == label) {
-            return fail(std::string(where).append(": label '").append(label).append("' twice"));
-          }
-        }
-        s.label = label;
-        s.trials = trials;
-        s.rigid = rigid == 1;
-        s.mean = mean;
-        s.trial_std = trial_std;
-        s.estimate_std = estimate_std;
-        s.spread = spread;
-        if ((s.trial_std.array() < 0.0).any() || (s.estimate_std.array() < 0.0).any() ||
-            (spread - detail::spread_of(s, config)).cwiseAbs().maxCoeff() > 1e-9) {
-          return fail(where + ": spreads inconsistent");
-        }
-        r.classes_.push_back(s);
-      }
-
-      const auto forest_node = root["forest"];
-      if (forest_node.empty() || !forest_node.isMap()) {
-        return fail("forest: missing");
-      }
-      auto forest = cv::ml::RTrees::create();
-      forest->read(forest_node);
-      if (auto s = detail::check_forest(*forest, config.forest.n_trees,
-                                        static_cast<int>(r.classes_.size()));
-          !s) {
-        return fail(s.error());
-      }
-      // The forest's class labels must be our class indices.
-      cv::Mat votes;
-      cv::Mat probe(1, kFeatureCount, CV_32F, cv::Scalar(0.0f));
-      forest->getVotes(probe, votes, 0);
-      for (int c = 0; c < votes.cols; ++c) {
-        const int cls = votes.at<int>(0, c);
-        if (cls < 0 || cls >= static_cast<int>(r.classes_.size())) {
-          return fail("forest: class " + std::to_string(cls) + " is not among the model's classes");
-        }
-      }
-      r.forest_ = std::make_shared<Recognizer::Forest>(Recognizer::Forest{forest});
-      return r;
-    } catch (const cv::Exception& e) {
-      return fail(std::string("malformed model file: ") + e.what());
+    // Not PALPA_READ: the text and its tree are large, and a copy of the tree recurses.
+    auto text = read_model_text(path);
+    if (!text) {
+      return fail(text.error());
     }
+    auto parsed = parse_model_text(*text);
+    if (!parsed) {
+      return fail(parsed.error());
+    }
+    const json& root = *parsed;
+    if (!root.is_object()) {
+      return fail("not a model file: not a JSON object");
+    }
+    PALPA_READ(format, read_string(root, "format", "format"));
+    if (format != kModelFormat) {
+      return fail("format is '" + format + "', not '" + std::string(kModelFormat) + "'");
+    }
+    PALPA_READ(version, read_int(root, "version", "version"));
+    if (version != kModelVersion) {
+      return fail("model version " + std::to_string(version) + ", this palpa reads version " +
+                  std::to_string(kModelVersion) + " only: " + kTrainAgain);
+    }
+    if (auto s = check_object(root, kTopLevelMembers, "the model"); !s) {
+      return fail(s.error());
+    }
+    if (auto s = check_features_and_scaling(root); !s) {
+      return fail(s.error());
+    }
+
+    Recognizer r;
+    const json& hyperparameters = root["hyperparameters"];
+    PALPA_READ(config, read_config(hyperparameters));
+    PALPA_READ(trained, read_string(root, "trained", "trained"));
+    PALPA_READ(palpa_version, read_string(root, "palpa_version", "palpa_version"));
+    PALPA_READ(training_samples,
+               read_int(hyperparameters, "training_samples", "hyperparameters.training_samples"));
+    if (training_samples < 1) {
+      return fail("hyperparameters.training_samples: must be >= 1");
+    }
+    r.info_.version = version;
+    r.info_.config = config;
+    r.info_.trained = trained;
+    r.info_.palpa_version = palpa_version;
+    r.info_.training_samples = training_samples;
+
+    const json& classes = root["classes"];
+    if (!classes.is_array() || classes.size() < 2) {
+      return fail("classes: expected a list of at least two objects");
+    }
+    std::set<std::string> labels;
+    for (std::size_t i = 0; i < classes.size(); ++i) {
+      const std::string where = "classes[" + std::to_string(i) + "]";
+      PALPA_READ(s, read_class(classes[i], where, config));
+      if (!labels.insert(s.label).second) {
+        return fail(std::string(where).append(": label '").append(s.label).append("' twice"));
+      }
+      r.classes_.push_back(s);
+    }
+    auto forest = read_trees(root, config, static_cast<int>(r.classes_.size()));
+    if (!forest) {
+      return fail(forest.error());
+    }
+    r.forest_ = std::make_shared<const Recognizer::Forest>(std::move(*forest));
+    return r;
   };
   auto r = load_checked();
   if (!r) {

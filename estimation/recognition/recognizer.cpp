@@ -68,6 +68,35 @@ Status RecognitionConfig::validate() const {
   return {};
 }
 
+namespace {
+
+std::string utc_now() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// x·(1 + r·n) stays positive for any draw the thesis's scheme is meant to make; a draw below
+// -1/r (n < -5 at r = 0.2) is clamped rather than redrawn so the RNG sequence stays fixed.
+double thesis_log_factor(double r, double n) {
+  return std::log(std::max(1.0 + r * n, 1e-3));
+}
+
+void append_row(cv::Mat& samples, cv::Mat& responses, const FeatureVector& x, int cls) {
+  const auto in = detail::forest_input(x);  // what the forest sees of x in prediction too
+  cv::Mat row(1, kFeatureCount, CV_32F);
+  for (int j = 0; j < kFeatureCount; ++j) {
+    row.at<float>(0, j) = in[static_cast<std::size_t>(j)];
+  }
+  samples.push_back(row);
+  responses.push_back(cls);
+}
+
+}  // namespace
+
 namespace detail {
 
 cv::Ptr<cv::ml::RTrees> make_forest(const ForestParams& p) {
@@ -99,87 +128,8 @@ FeatureVector spread_of(const ClassStats& s, const RecognitionConfig& c) {
       .matrix();
 }
 
-Status check_forest(const cv::ml::RTrees& forest, int n_trees, int n_classes) {
-  if (!forest.isTrained() || !forest.isClassifier()) {
-    return fail("forest: not a trained classifier");
-  }
-  if (forest.getVarCount() != kFeatureCount) {
-    return fail("forest: " + std::to_string(forest.getVarCount()) + " features, expected " +
-                std::to_string(kFeatureCount));
-  }
-  const auto& roots = forest.getRoots();
-  const auto& nodes = forest.getNodes();
-  const auto& splits = forest.getSplits();
-  if (static_cast<int>(roots.size()) != n_trees) {
-    return fail("forest: " + std::to_string(roots.size()) + " trees, the model says " +
-                std::to_string(n_trees));
-  }
-  if (!forest.getSubsets().empty()) {
-    return fail("forest: categorical splits, but every feature is ordered");
-  }
-  const int n_nodes = static_cast<int>(nodes.size());
-  const int n_splits = static_cast<int>(splits.size());
-  for (int r : roots) {
-    if (r < 0 || r >= n_nodes) {
-      return fail("forest: tree root out of range");
-    }
-  }
-  for (int i = 0; i < n_nodes; ++i) {
-    const auto& n = nodes[static_cast<std::size_t>(i)];
-    const bool leaf = n.left < 0 && n.right < 0;
-    if (leaf) {
-      if (n.classIdx < 0 || n.classIdx >= n_classes) {
-        return fail("forest: node " + std::to_string(i) + ": class out of range");
-      }
-      continue;
-    }
-    if (n.left <= i || n.left >= n_nodes || n.right <= i || n.right >= n_nodes || n.split < 0 ||
-        n.split >= n_splits) {
-      return fail("forest: node " + std::to_string(i) + ": child or split index out of range");
-    }
-  }
-  for (int i = 0; i < n_splits; ++i) {
-    const auto& s = splits[static_cast<std::size_t>(i)];
-    if (s.varIdx < 0 || s.varIdx >= kFeatureCount ||
-        (s.next >= 0 && (s.next <= i || s.next >= n_splits)) || !std::isfinite(s.c)) {
-      return fail("forest: split " + std::to_string(i) + " malformed");
-    }
-  }
-  return {};
-}
-
-}  // namespace detail
-
-namespace {
-
-std::string utc_now() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-// x·(1 + r·n) stays positive for any draw the thesis's scheme is meant to make; a draw below
-// -1/r (n < -5 at r = 0.2) is clamped rather than redrawn so the RNG sequence stays fixed.
-double thesis_log_factor(double r, double n) {
-  return std::log(std::max(1.0 + r * n, 1e-3));
-}
-
-void append_row(cv::Mat& samples, cv::Mat& responses, const FeatureVector& x, int cls) {
-  cv::Mat row(1, kFeatureCount, CV_32F);
-  for (int j = 0; j < kFeatureCount; ++j) {
-    row.at<float>(0, j) = static_cast<float>(x[j]);
-  }
-  samples.push_back(row);
-  responses.push_back(cls);
-}
-
-}  // namespace
-
-Result<Recognizer> Recognizer::train(std::span<const LabelledFeatures> examples,
-                                     const RecognitionConfig& config) {
+Result<OpenCvTraining> train_opencv(std::span<const LabelledFeatures> examples,
+                                    const RecognitionConfig& config) {
   if (auto s = config.validate(); !s) {
     return fail(s.error());
   }
@@ -201,7 +151,7 @@ Result<Recognizer> Recognizer::train(std::span<const LabelledFeatures> examples,
     return fail("training needs at least two objects, got " + std::to_string(by_label.size()));
   }
 
-  Recognizer r;
+  OpenCvTraining out;
   std::map<std::string, int> index;
   for (const auto& [label, trials] : by_label) {
     ClassStats st;
@@ -224,20 +174,22 @@ Result<Recognizer> Recognizer::train(std::span<const LabelledFeatures> examples,
       }
       st.trial_std = (st.trial_std / (n - 1.0)).cwiseSqrt();
     }
-    st.spread = detail::spread_of(st, config);
-    index[label] = static_cast<int>(r.classes_.size());
-    r.classes_.push_back(st);
+    st.spread = spread_of(st, config);
+    index[label] = static_cast<int>(out.classes.size());
+    out.classes.push_back(st);
   }
   for (const auto& e : examples) {
     scaled.emplace_back(index[e.label], *scale(e.features));
   }
 
   cv::RNG rng(config.seed);
-  cv::Mat samples(0, kFeatureCount, CV_32F);
-  cv::Mat responses(0, 1, CV_32S);
+  cv::Mat& samples = out.samples;
+  cv::Mat& responses = out.responses;
+  samples = cv::Mat(0, kFeatureCount, CV_32F);
+  responses = cv::Mat(0, 1, CV_32S);
   for (const auto& [cls, x] : scaled) {
     append_row(samples, responses, x.value, cls);
-    const auto& st = r.classes_[static_cast<std::size_t>(cls)];
+    const auto& st = out.classes[static_cast<std::size_t>(cls)];
     if (config.method == Method::kPalpa) {
       for (int k = 1; k < config.samples_per_estimate; ++k) {
         FeatureVector y = x.value;
@@ -262,7 +214,7 @@ Result<Recognizer> Recognizer::train(std::span<const LabelledFeatures> examples,
     }
   }
 
-  auto forest = detail::make_forest(config.forest);
+  out.forest = make_forest(config.forest);
   try {
     cv::Mat var_type(kFeatureCount + 1, 1, CV_8U, cv::Scalar(cv::ml::VAR_ORDERED));
     var_type.at<uchar>(kFeatureCount) = static_cast<uchar>(cv::ml::VAR_CATEGORICAL);
@@ -271,19 +223,41 @@ Result<Recognizer> Recognizer::train(std::span<const LabelledFeatures> examples,
     // OpenCV draws the bootstrap samples and the split candidates from its own generators; fix
     // the global one as well so that nothing depends on what ran before.
     cv::theRNG().state = config.seed;
-    if (!forest->train(data)) {
+    if (!out.forest->train(data)) {
       return fail("forest training failed");
     }
   } catch (const cv::Exception& e) {
     return fail(std::string("forest training failed: ") + e.what());
   }
+  return out;
+}
 
-  r.forest_ = std::make_shared<Forest>(Forest{forest});
+}  // namespace detail
+
+Result<Recognizer> Recognizer::train(std::span<const LabelledFeatures> examples,
+                                     const RecognitionConfig& config) {
+  auto trained = detail::train_opencv(examples, config);
+  if (!trained) {
+    return fail(trained.error());
+  }
+  const int n_classes = static_cast<int>(trained->classes.size());
+  // OpenCV is left behind here: the model keeps palpa's copy of the trees, which is what the file
+  // holds and what prediction walks.
+  auto forest = detail::forest_from_opencv(*trained->forest, n_classes);
+  if (!forest) {
+    return fail("forest training: " + forest.error().message);
+  }
+  if (auto s = detail::check_forest(*forest, config.forest.n_trees, n_classes); !s) {
+    return fail("forest training: " + s.error().message);
+  }
+  Recognizer r;
+  r.classes_ = std::move(trained->classes);
+  r.forest_ = std::make_shared<const Forest>(std::move(*forest));
   r.info_.version = kModelVersion;
   r.info_.trained = utc_now();
   r.info_.palpa_version = PALPA_VERSION;
   r.info_.config = config;
-  r.info_.training_samples = samples.rows;
+  r.info_.training_samples = trained->samples.rows;
   return r;
 }
 
@@ -292,29 +266,13 @@ Result<std::vector<double>> Recognizer::probabilities(const Features& features) 
   if (!x) {
     return fail(x.error());
   }
-  cv::Mat row(1, kFeatureCount, CV_32F);
-  for (int j = 0; j < kFeatureCount; ++j) {
-    row.at<float>(0, j) = static_cast<float>(x->value[j]);
-  }
-  cv::Mat votes;
-  try {
-    forest_->trees->getVotes(row, votes, 0);
-  } catch (const cv::Exception& e) {
-    return fail(std::string("forest prediction failed: ") + e.what());
-  }
-  // Row 0 holds the class labels (our class indices), row 1 this sample's vote per class.
-  if (votes.rows != 2 || votes.type() != CV_32S) {
-    return fail("forest prediction: unexpected vote matrix");
-  }
+  std::vector<int> votes(classes_.size(), 0);
+  detail::add_votes(*forest_, detail::forest_input(x->value), votes);
   std::vector<double> p(classes_.size(), 0.0);
   double total = 0.0;
-  for (int c = 0; c < votes.cols; ++c) {
-    const int cls = votes.at<int>(0, c);
-    if (cls < 0 || cls >= static_cast<int>(p.size())) {
-      return fail("forest prediction: vote for unknown class " + std::to_string(cls));
-    }
-    p[static_cast<std::size_t>(cls)] += votes.at<int>(1, c);
-    total += votes.at<int>(1, c);
+  for (std::size_t c = 0; c < votes.size(); ++c) {
+    p[c] += votes[c];
+    total += votes[c];
   }
   if (!(total > 0.0)) {
     return fail("forest prediction: no votes");

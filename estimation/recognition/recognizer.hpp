@@ -1,6 +1,7 @@
-// Which object is this: a random forest (OpenCV cv::ml::RTrees) over the scaled features of
-// features.hpp, with class probabilities from the trees' votes, and an open-set gate that answers
-// "unknown" for an exploration far from every known object whatever the forest votes
+// Which object is this: a random forest over the scaled features of features.hpp (grown by OpenCV's
+// cv::ml::RTrees, then copied into palpa's own trees, which prediction walks and the model file
+// holds: forest.hpp), with class probabilities from the trees' votes, and an open-set gate that
+// answers "unknown" for an exploration far from every known object whatever the forest votes
 // (physics.md §3.5). Pure: no I/O except Recognizer::save / load of the model file
 // (docs/recognition.md describes its layout).
 #pragma once
@@ -119,7 +120,7 @@ class Recognizer {
   const std::vector<ClassStats>& classes() const { return classes_; }
   const ModelInfo& info() const { return info_; }
 
-  struct Forest;  // OpenCV's forest, kept out of this header
+  struct Forest;  // palpa's trees (forest.hpp), kept out of this header
 
  private:
   std::shared_ptr<const Forest> forest_;
@@ -127,8 +128,8 @@ class Recognizer {
   ModelInfo info_;
 };
 
-// The model file format version this build reads and writes.
-inline constexpr int kModelVersion = 1;
+// The model file format version this build reads and writes (docs/recognition.md, "Model file").
+inline constexpr int kModelVersion = 2;
 inline constexpr std::string_view kModelFormat = "palpa-recognition-model";
 
 }  // namespace palpa::recognition

@@ -183,16 +183,16 @@ TEST(DaemonRecognitionConfig, TheModelKeyIsAValidatedPath) {
   EXPECT_EQ(
       error_of("recognition:\n  model: missing.yaml\n"),
       "recognition.model: " + (dir / "missing.yaml").string() + ": cannot open the model file");
-  write_file(dir / "v2.yaml", [&] {
+  write_file(dir / "v3.yaml", [&] {
     std::string text = read_file(dir / "model.yaml");
-    const auto at = text.find("version: 1");
-    return text.substr(0, at) + "version: 2" + text.substr(at + 10);
+    const auto at = text.find("\"version\": 2,");
+    return text.substr(0, at) + "\"version\": 3," + text.substr(at + 13);
   }());
-  EXPECT_NE(error_of("recognition:\n  model: v2.yaml\n")
-                .find("recognition.model: " + (dir / "v2.yaml").string() +
-                      ": model version 2, this palpa reads version 1 only"),
+  EXPECT_NE(error_of("recognition:\n  model: v3.yaml\n")
+                .find("recognition.model: " + (dir / "v3.yaml").string() +
+                      ": model version 3, this palpa reads version 2 only"),
             std::string::npos)
-      << error_of("recognition:\n  model: v2.yaml\n");
+      << error_of("recognition:\n  model: v3.yaml\n");
   write_file(dir / "garbage.yaml", "this: [is not, a model\n");
   EXPECT_NE(error_of("recognition:\n  model: garbage.yaml\n").find("recognition.model: "),
             std::string::npos);

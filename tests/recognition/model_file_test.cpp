@@ -1,5 +1,7 @@
-// The model file: a save/load round trip predicts exactly as the trained model did; files of
-// another version, truncated, corrupted or not models at all are refused with a clear message.
+// The model file (version 2, JSON): a save/load round trip predicts exactly as the trained model
+// did and writes the same text again; files of another version (version 1's YAML above all, which
+// OpenCV's parser could hang on), truncated, corrupted, with a forest that could not be walked, or
+// not models at all are refused with a clear message.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -21,6 +23,20 @@ std::string splice(const std::string& text, std::size_t pos, std::size_t len,
   return text.substr(0, pos) + with + text.substr(pos + len);
 }
 
+// text with the first `what` replaced by `with`; fails the test when `what` is not there.
+std::string replaced(const std::string& text, const std::string& what, const std::string& with) {
+  const auto pos = text.find(what);
+  EXPECT_NE(pos, std::string::npos) << what;
+  return pos == std::string::npos ? text : splice(text, pos, what.size(), with);
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 class RecognitionModelFile : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -35,18 +51,15 @@ class RecognitionModelFile : public ::testing::Test {
     auto m = Recognizer::train(testing::training_set(4, 61), c);
     ASSERT_TRUE(m) << m.error().message;
     model_.emplace(std::move(*m));
-    path_ = (dir_ / "model.yaml").string();
+    path_ = (dir_ / "model.json").string();
     auto s = model_->save(path_);
     ASSERT_TRUE(s) << s.error().message;
-    std::ifstream in(path_);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text_ = ss.str();
+    text_ = read_text(path_);
   }
 
   std::string write(const std::string& name, const std::string& text) {
     const auto p = (dir_ / name).string();
-    std::ofstream(p) << text;
+    std::ofstream(p, std::ios::binary) << text;
     return p;
   }
 
@@ -69,15 +82,30 @@ TEST_F(RecognitionModelFile, RoundTripPredictsIdentically) {
   ASSERT_TRUE(loaded) << loaded.error().message;
   EXPECT_EQ(loaded->info().version, kModelVersion);
   EXPECT_EQ(loaded->info().trained, model_->info().trained);
+  EXPECT_EQ(loaded->info().palpa_version, model_->info().palpa_version);
   EXPECT_EQ(loaded->info().config.seed, 1234u);
   EXPECT_EQ(loaded->info().config.forest.n_trees, 30);
+  EXPECT_EQ(loaded->info().config.min_spread_log_stiffness,
+            model_->info().config.min_spread_log_stiffness);
   EXPECT_EQ(loaded->info().training_samples, model_->info().training_samples);
   ASSERT_EQ(loaded->classes().size(), model_->classes().size());
   for (std::size_t c = 0; c < loaded->classes().size(); ++c) {
-    EXPECT_EQ(loaded->classes()[c].label, model_->classes()[c].label);
-    EXPECT_EQ(loaded->classes()[c].mean, model_->classes()[c].mean);
-    EXPECT_EQ(loaded->classes()[c].spread, model_->classes()[c].spread);
+    const auto& a = loaded->classes()[c];
+    const auto& b = model_->classes()[c];
+    EXPECT_EQ(a.label, b.label);
+    EXPECT_EQ(a.trials, b.trials);
+    EXPECT_EQ(a.rigid, b.rigid);
+    // Bit for bit: nlohmann writes the shortest text that reads back to the same double.
+    EXPECT_EQ(a.mean, b.mean);
+    EXPECT_EQ(a.trial_std, b.trial_std);
+    EXPECT_EQ(a.estimate_std, b.estimate_std);
+    EXPECT_EQ(a.spread, b.spread);
   }
+  // What was read writes the same text again (thresholds and statistics included).
+  ASSERT_TRUE(loaded->save((dir_ / "again.json").string()));
+  EXPECT_EQ(read_text((dir_ / "again.json").string()), text_);
+  EXPECT_FALSE(fs::exists(dir_ / "again.json.tmp"));
+
   std::mt19937_64 rng(8);
   int unknown = 0;
   for (int i = 0; i < 40; ++i) {
@@ -100,88 +128,167 @@ TEST_F(RecognitionModelFile, RoundTripPredictsIdentically) {
   EXPECT_LT(unknown, 40);
 }
 
+TEST_F(RecognitionModelFile, LabelsInUtf8RoundTrip) {
+  auto set = testing::training_set(2, 62);
+  for (auto& e : set) {
+    e.label = e.label == "alpha" ? "Küchenwaage \"grün\"" : e.label;
+  }
+  RecognitionConfig c;
+  c.forest.n_trees = 3;
+  c.samples_per_estimate = 5;
+  auto m = Recognizer::train(set, c);
+  ASSERT_TRUE(m) << m.error().message;
+  const auto p = (dir_ / "utf8.json").string();
+  ASSERT_TRUE(m->save(p));
+  auto loaded = Recognizer::load(p);
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  EXPECT_EQ(loaded->classes().front().label, "Küchenwaage \"grün\"");
+
+  // A label that is not UTF-8 cannot be written as JSON: save says so, nothing is left behind.
+  for (auto& e : set) {
+    e.label = e.label == "bravo" ? std::string("caf\xe9") : e.label;
+  }
+  auto latin1 = Recognizer::train(set, c);
+  ASSERT_TRUE(latin1);
+  const auto q = (dir_ / "latin1.json").string();
+  auto s = latin1->save(q);
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("cannot write " + q), std::string::npos) << s.error().message;
+  EXPECT_FALSE(fs::exists(q));
+  EXPECT_FALSE(fs::exists(q + ".tmp"));
+}
+
 TEST_F(RecognitionModelFile, OtherVersionIsRefused) {
-  const auto pos = text_.find("version: 1\n");
-  ASSERT_NE(pos, std::string::npos);
-  const std::string t = splice(text_, pos, 11, "version: 2\n");
-  expect_refused(write("v2.yaml", t), "model version 2, this palpa reads version 1");
+  expect_refused(write("v3.json", replaced(text_, "\"version\": 2,", "\"version\": 3,")),
+                 "model version 3, this palpa reads version 2 only: train the model again "
+                 "(palpactl model train ...)");
+}
+
+// Issue 16: version 1 was YAML read by OpenCV's cv::FileStorage, which spins forever on some
+// files (the fuzzer's finds in tests/fuzz/model_file/hang/). Such a file is refused before anything
+// parses it, with what to do.
+TEST_F(RecognitionModelFile, VersionOneIsRefusedUnparsed) {
+  const std::string message =
+      "a version-1 model file (YAML), this palpa reads version 2 only: train the model again "
+      "(palpactl model train ...)";
+  expect_refused(PALPA_SOURCE_DIR "/tests/fuzz/model_file/hang/filestorage_open_spins.yaml",
+                 message);
+  expect_refused(PALPA_SOURCE_DIR "/tests/fuzz/model_file/hang/filestorage_spins_on_text.yaml",
+                 message);
+  expect_refused(write("v1.yaml", "%YAML:1.0\n---\nformat: palpa-recognition-model\nversion: 1\n"),
+                 message);
 }
 
 TEST_F(RecognitionModelFile, TruncatedFilesAreRefused) {
-  // Cut at many places, at line ends (still valid YAML) and inside lines.
+  // Cut at many places, inside values and between members. A cut that only drops the final line
+  // end leaves the whole JSON text: that one loads.
+  const std::size_t content = text_.find_last_not_of("\n") + 1;
   int cuts = 0;
-  for (std::size_t n = 0; n < text_.size(); n += text_.size() / 97 + 1) {
-    auto p = write("cut.yaml", text_.substr(0, n));
+  for (std::size_t n = 0; n < content; n += content / 97 + 1) {
+    auto p = write("cut.json", text_.substr(0, n));
     auto m = Recognizer::load(p);
-    EXPECT_FALSE(m) << "truncated at " << n << " of " << text_.size() << " accepted";
-    if (!m) {
-      EXPECT_NE(m.error().message.find(p), std::string::npos);
-    }
+    ASSERT_FALSE(m) << "truncated at " << n << " of " << text_.size() << " accepted";
+    EXPECT_NE(m.error().message.find(p), std::string::npos);
+    EXPECT_NE(m.error().message.find("not valid JSON at byte"), std::string::npos)
+        << m.error().message;
     ++cuts;
   }
   std::size_t line_end = 0;
   int lines = 0;
   while ((line_end = text_.find('\n', line_end + 1)) != std::string::npos &&
-         line_end + 1 < text_.size()) {
-    if (++lines % 7 != 0) {
-      continue;
-    }
-    auto m = Recognizer::load(write("cut.yaml", text_.substr(0, line_end + 1)));
+         line_end + 1 < content) {
+    ++lines;
+    auto m = Recognizer::load(write("cut.json", text_.substr(0, line_end + 1)));
     EXPECT_FALSE(m) << "truncated after line " << lines << " accepted";
   }
   EXPECT_GT(cuts, 90);
+  EXPECT_GT(lines, 40);  // every member, class and tree is a line
+  EXPECT_TRUE(Recognizer::load(write("whole.json", text_.substr(0, content))));
 }
 
 TEST_F(RecognitionModelFile, CorruptFilesAreRefused) {
-  expect_refused((dir_ / "missing.yaml").string(), "cannot open");
-  expect_refused(write("empty.yaml", ""), "");
-  expect_refused(write("garbage.yaml", std::string("\x01\x02{{[[: :]]\n\xff")), "");
-  expect_refused(write("other.yaml", "%YAML:1.0\n---\nformat: \"something else\"\nversion: 1\n"),
+  expect_refused((dir_ / "missing.json").string(), "cannot open");
+  expect_refused(write("empty.json", ""), "not valid JSON at byte 0 (line 1, column 1)");
+  expect_refused(write("garbage.json", std::string("\x01\x02{{[[: :]]\n\xff")),
+                 "not valid JSON at byte 0");
+  expect_refused(write("array.json", "[1, 2]"), "not a JSON object");
+  expect_refused(write("other.json", R"({"format": "something else", "version": 2})"),
                  "format is 'something else'");
+  // The position of a syntax error, in bytes and lines, and nlohmann's reason.
+  expect_refused(write("syntax.json", replaced(text_, "\"trained\":", "\"trained\" ")),
+                 "not valid JSON at byte 88 (line 4, column 34): syntax error while parsing "
+                 "object separator - unexpected string literal; expected ':'");
+  expect_refused(write("overflow.json", replaced(text_, "\"mean\":[", "\"mean\":[1e999,")),
+                 "number overflow");
+  expect_refused(write("deep.json", std::string(100000, '[')), "nested deeper than 8");
+  expect_refused(write("trailing.json", text_ + "{}"), "not valid JSON");
 
-  // A forest whose split refers to a feature the model does not have.
-  std::string t = text_;
-  const auto var = t.find("{ var:");
-  ASSERT_NE(var, std::string::npos);
-  const auto end = t.find_first_of(",\n}", var);
-  t = splice(t, var, end - var, "{ var:7");
-  auto m = Recognizer::load(write("badvar.yaml", t));
-  EXPECT_FALSE(m);
-
-  // A class whose spread does not follow from its statistics.
-  t = text_;
-  const auto spread = t.find("spread: [ ");
-  ASSERT_NE(spread, std::string::npos);
-  t = splice(t, spread + 10, 0, "9");
-  expect_refused(write("spread.yaml", t), "");
-
-  // A number where a string belongs.
-  t = text_;
-  const auto method = t.find("method: palpa");
-  ASSERT_NE(method, std::string::npos);
-  t = splice(t, method, 13, "method: 3");
-  expect_refused(write("method.yaml", t), "hyperparameters.method");
+  // Members: a typo, one missing, a number where a string belongs, a tampered spread.
+  expect_refused(write("typo.json", replaced(text_, "\"trained\":", "\"trainde\":")),
+                 "the model: unknown member 'trainde'");
+  expect_refused(write("method.json", replaced(text_, "\"method\":\"palpa\"", "\"method\":3")),
+                 "hyperparameters.method: missing or not a string");
+  expect_refused(write("seed.json", replaced(text_, "\"seed\":1234", "\"seed\":-1")),
+                 "hyperparameters.seed: not an unsigned 64-bit integer");
+  expect_refused(write("trials.json", replaced(text_, "\"trials\":4", "\"trials\":4.5")),
+                 "classes[0].trials: not an integer");
+  expect_refused(write("rigid.json", replaced(text_, "\"rigid\":false", "\"rigid\":0")),
+                 "classes[0].rigid: not true or false");
+  expect_refused(write("spread.json", replaced(text_, "\"spread\":[", "\"spread\":[9")),
+                 "classes[0]: spreads inconsistent");
+  expect_refused(write("label.json", replaced(text_, "\"label\":\"bravo\"", "\"label\":\"alpha\"")),
+                 "classes[1]: label 'alpha' twice");
+  expect_refused(
+      write("scaling.json", replaced(text_, "\"reference_force\":5.0", "\"reference_force\":5.5")),
+      "scaling: constants differ");
 }
 
-// Issue 16: OpenCV's YAML parser spins forever on some inputs (the fuzzer's find in
-// tests/fuzz/model_file/hang/); the reader refuses anything that is not the form cv::FileStorage
-// writes before OpenCV sees it. The file below took that spin; it must be refused at once.
-TEST_F(RecognitionModelFile, TextNotInTheWrittenFormIsRefusedBeforeOpenCvParsesIt) {
-  expect_refused(PALPA_SOURCE_DIR "/tests/fuzz/model_file/hang/filestorage_open_spins.yaml",
-                 "not a model file");
-  expect_refused(write("directive.yaml", text_ + "%YAML:1.0\n"), "not a model file");
-  expect_refused(write("second.yaml", text_ + "---\nformat: x\n"), "holds one document");
-  expect_refused(write("control.yaml", splice(text_, text_.find("format"), 0, "\x07")),
-                 "a control character");
-  expect_refused(write("latin1.yaml", splice(text_, text_.find("format"), 0, "\xe9")),
-                 "not UTF-8 text");
-  // Tabs, CR LF line ends and UTF-8 in a comment are text: the model loads.
+TEST_F(RecognitionModelFile, TreesThatCouldNotBeWalkedAreRefused) {
+  const auto trees = text_.find(" \"trees\": [\n  [");
+  ASSERT_NE(trees, std::string::npos);
+  const auto first = trees + 14;                    // the first tree's '['
+  const auto first_end = text_.find(",\n", first);  // not the last tree
+  const std::string tree = text_.substr(first, first_end - first);
+  ASSERT_EQ(tree.substr(0, 2), "[[");
+  const auto root_end = tree.find(']');
+  const std::string root = tree.substr(2, root_end - 2);  // "feature,threshold,left,right"
+  ASSERT_EQ(std::count(root.begin(), root.end(), ','), 3) << root;
+  const auto with_root = [&](const std::string& r) {
+    return splice(text_, first + 2, root.size(), r);
+  };
+  const std::string threshold = root.substr(2, root.find(',', 2) - 2);
+
+  expect_refused(write("feature.json", with_root("7," + threshold + ",1,2")),
+                 "forest.trees[0][0]: feature 7 is not among the 5");
+  expect_refused(write("backward.json", with_root("0," + threshold + ",0,2")),
+                 "forest.trees[0][0]: a child that is not after the node inside its tree");
+  expect_refused(write("outside.json", with_root("0," + threshold + ",1,100000")),
+                 "a child that is not after the node inside its tree");
+  expect_refused(write("float.json", with_root("0,0.1,1,2")),
+                 "trees[0][0][1] (threshold): not a single-precision number");
+  expect_refused(write("huge.json", with_root("0,1e300,1,2")), "not a single-precision number");
+  expect_refused(write("leafmark.json", with_root("-1," + threshold + ",1,2")),
+                 "trees[0][0][0] (feature): out of range");
+  expect_refused(write("shape.json", with_root("0," + threshold + ",1")),
+                 "trees[0][0]: not [feature, threshold, left, right] or [class]");
+  expect_refused(write("class.json", with_root("4")), "forest.trees[0][0]: class 4 is not among");
+  expect_refused(write("emptytree.json", splice(text_, first, tree.size(), "[]")),
+                 "forest.trees[0]: no nodes");
+  // One tree fewer than the hyperparameters say.
+  expect_refused(write("fewer.json", splice(text_, first, tree.size() + 4, "")),  // ",\n  "
+                 "forest: 29 trees, the model says 30");
+  // A leaf alone is a whole tree: it loads.
+  auto m = Recognizer::load(write("leaf.json", splice(text_, first, tree.size(), "[[2]]")));
+  EXPECT_TRUE(m) << m.error().message;
+}
+
+TEST_F(RecognitionModelFile, JsonWhitespaceAndCrLfLoad) {
   std::string crlf;
   for (const char c : text_) {
     crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
   }
-  crlf = splice(crlf, crlf.find("format"), 0, "# Küchenwaage\t\r\n");
-  auto m = Recognizer::load(write("crlf.yaml", crlf));
+  crlf = splice(crlf, crlf.find("\"format\""), 0, "\t \r\n");
+  auto m = Recognizer::load(write("crlf.json", crlf));
   EXPECT_TRUE(m) << m.error().message;
 }
 
