@@ -161,6 +161,16 @@ constexpr std::array<std::string_view, 3> kScalingMembers = {"transforms", "rigi
 constexpr std::array<std::string_view, 7> kClassMembers = {
     "label", "trials", "rigid", "mean", "trial_std", "estimate_std", "spread"};
 
+// A string of the file for a message: quoted, at most 64 bytes, control characters as '?' (the
+// parser has checked it is UTF-8; a cut may leave half a character at the end).
+std::string for_message(std::string_view s) {
+  std::string out = "'";
+  for (const char c : s.substr(0, 64)) {
+    out += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? '?' : c;
+  }
+  return out + (s.size() > 64 ? "...'" : "'");
+}
+
 // The member `key` of object `o`, or null when it is absent.
 const json* member(const json& o, const char* key) {
   const auto it = o.find(key);
@@ -179,7 +189,7 @@ Status check_object(const json& o, std::span<const std::string_view> keys,
       known = known || item.key() == k;
     }
     if (!known) {
-      return fail(what + ": unknown member '" + item.key() + "'");
+      return fail(what + ": unknown member " + for_message(item.key()));
     }
   }
   for (const auto k : keys) {
@@ -324,7 +334,7 @@ Result<RecognitionConfig> read_config(const json& n) {
   PALPA_READ(method, read_string(n, "method", "hyperparameters.method"));
   const auto m = method_from_name(method);
   if (!m) {
-    return fail("hyperparameters.method: unknown method '" + method + "'");
+    return fail("hyperparameters.method: unknown method " + for_message(method));
   }
   c.method = *m;
   PALPA_READ(n_trees, read_int(n, "n_trees", "hyperparameters.n_trees"));
@@ -574,7 +584,7 @@ Result<Recognizer> Recognizer::load(const std::string& path) {
     }
     PALPA_READ(format, read_string(root, "format", "format"));
     if (format != kModelFormat) {
-      return fail("format is '" + format + "', not '" + std::string(kModelFormat) + "'");
+      return fail("format is " + for_message(format) + ", not '" + std::string(kModelFormat) + "'");
     }
     PALPA_READ(version, read_int(root, "version", "version"));
     if (version != kModelVersion) {
@@ -613,7 +623,7 @@ Result<Recognizer> Recognizer::load(const std::string& path) {
       const std::string where = "classes[" + std::to_string(i) + "]";
       PALPA_READ(s, read_class(classes[i], where, config));
       if (!labels.insert(s.label).second) {
-        return fail(std::string(where).append(": label '").append(s.label).append("' twice"));
+        return fail(where + ": label " + for_message(s.label) + " twice");
       }
       r.classes_.push_back(s);
     }

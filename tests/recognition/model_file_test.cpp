@@ -214,6 +214,9 @@ TEST_F(RecognitionModelFile, CorruptFilesAreRefused) {
   expect_refused(write("array.json", "[1, 2]"), "not a JSON object");
   expect_refused(write("other.json", R"({"format": "something else", "version": 2})"),
                  "format is 'something else'");
+  // A string of the file reaches the message without its control characters.
+  expect_refused(write("bell.json", R"({"format": "\u0007bell\n", "version": 2})"),
+                 "format is '?bell?'");
   // The position of a syntax error, in bytes and lines, and nlohmann's reason.
   expect_refused(write("syntax.json", replaced(text_, "\"trained\":", "\"trained\" ")),
                  "not valid JSON at byte 88 (line 4, column 34): syntax error while parsing "
