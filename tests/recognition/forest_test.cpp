@@ -54,7 +54,7 @@ std::vector<Case> cases() {
 
 std::vector<LabelledFeatures> examples_of(const Case& c) {
   const auto all = testing::training_set(c.trials, c.data_seed);
-  const auto n = static_cast<std::size_t>(c.n_objects * c.trials);
+  const auto n = static_cast<std::size_t>(c.n_objects) * static_cast<std::size_t>(c.trials);
   return {all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n)};
 }
 
