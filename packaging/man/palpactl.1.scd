@@ -160,8 +160,8 @@ palpactl status
 palpactl explore --label denkmit_m
 palpactl export 12 > run12.jsonl
 palpactl estimate run12.jsonl
-palpactl model train --db -o model.yaml
-palpactl recognize --model model.yaml run12.jsonl
+palpactl model train --db -o model.json
+palpactl recognize --model model.json run12.jsonl
 ```
 
 # SEE ALSO

@@ -159,11 +159,11 @@ json call(LineClient& c, int id, const std::string& method, const std::string& p
 
 TEST(DaemonRecognitionConfig, TheModelKeyIsAValidatedPath) {
   TempDir dir;
-  write_model(dir / "model.yaml");
+  write_model(dir / "model.json");
   const std::string base = test_config(dir / "s.sock");
-  const auto c = daemon::parse_config(base + "recognition:\n  model: model.yaml\n", dir.path());
+  const auto c = daemon::parse_config(base + "recognition:\n  model: model.json\n", dir.path());
   ASSERT_TRUE(c.recognition.model);
-  EXPECT_EQ(*c.recognition.model, dir / "model.yaml");
+  EXPECT_EQ(*c.recognition.model, dir / "model.json");
   EXPECT_EQ(daemon::parse_config(daemon::to_yaml(c), dir.path()), c);
   EXPECT_FALSE(daemon::parse_config(base, dir.path()).recognition.model);
 
@@ -184,7 +184,7 @@ TEST(DaemonRecognitionConfig, TheModelKeyIsAValidatedPath) {
       error_of("recognition:\n  model: missing.yaml\n"),
       "recognition.model: " + (dir / "missing.yaml").string() + ": cannot open the model file");
   write_file(dir / "v3.yaml", [&] {
-    std::string text = read_file(dir / "model.yaml");
+    std::string text = read_file(dir / "model.json");
     const auto at = text.find("\"version\": 2,");
     return text.substr(0, at) + "\"version\": 3," + text.substr(at + 13);
   }());
@@ -196,7 +196,7 @@ TEST(DaemonRecognitionConfig, TheModelKeyIsAValidatedPath) {
   write_file(dir / "garbage.yaml", "this: [is not, a model\n");
   EXPECT_NE(error_of("recognition:\n  model: garbage.yaml\n").find("recognition.model: "),
             std::string::npos);
-  EXPECT_EQ(error_of("recognition:\n  modle: model.yaml\n"), "recognition.modle: unknown key");
+  EXPECT_EQ(error_of("recognition:\n  modle: model.json\n"), "recognition.modle: unknown key");
   EXPECT_EQ(error_of("recognition:\n  model: \"\"\n"), "recognition.model: must not be empty");
 }
 
@@ -217,8 +217,8 @@ TEST(DaemonRecognition, CheckConfigAndStartRefuseAMissingModel) {
 
 TEST(DaemonRecognition, RecognizeAnswersForAStoredRunAndRunCarriesTheRecognition) {
   TempDir models;
-  write_model(models / "model.yaml");
-  Palpad d("recognition:\n  model: " + (models / "model.yaml").string() + "\n");
+  write_model(models / "model.json");
+  Palpad d("recognition:\n  model: " + (models / "model.json").string() + "\n");
   const std::string kept =
       R"({"trace":"run 1","label":"alpha","probability":0.9,"unknown":false,"candidates":[{"label":"alpha","probability":0.9},{"label":"bravo","probability":0.1}],"open_set":{"nearest":"alpha","distance2":1.5,"bound2":18.47}})";
   write_store(d.store(), 2, 77, kept);

@@ -695,7 +695,7 @@ void check_recognised(const SimulatedCell& cell, const Exploration& exploration,
 TEST(IntegrationRecognition, PalpadWithAModelRecognisesTheExploredObject) {
   const std::string object = "denkmit_m";
   const TempDir models;
-  const fs::path model = models / "model.yaml";
+  const fs::path model = models / "model.json";
   const RunResult trained = run(
       {palpactl_binary().string(), "model", "train", "--traces",
        (fs::path(PALPA_TEST_DATA_DIR) / "traces" / "recognition").string(), "-o", model.string()},

@@ -57,12 +57,12 @@ int write_store(const fs::path& db) {
 TEST(PalpactlModelTrain, WritesTheConfiguredModelThatDoesNotExistYet) {
   TempDir dir;
   const fs::path db = dir / "palpa.db";
-  const fs::path model = dir / "model.yaml";
+  const fs::path model = dir / "model.json";
   const int runs = write_store(db);
   ASSERT_GT(runs, 0);
   write_file(dir / "p.yaml", test_config(dir / "s.sock", "",
                                          "store:\n  database: " + db.string() +
-                                             "\nrecognition:\n  model: model.yaml\n"));
+                                             "\nrecognition:\n  model: model.json\n"));
   ASSERT_FALSE(fs::exists(model));
 
   // The store of --config, into the configuration's own model file.
