@@ -158,8 +158,8 @@ TEST(RecognitionForestWalk, VotesAreOpenCvsEverywhere) {
     auto model = Recognizer::train(examples_of(c), c.config);
     ASSERT_TRUE(model) << model.error().message;
     std::mt19937_64 draw_rng(c.data_seed);
-    const auto& truth = testing::synthetic_objects()[0];
-    const auto f = testing::draw(truth, draw_rng);
+    const auto objects = testing::synthetic_objects();  // by value: hold it while drawing
+    const auto f = testing::draw(objects[0], draw_rng);
     auto p = model->probabilities(f);
     ASSERT_TRUE(p);
     std::vector<int> v(static_cast<std::size_t>(n_classes), 0);
