@@ -21,6 +21,7 @@
 #include <system_error>
 
 #include "estimation/recognition/forest.hpp"
+#include "estimation/recognition/recognition_json.hpp"
 
 namespace palpa::recognition {
 namespace {
@@ -482,21 +483,8 @@ std::string model_text(const ModelInfo& info, const std::vector<ClassStats>& cla
   const ordered_json scaling = {{"transforms", transforms},
                                 {"rigid_log_stiffness", kRigidLogStiffness},
                                 {"reference_force", kReferenceForce}};
-  const ordered_json hyperparameters = {
-      {"method", std::string(method_name(c.method))},
-      {"n_trees", c.forest.n_trees},
-      {"max_depth", c.forest.max_depth},
-      {"min_sample_count", c.forest.min_sample_count},
-      {"active_var_count", c.forest.active_var_count},
-      {"samples_per_estimate", c.samples_per_estimate},
-      {"thesis_samples_per_estimate", c.thesis_samples_per_estimate},
-      {"thesis_relative_noise", c.thesis_relative_noise},
-      {"open_set_quantile", c.open_set_quantile},
-      {"min_spread_log_mass", c.min_spread_log_mass},
-      {"min_spread_log_stiffness", c.min_spread_log_stiffness},
-      {"min_spread_mu", c.min_spread_mu},
-      {"seed", c.seed},
-      {"training_samples", info.training_samples}};
+  ordered_json hyperparameters = config_json<ordered_json>(c);
+  hyperparameters["training_samples"] = info.training_samples;
   std::string out = "{\n";
   auto line = [&out](const char* key, const ordered_json& value) {
     out.append(" \"").append(key).append("\": ").append(value.dump()).append(",\n");

@@ -16,6 +16,7 @@
 #include "estimation/estimate_json.hpp"
 #include "estimation/recognition/evaluation.hpp"
 #include "estimation/recognition/from_estimate.hpp"
+#include "estimation/recognition/recognition_json.hpp"
 #include "estimation/recognition/recognizer.hpp"
 #include "estimation/trace.hpp"
 #include "store/store.hpp"
@@ -416,22 +417,6 @@ int run_evaluate(const ModelOptions& o, const palpactl::GlobalOptions& global) {
   return palpactl::kOk;
 }
 
-json config_json(const rec::RecognitionConfig& c) {
-  return {{"method", rec::method_name(c.method)},
-          {"n_trees", c.forest.n_trees},
-          {"max_depth", c.forest.max_depth},
-          {"min_sample_count", c.forest.min_sample_count},
-          {"active_var_count", c.forest.active_var_count},
-          {"samples_per_estimate", c.samples_per_estimate},
-          {"thesis_samples_per_estimate", c.thesis_samples_per_estimate},
-          {"thesis_relative_noise", c.thesis_relative_noise},
-          {"open_set_quantile", c.open_set_quantile},
-          {"min_spread_log_mass", c.min_spread_log_mass},
-          {"min_spread_log_stiffness", c.min_spread_log_stiffness},
-          {"min_spread_mu", c.min_spread_mu},
-          {"seed", c.seed}};
-}
-
 // One JSON object (docs/recognition.md, "Feature export"): the scaled feature vectors with their
 // spreads and the hyperparameters of both methods, so that another implementation (the
 // scikit-learn comparison in tools/bench) trains on exactly what palpa's forest sees.
@@ -462,8 +447,8 @@ int run_features(const ModelOptions& o) {
   }
   std::cout << json{{"features", features},
                     {"rigid_log_stiffness", rec::kRigidLogStiffness},
-                    {"palpa", config_json(palpa_config(o))},
-                    {"thesis", config_json(thesis_config(o))},
+                    {"palpa", rec::config_json<json>(palpa_config(o))},
+                    {"thesis", rec::config_json<json>(thesis_config(o))},
                     {"explorations", rows},
                     {"skipped", skipped}}
                    .dump()
