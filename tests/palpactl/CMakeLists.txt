@@ -9,3 +9,9 @@ palpa_add_gtest(NAME palpactl_model_train_test SOURCES model_train_test.cpp
 if(TARGET palpactl_model_train_test)
   add_dependencies(palpactl_model_train_test palpactl)
 endif()
+# palpactl's numbers at the precision of their spread (a pure function).
+palpa_add_gtest(NAME palpactl_spread_precision_test SOURCES spread_precision_test.cpp
+  ${PROJECT_SOURCE_DIR}/tools/palpactl/spread_precision.cpp)
+if(TARGET palpactl_spread_precision_test)
+  target_include_directories(palpactl_spread_precision_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()

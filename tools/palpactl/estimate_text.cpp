@@ -7,6 +7,7 @@
 #include <string>
 
 #include "estimation/stiffness.hpp"
+#include "tools/palpactl/spread_precision.hpp"
 
 namespace palpactl {
 namespace {
@@ -25,16 +26,20 @@ std::string fmt(const char* format, double value) {
   return out.str();
 }
 
+// The value at the precision its spread justifies (spread_precision.hpp); `format` where the
+// spread is missing or says nothing of the precision (0, not finite).
 std::string value_std(const std::optional<double>& v, const std::optional<double>& s,
                       const char* format, double scale = 1.0) {
   if (!v) {
     return "—";
   }
-  std::string out = fmt(format, *v * scale);
   if (s) {
-    out += " ± " + fmt(format, *s * scale);
+    if (auto text = with_spread(*v * scale, *s * scale)) {
+      return *text;
+    }
+    return fmt(format, *v * scale) + " ± " + fmt(format, *s * scale);
   }
-  return out;
+  return fmt(format, *v * scale);
 }
 
 }  // namespace
@@ -56,7 +61,7 @@ void print_estimate(std::ostream& out, const Estimate& e) {
     for (std::size_t i = 0; i < 3; ++i) {
       com += std::string(i ? ",  " : "") + "xyz"[i] + " " +
              (e.com->value[i] ? value_std(e.com->value[i], e.com->std[i], "%.2f", 1e3)
-                              : "not observable (± " + fmt("%.1f", e.com->std[i] * 1e3) + ")");
+                              : "not observable (± " + spread_text(e.com->std[i] * 1e3) + ")");
     }
     row("com [mm]", com);
   } else {
