@@ -15,3 +15,9 @@ palpa_add_gtest(NAME palpactl_spread_precision_test SOURCES spread_precision_tes
 if(TARGET palpactl_spread_precision_test)
   target_include_directories(palpactl_spread_precision_test PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
+# palpactl explore's live view on palpad's real notification order (pure: an ostream).
+palpa_add_gtest(NAME palpactl_progress_view_test SOURCES progress_view_test.cpp
+  ${PROJECT_SOURCE_DIR}/tools/palpactl/progress_view.cpp LIBS nlohmann_json::nlohmann_json)
+if(TARGET palpactl_progress_view_test)
+  target_include_directories(palpactl_progress_view_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()

@@ -19,6 +19,7 @@
 #include "tools/palpactl/command.hpp"
 #include "tools/palpactl/daemon_call.hpp"
 #include "tools/palpactl/json_field.hpp"
+#include "tools/palpactl/progress_view.hpp"
 #include "tools/palpactl/run_text.hpp"
 
 namespace palpactl {
@@ -80,56 +81,6 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
-// One progress line per notification; on a terminal the line is rewritten in place.
-class ProgressPrinter {
- public:
-  explicit ProgressPrinter(bool tty) : tty_(tty) {}
-  void show(const Notification& n) {
-    if (n.method == "phase" && n.params.is_object()) {
-      end_line();
-      std::cout << "  " << string_or(n.params, "event") << " " << string_or(n.params, "phase");
-      if (const std::string reason = string_or(n.params, "reason"); !reason.empty()) {
-        std::cout << ": " << reason;
-      }
-      std::cout << "\n" << std::flush;
-      return;
-    }
-    if (n.method != "progress" || !n.params.is_object()) {
-      return;
-    }
-    const double fraction = number_or(n.params, "fraction", 0.0);
-    std::ostringstream line;
-    line << "["
-         << (fraction < 0.1   ? "  "
-             : fraction < 1.0 ? " "
-                              : "")
-         << std::lround(fraction * 100.0) << "%] " << string_or(n.params, "phase") << " step "
-         << integer_or(n.params, "step", 0);
-    if (const long long steps = integer_or(n.params, "steps", -1); steps >= 0) {
-      line << "/" << steps;
-    }
-    const std::string text = line.str();
-    if (tty_) {
-      std::cout << "\r" << text << "   " << std::flush;
-      open_ = true;
-    } else if (text != last_) {
-      std::cout << text << "\n" << std::flush;
-    }
-    last_ = text;
-  }
-  void end_line() {
-    if (open_) {
-      std::cout << "\n";
-      open_ = false;
-    }
-  }
-
- private:
-  bool tty_;
-  bool open_ = false;
-  std::string last_;
-};
-
 struct ExploreOptions {
   std::string label;
   std::string phases;
@@ -152,7 +103,7 @@ std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
     if (!opts->phases.empty()) {
       params["phases"] = split_list(opts->phases);
     }
-    ProgressPrinter printer(::isatty(STDOUT_FILENO) == 1);
+    ProgressView printer(std::cout, ::isatty(STDOUT_FILENO) == 1);
     DaemonCall call{
         .method = "explore",
         .params = params,
@@ -162,7 +113,9 @@ std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
         if (auto s = client.call("subscribe"); !s) {
           return report("subscribe", s.error());
         }
-        client.on_notification([&printer](const Notification& n) { printer.show(n); });
+        client.on_notification([&printer](const Notification& n) {
+          printer.show(n.method, n.params, ProgressView::Clock::now());
+        });
       }
       arm_sigint(global.socket);
       return kOk;

@@ -1,0 +1,83 @@
+// palpactl explore's live view (tools/palpactl/progress_view.hpp) on the notification order palpad
+// really sends: the issue-20 transcript had "[  3%] contact step 0" before "phase_start contact",
+// "rotate step 4" after "phase_end rotate" and a last "[100%]  step 1" with no phase.
+#include "tools/palpactl/progress_view.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace palpactl {
+namespace {
+
+using nlohmann::json;
+
+json progress(const json& phase, int step, double fraction) {
+  return {{"phase", phase}, {"step", step}, {"fraction", fraction}};
+}
+json event(const char* kind, const char* phase) {
+  return {{"event", kind}, {"phase", phase}};
+}
+
+// The late and stale snapshots palpad sends around two phases.
+void feed(ProgressView& view) {
+  const auto t0 = ProgressView::Clock::time_point{};
+  const auto at = [t0](double s) {
+    return t0 + std::chrono::duration_cast<ProgressView::Clock::duration>(
+                    std::chrono::duration<double>(s));
+  };
+  view.show("progress", progress("contact", 0, 0.03), at(0.0));  // before its phase_start
+  view.show("phase", event("phase_start", "contact"), at(0.1));
+  view.show("progress", progress("contact", 1, 0.10), at(0.5));
+  view.show("progress", progress("contact", 1, 0.10), at(0.6));  // unchanged
+  view.show("phase", event("phase_end", "contact"), at(1.0));
+  view.show("progress", progress("contact", 1, 0.12), at(1.1));  // after its phase_end
+  view.show("phase", event("phase_start", "rotate"), at(1.2));
+  view.show("progress", progress("rotate", 4, 0.49), at(3.7));
+  view.show("phase", event("phase_end", "rotate"), at(4.0));
+  view.show("progress", progress("rotate", 4, 0.49), at(4.1));  // the interim estimate's
+  view.show("progress", progress(nullptr, 1, 1.0), at(4.2));    // after the run ended
+  view.show("run", json{{"status", "finished"}}, at(4.3));      // not a view's notification
+  view.end_line();
+}
+
+TEST(ProgressView, InAPipeEachPhasesProgressComesBetweenItsEventsOnce) {
+  std::ostringstream out;
+  ProgressView view(out, false);
+  feed(view);
+  EXPECT_EQ(out.str(),
+            "  phase_start contact\n"
+            "[ 10%] contact step 1\n"
+            "  phase_end contact\n"
+            "  phase_start rotate\n"
+            "[ 49%] rotate step 4\n"
+            "  phase_end rotate\n");
+}
+
+TEST(ProgressView, OnATerminalTheLineIsRewrittenWithTheElapsedTimeAndClosed) {
+  std::ostringstream out;
+  ProgressView view(out, true);
+  feed(view);
+  EXPECT_EQ(out.str(),
+            "  phase_start contact\n"
+            "\r[ 10%] contact step 1  0.4 s\x1b[K"
+            "\r[ 10%] contact step 1  0.5 s\x1b[K\n"
+            "  phase_end contact\n"
+            "  phase_start rotate\n"
+            "\r[ 49%] rotate step 4  2.5 s\x1b[K\n"
+            "  phase_end rotate\n");
+}
+
+TEST(ProgressView, AnAbortIsShownWithItsReasonAndEndsThePhase) {
+  std::ostringstream out;
+  ProgressView view(out, false);
+  const ProgressView::Clock::time_point t{};
+  view.show("phase", event("phase_start", "slide"), t);
+  view.show("phase",
+            json{{"event", "abort"}, {"phase", "slide"}, {"reason", "FRI command guard stop"}}, t);
+  view.show("progress", progress("slide", 2, 0.8), t);
+  EXPECT_EQ(out.str(), "  phase_start slide\n  abort slide: FRI command guard stop\n");
+}
+
+}  // namespace
+}  // namespace palpactl

@@ -1,0 +1,68 @@
+#include "tools/palpactl/progress_view.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <sstream>
+
+#include "tools/palpactl/json_field.hpp"
+
+namespace palpactl {
+
+void ProgressView::show(const std::string& method, const nlohmann::json& params,
+                        Clock::time_point now) {
+  if (!params.is_object()) {
+    return;
+  }
+  if (method == "phase") {
+    end_line();
+    const std::string event = string_or(params, "event");
+    const std::string phase = string_or(params, "phase");
+    out_ << "  " << event << " " << phase;
+    if (const std::string reason = string_or(params, "reason"); !reason.empty()) {
+      out_ << ": " << reason;
+    }
+    out_ << "\n" << std::flush;
+    if (event == "phase_start") {
+      phase_ = phase;
+      start_ = now;
+      last_.clear();
+    } else if ((event == "phase_end" || event == "abort" || event == "stop") && phase == phase_) {
+      phase_.clear();  // the phase is over: a snapshot of it now is stale
+    }
+    return;
+  }
+  if (method != "progress" || phase_.empty() || string_or(params, "phase") != phase_) {
+    return;  // a snapshot of another phase, or of none: stale by the time it came
+  }
+  const double fraction = number_or(params, "fraction", 0.0);
+  std::ostringstream line;
+  std::array<char, 16> percent{};
+  std::snprintf(percent.data(), percent.size(), "[%3ld%%]", std::lround(fraction * 100.0));
+  line << percent.data() << " " << phase_ << " step " << integer_or(params, "step", 0);
+  if (const long long steps = integer_or(params, "steps", -1); steps >= 0) {
+    line << "/" << steps;
+  }
+  const std::string text = line.str();
+  if (tty_) {
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    std::array<char, 32> seconds{};
+    std::snprintf(seconds.data(), seconds.size(), "  %.1f s", elapsed);
+    // \r and a clear to the end of the line: the new text may be shorter than the old.
+    out_ << "\r" << text << seconds.data() << "\x1b[K" << std::flush;
+    open_ = true;
+  } else if (text != last_) {
+    out_ << text << "\n" << std::flush;
+  }
+  last_ = text;
+}
+
+void ProgressView::end_line() {
+  if (open_) {
+    out_ << "\n";
+    open_ = false;
+  }
+}
+
+}  // namespace palpactl
