@@ -14,7 +14,7 @@ palpa_add_gtest(NAME sim_trace_similarity_test SOURCES trace_similarity_test.cpp
   LIBS palpa_sim_world nlohmann_json::nlohmann_json)
 # palpa-sim's FRI endpoints against a client making the KUKA SDK's socket calls.
 palpa_add_gtest(NAME sim_fri_endpoints_test SOURCES fri_endpoints_test.cpp
-  LIBS palpa_fri nlohmann_json::nlohmann_json KIND integration TIMEOUT 120)
+  ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp LIBS palpa_fri nlohmann_json::nlohmann_json KIND integration TIMEOUT 120)
 if(TARGET sim_fri_endpoints_test AND TARGET palpa-sim)
   add_dependencies(sim_fri_endpoints_test palpa-sim)
 endif()

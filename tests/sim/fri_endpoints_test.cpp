@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/daemon/process.hpp"
 #include "tests/sim/sdk_pattern_client.hpp"
 #include "tools/sim/sim_process.hpp"
 
@@ -25,26 +26,14 @@ using namespace std::chrono_literals;
 const std::string kSim = std::string(PALPA_BINARY_DIR) + "/tools/sim/palpa-sim";
 const std::string kCatalog = std::string(PALPA_SOURCE_DIR) + "/config/catalog.yaml";
 
-struct Runtime {
-  fs::path path;
-  Runtime() {
-    std::string t = (fs::temp_directory_path() / "palpa-fri-endpoints.XXXXXX").string();
-    if (::mkdtemp(t.data()) == nullptr) {
-      throw std::runtime_error("mkdtemp failed");
-    }
-    path = t;
-  }
-  ~Runtime() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+// The runtime folder of one simulator: the project's TempDir (tests/daemon/process.hpp).
+using Runtime = test::TempDir;
 
 std::unique_ptr<SimProcess> start_sim(const Runtime& rt, const std::string& endpoint) {
   return std::make_unique<SimProcess>(
-      kSim, std::vector<std::string>{"--catalog", kCatalog, "--object", "denkmit_m", "--seed", "3",
-                                     "--runtime-dir", (rt.path / "rt").string(), "--fri-endpoint",
-                                     endpoint});
+      kSim,
+      std::vector<std::string>{"--catalog", kCatalog, "--object", "denkmit_m", "--seed", "3",
+                               "--runtime-dir", (rt / "rt").string(), "--fri-endpoint", endpoint});
 }
 
 // Answers until `active` messages came in COMMANDING_ACTIVE (a 5 ms period: a few seconds).
@@ -63,7 +52,7 @@ TEST(FriEndpoints, TheSdkWithoutAControllerAddressAnswersTheSenderOnReply) {
   Runtime rt;
   auto sim = start_sim(rt, "reply");
   ASSERT_TRUE(sim->wait_ready(20s)) << sim->err();
-  const auto e = SimProcess::read_json((rt.path / "rt" / "endpoints.json").string());
+  const auto e = SimProcess::read_json((rt / "rt" / "endpoints.json").string());
   const auto& f = e["fri"];
   EXPECT_EQ(f["endpoint"], "reply");
   EXPECT_EQ(f["host"], "127.0.0.1");
@@ -85,7 +74,7 @@ TEST(FriEndpoints, TheSdkBindsAnyAndConnectsToTheControllerInItsNamespace) {
     GTEST_SKIP() << "this machine cannot create a network namespace: " << sim->err();
   }
   ASSERT_TRUE(ready) << sim->err();
-  const auto e = SimProcess::read_json((rt.path / "rt" / "endpoints.json").string());
+  const auto e = SimProcess::read_json((rt / "rt" / "endpoints.json").string());
   const auto& f = e["fri"];
   EXPECT_EQ(f["endpoint"], "netns");
   EXPECT_EQ(f["port"], f["client_port"]);  // §3.1: the controller sends from the client's port
@@ -107,7 +96,7 @@ TEST(FriEndpoints, OnLoopbackTheSdksBindOfAnyFails) {
   Runtime rt;
   auto sim = start_sim(rt, "loopback");
   ASSERT_TRUE(sim->wait_ready(20s)) << sim->err();
-  const auto e = SimProcess::read_json((rt.path / "rt" / "endpoints.json").string());
+  const auto e = SimProcess::read_json((rt / "rt" / "endpoints.json").string());
   const auto port = e["fri"]["client_port"].get<std::uint16_t>();
   try {
     test::SdkPatternClient client(port, asio::ip::make_address_v4("127.0.0.2"));
