@@ -1,5 +1,9 @@
 #include "drivers/fri/client_session.hpp"
 
+#include <linux/sockios.h>
+#include <sys/ioctl.h>
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -53,6 +57,11 @@ void ClientSession::start() {
   socket_.bind(config_.local);
   socket_.non_blocking(true);  // send_to on the cycle path must never block
   local_port_ = socket_.local_endpoint().port();
+  // The first SIOCGSTAMPNS switches the kernel's receive stamps on (and fails: nothing received
+  // yet), so that account_pickup() has a stamp from the first datagram on. Not SO_TIMESTAMPNS:
+  // with it the stamp goes only to recvmsg's control data, which asio's receive does not read.
+  timespec unused{};
+  (void)::ioctl(socket_.native_handle(), SIOCGSTAMPNS, &unused);
   running_ = true;
   arm();
 }
@@ -98,6 +107,7 @@ void ClientSession::on_receive(const error_code& ec, std::size_t bytes) noexcept
   if (ec) {
     ++stats_.receive_errors;
   } else {
+    account_pickup();
     process(bytes, received);
   }
   arm();
@@ -209,6 +219,28 @@ void ClientSession::check_positions() noexcept {
   }
   if (m.ipo_joint_position) {
     guard_.check(*m.ipo_joint_position, GuardSource::kIpo);
+  }
+}
+
+// The kernel's receive stamp of the datagram just read (SIOCGSTAMPNS: CLOCK_REALTIME; the first
+// call only switches stamping on and fails) against the realtime clock now: how long the datagram
+// waited for this thread. One system call, no allocation: fit for the cycle path.
+void ClientSession::account_pickup() noexcept {
+  timespec stamp{};
+  if (::ioctl(socket_.native_handle(), SIOCGSTAMPNS, &stamp) != 0) {
+    return;
+  }
+  timespec now{};
+  ::clock_gettime(CLOCK_REALTIME, &now);
+  const std::int64_t waited =
+      (static_cast<std::int64_t>(now.tv_sec) - stamp.tv_sec) * 1'000'000'000 +
+      (static_cast<std::int64_t>(now.tv_nsec) - stamp.tv_nsec);
+  if (waited < 0) {
+    return;  // the realtime clock was stepped back
+  }
+  stats_.pickup.add(waited);
+  if (static_cast<double>(waited) > config_.late_margin * 1e6 * config_.send_period_ms) {
+    ++stats_.late_pickup;
   }
 }
 

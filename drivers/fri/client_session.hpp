@@ -140,6 +140,7 @@ class ClientSession {
   void cycle(std::chrono::steady_clock::time_point received) noexcept;
   void account_timing(std::chrono::steady_clock::time_point received,
                       std::uint32_t send_period_ms) noexcept;
+  void account_pickup() noexcept;
   void account_state(const ConnectionInfo& connection) noexcept;
   void check_connection(const ConnectionInfo& connection) noexcept;
   void check_positions() noexcept;

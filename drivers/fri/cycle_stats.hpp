@@ -172,12 +172,16 @@ struct CycleStats {
   std::uint64_t missed_cycles = 0;  // send periods without any monitoring message
   std::uint64_t late_handler = 0;   // receive → send above margin × send period
   std::uint64_t late_arrival = 0;   // message interval above (1 + margin) × send period
+  // Kernel arrival → the handler's start (SIOCGSTAMPNS) above margin × send period: the io thread
+  // was late to pick the message up. Apart from late_arrival, which a late controller causes too.
+  std::uint64_t late_pickup = 0;
   // Non-IDLE monitoring messages whose sendPeriod or receiveMultiplier is not the configured one:
   // each stops the guard (the robot application changed under palpa).
   std::uint64_t protocol_faults = 0;
 
   PeriodHistogram period{20'000};
   HandlerHistogram handler{1'000};
+  HandlerHistogram pickup{1'000};  // kernel arrival → handler start, when the kernel stamps it
 
   // What the controller reports, and what the client did about it.
   SessionState session_state = SessionState::kIdle;

@@ -97,6 +97,28 @@ TEST_F(FriSession, NothingIsSentInIdleAndCountersAreReflected) {
   EXPECT_EQ(s.replies, 2U);
 }
 
+// The kernel's receive stamp (SIOCGSTAMPNS) gives every message's wait for the io thread, from the
+// first one on. Each wait lies within its own send → answer span: a stale stamp (an earlier
+// datagram's) or a missing one would not.
+TEST_F(FriSession, EveryMessagesPickupIsMeasuredFromTheKernelStamp) {
+  start();
+  FakeController controller;
+  std::int64_t longest_span_ns = 0;
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    const auto sent = std::chrono::steady_clock::now();
+    controller.send(monitoring_message(i, SessionState::kMonitoringReady), client_);
+    ASSERT_TRUE(controller.receive().has_value());
+    longest_span_ns = std::max<std::int64_t>(longest_span_ns,
+                                             std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                 std::chrono::steady_clock::now() - sent)
+                                                 .count());
+  }
+  const CycleStats s = stats();
+  EXPECT_EQ(s.pickup.count(), 3U);
+  EXPECT_GE(s.pickup.min_ns(), 0);
+  EXPECT_LE(s.pickup.max_ns(), longest_span_ns);
+}
+
 TEST_F(FriSession, MonitoringAnswers1xWithTheCommandedPositions) {
   start();
   FakeController controller;

@@ -613,6 +613,15 @@ int run(const Options& options) {
 
   std::cout << "palpa-sim ready: " << dir->string() << std::endl;
   io.run();
+  // The controller's own lateness, apart from its client's (controller_emulator.hpp): what a
+  // benchmark of palpad needs to tell a late palpad from a late simulator.
+  {
+    const auto& st = controller->stats();
+    std::cerr << "palpa-sim: FRI controller sent " << st.sent << ", answers " << st.answers
+              << ", missed " << st.missed << ", late " << st.late << "; its own lateness: overruns "
+              << st.overruns << ", late sends " << st.late_sends << ", held-up ticks "
+              << st.held_up_ticks << ", held-up sends " << st.held_up_sends << "\n";
+  }
 
   // Gone: endpoints.json no longer names live endpoints (palpad.yaml, the store and the captures
   // stay).
