@@ -10,7 +10,7 @@ palpa-sim - the simulated palpa cell: KUKA FRI controller, WSG 50 and two finger
 
 # SYNOPSIS
 
-*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_]
+*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_ | *--lockstep*] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_]
 
 *palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] *--record-trace* _FILE_
 
@@ -44,6 +44,11 @@ prints *palpa-sim ready:* _DIR_ on stdout. *palpa-sim ... --runtime-dir* _D_ *&*
 
 *--speed* _X_
 	World time per wall time, 0 < _X_ ≤ 1000 (default 1, real time); every emulator follows.
+
+*--lockstep*
+	Lockstep time: the world moves one FRI send period per monitoring message, and the next message
+	goes out as soon as the client answered the previous one (an answer missing for 1 s of wall
+	time is missed). The world runs as fast as palpad answers; not with *--speed*.
 
 *--runtime-dir* _DIR_
 	The folder for _endpoints.json_, _palpad.yaml_, the socket, the store and the captures;

@@ -140,6 +140,50 @@ TEST(FriEmulator, LateClientDropsTheQualityAndEndsCommanding) {
   ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kMonitoringReady; }));
 }
 
+// Lockstep (docs/sim.md "--lockstep"): the controller waits for the answer instead of its timer
+// grid, so a client three periods slow per cycle is never late and keeps commanding; every message
+// is one tick of emulated time.
+TEST(FriEmulator, InLockstepASlowClientIsNeverLateTheControllerWaitsForIt) {
+  EmulatorConfig config;
+  config.lockstep = true;
+  std::atomic<std::uint64_t> ticks{0};
+  config.on_tick = [&ticks](ControllerEmulator&) { ++ticks; };
+  Rig rig({}, config);
+  rig.request_motion();
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
+  rig.hook.delay_us = 3000;  // three send periods per cycle
+  const std::uint64_t sent_before = rig.emulator_stats().sent;
+  ASSERT_TRUE(eventually([&] { return rig.emulator_stats().sent > sent_before + 100; }));
+  rig.hook.delay_us = 0;
+  EXPECT_EQ(rig.state(), SessionState::kCommandingActive);
+  const EmulatorStats e = rig.emulator_stats();
+  EXPECT_EQ(e.sessions_aborted, 0U);
+  EXPECT_EQ(e.missed, 0U);
+  EXPECT_EQ(e.late, 0U);
+  EXPECT_EQ(e.slow, 0U);
+  EXPECT_EQ(e.reflected_errors, 0U);
+  EXPECT_EQ(rig.client_stats().quality_drops, 0U);
+  // One on_tick (one period of the world) per message, however long the client took.
+  EXPECT_EQ(rig.emulator_io.call([&] { return rig.emulator->stats().sent; }), ticks.load());
+}
+
+// In lockstep a client that does not answer within lockstep_timeout (here 20 ms; it takes 30) is
+// missed, one message per timeout: the quality falls and commanding ends, as on the timer grid.
+TEST(FriEmulator, InLockstepAClientThatStopsAnsweringIsMissedAfterTheTimeout) {
+  EmulatorConfig config;
+  config.lockstep = true;
+  config.lockstep_timeout = std::chrono::milliseconds(20);
+  Rig rig({}, config);
+  rig.request_motion();
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
+  rig.hook.delay_us = 30000;
+  ASSERT_TRUE(eventually([&] { return rig.emulator_stats().sessions_aborted == 1; }));
+  rig.hook.delay_us = 0;
+  const EmulatorStats e = rig.emulator_stats();
+  EXPECT_GT(e.missed, 0U);
+  EXPECT_EQ(rig.state(), SessionState::kIdle);
+}
+
 TEST(FriEmulator, Version27FramingWithPackedJointArrays) {
   ClientConfig c;
   c.version = Version::k2_7;

@@ -18,3 +18,5 @@ palpa_add_gtest(NAME sim_fri_endpoints_test SOURCES fri_endpoints_test.cpp
 if(TARGET sim_fri_endpoints_test AND TARGET palpa-sim)
   add_dependencies(sim_fri_endpoints_test palpa-sim)
 endif()
+# The WSG 50 emulator's clocks: timers on a stepped (world) clock.
+palpa_add_gtest(NAME sim_clock_test SOURCES sim_clock_test.cpp LIBS palpa_sim_wsg50)

@@ -253,6 +253,36 @@ TEST_F(Wsg50SessionTest, AutoUpdateAt100HzFor10sLosesAndReordersNothing) {
   EXPECT_FALSE(emulator_->fast_stop());
 }
 
+// palpa-sim's gripper runs on the world's time (a SteppedClock moved by the FRI controller's
+// ticks): with the clock held, a motion does not progress whatever the wall clock does; moved in 5
+// ms ticks, it ends when the simulated time says.
+TEST_F(Wsg50SessionTest, EmulatorOnASteppedClockMovesOnlyAsTheClockIsMoved) {
+  sim::Wsg50EmulatorConfig cfg;
+  cfg.start_referenced = true;
+  sim::KinematicFingerConfig model;
+  model.initial_width = 0.0;
+  auto clock = std::make_shared<sim::SteppedClock>();
+  emulator_ = std::make_unique<sim::Wsg50Emulator>(
+      io_, cfg, std::make_unique<sim::KinematicFingerModel>(model), clock);
+  ASSERT_TRUE(emulator_->start().ok());
+  connect();
+  Outcome move;
+  session_->move(0.010, 0.010, move.done());  // 10 mm at 10 mm/s: about 1 s of simulated time
+  run_for(io_, 300ms);
+  EXPECT_FALSE(move.ready()) << "the motion went on while the clock was held";
+  // Each tick: move the clock, then let both ends exchange what is ready (loopback delivers at
+  // once), so that the session sees the end of the motion in the tick it happened.
+  for (int tick = 0; tick < 1000 && !move.ready(); ++tick) {
+    clock->advance_to(clock->now() + 0.005);
+    for (int i = 0; i < 100 && io_.poll() > 0; ++i) {
+    }
+  }
+  ASSERT_TRUE(move.ready());
+  ASSERT_TRUE(move.result->ok());
+  EXPECT_GT(clock->now(), 0.95);
+  EXPECT_LT(clock->now(), 1.2);
+}
+
 TEST_F(Wsg50SessionTest, EmulatorRunsOnAFasterClock) {
   sim::Wsg50EmulatorConfig cfg;
   cfg.start_referenced = true;
@@ -261,7 +291,7 @@ TEST_F(Wsg50SessionTest, EmulatorRunsOnAFasterClock) {
   // 100 mm at the minimum speed of 5 mm/s: 20 s of simulated time, 0.4 s of real time at ×50.
   emulator_ = std::make_unique<sim::Wsg50Emulator>(
       io_, cfg, std::make_unique<sim::KinematicFingerModel>(model),
-      std::make_shared<sim::SimClock>(50.0));
+      std::make_shared<sim::ScaledSteadyClock>(io_, 50.0));
   ASSERT_TRUE(emulator_->start().ok());
   connect();
   Outcome move;

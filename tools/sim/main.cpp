@@ -76,6 +76,7 @@ struct Options {
   std::string object;
   std::uint64_t seed = 1;
   double speed = 1.0;
+  bool lockstep = false;  // the world moves one FRI period per answered message (docs/sim.md)
   std::string runtime_dir;
   std::string config;        // default_config() unless --config
   std::string record_trace;  // FILE: record an exploration of the world instead of serving
@@ -388,6 +389,9 @@ int run(const Options& options) {
     return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) +
                  "], got " + std::to_string(options.speed));
   }
+  if (options.lockstep && options.speed != 1.0) {
+    return error("--speed and --lockstep: in lockstep the world runs as fast as palpad answers");
+  }
   auto catalog = palpa::sim::load_catalog(options.catalog);
   if (!catalog) {
     return error(catalog.error().message);
@@ -443,6 +447,8 @@ int run(const Options& options) {
   double world_now = 0.0;
   auto now = [&world_now] { return world_now; };
   palpa::sim::WorldDriver driver(world, now);
+  // The gripper's motions and auto-updates on the same world time, moved on each tick.
+  auto gripper_clock = std::make_shared<palpa::sim::SteppedClock>();
 
   // FRI: the controller's joints are the world's arm; the world's time is in its timestamps; the
   // robot application opens the session and starts the overlay motion whenever it can.
@@ -450,6 +456,7 @@ int run(const Options& options) {
   fri_config.send_period_ms = setup->send_period_ms;
   fri_config.version = setup->version;
   fri_config.time_scale = options.speed;
+  fri_config.lockstep = options.lockstep;
   for (std::size_t j = 0; j < pf::kJointCount; ++j) {
     fri_config.initial_joint_position[j] = world_config->q0(static_cast<Eigen::Index>(j));
   }
@@ -472,13 +479,15 @@ int run(const Options& options) {
       }
     };
   }
-  fri_config.on_tick = [&driver, &world_now, &fault,
+  fri_config.on_tick = [&driver, &world_now, &fault, gripper_clock,
                         tick_seconds](palpa::sim::fri::ControllerEmulator& controller) {
     world_now += tick_seconds;
     if (fault) {
       fault->observe(controller);
     }
     driver.sync();
+    // What the gripper does until now goes out before this tick's monitoring message.
+    gripper_clock->advance_to(world_now);
     // The cell's robot application opens the FRI session and starts the overlay motion; here that
     // happens as soon as the controller can: a session closed by bad quality is reopened, and a
     // session in MONITORING_READY (the client answers timely) goes on to COMMANDING_ACTIVE.
@@ -517,9 +526,8 @@ int run(const Options& options) {
 
   palpa::sim::Wsg50EmulatorConfig wsg_config;
   wsg_config.address = kClientAddress;
-  palpa::sim::Wsg50Emulator gripper(io, wsg_config,
-                                    std::make_unique<palpa::sim::WorldFingerModel>(driver),
-                                    std::make_shared<palpa::sim::SimClock>(options.speed));
+  palpa::sim::Wsg50Emulator gripper(
+      io, wsg_config, std::make_unique<palpa::sim::WorldFingerModel>(driver), gripper_clock);
   if (auto started = gripper.start(); !started) {
     return error("WSG 50: " + started.error().message);
   }
@@ -568,6 +576,7 @@ int run(const Options& options) {
       {"object", options.object},
       {"seed", options.seed},
       {"speed", options.speed},
+      {"lockstep", options.lockstep},
       {"palpad_config", yaml_path.string()},
       {"socket", (*dir / "palpad.sock").string()},
       {"fri",
@@ -653,6 +662,9 @@ int run_main(int argc, char** argv) {
   app.add_option("--speed", options.speed,
                  "world time per wall time (1 = real time; every emulator follows)")
       ->capture_default_str();
+  app.add_flag("--lockstep", options.lockstep,
+               "lockstep time: the world moves one FRI send period per monitoring message, the "
+               "next sent as soon as the client answered (as fast as palpad answers; no --speed)");
   app.add_option("--runtime-dir", options.runtime_dir,
                  "folder for endpoints.json, palpad.yaml, the socket, store and captures "
                  "(default: a fresh folder under $XDG_RUNTIME_DIR or /tmp)");

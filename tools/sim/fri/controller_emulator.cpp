@@ -47,7 +47,12 @@ pf::JointArray EmulatorConfig::iiwa7_max_speed() noexcept {
 }
 
 ControllerEmulator::ControllerEmulator(asio::io_context& io, const EmulatorConfig& config)
-    : config_(config), clock_(config.time_scale), socket_(io), timer_(io), rating_(config.quality) {
+    : config_(config),
+      clock_(config.time_scale),
+      socket_(io),
+      io_(io),
+      timer_(io),
+      rating_(config.quality) {
   if (config.send_period_ms < 1 || config.send_period_ms > 10) {
     throw std::invalid_argument("fri emulator: send_period_ms must be 1 … 10");
   }
@@ -117,6 +122,10 @@ void ControllerEmulator::open_session() noexcept {
 // then ending the process is right.
 // NOLINTNEXTLINE(bugprone-exception-escape)
 void ControllerEmulator::schedule() noexcept {
+  if (config_.lockstep) {
+    schedule_lockstep();
+    return;
+  }
   next_tick_ += real_period_;
   const auto now = clock_.real_now();
   if (now > next_tick_ + real_period_) {
@@ -138,6 +147,51 @@ void ControllerEmulator::schedule() noexcept {
 // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
 // then ending the process is right.
 // NOLINTNEXTLINE(bugprone-exception-escape)
+void ControllerEmulator::schedule_lockstep() noexcept {
+  const std::uint64_t generation = ++lockstep_generation_;
+  // No answer due for this message (receiveMultiplier > 1, §3.7): the next one goes out at once.
+  if (state_ != SessionState::kIdle && ticks_since_answer_ < config_.receive_multiplier) {
+    lockstep_waiting_ = false;
+    asio::post(io_, [this, generation] {
+      if (running_ && generation == lockstep_generation_) {
+        tick();
+      }
+    });
+    return;
+  }
+  lockstep_waiting_ = true;
+  timer_.expires_after(config_.lockstep_timeout);
+  timer_.async_wait([this, generation](const error_code& ec) {
+    if (!ec && running_ && generation == lockstep_generation_) {
+      lockstep_waiting_ = false;
+      tick();  // no answer: tick() counts it missed
+    }
+  });
+}
+
+// The answer to the message last sent: the next tick is posted rather than run here, so that what
+// else arrived with the answer (a fingertip request, a gripper command) is handled before the world
+// moves on.
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
+void ControllerEmulator::lockstep_answered(std::uint32_t reflected) noexcept {
+  if (!lockstep_waiting_ || reflected + 1 != sequence_) {
+    return;
+  }
+  lockstep_waiting_ = false;
+  const std::uint64_t generation = ++lockstep_generation_;  // the timeout's wait is stale now
+  timer_.cancel();
+  asio::post(io_, [this, generation] {
+    if (running_ && generation == lockstep_generation_) {
+      tick();
+    }
+  });
+}
+
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void ControllerEmulator::tick() noexcept {
   // A tick that runs over D/10 late shows this thread could not run in the meantime (its timer
   // wake-up is otherwise within tens of microseconds): on a shared machine the client (at no higher
@@ -145,6 +199,9 @@ void ControllerEmulator::tick() noexcept {
   // stall began after the previous tick ended cannot be seen from here; the client is given the
   // whole gap.
   const auto started = clock_.real_now();
+  if (config_.lockstep) {
+    tick_scheduled_ = started;  // a lockstep tick is due when it runs: never held up
+  }
   const bool held_up = started - tick_scheduled_ > real_period_ * config_.receive_multiplier / 10;
   if (held_up) {
     ++stats_.held_up_ticks;
@@ -186,7 +243,8 @@ void ControllerEmulator::tick() noexcept {
   schedule();
   // Held up after the send (the client, below this thread on the same core, waited too).
   last_tick_end_ = clock_.real_now();
-  if (last_tick_end_ - last_sent_ > real_period_ * config_.receive_multiplier / 10) {
+  if (!config_.lockstep &&
+      last_tick_end_ - last_sent_ > real_period_ * config_.receive_multiplier / 10) {
     ++stats_.held_up_ticks;
     note_stall(last_sent_, last_tick_end_);
   }
@@ -372,6 +430,9 @@ void ControllerEmulator::drain_answers() noexcept {
   }
 }
 
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void ControllerEmulator::on_answer(std::size_t bytes,
                                    std::chrono::steady_clock::time_point now) noexcept {
   if (sender_ != config_.client) {
@@ -407,7 +468,8 @@ void ControllerEmulator::on_answer(std::size_t bytes,
       ticks_since_answer_ = 0;
     } else if (state_ != SessionState::kIdle) {
       const double deadline = 1e-3 * config_.send_period_ms * config_.receive_multiplier;
-      const double seconds = clock_.emulated(latency);
+      // In lockstep no emulated time passes while the client works: every answer is prompt.
+      const double seconds = config_.lockstep ? 0.0 : clock_.emulated(latency);
       const Answer a = seconds <= deadline / 2 ? Answer::kPrompt
                        : seconds <= deadline   ? Answer::kSlow
                                                : Answer::kLate;
@@ -434,6 +496,9 @@ void ControllerEmulator::on_answer(std::size_t bytes,
     } else {
       ++stats_.commands_rejected;
     }
+  }
+  if (config_.lockstep && known && newer) {
+    lockstep_answered(reflected);
   }
 }
 

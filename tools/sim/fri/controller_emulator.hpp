@@ -56,6 +56,13 @@ struct EmulatorConfig {
   pf::Version version = pf::Version::k1;
   pf::JointArrayEncoding joint_encoding = pf::JointArrayEncoding::kUnpacked;
   double time_scale = 1.0;
+  // Lockstep (docs/sim.md "Lockstep"): no timer grid; the next monitoring message goes out as soon
+  // as the client has answered the previous one (or at once when no answer is due, with
+  // receive_multiplier > 1), and one send period of emulated time passes per message whatever the
+  // wall clock does. An answer is then always prompt; none within lockstep_timeout (wall time) is
+  // missed, and the next message goes out. time_scale is not used.
+  bool lockstep = false;
+  std::chrono::milliseconds lockstep_timeout{1000};
   pf::JointArray initial_joint_position{};
   // rad/s per joint; default the LBR iiwa 7 R800's 98, 98, 100, 130, 140, 180, 180 deg/s.
   pf::JointArray max_joint_speed = iiwa7_max_speed();
@@ -148,6 +155,15 @@ class ControllerEmulator {
   // then ending the process is right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
   void schedule() noexcept;
+  // Lockstep: waits for the answer to the message just sent (or up to lockstep_timeout).
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
+  void schedule_lockstep() noexcept;
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
+  void lockstep_answered(std::uint32_t reflected) noexcept;
   // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
   // then ending the process is right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
@@ -162,12 +178,19 @@ class ControllerEmulator {
   // then ending the process is right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
   void drain_answers() noexcept;
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   void on_answer(std::size_t bytes, std::chrono::steady_clock::time_point arrived) noexcept;
 
   EmulatorConfig config_;
   EmulatorClock clock_;
   asio::ip::udp::socket socket_;
+  asio::io_context& io_;
   asio::steady_timer timer_;
+  // Lockstep: tells the wait for the current message from a stale one (its timeout or answer).
+  std::uint64_t lockstep_generation_ = 0;
+  bool lockstep_waiting_ = false;
   EmulatorClock::Real::time_point next_tick_;
   EmulatorClock::Real::time_point tick_scheduled_;  // when the running tick was due
   // The last intervals this thread was held up: up to a held-up tick from the end of the one

@@ -21,11 +21,11 @@ constexpr double kMm = 1e-3;
 // One client of the emulated gripper: a TCP connection, or the UDP peer.
 struct Peer : std::enable_shared_from_this<Peer> {
   struct Subscription {
-    std::unique_ptr<asio::steady_timer> timer;
+    std::unique_ptr<SimTimer> timer;
     std::uint16_t period_ms = 0;
     bool on_change_only = false;
     std::vector<std::uint8_t> last_payload;
-    SimClock::Real::time_point next;
+    double next = 0.0;  // simulated seconds
   };
 
   explicit Peer(std::size_t max_payload) : parser(max_payload) {}
@@ -55,14 +55,14 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
   };
 
   Impl(asio::io_context& io_context, Wsg50EmulatorConfig emulator_config,
-       std::unique_ptr<FingerModel> finger_model, std::shared_ptr<const SimClock> sim_clock)
+       std::unique_ptr<FingerModel> finger_model, std::shared_ptr<SimClock> sim_clock)
       : io(io_context),
         config(std::move(emulator_config)),
         model(finger_model ? std::move(finger_model) : std::make_unique<KinematicFingerModel>()),
-        clock(sim_clock ? std::move(sim_clock) : std::make_shared<SimClock>()),
+        clock(sim_clock ? std::move(sim_clock) : std::make_shared<ScaledSteadyClock>(io_context)),
         acceptor(io_context),
         udp_socket(io_context),
-        motion_timer(io_context),
+        motion_timer(clock->make_timer()),
         referenced(config.start_referenced),
         force_limit(config.force_limit),
         acceleration(config.acceleration) {
@@ -112,7 +112,7 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     }
     const Motion m = *motion;
     motion.reset();
-    motion_timer.cancel();
+    motion_timer->cancel();
     command_failed = status != StatusCode::kSuccess;
     if (m.answer) {
       if (auto p = m.peer.lock()) {
@@ -135,12 +135,8 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
   }
 
   void schedule_motion_tick() {
-    motion_timer.expires_after(clock->to_real(config.motion_tick));
-    motion_timer.async_wait([self = shared_from_this()](error_code ec) {
-      if (!ec) {
-        self->motion_tick();
-      }
-    });
+    motion_timer->start(clock->now() + config.motion_tick,
+                        [self = shared_from_this()] { self->motion_tick(); });
   }
 
   void motion_tick() {
@@ -260,26 +256,24 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
       return;
     }
     auto& sub = peer.subscriptions[raw];
-    sub.timer = std::make_unique<asio::steady_timer>(io);
+    sub.timer = clock->make_timer();
     sub.period_ms = update.period_ms;
     sub.on_change_only = update.on_change_only;
     sub.last_payload = response_payload(StatusCode::kSuccess, data);
-    sub.next = SimClock::Real::now();
+    sub.next = clock->now();
     arm(peer, raw);
   }
 
   void arm(Peer& peer, std::uint8_t raw) {
     auto& sub = peer.subscriptions.at(raw);
-    sub.next += clock->to_real(sub.period_ms * 1e-3);
-    sub.timer->expires_at(sub.next);
-    sub.timer->async_wait(
-        [self = shared_from_this(), weak = peer.weak_from_this(), raw](error_code ec) {
-          auto p = weak.lock();
-          if (ec || !p || !p->subscriptions.contains(raw)) {
-            return;
-          }
-          self->update_tick(*p, raw);
-        });
+    sub.next += sub.period_ms * 1e-3;
+    sub.timer->start(sub.next, [self = shared_from_this(), weak = peer.weak_from_this(), raw] {
+      auto p = weak.lock();
+      if (!p || !p->subscriptions.contains(raw)) {
+        return;
+      }
+      self->update_tick(*p, raw);
+    });
   }
 
   void update_tick(Peer& peer, std::uint8_t raw) {
@@ -476,7 +470,7 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
           advance();
           model->halt();
           motion.reset();
-          motion_timer.cancel();
+          motion_timer->cancel();
         }
       } else {
         const double v =
@@ -526,13 +520,13 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
   asio::io_context& io;
   Wsg50EmulatorConfig config;
   std::unique_ptr<FingerModel> model;
-  std::shared_ptr<const SimClock> clock;
+  std::shared_ptr<SimClock> clock;
   ip::tcp::acceptor acceptor;
   ip::udp::socket udp_socket;
   std::shared_ptr<Peer> udp_peer;
   std::vector<std::uint8_t> udp_buffer = std::vector<std::uint8_t>(65536);
   ip::udp::endpoint udp_sender;
-  asio::steady_timer motion_timer;
+  std::unique_ptr<SimTimer> motion_timer;
   std::set<std::shared_ptr<Peer>> peers;
   transport::Tap tap;
   bool stopped = false;
@@ -653,8 +647,7 @@ void Wsg50Emulator::Impl::udp_receive() {
 }
 
 Wsg50Emulator::Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config,
-                             std::unique_ptr<FingerModel> model,
-                             std::shared_ptr<const SimClock> clock)
+                             std::unique_ptr<FingerModel> model, std::shared_ptr<SimClock> clock)
     : impl_(std::make_shared<Impl>(io, std::move(config), std::move(model), std::move(clock))) {}
 
 // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
@@ -710,7 +703,7 @@ void Wsg50Emulator::stop() {
   error_code ignored;
   im.acceptor.close(ignored);
   im.udp_socket.close(ignored);
-  im.motion_timer.cancel();
+  im.motion_timer->cancel();
   im.motion.reset();
   for (const auto& p : std::vector<std::shared_ptr<Peer>>(im.peers.begin(), im.peers.end())) {
     p->cancel_subscriptions();

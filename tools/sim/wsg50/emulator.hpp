@@ -49,10 +49,10 @@ struct Wsg50EmulatorConfig {
 
 class Wsg50Emulator {
  public:
-  // `model` defaults to a KinematicFingerModel; `clock` to a real-time SimClock.
+  // `model` defaults to a KinematicFingerModel; `clock` to a real-time ScaledSteadyClock.
   Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config,
                 std::unique_ptr<FingerModel> model = nullptr,
-                std::shared_ptr<const SimClock> clock = nullptr);
+                std::shared_ptr<SimClock> clock = nullptr);
   // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
   // then ending the process is right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
