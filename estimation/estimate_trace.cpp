@@ -60,7 +60,7 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
       const auto steps = step_means(trace, Phase::kSqueeze, correction, options.settling);
       if (auto fit = fit_stiffness(steps, *pad, options.method, contact, options.stiffness)) {
         e.stiffness = fit->estimate;
-      } else {
+        } else {
         e.warnings.push_back(fit.error().message);
       }
     }
@@ -105,7 +105,7 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
 
   if (has_phase(trace, Phase::kSlide)) {
     const auto samples = slide_samples(trace, correction, options.friction);
-    if (auto friction = estimate_friction(samples, options.method, options.friction)) {
+    if (auto friction = estimate_friction(samples, options.method, options.friction, &e.warnings)) {
       e.friction = *friction;
       if (!palpa) {
         e.warnings.push_back("thesis method: μ_k and σ are not estimated");

@@ -2,8 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
+#include <optional>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+#include "estimation/stiffness.hpp"
 
 namespace palpa::estimation {
 namespace {
@@ -39,6 +46,199 @@ struct StepRange {
   int step;
   std::size_t begin, end;  // indices into samples
 };
+
+// Least squares of a polynomial of degree 0–2 in t on a contiguous run of samples, from prefix
+// sums of the run's region (so that each of the change point's candidates costs O(1)). t is
+// shifted and scaled to the region (O(1) values) for the normal equations' sake.
+class PolySums {
+ public:
+  PolySums(std::size_t begin, std::size_t end, const std::function<double(std::size_t)>& t,
+           const std::function<double(std::size_t)>& r)
+      : begin_(begin), t0_(t(begin)), span_(std::max(t(end - 1) - t(begin), 1e-9)) {
+    tp_.assign(end - begin + 1, {});
+    tr_.assign(end - begin + 1, {});
+    rr_.assign(end - begin + 1, 0.0);
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t k = i - begin;
+      const double x = scaled(t(i));
+      const double y = r(i);
+      double xp = 1.0;
+      for (std::size_t j = 0; j < 5; ++j) {
+        tp_[k + 1][j] = tp_[k][j] + xp;
+        if (j < 3) {
+          tr_[k + 1][j] = tr_[k][j] + xp * y;
+        }
+        xp *= x;
+      }
+      rr_[k + 1] = rr_[k] + y * y;
+    }
+  }
+
+  struct Fit {
+    Eigen::Vector3d beta = Eigen::Vector3d::Zero();     // in scaled t
+    Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();  // (XᵀX)⁻¹, scaled t
+    double rss = 0.0;
+    int parameters = 0;
+  };
+
+  // Degree `degree` on samples [a, b); nullopt where the normal equations are singular.
+  std::optional<Fit> fit(std::size_t a, std::size_t b, int degree) const {
+    const auto p = static_cast<Eigen::Index>(degree + 1);
+    const std::size_t ka = a - begin_, kb = b - begin_;
+    if (b <= a || kb - ka < static_cast<std::size_t>(p)) {
+      return std::nullopt;
+    }
+    Eigen::MatrixXd n(p, p);
+    Eigen::VectorXd v(p);
+    for (Eigen::Index i = 0; i < p; ++i) {
+      for (Eigen::Index j = 0; j < p; ++j) {
+        const auto e = static_cast<std::size_t>(i + j);
+        n(i, j) = tp_[kb][e] - tp_[ka][e];
+      }
+      v(i) = tr_[kb][static_cast<std::size_t>(i)] - tr_[ka][static_cast<std::size_t>(i)];
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(n);
+    const auto d = ldlt.vectorD();
+    if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * d.cwiseAbs().maxCoeff())) {
+      return std::nullopt;
+    }
+    Fit f;
+    f.parameters = static_cast<int>(p);
+    const Eigen::VectorXd beta = ldlt.solve(v);
+    const Eigen::MatrixXd inv = ldlt.solve(Eigen::MatrixXd::Identity(p, p));
+    f.beta.head(p) = beta;
+    f.inverse.topLeftCorner(p, p) = inv;
+    f.rss = std::max(0.0, (rr_[kb] - rr_[ka]) - beta.dot(v));
+    return f;
+  }
+
+  double value(const Fit& f, double t) const {
+    const double x = scaled(t);
+    return f.beta(0) + f.beta(1) * x + f.beta(2) * x * x;
+  }
+  double slope(const Fit& f, double t) const {
+    return (f.beta(1) + 2.0 * f.beta(2) * scaled(t)) / span_;
+  }
+  // Variance of value() per unit noise variance.
+  double value_var(const Fit& f, double t) const {
+    const double x = scaled(t);
+    const Eigen::Vector3d row(1.0, x, x * x);
+    return row.dot(f.inverse * row);
+  }
+
+ private:
+  double scaled(double t) const { return (t - t0_) / span_; }
+  std::size_t begin_;
+  double t0_, span_;
+  std::vector<std::array<double, 5>> tp_;
+  std::vector<std::array<double, 3>> tr_;
+  std::vector<double> rr_;
+};
+
+struct Breakaway {
+  std::size_t last_stick = 0;
+  double mu_s = 0.0;
+  double var = 0.0;  // without the offsets' drift
+};
+
+// The break-away as the change point between the stick ramp (from `ramp_begin`) and the slip
+// (to `region_end`), the ratio falling first at `drop_at`: every last stick sample b before the
+// drop is a candidate, the stick ramp up to b fitted by a line — or a parabola where an F test
+// shows the ramp is not straight (a pad whose shear stiffens or softens) — and the samples after
+// it by a line (the sliding level, with whatever drift); the candidate with the least total
+// residual wins. μ_s is the stick fit at the break, extrapolated half a sampling interval (the
+// break lies uniformly between two samples). Its variance: the fit's at the break, the sampling
+// phase's (slope·dt)²/12, and the spread of μ_s over the candidates weighted by their change-point
+// likelihood exp(−Δrss/2σ²) (the uncertainty of the break-away time). Fails, saying why, where
+// the ramp is too short or the drop is not significant.
+Result<Breakaway> find_breakaway(std::size_t ramp_begin, std::size_t drop_at,
+                                 std::size_t region_end,
+                                 const std::function<double(std::size_t)>& t,
+                                 const std::function<double(std::size_t)>& ratio,
+                                 double significance, double curved_low) {
+  constexpr std::size_t kMinStick = 4;
+  if (drop_at < ramp_begin + kMinStick) {
+    return fail("only " + std::to_string(drop_at - ramp_begin) +
+                " samples on the stick ramp before the ratio drops (" + std::to_string(kMinStick) +
+                " needed): no break-away");
+  }
+  const PolySums sums(ramp_begin, region_end, t, ratio);
+  // The stick model, chosen once on the whole ramp up to the drop.
+  int degree = 1;
+  if (drop_at - ramp_begin >= 6) {
+    const auto line = sums.fit(ramp_begin, drop_at, 1);
+    const auto parabola = sums.fit(ramp_begin, drop_at, 2);
+    const double dof = static_cast<double>(drop_at - ramp_begin) - 3.0;
+    if (line && parabola && parabola->rss > 0.0 &&
+        (line->rss - parabola->rss) / (parabola->rss / dof) > f_critical_one(dof, 1e-3)) {
+      degree = 2;
+    }
+  }
+  // A curved ramp is fitted only near its top (above curved_low of the peak): the parabola's bias
+  // on what curvature is left grows with the cube of the ramp's length.
+  std::size_t begin = ramp_begin;
+  if (degree == 2) {
+    double peak = ratio(ramp_begin);
+    for (std::size_t i = ramp_begin; i < drop_at; ++i) {
+      peak = std::max(peak, ratio(i));
+    }
+    while (begin + 8 < drop_at && ratio(begin) < curved_low * peak) {
+      ++begin;
+    }
+  }
+  struct Candidate {
+    std::size_t b;
+    double cost, mu_s, var_unit, slope, dt, jump, jump_var_unit;
+  };
+  std::vector<Candidate> candidates;
+  const std::size_t min_b =
+      begin + std::max<std::size_t>(kMinStick, static_cast<std::size_t>(degree) + 3) - 1;
+  int slip_parameters = 0;
+  for (std::size_t b = min_b; b < drop_at; ++b) {
+    const auto stick = sums.fit(begin, b + 1, degree);
+    const std::size_t n_slip = region_end - b - 1;
+    const auto slip = sums.fit(b + 1, region_end, n_slip >= 3 ? 1 : 0);
+    if (!stick || !slip) {
+      continue;
+    }
+    slip_parameters = std::max(slip_parameters, slip->parameters);
+    const double dt = t(b + 1) - t(b);
+    const double slope = sums.slope(*stick, t(b));
+    candidates.push_back({b, stick->rss + slip->rss, sums.value(*stick, t(b)) + slope * dt / 2.0,
+                          sums.value_var(*stick, t(b)), slope, dt,
+                          sums.value(*stick, t(b + 1)) - sums.value(*slip, t(b + 1)),
+                          sums.value_var(*stick, t(b + 1)) + sums.value_var(*slip, t(b + 1))});
+  }
+  if (candidates.empty()) {
+    return fail("the stick ramp cannot be fitted (too few distinct samples): no break-away");
+  }
+  const auto best = std::min_element(candidates.begin(), candidates.end(),
+                                     [](const auto& a, const auto& b) { return a.cost < b.cost; });
+  const double dof = static_cast<double>(region_end - begin) - degree - 1.0 - slip_parameters - 1.0;
+  if (!(dof > 0.0)) {
+    return fail("too few samples around the break-away to judge it");
+  }
+  const double noise_var = std::max(best->cost / dof, 1e-30);
+  // The first slip sample must lie below the stick ramp's continuation by far more than the noise.
+  const double jump_sd = std::sqrt(noise_var * (1.0 + best->jump_var_unit));
+  if (!(best->jump > significance * jump_sd)) {
+    return fail("no significant fall of the ratio from the stick ramp (" +
+                std::to_string(best->jump / jump_sd) + " noise stds, " +
+                std::to_string(significance) + " needed): no break-away");
+  }
+  double w_sum = 0.0, spread = 0.0;
+  for (const auto& c : candidates) {
+    const double w = std::exp(-(c.cost - best->cost) / (2.0 * noise_var));
+    w_sum += w;
+    spread += w * (c.mu_s - best->mu_s) * (c.mu_s - best->mu_s);
+  }
+  Breakaway out;
+  out.last_stick = best->b;
+  out.mu_s = best->mu_s;
+  out.var =
+      noise_var * best->var_unit + std::pow(best->slope * best->dt, 2) / 12.0 + spread / w_sum;
+  return out;
+}
 
 }  // namespace
 
@@ -91,7 +291,8 @@ std::vector<SlideSample> slide_samples(const Trace& trace, const SensorCorrectio
 }
 
 Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Method method,
-                                           const FrictionOptions& options) {
+                                           const FrictionOptions& options,
+                                           std::vector<std::string>* warnings) {
   if (s.empty()) {
     return fail("no slide phase");
   }
@@ -139,6 +340,7 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     double t_break = 0.0;                                 // s, last stick sample
     double t_plateau = 0.0;                               // s, middle of the plateau
     double t_sliding = 0.0;                               // s, middle of the steady sliding
+    std::string no_breakaway;                             // why mu_s is empty, where it is
   };
   std::vector<StepResult> results;
   for (const StepRange& st : steps) {
@@ -202,73 +404,37 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
       }
     }
     const double r_peak = ratio(peak);
-    // Stick ramp: the contiguous samples before the peak above ramp_low·peak, fitted by a line in
-    // t. The largest sample is not reliably the last one of the ramp (the ramp rises by little
-    // more than the noise per sample at a slow speed), so the ramp is extended forward while the
-    // samples stay on the line (within 4 residual stds; the drop to the sliding level is far
-    // larger). Break-away lies uniformly within the sampling interval after the ramp's last
-    // sample: μ_s = line(t_last) + slope·dt/2, variance + (slope·dt)²/12.
+    std::size_t drop_at = peak;
+    while (drop_at < stop && !(ratio(drop_at) < r_peak - drop)) {
+      ++drop_at;
+    }
+    // Stick ramp: the contiguous samples before the peak above ramp_low·peak.
     std::size_t ramp_begin = peak;
     while (ramp_begin > motion_begin && ratio(ramp_begin - 1) > options.ramp_low * r_peak &&
            ratio(ramp_begin - 1) <= r_peak) {
       --ramp_begin;
     }
-    // Running sums (t from the ramp's first sample) so that extending the ramp costs O(1).
-    struct Ramp {
-      double n = 0, st = 0, sr = 0, stt = 0, str = 0, srr = 0;
-      void add(double t, double r) {
-        n += 1;
-        st += t;
-        sr += r;
-        stt += t * t;
-        str += t * r;
-        srr += r * r;
+    std::size_t last = peak;  // last stick sample
+    if (drop_at == stop) {
+      r.no_breakaway = "step " + std::to_string(st.step) +
+                       ": the ratio never fell from its stick ramp to a sliding level before the "
+                       "stop (no break-away)";
+    } else {
+      const std::size_t region_end = std::min(stop, drop_at + options.slip_samples);
+      const auto b = find_breakaway(
+          ramp_begin, drop_at, region_end, [&](std::size_t i) { return s[i].t; }, ratio,
+          options.breakaway_significance, options.curved_ramp_low);
+      if (!b) {
+        r.no_breakaway = "step " + std::to_string(st.step) + ": " + b.error().message;
+      } else {
+        last = b->last_stick;
+        r.mu_s = b->mu_s;
+        r.t_break = s[last].t;
+        // Offsets drifted since their tares: the normal force's scales the ratio, the shear's adds.
+        r.mu_s_var =
+            b->var + (b->mu_s * b->mu_s * drift_var(r.t_break) + drift_var(r.t_break - t_tare)) /
+                         (r.normal * r.normal);
       }
-    };
-    struct Line {
-      double at_last = 0.0, slope = 0.0, var_at_last = 0.0, noise_var = 0.0;
-    };
-    auto line_of = [](const Ramp& ramp, double t_last) {
-      Line l;
-      const double det = ramp.n * ramp.stt - ramp.st * ramp.st;
-      l.slope = (ramp.n * ramp.str - ramp.st * ramp.sr) / det;
-      const double a = (ramp.sr - l.slope * ramp.st) / ramp.n;  // line value at t = 0
-      const double rss = ramp.srr - 2.0 * a * ramp.sr - 2.0 * l.slope * ramp.str + ramp.n * a * a +
-                         2.0 * a * l.slope * ramp.st + l.slope * l.slope * ramp.stt;
-      l.noise_var = std::max(rss, 0.0) / std::max(1.0, ramp.n - 2.0);
-      l.at_last = a + l.slope * t_last;
-      const double mean_t = ramp.st / ramp.n;
-      const double sxx = ramp.stt - ramp.st * mean_t;
-      l.var_at_last = l.noise_var * (1.0 / ramp.n + (t_last - mean_t) * (t_last - mean_t) / sxx);
-      return l;
-    };
-    std::size_t last = peak;
-    if (last - ramp_begin + 1 >= 4) {
-      const double t_first = s[ramp_begin].t;
-      Ramp ramp;
-      for (std::size_t i = ramp_begin; i <= last; ++i) {
-        ramp.add(s[i].t - t_first, ratio(i));
-      }
-      Line line = line_of(ramp, s[last].t - t_first);
-      while (last + 1 < stop) {
-        const double predicted = line.at_last + line.slope * (s[last + 1].t - s[last].t);
-        if (std::abs(ratio(last + 1) - predicted) > 4.0 * std::sqrt(line.noise_var)) {
-          break;
-        }
-        ++last;
-        ramp.add(s[last].t - t_first, ratio(last));
-        line = line_of(ramp, s[last].t - t_first);
-      }
-      const double dt = last + 1 < st.end ? s[last + 1].t - s[last].t : 0.0;
-      r.mu_s = line.at_last + line.slope * dt / 2.0;
-      r.t_break = s[last].t;
-      // Offsets drifted since their tares: the normal force's scales the ratio, the shear's adds.
-      r.mu_s_var = line.var_at_last + std::pow(line.slope * dt, 2) / 12.0 +
-                   (*r.mu_s * *r.mu_s * drift_var(r.t_break) + drift_var(r.t_break - t_tare)) /
-                       (r.normal * r.normal);
-    } else if (peak > motion_begin || peak - ramp_begin + 1 >= 1) {
-      r.mu_s = r_peak;
-      r.mu_s_var = std::numeric_limits<double>::infinity();
     }
     // Steady sliding: from slide_skip after the break-away to the stop.
     std::size_t slide_begin = last + 1;
@@ -306,7 +472,8 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
     }
     return out;
   }
-  // μ_s: the slowest step with a break-away estimate.
+  // μ_s: the slowest step with a break-away estimate; null, with the steps' reasons, where none
+  // has one.
   const StepResult* slowest = nullptr;
   for (const auto& r : results) {
     if (r.mu_s && (slowest == nullptr || r.speed < slowest->speed)) {
@@ -315,9 +482,13 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   }
   if (slowest != nullptr) {
     out.mu_s = slowest->mu_s;
-    if (std::isfinite(slowest->mu_s_var)) {
-      out.mu_s_std = std::sqrt(slowest->mu_s_var);
+    out.mu_s_std = std::sqrt(slowest->mu_s_var);
+  } else if (warnings != nullptr) {
+    std::string why = "mu_s: no break-away found";
+    for (const auto& r : results) {
+      why += "; " + r.no_breakaway;
     }
+    warnings->push_back(why);
   }
   // μ_k: mean of the plateaus; the tare's error enters each along that step's direction, so it
   // partly cancels between opposite directions. The shear's drift since the tare is taken as

@@ -1,13 +1,15 @@
 // Friction from the `slide` phase (physics.md §3.4).
 //
 // thesis: F_t/F_n a while after the stop, reported as μ_s (by the model that reading is μ_k).
-// palpa: μ_s from the break-away of the slowest speed (the end of the stick ramp, extrapolated over
-// the sampling interval); μ_k from the post-stop plateaus; σ from the sliding level above the
-// plateau at each speed. Spreads: the samples' scatter plus the sensors' offset drift.
+// palpa: μ_s from the break-away of the slowest speed (the change point of the ratio from the stick
+// ramp to the slip, the ramp's fit extrapolated over the sampling interval); μ_k from the post-stop
+// plateaus; σ from the sliding level above the plateau at each speed. Spreads: the samples' scatter
+// plus the sensors' offset drift.
 #pragma once
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 #include "estimation/estimate.hpp"
@@ -33,6 +35,14 @@ struct FrictionOptions {
   double ramp_low = 0.3;       // stick-ramp samples used: ratio above this share of the peak
   double breakaway_drop =
       0.05;  // a fall of the ratio by this much (or 8 noise stds) ends the break-away search
+  // Break-away (change point of the ratio from stick to slip): samples after the first drop in
+  // the slip segment, and the noise stds by which the first slip sample must lie below the
+  // stick ramp's continuation.
+  std::size_t slip_samples = 10;
+  double breakaway_significance = 5.0;
+  // A stick ramp that is not straight (F test) is fitted by a parabola above this share of its
+  // peak only.
+  double curved_ramp_low = 0.8;
   double plateau_skip = 0.2;      // s after the stop before the plateau is averaged
   double slide_skip = 0.2;        // s after break-away before the sliding level is averaged
   double thesis_delay = 0.5;      // s after the stop where the thesis reads its coefficient
@@ -49,7 +59,10 @@ struct FrictionOptions {
 std::vector<SlideSample> slide_samples(const Trace& trace, const SensorCorrection& correction,
                                        const FrictionOptions& options = {});
 
+// μ_s is null where no step shows a break-away (the ratio never falls from a stick ramp to a
+// sliding level, or the ramp is too short to fit): the reasons go to `warnings` where given.
 Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& samples, Method method,
-                                           const FrictionOptions& options = {});
+                                           const FrictionOptions& options = {},
+                                           std::vector<std::string>* warnings = nullptr);
 
 }  // namespace palpa::estimation

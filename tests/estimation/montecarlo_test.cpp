@@ -230,9 +230,13 @@ TEST(EstimationMonteCarlo, PadModelStdMatchesScatter) {
 }
 
 // A slide: hold, stick ramp at speed v until μ_s F_n, slip at μ_k F_n + σv per finger, stop, hold.
+// `softening` > 0 makes the stick ramp non-linear: the pads' shear force grows as
+// μ_s F_n (1 − e^(−a u)) / (1 − e^(−a)) with u the share of the break-away displacement (a =
+// softening: a pad that yields as it shears; at a = 2 its stiffness at break-away is a third of
+// the mean).
 std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, double sigma,
                                double fn, const std::vector<double>& speeds, double noise,
-                               double drift, double t0) {
+                               double drift, double t0, double softening = 0.0) {
   std::normal_distribution<double> nf(0.0, noise);
   std::uniform_real_distribution<double> phase(0.0, 0.01);
   const double kt = 2000.0;  // N/m stick stiffness of the pair
@@ -269,10 +273,16 @@ std::vector<SlideSample> slide(std::mt19937_64& rng, double mu_s, double mu_k, d
     // The motion starts at a random instant within a sampling interval (the arm's clock does not
     // know the sensors'), so break-away falls anywhere between two samples.
     const double start_phase = phase(rng) / 0.01;
+    double x = std::abs(level) / kt;  // stick displacement, from the level the last step left
+    const double x_break = mu_s * fn / kt;
     for (int i = 0; i < 250; ++i) {
       if (!slipping) {
-        level += -dir * kt * speeds[k] * dt * (i == 0 ? start_phase : 1.0);
-        if (std::abs(level) >= mu_s * fn) {
+        x += speeds[k] * dt * (i == 0 ? start_phase : 1.0);
+        const double u = x / x_break;
+        level = -dir * (softening > 0.0 ? mu_s * fn * (1.0 - std::exp(-softening * u)) /
+                                              (1.0 - std::exp(-softening))
+                                        : kt * x);
+        if (x >= x_break) {
           slipping = true;
         }
       }
@@ -314,6 +324,25 @@ TEST(EstimationMonteCarlo, FrictionStdMatchesScatter) {
   }
 }
 
+// A stick ramp that is not straight (the pads yield as they shear) with the offsets drifting: the
+// break-away is still found where the ratio changes regime, without bias, and its spread matches
+// the scatter. (The earlier line fit over the whole ramp, extended while the samples stayed on it,
+// put μ_s 0.064 high with a spread 1.6 times the scatter.)
+TEST(EstimationMonteCarlo, MuSFromASofteningStickRampWithDrift) {
+  Scatter mu_s;
+  for (int seed = 0; seed < trials(); ++seed) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 12000);
+    const auto samples = slide(rng, 0.82, 0.66, 0.4, 8.2, {0.0029, 0.0137}, 0.045, 0.03, 60.0, 2.0);
+    FrictionOptions o;
+    o.drift_force = 0.03;
+    auto f = estimate_friction(samples, Method::kPalpa, o);
+    ASSERT_TRUE(f) << f.error().message;
+    ASSERT_TRUE(f->mu_s && f->mu_s_std);
+    mu_s.add(*f->mu_s - 0.82, *f->mu_s_std);
+  }
+  mu_s.expect_consistent("mu_s, softening ramp and drift");
+}
+
 // A motion that falters after the break-away (the arm held for a moment) re-sticks the sliding
 // contact: the force rises again from the sliding level, here to a peak above the first one. μ_s is
 // the break-away from rest, not that later peak with its short ramp.
@@ -342,6 +371,35 @@ TEST(EstimationMonteCarlo, AReStickAfterTheBreakAwayIsNotTakenForIt) {
     mu_s.add(*f->mu_s - 0.82, *f->mu_s_std);
   }
   mu_s.expect_consistent("mu_s with a re-stick");
+}
+
+// No break-away to be seen: μ_s is null with a warning that says why, never a value without a
+// spread (the old fallback reported the ratio's peak with an infinite variance); μ_k stays.
+TEST(EstimationFriction, NoBreakAwayGivesNoMuSAndSaysWhy) {
+  struct Case {
+    const char* what;
+    double mu_s, mu_k;
+    std::vector<double> speeds;
+    const char* reason;
+  };
+  // μ_s = μ_k: the sliding level (with its viscous share) is above the stick ramp's top, the ratio
+  // never falls. At 0.11 m/s the stick ramp is three samples long, too short to fit.
+  for (const auto& c :
+       {Case{"no drop", 0.66, 0.66, {0.0029, 0.0137}, "never fell"},
+        Case{"three-sample ramp", 0.82, 0.4, {0.112, 0.13}, "samples on the stick ramp"}}) {
+    SCOPED_TRACE(c.what);
+    std::mt19937_64 rng(77);
+    const auto samples = slide(rng, c.mu_s, c.mu_k, 0.4, 8.2, c.speeds, 0.045, 0.0, 0.0);
+    std::vector<std::string> warnings;
+    auto f = estimate_friction(samples, Method::kPalpa, FrictionOptions{}, &warnings);
+    ASSERT_TRUE(f) << f.error().message;
+    EXPECT_FALSE(f->mu_s);
+    EXPECT_FALSE(f->mu_s_std);
+    EXPECT_TRUE(f->mu_k && f->mu_k_std);
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("mu_s: no break-away"), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[0].find(c.reason), std::string::npos) << warnings[0];
+  }
 }
 
 TEST(EstimationMonteCarlo, ThesisFrictionReadsTheKineticLevel) {
