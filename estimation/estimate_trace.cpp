@@ -41,6 +41,7 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
     const auto steps = step_means(trace, Phase::kPadCalibration, correction, options.settling);
     if (auto fit = fit_pad_model(steps, options.method, contact, options.pad)) {
       pad = fit->pad;
+      e.warnings.insert(e.warnings.end(), fit->warnings.begin(), fit->warnings.end());
     } else {
       e.warnings.push_back(fit.error().message);
     }
@@ -60,7 +61,8 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
       const auto steps = step_means(trace, Phase::kSqueeze, correction, options.settling);
       if (auto fit = fit_stiffness(steps, *pad, options.method, contact, options.stiffness)) {
         e.stiffness = fit->estimate;
-        } else {
+        e.warnings.insert(e.warnings.end(), fit->warnings.begin(), fit->warnings.end());
+      } else {
         e.warnings.push_back(fit.error().message);
       }
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "estimation/levenberg_marquardt.hpp"
 
@@ -149,10 +150,16 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
   const double dof_fixed = static_cast<double>(in_contact.size()) - 2.0;
   const auto fixed = levenberg_marquardt(
       residuals(false), Eigen::Vector2d(w0_start, std::log(k_start)), Eigen::Vector2d(1e-3, 1.0));
-  if (fixed.covariance.size() == 0) {
-    return fail("pad_calibration: the quadratic pad fit failed");
+  if (!fixed.has_covariance()) {
+    return fail(std::string("pad_calibration: the quadratic pad fit failed (") +
+                to_string(fixed.status) + ")");
   }
   PadFit fit;
+  if (!fixed.converged()) {
+    fit.warnings.push_back(
+        std::string("pad_calibration: the quadratic pad fit did not converge (") +
+        to_string(fixed.status) + "): k_pad and the contact width may be off");
+  }
   auto fill = [&](const LmResult& r, bool free_n, double dof) {
     const double scale = std::max(1.0, r.cost / dof);
     const double k = std::exp(r.parameters(1));
@@ -171,12 +178,16 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
     const auto free = levenberg_marquardt(
         residuals(true), Eigen::Vector3d(fixed.parameters(0), fixed.parameters(1), 2.0),
         Eigen::Vector3d(1e-3, 1.0, 1.0));
-    if (free.covariance.size() > 0 && free.covariance.allFinite()) {
+    // Only a converged free fit with a covariance can argue for n ≠ 2.
+    if (free.converged() && free.has_covariance()) {
       const double dof = static_cast<double>(in_contact.size()) - 3.0;
       const double n_std = std::sqrt(free.covariance(2, 2) * std::max(1.0, free.cost / dof));
       if (std::abs(free.parameters(2) - 2.0) > options.exponent_significance * n_std) {
         fill(free, true, dof);
       }
+    } else {
+      fit.warnings.push_back(std::string("pad_calibration: the free-exponent pad fit failed (") +
+                             to_string(free.status) + "): the quadratic pad is kept untested");
     }
   }
   return fit;

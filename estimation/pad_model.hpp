@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "estimation/estimate.hpp"
@@ -46,6 +47,7 @@ struct PadFit {
   double contact_width = 0.0;
   std::optional<double> contact_width_std;
   double chi2_per_dof = 0.0;
+  std::vector<std::string> warnings;  // a fit that did not converge, a test that could not run
 };
 
 // palpa: contact width, k (and n) by least squares, spread from the fit. thesis: f = k·Δ² through

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <string>
 
 #include "estimation/levenberg_marquardt.hpp"
 
@@ -176,6 +177,7 @@ Result<StiffnessFit> fit_palpa(const std::vector<StepMean>& steps, const PadEsti
     x_widest = std::max(x_widest, p.x);
     x_narrowest = std::min(x_narrowest, p.x);
   }
+  std::vector<LmStatus> failures;
   std::vector<std::pair<double, double>> starts;
   for (double w0 : {lin.w0, x_widest + 5e-6, x_widest + 30e-6, x_widest + 100e-6}) {
     if (!(w0 > x_widest)) {
@@ -215,13 +217,21 @@ Result<StiffnessFit> fit_palpa(const std::vector<StepMean>& steps, const PadEsti
       r = levenberg_marquardt(residuals, th, Eigen::Vector3d(1e-4, 1.0, 1.0));
       th = r.parameters;
     }
-    if (r.covariance.size() > 0 && r.covariance.allFinite() && r.cost < best_cost) {
+    // Only a converged fit with a covariance competes; a start that ends elsewhere is a start
+    // that failed, reported only where every start fails.
+    if (r.converged() && r.has_covariance() && r.cost < best_cost) {
       best_cost = r.cost;
       best = th;
       best_result = r;
+    } else if (!r.converged() || !r.has_covariance()) {
+      failures.push_back(r.status);
     }
   }
   if (best.size() == 0) {
+    if (!failures.empty()) {
+      fit.warnings.push_back(std::string("stiffness: the power-law fit failed from every start (") +
+                             to_string(failures.front()) + "): the linear model is kept untested");
+    }
     return fit;
   }
   fit.rss_power = best_cost;
@@ -259,24 +269,36 @@ Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const Pad
     return fit;
   }
   // The pad model's own error moves every step's pad share the same way: a systematic error the
-  // residuals cannot show. Propagated by refitting with k_pad moved by a small relative step.
-  const double pad_rel_std = pad.std ? *pad.std / pad.k : options.pad_rel_std;
-  if (!(pad_rel_std > 0.0)) {
-    return fit;
-  }
-  constexpr double kStep = 1e-3;
-  PadEstimate moved = pad;
-  moved.k *= 1.0 + kStep;
-  const auto other = fit_palpa(steps, moved, options);
-  if (!other || other->estimate.model != fit->estimate.model) {
-    return fit;
-  }
+  // residuals cannot show. Propagated by refitting with k_pad (and a fitted n_pad) moved by a
+  // small relative step; the two contributions are added as independent (their correlation is not
+  // carried by the pad estimate, and treating them as independent errs on the wide side).
   StiffnessEstimate& e = fit->estimate;
-  const double dk = (*other->estimate.k - *e.k) / kStep * pad_rel_std;
-  e.std = std::sqrt(*e.std * *e.std + dk * dk);
-  if (e.n_std && other->estimate.n) {
-    const double dn = (*other->estimate.n - *e.n) / kStep * pad_rel_std;
-    e.n_std = std::sqrt(*e.n_std * *e.n_std + dn * dn);
+  auto add = [&](const PadEstimate& moved, double step, double std) {
+    const auto other = fit_palpa(steps, moved, options);
+    if (!other || other->estimate.model != e.model) {
+      fit->warnings.push_back(
+          "stiffness: the pad model's spread could not be propagated (the refit with the pad "
+          "moved changes the model): the std of k is too small");
+      return;
+    }
+    const double dk = (*other->estimate.k - *e.k) / step * std;
+    e.std = std::sqrt(*e.std * *e.std + dk * dk);
+    if (e.n_std && other->estimate.n) {
+      const double dn = (*other->estimate.n - *e.n) / step * std;
+      e.n_std = std::sqrt(*e.n_std * *e.n_std + dn * dn);
+    }
+  };
+  constexpr double kStep = 1e-3;
+  const double pad_rel_std = pad.std ? *pad.std / pad.k : options.pad_rel_std;
+  if (pad_rel_std > 0.0) {
+    PadEstimate moved = pad;
+    moved.k *= 1.0 + kStep;
+    add(moved, kStep, pad_rel_std);
+  }
+  if (pad.n_std && *pad.n_std > 0.0) {
+    PadEstimate moved = pad;
+    moved.n += kStep;
+    add(moved, kStep, *pad.n_std);
   }
   return fit;
 }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "estimation/estimate.hpp"
@@ -37,6 +38,7 @@ struct StiffnessFit {
   StiffnessEstimate estimate;
   double rss_linear = 0.0;  // whitened residual sums of squares
   std::optional<double> rss_power;
+  std::vector<std::string> warnings;  // a power-law fit that failed, a spread not propagated
 };
 
 Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const PadEstimate& pad,

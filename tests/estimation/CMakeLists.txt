@@ -1,5 +1,5 @@
 palpa_add_gtest(NAME estimation_unit_test
-  SOURCES trace_test.cpp frames_test.cpp estimate_json_test.cpp
+  SOURCES trace_test.cpp frames_test.cpp estimate_json_test.cpp levenberg_marquardt_test.cpp
   LIBS palpa_estimation)
 palpa_add_gtest(NAME estimation_traces_test SOURCES traces_test.cpp LIBS palpa_estimation)
 palpa_add_gtest(NAME estimation_pose_planner_test SOURCES pose_planner_test.cpp LIBS palpa_estimation)

@@ -229,6 +229,20 @@ TEST(EstimationTraces, PalpaFrictionSigmaAndExponentAgainstTruth) {
   }
 }
 
+// On traces of palpa's own model every fit converges, every break-away is found and every spread
+// is propagated: none of the estimators' failure warnings appears.
+TEST(EstimationTraces, NoEstimatorFailsOnTheSimulatorTraces) {
+  for (const auto& path : traces_with_truth()) {
+    SCOPED_TRACE(path.filename().string());
+    for (const auto& w : run(path, Method::kPalpa).warnings) {
+      for (const char* failure :
+           {"did not converge", "fit failed", "no break-away", "could not be propagated"}) {
+        EXPECT_EQ(w.find(failure), std::string::npos) << w;
+      }
+    }
+  }
+}
+
 TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
   double palpa_mass = 0, thesis_mass = 0, palpa_mu_s = 0, thesis_mu_s = 0;
   double palpa_k = 0, thesis_k = 0;
