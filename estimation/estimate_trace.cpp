@@ -1,6 +1,9 @@
 #include "estimation/estimate_trace.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
 
 namespace palpa::estimation {
 namespace {
@@ -8,6 +11,46 @@ namespace {
 bool has_phase(const Trace& trace, Phase phase) {
   return std::any_of(trace.samples.begin(), trace.samples.end(),
                      [phase](const Sample& s) { return s.phase == phase; });
+}
+
+// Variance of each finger's Fz→Fx, Fz→Fy crosstalk slope (calibrate_crosstalk, same samples) from
+// the residual scatter of its regression. The residuals are far from white (steps, drift): the
+// variance is widened by (1 + ρ)/(1 − ρ), ρ their lag-one autocorrelation.
+std::array<Eigen::Vector2d, 2> crosstalk_variance(const Trace& trace, const SensorCorrection& c) {
+  std::array<Eigen::Vector2d, 2> out{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  for (std::size_t fi = 0; fi < 2; ++fi) {
+    std::vector<Wrench> w;
+    for (const Sample& s : trace.samples) {
+      if (s.phase == Phase::kSqueeze || s.phase == Phase::kPadCalibration) {
+        w.push_back((fi == 0 ? s.f1 : s.f2) - c.offset[fi]);
+      }
+    }
+    if (w.size() < 10) {
+      continue;
+    }
+    const double n = static_cast<double>(w.size());
+    Wrench mean = Wrench::Zero();
+    for (const auto& x : w) {
+      mean += x / n;
+    }
+    double szz = 0.0;
+    for (const auto& x : w) {
+      szz += (x(2) - mean(2)) * (x(2) - mean(2));
+    }
+    for (Eigen::Index a = 0; a < 2; ++a) {
+      const double slope = c.crosstalk[fi](a);
+      double ss = 0.0, lag = 0.0, previous = 0.0;
+      for (std::size_t i = 0; i < w.size(); ++i) {
+        const double r = (w[i](a) - mean(a)) - slope * (w[i](2) - mean(2));
+        ss += r * r;
+        lag += i > 0 ? r * previous : 0.0;
+        previous = r;
+      }
+      const double rho = ss > 0.0 ? std::clamp(lag / ss, 0.0, 0.99) : 0.0;
+      out[fi](a) = szz > 0.0 ? ss / (n - 2.0) / szz * (1.0 + rho) / (1.0 - rho) : 0.0;
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -78,6 +121,37 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
     if (!poses) {
       e.warnings.push_back(poses.error().message);
     } else if (auto fit = fit_mass_com(*poses, options.method, options.mass_com)) {
+      // The crosstalk slopes from the squeeze are estimates too: their variance reaches mass and
+      // COM to first order, (∂x/∂c)² var(c) for each finger's two slopes (refits with a slope
+      // moved by its std), and observability is judged on the widened spread.
+      if (palpa && correction.crosstalk_samples > 0) {
+        const auto var = crosstalk_variance(trace, correction);
+        double mass_var = fit->mass_std * fit->mass_std;
+        Eigen::Vector3d com_var = fit->com_std.cwiseAbs2();
+        for (std::size_t fi = 0; fi < 2; ++fi) {
+          for (Eigen::Index a = 0; a < 2; ++a) {
+            const double h = std::max(std::sqrt(var[fi](a)), 1e-6);
+            SensorCorrection moved = correction;
+            moved.crosstalk[fi](a) += h;
+            const auto moved_poses = rotate_pose_means(trace, moved, options.settling);
+            if (!moved_poses) {
+              continue;
+            }
+            const auto other = fit_mass_com(*moved_poses, options.method, options.mass_com);
+            if (!other) {
+              continue;
+            }
+            mass_var += std::pow((other->mass - fit->mass) / h, 2) * var[fi](a);
+            com_var += ((other->com - fit->com) / h).cwiseAbs2() * var[fi](a);
+          }
+        }
+        fit->mass_std = std::sqrt(mass_var);
+        fit->com_std = com_var.cwiseSqrt();
+        for (std::size_t i = 0; i < 3; ++i) {
+          fit->observable[i] =
+              fit->com_std(static_cast<Eigen::Index>(i)) <= options.mass_com.com_std_bound;
+        }
+      }
       e.mass = MassEstimate{fit->mass, fit->mass_std};
       ComEstimate com;
       for (std::size_t i = 0; i < 3; ++i) {

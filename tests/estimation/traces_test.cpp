@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,8 @@
 #include <vector>
 
 #include "estimation/estimate_trace.hpp"
+#include "estimation/frames.hpp"
+#include "estimation/mass_com.hpp"
 #include "estimation/stiffness.hpp"
 #include "estimation/trace.hpp"
 
@@ -146,37 +149,6 @@ TEST(EstimationTraces, PalpaMeetsTheAccuracyBoundsOnEveryTrace) {
   }
 }
 
-// The reported spreads are honest on the simulator's traces too, where the noise is not white
-// (offset drift, crosstalk, a header pad model off the true one): every error within 4 of its
-// reported standard deviations.
-TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
-  for (const auto& path : traces_with_truth()) {
-    SCOPED_TRACE(path.filename().string());
-    const auto truth = truth_of(path);
-    const Estimate e = run(path, Method::kPalpa);
-    ASSERT_TRUE(e.mass && e.com && e.stiffness && e.friction);
-    EXPECT_LT(std::abs(e.mass->value - truth["mass"].get<double>()), 4.0 * e.mass->std);
-    for (std::size_t i = 0; i < 3; ++i) {
-      if (!e.com->value[i]) {
-        continue;
-      }
-      EXPECT_LT(std::abs(*e.com->value[i] - truth["com"][i].get<double>()), 4.0 * e.com->std[i])
-          << "component " << i;
-    }
-    if (e.stiffness->model == StiffnessModel::kLinear && truth["stiffness"]["model"] == "linear") {
-      ASSERT_TRUE(e.stiffness->std);
-      EXPECT_LT(std::abs(*e.stiffness->k - truth["stiffness"]["k"].get<double>()),
-                4.0 * *e.stiffness->std);
-    }
-    ASSERT_TRUE(e.friction->mu_s && e.friction->mu_s_std && e.friction->mu_k &&
-                e.friction->mu_k_std);
-    EXPECT_LT(std::abs(*e.friction->mu_s - truth["mu_s"].get<double>()),
-              4.0 * *e.friction->mu_s_std);
-    EXPECT_LT(std::abs(*e.friction->mu_k - truth["mu_k"].get<double>()),
-              4.0 * *e.friction->mu_k_std);
-  }
-}
-
 // The largest error and RMS of error/std of one quantity over the traces, printed for the report.
 struct ErrorSummary {
   std::string name;
@@ -195,6 +167,46 @@ struct ErrorSummary {
               << std::sqrt(sum_z2 / std::max(n, 1)) << ", within 2 std " << within_2sd << "\n";
   }
 };
+
+// The reported spreads are honest on the simulator's traces too, where the noise is not white
+// (offset drift, crosstalk, a header pad model off the true one): every error within 4 of its
+// reported standard deviations.
+TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
+  ErrorSummary mass{"mass"};
+  std::array<ErrorSummary, 3> com{ErrorSummary{"com x"}, ErrorSummary{"com y"},
+                                  ErrorSummary{"com z"}};
+  for (const auto& path : traces_with_truth()) {
+    SCOPED_TRACE(path.filename().string());
+    const auto truth = truth_of(path);
+    const Estimate e = run(path, Method::kPalpa);
+    ASSERT_TRUE(e.mass && e.com && e.stiffness && e.friction);
+    EXPECT_LT(std::abs(e.mass->value - truth["mass"].get<double>()), 4.0 * e.mass->std);
+    mass.add(e.mass->value - truth["mass"].get<double>(), e.mass->std);
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!e.com->value[i]) {
+        continue;
+      }
+      com[i].add(*e.com->value[i] - truth["com"][i].get<double>(), e.com->std[i]);
+      EXPECT_LT(std::abs(*e.com->value[i] - truth["com"][i].get<double>()), 4.0 * e.com->std[i])
+          << "component " << i;
+    }
+    if (e.stiffness->model == StiffnessModel::kLinear && truth["stiffness"]["model"] == "linear") {
+      ASSERT_TRUE(e.stiffness->std);
+      EXPECT_LT(std::abs(*e.stiffness->k - truth["stiffness"]["k"].get<double>()),
+                4.0 * *e.stiffness->std);
+    }
+    ASSERT_TRUE(e.friction->mu_s && e.friction->mu_s_std && e.friction->mu_k &&
+                e.friction->mu_k_std);
+    EXPECT_LT(std::abs(*e.friction->mu_s - truth["mu_s"].get<double>()),
+              4.0 * *e.friction->mu_s_std);
+    EXPECT_LT(std::abs(*e.friction->mu_k - truth["mu_k"].get<double>()),
+              4.0 * *e.friction->mu_k_std);
+  }
+  mass.print();
+  for (const auto& c : com) {
+    c.print();
+  }
+}
 
 // σ (the viscous coefficient) and a power-law object's exponent against the truth, each within 4
 // of its reported stds, and within the bounds below (largest errors on these traces: σ 0.58 N·s/m,
@@ -241,6 +253,34 @@ TEST(EstimationTraces, NoEstimatorFailsOnTheSimulatorTraces) {
       }
     }
   }
+}
+
+// The crosstalk slopes from the squeeze are estimates: their spread widens the mass and COM spreads
+// beyond what the rotate fit alone reports (with the slopes taken as exact).
+TEST(EstimationTraces, CrosstalkSpreadReachesMassAndCom) {
+  const fs::path path = fs::path(PALPA_TEST_DATA_DIR) / "traces/box_1.palpa.s106.jsonl";
+  std::ifstream in(path);
+  auto trace = read_trace(in);
+  ASSERT_TRUE(trace) << trace.error().message;
+  auto correction = free_air_tare(*trace);
+  ASSERT_TRUE(correction);
+  ASSERT_TRUE(calibrate_crosstalk(*trace, *correction));
+  const auto poses = rotate_pose_means(*trace, *correction);
+  ASSERT_TRUE(poses);
+  const auto fit = fit_mass_com(*poses, Method::kPalpa);
+  ASSERT_TRUE(fit);
+  const Estimate e = run(path, Method::kPalpa);
+  ASSERT_TRUE(e.mass && e.com);
+  EXPECT_DOUBLE_EQ(e.mass->value, fit->mass);
+  EXPECT_GT(e.mass->std, fit->mass_std * (1.0 + 1e-6));
+  double widened = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_GE(e.com->std[i], fit->com_std(static_cast<Eigen::Index>(i)));
+    widened = std::max(widened, e.com->std[i] / fit->com_std(static_cast<Eigen::Index>(i)));
+  }
+  EXPECT_GT(widened, 1.0 + 1e-6);
+  std::cout << "box_1: mass std " << fit->mass_std << " -> " << e.mass->std
+            << ", largest COM std ratio " << widened << "\n";
 }
 
 TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
