@@ -16,8 +16,10 @@ Status check(const std::optional<Measured>& m, std::string_view name, bool posit
   if (positive && !(m->value > 0.0)) {
     return fail(std::string(name) + ": must be positive, is " + std::to_string(m->value));
   }
-  if (!std::isfinite(m->std) || m->std < 0.0) {
-    return fail(std::string(name) + ": spread must be finite and >= 0");
+  // +∞ is an unknown spread (the estimate gave none): the feature is then unusable in the open-set
+  // distance, never exact.
+  if (std::isnan(m->std) || m->std < 0.0) {
+    return fail(std::string(name) + ": spread must be >= 0 (+inf: unknown)");
   }
   return {};
 }

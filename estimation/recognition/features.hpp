@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string_view>
 
@@ -13,11 +14,14 @@
 
 namespace palpa::recognition {
 
-// A measured quantity and its 1-sigma spread (same unit).
+// A measured quantity and its 1-sigma spread (same unit). std = +∞ where the estimate gave no
+// spread: the feature is then left out of the open-set distance (and of its class's estimate
+// spread in training), never taken as exact.
 struct Measured {
   double value = 0.0;
   double std = 0.0;
 };
+inline constexpr double kUnknownSpread = std::numeric_limits<double>::infinity();
 
 // What recognition needs from one exploration. A quantity the exploration could not support is
 // empty. A rigid object has `rigid` set and no stiffness.
@@ -58,9 +62,9 @@ struct ScaledFeatures {
 };
 
 // Scales one exploration's features. Fails, saying which, when a quantity is missing, not finite,
-// non-positive where a log is taken, or has a negative or non-finite spread; a rigid exploration
-// with a stiffness, too. Recognition does not guess a missing friction or mass: an exploration
-// without them cannot be recognised (the caller says why instead).
+// non-positive where a log is taken, or has a negative or NaN spread (+∞ is an unknown spread); a
+// rigid exploration with a stiffness, too. Recognition does not guess a missing friction or mass:
+// an exploration without them cannot be recognised (the caller says why instead).
 Result<ScaledFeatures> scale(const Features& features);
 
 // The secant stiffness F/d of f = k·dⁿ at kReferenceForce, with its spread from k's alone

@@ -74,5 +74,9 @@ Result<OpenCvTraining> train_opencv(std::span<const LabelledFeatures> examples,
 // The spread of one class from its trials (ClassStats::spread).
 FeatureVector spread_of(const ClassStats& stats, const RecognitionConfig& config);
 
+// A class rigid in some of its trials and compliant in others (its mean rigid indicator between 0
+// and 1): its stiffness is left out of the open-set distance.
+bool mixed(const ClassStats& stats);
+
 }  // namespace detail
 }  // namespace palpa::recognition

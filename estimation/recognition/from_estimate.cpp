@@ -12,7 +12,8 @@ Features features_from(const estimation::Estimate& e) {
     if (s.model == estimation::StiffnessModel::kRigid) {
       f.rigid = true;
     } else if (s.k) {
-      const double k_std = s.std.value_or(0.0);
+      // A missing spread is unknown, not zero (features.hpp).
+      const double k_std = s.std.value_or(kUnknownSpread);
       if (s.model == estimation::StiffnessModel::kLinear) {
         f.stiffness = Measured{*s.k, k_std};
       } else if (s.n) {
@@ -23,10 +24,10 @@ Features features_from(const estimation::Estimate& e) {
   if (e.friction) {
     const auto& fr = *e.friction;
     if (fr.mu_s) {
-      f.mu_s = Measured{*fr.mu_s, fr.mu_s_std.value_or(0.0)};
+      f.mu_s = Measured{*fr.mu_s, fr.mu_s_std.value_or(kUnknownSpread)};
     }
     if (fr.mu_k) {
-      f.mu_k = Measured{*fr.mu_k, fr.mu_k_std.value_or(0.0)};
+      f.mu_k = Measured{*fr.mu_k, fr.mu_k_std.value_or(kUnknownSpread)};
     }
   }
   return f;

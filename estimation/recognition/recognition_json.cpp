@@ -11,7 +11,8 @@ using nlohmann::json;
 json to_json(const Recognition& r, const std::string& trace) {
   json candidates = json::array();
   for (const auto& c : r.candidates) {
-    candidates.push_back({{"label", c.label}, {"probability", c.probability}});
+    candidates.push_back(
+        {{"label", c.label}, {"probability", c.probability}, {"in_bound", c.in_bound}});
   }
   return {{"trace", trace},
           {"label", r.label && !r.unknown ? json(*r.label) : json(nullptr)},

@@ -117,6 +117,10 @@ cv::Ptr<cv::ml::RTrees> make_forest(const ForestParams& p) {
   return f;
 }
 
+bool mixed(const ClassStats& s) {
+  return s.mean[kRigid] > 0.0 && s.mean[kRigid] < 1.0;
+}
+
 FeatureVector spread_of(const ClassStats& s, const RecognitionConfig& c) {
   FeatureVector floor = FeatureVector::Zero();
   floor[kLogMass] = c.min_spread_log_mass;
@@ -153,21 +157,47 @@ Result<OpenCvTraining> train_opencv(std::span<const LabelledFeatures> examples,
 
   OpenCvTraining out;
   std::map<std::string, int> index;
+  // An estimate without a spread (std +∞: unknown) gives no estimate spread; a class whose
+  // estimates all lack one for a feature takes the rms over every class's known ones.
+  FeatureVector pooled_sq = FeatureVector::Zero();
+  FeatureVector pooled_n = FeatureVector::Zero();
+  for (const auto& [label, trials] : by_label) {
+    for (const auto& t : trials) {
+      for (int j = 0; j < kFeatureCount; ++j) {
+        if (std::isfinite(t.std[j])) {
+          pooled_sq[j] += t.std[j] * t.std[j];
+          pooled_n[j] += 1.0;
+        }
+      }
+    }
+  }
   for (const auto& [label, trials] : by_label) {
     ClassStats st;
     st.label = label;
     st.trials = static_cast<int>(trials.size());
-    st.rigid = trials.front().value[kRigid] > 0.5;
+    // An object rigid in some explorations and compliant in others (a stiffness near what the pads
+    // resolve) is a mixed class: not rigid, its mean rigid indicator the rigid share, and its
+    // stiffness left out of the open-set distance (mixed()).
+    st.rigid = true;
+    FeatureVector known_sq = FeatureVector::Zero();
+    FeatureVector known_n = FeatureVector::Zero();
     for (const auto& t : trials) {
-      if ((t.value[kRigid] > 0.5) != st.rigid) {
-        return fail("object " + label + ": rigid in some explorations and compliant in others");
-      }
+      st.rigid = st.rigid && t.value[kRigid] > 0.5;
       st.mean += t.value;
-      st.estimate_std += t.std.cwiseAbs2();
+      for (int j = 0; j < kFeatureCount; ++j) {
+        if (std::isfinite(t.std[j])) {
+          known_sq[j] += t.std[j] * t.std[j];
+          known_n[j] += 1.0;
+        }
+      }
     }
     const double n = static_cast<double>(trials.size());
     st.mean /= n;
-    st.estimate_std = (st.estimate_std / n).cwiseSqrt();
+    for (int j = 0; j < kFeatureCount; ++j) {
+      st.estimate_std[j] = known_n[j] > 0.0    ? std::sqrt(known_sq[j] / known_n[j])
+                           : pooled_n[j] > 0.0 ? std::sqrt(pooled_sq[j] / pooled_n[j])
+                                               : 0.0;
+    }
     if (trials.size() > 1) {
       for (const auto& t : trials) {
         st.trial_std += (t.value - st.mean).cwiseAbs2();
@@ -191,10 +221,19 @@ Result<OpenCvTraining> train_opencv(std::span<const LabelledFeatures> examples,
     append_row(samples, responses, x.value, cls);
     const auto& st = out.classes[static_cast<std::size_t>(cls)];
     if (config.method == Method::kPalpa) {
+      // A mixed class keeps each trial's rigid state: its log-stiffness is drawn with that
+      // trial's own spread (none for a rigid one), not with the class's two-mode scatter.
+      const bool two_modes = mixed(st);
       for (int k = 1; k < config.samples_per_estimate; ++k) {
         FeatureVector y = x.value;
         for (int j = 0; j < kFeatureCount; ++j) {
-          y[j] += st.spread[j] * rng.gaussian(1.0);
+          double sd = st.spread[j];
+          if (two_modes && (j == kRigid || j == kLogStiffness)) {
+            sd = j == kLogStiffness && x.value[kRigid] < 0.5 && std::isfinite(x.std[j])
+                     ? std::max(x.std[j], config.min_spread_log_stiffness)
+                     : 0.0;
+          }
+          y[j] += sd * rng.gaussian(1.0);
         }
         append_row(samples, responses, y, cls);
       }
@@ -298,32 +337,37 @@ Result<Recognition> Recognizer::recognize(const Features& features) const {
       out.candidates.push_back({classes_[c].label, (*p)[c]});
     }
   }
-  std::stable_sort(
-      out.candidates.begin(), out.candidates.end(),
-      [](const Candidate& a, const Candidate& b) { return a.probability > b.probability; });
-  out.label = out.candidates.front().label;
-  out.probability = out.candidates.front().probability;
-
   // Open set: the squared distance to each class in units of its spread, widened by the
-  // uncertainty of the class mean (spread²/trials) and by this exploration's own spread.
+  // uncertainty of the class mean (spread²/trials) and by this exploration's own spread. A
+  // feature whose spread is unknown (std +∞) is left out; so is the stiffness of a mixed class,
+  // which is compared with rigid and compliant explorations alike.
   const double q = info_.config.open_set_quantile;
+  const bool rigid = x->value[kRigid] > 0.5;
+  std::vector<bool> in_bound(classes_.size(), q <= 0.0);
   double best_ratio = std::numeric_limits<double>::infinity();
-  for (const auto& c : classes_) {
-    if (c.rigid != (x->value[kRigid] > 0.5)) {
+  for (std::size_t ci = 0; ci < classes_.size(); ++ci) {
+    const auto& c = classes_[ci];
+    const bool two_modes = detail::mixed(c);
+    if (!two_modes && c.rigid != rigid) {
       continue;
     }
     double d2 = 0.0;
     int dof = 0;
     for (int j = 0; j < kFeatureCount; ++j) {
-      if (j == kRigid || (j == kLogStiffness && c.rigid)) {
+      if (j == kRigid || (j == kLogStiffness && (c.rigid || two_modes || rigid)) ||
+          !std::isfinite(x->std[j])) {
         continue;
       }
       const double var = c.spread[j] * c.spread[j] * (1.0 + 1.0 / c.trials) + x->std[j] * x->std[j];
       d2 += (x->value[j] - c.mean[j]) * (x->value[j] - c.mean[j]) / var;
       ++dof;
     }
+    if (dof == 0) {
+      continue;
+    }
     const double bound =
         q > 0.0 ? chi_squared_quantile(q, dof) : std::numeric_limits<double>::infinity();
+    in_bound[ci] = in_bound[ci] || d2 <= bound;
     if (d2 / bound < best_ratio) {
       best_ratio = d2 / bound;
       out.nearest = c.label;
@@ -331,9 +375,28 @@ Result<Recognition> Recognizer::recognize(const Features& features) const {
       out.bound2 = bound;
     }
   }
-  if (q > 0.0 && !(best_ratio <= 1.0)) {
+  for (auto& cand : out.candidates) {
+    for (std::size_t ci = 0; ci < classes_.size(); ++ci) {
+      if (classes_[ci].label == cand.label) {
+        cand.in_bound = in_bound[ci];
+      }
+    }
+  }
+  std::stable_sort(
+      out.candidates.begin(), out.candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.probability > b.probability; });
+  out.probability = out.candidates.front().probability;
+  // The label and the gate agree: the label is the most voted class within its own bound; a
+  // vote for a class outside its bound does not count. No voted class within its bound: unknown.
+  for (const auto& cand : out.candidates) {
+    if (cand.in_bound) {
+      out.label = cand.label;
+      out.probability = cand.probability;
+      break;
+    }
+  }
+  if (!out.label) {
     out.unknown = true;
-    out.label.reset();
     if (out.nearest.empty()) {
       out.distance2 = std::numeric_limits<double>::infinity();
     }

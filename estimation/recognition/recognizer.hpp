@@ -85,11 +85,14 @@ struct ClassStats {
 struct Candidate {
   std::string label;
   double probability = 0.0;
+  bool in_bound = false;  // the exploration is within this class's open-set bound
 };
 
 struct Recognition {
-  std::optional<std::string> label;  // empty when unknown
-  double probability = 0.0;          // of the forest's choice (also reported when unknown)
+  // The most voted class within its own open-set bound (a vote for a class outside its bound
+  // does not count); empty, and `unknown`, when no voted class is within its bound.
+  std::optional<std::string> label;
+  double probability = 0.0;  // of `label`; when unknown, of the forest's top vote
   bool unknown = false;
   std::vector<Candidate> candidates;  // every class with a vote, most probable first; sum 1
   std::string nearest;                // the class nearest in the open-set distance

@@ -16,14 +16,15 @@ TEST(RecognitionJson, KnownAndUnknownInTheInterfaceShape) {
   Recognition r;
   r.label = "alpha";
   r.probability = 0.75;
-  r.candidates = {{"alpha", 0.75}, {"bravo", 0.25}};
+  r.candidates = {{"alpha", 0.75, true}, {"bravo", 0.25, false}};
   r.nearest = "alpha";
   r.distance2 = 2.5;
   r.bound2 = 18.5;
   EXPECT_EQ(
       to_json(r, "run 3"),
       json::parse(R"({"trace": "run 3", "label": "alpha", "probability": 0.75, "unknown": false,
-              "candidates": [{"label": "alpha", "probability": 0.75}, {"label": "bravo", "probability": 0.25}],
+              "candidates": [{"label": "alpha", "probability": 0.75, "in_bound": true},
+                             {"label": "bravo", "probability": 0.25, "in_bound": false}],
               "open_set": {"nearest": "alpha", "distance2": 2.5, "bound2": 18.5}})"));
 
   r.unknown = true;

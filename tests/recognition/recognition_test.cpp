@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <numeric>
 
 #include "estimation/recognition/chi_squared.hpp"
 #include "estimation/recognition/evaluation.hpp"
+#include "estimation/recognition/from_estimate.hpp"
 #include "estimation/recognition/recognizer.hpp"
 #include "tests/recognition/synthetic.hpp"
 
@@ -161,6 +163,121 @@ TEST(RecognitionOpenSet, FarExplorationIsUnknownWhateverTheForestSays) {
   ASSERT_TRUE(ro);
   EXPECT_FALSE(ro->unknown);
   EXPECT_TRUE(ro->label);
+}
+
+// A spread the estimate did not give is unknown, not zero: the feature drops out of the distance.
+// (Read as 0, a μ_s 0.3 off its class put bravo out of every bound.)
+TEST(RecognitionOpenSet, AMissingSpreadMakesTheFeatureUnusableNotExact) {
+  auto model = Recognizer::train(training_set(4, 14), small_config());
+  ASSERT_TRUE(model) << model.error().message;
+  std::mt19937_64 rng(8);
+  const Features f = draw(synthetic_objects()[1], rng);  // bravo
+  estimation::Estimate e;
+  e.mass = estimation::MassEstimate{f.mass->value, f.mass->std};
+  estimation::StiffnessEstimate st;
+  st.model = estimation::StiffnessModel::kLinear;
+  st.k = f.stiffness->value;
+  st.n = 1.0;
+  st.std = f.stiffness->std;
+  e.stiffness = st;
+  estimation::FrictionEstimate fr;
+  fr.mu_s = f.mu_s->value + 0.3;  // far off, and without a spread
+  fr.mu_k = f.mu_k->value;
+  fr.mu_k_std = f.mu_k->std;
+  e.friction = fr;
+  const Features g = features_from(e);
+  ASSERT_TRUE(g.mu_s);
+  EXPECT_EQ(g.mu_s->std, kUnknownSpread);
+  auto r = model->recognize(g);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->nearest, "bravo");
+  EXPECT_LT(r->distance2, r->bound2);
+  EXPECT_NEAR(r->bound2, chi_squared_quantile(0.999, 3), 1e-9);  // three features compared
+
+  // In training: an estimate without a spread still gives its value; the class's estimate spread
+  // comes from the trials that have one.
+  auto train = training_set(4, 15);
+  train[0].features.mu_k->std = kUnknownSpread;
+  auto m = Recognizer::train(train, small_config());
+  ASSERT_TRUE(m) << m.error().message;
+  for (const auto& c : m->classes()) {
+    EXPECT_TRUE(c.spread.allFinite()) << c.label;
+  }
+}
+
+// The label is never a class the exploration is outside the bound of, and an answer is unknown
+// exactly when no voted class is in bound. A near cluster (objects four mass spreads apart, equal
+// otherwise) gives the forest votes for both neighbours.
+TEST(RecognitionOpenSet, LabelAndGateAgreeOnANearCluster) {
+  std::vector<testing::Truth> near = {{"echo", 0.150, 1800.0, 0.60, 0.45},
+                                      {"foxtrot", 0.1518, 1800.0, 0.60, 0.45},
+                                      {"golf", 0.25, 4000.0, 0.70, 0.55}};
+  std::mt19937_64 rng(61);
+  std::vector<LabelledFeatures> train;
+  for (const auto& t : near) {
+    for (int i = 0; i < 4; ++i) {
+      train.push_back({t.label, draw(t, rng)});
+    }
+  }
+  auto model = Recognizer::train(train, small_config());
+  ASSERT_TRUE(model) << model.error().message;
+  int right = 0, known = 0, tests = 0, overruled = 0;
+  for (int i = 0; i < 200; ++i) {
+    const auto& t = near[static_cast<std::size_t>(i % 2)];
+    auto r = model->recognize(draw(t, rng));
+    ASSERT_TRUE(r) << r.error().message;
+    ++tests;
+    bool any_in_bound = false;
+    for (const auto& c : r->candidates) {
+      any_in_bound = any_in_bound || c.in_bound;
+      if (r->label && c.label == *r->label) {
+        EXPECT_TRUE(c.in_bound) << "label " << c.label << " is outside its bound";
+      }
+    }
+    EXPECT_EQ(r->unknown, !any_in_bound);
+    EXPECT_EQ(r->unknown, !r->label);
+    if (r->label) {
+      ++known;
+      right += *r->label == t.label ? 1 : 0;
+      overruled += *r->label != r->candidates.front().label ? 1 : 0;
+    }
+  }
+  std::cout << "near cluster: " << known << " of " << tests << " known, " << right << " right, "
+            << overruled << " where the top vote was outside its bound\n";
+  // Four spreads apart, the two overlap little: most draws are known and right.
+  EXPECT_GT(known, tests * 8 / 10);
+  EXPECT_GT(right, known * 8 / 10);
+}
+
+// An object rigid in some trials and compliant in others trains (a mixed class) and is recognised
+// from either kind of exploration; its stiffness is left out of the distance.
+TEST(RecognitionOpenSet, AnObjectBothRigidAndCompliantIsAMixedClass) {
+  auto train = training_set(4, 16);
+  std::mt19937_64 rng(17);
+  const testing::Truth hotel_soft{"hotel", 0.5, 9.0e5, 0.5, 0.4};
+  const testing::Truth hotel_rigid{"hotel", 0.5, -1.0, 0.5, 0.4};
+  for (int i = 0; i < 4; ++i) {
+    train.push_back({"hotel", draw(i % 2 == 0 ? hotel_soft : hotel_rigid, rng)});
+  }
+  auto model = Recognizer::train(train, small_config());
+  ASSERT_TRUE(model) << model.error().message;
+  bool found = false;
+  for (const auto& c : model->classes()) {
+    if (c.label == "hotel") {
+      found = true;
+      EXPECT_FALSE(c.rigid);
+      EXPECT_DOUBLE_EQ(c.mean[kRigid], 0.5);
+    }
+  }
+  EXPECT_TRUE(found);
+  for (const auto& t : {hotel_soft, hotel_rigid}) {
+    for (int i = 0; i < 5; ++i) {
+      auto r = model->recognize(draw(t, rng));
+      ASSERT_TRUE(r) << r.error().message;
+      ASSERT_TRUE(r->label) << "d2 " << r->distance2 << " bound " << r->bound2;
+      EXPECT_EQ(*r->label, "hotel");
+    }
+  }
 }
 
 TEST(RecognitionForest, DeterministicForASeed) {
