@@ -98,6 +98,10 @@ json to_json(const Estimate& e) {
                       {"std", opt(e.stiffness->std)},
                       {"n_std", opt(e.stiffness->n_std)},
                       {"contact_width", opt(e.stiffness->contact_width)}};
+    // Only where set (a power law), so that the other estimates keep their shape.
+    if (e.stiffness->k_n_correlation) {
+      j["stiffness"]["k_n_correlation"] = *e.stiffness->k_n_correlation;
+    }
   } else {
     j["stiffness"] = nullptr;
   }
@@ -252,9 +256,10 @@ Result<Estimate> estimate_from_json(const json& j) {
     } else {
       return field_error("stiffness.model", "not rigid, linear or power");
     }
-    std::optional<double>* targets[] = {&s.k, &s.n, &s.std, &s.n_std, &s.contact_width};
-    const char* names[] = {"k", "n", "std", "n_std", "contact_width"};
-    for (std::size_t i = 0; i < 5; ++i) {
+    std::optional<double>* targets[] = {
+        &s.k, &s.n, &s.std, &s.n_std, &s.contact_width, &s.k_n_correlation};
+    const char* names[] = {"k", "n", "std", "n_std", "contact_width", "k_n_correlation"};
+    for (std::size_t i = 0; i < 6; ++i) {
       auto x = opt_number(*st, names[i], "stiffness");
       if (!x) {
         return fail(x.error());
@@ -263,6 +268,9 @@ Result<Estimate> estimate_from_json(const json& j) {
     }
     if (s.model != StiffnessModel::kRigid && !s.k) {
       return field_error("stiffness.k", "missing for a non-rigid model");
+    }
+    if (s.k_n_correlation && !(std::abs(*s.k_n_correlation) <= 1.0)) {
+      return field_error("stiffness.k_n_correlation", "not in [-1, 1]");
     }
     e.stiffness = s;
   }

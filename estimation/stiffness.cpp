@@ -245,6 +245,8 @@ Result<StiffnessFit> fit_palpa(const std::vector<StepMean>& steps, const PadEsti
     e.n = best(2);
     e.std = *e.k * std::sqrt(best_result.covariance(1, 1) * scale);
     e.n_std = std::sqrt(best_result.covariance(2, 2) * scale);
+    e.k_n_correlation = best_result.covariance(1, 2) /
+                        std::sqrt(best_result.covariance(1, 1) * best_result.covariance(2, 2));
     e.contact_width = best(0);
     if (const auto secant = secant_stiffness(e, f_max);
         secant && *secant > options.rigid_stiffness) {

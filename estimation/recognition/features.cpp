@@ -1,5 +1,6 @@
 #include "estimation/recognition/features.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -64,10 +65,15 @@ Result<ScaledFeatures> scale(const Features& f) {
   return out;
 }
 
-Measured effective_stiffness(double k, double n, double k_std) {
+Measured effective_stiffness(double k, double n, double k_std, double n_std,
+                             std::optional<double> correlation) {
   // f = k dⁿ at f = F: d = (F/k)^(1/n), F/d = F^(1-1/n) k^(1/n).
   const double value = std::pow(kReferenceForce, 1.0 - 1.0 / n) * std::pow(k, 1.0 / n);
-  return {value, value * (k_std / k) / n};
+  const double a = (k_std / k) / n;                                  // from ln k
+  const double b = std::log(kReferenceForce / k) / (n * n) * n_std;  // from n
+  const double rho = correlation ? *correlation : (a * b > 0.0 ? 1.0 : -1.0);
+  const double var = a * a + b * b + 2.0 * rho * a * b;
+  return {value, value * std::sqrt(std::max(var, 0.0))};
 }
 
 }  // namespace palpa::recognition

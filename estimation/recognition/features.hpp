@@ -67,8 +67,12 @@ struct ScaledFeatures {
 // an exploration without them cannot be recognised (the caller says why instead).
 Result<ScaledFeatures> scale(const Features& features);
 
-// The secant stiffness F/d of f = k·dⁿ at kReferenceForce, with its spread from k's alone
-// (relative spread of k divided by n). For n = 1 this is k itself.
-Measured effective_stiffness(double k, double n, double k_std);
+// The secant stiffness F/d of f = k·dⁿ at kReferenceForce, with its spread from k's and n's and
+// their correlation: ln S = (1 − 1/n) ln F + ln k / n, so var ln S = (σ_k/k)²/n² +
+// (ln(F/k)/n²)²σ_n²
+// + 2ρ(σ_k/k)σ_n ln(F/k)/n³. For n = 1 (σ_n = 0) this is k itself with k's spread. Where the
+// correlation is unknown the worse sign is taken (the widest spread the two stds allow).
+Measured effective_stiffness(double k, double n, double k_std, double n_std = 0.0,
+                             std::optional<double> correlation = 0.0);
 
 }  // namespace palpa::recognition

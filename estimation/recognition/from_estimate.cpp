@@ -17,7 +17,9 @@ Features features_from(const estimation::Estimate& e) {
       if (s.model == estimation::StiffnessModel::kLinear) {
         f.stiffness = Measured{*s.k, k_std};
       } else if (s.n) {
-        f.stiffness = effective_stiffness(*s.k, *s.n, k_std);
+        // With n's spread but no correlation (an estimate from elsewhere) the widest spread.
+        f.stiffness = effective_stiffness(*s.k, *s.n, k_std, s.n_std.value_or(0.0),
+                                          s.n_std ? s.k_n_correlation : std::optional<double>(0.0));
       }
     }
   }

@@ -56,6 +56,31 @@ TEST(EstimationJson, RigidIsAllNullAndMissingQuantitiesAreNull) {
   EXPECT_TRUE(j["friction"].is_null());
 }
 
+// A power law carries the k–n correlation (only there: the other stiffness shapes are unchanged).
+TEST(EstimationJson, PowerLawCarriesTheKnCorrelation) {
+  Estimate e;
+  e.trace = "p";
+  StiffnessEstimate s;
+  s.model = StiffnessModel::kPower;
+  s.k = 3e6;
+  s.n = 1.5;
+  s.std = 1e5;
+  s.n_std = 0.004;
+  s.k_n_correlation = -0.98;
+  e.stiffness = s;
+  const auto j = to_json(e);
+  EXPECT_EQ(j["stiffness"]["k_n_correlation"], -0.98);
+  auto back = estimate_from_json(j);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->stiffness->k_n_correlation, -0.98);
+  auto bad = j;
+  bad["stiffness"]["k_n_correlation"] = 1.5;
+  EXPECT_FALSE(estimate_from_json(bad));
+  e.stiffness->model = StiffnessModel::kLinear;
+  e.stiffness->k_n_correlation.reset();
+  EXPECT_FALSE(to_json(e)["stiffness"].contains("k_n_correlation"));
+}
+
 TEST(EstimationJson, StrictOnTypes) {
   auto j = nlohmann::json::parse(R"({"trace":"x","mass":{"value":"heavy","std":1}})");
   auto e = estimate_from_json(j);

@@ -17,6 +17,7 @@
 #include "estimation/estimate_trace.hpp"
 #include "estimation/frames.hpp"
 #include "estimation/mass_com.hpp"
+#include "estimation/recognition/from_estimate.hpp"
 #include "estimation/stiffness.hpp"
 #include "estimation/trace.hpp"
 
@@ -213,6 +214,7 @@ TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
 // RMS error/std 1.03; n 0.0051 on the 2 power-law objects, RMS error/std 0.96).
 TEST(EstimationTraces, PalpaFrictionSigmaAndExponentAgainstTruth) {
   ErrorSummary mu_s{"mu_s"}, mu_k{"mu_k"}, sigma{"sigma"}, exponent{"power-law n"};
+  ErrorSummary secant_summary{"power-law secant at 5 N (relative)"};
   for (const auto& path : traces_with_truth()) {
     SCOPED_TRACE(path.filename().string());
     const auto truth = truth_of(path);
@@ -233,10 +235,18 @@ TEST(EstimationTraces, PalpaFrictionSigmaAndExponentAgainstTruth) {
       EXPECT_LT(std::abs(n_error), 4.0 * *e.stiffness->n_std);
       EXPECT_LT(std::abs(n_error), 0.01);
       exponent.add(n_error, *e.stiffness->n_std);
+      // The secant stiffness at the reference force, with the spread recognition uses (k's and
+      // n's with their correlation).
+      ASSERT_TRUE(e.stiffness->k_n_correlation);
+      const auto secant = recognition::features_from(e).stiffness;
+      ASSERT_TRUE(secant);
+      const double expected = secant_truth(truth["stiffness"], recognition::kReferenceForce);
+      EXPECT_LT(std::abs(secant->value - expected), 4.0 * secant->std);
+      secant_summary.add((secant->value - expected) / expected, secant->std / expected);
     }
   }
   EXPECT_GT(exponent.n, 0) << "no power-law object among the traces";
-  for (const auto* s : {&mu_s, &mu_k, &sigma, &exponent}) {
+  for (const auto* s : {&mu_s, &mu_k, &sigma, &exponent, &secant_summary}) {
     s->print();
   }
 }

@@ -280,6 +280,35 @@ TEST(RecognitionOpenSet, AnObjectBothRigidAndCompliantIsAMixedClass) {
   }
 }
 
+// The power-law secant's spread includes n's, with the k–n correlation: checked against drawing
+// (ln k, n) from their joint normal and taking the scatter of the secant.
+TEST(RecognitionFeatures, PowerLawSecantSpreadIncludesTheExponent) {
+  const double k = 3e6, n = 1.5, k_rel = 0.05, n_std = 0.004;
+  for (const double rho : {-0.99, -0.5, 0.0}) {
+    SCOPED_TRACE(rho);
+    const auto s = effective_stiffness(k, n, k_rel * k, n_std, rho);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> z(0.0, 1.0);
+    double sum = 0.0, sq = 0.0;
+    const int draws = 20000;
+    for (int i = 0; i < draws; ++i) {
+      const double z1 = z(rng), z2 = rho * z1 + std::sqrt(1.0 - rho * rho) * z(rng);
+      const double v = effective_stiffness(k * std::exp(k_rel * z1), n + n_std * z2, 0.0).value;
+      sum += v;
+      sq += v * v;
+    }
+    const double mean = sum / draws;
+    const double sd = std::sqrt(sq / draws - mean * mean);
+    EXPECT_NEAR(s.std / sd, 1.0, 0.05) << s.std << " vs " << sd;
+  }
+  // Without n's spread: k's alone, divided by n (the earlier formula).
+  EXPECT_NEAR(effective_stiffness(k, n, k_rel * k).std / effective_stiffness(k, n, k_rel * k).value,
+              k_rel / n, 1e-12);
+  // An unknown correlation takes the widest spread.
+  EXPECT_GE(effective_stiffness(k, n, k_rel * k, n_std, std::nullopt).std,
+            effective_stiffness(k, n, k_rel * k, n_std, -0.99).std);
+}
+
 TEST(RecognitionForest, DeterministicForASeed) {
   const auto train = training_set(3, 21);
   auto a = Recognizer::train(train, small_config());
