@@ -83,7 +83,7 @@ class PolySums {
 
   // Degree `degree` on samples [a, b); nullopt where the normal equations are singular.
   std::optional<Fit> fit(std::size_t a, std::size_t b, int degree) const {
-    const auto p = static_cast<Eigen::Index>(degree + 1);
+    const Eigen::Index p = Eigen::Index{degree} + 1;
     const std::size_t ka = a - begin_, kb = b - begin_;
     if (b <= a || kb - ka < static_cast<std::size_t>(p)) {
       return std::nullopt;
