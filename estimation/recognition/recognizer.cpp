@@ -358,8 +358,16 @@ Result<Recognition> Recognizer::recognize(const Features& features) const {
           !std::isfinite(x->std[j])) {
         continue;
       }
-      const double var = c.spread[j] * c.spread[j] * (1.0 + 1.0 / c.trials) + x->std[j] * x->std[j];
-      d2 += (x->value[j] - c.mean[j]) * (x->value[j] - c.mean[j]) / var;
+      const double widen = 1.0 + 1.0 / c.trials;
+      const double var = c.spread[j] * c.spread[j] * widen + x->std[j] * x->std[j];
+      // Small-sample predictive bound: the trials' scatter is estimated from `trials` − 1 degrees
+      // of freedom, so the term is Student-t distributed with the Satterthwaite dof of var
+      // (only the trial scatter is uncertain), and enters as its normal equivalent.
+      const double estimated = c.trial_std[j] * c.trial_std[j] * widen;
+      const double nu = c.trials > 1 && estimated > 0.0
+                            ? var * var * (c.trials - 1) / (estimated * estimated)
+                            : std::numeric_limits<double>::infinity();
+      d2 += normal_equivalent_square((x->value[j] - c.mean[j]) / std::sqrt(var), nu);
       ++dof;
     }
     if (dof == 0) {

@@ -309,6 +309,22 @@ TEST(RecognitionFeatures, PowerLawSecantSpreadIncludesTheExponent) {
             effective_stiffness(k, n, k_rel * k, n_std, -0.99).std);
 }
 
+// Student's t against tabulated two-sided 5 % and 0.1 % points, and its normal equivalent.
+TEST(RecognitionChiSquared, StudentTAndItsNormalEquivalent) {
+  EXPECT_NEAR(student_t_two_sided_tail(12.706, 1.0), 0.05, 1e-4);
+  EXPECT_NEAR(student_t_two_sided_tail(2.776, 4.0), 0.05, 1e-4);
+  EXPECT_NEAR(student_t_two_sided_tail(12.924, 3.0), 0.001, 1e-5);
+  EXPECT_NEAR(student_t_two_sided_tail(0.0, 3.0), 1.0, 1e-12);
+  EXPECT_NEAR(chi_squared_upper_tail(3.8415, 1), 0.05, 1e-5);
+  EXPECT_NEAR(chi_squared_upper_tail(200.0, 1), 2.0 * 0.5 * std::erfc(10.0), 1e-30);
+  // As far out in t(4) as 1.96 is in the normal.
+  EXPECT_NEAR(normal_equivalent_square(2.776, 4.0), 1.96 * 1.96, 2e-3);
+  EXPECT_NEAR(normal_equivalent_square(12.924, 3.0), 3.2905 * 3.2905, 1e-2);
+  EXPECT_DOUBLE_EQ(normal_equivalent_square(3.0, 1e9), 9.0);
+  // A term far out still maps far out (the tail is taken exactly, not as 1 − cdf).
+  EXPECT_GT(normal_equivalent_square(1e4, 3.0), 40.0);
+}
+
 TEST(RecognitionForest, DeterministicForASeed) {
   const auto train = training_set(3, 21);
   auto a = Recognizer::train(train, small_config());
