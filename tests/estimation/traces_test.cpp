@@ -3,15 +3,21 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "estimation/estimate_trace.hpp"
+#include "estimation/frames.hpp"
+#include "estimation/mass_com.hpp"
+#include "estimation/recognition/from_estimate.hpp"
 #include "estimation/stiffness.hpp"
 #include "estimation/trace.hpp"
 
@@ -84,6 +90,12 @@ double secant_truth(const nlohmann::json& s, double f) {
   return f / std::pow(f / k, 1.0 / n);
 }
 
+// μ_s and μ_k on these traces: largest errors 0.0102 (μ_s) and 0.0027 (μ_k) over the 48, mean
+// 0.004 and 0.001 (the figures PalpaFrictionSigmaAndExponentAgainstTruth prints); the bounds leave
+// about 50 % (μ_s) and 85 % (μ_k) margin over the largest. They were 0.03.
+constexpr double kMuSTolerance = 0.015;
+constexpr double kMuKTolerance = 0.005;
+
 TEST(EstimationTraces, PalpaMeetsTheAccuracyBoundsOnEveryTrace) {
   const auto paths = traces_with_truth();
   ASSERT_GE(paths.size(), kWithRecognitionTrials ? 48u : 20u)
@@ -127,8 +139,8 @@ TEST(EstimationTraces, PalpaMeetsTheAccuracyBoundsOnEveryTrace) {
     ASSERT_TRUE(e.friction);
     ASSERT_TRUE(e.friction->mu_s);
     ASSERT_TRUE(e.friction->mu_k);
-    EXPECT_NEAR(*e.friction->mu_s, truth["mu_s"].get<double>(), 0.03);
-    EXPECT_NEAR(*e.friction->mu_k, truth["mu_k"].get<double>(), 0.03);
+    EXPECT_NEAR(*e.friction->mu_s, truth["mu_s"].get<double>(), kMuSTolerance);
+    EXPECT_NEAR(*e.friction->mu_k, truth["mu_k"].get<double>(), kMuKTolerance);
     // The trace's own pad calibration recovers the true pad.
     if (!truth["header_pad"].is_object()) {
       ASSERT_TRUE(e.pad);
@@ -138,20 +150,44 @@ TEST(EstimationTraces, PalpaMeetsTheAccuracyBoundsOnEveryTrace) {
   }
 }
 
+// The largest error and RMS of error/std of one quantity over the traces, printed for the report.
+struct ErrorSummary {
+  std::string name;
+  double max_error = 0.0;
+  double sum_z2 = 0.0;
+  int n = 0;
+  int within_2sd = 0;
+  void add(double error, double std) {
+    max_error = std::max(max_error, std::abs(error));
+    sum_z2 += error * error / (std * std);
+    within_2sd += std::abs(error) <= 2.0 * std ? 1 : 0;
+    ++n;
+  }
+  void print() const {
+    std::cout << name << ": " << n << " traces, max |error| " << max_error << ", RMS error/std "
+              << std::sqrt(sum_z2 / std::max(n, 1)) << ", within 2 std " << within_2sd << "\n";
+  }
+};
+
 // The reported spreads are honest on the simulator's traces too, where the noise is not white
 // (offset drift, crosstalk, a header pad model off the true one): every error within 4 of its
 // reported standard deviations.
 TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
+  ErrorSummary mass{"mass"};
+  std::array<ErrorSummary, 3> com{ErrorSummary{"com x"}, ErrorSummary{"com y"},
+                                  ErrorSummary{"com z"}};
   for (const auto& path : traces_with_truth()) {
     SCOPED_TRACE(path.filename().string());
     const auto truth = truth_of(path);
     const Estimate e = run(path, Method::kPalpa);
     ASSERT_TRUE(e.mass && e.com && e.stiffness && e.friction);
     EXPECT_LT(std::abs(e.mass->value - truth["mass"].get<double>()), 4.0 * e.mass->std);
+    mass.add(e.mass->value - truth["mass"].get<double>(), e.mass->std);
     for (std::size_t i = 0; i < 3; ++i) {
       if (!e.com->value[i]) {
         continue;
       }
+      com[i].add(*e.com->value[i] - truth["com"][i].get<double>(), e.com->std[i]);
       EXPECT_LT(std::abs(*e.com->value[i] - truth["com"][i].get<double>()), 4.0 * e.com->std[i])
           << "component " << i;
     }
@@ -167,6 +203,94 @@ TEST(EstimationTraces, PalpaErrorsAreWithinTheirReportedSpread) {
     EXPECT_LT(std::abs(*e.friction->mu_k - truth["mu_k"].get<double>()),
               4.0 * *e.friction->mu_k_std);
   }
+  mass.print();
+  for (const auto& c : com) {
+    c.print();
+  }
+}
+
+// σ (the viscous coefficient) and a power-law object's exponent against the truth, each within 4
+// of its reported stds, and within the bounds below (largest errors on these traces: σ 0.58 N·s/m,
+// RMS error/std 1.03; n 0.0051 on the 2 power-law objects, RMS error/std 0.96).
+TEST(EstimationTraces, PalpaFrictionSigmaAndExponentAgainstTruth) {
+  ErrorSummary mu_s{"mu_s"}, mu_k{"mu_k"}, sigma{"sigma"}, exponent{"power-law n"};
+  ErrorSummary secant_summary{"power-law secant at 5 N (relative)"};
+  for (const auto& path : traces_with_truth()) {
+    SCOPED_TRACE(path.filename().string());
+    const auto truth = truth_of(path);
+    const Estimate e = run(path, Method::kPalpa);
+    ASSERT_TRUE(e.friction && e.stiffness);
+    const auto& f = *e.friction;
+    ASSERT_TRUE(f.mu_s && f.mu_s_std && f.mu_k && f.mu_k_std);
+    mu_s.add(*f.mu_s - truth["mu_s"].get<double>(), *f.mu_s_std);
+    mu_k.add(*f.mu_k - truth["mu_k"].get<double>(), *f.mu_k_std);
+    ASSERT_TRUE(f.sigma && f.sigma_std);
+    const double sigma_error = *f.sigma - truth["sigma"].get<double>();
+    EXPECT_LT(std::abs(sigma_error), 4.0 * *f.sigma_std);
+    EXPECT_LT(std::abs(sigma_error), 0.8);
+    sigma.add(sigma_error, *f.sigma_std);
+    if (truth["stiffness"]["model"] == "power" && e.stiffness->model == StiffnessModel::kPower) {
+      ASSERT_TRUE(e.stiffness->n && e.stiffness->n_std);
+      const double n_error = *e.stiffness->n - truth["stiffness"]["n"].get<double>();
+      EXPECT_LT(std::abs(n_error), 4.0 * *e.stiffness->n_std);
+      EXPECT_LT(std::abs(n_error), 0.01);
+      exponent.add(n_error, *e.stiffness->n_std);
+      // The secant stiffness at the reference force, with the spread recognition uses (k's and
+      // n's with their correlation).
+      ASSERT_TRUE(e.stiffness->k_n_correlation);
+      const auto secant = recognition::features_from(e).stiffness;
+      ASSERT_TRUE(secant);
+      const double expected = secant_truth(truth["stiffness"], recognition::kReferenceForce);
+      EXPECT_LT(std::abs(secant->value - expected), 4.0 * secant->std);
+      secant_summary.add((secant->value - expected) / expected, secant->std / expected);
+    }
+  }
+  EXPECT_GT(exponent.n, 0) << "no power-law object among the traces";
+  for (const auto* s : {&mu_s, &mu_k, &sigma, &exponent, &secant_summary}) {
+    s->print();
+  }
+}
+
+// On traces of palpa's own model every fit converges, every break-away is found and every spread
+// is propagated: none of the estimators' failure warnings appears.
+TEST(EstimationTraces, NoEstimatorFailsOnTheSimulatorTraces) {
+  for (const auto& path : traces_with_truth()) {
+    SCOPED_TRACE(path.filename().string());
+    for (const auto& w : run(path, Method::kPalpa).warnings) {
+      for (const char* failure :
+           {"did not converge", "fit failed", "no break-away", "could not be propagated"}) {
+        EXPECT_EQ(w.find(failure), std::string::npos) << w;
+      }
+    }
+  }
+}
+
+// The crosstalk slopes from the squeeze are estimates: their spread widens the mass and COM spreads
+// beyond what the rotate fit alone reports (with the slopes taken as exact).
+TEST(EstimationTraces, CrosstalkSpreadReachesMassAndCom) {
+  const fs::path path = fs::path(PALPA_TEST_DATA_DIR) / "traces/box_1.palpa.s106.jsonl";
+  std::ifstream in(path);
+  auto trace = read_trace(in);
+  ASSERT_TRUE(trace) << trace.error().message;
+  auto correction = free_air_tare(*trace);
+  ASSERT_TRUE(correction);
+  ASSERT_TRUE(calibrate_crosstalk(*trace, *correction));
+  const auto poses = rotate_pose_means(*trace, *correction);
+  ASSERT_TRUE(poses);
+  const auto fit = fit_mass_com(*poses, Method::kPalpa);
+  ASSERT_TRUE(fit);
+  const Estimate e = run(path, Method::kPalpa);
+  ASSERT_TRUE(e.mass && e.com);
+  EXPECT_DOUBLE_EQ(e.mass->value, fit->mass);
+  EXPECT_GT(e.mass->std, fit->mass_std * (1.0 + 1e-6));
+  double widened = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_GE(e.com->std[i], fit->com_std(static_cast<Eigen::Index>(i)));
+    widened = std::max(widened, e.com->std[i] / fit->com_std(static_cast<Eigen::Index>(i)));
+  }
+  EXPECT_GT(widened, 1.0 + 1e-6);
+  std::cout << "box_1: mass std " << fit->mass_std << " -> " << e.mass->std
+            << ", largest COM std ratio " << widened << "\n";
 }
 
 TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
