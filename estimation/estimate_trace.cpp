@@ -14,7 +14,13 @@ bool has_phase(const Trace& trace, Phase phase) {
 
 Estimate estimate_trace(const Trace& trace, const std::string& name,
                         const EstimationOptions& options) {
-  Estimate e;
+  return estimate_trace_detailed(trace, name, options).estimate;
+}
+
+TraceEstimation estimate_trace_detailed(const Trace& trace, const std::string& name,
+                                        const EstimationOptions& options) {
+  TraceEstimation out;
+  Estimate& e = out.estimate;
   e.trace = name;
   e.label = trace.header.label;
   e.method = options.method;
@@ -34,13 +40,15 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
   const int contact_samples = palpa ? 2 : 1;
   const auto contact =
       detect_contact_width(trace, correction, options.contact_threshold, contact_samples);
+  out.contact_width = contact;
 
   // Pad model: the trace's own calibration where it has one, else the header's.
   std::optional<PadEstimate> pad;
   if (has_phase(trace, Phase::kPadCalibration)) {
-    const auto steps = step_means(trace, Phase::kPadCalibration, correction, options.settling);
-    if (auto fit = fit_pad_model(steps, options.method, contact, options.pad)) {
+    out.pad_steps = step_means(trace, Phase::kPadCalibration, correction, options.settling);
+    if (auto fit = fit_pad_model(out.pad_steps, options.method, contact, options.pad)) {
       pad = fit->pad;
+      out.pad_fit = *fit;
     } else {
       e.warnings.push_back(fit.error().message);
     }
@@ -57,8 +65,9 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
     if (!pad) {
       e.warnings.push_back("stiffness: no pad model to subtract");
     } else {
-      const auto steps = step_means(trace, Phase::kSqueeze, correction, options.settling);
-      if (auto fit = fit_stiffness(steps, *pad, options.method, contact, options.stiffness)) {
+      out.squeeze_steps = step_means(trace, Phase::kSqueeze, correction, options.settling);
+      if (auto fit =
+              fit_stiffness(out.squeeze_steps, *pad, options.method, contact, options.stiffness)) {
         e.stiffness = fit->estimate;
       } else {
         e.warnings.push_back(fit.error().message);
@@ -73,9 +82,13 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
 
   if (has_phase(trace, Phase::kRotate)) {
     auto poses = rotate_pose_means(trace, correction, options.settling);
+    if (poses) {
+      out.poses = *poses;
+    }
     if (!poses) {
       e.warnings.push_back(poses.error().message);
     } else if (auto fit = fit_mass_com(*poses, options.method, options.mass_com)) {
+      out.mass_com = *fit;
       e.mass = MassEstimate{fit->mass, fit->mass_std};
       ComEstimate com;
       for (std::size_t i = 0; i < 3; ++i) {
@@ -104,8 +117,8 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
   }
 
   if (has_phase(trace, Phase::kSlide)) {
-    const auto samples = slide_samples(trace, correction, options.friction);
-    if (auto friction = estimate_friction(samples, options.method, options.friction)) {
+    out.slide = slide_samples(trace, correction, options.friction);
+    if (auto friction = estimate_friction(out.slide, options.method, options.friction)) {
       e.friction = *friction;
       if (!palpa) {
         e.warnings.push_back("thesis method: μ_k and σ are not estimated");
@@ -116,7 +129,8 @@ Estimate estimate_trace(const Trace& trace, const std::string& name,
   } else {
     e.warnings.push_back("friction: no slide phase");
   }
-  return e;
+  out.correction = correction;
+  return out;
 }
 
 }  // namespace palpa::estimation
