@@ -121,12 +121,19 @@ double f_critical_one(double dof, double alpha) {
   return t * t;
 }
 
-std::optional<double> secant_stiffness(const StiffnessEstimate& e, double force) {
+std::optional<double> object_compression(const StiffnessEstimate& e, double force) {
   if (e.model == StiffnessModel::kRigid || !e.k || !e.n || *e.k <= 0.0) {
     return std::nullopt;
   }
-  const double delta = std::pow(force / *e.k, 1.0 / *e.n);
-  return force / delta;
+  return std::pow(force / *e.k, 1.0 / *e.n);
+}
+
+std::optional<double> secant_stiffness(const StiffnessEstimate& e, double force) {
+  const auto delta = object_compression(e, force);
+  if (!delta) {
+    return std::nullopt;
+  }
+  return force / *delta;
 }
 
 namespace {

@@ -43,6 +43,10 @@ Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const Pad
                                    Method method, std::optional<double> thesis_contact_width,
                                    const StiffnessOptions& options = {});
 
+// The object's own compression δ(f) = (f/k)^(1/n) at grip force f (the fitted curve of §3.3);
+// nullopt for a rigid object.
+std::optional<double> object_compression(const StiffnessEstimate& estimate, double force);
+
 // Secant stiffness f / δ(f) of an estimate at force f; nullopt for a rigid object.
 std::optional<double> secant_stiffness(const StiffnessEstimate& estimate, double force);
 
