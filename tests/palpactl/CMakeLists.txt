@@ -21,3 +21,9 @@ palpa_add_gtest(NAME palpactl_progress_view_test SOURCES progress_view_test.cpp
 if(TARGET palpactl_progress_view_test)
   target_include_directories(palpactl_progress_view_test PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
+# palpactl report: the SVG writer alone.
+palpa_add_gtest(NAME palpactl_svg_plot_test SOURCES svg_plot_test.cpp
+  ${PROJECT_SOURCE_DIR}/tools/palpactl/svg_plot.cpp)
+if(TARGET palpactl_svg_plot_test)
+  target_include_directories(palpactl_svg_plot_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()
