@@ -3,7 +3,7 @@
 # tests/packaging/completion_test.sh fails when they differ (tools/palpactl/cmd_*.cpp, main.cpp).
 # Self-contained (COMP_WORDS, compgen), so that it works with or without bash-completion's helpers.
 
-_palpactl_verbs="ack-fault estimate explore abort model recognize runs run export status"
+_palpactl_verbs="ack-fault estimate explore abort model recognize report runs run export status"
 _palpactl_model_verbs="train evaluate features"
 _palpactl_phases="pad_calibration contact rotate squeeze slide"
 # The recogniser's settings of model train, evaluate and features (cmd_model.cpp, add_config_options).
@@ -17,6 +17,7 @@ _palpactl_options() {
     estimate) echo "-h --help --json --method --com-bound-mm" ;;
     explore) echo "-h --help --json --label --phases --timeout-min" ;;
     recognize) echo "-h --help --json --model" ;;
+    report) echo "-h --help --json --trace -o --output --truth --method --com-bound-mm" ;;
     abort | runs | run | export | status | model) echo "-h --help --json" ;;
     "model train") echo "-h --help --traces --db --config -o --output --method $_palpactl_model_settings" ;;
     "model evaluate") echo "-h --help --traces --method --open-set $_palpactl_model_settings" ;;
@@ -42,7 +43,7 @@ _palpactl() {
 
   # The values of options that take one.
   case "$prev" in
-    --socket | --db | --config | --model | -o | --output)
+    --socket | --db | --config | --model | -o | --output | --trace | --truth)
       _palpactl_files "$cur"
       return 0
       ;;

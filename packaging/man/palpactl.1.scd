@@ -66,6 +66,18 @@ result, on stdout (the shapes of the project's docs/interfaces.md).
 *export* _ID_
 	One stored exploration as a palpa-trace v1 file on stdout.
 
+*report* (_ID_ | *--trace* _FILE_) [*-o* _OUT_] [*--truth* _FILE_] [*--method* *palpa*|*thesis*] [*--com-bound-mm* _B_]
+	Write one self-contained HTML report (inline SVG, no script, nothing fetched: it opens
+	offline) of the stored run _ID_ (palpad's *run* and *export*) or, offline, of the palpa-trace v1
+	file of *--trace*: the run's header (object, date, status, reason, warnings), the estimates with
+	their spreads beside the truth, and plots of the fingertip wrenches with the phases shaded, the
+	squeeze steps with the pad and object fits and their residuals, the slide's F_t/F_n with μ_s and
+	μ_k, the rotate poses' gravity directions with the COM, and the recognition's probabilities.
+	*-o*, *--output* names the file (default _run-ID.html_, or the trace's name with _.html_; *-*
+	for stdout). *--truth* shows a truth file beside the estimates (default: _NAME.truth.json_
+	beside *--trace* _NAME.jsonl_, when it exists). *--method* and *--com-bound-mm* are the plots'
+	estimation, as for *estimate*; a run's table is palpad's stored result.
+
 *estimate* [*--method* *palpa*|*thesis*] [*--com-bound-mm* _B_] _TRACE_...
 	Offline: run the estimators on palpa-trace v1 files, one result per trace. *--method thesis*
 	runs the thesis's estimators (the baseline) instead of palpa's. *--com-bound-mm* reports a
@@ -144,7 +156,7 @@ result, on stdout (the shapes of the project's docs/interfaces.md).
 
 _/run/palpa/palpad.sock_
 	palpad's socket under systemd: mode 0660, group _palpa_. Members of _palpa_ may observe
-	(*status*, *runs*, *run*, *export*); operators (root, user _palpa_, members of
+	(*status*, *runs*, *run*, *export*, *report*); operators (root, user _palpa_, members of
 	*api.operator_group*, e.g. _palpa-operators_) may also *explore*, *abort* and *ack-fault*.
 
 _/etc/palpa/palpad.yaml_
@@ -160,6 +172,7 @@ palpactl status
 palpactl explore --label denkmit_m
 palpactl export 12 > run12.jsonl
 palpactl estimate run12.jsonl
+palpactl report 12 -o run-12.html
 palpactl model train --db -o model.json
 palpactl recognize --model model.json run12.jsonl
 ```

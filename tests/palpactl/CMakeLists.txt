@@ -21,9 +21,27 @@ palpa_add_gtest(NAME palpactl_progress_view_test SOURCES progress_view_test.cpp
 if(TARGET palpactl_progress_view_test)
   target_include_directories(palpactl_progress_view_test PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
-# palpactl report: the SVG writer alone.
+# palpactl report: the SVG writer alone, and the report's page on a shared trace and on hostile input.
 palpa_add_gtest(NAME palpactl_svg_plot_test SOURCES svg_plot_test.cpp
   ${PROJECT_SOURCE_DIR}/tools/palpactl/svg_plot.cpp)
-if(TARGET palpactl_svg_plot_test)
-  target_include_directories(palpactl_svg_plot_test PRIVATE ${PROJECT_SOURCE_DIR})
+palpa_add_gtest(NAME palpactl_run_report_test SOURCES run_report_test.cpp
+  ${PROJECT_SOURCE_DIR}/tools/palpactl/run_report.cpp ${PROJECT_SOURCE_DIR}/tools/palpactl/svg_plot.cpp
+  ${PROJECT_SOURCE_DIR}/tools/palpactl/spread_precision.cpp
+  LIBS palpa_estimation nlohmann_json::nlohmann_json)
+foreach(t palpactl_svg_plot_test palpactl_run_report_test)
+  if(TARGET ${t})
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
+  endif()
+endforeach()
+# The report of a shared trace in headless Chromium (Debian's chromium, tools/packages.txt): the
+# screenshot is not blank, the DOM holds every section. The screenshot stays in the build tree
+# (the test prints its path). PALPA_SKIP_BROWSER=1 skips it (exit 77) where no browser can run.
+if(PALPA_BUILD_TESTS AND TARGET palpactl)
+  add_test(NAME palpactl_report_browser_test
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py $<TARGET_FILE:palpactl>
+                   ${PALPA_TEST_DATA_DIR}/traces/denkmit_m.palpa.s102.jsonl
+                   ${CMAKE_CURRENT_BINARY_DIR}/report_browser
+                   ${PROJECT_SOURCE_DIR}/tools/palpactl/run_report.hpp)
+  set_tests_properties(palpactl_report_browser_test PROPERTIES
+                       LABELS "integration;report" TIMEOUT 90 SKIP_RETURN_CODE 77)
 endif()
