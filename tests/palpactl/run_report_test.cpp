@@ -188,6 +188,26 @@ TEST(RunReport, EmptyAndPartialTracesSayNoData) {
   EXPECT_EQ(page.find("nan"), std::string::npos);
 }
 
+// A centred ball: its COM is noise about the grasp origin, with no direction to draw; a COM far
+// from the origin (denkmit_m) has one.
+TEST(RunReport, ComDirectionOnlyWhereTheComIsOffTheOrigin) {
+  const fs::path ball =
+      fs::path(PALPA_TEST_DATA_DIR) / "traces" / "ycb_054_softball.palpa.s115.jsonl";
+  std::ifstream file(ball);
+  auto trace = est::read_trace(file);
+  ASSERT_TRUE(trace) << trace.error().message;
+  ReportInput in;
+  in.name = ball.string();
+  in.trace = &*trace;
+  const std::string page = build_report(in);
+  EXPECT_NE(page.find("no direction drawn"), std::string::npos);
+  EXPECT_EQ(page.find("COM estimate</text>"), std::string::npos);
+  in.trace = &shared_trace();
+  const std::string off = build_report(in);
+  EXPECT_EQ(off.find("no direction drawn"), std::string::npos);
+  EXPECT_EQ(count(off, "COM estimate</text>"), 3U);  // the legend of each projection
+}
+
 TEST(RunReport, HostileTraceHeaderIsEscaped) {
   est::Trace t = shared_trace();
   t.header.label = "</td><script>x</script>";

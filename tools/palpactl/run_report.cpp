@@ -99,9 +99,13 @@ void decimate(const std::vector<double>& t, const std::vector<double>& y, std::v
   const std::size_t bucket = (n * 3 + kMaxLinePoints - 1) / kMaxLinePoints;
   for (std::size_t b = 0; b < n; b += bucket) {
     const std::size_t e = std::min(n, b + bucket);
+    // The bucket's first finite value starts the search (a NaN compares false with all).
     std::size_t lo = b;
-    std::size_t hi = b;
-    for (std::size_t i = b; i < e; ++i) {
+    while (lo + 1 < e && !std::isfinite(y[lo])) {
+      ++lo;
+    }
+    std::size_t hi = lo;
+    for (std::size_t i = lo; i < e; ++i) {
       if (y[i] < y[lo]) {
         lo = i;
       }
@@ -542,6 +546,12 @@ void rotate_section(Page& page, const ReportInput& in, const est::TraceEstimatio
             general(m.condition_number, 3);
     page.para(text);
   }
+  // A COM within two spreads of the grasp origin has no direction to speak of (a centred ball).
+  const bool com_direction =
+      d->mass_com && d->mass_com->com.norm() > 2.0 * d->mass_com->com_std.norm();
+  if (d->mass_com && !com_direction) {
+    page.para("The COM estimate lies within two spreads of the grasp origin: no direction drawn.");
+  }
   std::optional<Eigen::Vector3d> truth_com;
   if (auto x = truth_at(truth_of(in), "com", 0), y = truth_at(truth_of(in), "com", 1),
       z = truth_at(truth_of(in), "com", 2);
@@ -594,7 +604,7 @@ void rotate_section(Page& page, const ReportInput& in, const est::TraceEstimatio
     if (truth_com) {
       direction(*truth_com, "COM truth", "#2ca02c", svg::Mark::kRings);
     }
-    if (d->mass_com) {
+    if (com_direction) {
       direction(d->mass_com->com, "COM estimate", "#d62728", svg::Mark::kDiamonds);
     }
     page.figure(plot.render(380, 400));
