@@ -447,8 +447,14 @@ int run(const Options& options) {
   double world_now = 0.0;
   auto now = [&world_now] { return world_now; };
   palpa::sim::WorldDriver driver(world, now);
-  // The gripper's motions and auto-updates on the same world time, moved on each tick.
+  // In lockstep the gripper's motions and auto-updates run on the world's time, moved on each
+  // tick; at real time (x speed) on the steady clock, as before lockstep existed (on the world's
+  // time the fast slide at --speed 5 read mu_k 0.72 for 0.66: not yet understood, docs/sim.md).
   auto gripper_clock = std::make_shared<palpa::sim::SteppedClock>();
+  std::shared_ptr<palpa::sim::SimClock> gripper_time = gripper_clock;
+  if (!options.lockstep) {
+    gripper_time = std::make_shared<palpa::sim::ScaledSteadyClock>(io, options.speed);
+  }
 
   // FRI: the controller's joints are the world's arm; the world's time is in its timestamps; the
   // robot application opens the session and starts the overlay motion whenever it can.
@@ -527,7 +533,7 @@ int run(const Options& options) {
   palpa::sim::Wsg50EmulatorConfig wsg_config;
   wsg_config.address = kClientAddress;
   palpa::sim::Wsg50Emulator gripper(
-      io, wsg_config, std::make_unique<palpa::sim::WorldFingerModel>(driver), gripper_clock);
+      io, wsg_config, std::make_unique<palpa::sim::WorldFingerModel>(driver), gripper_time);
   if (auto started = gripper.start(); !started) {
     return error("WSG 50: " + started.error().message);
   }
