@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "palpa/sha256.hpp"
+
 namespace palpa::daemon {
 
 using nlohmann::json;
@@ -17,6 +19,10 @@ json run_result_json(const store::RunInfo& run, const json& estimate) {
   out["capture"] = run.capture_path.empty() ? json(nullptr) : json(run.capture_path);
   out["started"] = run.started;
   out["ended"] = run.ended ? json(*run.ended) : json(nullptr);
+  // The configuration the run used is in the store; the answer names it by its SHA-256 (the
+  // text as stored, docs/store.md), so that runs made with the same one can be told at a glance.
+  out["configuration_digest"] =
+      run.configuration.empty() ? json(nullptr) : json(sha256_hex(run.configuration));
   for (const char* key : {"mass", "com", "pad", "stiffness", "friction"}) {
     if (!out.contains(key)) {
       out[key] = nullptr;

@@ -35,3 +35,4 @@ palpa_add_gtest(NAME daemon_gripper_limits_test SOURCES gripper_limits_test.cpp 
 if(TARGET daemon_gripper_limits_test)
   add_dependencies(daemon_gripper_limits_test palpad palpactl)
 endif()
+palpa_add_gtest(NAME daemon_run_result_test SOURCES run_result_test.cpp LIBS palpa_daemon)

@@ -216,10 +216,9 @@ void header_section(Page& page, const ReportInput& in, const est::Estimate& e) {
     row("status", status, known ? "status-" + status : "");
     row("reason", string_or(run, "reason", "—"));
     row("capture", string_or(run, "capture", "—"));
-    // palpad keeps the run's configuration in its store; its `run` answer names it by a digest
-    // where it carries one (configuration_digest).
-    row("configuration digest",
-        string_or(run, "configuration_digest", "— (not in palpad's run answer)"));
+    // palpad keeps the run's configuration in its store; its `run` answer names it by its SHA-256
+    // (configuration_digest; null for a run stored without one, none from an older palpad).
+    row("configuration digest", string_or(run, "configuration_digest", "— (none stored)"));
   } else {
     row("date", in.trace != nullptr && in.trace->header.created ? *in.trace->header.created
                                                                 : "— (not in the trace header)");
