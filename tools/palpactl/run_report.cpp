@@ -346,7 +346,7 @@ void wrench_section(Page& page, const ReportInput& in, const est::TraceEstimatio
         std::vector<double> y;
         y.reserve(t.size());
         for (const auto& s : in.trace->samples) {
-          const est::Wrench w = d->correction.apply(finger == 1 ? s.f1 : s.f2, finger - 1);
+          const est::Wrench w = d->correction.apply(finger == 1 ? s.f1 : s.f2, finger);
           y.push_back(w(k) * scale);
         }
         svg::Series series{.name = std::string(part == 0 ? "F" : "M") + "xyz"[axis],
