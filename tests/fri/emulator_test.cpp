@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <thread>
+#include <utility>
 
 #include "drivers/fri/client_session.hpp"
 #include "test_support.hpp"
@@ -163,8 +164,12 @@ TEST(FriEmulator, InLockstepASlowClientIsNeverLateTheControllerWaitsForIt) {
   EXPECT_EQ(e.slow, 0U);
   EXPECT_EQ(e.reflected_errors, 0U);
   EXPECT_EQ(rig.client_stats().quality_drops, 0U);
-  // One on_tick (one period of the world) per message, however long the client took.
-  EXPECT_EQ(rig.emulator_io.call([&] { return rig.emulator->stats().sent; }), ticks.load());
+  // One on_tick (one period of the world) per message, however long the client took. Both counts
+  // are read on the emulator's thread at one moment: it keeps ticking while the test reads.
+  const auto [sent, ticked] = rig.emulator_io.call([&] {
+    return std::pair<std::uint64_t, std::uint64_t>{rig.emulator->stats().sent, ticks.load()};
+  });
+  EXPECT_EQ(sent, ticked);
 }
 
 // In lockstep a client that does not answer within lockstep_timeout (here 20 ms; it takes 30) is
