@@ -178,6 +178,8 @@ struct ExplorerConfig {
   double torsion_coefficient = 0.004;  // m: torsional friction per finger = this · grip force
   std::optional<double> pad_k;  // N/mⁿ: a calibrated pad model for the trace header; empty: none
   double pad_n = 2.0;           // its exponent
+  // `explore` waits this long (steady clock) for devices coming up (cell_readiness.hpp)
+  int cell_wait_ms = 30000;
 
   bool operator==(const ExplorerConfig&) const = default;
 };

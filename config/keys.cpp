@@ -334,6 +334,7 @@ const Keys<ExplorerConfig>& explorer_keys() {
       number("slide_time", &X::slide_time, 0.1, 10.0),
       number("slide_hold", &X::slide_hold, 0.1, 10.0),
       integer("max_finger_age_ms", &X::max_finger_age_ms, 1, 1000),
+      integer("cell_wait_ms", &X::cell_wait_ms, 0, 600000),
       number("torsion_coefficient", &X::torsion_coefficient, 1e-4, 0.05),
       custom<X>(
           "pad_k",

@@ -84,6 +84,7 @@ explorer:
   slide_time: 2.0                  # s
   slide_hold: 2.0                  # s
   max_finger_age_ms: 100
+  cell_wait_ms: 30000              # explore waits this long for a cell still coming up
   torsion_coefficient: 0.004       # m
 
 store:

@@ -219,7 +219,7 @@ void CycleBridge::resume(const RunNote& note) {
 void CycleBridge::hand_over_gripper_done(std::uint32_t id, bool ok, std::string_view message) {
   --gripper_busy_;
   explorer_->on_gripper_done(id, ok, message);
-  if (state_.is(RunPhase::kWaitingForGripper) && gripper_busy_ == 0) {
+  if (state_.is(RunPhase::kWaitingForCell) && gripper_busy_ == 0) {
     wake();  // the waiting run starts off the cycle
   }
 }

@@ -130,13 +130,13 @@ void register_exploration_methods(App& app, RunController& runs) {
   m.register_async_method(
       "explore",
       [&runs, owner](const json& params, const CallContext& ctx, Responder respond) {
-        auto request = parse_explore_params(params);
-        if (!request) {
-          respond(fail(request.error()));
+        auto parsed = parse_explore_params(params);
+        if (!parsed) {
+          respond(fail(parsed.error()));
           return;
         }
         owner->started_by(runs, ctx);
-        runs.explore(*request, std::move(respond));
+        runs.explore(parsed->request, std::move(respond), parsed->wait);
       },
       operator_access());
   m.register_async_method(
@@ -185,7 +185,8 @@ void register_exploration_methods(App& app, RunController& runs) {
         }
         ctx.peer->waits_for_notifications();
         runs.subscribe(ctx.peer);
-        return json{{"subscribed", true}, {"notifications", {"progress", "phase", "run", "guard"}}};
+        return json{{"subscribed", true},
+                    {"notifications", {"progress", "phase", "run", "guard", "waiting"}}};
       },
       observer_access());
   // The store's reads (a whole run's trace is megabytes of text) are done on the worker, not on
@@ -241,10 +242,14 @@ void register_exploration_methods(App& app, RunController& runs) {
   StatusBoard& board = app.status_board();
   board.set_section("phase", [&runs] {
     const explorer::Progress p = runs.explorer().progress();
+    if (runs.state().is(RunPhase::kWaitingForCell)) {
+      return json("waiting");
+    }
     return p.phase ? json(estimation::to_string(*p.phase))
                    : json(runs.state().run_id() ? "starting" : "idle");
   });
   board.set_section("explorer", [&runs] { return runs.explorer_status(); });
+  board.set_section("waiting", [&runs] { return runs.waiting_status(); });
   Cell& cell = runs.cell();
   board.set_device("arm", [&cell] { return cell.arm_status(); });
   board.set_device("gripper", [&cell] { return cell.gripper_status(); });

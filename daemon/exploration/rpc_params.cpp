@@ -8,10 +8,11 @@ namespace palpa::daemon {
 
 using nlohmann::json;
 
-Result<explorer::ExploreRequest, RpcError> parse_explore_params(const json& params) {
-  explorer::ExploreRequest request;
+Result<ExploreParams, RpcError> parse_explore_params(const json& params) {
+  ExploreParams parsed;
+  explorer::ExploreRequest& request = parsed.request;
   if (params.is_null()) {
-    return request;
+    return parsed;
   }
   if (!params.is_object()) {
     return fail(invalid_params("explore: params must be an object"));
@@ -34,11 +35,16 @@ Result<explorer::ExploreRequest, RpcError> parse_explore_params(const json& para
         }
         request.phases.push_back(*phase);
       }
+    } else if (key == "wait") {
+      if (!value.is_boolean()) {
+        return fail(invalid_params("explore: wait must be true or false"));
+      }
+      parsed.wait = value.get<bool>();
     } else {
       return fail(invalid_params("explore: unknown parameter \"" + key + "\""));
     }
   }
-  return request;
+  return parsed;
 }
 
 Result<std::int64_t, RpcError> parse_run_id_params(std::string_view method, const json& params) {

@@ -13,8 +13,12 @@
 
 namespace palpa::daemon {
 
-// `explore`: {"label": string?, "phases": [names]?} or absent.
-Result<explorer::ExploreRequest, RpcError> parse_explore_params(const nlohmann::json& params);
+// `explore`: {"label": string?, "phases": [names]?, "wait": bool?} or absent.
+struct ExploreParams {
+  explorer::ExploreRequest request;
+  bool wait = true;  // wait for a cell still coming up (explorer.cell_wait_ms) or refuse at once
+};
+Result<ExploreParams, RpcError> parse_explore_params(const nlohmann::json& params);
 
 // A stored run's id, {"id": integer}, for `run` and `export` (`method` names them in the error;
 // other members are ignored, as they always were).

@@ -3,7 +3,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <utility>
 
 #include "daemon/exploration/gripper_fault_policy.hpp"
 #include "daemon/exploration/rpc_methods.hpp"
@@ -32,7 +35,7 @@ RunController::RunController(App& app)
           app.io(), std::chrono::milliseconds(config_.fri.timeout_ms),
           [this] { return bridge_.cycles(); }, [this] { on_stream_silent(); }),
       bias_timer_(app.io()),
-      gripper_wait_timer_(app.io()) {
+      cell_wait_timer_(app.io()) {
   init(std::nullopt);
 }
 
@@ -45,7 +48,7 @@ RunController::RunController(App& app, transport::ReplaySet replay)
           app.io(), std::chrono::milliseconds(config_.fri.timeout_ms),
           [this] { return bridge_.cycles(); }, [this] { on_stream_silent(); }),
       bias_timer_(app.io()),
-      gripper_wait_timer_(app.io()) {
+      cell_wait_timer_(app.io()) {
   init(std::move(replay));
 }
 
@@ -90,6 +93,9 @@ Status RunController::start() {
 }
 
 void RunController::stop(const std::string& reason) {
+  if (state_.is(RunPhase::kWaitingForCell)) {
+    cancel_waiting_start("explore: " + reason);
+  }
   if (state_.is(RunPhase::kBiasing)) {
     cancel_biasing("explore: " + reason);
   }
@@ -176,11 +182,11 @@ void RunController::on_stream_silent() {
 // ---- admission
 // -----------------------------------------------------------------------------------
 
-void RunController::explore(const explorer::ExploreRequest& request, Responder respond) {
-  if (state_.is(RunPhase::kWaitingForGripper)) {
-    respond(fail(operation_failed(
-        "explore: another exploration is about to start (waiting for the gripper's "
-        "command to complete); palpactl abort stops it")));
+void RunController::explore(const explorer::ExploreRequest& request, Responder respond,
+                            bool wait_for_cell) {
+  if (state_.is(RunPhase::kWaitingForCell)) {
+    respond(fail(operation_failed("explore: another exploration is waiting for the cell (" +
+                                  waiting_for_ + "); palpactl abort stops it")));
     return;
   }
   if (state_.busy()) {
@@ -189,95 +195,135 @@ void RunController::explore(const explorer::ExploreRequest& request, Responder r
                                   "); palpactl abort stops it")));
     return;
   }
-  // A run needs the arm: without the controller's stream, or with its FRI session closed, the
-  // explorer could only wait for it and abort; the request is refused instead. (A session on its
-  // way to commanding is waited for, up to explorer.start_timeout.)
-  const std::uint64_t cycles = bridge_.cycles();
-  if (cycles == 0 || watchdog_.silent()) {
-    respond(fail(operation_failed(
-        "explore: no FRI monitoring message from the robot controller " +
-        std::string(cycles == 0 ? "yet" : "for " + std::to_string(config_.fri.timeout_ms) + " ms") +
-        " (is the robot application's FRI session open towards this PC?); palpactl status shows "
-        "the devices")));
-    return;
-  }
-  if (bridge_.session_state() == fri::SessionState::kIdle) {
-    respond(fail(operation_failed(
-        "explore: the robot controller's FRI session is IDLE (closed); the robot application must "
-        "open it in commanding mode")));
-    return;
-  }
-  if (cell_->arm().guard().monitor_only()) {
-    respond(fail(operation_failed(
-        "explore: no fri.controller_address is configured: palpad monitors the robot and never "
-        "commands it")));
-    return;
-  }
-  if (cell_->arm().guard().stopped()) {
-    respond(fail(operation_failed("explore: the FRI command guard stopped (" +
-                                  fri::describe(cell_->arm().guard().stop_detail()) +
-                                  "); palpactl ack-fault acknowledges it")));
-    return;
-  }
-  if (!cell_->gripper_ready()) {
-    respond(fail(operation_failed("explore: the gripper is not ready (" +
-                                  cell_->gripper_status().value("state", std::string("?")) +
-                                  "); palpactl status shows the devices")));
-    return;
-  }
-  for (std::size_t i = 0; i < 2; ++i) {
-    if (!cell_->finger(i).latest().valid) {
-      respond(fail(operation_failed("explore: " + cell_->finger_name(i) + " is not delivering (" +
-                                    tactile::to_string(cell_->finger(i).state()) +
-                                    "); palpactl status shows the devices")));
+  const Readiness r = judge_readiness(cell_facts());
+  switch (r.verdict) {
+    case Readiness::Verdict::kRefuse:
+      respond(fail(operation_failed("explore: " + r.what)));
       return;
-    }
-  }
-  if (bridge_.gripper_busy()) {
-    // Its answer would come inside the new run's capture, to a request a replay never sent: the
-    // run starts once it is done (the previous run's end opens the gripper, which takes a second
-    // or two after its result is out), or is refused after kGripperWait.
-    wait_for_gripper(request, std::move(respond));
-    return;
+    case Readiness::Verdict::kWait:
+      if (!wait_for_cell && !r.busy) {
+        respond(fail(operation_failed("explore: " + r.refusal)));
+        return;
+      }
+      start_waiting(request, std::move(respond), wait_for_cell, r);
+      return;
+    case Readiness::Verdict::kReady:
+      break;
   }
   begin_biasing(request, std::move(respond));
 }
 
-void RunController::wait_for_gripper(const explorer::ExploreRequest& request, Responder respond) {
-  state_.apply(RunEvent::kGripperBusy);
+CellFacts RunController::cell_facts() const {
+  CellFacts f;
+  f.fri_cycles = bridge_.cycles();
+  f.fri_silent = watchdog_.silent();
+  f.fri_timeout_ms = config_.fri.timeout_ms;
+  f.fri_session = bridge_.session_state();
+  const fri::CommandGuard& guard = cell_->arm().guard();
+  f.monitor_only = guard.monitor_only();
+  if (guard.stopped()) {
+    f.guard_stop = fri::describe(guard.stop_detail());
+  }
+  const json gripper = cell_->gripper_status();
+  f.gripper_state = gripper.value("state", std::string("?"));
+  f.gripper_ready = cell_->gripper_ready();
+  f.gripper_fast_stop = gripper.value("fast_stop", false);
+  f.gripper_limits_fault = f.gripper_state.rfind("limits fault", 0) == 0;
+  if (gripper.contains("homing_error") && gripper["homing_error"].is_string()) {
+    f.homing_error = gripper["homing_error"].get<std::string>();
+  }
+  f.gripper_busy = bridge_.gripper_busy();
+  for (std::size_t i = 0; i < 2; ++i) {
+    f.fingers[i].name = cell_->finger_name(i);
+    f.fingers[i].delivering = cell_->finger(i).latest().valid;
+    f.fingers[i].state = tactile::to_string(cell_->finger(i).state());
+  }
+  return f;
+}
+
+// The wait is announced to subscribers ("waiting" notifications, one each time what it waits for
+// changes: palpactl explore prints them) and shown in `status` (waiting_status).
+void RunController::start_waiting(const explorer::ExploreRequest& request, Responder respond,
+                                  bool wait_for_cell, const Readiness& readiness) {
+  state_.apply(RunEvent::kCellNotReady, readiness.what);
   waiting_request_ = request;
   waiting_respond_.emplace(std::move(respond));
-  spdlog::info("explore: waiting for the gripper's command to complete before the run starts");
-  gripper_wait_timer_.expires_after(kGripperWait);
-  gripper_wait_timer_.async_wait([this](error_code ec) {
-    if (ec || !state_.is(RunPhase::kWaitingForGripper)) {
-      return;
+  waiting_for_cell_ = wait_for_cell;
+  waiting_for_ = readiness.what;
+  waiting_since_ = std::chrono::steady_clock::now();
+  spdlog::info("explore: waiting for {} before the run starts (up to {} ms)", waiting_for_,
+               config_.explorer.cell_wait_ms);
+  subscribers_.publish("waiting", waiting_status());
+  app_.refresh_status();
+  arm_cell_check();
+}
+
+void RunController::arm_cell_check() {
+  cell_wait_timer_.expires_after(kCellCheck);
+  cell_wait_timer_.async_wait([this](error_code ec) {
+    if (!ec) {
+      resume_waiting_start();
     }
-    cancel_waiting_start("explore: the gripper was still carrying out a command after " +
-                         std::to_string(kGripperWait.count()) + " s (palpactl status shows it)");
   });
 }
 
 void RunController::resume_waiting_start() {
-  if (!state_.is(RunPhase::kWaitingForGripper) || bridge_.gripper_busy()) {
+  if (!state_.is(RunPhase::kWaitingForCell)) {
     return;
   }
-  state_.apply(RunEvent::kGripperDone);
-  gripper_wait_timer_.cancel();
-  std::optional<Responder> respond = std::exchange(waiting_respond_, std::nullopt);
-  if (respond) {
-    explore(waiting_request_, std::move(*respond));  // everything checked again
+  const Readiness r = judge_readiness(cell_facts());
+  if (r.verdict == Readiness::Verdict::kRefuse) {
+    cancel_waiting_start("explore: " + r.what);
+    return;
   }
+  if (r.verdict == Readiness::Verdict::kReady) {
+    state_.apply(RunEvent::kCellReady);
+    cell_wait_timer_.cancel();
+    std::optional<Responder> respond = std::exchange(waiting_respond_, std::nullopt);
+    if (respond) {
+      begin_biasing(waiting_request_, std::move(*respond));
+    }
+    return;
+  }
+  const auto waited = std::chrono::steady_clock::now() - waiting_since_;
+  if (!waiting_for_cell_ && !r.busy) {
+    cancel_waiting_start("explore: " + r.refusal);  // a device went away meanwhile
+    return;
+  }
+  if (waited >= std::chrono::milliseconds(config_.explorer.cell_wait_ms)) {
+    cancel_waiting_start(fmt::format("explore: waited {:g} s for the cell: {}",
+                                     config_.explorer.cell_wait_ms / 1000.0, r.refusal));
+    return;
+  }
+  if (r.what != waiting_for_) {
+    waiting_for_ = r.what;
+    spdlog::info("explore: waiting for {}", waiting_for_);
+    subscribers_.publish("waiting", waiting_status());
+  }
+  arm_cell_check();
 }
 
 void RunController::cancel_waiting_start(const std::string& reason) {
   state_.apply(RunEvent::kCancel);
-  gripper_wait_timer_.cancel();
+  cell_wait_timer_.cancel();
   spdlog::warn("{}", reason);
   std::optional<Responder> respond = std::exchange(waiting_respond_, std::nullopt);
+  waiting_for_.clear();
+  app_.refresh_status();
   if (respond) {
     (*respond)(fail(operation_failed(reason)));
   }
+}
+
+json RunController::waiting_status() const {
+  if (!state_.is(RunPhase::kWaitingForCell)) {
+    return nullptr;
+  }
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - waiting_since_).count();
+  return json{{"for", waiting_for_},
+              {"waited_s", std::round(waited * 10.0) / 10.0},
+              {"limit_s", config_.explorer.cell_wait_ms / 1000.0}};
 }
 
 // ---- from the biases to the run
@@ -460,7 +506,7 @@ void RunController::answer_waiting(const RpcResult& result) {
 // ----------------------------------------------------------
 
 RpcResult RunController::abort(std::string reason, const CallContext& ctx) {
-  if (state_.is(RunPhase::kWaitingForGripper)) {
+  if (state_.is(RunPhase::kWaitingForCell)) {
     cancel_waiting_start("explore: aborted before the start: " + reason);
     return json{{"run_id", nullptr}, {"aborting", true}, {"reason", reason}};
   }

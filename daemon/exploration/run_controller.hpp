@@ -5,6 +5,7 @@
 // coordinates each have their file:
 //   cycle_bridge       the FRI cycle: explorer input, mailbox to the io thread, gripper dispatch
 //   capture_rotation   the run's capture and the spare opened ahead
+//   cell_readiness     whether `explore` starts, waits for the cell or is refused
 //   run_finisher       estimate, recognise, store, on the worker
 //   stream_watchdog    the FRI stream's silence
 //   gripper_fault_policy  FAST STOP acknowledge/release
@@ -29,6 +30,7 @@
 #include "daemon/cell/cell.hpp"
 #include "daemon/cell/run_note.hpp"
 #include "daemon/exploration/capture_rotation.hpp"
+#include "daemon/exploration/cell_readiness.hpp"
 #include "daemon/exploration/cycle_bridge.hpp"
 #include "daemon/exploration/notifications.hpp"
 #include "daemon/exploration/run_finisher.hpp"
@@ -62,8 +64,11 @@ class RunController final : private CycleBridge::Listener {
   void replay_run(const RunNote& note, Responder respond);
 
   // ---- what the socket methods forward to (rpc_methods.cpp) ----
-  // `explore`, `calibrate_pad`: admits the run or refuses it; `respond` gets the run's result.
-  void explore(const explorer::ExploreRequest& request, Responder respond);
+  // `explore`, `calibrate_pad`: admits the run, waits for the cell (up to explorer.cell_wait_ms;
+  // with `wait_for_cell` false only for the gripper's command to complete) or refuses it;
+  // `respond` gets the run's result.
+  void explore(const explorer::ExploreRequest& request, Responder respond,
+               bool wait_for_cell = true);
   // `abort`: the run that waits, biases or runs (the caller's pid and uid appended to a running
   // run's reason).
   RpcResult abort(std::string reason, const CallContext& ctx);
@@ -85,6 +90,8 @@ class RunController final : private CycleBridge::Listener {
   nlohmann::json progress() const;
   // The `explorer` status section.
   nlohmann::json explorer_status() const;
+  // The `waiting` status section: what a waiting `explore` waits for, or null.
+  nlohmann::json waiting_status() const;
 
  private:
   void init(std::optional<transport::ReplaySet> replay);
@@ -92,8 +99,12 @@ class RunController final : private CycleBridge::Listener {
   void on_stream_silent();
   // Publishes the FRI command guard's state ("guard" notification) and logs a stop (io thread).
   void publish_guard_state();
-  void wait_for_gripper(const explorer::ExploreRequest& request, Responder respond);
-  void resume_waiting_start();  // on_wake: the waiting run starts once the gripper is done
+  CellFacts cell_facts() const;
+  void start_waiting(const explorer::ExploreRequest& request, Responder respond, bool wait_for_cell,
+                     const Readiness& readiness);
+  void arm_cell_check();
+  // on_wake and every kCellCheck: the waiting run starts, waits on, or is refused.
+  void resume_waiting_start();
   void cancel_waiting_start(const std::string& reason);
   void begin_biasing(const explorer::ExploreRequest& request, Responder respond);
   void on_finger_sample();
@@ -123,12 +134,17 @@ class RunController final : private CycleBridge::Listener {
   // Between `explore` and the explorer's start: the fingertips re-estimate their bias.
   explorer::ExploreRequest biasing_request_;
   asio::steady_timer bias_timer_;
-  // An `explore` that came while the gripper was carrying out a command (the previous run's end
-  // opening it): started when the command completes, refused after kGripperWait.
-  static constexpr std::chrono::seconds kGripperWait{15};
+  // An `explore` that came while the cell was not ready (a device coming up, the gripper carrying
+  // out the previous run's opening): started when it is, refused after explorer.cell_wait_ms. The
+  // cell is looked at every kCellCheck (and on every wake of the cycle bridge): devices coming up
+  // do not all say so through an event this class sees.
+  static constexpr std::chrono::milliseconds kCellCheck{100};
   explorer::ExploreRequest waiting_request_;
   std::optional<Responder> waiting_respond_;
-  asio::steady_timer gripper_wait_timer_;
+  bool waiting_for_cell_ = true;  // false: only for the gripper's command (--no-wait)
+  std::string waiting_for_;       // what it waits for now (Readiness::what)
+  std::chrono::steady_clock::time_point waiting_since_{};
+  asio::steady_timer cell_wait_timer_;
   nlohmann::json last_result_;  // of the latest run, for `status`
 
   // Last: destroyed first, running the jobs still queued while everything they use exists.

@@ -15,9 +15,9 @@ struct Transition {
 
 // Every legal transition; anything else is refused.
 constexpr std::array<Transition, 14> kTransitions{{
-    {RunPhase::kIdle, RunEvent::kGripperBusy, RunPhase::kWaitingForGripper},
-    {RunPhase::kWaitingForGripper, RunEvent::kGripperDone, RunPhase::kIdle},
-    {RunPhase::kWaitingForGripper, RunEvent::kCancel, RunPhase::kIdle},
+    {RunPhase::kIdle, RunEvent::kCellNotReady, RunPhase::kWaitingForCell},
+    {RunPhase::kWaitingForCell, RunEvent::kCellReady, RunPhase::kIdle},
+    {RunPhase::kWaitingForCell, RunEvent::kCancel, RunPhase::kIdle},
     {RunPhase::kIdle, RunEvent::kBiasStarted, RunPhase::kBiasing},
     {RunPhase::kBiasing, RunEvent::kCancel, RunPhase::kIdle},
     {RunPhase::kBiasing, RunEvent::kExplorerStarted, RunPhase::kCreating},
@@ -40,8 +40,8 @@ const char* to_string(RunPhase phase) noexcept {
   switch (phase) {
     case RunPhase::kIdle:
       return "idle";
-    case RunPhase::kWaitingForGripper:
-      return "waiting for the gripper";
+    case RunPhase::kWaitingForCell:
+      return "waiting for the cell";
     case RunPhase::kBiasing:
       return "biasing";
     case RunPhase::kCreating:
@@ -58,10 +58,10 @@ const char* to_string(RunPhase phase) noexcept {
 
 const char* to_string(RunEvent event) noexcept {
   switch (event) {
-    case RunEvent::kGripperBusy:
-      return "gripper busy";
-    case RunEvent::kGripperDone:
-      return "gripper done";
+    case RunEvent::kCellNotReady:
+      return "cell not ready";
+    case RunEvent::kCellReady:
+      return "cell ready";
     case RunEvent::kBiasStarted:
       return "bias started";
     case RunEvent::kCancel:

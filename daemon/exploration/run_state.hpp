@@ -2,7 +2,7 @@
 // transitions (run_state.cpp), nothing else. It replaced five flags (waiting for the gripper,
 // biasing, being created, a run id, the explorer running) whose combinations were implicit.
 //
-//   kIdle --kGripperBusy--> kWaitingForGripper --kGripperDone/kCancel--> kIdle
+//   kIdle --kCellNotReady--> kWaitingForCell --kCellReady/kCancel--> kIdle
 //   kIdle --kBiasStarted--> kBiasing --kCancel--> kIdle
 //                           kBiasing --kExplorerStarted--> kCreating
 //   kCreating --kRunCreated--> kRunning --kRunEnding--> kEnding --kEndWritten--> kStopping
@@ -31,18 +31,18 @@
 namespace palpa::daemon {
 
 enum class RunPhase : std::uint8_t {
-  kIdle,               // no run: `explore` is admitted
-  kWaitingForGripper,  // `explore` came while the gripper carried out a command
-  kBiasing,            // the fingertips re-estimate their bias; the capture has started
-  kCreating,           // the explorer runs; the store is creating the run
-  kRunning,            // the run has its id in the store
-  kEnding,             // the run's end is being estimated and written
-  kStopping,           // the run is over in the store; the explorer has yet to stop
+  kIdle,            // no run: `explore` is admitted
+  kWaitingForCell,  // `explore` came while the cell was not ready (cell_readiness.hpp)
+  kBiasing,         // the fingertips re-estimate their bias; the capture has started
+  kCreating,        // the explorer runs; the store is creating the run
+  kRunning,         // the run has its id in the store
+  kEnding,          // the run's end is being estimated and written
+  kStopping,        // the run is over in the store; the explorer has yet to stop
 };
 
 enum class RunEvent : std::uint8_t {
-  kGripperBusy,      // `explore` waits for the gripper's command
-  kGripperDone,      // the waiting `explore` is tried again
+  kCellNotReady,     // `explore` waits for the cell
+  kCellReady,        // the cell is ready: the waiting `explore` starts
   kBiasStarted,      // `explore` admitted (or palpad --replay's run): the biases restart
   kCancel,           // refused or aborted before the explorer started
   kExplorerStarted,  // both biases fresh, the explorer started

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "process.hpp"
@@ -31,9 +32,9 @@ constexpr auto kStartTimeout = 60s;  // the ASan build on a loaded machine
 class Palpad {
  public:
   explicit Palpad(const std::string& api_lines = "", std::map<std::string, std::string> env = {},
-                  int listen_fd = -1)
+                  int listen_fd = -1, const std::string& extra = "")
       : notify_(dir_ / "notify") {
-    write_file(config(), test_config(socket(), api_lines));
+    write_file(config(), test_config(socket(), api_lines, extra));
     ChildOptions options;
     options.env = std::move(env);
     options.env["NOTIFY_SOCKET"] = notify_.path().string();
@@ -99,7 +100,7 @@ TEST(DaemonPalpad, ChecksAConfiguration) {
   // A second fri section is a duplicate key; the message names it and its line.
   r = run({palpad_binary().string(), "--check-config", (dir / "bad.yaml").string()});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err, "palpad: " + (dir / "bad.yaml").string() + ": fri: duplicate key (line 13)\n");
+  EXPECT_EQ(r.err, "palpad: " + (dir / "bad.yaml").string() + ": fri: duplicate key (line 14)\n");
   write_file(dir / "range.yaml", "fri:\n  send_period_ms: 0\ngripper: {host: h}\nfingers: []\n");
   r = run({palpad_binary().string(), "--check-config", (dir / "range.yaml").string()});
   EXPECT_EQ(r.exit_code, 1);
@@ -595,13 +596,13 @@ TEST(DaemonPalpactl, TheDaemonsErrorsAreReportedWithTheCommand) {
   EXPECT_EQ(d.stop(), 0);
 }
 
-// Nothing answers on the configured FRI port: the run is refused at once with the reason, and
-// nothing is started (the daemon stays idle).
+// Nothing answers on the configured FRI port: with --no-wait the run is refused at once with the
+// reason, and nothing is started (the daemon stays idle).
 TEST(DaemonPalpactl, ExploreIsRefusedWithoutTheRobotControllersStream) {
   Palpad d;
   ASSERT_TRUE(d.ready()) << d.log();
-  auto r =
-      run({palpactl_binary().string(), "--socket", d.socket().string(), "explore", "--label", "x"});
+  auto r = run({palpactl_binary().string(), "--socket", d.socket().string(), "explore", "--label",
+                "x", "--no-wait"});
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("no FRI monitoring message from the robot controller"), std::string::npos)
       << r.err;
@@ -613,4 +614,60 @@ TEST(DaemonPalpactl, ExploreIsRefusedWithoutTheRobotControllersStream) {
 }
 
 }  // namespace
+// Without --no-wait, `explore` waits for the stream up to explorer.cell_wait_ms, saying so, then
+// fails naming what never came.
+TEST(DaemonPalpactl, ExploreWaitsForTheCellThenNamesWhatNeverCame) {
+  Palpad d("", {}, -1, "explorer:\n  cell_wait_ms: 300\n");
+  ASSERT_TRUE(d.ready()) << d.log();
+  const auto r = run({palpactl_binary().string(), "--socket", d.socket().string(), "explore"});
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("waiting: the robot controller's FRI stream"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("explore: waited 0.3 s for the cell: no FRI monitoring message from the "
+                       "robot controller yet"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(d.stop(), 0);
+}
+
+// While it waits, `status` says what for, another `explore` is refused, and `abort` ends the wait.
+TEST(DaemonPalpactl, AWaitingExploreShowsInStatusAndIsAborted) {
+  Palpad d("", {}, -1, "explorer:\n  cell_wait_ms: 600000\n");
+  ASSERT_TRUE(d.ready()) << d.log();
+  ChildOptions options;
+  options.stdout_file = d.dir() / "explore.out";
+  options.stderr_file = d.dir() / "explore.err";
+  Child explore({palpactl_binary().string(), "--socket", d.socket().string(), "explore"}, options);
+  json status;
+  for (int i = 0; i < 300; ++i) {  // a hang guard, not a timing check
+    const auto s =
+        run({palpactl_binary().string(), "--socket", d.socket().string(), "status", "--json"});
+    status = json::parse(s.out, nullptr, false);
+    if (status.is_object() && status.value("phase", "") == "waiting") {
+      break;
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(status.is_object()) << d.log();
+  EXPECT_EQ(status.value("phase", ""), "waiting") << status.dump();
+  ASSERT_TRUE(status["waiting"].is_object()) << status.dump();
+  EXPECT_EQ(status["waiting"].value("for", ""), "the robot controller's FRI stream");
+  EXPECT_EQ(status["waiting"].value("limit_s", 0.0), 600.0);
+  auto r =
+      run({palpactl_binary().string(), "--socket", d.socket().string(), "explore", "--no-wait"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("another exploration is waiting for the cell"), std::string::npos) << r.err;
+  r = run({palpactl_binary().string(), "--socket", d.socket().string(), "abort"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(explore.wait(30s), 1);
+  EXPECT_NE(read_file(d.dir() / "explore.err").find("explore: aborted before the start"),
+            std::string::npos)
+      << read_file(d.dir() / "explore.err");
+  r = run({palpactl_binary().string(), "--socket", d.socket().string(), "status", "--json"});
+  status = json::parse(r.out, nullptr, false);
+  ASSERT_TRUE(status.is_object()) << r.out;
+  EXPECT_EQ(status.value("phase", ""), "idle");
+  EXPECT_TRUE(status["waiting"].is_null());
+  EXPECT_EQ(d.stop(), 0);
+}
+
 }  // namespace palpa::test

@@ -86,12 +86,13 @@ std::string test_config(const fs::path& socket, const std::string& api_lines,
                         const std::string& extra) {
   // A palpad that runs: real calibration files (the simulator's fingers), an FRI port of its own
   // (tests run side by side), the store in the test's folder. Devices are absent: they reconnect.
+  // A controller address, so that palpad may command (and `explore` waits for the stream).
   const fs::path fingers = fs::path(PALPA_SOURCE_DIR) / "config" / "fingers";
   const fs::path dir = socket.parent_path();
   std::string out =
       "api:\n  socket: " + socket.string() + "\n" + api_lines +
       "fri:\n  local_address: 127.0.0.1\n  port: " + std::to_string(fri_port_for(socket)) +
-      "\n  send_period_ms: 5\n"
+      "\n  controller_address: 127.0.0.1\n  send_period_ms: 5\n"
       "gripper:\n  host: 127.0.0.1\n  port: 11000\n"
       "fingers:\n"
       "  - {transport: tcp, host: 127.0.0.1, port: 11001, calibration: {model: linear, file: " +

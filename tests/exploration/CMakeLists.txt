@@ -15,3 +15,7 @@ palpa_add_gtest(NAME gripper_completions_test
 if(TARGET gripper_completions_test)
   target_include_directories(gripper_completions_test PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
+
+# What `explore` does with the cell's state: wait for devices coming up, refuse what the operator
+# must change.
+palpa_add_gtest(NAME exploration_cell_readiness_test SOURCES cell_readiness_test.cpp LIBS palpa_daemon)

@@ -57,17 +57,22 @@ TEST(RunIdParams, TakesIdForRunAndExport) {
   }
 }
 
-TEST(ExploreParams, TakesLabelAndPhases) {
+TEST(ExploreParams, TakesLabelPhasesAndWait) {
   auto r = parse_explore_params(json::parse(R"({"label":"cup","phases":["contact","slide"]})"));
   ASSERT_TRUE(r);
-  EXPECT_EQ(r->label, "cup");
-  ASSERT_EQ(r->phases.size(), 2u);
-  EXPECT_EQ(r->phases[0], palpa::estimation::Phase::kContact);
-  EXPECT_EQ(r->phases[1], palpa::estimation::Phase::kSlide);
+  EXPECT_EQ(r->request.label, "cup");
+  ASSERT_EQ(r->request.phases.size(), 2u);
+  EXPECT_EQ(r->request.phases[0], palpa::estimation::Phase::kContact);
+  EXPECT_EQ(r->request.phases[1], palpa::estimation::Phase::kSlide);
+  EXPECT_TRUE(r->wait);  // a cell still coming up is waited for unless the caller says not to
   r = parse_explore_params(json());
   ASSERT_TRUE(r);
-  EXPECT_FALSE(r->label);
-  EXPECT_TRUE(r->phases.empty());
+  EXPECT_FALSE(r->request.label);
+  EXPECT_TRUE(r->request.phases.empty());
+  EXPECT_TRUE(r->wait);
+  r = parse_explore_params(json::parse(R"({"wait":false})"));
+  ASSERT_TRUE(r);
+  EXPECT_FALSE(r->wait);
 }
 
 TEST(ExploreParams, RefusesWhatItDoesNotKnow) {
@@ -79,6 +84,8 @@ TEST(ExploreParams, RefusesWhatItDoesNotKnow) {
       {R"({"phases":["lift"]})",
        R"(explore: phases: unknown phase "lift" (pad_calibration, contact, rotate, squeeze, slide))"},
       {R"({"speed":1})", R"(explore: unknown parameter "speed")"},
+      {R"({"wait":1})", "explore: wait must be true or false"},
+      {R"({"wait":"no"})", "explore: wait must be true or false"},
   };
   for (const auto& [params, message] : cases) {
     auto r = parse_explore_params(json::parse(params));

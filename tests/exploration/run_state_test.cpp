@@ -16,11 +16,10 @@ using palpa::daemon::RunEvent;
 using palpa::daemon::RunPhase;
 using palpa::daemon::RunState;
 
-constexpr RunPhase kAllPhases[] = {RunPhase::kIdle,    RunPhase::kWaitingForGripper,
-                                   RunPhase::kBiasing, RunPhase::kCreating,
-                                   RunPhase::kRunning, RunPhase::kEnding,
-                                   RunPhase::kStopping};
-constexpr RunEvent kAllEvents[] = {RunEvent::kGripperBusy,     RunEvent::kGripperDone,
+constexpr RunPhase kAllPhases[] = {
+    RunPhase::kIdle,    RunPhase::kWaitingForCell, RunPhase::kBiasing, RunPhase::kCreating,
+    RunPhase::kRunning, RunPhase::kEnding,         RunPhase::kStopping};
+constexpr RunEvent kAllEvents[] = {RunEvent::kCellNotReady,    RunEvent::kCellReady,
                                    RunEvent::kBiasStarted,     RunEvent::kCancel,
                                    RunEvent::kExplorerStarted, RunEvent::kRunCreated,
                                    RunEvent::kCreationFailed,  RunEvent::kRunEnding,
@@ -29,9 +28,9 @@ constexpr RunEvent kAllEvents[] = {RunEvent::kGripperBusy,     RunEvent::kGrippe
 // The table as the design says it (run_state.hpp's diagram).
 const std::map<std::pair<RunPhase, RunEvent>, RunPhase>& expected_table() {
   static const std::map<std::pair<RunPhase, RunEvent>, RunPhase> table{
-      {{RunPhase::kIdle, RunEvent::kGripperBusy}, RunPhase::kWaitingForGripper},
-      {{RunPhase::kWaitingForGripper, RunEvent::kGripperDone}, RunPhase::kIdle},
-      {{RunPhase::kWaitingForGripper, RunEvent::kCancel}, RunPhase::kIdle},
+      {{RunPhase::kIdle, RunEvent::kCellNotReady}, RunPhase::kWaitingForCell},
+      {{RunPhase::kWaitingForCell, RunEvent::kCellReady}, RunPhase::kIdle},
+      {{RunPhase::kWaitingForCell, RunEvent::kCancel}, RunPhase::kIdle},
       {{RunPhase::kIdle, RunEvent::kBiasStarted}, RunPhase::kBiasing},
       {{RunPhase::kBiasing, RunEvent::kCancel}, RunPhase::kIdle},
       {{RunPhase::kBiasing, RunEvent::kExplorerStarted}, RunPhase::kCreating},
@@ -52,7 +51,7 @@ RunState reach(RunPhase phase) {
   RunState s;
   const std::map<RunPhase, std::vector<RunEvent>> paths{
       {RunPhase::kIdle, {}},
-      {RunPhase::kWaitingForGripper, {RunEvent::kGripperBusy}},
+      {RunPhase::kWaitingForCell, {RunEvent::kCellNotReady}},
       {RunPhase::kBiasing, {RunEvent::kBiasStarted}},
       {RunPhase::kCreating, {RunEvent::kBiasStarted, RunEvent::kExplorerStarted}},
       {RunPhase::kRunning, {RunEvent::kBiasStarted, RunEvent::kExplorerStarted}},

@@ -79,5 +79,20 @@ TEST(ProgressView, AnAbortIsShownWithItsReasonAndEndsThePhase) {
   EXPECT_EQ(out.str(), "  phase_start slide\n  abort slide: FRI command guard stop\n");
 }
 
+// Before the run: what palpad waits for, one line per change, ending an open progress line.
+TEST(ProgressView, WaitingForTheCellIsOneLinePerChange) {
+  std::ostringstream out;
+  ProgressView view(out, false);
+  const auto t0 = ProgressView::Clock::time_point{};
+  view.show("waiting", json{{"for", "gripper homing"}, {"waited_s", 0.0}}, t0);
+  view.show("waiting", json{{"for", "finger2 biasing"}, {"waited_s", 1.2}}, t0);
+  view.show("phase", event("phase_start", "contact"), t0);
+  view.end_line();
+  EXPECT_EQ(out.str(),
+            "  waiting: gripper homing\u2026\n"
+            "  waiting: finger2 biasing\u2026\n"
+            "  phase_start contact\n");
+}
+
 }  // namespace
 }  // namespace palpactl

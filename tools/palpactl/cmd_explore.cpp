@@ -85,6 +85,7 @@ struct ExploreOptions {
   std::string label;
   std::string phases;
   double timeout_min = 60.0;
+  bool no_wait = false;
 };
 
 std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
@@ -95,8 +96,14 @@ std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
                  "comma-separated phases, e.g. contact,rotate (default: the configured ones)");
   app.add_option("--timeout-min", opts->timeout_min, "give up waiting for the result after this")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--no-wait", opts->no_wait,
+               "refuse at once if a device is still coming up (default: palpad waits up to "
+               "explorer.cell_wait_ms, showing what for)");
   return [opts, &global]() -> int {
     json params = json::object();
+    if (opts->no_wait) {
+      params["wait"] = false;
+    }
     if (!opts->label.empty()) {
       params["label"] = opts->label;
     }

@@ -33,6 +33,13 @@ void ProgressView::show(const std::string& method, const nlohmann::json& params,
     }
     return;
   }
+  if (method == "waiting") {
+    // palpad waits for the cell before the run (one notification each time what it waits for
+    // changes): one line each, as the phase events.
+    end_line();
+    out_ << "  waiting: " << string_or(params, "for") << "\u2026\n" << std::flush;
+    return;
+  }
   if (method != "progress" || phase_.empty() || string_or(params, "phase") != phase_) {
     return;  // a snapshot of another phase, or of none: stale by the time it came
   }

@@ -21,8 +21,9 @@ class ProgressView {
 
   ProgressView(std::ostream& out, bool tty) : out_(out), tty_(tty) {}
 
-  // One notification of palpad's subscribe (interfaces.md): "phase" or "progress"; others are
-  // ignored. `now` is when it arrived (the phase's elapsed time is counted from its phase_start).
+  // One notification of palpad's subscribe (interfaces.md): "phase", "progress" or "waiting"
+  // (before the run: what palpad waits for); others are ignored. `now` is when it arrived (the
+  // phase's elapsed time is counted from its phase_start).
   void show(const std::string& method, const nlohmann::json& params, Clock::time_point now);
   // Ends a progress line left open on a terminal (before the result is printed).
   void end_line();
