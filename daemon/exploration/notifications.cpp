@@ -14,6 +14,7 @@ json progress_json(const explorer::Progress& p, std::optional<std::int64_t> run_
             {"running", p.running},
             {"phase", p.phase ? json(estimation::to_string(*p.phase)) : json(nullptr)},
             {"step", p.step},
+            {"steps", p.steps > 0 ? json(p.steps) : json(nullptr)},
             {"fraction", p.fraction},
             {"phase_index", p.phase_index},
             {"phase_count", p.phase_count}};

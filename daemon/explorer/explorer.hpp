@@ -109,7 +109,12 @@ class GripperPort {
 struct Progress {
   bool running = false;
   std::optional<Phase> phase;  // the phase running now (empty before start and after the end)
-  int step = 0;
+  int step = 0;  // the step's index, as the trace numbers it (a squeeze's first is 0, a pad's 1)
+  // How many holds the phase makes: contact 1, rotate one per planned pose, slide one per slide,
+  // squeeze and pad_calibration one per closing step and the one at contact width (squeeze's is an
+  // upper bound: it stops early near squeeze_max_force); 0 while not known yet (before the steps
+  // begin). The hold running now is the (step + 1)-th.
+  int steps = 0;
   double fraction = 0.0;        // 0..1 over the whole run
   std::size_t phase_index = 0;  // index of `phase` in the run's phase list
   std::size_t phase_count = 0;

@@ -65,8 +65,30 @@ double run_fraction(const RunState& s) noexcept {
       0.0, 1.0);
 }
 
+int phase_steps(const RunState& s) noexcept {
+  if (!s.phase) {
+    return 0;
+  }
+  switch (*s.phase) {
+    case Phase::kContact:
+      return 1;
+    case Phase::kRotate:
+      return static_cast<int>(s.plan.poses.size());
+    case Phase::kSlide:
+      return static_cast<int>(s.plan.slide_ends.size());
+    case Phase::kSqueeze:
+    case Phase::kPadCalibration: {
+      const bool stepping = s.stage == Stage::kStepMove || s.stage == Stage::kStepSettle ||
+                            s.stage == Stage::kStepHold;
+      return stepping ? s.steps.steps_total + 1 : 0;
+    }
+  }
+  return 0;
+}
+
 void notify_progress(RunState& s, RunSink& sink) noexcept {
   s.progress.step = s.step;
+  s.progress.steps = phase_steps(s);
   s.progress.fraction = run_fraction(s);
   if (s.stage != s.notified_stage || s.step != s.notified_step ||
       std::abs(s.progress.fraction - s.notified_fraction) >= 0.01) {

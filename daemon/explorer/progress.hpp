@@ -9,6 +9,8 @@
 namespace palpa::daemon::explorer::detail {
 
 double run_fraction(const RunState& s) noexcept;
+// Progress::steps for the phase and stage the run is in.
+int phase_steps(const RunState& s) noexcept;
 
 // Updates s.progress from the state and tells the sink when it changed enough.
 void notify_progress(RunState& s, RunSink& sink) noexcept;

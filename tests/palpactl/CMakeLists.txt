@@ -17,7 +17,8 @@ if(TARGET palpactl_spread_precision_test)
 endif()
 # palpactl explore's live view on palpad's real notification order (pure: an ostream).
 palpa_add_gtest(NAME palpactl_progress_view_test SOURCES progress_view_test.cpp
-  ${PROJECT_SOURCE_DIR}/tools/palpactl/progress_view.cpp LIBS nlohmann_json::nlohmann_json)
+  ${PROJECT_SOURCE_DIR}/tools/palpactl/progress_view.cpp
+  ${PROJECT_SOURCE_DIR}/tools/palpactl/spread_precision.cpp LIBS nlohmann_json::nlohmann_json)
 if(TARGET palpactl_progress_view_test)
   target_include_directories(palpactl_progress_view_test PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
@@ -44,4 +45,14 @@ if(PALPA_BUILD_TESTS AND TARGET palpactl)
                    ${PROJECT_SOURCE_DIR}/tools/palpactl/run_report.hpp)
   set_tests_properties(palpactl_report_browser_test PROPERTIES
                        LABELS "integration;report" TIMEOUT 90 SKIP_RETURN_CODE 77)
+endif()
+# palpactl explore on a terminal, read off a tmux pane while it explores palpa-sim (issue 20 item
+# 4): phases in order, lines rewritten in place, the running estimate, the summary. The captures
+# stay in the build tree. Skipped (77) without tmux (tools/packages.txt installs it).
+if(PALPA_BUILD_TESTS AND TARGET palpactl AND TARGET palpad AND TARGET palpa-sim)
+  add_test(NAME palpactl_explore_screen_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/explore_screen_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/explore_screen)
+  set_tests_properties(palpactl_explore_screen_test PROPERTIES
+                       LABELS "integration" TIMEOUT 360 SKIP_RETURN_CODE 77)
 endif()

@@ -3,11 +3,21 @@
 # tools/bench/palpad_speed (bash). The caller sets: bin (the build folder), and calls cell_stop
 # on exit. Each function prints what went wrong on stderr and returns non-zero.
 
-# The three programs in the build folder $bin.
+# The three programs in the build folder $bin: where the build puts them, else found below it —
+# never the copies CPack staged for the Debian package (_CPack_Packages), which are as old as the
+# last package build.
+cell_find_program() {
+  if [ -x "$bin/$1" ]; then
+    echo "$bin/$1"
+  else
+    find "$bin" -path '*/_CPack_Packages' -prune -o -type f -name "${1##*/}" -perm -u+x -print |
+      head -n 1
+  fi
+}
 cell_find_programs() {
-  sim_bin=$(find "$bin" -type f -name palpa-sim -perm -u+x | head -n 1)
-  palpad_bin=$(find "$bin" -type f -name palpad -perm -u+x | head -n 1)
-  palpactl_bin=$(find "$bin" -type f -name palpactl -perm -u+x | head -n 1)
+  sim_bin=$(cell_find_program tools/sim/palpa-sim)
+  palpad_bin=$(cell_find_program daemon/palpad)
+  palpactl_bin=$(cell_find_program tools/palpactl/palpactl)
   local p
   for p in "$sim_bin" "$palpad_bin" "$palpactl_bin"; do
     [ -n "$p" ] || { echo "cell: palpa-sim, palpad or palpactl is not built in $bin" >&2; return 1; }
