@@ -48,11 +48,12 @@ if(PALPA_BUILD_TESTS AND TARGET palpactl)
 endif()
 # palpactl explore on a terminal, read off a tmux pane while it explores palpa-sim (issue 20 item
 # 4): phases in order, lines rewritten in place, the running estimate, the summary. The captures
-# stay in the build tree. Skipped (77) without tmux (tools/packages.txt installs it).
+# stay in the build tree. Skipped (77) without tmux (tools/packages.txt installs it). "long": it holds
+# palpa-sim's real-time rates at ×2, so it runs alone in the optimised build.
 if(PALPA_BUILD_TESTS AND TARGET palpactl AND TARGET palpad AND TARGET palpa-sim)
   add_test(NAME palpactl_explore_screen_test
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/explore_screen_test.sh ${PROJECT_SOURCE_DIR}
                    ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/explore_screen)
   set_tests_properties(palpactl_explore_screen_test PROPERTIES
-                       LABELS "integration" TIMEOUT 360 SKIP_RETURN_CODE 77)
+                       LABELS "integration;long" TIMEOUT 360 SKIP_RETURN_CODE 77)
 endif()
