@@ -31,7 +31,11 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
                       std::chrono::duration_cast<std::chrono::system_clock::duration>(
                           std::chrono::steady_clock::now().time_since_epoch());
   try {
-    arm_ = std::make_unique<fri::ClientSession>(io_, fri_client_config(config_), hook);
+    pacer_ = std::make_unique<CyclePacer>(
+        hook,
+        CyclePacer::cycles_per_request(tactile::LockstepOptions{}.rate,
+                                       static_cast<std::uint32_t>(config_.fri.send_period_ms)));
+    arm_ = std::make_unique<fri::ClientSession>(io_, fri_client_config(config_), *pacer_);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("fri: ") + e.what());
   }
@@ -102,6 +106,7 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
       lockstep.frame_deadline = std::chrono::milliseconds(f.timeout_ms);
       lockstep.clock = replay_clock;
       lockstep_[i] = tactile::LockstepSession::create(io_, fingers_[i], std::move(link), lockstep);
+      pacer_->attach(i, lockstep_[i]);
       lockstep_[i]->set_end_tap(
           [this, device](const error_code& ec, tactile::Clock::time_point when) {
             record_end(device, capture::link_end_of(ec), when);

@@ -25,6 +25,7 @@
 #include "capture/recorder.hpp"
 #include "capture/replay_session.hpp"
 #include "config/config.hpp"
+#include "daemon/cell/cycle_pacer.hpp"
 #include "daemon/cell/session_options.hpp"
 #include "drivers/fri/client_session.hpp"
 #include "drivers/tactile/finger.hpp"
@@ -116,6 +117,7 @@ class Cell : private fri::ClientSession::DatagramTap {
 
   asio::io_context& io_;
   Config config_;
+  std::unique_ptr<CyclePacer> pacer_;  // the FRI session's hook: fingertips paced by the cycle
   std::unique_ptr<fri::ClientSession> arm_;
   std::unique_ptr<wsg50::Session> gripper_;
   std::array<std::shared_ptr<tactile::TactileFinger>, 2> fingers_;

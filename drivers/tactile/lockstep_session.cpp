@@ -280,11 +280,46 @@ void LockstepSession::schedule_request() {
 }
 
 void LockstepSession::request() {
+  cycle_request_ = false;
   ++finger_->counters().requests;
+  phase_ = Phase::kWaiting;  // from now on, not once the write completed (request_on_cycle)
   write(kRequestBytes, [this] { await_frame(); });
 }
 
+// asio's timer and read operations come from its per-thread recycled memory, as the FRI session's
+// own receive does on the same path.
+// Only allocation failure can throw here (asio's operations, the write's completion): then ending
+// the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
+bool LockstepSession::request_on_cycle() noexcept {
+  if (!running_ || phase_ != Phase::kRequest) {
+    return false;
+  }
+  ++pace_generation_;  // the grid's wait (or the fallback's) is stale now
+  ++finger_->counters().requests;
+  cycle_request_ = true;
+  // Waiting from now on, not only once the write has completed: a write that does not go out at
+  // once (a replay's stream, a full buffer) must not let the next cycle request again.
+  phase_ = Phase::kWaiting;
+  write(kRequestBytes, [this] { await_frame(); });
+  return true;
+}
+
 void LockstepSession::frame_complete(bool on_grid) {
+  if (cycle_request_) {
+    // The next request comes with a cycle; if none does within cycle_fallback, the grid resumes.
+    // On the steady clock, as the grid's own requests: a replay holds the next record until a
+    // request that the capture holds was written, so a fallback recorded is waited for (judged on
+    // the replay's clock, which stands still while it waits, it would never come).
+    phase_ = Phase::kRequest;
+    const auto resume = Clock::now() + options_.cycle_fallback;
+    restart_grid(resume);
+    if (next_request_ < resume) {
+      next_request_ += period_;  // the grid point at or after it: never sooner than the fallback
+    }
+    arm_pace(next_request_);
+    return;
+  }
   if (period_ == Clock::duration::zero()) {
     schedule_request();
     return;
@@ -319,7 +354,7 @@ void LockstepSession::await_frame() {
   reading_ = false;
   const std::uint64_t generation = ++generation_;
   due_ = clock_now() + options_.frame_deadline;
-  if (period_ == Clock::duration::zero()) {
+  if (period_ == Clock::duration::zero() || cycle_request_) {
     arm_deadline(generation, options_.frame_deadline);
     read_frame();
     return;
@@ -358,7 +393,7 @@ void LockstepSession::collect() {
 
 void LockstepSession::frame_received(bool on_grid) {
   ++generation_;
-  if (period_ == Clock::duration::zero()) {
+  if (period_ == Clock::duration::zero() || cycle_request_) {
     deadline_.cancel();
   }
   const auto bad_before = finger_->stats().bad_frames;

@@ -8,6 +8,12 @@
 // pace and the frame deadline (one wait per frame instead of three timer operations). The answer is
 // collected on the next grid point, with the next request (collect_on_next_request): one wake-up
 // per period for all fingers, the links out of the reactor in between (FingerLink::idle).
+//
+// Paced by the FRI cycle (request_on_cycle, the cell's every k-th cycle): the request goes out in
+// the cycle, before the cycle's answer, and its frame is read as it arrives. The cell's clock is
+// then the FRI stream (issue 18): a sample belongs to the cycle that asked for it, and a simulated
+// cell in lockstep answers it at that cycle's world time. While the cycles come, the session's own
+// grid waits; when they stop (no FRI stream) it takes over again after cycle_fallback.
 #pragma once
 
 #include "drivers/tactile/finger.hpp"
@@ -49,6 +55,9 @@ struct LockstepOptions {
   // not where a slow build falls behind. Their timers still wake on the steady clock; a deadline
   // passed there but not on this clock is checked again shortly. Empty: the steady clock.
   std::function<Clock::time_point()> clock;
+  // Paced by the FRI cycle: this long after the last request_on_cycle() without another, the
+  // session requests on its own grid again.
+  Clock::duration cycle_fallback = std::chrono::milliseconds(50);
 };
 
 class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
@@ -62,6 +71,13 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
 
   void start();  // opens the link (and starts the finger's watchdog)
   void stop();   // closes the link; after the pending handlers ran, nothing is left
+  // The FRI cycle asks for a frame (on the cycle path: one non-blocking write of one byte, no
+  // allocation beyond asio's recycled operations). False, and nothing sent, while a frame is still
+  // on its way or the link is (re)opening or recovering.
+  // Only allocation failure can throw here (asio's operations, the write's completion): then ending
+  // the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
+  bool request_on_cycle() noexcept;
   void set_tap(TapHook tap) { tap_ = std::move(tap); }
   void set_end_tap(EndTapHook tap) { end_tap_ = std::move(tap); }
 
@@ -115,6 +131,7 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   Clock::time_point due_{};            // the running wait's deadline on options_.clock
   Clock::time_point pace_target_{};    // when the pace timer is armed to fire
   bool reading_ = false;               // an async read of the frame is outstanding
+  bool cycle_request_ = false;         // the running request came from request_on_cycle()
   Phase phase_ = Phase::kIdle;
   Clock::time_point next_request_{};
   Frame frame_{};

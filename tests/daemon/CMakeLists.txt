@@ -36,3 +36,5 @@ if(TARGET daemon_gripper_limits_test)
   add_dependencies(daemon_gripper_limits_test palpad palpactl)
 endif()
 palpa_add_gtest(NAME daemon_run_result_test SOURCES run_result_test.cpp LIBS palpa_daemon)
+# The cell's FRI hook that paces the fingertips, against the fingertip emulator on a pty.
+palpa_add_gtest(NAME daemon_cycle_pacer_test SOURCES cycle_pacer_test.cpp LIBS palpa_daemon palpa_sim_tactile)

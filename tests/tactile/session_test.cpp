@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -356,6 +357,98 @@ TEST_P(TactileReading, AnswerCutShortIsCountedAfterItsDeadline) {
   EXPECT_LE(st.requests - st.frames, 2U);
   EXPECT_LE(hand.requests, st.requests);
   EXPECT_LE(st.requests - hand.requests, 1U);
+}
+
+// A session paced by the FRI cycle (request_on_cycle, daemon/cell/cycle_pacer.hpp) on a hand finger
+// answering every request: `options` as given, with long deadlines (a pty exchange can take 100s of
+// ms on a loaded machine). Every byte the session writes and reads is stamped in `writes`/`reads`.
+struct CyclePaced {
+  CyclePaced(palpa::asio::io_context& io, tt::LockstepOptions options) : hand(io) {
+    hand.answers.push_back(hand_frame());
+    hand.start();
+    finger = sim1_finger(io);
+    options.frame_deadline = 2s;
+    options.handshake_deadline = 2s;
+    session = tt::LockstepSession::create(
+        io, finger,
+        std::make_unique<tt::SerialFingerLink>(
+            io, palpa::transport::SerialLineOptions{hand.path(), 1'000'000, 1, true}),
+        options);
+    session->set_tap([this](tt::TapDirection d, std::span<const std::uint8_t> bytes,
+                            tt::Clock::time_point at) {
+      if (d == tt::TapDirection::kToFinger && bytes.size() == 1 && bytes[0] == tt::kRequestFrame) {
+        writes.push_back(at);
+      } else if (d == tt::TapDirection::kFromFinger) {
+        reads.push_back(at);
+      }
+    });
+  }
+  // One cycle's request, taken as soon as the session can take one (run_until checks after each
+  // handler: the first check after the opening handshake takes it, before the grid's first
+  // point), then its frame read.
+  void cycle(palpa::asio::io_context& io) {
+    const std::uint64_t frames = finger->stats().frames;
+    ASSERT_TRUE(run_until(io, [&] { return session->request_on_cycle(); }, 10s))
+        << session->last_error();
+    EXPECT_FALSE(session->request_on_cycle());  // its frame is on its way: not asked twice
+    ASSERT_TRUE(run_until(io, [&] { return finger->stats().frames > frames; }, 10s))
+        << session->last_error();
+  }
+  HandFinger hand;
+  std::shared_ptr<tt::TactileFinger> finger;
+  std::shared_ptr<tt::LockstepSession> session;
+  std::vector<tt::Clock::time_point> writes;
+  std::vector<tt::Clock::time_point> reads;
+};
+
+// While the cycles come, the session's own grid stands down: with a 10 ms grid and 30 ms between
+// cycles, every request the finger sees is one a cycle asked for.
+TEST(TactileSession, RequestsOnTheCycleStandTheGridDown) {
+  palpa::asio::io_context io;
+  tt::LockstepOptions options;
+  options.rate = 100.0;
+  options.cycle_fallback = 100s;
+  CyclePaced paced(io, options);
+  ASSERT_FALSE(paced.hand.path().empty());
+  paced.session->start();
+  for (int n = 0; n < 10; ++n) {
+    paced.cycle(io);
+    run_until(io, [] { return false; }, 30ms);  // between two cycles: three grid points
+  }
+  const tt::FingerStats st = paced.finger->stats();
+  EXPECT_EQ(st.frames, 10U);
+  EXPECT_EQ(st.requests, 10U);
+  EXPECT_EQ(paced.hand.requests, 10U);
+  EXPECT_EQ(paced.writes.size(), 10U);
+  EXPECT_EQ(st.timeouts, 0U);
+  EXPECT_EQ(st.handshakes, 1U);
+  paced.session->stop();
+  io.poll();
+}
+
+// When the cycles stop (no FRI stream), the grid takes over again, no sooner than cycle_fallback
+// after the last cycle's frame came in.
+TEST(TactileSession, WithoutCyclesTheGridResumesAfterTheFallback) {
+  palpa::asio::io_context io;
+  tt::LockstepOptions options;
+  options.rate = 100.0;
+  options.cycle_fallback = 60ms;
+  CyclePaced paced(io, options);
+  ASSERT_FALSE(paced.hand.path().empty());
+  paced.session->start();
+  for (int n = 0; n < 3; ++n) {
+    paced.cycle(io);
+  }
+  ASSERT_EQ(paced.writes.size(), 3U);
+  ASSERT_FALSE(paced.reads.empty());
+  const tt::Clock::time_point last_frame_in = paced.reads.back();
+  ASSERT_TRUE(run_until(io, [&] { return paced.finger->stats().frames >= 8; }, 10s))
+      << paced.session->last_error();
+  ASSERT_GE(paced.writes.size(), 4U);
+  EXPECT_GE(paced.writes[3] - last_frame_in, options.cycle_fallback);
+  EXPECT_EQ(paced.finger->stats().timeouts, 0U);
+  paced.session->stop();
+  io.poll();
 }
 
 // Voluntary context switches of the calling thread: the times it slept and was woken again.
