@@ -10,7 +10,7 @@ realtime:
   mlockall: true
 fri:
   local_address: 127.0.0.1
-  port: 39736
+  port: 34345
   controller_address: 127.0.0.2
   send_period_ms: 10
   framing: 1.x
@@ -20,7 +20,7 @@ fri:
 gripper:
   transport: tcp
   host: 127.0.0.1
-  port: 44779
+  port: 32971
   timeout_ms: 1000
   auto_update_period_ms: 10
   force_limit: 40
@@ -28,14 +28,14 @@ fingers:
 - name: finger1
   transport: tcp
   host: 127.0.0.1
-  port: 42139
+  port: 37695
   calibration:
     model: linear
     file: ../../../config/fingers/sim1/K_sim1.txt
 - name: finger2
   transport: tcp
   host: 127.0.0.1
-  port: 38049
+  port: 39903
   calibration:
     model: network
     file: ../../../config/fingers/sim2/NET_FILE.txt

@@ -10,7 +10,7 @@ realtime:
   mlockall: true
 fri:
   local_address: 127.0.0.1
-  port: 60299
+  port: 57510
   controller_address: 127.0.0.2
   send_period_ms: 10
   framing: 1.x
@@ -20,7 +20,7 @@ fri:
 gripper:
   transport: tcp
   host: 127.0.0.1
-  port: 34251
+  port: 43741
   timeout_ms: 1000
   auto_update_period_ms: 10
   force_limit: 40
@@ -28,14 +28,14 @@ fingers:
 - name: finger1
   transport: tcp
   host: 127.0.0.1
-  port: 47739
+  port: 43707
   calibration:
     model: linear
     file: ../../../config/fingers/sim1/K_sim1.txt
 - name: finger2
   transport: tcp
   host: 127.0.0.1
-  port: 43105
+  port: 39485
   calibration:
     model: network
     file: ../../../config/fingers/sim2/NET_FILE.txt
