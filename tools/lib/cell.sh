@@ -41,17 +41,22 @@ cell_wait_file() {
   return 1
 }
 
-# cell_start DIR OBJECT SEED SPEED: both programs, under SCHED_FIFO where this user may (as palpad
+# cell_start DIR OBJECT SEED SPEED: both programs (SPEED "lockstep": palpa-sim --lockstep), under SCHED_FIFO where this user may (as palpad
 # runs on a real cell with realtime.priority: the FRI deadline at --speed X is 5 ms / X). Sets
 # sim_pid, palpad_pid and ctl (the palpactl command line for this cell).
 cell_start() {
   local dir=$1 object=$2 seed=$3 speed=$4
   cell_rt=()
-  if chrt -f 20 true 2>/dev/null; then
+  # Not in lockstep: it has no deadline to meet, and there palpad under SCHED_FIFO aborts at the run's
+  # start with "finger 1: latest sample older than max_finger_age" (5 of 5 on this machine, 0 of 4
+  # without; not understood yet: issue 18).
+  if [ "$speed" != lockstep ] && chrt -f 20 true 2>/dev/null; then
     cell_rt=(chrt -f 20)
   fi
+  local pace=(--speed "$speed")
+  [ "$speed" = lockstep ] && pace=(--lockstep)
   "${cell_rt[@]}" "$sim_bin" --catalog config/catalog.yaml --object "$object" --seed "$seed" \
-    --speed "$speed" --runtime-dir "$dir" >"$dir/sim.log" 2>&1 &
+    "${pace[@]}" --runtime-dir "$dir" >"$dir/sim.log" 2>&1 &
   sim_pid=$!
   cell_wait_file "$dir" palpad.yaml 30 sim "$sim_pid" || return 1
   "${cell_rt[@]}" "$palpad_bin" --config "$dir/palpad.yaml" >"$dir/palpad.log" 2>&1 &
