@@ -47,9 +47,10 @@ cell_wait_file() {
 cell_start() {
   local dir=$1 object=$2 seed=$3 speed=$4
   cell_rt=()
-  # Not in lockstep: it has no deadline to meet, and there palpad under SCHED_FIFO aborts at the run's
-  # start with "finger 1: latest sample older than max_finger_age" (5 of 5 on this machine, 0 of 4
-  # without; not understood yet: issue 18).
+  # Not in lockstep: it has no deadline to meet, and there a palpa-sim under SCHED_FIFO on palpad's
+  # CPU (it preempts palpad at every datagram) makes the run abort at its start with "finger 1:
+  # latest sample older than max_finger_age" (5 of 5 on this machine; 0 of 4 without FIFO, 0 of 1
+  # with the two pinned to different CPUs; the cause is open: issue 18).
   if [ "$speed" != lockstep ] && chrt -f 20 true 2>/dev/null; then
     cell_rt=(chrt -f 20)
   fi
