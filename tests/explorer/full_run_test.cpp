@@ -40,6 +40,17 @@ TEST(ExplorerFullRun, AllPhasesOfACatalogObjectGiveItsTruth) {
   EXPECT_EQ(h.explorer.progress().completed, expected);
   EXPECT_DOUBLE_EQ(h.explorer.progress().fraction, 1.0);
   EXPECT_TRUE(h.sink.fraction_monotonic);
+  // Progress::steps (palpactl's "step k/n"): every hold counted, none past the count.
+  EXPECT_TRUE(h.sink.hold_within_steps);
+  const auto at = [](Phase p) { return static_cast<std::size_t>(p); };
+  EXPECT_EQ(h.sink.max_steps[at(Phase::kContact)], 1);
+  EXPECT_EQ(h.sink.max_hold[at(Phase::kContact)], 1);
+  EXPECT_GT(h.sink.max_steps[at(Phase::kRotate)], 1);
+  EXPECT_EQ(h.sink.max_hold[at(Phase::kRotate)], h.sink.max_steps[at(Phase::kRotate)]);
+  EXPECT_EQ(h.sink.max_steps[at(Phase::kSqueeze)], options.squeeze_steps + 1);
+  EXPECT_GT(h.sink.max_hold[at(Phase::kSqueeze)], 1);
+  EXPECT_EQ(h.sink.max_steps[at(Phase::kSlide)], static_cast<int>(options.slide_speeds.size()));
+  EXPECT_EQ(h.sink.max_hold[at(Phase::kSlide)], h.sink.max_steps[at(Phase::kSlide)]);
 
   // Safety figures: no joint target moved faster than the speed limit, the grip stayed below the
   // configured maximum.

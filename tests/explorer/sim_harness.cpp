@@ -125,6 +125,14 @@ void RecordingSink::progress(const Progress& p) noexcept {
     fraction_monotonic = false;
   }
   last_fraction = p.fraction;
+  if (p.phase) {
+    const auto i = static_cast<std::size_t>(*p.phase);
+    max_steps[i] = std::max(max_steps[i], p.steps);
+    max_hold[i] = std::max(max_hold[i], p.step + 1);
+    if (p.steps > 0 && p.step + 1 > p.steps) {
+      hold_within_steps = false;
+    }
+  }
 }
 void RecordingSink::phase_ended(Phase phase) noexcept {
   if (ended.size() < ended.capacity()) {

@@ -62,6 +62,11 @@ class RecordingSink : public RunSink {
   std::size_t progress_calls = 0;
   double last_fraction = 0.0;
   bool fraction_monotonic = true;
+  // Per phase (index: the Phase's value): the largest Progress::steps and step + 1 seen while the
+  // phase ran, and whether step + 1 ever passed a known steps.
+  std::array<int, 5> max_steps{};
+  std::array<int, 5> max_hold{};
+  bool hold_within_steps = true;
   std::optional<RunStatus> status;
   std::size_t finished_calls = 0;
 };
