@@ -20,3 +20,12 @@ if(TARGET sim_fri_endpoints_test AND TARGET palpa-sim)
 endif()
 # The WSG 50 emulator's clocks: timers on a stepped (world) clock.
 palpa_add_gtest(NAME sim_clock_test SOURCES sim_clock_test.cpp LIBS palpa_sim_wsg50)
+# The operator's hands on the world, their request lines and the control socket (in-process).
+palpa_add_gtest(NAME sim_operator_test SOURCES operator_test.cpp
+  LIBS palpa_sim_operator nlohmann_json::nlohmann_json)
+# The palpa-sim program's operator: --control and `palpa-sim operator` against a running simulator.
+palpa_add_gtest(NAME sim_operator_program_test SOURCES operator_program_test.cpp
+  LIBS palpa_sim_operator nlohmann_json::nlohmann_json KIND integration TIMEOUT 120)
+if(TARGET sim_operator_program_test AND TARGET palpa-sim)
+  add_dependencies(sim_operator_program_test palpa-sim)
+endif()

@@ -2,9 +2,10 @@
 // the KUKA FRI controller (UDP), the WSG 50 (TCP) and the two fingertip sensors (a pty and TCP
 // each), all on loopback and on the world's clock. Once every endpoint listens it writes
 // DIR/endpoints.json, DIR/palpad.yaml and DIR/truth.json (the simulated object's properties) and
-// prints "palpa-sim ready: DIR". With --record-trace FILE it serves nothing: it runs the scripted
-// exploration of the world (trace_recorder.hpp), writes it as a palpa-trace with its truth beside
-// it and exits.
+// prints "palpa-sim ready: DIR"; the operator's hands take requests on the control socket
+// (tools/sim/operator/, `palpa-sim operator`). With --record-trace FILE it serves nothing: it runs
+// the scripted exploration of the world (trace_recorder.hpp), writes it as a palpa-trace with its
+// truth beside it and exits.
 #include <yaml-cpp/yaml.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -28,6 +29,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "drivers/tactile/calibration.hpp"
@@ -39,6 +41,10 @@
 #include "tools/sim/fri/controller_emulator.hpp"
 #include "tools/sim/fri/controller_endpoints.hpp"
 #include "tools/sim/fri/fault_injection.hpp"
+#include "tools/sim/operator/control_server.hpp"
+#include "tools/sim/operator/hands.hpp"
+#include "tools/sim/operator/requests.hpp"
+#include "tools/sim/operator/verb.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
 #include "tools/sim/world/catalog.hpp"
 #include "tools/sim/world/trace_recorder.hpp"
@@ -83,6 +89,7 @@ struct Options {
   std::string fri_fault;  // KIND: the controller's test fault (tools/sim/fri/fault_injection.hpp)
   std::string fri_endpoint = "loopback";  // controller_endpoints.hpp
   std::uint16_t fri_port = 0;             // the client's FRI port P; 0: a free one
+  std::string control;  // the operator's control socket; default DIR/operator.sock
 };
 
 // Without --config: the installed sim.yaml beside the installed palpa-sim (the Debian package's
@@ -576,6 +583,32 @@ int run(const Options& options) {
     return error(written.error().message);
   }
 
+  // The operator's hands, on this thread (the one that steps the world): truth.json follows the
+  // object they leave in the cell ({"object": null, ...} when they took it away).
+  palpa::sim::OperatorHands hands(world, *catalog);
+  palpa::sim::ControlServer control(
+      io,
+      [&](std::string_view line) {
+        driver.sync();
+        const auto before = hands.changes();
+        std::string answer = palpa::sim::answer_request(hands, line);
+        if (hands.changes() != before) {
+          const nlohmann::json present =
+              world.has_object() ? truth_json(world.config(), options.seed)
+                                 : nlohmann::json{{"object", nullptr}, {"seed", options.seed}};
+          if (auto written = write_file(*dir / "truth.json", present.dump(2) + "\n"); !written) {
+            std::cerr << "palpa-sim: " << written.error().message << "\n";
+          }
+        }
+        return answer;
+      },
+      palpa::sim::kMaxRequestBytes, palpa::sim::answer_overlong_request());
+  const fs::path control_path =
+      options.control.empty() ? *dir / "operator.sock" : fs::absolute(options.control);
+  if (auto listening = control.listen(control_path); !listening) {
+    return error(listening.error().message);
+  }
+
   nlohmann::json endpoints = {
       {"version", 1},
       {"pid", static_cast<long>(::getpid())},
@@ -585,6 +618,7 @@ int run(const Options& options) {
       {"lockstep", options.lockstep},
       {"palpad_config", yaml_path.string()},
       {"socket", (*dir / "palpad.sock").string()},
+      {"control", control_path.string()},
       {"fri",
        {{"transport", "udp"},
         {"endpoint", palpa::sim::fri::to_string(fri_endpoints.mode)},
@@ -620,6 +654,7 @@ int run(const Options& options) {
     }
     controller->stop();
     gripper.stop();
+    control.stop();
     for (auto& f : fingers) {
       f->close();
     }
@@ -650,6 +685,9 @@ int run(const Options& options) {
 namespace {
 
 int run_main(int argc, char** argv) {
+  if (argc > 1 && std::string_view(argv[1]) == "operator") {
+    return palpa::sim::operator_verb(argc - 1, argv + 1);
+  }
   Options options;
   options.config = default_config();
   CLI::App app{
@@ -657,7 +695,8 @@ int run_main(int argc, char** argv) {
       "one "
       "physical world, on loopback. Writes DIR/endpoints.json and DIR/palpad.yaml once every "
       "endpoint "
-      "listens, then prints \"palpa-sim ready: DIR\"; SIGTERM or SIGINT end it.",
+      "listens, then prints \"palpa-sim ready: DIR\"; SIGTERM or SIGINT end it. "
+      "`palpa-sim operator --help`: the operator's hands in a running palpa-sim.",
       "palpa-sim"};
   app.add_option("--catalog", options.catalog, "object catalog (config/catalog.yaml)")->required();
   app.add_option("--object", options.object, "name of the catalog object between the fingers")
@@ -693,6 +732,10 @@ int run_main(int argc, char** argv) {
                  "the sender), netns (P in a network namespace of its own, for clients that "
                  "bind INADDR_ANY:P and connect() to controller:P; root)")
       ->capture_default_str();
+  app.add_option("--control", options.control,
+                 "the operator's control socket (mode 0660; `palpa-sim operator`), default "
+                 "DIR/operator.sock")
+      ->type_name("PATH");
   app.add_option("--fri-port", options.fri_port,
                  "the FRI client's UDP port P (the KUKA SDK's default is 30200); default: a free "
                  "one, named in endpoints.json")

@@ -5,6 +5,26 @@
 
 namespace palpa::sim {
 
+const char* to_string(GripperMode mode) {
+  switch (mode) {
+    case GripperMode::kIdle:
+      return "idle";
+    case GripperMode::kMoving:
+      return "moving";
+    case GripperMode::kBlocked:
+      return "blocked";
+    case GripperMode::kGrasping:
+      return "grasping";
+    case GripperMode::kHolding:
+      return "holding";
+    case GripperMode::kNoPartFound:
+      return "no_part_found";
+    case GripperMode::kPartLost:
+      return "part_lost";
+  }
+  return "?";
+}
+
 Gripper::Gripper(const GripperSpec& spec, double width)
     : spec_(spec),
       width_(std::clamp(width, 0.0, spec.max_width)),

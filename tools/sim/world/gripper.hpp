@@ -26,6 +26,7 @@ enum class GripperMode {
   kNoPartFound,  // a grasp closed to its end without touching anything
   kPartLost,     // holding, and the part left the fingers
 };
+const char* to_string(GripperMode mode);
 
 class Gripper {
  public:

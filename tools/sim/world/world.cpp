@@ -49,6 +49,8 @@ const char* to_string(ObjectState state) {
       return "carried";
     case ObjectState::kAway:
       return "away";
+    case ObjectState::kNone:
+      return "none";
   }
   return "?";
 }
@@ -74,12 +76,8 @@ Status validate(const WorldConfig& c) {
   if (c.sensor.rate * c.dt > 1.0) {
     return fail("the sensor rate must not exceed the world's step rate 1/dt");
   }
-  const double contact_width = c.object.width - c.d_offset;
-  if (!(contact_width > 0.0) || contact_width >= c.gripper.max_width) {
-    return fail("object '" + c.object.name + "' (width " + std::to_string(c.object.width) +
-                " m) does not fit between the fingers (stroke " +
-                std::to_string(c.gripper.max_width) + " m, d_offset " + std::to_string(c.d_offset) +
-                " m)");
+  if (auto object = validate_object(c, c.object); !object) {
+    return object;
   }
   if (c.initial_width && (*c.initial_width < 0.0 || *c.initial_width > c.gripper.max_width)) {
     return fail("initial width outside the gripper's stroke");
@@ -94,9 +92,22 @@ Status validate(const WorldConfig& c) {
       !(c.share_angle > 0.0)) {
     return fail("weight share parameters out of range");
   }
-  if (!(c.object.mass > 0.0) || !(c.pad.shear_stiffness > 0.0) || !(c.shear_damping_ratio >= 0.0)) {
-    return fail(
-        "the object's mass, the pads' shear stiffness and shear_damping_ratio must be positive");
+  if (!(c.pad.shear_stiffness > 0.0) || !(c.shear_damping_ratio >= 0.0)) {
+    return fail("the pads' shear stiffness and shear_damping_ratio must be positive");
+  }
+  return {};
+}
+
+Status validate_object(const WorldConfig& c, const ObjectSpec& object) {
+  const double contact_width = object.width - c.d_offset;
+  if (!(contact_width > 0.0) || contact_width >= c.gripper.max_width) {
+    return fail("object '" + object.name + "' (width " + std::to_string(object.width) +
+                " m) does not fit between the fingers (stroke " +
+                std::to_string(c.gripper.max_width) + " m, d_offset " + std::to_string(c.d_offset) +
+                " m)");
+  }
+  if (!(object.mass > 0.0)) {
+    return fail("object '" + object.name + "': its mass must be positive");
   }
   return {};
 }
@@ -127,10 +138,7 @@ World::World(const WorldConfig& config, const Draws& draws)
   previous_rotation_ = rotation_base_grasp_;
   grasp_velocity_.setZero();
   object_position_ = grasp_position_;
-  // The two pads in parallel carry the object; the frequency is bounded so that the explicit
-  // integration stays accurate at the world's step (a very light object is then a little softer).
-  shear_omega_ = std::min(std::sqrt(2.0 * config_.pad.shear_stiffness / config_.object.mass),
-                          0.3 / config_.dt);
+  use_object(config_.object);
   rest_position_ = grasp_position_;  // the object was placed between the open fingers
   gripper_.step(0.0, &contact_);
   update_wrenches(gripper_.force());
@@ -139,6 +147,48 @@ World::World(const WorldConfig& config, const Draws& draws)
   }
   width_reading_ = gripper_.width() + config_.width_noise * normal_(gripper_rng_);
   grip_reading_ = gripper_.force() + config_.grip_noise * normal_(gripper_rng_);
+}
+
+void World::use_object(const ObjectSpec& object) {
+  config_.object = object;
+  contact_ = ContactModel(config_.pad, object.stiffness, object.width, config_.d_offset);
+  friction_ = {SlideFriction(config_.pad.shear_stiffness, object.friction),
+               SlideFriction(config_.pad.shear_stiffness, object.friction)};
+  // The two pads in parallel carry the object; the frequency is bounded so that the explicit
+  // integration stays accurate at the world's step (a very light object is then a little softer).
+  shear_omega_ =
+      std::min(std::sqrt(2.0 * config_.pad.shear_stiffness / object.mass), 0.3 / config_.dt);
+}
+
+void World::rest_between_fingers() {
+  state_ = ObjectState::kOnSupport;
+  rest_position_ = grasp_position_;
+  object_position_ = grasp_position_;
+  object_velocity_ = grasp_velocity_;
+  object_acceleration_.setZero();
+  pivot_angle_ = 0.0;
+  pivoting_ = false;
+  friction_[0].release();
+  friction_[1].release();
+}
+
+void World::place_object(const ObjectSpec& object) {
+  use_object(object);
+  rest_between_fingers();
+}
+
+void World::remove_object() {
+  state_ = ObjectState::kNone;
+  pivot_angle_ = 0.0;
+  pivoting_ = false;
+  friction_[0].release();
+  friction_[1].release();
+}
+
+void World::put_back_object() {
+  if (state_ == ObjectState::kAway) {
+    rest_between_fingers();
+  }
 }
 
 Eigen::Vector3d World::gravity_in_grasp() const {
@@ -178,12 +228,11 @@ void World::step() {
   previous_rotation_ = rotation_base_grasp_;
   update_object_motion();
 
-  const bool between = state_ != ObjectState::kAway;
-  gripper_.step(dt, between ? &contact_ : nullptr);
+  gripper_.step(dt, object_between_fingers() ? &contact_ : nullptr);
   const double grip = gripper_.force();
   update_object_state(grip);
   update_shares(turned);
-  update_wrenches(state_ == ObjectState::kAway ? 0.0 : grip);
+  update_wrenches(object_between_fingers() ? grip : 0.0);
 
   if (steps_ % frame_period_steps_ == 0) {
     const double frame_dt = static_cast<double>(frame_period_steps_) * dt;
@@ -252,6 +301,8 @@ void World::update_object_state(double grip) {
       if ((grasp_position_ - rest_position_).norm() <= config_.capture_radius) {
         state_ = ObjectState::kOnSupport;
       }
+      break;
+    case ObjectState::kNone:
       break;
   }
 }

@@ -75,11 +75,15 @@ Result<WorldConfig> world_config(const Catalog& catalog, std::string_view object
                                  std::uint64_t seed);
 // Checks what the world relies on (dt, rates, the object fitting the stroke, ...).
 Status validate(const WorldConfig& config);
+// The object's part of validate(): `object` fits between the fingers of `config`'s gripper and has
+// a mass (what World::place_object relies on).
+Status validate_object(const WorldConfig& config, const ObjectSpec& object);
 
 enum class ObjectState {
   kOnSupport,  // resting on its support between the fingers: no weight on them
   kCarried,    // lifted: its weight and the moment of its COM hang on the fingers
   kAway,       // on its support, but not between the fingers (fell, or the fingers left it)
+  kNone,       // no object in the cell (the operator took it away): the fingers close on nothing
 };
 const char* to_string(ObjectState state);
 
@@ -107,6 +111,18 @@ class World {
   double d_f() const { return gripper_.width() + config_.d_offset; }
 
   ObjectState object_state() const { return state_; }
+  bool has_object() const { return state_ != ObjectState::kNone; }
+  // On its support between the fingers or carried by them: the fingers can touch it.
+  bool object_between_fingers() const {
+    return state_ == ObjectState::kOnSupport || state_ == ObjectState::kCarried;
+  }
+  // The operator's hands (tools/sim/operator/hands.hpp decides when they may act; these only do).
+  // place_object: `object` (which must pass validate_object) becomes the world's object, resting on
+  // its support between the fingers where the grasp point is now; any object before it is gone.
+  void place_object(const ObjectSpec& object);
+  void remove_object();  // no object in the cell any more
+  // The object (one that is away) back on its support between the fingers, at the grasp point now.
+  void put_back_object();
   const Eigen::Vector3d& object_rest_position() const { return rest_position_; }
   Eigen::Vector3d com_in_grasp() const;  // the COM now (the catalog COM turned by any pivot)
   double pivot_angle() const { return pivot_angle_; }
@@ -138,6 +154,8 @@ class World {
   void update_object_state(double grip);
   void update_wrenches(double grip);
   void update_shares(double turned);
+  void use_object(const ObjectSpec& object);  // contact, friction and carriage of `object`
+  void rest_between_fingers();                // on its support at the grasp point, not pivoted
 
   WorldConfig config_;
   ContactModel contact_;
