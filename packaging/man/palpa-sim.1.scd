@@ -10,9 +10,11 @@ palpa-sim - the simulated palpa cell: KUKA FRI controller, WSG 50 and two finger
 
 # SYNOPSIS
 
-*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_ | *--lockstep*] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_]
+*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_ | *--lockstep*] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_] [*--control* _PATH_]
 
 *palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] *--record-trace* _FILE_
+
+*palpa-sim operator* (*--control* _PATH_ | *--runtime-dir* _DIR_) [*--json*] *place* _NAME_ | *take* | *swap* _NAME_ | *put-back* | *status*
 
 # DESCRIPTION
 
@@ -30,6 +32,10 @@ Once every endpoint listens, palpa-sim writes _DIR/palpad.yaml_ (a configuration
 with as it is), _DIR/truth.json_ (the simulated object's properties) and _DIR/endpoints.json_, then
 prints *palpa-sim ready:* _DIR_ on stdout. *palpa-sim ... --runtime-dir* _D_ *&*
 *palpad --config* _D/palpad.yaml_ is a working cell.
+
+The operator's hands take requests on a control socket (see OPERATOR): they place a catalog object
+between the open fingers, take it away, swap it, and put a fallen object back. *--object* is the
+object present at start.
 
 # OPTIONS
 
@@ -81,8 +87,45 @@ prints *palpa-sim ready:* _DIR_ on stdout. *palpa-sim ... --runtime-dir* _D_ *&*
 	The FRI client's UDP port (the SDK's default is 30200). Default: a free one, named in
 	_endpoints.json_.
 
+*--control* _PATH_
+	The operator's control socket (a Unix stream socket, mode 0660; see OPERATOR). Default:
+	_DIR/operator.sock_. A socket file nobody listens on is replaced; a live socket or another
+	file is an error. _endpoints.json_ names it (*control*).
+
 *-h*, *--help*
 	Print the options and exit.
+
+# OPERATOR
+
+*palpa-sim operator* sends one request to a running palpa-sim, at the socket given by *--control*
+_PATH_ or named in _DIR/endpoints.json_ by *--runtime-dir* _DIR_, and prints the answer (with
+*--json*: the answer line as palpa-sim sent it).
+
+*place* _NAME_
+	Puts the catalog object _NAME_ on its support between the fingers. Refused while an object is in
+	the cell (take it or swap), while the gripper moves or is open less than the object's width
+	plus the pads and 1 mm, or while the arm is more than 1° from its loading pose (the start pose)
+	on any joint.
+
+*take*
+	Takes the object away: refused while the fingers hold it (grip or lifted) or the arm is away
+	from its loading pose. A fallen object is taken wherever the arm is.
+
+*swap* _NAME_
+	*take*, then *place* _NAME_, all checks before either: refused, nothing changes.
+
+*put-back*
+	Puts a fallen object back on its support between the fingers. Refused when it is not fallen,
+	the gripper is not open wide enough or the arm is away from its loading pose.
+
+*status*
+	What is in the cell, whether it fell, the gripper and how far the arm is from its loading pose.
+
+Every refusal says why, e.g. _the fingers hold denkmit_m (grip 10.0 N): open the gripper first_ or
+_the arm is away from its loading pose (joint A2 12.3° off, at most 1.0° on every joint): bring it
+back first_. On the socket each request is a line of text (at most 1024 bytes) and each answer a
+line of JSON; _truth.json_ follows the object in the cell. Exit status of *palpa-sim operator*: 0
+done, 1 refused (the reason on stderr), 2 an error (no socket, a bad request, no answer).
 
 # SIGNALS
 
@@ -97,7 +140,8 @@ prints *palpa-sim ready:* _DIR_ on stdout. *palpa-sim ... --runtime-dir* _D_ *&*
 *1*
 	A bad catalog, an unknown object, a bad *--speed*, a runtime folder that cannot be created or
 	written (or too long for the socket path), an unreadable or bad starting configuration or
-	calibration file, or 127.0.0.2 cannot be bound: a message starting *palpa-sim:* on stderr.
+	calibration file, 127.0.0.2 or the control socket cannot be bound: a message starting
+	*palpa-sim:* on stderr.
 
 *2* or more
 	A command-line usage error, as CLI11 reports it.
@@ -121,6 +165,7 @@ _/usr/share/palpa/fingers/sim1/_, _/usr/share/palpa/fingers/sim2/_
 palpa-sim --catalog /usr/share/palpa/catalog.yaml --object denkmit_m --runtime-dir /tmp/cell &
 palpad --config /tmp/cell/palpad.yaml &
 PALPA_SOCKET=/tmp/cell/palpad.sock palpactl explore --label denkmit_m
+palpa-sim operator --runtime-dir /tmp/cell swap resin_block
 ```
 
 # SEE ALSO
