@@ -139,7 +139,7 @@ TEST(SimOperatorProgram, TheVerbDrivesTheHandsOfARunningSimulator) {
   address.sun_family = AF_UNIX;
   std::strncpy(address.sun_path, control.c_str(), sizeof address.sun_path - 1);
   ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
-  const std::string flood(64 * 1024, 'x');
+  const std::string flood(64UL * 1024, 'x');
   (void)::send(fd, flood.data(), flood.size(), MSG_NOSIGNAL);  // may be cut short by the close
   std::string reply;
   char buffer[4096];

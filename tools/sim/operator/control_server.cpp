@@ -130,6 +130,9 @@ ControlServer::ControlServer(asio::io_context& io, Handler handle, std::size_t m
       acceptor_(io),
       retry_(io) {}
 
+// stop() can throw only std::bad_alloc (copying the connection map) or what Asio throws when the
+// OS refuses an operation on a descriptor this server owns; then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 ControlServer::~ControlServer() {
   stop();
 }

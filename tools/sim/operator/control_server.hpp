@@ -32,6 +32,8 @@ class ControlServer {
   using Handler = std::function<std::string(std::string_view)>;
   // overlong: the answer to a line over `max_line` bytes.
   ControlServer(asio::io_context& io, Handler handle, std::size_t max_line, std::string overlong);
+  // Calls stop(): see control_server.cpp for what may escape it.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   ~ControlServer();
   ControlServer(const ControlServer&) = delete;
   ControlServer& operator=(const ControlServer&) = delete;
