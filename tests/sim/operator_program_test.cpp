@@ -125,6 +125,8 @@ TEST(SimOperatorProgram, TheVerbDrivesTheHandsOfARunningSimulator) {
   auto extra = with({"take", "all"});
   EXPECT_EQ(extra.exit_code, 2);
   EXPECT_THAT(extra.err, HasSubstr("take: takes no argument, got 'all'"));
+  auto usage = with({"place", "a", "b"});
+  EXPECT_EQ(usage.exit_code, 2) << usage.err;
   auto nowhere = op({"status"});
   EXPECT_EQ(nowhere.exit_code, 2);
   EXPECT_THAT(nowhere.err, HasSubstr("give one of --control PATH or --runtime-dir DIR"));

@@ -122,7 +122,7 @@ int operator_verb(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; a usage error is an error (2)
   }
   if (control.empty() == runtime_dir.empty()) {
     std::cerr << "palpa-sim operator: give one of --control PATH or --runtime-dir DIR\n";
