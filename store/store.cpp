@@ -68,6 +68,24 @@ CREATE INDEX estimates_by_run ON estimates (run_id);
     R"sql(
 ALTER TABLE estimates ADD COLUMN recognition TEXT;
 )sql",
+    // 3: the pad calibrations (issue 17): a store of schema 2 opens with none.
+    R"sql(
+CREATE TABLE pad_calibrations (
+  id            INTEGER PRIMARY KEY,
+  created       TEXT NOT NULL,
+  run_id        INTEGER REFERENCES runs (id) ON DELETE SET NULL,
+  model         TEXT NOT NULL CHECK (model IN ('quadratic', 'power')),
+  k             REAL NOT NULL CHECK (k > 0),
+  k_std         REAL,
+  n             REAL NOT NULL CHECK (n > 0),
+  n_std         REAL,
+  contact_width REAL,
+  chi2_per_dof  REAL,
+  valid         INTEGER NOT NULL CHECK (valid IN (0, 1)),
+  reason        TEXT
+);
+CREATE INDEX pad_calibrations_valid ON pad_calibrations (valid, id);
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion);
 
@@ -123,6 +141,20 @@ void bind_text(sqlite3_stmt* s, int i, std::string_view text) {
 void bind_optional(sqlite3_stmt* s, int i, const std::optional<std::string>& text) {
   if (text) {
     bind_text(s, i, *text);
+  } else {
+    sqlite3_bind_null(s, i);
+  }
+}
+void bind_optional_double(sqlite3_stmt* s, int i, const std::optional<double>& value) {
+  if (value) {
+    sqlite3_bind_double(s, i, *value);
+  } else {
+    sqlite3_bind_null(s, i);
+  }
+}
+void bind_optional_int(sqlite3_stmt* s, int i, const std::optional<std::int64_t>& value) {
+  if (value) {
+    sqlite3_bind_int64(s, i, *value);
   } else {
     sqlite3_bind_null(s, i);
   }
@@ -251,8 +283,9 @@ std::string header_line(const estimation::TraceHeader& header) {
 
 // What the writer thread is asked to do and cannot be dropped: the caller waits for the answer.
 struct Request {
-  enum class Op { kBegin, kFinish, kFlush, kMarkInterrupted } op = Op::kFlush;
+  enum class Op { kBegin, kFinish, kFlush, kMarkInterrupted, kPadCalibration } op = Op::kFlush;
   const RunStart* start = nullptr;
+  PadCalibration* calibration = nullptr;  // kPadCalibration: filled with its id and date
   std::int64_t run_id = 0;
   RunStatus status = RunStatus::kFinished;
   std::optional<std::string> reason;
@@ -304,7 +337,7 @@ struct Store::Impl {
 
   // Writer thread only.
   std::map<std::int64_t, std::int64_t> open_runs;  // run id → next sequence number
-  Stmt insert_run, insert_sample, insert_event, update_run, insert_estimate;
+  Stmt insert_run, insert_sample, insert_event, update_run, insert_estimate, insert_calibration;
 
   Status prepare_statements() {
     sqlite3* db = writer_db.get();
@@ -322,6 +355,10 @@ struct Store::Impl {
          "UPDATE runs SET status=?2, reason=?3, ended=?4 WHERE id=?1 AND status='running'"},
         {&insert_estimate,
          "INSERT INTO estimates (run_id, created, json, recognition) VALUES (?1, ?2, ?3, ?4)"},
+        {&insert_calibration,
+         "INSERT INTO pad_calibrations (created, run_id, model, k, k_std, n, n_std, "
+         "contact_width, chi2_per_dof, valid, reason) "
+         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)"},
     };
     for (auto& [target, sql] : all) {
       auto s = prepare(db, sql);
@@ -568,6 +605,30 @@ struct Store::Impl {
         open_runs[id] = 0;
         return id;
       }
+      case Request::Op::kPadCalibration: {
+        PadCalibration& c = *r.calibration;
+        c.created = now_iso8601();
+        sqlite3_stmt* s = insert_calibration.get();
+        sqlite3_reset(s);
+        sqlite3_clear_bindings(s);
+        bind_text(s, 1, c.created);
+        bind_optional_int(s, 2, c.run_id);
+        bind_text(s, 3, c.pad.model);
+        sqlite3_bind_double(s, 4, c.pad.k);
+        bind_optional_double(s, 5, c.pad.std);
+        sqlite3_bind_double(s, 6, c.pad.n);
+        bind_optional_double(s, 7, c.pad.n_std);
+        bind_optional_double(s, 8, c.contact_width);
+        bind_optional_double(s, 9, c.chi2_per_dof);
+        sqlite3_bind_int(s, 10, c.valid ? 1 : 0);
+        bind_optional(s, 11, c.reason);
+        if (sqlite3_step(s) != SQLITE_DONE) {
+          st = fail(sqlite_error(db, "insert pad calibration"));
+          return fail(st.error());
+        }
+        c.id = sqlite3_last_insert_rowid(db);
+        return c.id;
+      }
       case Request::Op::kFinish: {
         if (open_runs.find(r.run_id) == open_runs.end()) {
           return fail("run " + std::to_string(r.run_id) + " is not running");
@@ -762,6 +823,22 @@ Status Store::finish_run(std::int64_t run_id, RunStatus status, std::optional<st
   return {};
 }
 
+Result<PadCalibration> Store::add_pad_calibration(PadCalibration calibration) {
+  const auto& p = calibration.pad;
+  if ((p.model != "quadratic" && p.model != "power") || !std::isfinite(p.k) || !(p.k > 0.0) ||
+      !std::isfinite(p.n) || !(p.n > 0.0)) {
+    return fail("pad calibration: the pad model must be quadratic or power with k > 0 and n > 0");
+  }
+  Request r;
+  r.op = Request::Op::kPadCalibration;
+  r.calibration = &calibration;
+  auto answer = impl_->submit(r);
+  if (!answer) {
+    return fail(answer.error());
+  }
+  return calibration;
+}
+
 Status Store::flush() {
   Request r;
   r.op = Request::Op::kFlush;
@@ -848,6 +925,73 @@ Result<RunInfo> get_run_on(sqlite3* db, int version, std::int64_t run_id) {
 }
 
 }  // namespace
+
+namespace {
+
+constexpr const char* kCalibrationColumns =
+    "SELECT id, created, run_id, model, k, k_std, n, n_std, contact_width, chi2_per_dof, valid, "
+    "reason FROM pad_calibrations";
+
+std::optional<double> column_optional_double(sqlite3_stmt* s, int i) {
+  if (sqlite3_column_type(s, i) == SQLITE_NULL) {
+    return std::nullopt;
+  }
+  return sqlite3_column_double(s, i);
+}
+
+PadCalibration calibration_from_row(sqlite3_stmt* s) {
+  PadCalibration c;
+  c.id = sqlite3_column_int64(s, 0);
+  c.created = column_text(s, 1);
+  if (sqlite3_column_type(s, 2) != SQLITE_NULL) {
+    c.run_id = sqlite3_column_int64(s, 2);
+  }
+  c.pad.model = column_text(s, 3);
+  c.pad.k = sqlite3_column_double(s, 4);
+  c.pad.std = column_optional_double(s, 5);
+  c.pad.n = sqlite3_column_double(s, 6);
+  c.pad.n_std = column_optional_double(s, 7);
+  c.contact_width = column_optional_double(s, 8);
+  c.chi2_per_dof = column_optional_double(s, 9);
+  c.valid = sqlite3_column_int(s, 10) != 0;
+  c.reason = column_optional(s, 11);
+  return c;
+}
+
+Result<std::vector<PadCalibration>> calibrations_on(sqlite3* db, const std::string& tail) {
+  auto s = prepare(db, (std::string(kCalibrationColumns) + tail).c_str());
+  if (!s) {
+    return fail(s.error());
+  }
+  std::vector<PadCalibration> out;
+  int rc = 0;
+  while ((rc = sqlite3_step(s->get())) == SQLITE_ROW) {
+    out.push_back(calibration_from_row(s->get()));
+  }
+  if (rc != SQLITE_DONE) {
+    return fail(sqlite_error(db, "read pad calibrations"));
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<std::optional<PadCalibration>> Store::latest_pad_calibration() {
+  std::lock_guard lock(impl_->reader_mutex);
+  auto list = calibrations_on(impl_->reader_db.get(), " WHERE valid = 1 ORDER BY id DESC LIMIT 1");
+  if (!list) {
+    return fail(list.error());
+  }
+  if (list->empty()) {
+    return std::optional<PadCalibration>();
+  }
+  return std::optional<PadCalibration>(std::move(list->front()));
+}
+
+Result<std::vector<PadCalibration>> Store::list_pad_calibrations() {
+  std::lock_guard lock(impl_->reader_mutex);
+  return calibrations_on(impl_->reader_db.get(), " ORDER BY id");
+}
 
 Result<std::vector<RunInfo>> Store::list_runs() {
   std::lock_guard lock(impl_->reader_mutex);

@@ -19,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "estimation/estimate.hpp"
 #include "estimation/trace.hpp"
 #include "palpa/result.hpp"
 
@@ -33,7 +34,7 @@ std::optional<RunStatus> run_status_from_string(std::string_view text);
 inline constexpr const char* kInterruptedReason = "daemon stopped while the run was in progress";
 
 // The schema version this build writes; a database with a newer one is refused (docs/store.md).
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 struct StoreOptions {
   std::size_t queue_capacity = 8192;             // rows waiting for the writer: 8 s at 1 kHz, ~5 MB
@@ -65,6 +66,20 @@ struct RunInfo {
   std::optional<std::string> recognition_json;
   std::int64_t samples = 0;
   std::int64_t events = 0;
+};
+
+// A pad calibration (docs/store.md, schema 3): the pad model a `calibrate_pad` run measured, with
+// its spread, when and from which run; palpad uses the newest valid one for every later run. An
+// invalid one (the object was not rigid, the fit failed) is kept with its reason, for the record.
+struct PadCalibration {
+  std::int64_t id = 0;                  // assigned by add_pad_calibration
+  std::string created;                  // ISO 8601 UTC, assigned by add_pad_calibration
+  std::optional<std::int64_t> run_id;   // the run it came from (null once that run is deleted)
+  estimation::PadEstimate pad;          // model, k, n, std (of k), n_std
+  std::optional<double> contact_width;  // m
+  std::optional<double> chi2_per_dof;
+  bool valid = true;
+  std::optional<std::string> reason;  // why it is not valid
 };
 
 // Counters since open; all rows are accounted for: appended = written + dropped + rejected + lost.
@@ -112,6 +127,14 @@ class Store {
   Status finish_run(std::int64_t run_id, RunStatus status, std::optional<std::string> reason,
                     std::optional<std::string> estimate_json,
                     std::optional<std::string> recognition_json = std::nullopt);
+
+  // Off the cycle path: stores a pad calibration (its id and date are set here) and waits until it
+  // is durably committed; returns it as stored.
+  Result<PadCalibration> add_pad_calibration(PadCalibration calibration);
+  // The newest valid pad calibration (by id, the order they were added), nullopt when none.
+  Result<std::optional<PadCalibration>> latest_pad_calibration();
+  // Every pad calibration, oldest first.
+  Result<std::vector<PadCalibration>> list_pad_calibrations();
 
   // Waits until every row queued before the call is committed (or lost, see stats()).
   Status flush();

@@ -282,7 +282,7 @@ TEST_F(StoreTest, AFreshDatabaseIsMigratedToTheCurrentSchemaInWalMode) {
   }
   EXPECT_EQ(query("PRAGMA user_version"), std::to_string(kSchemaVersion));
   EXPECT_EQ(query("PRAGMA journal_mode"), "wal");
-  EXPECT_EQ(query("SELECT COUNT(*) FROM sqlite_master WHERE type='table'"), "4");
+  EXPECT_EQ(query("SELECT COUNT(*) FROM sqlite_master WHERE type='table'"), "5");
   EXPECT_EQ(query("PRAGMA integrity_check"), "ok");
   auto store = open();  // reopening an up-to-date database changes nothing
   ASSERT_TRUE(store);
@@ -400,7 +400,7 @@ TEST_F(StoreTest, ASchemaOneDatabaseIsMigratedAndKeepsItsRuns) {
   make_schema_one_database(db_);
   auto store = open();
   ASSERT_TRUE(store);
-  EXPECT_EQ(query("PRAGMA user_version"), "2");
+  EXPECT_EQ(query("PRAGMA user_version"), std::to_string(kSchemaVersion));
   EXPECT_EQ(query("PRAGMA integrity_check"), "ok");
   auto old = store->get_run(1);
   ASSERT_TRUE(old.ok()) << old.error().message;
@@ -525,6 +525,130 @@ TEST_F(StoreTest, AReaderRefusesWhatIsNotAStoreItKnows) {
   ASSERT_FALSE(garbage.ok());
   EXPECT_NE(garbage.error().message.find("garbage.db"), std::string::npos)
       << garbage.error().message;
+}
+
+PadCalibration make_calibration(std::int64_t run_id, double k, bool valid) {
+  PadCalibration c;
+  c.run_id = run_id;
+  c.pad.model = "quadratic";
+  c.pad.k = k;
+  c.pad.n = 2.0;
+  c.pad.std = 0.004 * k;
+  c.contact_width = 0.0501;
+  c.chi2_per_dof = 1.1;
+  c.valid = valid;
+  if (!valid) {
+    c.reason = "not rigid";
+  }
+  return c;
+}
+
+TEST_F(StoreTest, APadCalibrationIsStoredWithItsDateAndRunAndReadsBackExactly) {
+  auto store = open();
+  ASSERT_TRUE(store);
+  auto none = store->latest_pad_calibration();
+  ASSERT_TRUE(none.ok()) << none.error().message;
+  EXPECT_FALSE(none->has_value());
+  auto run = store->begin_run(RunStart{"calibration", "cfg", "", make_header()});
+  ASSERT_TRUE(run.ok());
+  PadCalibration c = make_calibration(*run, 6.2e6 + 1.0 / 3.0, true);
+  c.pad.model = "power";
+  c.pad.n = 1.9;
+  c.pad.n_std = 0.01;
+  auto stored = store->add_pad_calibration(c);
+  ASSERT_TRUE(stored.ok()) << stored.error().message;
+  EXPECT_GT(stored->id, 0);
+  EXPECT_EQ(stored->created.size(), std::string("2026-12-13T10:00:00.123Z").size());
+  auto latest = store->latest_pad_calibration();
+  ASSERT_TRUE(latest.ok() && latest->has_value());
+  const PadCalibration& l = **latest;
+  EXPECT_EQ(l.id, stored->id);
+  EXPECT_EQ(l.created, stored->created);
+  EXPECT_EQ(l.run_id, *run);
+  EXPECT_EQ(l.pad.model, "power");
+  EXPECT_EQ(l.pad.k, c.pad.k);  // bit for bit
+  EXPECT_EQ(l.pad.std, c.pad.std);
+  EXPECT_EQ(l.pad.n, 1.9);
+  EXPECT_EQ(l.pad.n_std, 0.01);
+  EXPECT_EQ(l.contact_width, 0.0501);
+  EXPECT_EQ(l.chi2_per_dof, 1.1);
+  EXPECT_TRUE(l.valid);
+  EXPECT_EQ(l.reason, std::nullopt);
+}
+
+TEST_F(StoreTest, TheNewestValidPadCalibrationWinsAndSurvivesReopen) {
+  {
+    auto store = open();
+    ASSERT_TRUE(store);
+    for (int i = 0; i < 3; ++i) {
+      auto run = store->begin_run(RunStart{"calibration", "cfg", "", make_header()});
+      ASSERT_TRUE(run.ok());
+      ASSERT_TRUE(store->finish_run(*run, RunStatus::kFinished, std::nullopt, "{}").ok());
+    }
+    ASSERT_TRUE(store->add_pad_calibration(make_calibration(1, 5.0e6, true)).ok());
+    ASSERT_TRUE(store->add_pad_calibration(make_calibration(2, 6.0e6, true)).ok());
+    // Newer, but not valid: kept for the record, never used.
+    ASSERT_TRUE(store->add_pad_calibration(make_calibration(3, 1.0e5, false)).ok());
+    auto latest = store->latest_pad_calibration();
+    ASSERT_TRUE(latest.ok() && latest->has_value());
+    EXPECT_EQ((*latest)->pad.k, 6.0e6);
+  }
+  auto store = open();
+  ASSERT_TRUE(store);
+  auto latest = store->latest_pad_calibration();
+  ASSERT_TRUE(latest.ok() && latest->has_value());
+  EXPECT_EQ((*latest)->pad.k, 6.0e6);
+  EXPECT_EQ((*latest)->run_id, 2);
+  auto all = store->list_pad_calibrations();
+  ASSERT_TRUE(all.ok());
+  ASSERT_EQ(all->size(), 3U);
+  EXPECT_FALSE((*all)[2].valid);
+  EXPECT_EQ((*all)[2].reason, "not rigid");
+  EXPECT_LT((*all)[0].id, (*all)[1].id);
+}
+
+TEST_F(StoreTest, ABadPadCalibrationIsRefusedBeforeTheDatabase) {
+  auto store = open();
+  ASSERT_TRUE(store);
+  PadCalibration c = make_calibration(1, 5e6, true);
+  c.pad.k = -1.0;
+  EXPECT_FALSE(store->add_pad_calibration(c).ok());
+  c = make_calibration(1, 5e6, true);
+  c.pad.model = "cubic";
+  EXPECT_FALSE(store->add_pad_calibration(c).ok());
+  EXPECT_FALSE(store->latest_pad_calibration()->has_value());
+  // The run it came from must be a stored run (a foreign key).
+  EXPECT_FALSE(store->add_pad_calibration(make_calibration(42, 5e6, true)).ok());
+}
+
+TEST_F(StoreTest, ASchemaTwoDatabaseOpensWithoutPadCalibrationsAndTakesOne) {
+  // Schema 2 as a release before pad calibrations wrote it: schema 1 and its migration.
+  make_schema_one_database(db_);
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(db_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "ALTER TABLE estimates ADD COLUMN recognition TEXT; "
+                           "PRAGMA user_version=2;",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  {
+    auto reader = StoreReader::open(db_);  // the reader does not migrate
+    ASSERT_TRUE(reader.ok()) << reader.error().message;
+    EXPECT_EQ((*reader)->schema_version(), 2);
+  }
+  auto store = open();
+  ASSERT_TRUE(store);
+  EXPECT_EQ(query("PRAGMA user_version"), "3");
+  EXPECT_EQ(query("PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(store->get_run(1)->label, "balea");
+  auto none = store->latest_pad_calibration();
+  ASSERT_TRUE(none.ok()) << none.error().message;
+  EXPECT_FALSE(none->has_value());
+  ASSERT_TRUE(store->add_pad_calibration(make_calibration(1, 5.5e6, true)).ok());
+  EXPECT_EQ((*store->latest_pad_calibration())->run_id, 1);
 }
 
 }  // namespace
