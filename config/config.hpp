@@ -178,6 +178,9 @@ struct ExplorerConfig {
   double torsion_coefficient = 0.004;  // m: torsional friction per finger = this · grip force
   std::optional<double> pad_k;  // N/mⁿ: a calibrated pad model for the trace header; empty: none
   double pad_n = 2.0;           // its exponent
+  // Pad calibration (issue 17): the relative std of the configured pad_k, carried into the
+  // stiffness spread of a run that no stored pad calibration covers (docs/configuration.md).
+  double pad_k_rel_std = 0.2;
 
   bool operator==(const ExplorerConfig&) const = default;
 };

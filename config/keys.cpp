@@ -349,6 +349,7 @@ const Keys<ExplorerConfig>& explorer_keys() {
           [](YAML::Emitter& out, const X& c) { out << format_number(*c.pad_k); })
           .written_if([](const X& c) { return c.pad_k.has_value(); }),
       number("pad_n", &X::pad_n, 1.0, 3.0),
+      number("pad_k_rel_std", &X::pad_k_rel_std, 0.0, 1.0),
   };
   return keys;
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/LU>
+
 #include "estimation/levenberg_marquardt.hpp"
 
 namespace palpa::estimation {
@@ -55,6 +57,52 @@ std::optional<double> detect_contact_width(const Trace& trace, const SensorCorre
 
 double pad_compression(const PadEstimate& pad, double force) {
   return force > 0.0 ? std::pow(force / pad.k, 1.0 / pad.n) : 0.0;
+}
+
+std::optional<SeriesCompliance> series_compliance(const std::vector<StepMean>& steps,
+                                                  const PadFitOptions& options) {
+  // Ordinary least squares on the widths: the gripper's width readings carry the noise, the step
+  // means' forces are precise to a few mN.
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  std::size_t n = 0;
+  const double e = options.series_exponent;
+  const StepMean* largest = nullptr;
+  for (const auto& s : steps) {
+    if (s.force <= options.min_force) {
+      continue;
+    }
+    const Eigen::Vector3d row(1.0, -std::pow(s.force, 1.0 / e), -s.force);
+    ata += row * row.transpose();
+    atb += row * s.width;
+    ++n;
+    if (largest == nullptr || s.force > largest->force) {
+      largest = &s;
+    }
+  }
+  if (n < 4 || !(e > 0.0)) {
+    return std::nullopt;
+  }
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(ata);
+  if (!lu.isInvertible()) {
+    return std::nullopt;
+  }
+  const Eigen::Matrix3d inverse = lu.inverse();
+  const Eigen::Vector3d th = inverse * atb;
+  double rss = 0.0;
+  for (const auto& s : steps) {
+    if (s.force > options.min_force) {
+      const double r = s.width - (th(0) - th(1) * std::pow(s.force, 1.0 / e) - th(2) * s.force);
+      rss += r * r;
+    }
+  }
+  SeriesCompliance out;
+  out.compliance = th(2);
+  out.compliance_std = std::sqrt(std::max(0.0, rss / static_cast<double>(n - 3) * inverse(2, 2)));
+  out.force = largest->force;
+  out.compression = out.compliance * out.force;
+  out.closure = th(0) - largest->width;
+  return out;
 }
 
 namespace {
@@ -174,6 +222,7 @@ Result<PadFit> fit_pad_model(const std::vector<StepMean>& steps, Method method,
     fit.chi2_per_dof = r.cost / dof;
   };
   fill(fixed, false, dof_fixed);
+  fit.series = series_compliance(in_contact, options);
   if (in_contact.size() >= 5) {
     const auto free = levenberg_marquardt(
         residuals(true), Eigen::Vector3d(fixed.parameters(0), fixed.parameters(1), 2.0),

@@ -115,6 +115,9 @@ Result<RunNote> parse(const json& j) {
     }
     note.fri.reference[i] = f["reference"][i].get<double>();
   }
+  if (j.contains("pad")) {
+    note.pad = j["pad"];
+  }
   return note;
 }
 
@@ -141,6 +144,9 @@ std::string to_comment(const RunNote& note) {
         {"send_counter", note.fri.send_counter},
         {"state", static_cast<unsigned>(note.fri.state)},
         {"reference", reference}}}};
+  if (!note.pad.is_null()) {
+    j["pad"] = note.pad;
+  }
   return j.dump();
 }
 

@@ -4,7 +4,8 @@
 // FRI quality bookkeeping, and the FRI session's counters at the first recorded cycle.
 //   {"palpa_run": 1, "label": "denkmit_m", "phases": ["contact", ...], "clock": 12.345,
 //    "quality_low_since": null,
-//    "fri": {"sequence": 2468, "send_counter": 0, "state": 4, "reference": [7 joints]}}
+//    "fri": {"sequence": 2468, "send_counter": 0, "state": 4, "reference": [7 joints]},
+//    "pad": {"pad": {...}, "calibration": {...}, ...}}   (since issue 17; absent before)
 // "phases" empty: the configured ones. Doubles are written with 17 significant digits, so the
 // replay starts from the same bits.
 #pragma once
@@ -29,6 +30,9 @@ struct RunNote {
   double clock = 0.0;  // s, the cycle bridge's run clock before the first cycle
   std::optional<double> quality_low_since;  // run clock since the FRI quality is below the minimum
   fri::ClientSession::ResumePoint fri;
+  // The pad the run estimates with (daemon/exploration/pad_calibration.hpp, to_note_json); null:
+  // a note written before palpad kept pad calibrations.
+  nlohmann::json pad;
 };
 
 std::string to_comment(const RunNote& note);

@@ -142,13 +142,12 @@ void register_exploration_methods(App& app, RunController& runs) {
   m.register_async_method(
       "calibrate_pad",
       [&runs](const json& params, const CallContext&, Responder respond) {
-        if (auto ok = expect_no_params("calibrate_pad", params); !ok) {
-          respond(fail(ok.error()));
+        auto request = parse_calibrate_pad_params(params);
+        if (!request) {
+          respond(fail(request.error()));
           return;
         }
-        explorer::ExploreRequest request;
-        request.phases = {estimation::Phase::kPadCalibration};
-        runs.explore(request, std::move(respond));
+        runs.explore(*request, std::move(respond));
       },
       operator_access());
   m.register_async_method(
@@ -245,6 +244,7 @@ void register_exploration_methods(App& app, RunController& runs) {
                    : json(runs.state().run_id() ? "starting" : "idle");
   });
   board.set_section("explorer", [&runs] { return runs.explorer_status(); });
+  board.set_section("pad_calibration", [&runs] { return runs.pad_calibration_status(); });
   Cell& cell = runs.cell();
   board.set_device("arm", [&cell] { return cell.arm_status(); });
   board.set_device("gripper", [&cell] { return cell.gripper_status(); });

@@ -41,6 +41,27 @@ Result<explorer::ExploreRequest, RpcError> parse_explore_params(const json& para
   return request;
 }
 
+Result<explorer::ExploreRequest, RpcError> parse_calibrate_pad_params(const json& params) {
+  explorer::ExploreRequest request;
+  request.phases = {estimation::Phase::kPadCalibration};
+  if (params.is_null()) {
+    return request;
+  }
+  if (!params.is_object()) {
+    return fail(invalid_params("calibrate_pad: params must be an object"));
+  }
+  for (const auto& [key, value] : params.items()) {
+    if (key != "label") {
+      return fail(invalid_params("calibrate_pad: unknown parameter \"" + key + "\""));
+    }
+    if (!value.is_string() || value.get<std::string>().empty()) {
+      return fail(invalid_params("calibrate_pad: label must be a non-empty string"));
+    }
+    request.label = value.get<std::string>();
+  }
+  return request;
+}
+
 Result<std::int64_t, RpcError> parse_run_id_params(std::string_view method, const json& params) {
   if (!params.is_object() || !params.contains("id") || !params["id"].is_number_integer()) {
     return fail(invalid_params(std::string(method) + ": params must be {\"id\": integer}"));

@@ -16,6 +16,9 @@ namespace palpa::daemon {
 // `explore`: {"label": string?, "phases": [names]?} or absent.
 Result<explorer::ExploreRequest, RpcError> parse_explore_params(const nlohmann::json& params);
 
+// `calibrate_pad`: {"label": string?} or absent; a request of the pad_calibration phase alone.
+Result<explorer::ExploreRequest, RpcError> parse_calibrate_pad_params(const nlohmann::json& params);
+
 // A stored run's id, {"id": integer}, for `run` and `export` (`method` names them in the error;
 // other members are ignored, as they always were).
 Result<std::int64_t, RpcError> parse_run_id_params(std::string_view method,

@@ -74,6 +74,13 @@ Status RunController::start() {
   }
   store_ = std::move(*store);
   bridge_.attach_store(*store_);
+  if (auto calibration = store_->latest_pad_calibration(); !calibration) {
+    spdlog::warn("store: the pad calibrations cannot be read ({}): runs use explorer.pad_k",
+                 calibration.error().message);
+  } else if ((pad_calibration_ = *calibration)) {
+    spdlog::info("pad calibration {} of {} (run {}) in use", pad_calibration_->id,
+                 pad_calibration_->created, pad_calibration_->run_id.value_or(0));
+  }
   if (config_.store.capture) {
     std::filesystem::create_directories(config_.store.capture_dir, ec);
     if (ec) {
@@ -293,8 +300,14 @@ void RunController::begin_biasing(const explorer::ExploreRequest& request, Respo
   waiting_.push_back(std::move(respond));
   // The capture was opened ahead (capture_rotation.hpp). It starts here, between two cycles, with
   // the run note a replay starts from.
+  // The pad the run estimates with is fixed here, and kept in its note for a replay.
+  run_pad_ =
+      replay_pad_ ? *replay_pad_ : run_pad(request.phases, config_.explorer, pad_calibration_);
+  run_calibrates_ =
+      is_pad_calibration_run(request.phases.empty() ? config_.explorer.phases : request.phases);
   RunNote note;
   note.request = request;
+  note.pad = to_note_json(run_pad_);
   bridge_.note_into(note);
   note.fri = cell_->fri_resume_point();
   capture_->start(note);
@@ -312,6 +325,12 @@ void RunController::begin_biasing(const explorer::ExploreRequest& request, Respo
 }
 
 void RunController::replay_run(const RunNote& note, Responder respond) {
+  auto pad = run_pad_from_note(note.pad, config_.explorer);
+  if (!pad) {
+    respond(fail(operation_failed("replay: the run note's " + pad.error().message)));
+    return;
+  }
+  replay_pad_ = std::move(*pad);
   bridge_.resume(note);
   cell_->resume_fri(note.fri);
   begin_biasing(note.request, std::move(respond));
@@ -347,6 +366,9 @@ void RunController::begin_explorer() {
   start.configuration = to_yaml(config_);
   start.header = explorer_->trace().header;
   start.header.source = std::string("palpad ") + PALPA_VERSION;
+  if (!run_pad_.own_calibration) {
+    start.header.pad = run_pad_.pad;  // the export estimates with the run's pad
+  }
   start.capture_path = capture_->path();
   worker_.post([this, start] {
     auto id = store_->begin_run(start);
@@ -423,6 +445,8 @@ void RunController::estimate_in_background(std::int64_t run_id, bool final_estim
   }
   job.label = explorer_->trace().header.label;
   job.plan_warnings = explorer_->plan_warnings();  // the worker does not read the explorer
+  job.pad = run_pad_;
+  job.pad_calibration = run_calibrates_;
   finisher_->finish(std::move(job), *store_,
                     [this](RunFinisher::Outcome outcome) { on_estimated(std::move(outcome)); });
 }
@@ -434,6 +458,9 @@ void RunController::on_estimated(RunFinisher::Outcome outcome) {
     return;
   }
   json& result = outcome.result;
+  if (outcome.calibration) {
+    pad_calibration_ = std::move(outcome.calibration);  // every later run uses it
+  }
   if (!outcome.stored) {
     result["warnings"].push_back("store: " + outcome.stored.error().message);
     spdlog::error("run {}: store: {}", outcome.run_id, outcome.stored.error().message);
@@ -535,6 +562,10 @@ void RunController::answer_from_worker(Responder respond,
 
 json RunController::progress() const {
   return progress_json(explorer_->progress(), state_.run_id());
+}
+
+json RunController::pad_calibration_status() const {
+  return calibration_status(pad_calibration_, config_.explorer, std::chrono::system_clock::now());
 }
 
 json RunController::explorer_status() const {

@@ -31,6 +31,7 @@
 #include "daemon/exploration/capture_rotation.hpp"
 #include "daemon/exploration/cycle_bridge.hpp"
 #include "daemon/exploration/notifications.hpp"
+#include "daemon/exploration/pad_calibration.hpp"
 #include "daemon/exploration/run_finisher.hpp"
 #include "daemon/exploration/run_state.hpp"
 #include "daemon/exploration/stream_watchdog.hpp"
@@ -85,6 +86,8 @@ class RunController final : private CycleBridge::Listener {
   nlohmann::json progress() const;
   // The `explorer` status section.
   nlohmann::json explorer_status() const;
+  // The `pad_calibration` status section: the stored calibration every later run uses.
+  nlohmann::json pad_calibration_status() const;
 
  private:
   void init(std::optional<transport::ReplaySet> replay);
@@ -130,6 +133,13 @@ class RunController final : private CycleBridge::Listener {
   std::optional<Responder> waiting_respond_;
   asio::steady_timer gripper_wait_timer_;
   nlohmann::json last_result_;  // of the latest run, for `status`
+  // Pad calibration (pad_calibration.hpp): the newest valid one in the store (loaded at start,
+  // replaced by a calibration run's), the pad of the run being made (set with its run note), and
+  // a replay's, from its note.
+  std::optional<store::PadCalibration> pad_calibration_;
+  RunPad run_pad_;
+  bool run_calibrates_ = false;
+  std::optional<RunPad> replay_pad_;
 
   // Last: destroyed first, running the jobs still queued while everything they use exists.
   WorkerThread worker_;

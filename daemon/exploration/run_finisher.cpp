@@ -27,10 +27,29 @@ RunFinisher::RunFinisher(asio::io_context& io, WorkerThread& worker, const Confi
 void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcome)> done) {
   worker_.post([this, job = std::move(job), store = &store, done = std::move(done)] {
     const std::int64_t run_id = job.run_id;
-    const store::RunStatus status = job.status;
-    const estimation::Estimate e = explorer::estimate_run(
-        job.view->build(), options_, job.plan_warnings, "run " + std::to_string(run_id));
+    store::RunStatus status = job.status;
+    std::optional<std::string> reason = job.reason;
+    estimation::Trace trace = job.view->build();
+    apply_run_pad(job.pad, trace);
+    estimation::TraceEstimation detailed = explorer::estimate_run_detailed(
+        trace, options_, job.plan_warnings, "run " + std::to_string(run_id));
+    estimation::Estimate& e = detailed.estimate;
+    annotate_estimate(job.pad, e);
+    // A pad calibration on an object that is not rigid (or without a pad fit) is refused: the run
+    // ends aborted with the measured figure, before its result is recorded anywhere.
+    std::optional<store::PadCalibration> calibration;
+    if (job.final_estimate && job.pad_calibration && status == store::RunStatus::kFinished) {
+      CalibrationVerdict verdict =
+          judge_calibration(detailed, run_id, options_.estimation.stiffness.rigid_stiffness);
+      calibration = std::move(verdict.record);
+      if (verdict.refusal) {
+        status = store::RunStatus::kAborted;
+        reason = verdict.refusal;
+        spdlog::warn("run {}: {}", run_id, *verdict.refusal);
+      }
+    }
     json estimate = estimation::to_json(e);
+    annotate_estimate_json(job.pad, estimate);
     // Recognition of a finished run, with the same estimate; kept with it in the store. An
     // aborted run's estimate lacks what was not measured, so it is not recognised.
     std::optional<std::string> recognition;
@@ -52,8 +71,7 @@ void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcom
     // The capture closes with the run's result in it, as a replay of it must reproduce it (the
     // notes about the capture itself, added next, are not the run's: a replay records nothing).
     if (job.recorder) {
-      const json recorded =
-          recorded_result(store::to_string(status), job.reason, job.label, estimate);
+      const json recorded = recorded_result(store::to_string(status), reason, job.label, estimate);
       std::string capture_note;
       if (auto s = job.recorder->close(); !s) {
         capture_note = "capture: " + s.error().message;
@@ -76,7 +94,21 @@ void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcom
     outcome.final_estimate = job.final_estimate;
     outcome.estimate = e;
     if (job.final_estimate) {
-      outcome.stored = store->finish_run(run_id, status, job.reason, estimate.dump(), recognition);
+      outcome.stored = store->finish_run(run_id, status, reason, estimate.dump(), recognition);
+      if (calibration && outcome.stored) {
+        auto added = store->add_pad_calibration(*calibration);
+        if (!added) {
+          estimate["warnings"].push_back("store: the pad calibration was not stored: " +
+                                         added.error().message);
+        } else if (added->valid) {
+          spdlog::info("run {}: pad calibration {} stored: k {:.4g} ± {:.2g}, n {:.3g}", run_id,
+                       added->id, added->pad.k, added->pad.std.value_or(0.0), added->pad.n);
+          outcome.calibration = std::move(*added);
+        }
+      }
+      if (outcome.calibration) {
+        estimate["pad_calibration"] = calibration_ref(outcome.calibration);
+      }
       // The run as stored, read here rather than on the thread that answers FRI.
       auto info = store->get_run(run_id);
       if (info) {

@@ -15,6 +15,7 @@
 
 #include "capture/recorder.hpp"
 #include "config/config.hpp"
+#include "daemon/exploration/pad_calibration.hpp"
 #include "daemon/explorer/explorer.hpp"
 #include "daemon/json_rpc.hpp"
 #include "estimation/recognition/recognizer.hpp"
@@ -36,6 +37,9 @@ class RunFinisher {
     std::shared_ptr<capture::Recorder> recorder;  // closed with the recorded result (may be null)
     std::optional<std::string> label;
     std::vector<std::string> plan_warnings;  // the explorer's, copied on the io thread
+    RunPad pad;                              // the pad it estimates with (pad_calibration.hpp)
+    // A run of the pad_calibration phase alone: at its end judged, and its calibration stored.
+    bool pad_calibration = false;
   };
   // its implicit moves are noexcept; clang-tidy 14 reads the defaulted members as throwing.
   // NOLINTNEXTLINE(bugprone-exception-escape)
@@ -45,6 +49,8 @@ class RunFinisher {
     estimation::Estimate estimate;
     Status stored;          // the store's finish_run (final only)
     nlohmann::json result;  // the run result (final only)
+    // A pad calibration run's valid calibration, as stored (final only).
+    std::optional<store::PadCalibration> calibration;
   };
 
   // Loads recognition.model when configured; throws ConfigError when it does not load.

@@ -54,6 +54,8 @@ ExplorerOptions options_from_config(const Config& config) {
     pad.n = x.pad_n;
     o.pad = pad;
   }
+  // The pad calibration's rigidity check takes the pads' exponent as configured (pad_model.hpp).
+  o.estimation.pad.series_exponent = x.pad_n;
   o.estimation.contact_threshold = o.contact_threshold;
   o.estimation.mass_com.com_std_bound = config.explorer.com_std_bound;
   return o;

@@ -8,13 +8,20 @@ namespace palpa::daemon::explorer {
 estimation::Estimate estimate_run(const estimation::Trace& trace, const ExplorerOptions& options,
                                   const std::vector<std::string>& plan_warnings,
                                   const std::string& name) {
+  return estimate_run_detailed(trace, options, plan_warnings, name).estimate;
+}
+
+estimation::TraceEstimation estimate_run_detailed(const estimation::Trace& trace,
+                                                  const ExplorerOptions& options,
+                                                  const std::vector<std::string>& plan_warnings,
+                                                  const std::string& name) {
   estimation::EstimationOptions e = options.estimation;
   e.contact_threshold = options.contact_threshold;
-  estimation::Estimate estimate = estimation::estimate_trace(trace, name, e);
+  estimation::TraceEstimation out = estimation::estimate_trace_detailed(trace, name, e);
   for (const auto& w : plan_warnings) {
-    estimate.warnings.push_back("pose planner: " + w);
+    out.estimate.warnings.push_back("pose planner: " + w);
   }
-  return estimate;
+  return out;
 }
 
 }  // namespace palpa::daemon::explorer

@@ -9,6 +9,7 @@
 
 #include "daemon/explorer/options.hpp"
 #include "estimation/estimate.hpp"
+#include "estimation/estimate_trace.hpp"
 #include "estimation/trace.hpp"
 
 namespace palpa::daemon::explorer {
@@ -19,5 +20,10 @@ namespace palpa::daemon::explorer {
 estimation::Estimate estimate_run(const estimation::Trace& trace, const ExplorerOptions& options,
                                   const std::vector<std::string>& plan_warnings,
                                   const std::string& name = "run");
+// The same, with what the fits were made on (the pad calibration's rigidity check reads its fit).
+estimation::TraceEstimation estimate_run_detailed(const estimation::Trace& trace,
+                                                  const ExplorerOptions& options,
+                                                  const std::vector<std::string>& plan_warnings,
+                                                  const std::string& name = "run");
 
 }  // namespace palpa::daemon::explorer

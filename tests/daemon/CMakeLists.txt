@@ -36,3 +36,17 @@ if(TARGET daemon_gripper_limits_test)
   add_dependencies(daemon_gripper_limits_test palpad palpactl)
 endif()
 palpa_add_gtest(NAME daemon_run_result_test SOURCES run_result_test.cpp LIBS palpa_daemon)
+# The pad calibration workflow (issue 17): which pad a run uses, the rigidity judgement, the note
+# and status shapes (pure); and `palpactl calibrate pads` against palpa-sim (one calibration and
+# one short run per cell, in real time).
+palpa_add_gtest(NAME daemon_pad_calibration_test SOURCES pad_calibration_test.cpp LIBS palpa_daemon)
+if(TARGET palpa-sim)
+  palpa_add_gtest(NAME daemon_pad_calibration_sim_test
+    SOURCES pad_calibration_sim_test.cpp process.cpp
+    LIBS palpa_common nlohmann_json::nlohmann_json Threads::Threads
+    KIND integration TIMEOUT 600)
+  if(TARGET daemon_pad_calibration_sim_test)
+    target_include_directories(daemon_pad_calibration_sim_test PRIVATE ${PROJECT_SOURCE_DIR})
+    add_dependencies(daemon_pad_calibration_sim_test palpad palpactl palpa-sim)
+  endif()
+endif()

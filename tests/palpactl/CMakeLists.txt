@@ -45,3 +45,9 @@ if(PALPA_BUILD_TESTS AND TARGET palpactl)
   set_tests_properties(palpactl_report_browser_test PROPERTIES
                        LABELS "integration;report" TIMEOUT 90 SKIP_RETURN_CODE 77)
 endif()
+# palpactl's pad calibration lines (status, calibrate pads): a pure function of palpad's JSON.
+palpa_add_gtest(NAME palpactl_calibration_text_test SOURCES calibration_text_test.cpp
+  ${PROJECT_SOURCE_DIR}/tools/palpactl/calibration_text.cpp LIBS nlohmann_json::nlohmann_json)
+if(TARGET palpactl_calibration_text_test)
+  target_include_directories(palpactl_calibration_text_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()

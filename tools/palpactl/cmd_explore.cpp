@@ -1,5 +1,6 @@
 // palpactl explore [--label NAME] [--phases LIST] and palpactl abort: run an exploration on palpad,
-// showing its progress, and stop one safely.
+// showing its progress, and stop one safely. run_with_progress (run_call.hpp) is the run with its
+// live view and Ctrl-C, shared with `palpactl calibrate pads`.
 //
 // Ctrl-C during `explore` asks palpad to abort the run (the arm stops, the run is kept as aborted)
 // and still prints the result; a second Ctrl-C leaves at once.
@@ -20,6 +21,7 @@
 #include "tools/palpactl/daemon_call.hpp"
 #include "tools/palpactl/json_field.hpp"
 #include "tools/palpactl/progress_view.hpp"
+#include "tools/palpactl/run_call.hpp"
 #include "tools/palpactl/run_text.hpp"
 
 namespace palpactl {
@@ -81,6 +83,38 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+}  // namespace
+
+int run_with_progress(const GlobalOptions& global, const std::string& method,
+                      const nlohmann::json& params, std::chrono::milliseconds timeout,
+                      const std::function<void(std::ostream&, const nlohmann::json&)>& print) {
+  ProgressView printer(std::cout, ::isatty(STDOUT_FILENO) == 1);
+  DaemonCall call{.method = method, .params = params, .timeout = timeout};
+  call.before = [&global, &printer](RpcClient& client) -> int {
+    if (!global.json) {
+      if (auto s = client.call("subscribe"); !s) {
+        return report("subscribe", s.error());
+      }
+      client.on_notification([&printer](const Notification& n) {
+        printer.show(n.method, n.params, ProgressView::Clock::now());
+      });
+    }
+    arm_sigint(global.socket);
+    return kOk;
+  };
+  call.after = [&printer] { printer.end_line(); };
+  return call_palpad(global, call, [&global, &print](const json& result) {
+    if (global.json) {
+      std::cout << result.dump() << "\n";
+    } else {
+      print(std::cout, result);
+    }
+    return run_exit_code(result);
+  });
+}
+
+namespace {
+
 struct ExploreOptions {
   std::string label;
   std::string phases;
@@ -103,32 +137,10 @@ std::function<int()> setup_explore(CLI::App& app, const GlobalOptions& global) {
     if (!opts->phases.empty()) {
       params["phases"] = split_list(opts->phases);
     }
-    ProgressView printer(std::cout, ::isatty(STDOUT_FILENO) == 1);
-    DaemonCall call{
-        .method = "explore",
-        .params = params,
-        .timeout = std::chrono::milliseconds(static_cast<long long>(opts->timeout_min * 60e3))};
-    call.before = [&global, &printer](RpcClient& client) -> int {
-      if (!global.json) {
-        if (auto s = client.call("subscribe"); !s) {
-          return report("subscribe", s.error());
-        }
-        client.on_notification([&printer](const Notification& n) {
-          printer.show(n.method, n.params, ProgressView::Clock::now());
-        });
-      }
-      arm_sigint(global.socket);
-      return kOk;
-    };
-    call.after = [&printer] { printer.end_line(); };
-    return call_palpad(global, call, [&global](const json& result) {
-      if (global.json) {
-        std::cout << result.dump() << "\n";
-      } else {
-        print_run_result(std::cout, result);
-      }
-      return run_exit_code(result);
-    });
+    return run_with_progress(
+        global, "explore", params,
+        std::chrono::milliseconds(static_cast<long long>(opts->timeout_min * 60e3)),
+        [](std::ostream& out, const json& result) { print_run_result(out, result); });
   };
 }
 

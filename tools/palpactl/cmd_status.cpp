@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string>
 
+#include "tools/palpactl/calibration_text.hpp"
 #include "tools/palpactl/command.hpp"
 #include "tools/palpactl/daemon_call.hpp"
 #include "tools/palpactl/json_field.hpp"
@@ -90,8 +91,11 @@ void print_human(const json& s, std::ostream& out) {
     print_tree(s["devices"], "  ", out);
   }
   out << "phase: " << scalar_text(s.value("phase", json("unknown"))) << "\n";
+  if (s.contains("pad_calibration")) {
+    out << pad_calibration_line(s["pad_calibration"]) << "\n";
+  }
   for (const auto& [key, value] : s.items()) {
-    if (key == "daemon" || key == "devices" || key == "phase") {
+    if (key == "daemon" || key == "devices" || key == "phase" || key == "pad_calibration") {
       continue;
     }
     if (value.is_object()) {
