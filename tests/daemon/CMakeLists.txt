@@ -39,7 +39,12 @@ palpa_add_gtest(NAME daemon_run_result_test SOURCES run_result_test.cpp LIBS pal
 # The pad calibration workflow (issue 17): which pad a run uses, the rigidity judgement, the note
 # and status shapes (pure); and `palpactl calibrate pads` against palpa-sim (one calibration and
 # one short run per cell, in real time).
-palpa_add_gtest(NAME daemon_pad_calibration_test SOURCES pad_calibration_test.cpp LIBS palpa_daemon)
+palpa_add_gtest(NAME daemon_pad_calibration_test SOURCES pad_calibration_test.cpp
+  ${PROJECT_SOURCE_DIR}/daemon/exploration/pad_calibration.cpp
+  LIBS palpa_config palpa_store palpa_estimation nlohmann_json::nlohmann_json)
+if(TARGET daemon_pad_calibration_test)
+  target_include_directories(daemon_pad_calibration_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()
 if(TARGET palpa-sim)
   palpa_add_gtest(NAME daemon_pad_calibration_sim_test
     SOURCES pad_calibration_sim_test.cpp process.cpp
