@@ -115,8 +115,8 @@ Result<RunNote> parse(const json& j) {
     }
     note.fri.reference[i] = f["reference"][i].get<double>();
   }
-  if (j.contains("pad")) {
-    note.pad = j["pad"];
+  if (j.contains("pad") && !j["pad"].is_null()) {
+    note.pad = j["pad"].dump();
   }
   return note;
 }
@@ -144,8 +144,9 @@ std::string to_comment(const RunNote& note) {
         {"send_counter", note.fri.send_counter},
         {"state", static_cast<unsigned>(note.fri.state)},
         {"reference", reference}}}};
-  if (!note.pad.is_null()) {
-    j["pad"] = note.pad;
+  if (!note.pad.empty()) {
+    const json pad = json::parse(note.pad, nullptr, false);
+    j["pad"] = pad.is_discarded() ? json(nullptr) : pad;
   }
   return j.dump();
 }

@@ -30,9 +30,9 @@ struct RunNote {
   double clock = 0.0;  // s, the cycle bridge's run clock before the first cycle
   std::optional<double> quality_low_since;  // run clock since the FRI quality is below the minimum
   fri::ClientSession::ResumePoint fri;
-  // The pad the run estimates with (daemon/exploration/pad_calibration.hpp, to_note_json); null:
-  // a note written before palpad kept pad calibrations.
-  nlohmann::json pad;
+  // The pad the run estimates with, as JSON text (daemon/exploration/pad_calibration.hpp,
+  // to_note_json); empty: a note written before palpad kept pad calibrations.
+  std::string pad;
 };
 
 std::string to_comment(const RunNote& note);

@@ -307,7 +307,9 @@ void RunController::begin_biasing(const explorer::ExploreRequest& request, Respo
       is_pad_calibration_run(request.phases.empty() ? config_.explorer.phases : request.phases);
   RunNote note;
   note.request = request;
-  note.pad = to_note_json(run_pad_);
+  if (const json pad = to_note_json(run_pad_); !pad.is_null()) {
+    note.pad = pad.dump();
+  }
   bridge_.note_into(note);
   note.fri = cell_->fri_resume_point();
   capture_->start(note);
@@ -325,7 +327,8 @@ void RunController::begin_biasing(const explorer::ExploreRequest& request, Respo
 }
 
 void RunController::replay_run(const RunNote& note, Responder respond) {
-  auto pad = run_pad_from_note(note.pad, config_.explorer);
+  auto pad = run_pad_from_note(note.pad.empty() ? json() : json::parse(note.pad, nullptr, false),
+                               config_.explorer);
   if (!pad) {
     respond(fail(operation_failed("replay: the run note's " + pad.error().message)));
     return;
