@@ -180,6 +180,9 @@ struct ExplorerConfig {
   double pad_n = 2.0;           // its exponent
   // `explore` waits this long (steady clock) for devices coming up (cell_readiness.hpp)
   int cell_wait_ms = 30000;
+  // Pad calibration (issue 17): the relative std of the configured pad_k, carried into the
+  // stiffness spread of a run that no stored pad calibration covers (docs/configuration.md).
+  double pad_k_rel_std = 0.2;
 
   bool operator==(const ExplorerConfig&) const = default;
 };

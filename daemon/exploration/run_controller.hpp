@@ -33,6 +33,7 @@
 #include "daemon/exploration/cell_readiness.hpp"
 #include "daemon/exploration/cycle_bridge.hpp"
 #include "daemon/exploration/notifications.hpp"
+#include "daemon/exploration/pad_calibration.hpp"
 #include "daemon/exploration/run_finisher.hpp"
 #include "daemon/exploration/run_state.hpp"
 #include "daemon/exploration/stream_watchdog.hpp"
@@ -92,6 +93,8 @@ class RunController final : private CycleBridge::Listener {
   nlohmann::json explorer_status() const;
   // The `waiting` status section: what a waiting `explore` waits for, or null.
   nlohmann::json waiting_status() const;
+  // The `pad_calibration` status section: the stored calibration every later run uses.
+  nlohmann::json pad_calibration_status() const;
 
  private:
   void init(std::optional<transport::ReplaySet> replay);
@@ -146,6 +149,13 @@ class RunController final : private CycleBridge::Listener {
   std::chrono::steady_clock::time_point waiting_since_{};
   asio::steady_timer cell_wait_timer_;
   nlohmann::json last_result_;  // of the latest run, for `status`
+  // Pad calibration (pad_calibration.hpp): the newest valid one in the store (loaded at start,
+  // replaced by a calibration run's), the pad of the run being made (set with its run note), and
+  // a replay's, from its note.
+  std::optional<store::PadCalibration> pad_calibration_;
+  RunPad run_pad_;
+  bool run_calibrates_ = false;
+  std::optional<RunPad> replay_pad_;
 
   // Last: destroyed first, running the jobs still queued while everything they use exists.
   WorkerThread worker_;
