@@ -1,6 +1,6 @@
-// The cell's FRI hook that paces the fingertips (daemon/cell/cycle_pacer.hpp): every k-th cycle asks
-// each attached fingertip for a frame, a cycle that cannot (the frame still on its way) asks again
-// on the next one, and every cycle goes on to the exploration's hook unchanged.
+// The cell's FRI hook that paces the fingertips (daemon/cell/cycle_pacer.hpp): every k-th cycle
+// asks each attached fingertip for a frame, a cycle that cannot (the frame still on its way) asks
+// again on the next one, and every cycle goes on to the exploration's hook unchanged.
 #include "daemon/cell/cycle_pacer.hpp"
 
 #include <gtest/gtest.h>
@@ -70,15 +70,15 @@ TEST(CyclePacer, WithoutFingersEveryCycleGoesToTheExploration) {
 class PacedFinger : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto model = st::FingerModel::from_file(finger_file("sim1/K_sim1.txt"),
-                                            st::SensorEffects::none(), 7);
+    auto model =
+        st::FingerModel::from_file(finger_file("sim1/K_sim1.txt"), st::SensorEffects::none(), 7);
     ASSERT_TRUE(model.ok());
     st::EmulatorOptions eo;
     eo.tcp = false;
     auto emulator = st::FingerEmulator::create(
-        io_, std::move(model).value(),
-        std::make_shared<st::FunctionWrenchSource>(
-            [](double) { return tt::Wrench::Zero().eval(); }),
+        io_, std::move(model).value(), std::make_shared<st::FunctionWrenchSource>([](double) {
+          return tt::Wrench::Zero().eval();
+        }),
         std::make_shared<st::RealTimeClock>(), eo);
     ASSERT_TRUE(emulator.ok());
     emulator_ = std::move(emulator).value();

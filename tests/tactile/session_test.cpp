@@ -388,10 +388,12 @@ struct CyclePaced {
   // point), then its frame read.
   void cycle(palpa::asio::io_context& io) {
     const std::uint64_t frames = finger->stats().frames;
-    ASSERT_TRUE(run_until(io, [&] { return session->request_on_cycle(); }, 10s))
+    ASSERT_TRUE(run_until(
+        io, [&] { return session->request_on_cycle(); }, 10s))
         << session->last_error();
     EXPECT_FALSE(session->request_on_cycle());  // its frame is on its way: not asked twice
-    ASSERT_TRUE(run_until(io, [&] { return finger->stats().frames > frames; }, 10s))
+    ASSERT_TRUE(run_until(
+        io, [&] { return finger->stats().frames > frames; }, 10s))
         << session->last_error();
   }
   HandFinger hand;
@@ -413,7 +415,8 @@ TEST(TactileSession, RequestsOnTheCycleStandTheGridDown) {
   paced.session->start();
   for (int n = 0; n < 10; ++n) {
     paced.cycle(io);
-    run_until(io, [] { return false; }, 30ms);  // between two cycles: three grid points
+    run_until(
+        io, [] { return false; }, 30ms);  // between two cycles: three grid points
   }
   const tt::FingerStats st = paced.finger->stats();
   EXPECT_EQ(st.frames, 10U);
@@ -442,7 +445,8 @@ TEST(TactileSession, WithoutCyclesTheGridResumesAfterTheFallback) {
   ASSERT_EQ(paced.writes.size(), 3U);
   ASSERT_FALSE(paced.reads.empty());
   const tt::Clock::time_point last_frame_in = paced.reads.back();
-  ASSERT_TRUE(run_until(io, [&] { return paced.finger->stats().frames >= 8; }, 10s))
+  ASSERT_TRUE(run_until(
+      io, [&] { return paced.finger->stats().frames >= 8; }, 10s))
       << paced.session->last_error();
   ASSERT_GE(paced.writes.size(), 4U);
   EXPECT_GE(paced.writes[3] - last_frame_in, options.cycle_fallback);
