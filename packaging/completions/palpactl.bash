@@ -3,7 +3,8 @@
 # tests/packaging/completion_test.sh fails when they differ (tools/palpactl/cmd_*.cpp, main.cpp).
 # Self-contained (COMP_WORDS, compgen), so that it works with or without bash-completion's helpers.
 
-_palpactl_verbs="ack-fault estimate explore abort model recognize report runs run export status"
+_palpactl_verbs="ack-fault calibrate estimate explore abort model recognize report runs run export status"
+_palpactl_calibrate_verbs="pads"
 _palpactl_model_verbs="train evaluate features"
 _palpactl_phases="pad_calibration contact rotate squeeze slide"
 # The recogniser's settings of model train, evaluate and features (cmd_model.cpp, add_config_options).
@@ -15,7 +16,9 @@ _palpactl_options() {
     "") echo "-h --help --version --socket --json" ;;
     ack-fault) echo "-h --help --json --release" ;;
     estimate) echo "-h --help --json --method --com-bound-mm" ;;
-    explore) echo "-h --help --json --label --phases --timeout-min" ;;
+    explore) echo "-h --help --json --label --phases --timeout-min --no-wait" ;;
+    calibrate) echo "-h --help --json" ;;
+    "calibrate pads") echo "-h --help --json --label --timeout-min" ;;
     recognize) echo "-h --help --json --model" ;;
     report) echo "-h --help --json --trace -o --output --truth --method --com-bound-mm" ;;
     abort | runs | run | export | status | model) echo "-h --help --json" ;;
@@ -83,7 +86,7 @@ _palpactl() {
     if [[ "$word" != -* ]]; then
       if [[ -z "$verb" ]]; then
         verb="$word"
-      elif [[ "$verb" == model && -z "$sub" ]]; then
+      elif [[ ("$verb" == model || "$verb" == calibrate) && -z "$sub" ]]; then
         sub="$word"
       fi
     fi
@@ -91,7 +94,7 @@ _palpactl() {
   done
 
   local context="$verb"
-  [[ -n "$sub" ]] && context="model $sub"
+  [[ -n "$sub" ]] && context="$verb $sub"
   if [[ "$cur" == -* ]]; then
     mapfile -t COMPREPLY < <(compgen -W "$(_palpactl_options "$context")" -- "$cur")
     return 0
@@ -99,6 +102,7 @@ _palpactl() {
   case "$context" in
     "") mapfile -t COMPREPLY < <(compgen -W "$_palpactl_verbs" -- "$cur") ;;
     model) mapfile -t COMPREPLY < <(compgen -W "$_palpactl_model_verbs" -- "$cur") ;;
+    calibrate) mapfile -t COMPREPLY < <(compgen -W "$_palpactl_calibrate_verbs" -- "$cur") ;;
     estimate | recognize) _palpactl_files "$cur" ;; # palpa-trace v1 files
     *) ;;                                            # run ids, or nothing
   esac

@@ -40,14 +40,23 @@ result, on stdout (the shapes of the project's docs/interfaces.md).
 *status*
 	palpad, the devices (FRI timing and quality, gripper, fingertips) and the current phase.
 
-*explore* [*--label* _NAME_] [*--phases* _LIST_] [*--timeout-min* _M_]
-	Run an exploration: progress per phase, then the estimates and the run's id. *--label* names
+*explore* [*--label* _NAME_] [*--phases* _LIST_] [*--timeout-min* _M_] [*--no-wait*]
+	Run an exploration: progress per phase (on a terminal one line per phase rewritten in place:
+	the hold k of n, the estimates so far, the elapsed time), then the estimates and the run's id.
+	palpad first waits up to *explorer.cell_wait_ms* for a cell still coming up, printing
+	*waiting:* lines; *--no-wait* refuses at once instead. *--label* names
 	the object, stored with the run (training data for *model train --db*). *--phases* takes a
 	comma-separated list of *pad_calibration*, *contact*, *rotate*, *squeeze*, *slide* (default:
 	the configured ones). *--timeout-min* gives up waiting for the result after _M_ minutes (default 60). Ctrl-C
 	asks palpad to abort the run (the arm stops, the run is kept as aborted) and still prints the
 	result; a second Ctrl-C leaves at once. Needs an operator: root, user _palpa_ or a member of
 	*api.operator_group*.
+
+*calibrate pads* [*--label* _NAME_] [*--timeout-min* _M_]
+	The pad calibration on a rigid object between the open fingers (the catalog's *resin_block* in
+	palpa-sim): shown as *explore* shows a run, then the calibration palpad stored and uses for
+	every later run. Refused, exit 1, when the object is not rigid (the reason names what was
+	measured). Needs an operator.
 
 *abort*
 	Stop the running exploration safely; the run is kept, as aborted. Needs an operator.
