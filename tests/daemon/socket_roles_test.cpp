@@ -166,9 +166,10 @@ TEST_F(DaemonSocketRoles, AnObserverReadsButMayNotMoveTheRobot) {
             "abort needs the operator role or to be the client that started the run "
             "(api.operator_group is not set: only root and palpad's own user are operators)")
       << answers[6];
-  // Root is an operator: its explore gets past the role (and is refused for the missing robot).
+  // Root is an operator: its explore gets past the role (and, not waiting for the cell, is refused
+  // for the missing robot).
   LineClient root(d.socket());
-  ASSERT_TRUE(root.send(request(8, "explore", R"({"label":"x"})")));
+  ASSERT_TRUE(root.send(request(8, "explore", R"({"label":"x","wait":false})")));
   const json r = parse(root.read_line());
   EXPECT_EQ(r["error"]["code"], -32001) << r.dump();
 }
@@ -180,8 +181,8 @@ TEST_F(DaemonSocketRoles, TheOperatorGroupMakesItsMembersOperators) {
   const std::string name = g->gr_name;
   Daemon d("  operator_group: " + name + "\n");
   ASSERT_TRUE(d.ready()) << d.log();
-  const auto answers =
-      as_nobody(d.socket(), {request(1, "version"), request(2, "explore", R"({"label":"x"})")});
+  const auto answers = as_nobody(
+      d.socket(), {request(1, "version"), request(2, "explore", R"({"label":"x","wait":false})")});
   ASSERT_EQ(answers.size(), 2u);
   EXPECT_EQ(json::parse(answers[0], nullptr, false)["result"]["role"], "operator") << answers[0];
   EXPECT_EQ(json::parse(answers[1], nullptr, false)["error"]["code"], -32001) << answers[1];
