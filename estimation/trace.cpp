@@ -229,6 +229,16 @@ Result<TraceHeader> parse_header(const LineContext& ctx, const json& j) {
     if (p.model == "quadratic" && p.n != 2.0) {
       return ctx.error("pad.n", "a quadratic model has n = 2");
     }
+    if (const json* sd = member(*pad, "std"); sd != nullptr && !sd->is_null()) {
+      auto sv = number(ctx, *sd, "pad.std");
+      if (!sv) {
+        return fail(sv.error());
+      }
+      if (*sv < 0.0) {
+        return ctx.error("pad.std", "negative");
+      }
+      p.std = *sv;
+    }
     h.pad = p;
   }
   return h;
@@ -540,6 +550,11 @@ Status write_trace(std::ostream& out, const Trace& trace) {
   }
   if (h.pad) {
     header["pad"] = {{"model", h.pad->model}, {"k", h.pad->k}, {"n", h.pad->n}};
+    if (h.pad->std) {
+      // The pad's std (a stored calibration's, or the configured pad's uncertainty): without it an
+      // exported run re-estimates its stiffness spread without the pad's share.
+      header["pad"]["std"] = *h.pad->std;
+    }
   }
   out << header.dump() << '\n';
 
