@@ -32,6 +32,20 @@ fs::path palpad_binary() {
 fs::path palpactl_binary() {
   return fs::path(PALPA_BINARY_DIR) / "tools" / "palpactl" / "palpactl";
 }
+fs::path sim_binary() {
+  return fs::path(PALPA_BINARY_DIR) / "tools" / "sim" / "palpa-sim";
+}
+
+bool wait_for_file(const fs::path& file, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (fs::exists(file)) {
+      return true;
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  return false;
+}
 
 TempDir::TempDir() {
   std::string tmpl = "/tmp/palpa-test-XXXXXX";

@@ -17,6 +17,9 @@ using namespace std::chrono_literals;
 
 std::filesystem::path palpad_binary();
 std::filesystem::path palpactl_binary();
+std::filesystem::path sim_binary();  // palpa-sim
+// Waits until `file` exists (palpa-sim's endpoints.json, palpad's socket): a hang guard.
+bool wait_for_file(const std::filesystem::path& file, std::chrono::milliseconds timeout);
 
 // A fresh folder under /tmp, removed at the end. Short, so socket paths fit sun_path.
 class TempDir {

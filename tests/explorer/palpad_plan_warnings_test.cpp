@@ -25,21 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-fs::path sim_binary() {
-  return fs::path(PALPA_BINARY_DIR) / "tools" / "sim" / "palpa-sim";
-}
-
-bool wait_for_file(const fs::path& file, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (fs::exists(file)) {
-      return true;
-    }
-    std::this_thread::sleep_for(50ms);
-  }
-  return false;
-}
-
 class Cell {
  public:
   // palpa-sim, then palpad on the configuration it wrote with `pattern` replaced by `replacement`.

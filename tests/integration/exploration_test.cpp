@@ -45,22 +45,8 @@ using nlohmann::json;
 // runs these alone, but a developer's machine may be building) rarely makes palpad miss it.
 constexpr double kSpeed = 1.0;
 
-fs::path sim_binary() {
-  return fs::path(PALPA_BINARY_DIR) / "tools" / "sim" / "palpa-sim";
-}
 fs::path catalog_file() {
   return fs::path(PALPA_SOURCE_DIR) / "config" / "catalog.yaml";
-}
-
-bool wait_for_file(const fs::path& file, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (fs::exists(file)) {
-      return true;
-    }
-    std::this_thread::sleep_for(50ms);
-  }
-  return false;
 }
 
 // `chrt -f 20` when this process may use SCHED_FIFO, nothing otherwise.
