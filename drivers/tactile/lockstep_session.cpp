@@ -110,6 +110,7 @@ void LockstepSession::lost(const char* what, const error_code& ec) {
   }
   last_error_ = link_->describe() + ": " + what + ": " + ec.message();
   ++generation_;
+  grid_wait_ = false;
   deadline_.cancel();
   link_->close();
   finger_->link_down(last_error_, true);
@@ -292,6 +293,10 @@ void LockstepSession::request() {
 // the process is right.
 // NOLINTNEXTLINE(bugprone-exception-escape)
 bool LockstepSession::request_on_cycle() noexcept {
+  if (running_ && phase_ == Phase::kWaiting && !cycle_request_) {
+    adopt_grid_request();
+    return false;
+  }
   if (!running_ || phase_ != Phase::kRequest) {
     return false;
   }
@@ -303,6 +308,27 @@ bool LockstepSession::request_on_cycle() noexcept {
   phase_ = Phase::kWaiting;
   write(kRequestBytes, [this] { await_frame(); });
   return true;
+}
+
+// On its own grid the session is waiting for a frame at almost every moment (the answer is
+// collected at the next grid point with the next request), so a cycle would never find it free to
+// ask: the grid would keep the fingertips on the steady clock, up to a period behind the cycles (in
+// a lockstep world, where a period of wall time is many cycles, past max_finger_age). The cycle
+// takes the request on its way as its own instead: its frame is read as it arrives, within the
+// deadline it had, and the next request waits for a cycle.
+// Only allocation failure can throw here (asio's operations): then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
+void LockstepSession::adopt_grid_request() noexcept {
+  cycle_request_ = true;
+  ++pace_generation_;  // the grid's wait (its next point, or the frame's deadline) is stale now
+  if (!grid_wait_) {
+    return;  // the request's write has not completed: await_frame takes it as a cycle's
+  }
+  grid_wait_ = false;
+  arm_deadline(generation_, std::max(Clock::duration::zero(), frame_due_ - Clock::now()));
+  if (!reading_) {
+    read_frame();
+  }
 }
 
 void LockstepSession::frame_complete(bool on_grid) {
@@ -360,6 +386,7 @@ void LockstepSession::await_frame() {
     return;
   }
   frame_due_ = Clock::now() + options_.frame_deadline;
+  grid_wait_ = true;
   arm_pace(std::min(next_request_ + period_, frame_due_));
   // Collected at the next grid point (on_pace → collect) when that comes before the deadline;
   // otherwise read as it arrives.
@@ -393,6 +420,7 @@ void LockstepSession::collect() {
 
 void LockstepSession::frame_received(bool on_grid) {
   ++generation_;
+  grid_wait_ = false;
   if (period_ == Clock::duration::zero() || cycle_request_) {
     deadline_.cancel();
   }
@@ -446,6 +474,7 @@ void LockstepSession::read_frame() {
 }
 
 void LockstepSession::recover() {
+  grid_wait_ = false;
   link_->flush();
   const std::uint64_t generation = ++pace_generation_;
   pace_.expires_after(kSettle);

@@ -109,6 +109,9 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   void restart_grid(Clock::time_point now);
   void advance_grid();
   void frame_complete(bool on_grid);
+  // Only allocation failure can throw here (asio's operations): then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
+  void adopt_grid_request() noexcept;
   void recover();
   void lost(const char* what, const error_code& ec);
   void write(std::span<const std::uint8_t> bytes, std::function<void()> then);
@@ -132,6 +135,9 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   Clock::time_point pace_target_{};    // when the pace timer is armed to fire
   bool reading_ = false;               // an async read of the frame is outstanding
   bool cycle_request_ = false;         // the running request came from request_on_cycle()
+  // The running request is the grid's and its frame is awaited on the grid (await_frame): a cycle
+  // that adopts it must read the frame as it arrives, with its own deadline.
+  bool grid_wait_ = false;
   Phase phase_ = Phase::kIdle;
   Clock::time_point next_request_{};
   Frame frame_{};

@@ -199,11 +199,12 @@ std::optional<RecordedBlock> recorded_block(const std::vector<std::uint8_t>& b) 
 TEST(PalpadReplay, FullRunReproducesTheEstimates) {
   const json recorded = expect_reproduced("full");
   EXPECT_EQ(recorded.at("status"), "finished");
-  // The one warning: the pose planner reduced a tilt at this start pose (the recorded result was
-  // edited to hold it when palpad began to report the planner's warnings, issue 15; the rest of the
-  // capture is as recorded).
-  ASSERT_EQ(recorded.at("warnings").size(), 1u) << recorded.at("warnings");
+  // The two warnings: the pose planner reduced a tilt at this start pose, and the recording's
+  // fresh store holds no pad calibration (issue 17), so stiffness used the configured pad.
+  ASSERT_EQ(recorded.at("warnings").size(), 2u) << recorded.at("warnings");
   EXPECT_EQ(recorded.at("warnings")[0].get<std::string>().rfind("pose planner: tilt about ", 0), 0u)
+      << recorded.at("warnings");
+  EXPECT_EQ(recorded.at("warnings")[1].get<std::string>().rfind("no pad calibration: ", 0), 0u)
       << recorded.at("warnings");
   EXPECT_TRUE(recorded.at("mass").at("value").is_number());
   for (const json& c : recorded.at("com").at("value")) {

@@ -429,6 +429,35 @@ TEST(TactileSession, RequestsOnTheCycleStandTheGridDown) {
   io.poll();
 }
 
+// A grid already running (each answer collected at the next grid point, with the next request)
+// hands over to the cycles at the first one: that cycle takes the grid's request on its way as its
+// own (nothing sent), and from its frame on every request is one a cycle asked for. Before, the
+// grid's request was on its way at every cycle and the cycles took over only after a late frame:
+// a lockstep palpa-sim's first run aborted with samples a wall-clock period (16 cycles) apart.
+TEST(TactileSession, TheFirstCycleTakesOverFromARunningGrid) {
+  palpa::asio::io_context io;
+  tt::LockstepOptions options;
+  options.rate = 500.0;
+  options.cycle_fallback = 100s;
+  CyclePaced paced(io, options);
+  ASSERT_FALSE(paced.hand.path().empty());
+  paced.session->start();
+  ASSERT_TRUE(run_until(
+      io, [&] { return paced.finger->stats().frames >= 5; }, 10s))
+      << paced.session->last_error();
+  paced.session->request_on_cycle();  // asks, or takes the grid's request on its way
+  const std::size_t before = paced.writes.size();
+  for (int n = 0; n < 10; ++n) {
+    paced.cycle(io);
+    run_until(
+        io, [] { return false; }, 10ms);  // between two cycles: five grid points
+  }
+  EXPECT_EQ(paced.writes.size() - before, 10U);
+  EXPECT_EQ(paced.finger->stats().timeouts, 0U);
+  paced.session->stop();
+  io.poll();
+}
+
 // When the cycles stop (no FRI stream), the grid takes over again, no sooner than cycle_fallback
 // after the last cycle's frame came in.
 TEST(TactileSession, WithoutCyclesTheGridResumesAfterTheFallback) {

@@ -47,10 +47,9 @@ cell_wait_file() {
 cell_start() {
   local dir=$1 object=$2 seed=$3 speed=$4
   cell_rt=()
-  # Not in lockstep: it has no deadline to meet, and there a palpa-sim under SCHED_FIFO on palpad's
-  # CPU (it preempts palpad at every datagram) makes the run abort at its start with "finger 1:
-  # latest sample older than max_finger_age" (5 of 5 on this machine; 0 of 4 without FIFO, 0 of 1
-  # with the two pinned to different CPUs; the cause is open: issue 18).
+  # Not in lockstep: it has no deadline to meet. (Runs there under FIFO used to abort at their start
+  # with "latest sample older than max_finger_age": the fingertips stayed on their own wall-clock
+  # grid, see LockstepSession::adopt_grid_request; they finish now, but FIFO buys nothing.)
   if [ "$speed" != lockstep ] && chrt -f 20 true 2>/dev/null; then
     cell_rt=(chrt -f 20)
   fi

@@ -10,7 +10,7 @@ realtime:
   mlockall: true
 fri:
   local_address: 127.0.0.1
-  port: 34345
+  port: 36288
   controller_address: 127.0.0.2
   send_period_ms: 10
   framing: 1.x
@@ -20,7 +20,7 @@ fri:
 gripper:
   transport: tcp
   host: 127.0.0.1
-  port: 32971
+  port: 40999
   timeout_ms: 1000
   auto_update_period_ms: 10
   force_limit: 40
@@ -28,14 +28,14 @@ fingers:
 - name: finger1
   transport: tcp
   host: 127.0.0.1
-  port: 37695
+  port: 34269
   calibration:
     model: linear
     file: ../../../config/fingers/sim1/K_sim1.txt
 - name: finger2
   transport: tcp
   host: 127.0.0.1
-  port: 39903
+  port: 45861
   calibration:
     model: network
     file: ../../../config/fingers/sim2/NET_FILE.txt
@@ -85,6 +85,7 @@ explorer:
   slide_time: 2.0
   slide_hold: 2.0
   max_finger_age_ms: 100
+  cell_wait_ms: 30000
   torsion_coefficient: 0.004
   pad_k: 5.3e6
   pad_n: 2.0
