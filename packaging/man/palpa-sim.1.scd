@@ -10,7 +10,7 @@ palpa-sim - the simulated palpa cell: KUKA FRI controller, WSG 50 and two finger
 
 # SYNOPSIS
 
-*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_ | *--lockstep*] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_] [*--control* _PATH_]
+*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--lockstep*] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_] [*--control* _PATH_]
 
 *palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] *--record-trace* _FILE_
 
@@ -50,11 +50,13 @@ object present at start.
 
 *--speed* _X_
 	World time per wall time, 0 < _X_ ≤ 1000 (default 1, real time); every emulator follows.
+	With *--lockstep*, the most world time per wall time.
 
 *--lockstep*
 	Lockstep time: the world moves one FRI send period per monitoring message, and the next message
 	goes out as soon as the client answered the previous one (an answer missing for 1 s of wall
-	time is missed). The world runs as fast as palpad answers; not with *--speed*.
+	time is missed). The world runs as fast as palpad answers, or with *--speed* _X_ at most _X_
+	times as fast as real time (for a test whose actions are timed on the wall clock).
 
 *--runtime-dir* _DIR_
 	The folder for _endpoints.json_, _palpad.yaml_, the socket, the store and the captures;

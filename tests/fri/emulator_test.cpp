@@ -172,6 +172,29 @@ TEST(FriEmulator, InLockstepASlowClientIsNeverLateTheControllerWaitsForIt) {
   EXPECT_EQ(sent, ticked);
 }
 
+// Lockstep with a cap (palpa-sim --lockstep --speed X): a prompt client gets the next message no
+// sooner than a send period / X after the last one, and is still never late. Here 1 ms at X = 0.25:
+// one message per 4 ms at most; uncapped, the same client would get hundreds in that time.
+TEST(FriEmulator, InLockstepWithAMaxSpeedTheMessagesComeNoFasterThanIt) {
+  EmulatorConfig config;
+  config.lockstep = true;
+  config.lockstep_max_speed = 0.25;
+  Rig rig({}, config);
+  rig.request_motion();
+  ASSERT_TRUE(eventually([&] { return rig.state() == SessionState::kCommandingActive; }));
+  const auto start = std::chrono::steady_clock::now();
+  const std::uint64_t sent_before = rig.emulator_stats().sent;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::uint64_t sent = rig.emulator_stats().sent - sent_before;
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  EXPECT_LE(sent, static_cast<std::uint64_t>(elapsed / std::chrono::milliseconds(4)) + 1);
+  EXPECT_GT(sent, 0U);
+  const EmulatorStats e = rig.emulator_stats();
+  EXPECT_EQ(e.missed, 0U);
+  EXPECT_EQ(e.late, 0U);
+  EXPECT_EQ(e.sessions_aborted, 0U);
+}
+
 // In lockstep a client that does not answer within lockstep_timeout (here 20 ms; it takes 30) is
 // missed, one message per timeout: the quality falls and commanding ends, as on the timer grid.
 TEST(FriEmulator, InLockstepAClientThatStopsAnsweringIsMissedAfterTheTimeout) {

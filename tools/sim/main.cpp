@@ -82,7 +82,8 @@ struct Options {
   std::string object;
   std::uint64_t seed = 1;
   double speed = 1.0;
-  bool lockstep = false;  // the world moves one FRI period per answered message (docs/sim.md)
+  bool speed_given = false;  // --speed on the command line: with --lockstep, the pace's cap
+  bool lockstep = false;     // the world moves one FRI period per answered message (docs/sim.md)
   std::string runtime_dir;
   std::string config;        // default_config() unless --config
   std::string record_trace;  // FILE: record an exploration of the world instead of serving
@@ -396,9 +397,6 @@ int run(const Options& options) {
     return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) +
                  "], got " + std::to_string(options.speed));
   }
-  if (options.lockstep && options.speed != 1.0) {
-    return error("--speed and --lockstep: in lockstep the world runs as fast as palpad answers");
-  }
   auto catalog = palpa::sim::load_catalog(options.catalog);
   if (!catalog) {
     return error(catalog.error().message);
@@ -470,6 +468,9 @@ int run(const Options& options) {
   fri_config.version = setup->version;
   fri_config.time_scale = options.speed;
   fri_config.lockstep = options.lockstep;
+  if (options.lockstep && options.speed_given) {
+    fri_config.lockstep_max_speed = options.speed;  // lockstep, at most this fast
+  }
   for (std::size_t j = 0; j < pf::kJointCount; ++j) {
     fri_config.initial_joint_position[j] = world_config->q0(static_cast<Eigen::Index>(j));
   }
@@ -614,7 +615,9 @@ int run(const Options& options) {
       {"pid", static_cast<long>(::getpid())},
       {"object", options.object},
       {"seed", options.seed},
-      {"speed", options.speed},
+      // Lockstep without --speed has no pace to name.
+      {"speed", options.lockstep && !options.speed_given ? nlohmann::json(nullptr)
+                                                         : nlohmann::json(options.speed)},
       {"lockstep", options.lockstep},
       {"palpad_config", yaml_path.string()},
       {"socket", (*dir / "palpad.sock").string()},
@@ -705,11 +708,13 @@ int run_main(int argc, char** argv) {
                  "seed of everything random in the world (same seed, same world)")
       ->capture_default_str();
   app.add_option("--speed", options.speed,
-                 "world time per wall time (1 = real time; every emulator follows)")
+                 "world time per wall time (1 = real time; every emulator follows); with "
+                 "--lockstep, the most world time per wall time")
       ->capture_default_str();
   app.add_flag("--lockstep", options.lockstep,
                "lockstep time: the world moves one FRI send period per monitoring message, the "
-               "next sent as soon as the client answered (as fast as palpad answers; no --speed)");
+               "next sent as soon as the client answered (as fast as palpad answers, or at most "
+               "--speed times real time when given)");
   app.add_option("--runtime-dir", options.runtime_dir,
                  "folder for endpoints.json, palpad.yaml, the socket, store and captures "
                  "(default: a fresh folder under $XDG_RUNTIME_DIR or /tmp)");
@@ -745,6 +750,7 @@ int run_main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  options.speed_given = app.count("--speed") > 0;
   // The emulators answer palpad on deadlines of milliseconds: no page of theirs may wait for the
   // disk (common/palpa/memory_lock.hpp). Where refused the simulator runs on, and says so.
   if (const std::string refused = palpa::lock_all_memory();

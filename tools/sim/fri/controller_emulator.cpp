@@ -64,6 +64,9 @@ ControllerEmulator::ControllerEmulator(asio::io_context& io, const EmulatorConfi
       throw std::invalid_argument("fri emulator: max_joint_speed must be positive");
     }
   }
+  if (!std::isfinite(config.lockstep_max_speed) || config.lockstep_max_speed < 0.0) {
+    throw std::invalid_argument("fri emulator: lockstep_max_speed must be 0 or positive");
+  }
   actual_ = config.initial_joint_position;
   setpoint_ = actual_;
   real_period_ = clock_.real(1e-3 * config.send_period_ms);
@@ -152,11 +155,7 @@ void ControllerEmulator::schedule_lockstep() noexcept {
   // No answer due for this message (receiveMultiplier > 1, §3.7): the next one goes out at once.
   if (state_ != SessionState::kIdle && ticks_since_answer_ < config_.receive_multiplier) {
     lockstep_waiting_ = false;
-    asio::post(io_, [this, generation] {
-      if (running_ && generation == lockstep_generation_) {
-        tick();
-      }
-    });
+    next_lockstep_tick(generation);
     return;
   }
   lockstep_waiting_ = true;
@@ -182,11 +181,35 @@ void ControllerEmulator::lockstep_answered(std::uint32_t reflected) noexcept {
   lockstep_waiting_ = false;
   const std::uint64_t generation = ++lockstep_generation_;  // the timeout's wait is stale now
   timer_.cancel();
-  asio::post(io_, [this, generation] {
+  next_lockstep_tick(generation);
+}
+
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
+void ControllerEmulator::next_lockstep_tick(std::uint64_t generation) noexcept {
+  auto run = [this, generation] {
     if (running_ && generation == lockstep_generation_) {
       tick();
     }
-  });
+  };
+  if (config_.lockstep_max_speed > 0.0) {
+    // tick_scheduled_ is the last tick's start in lockstep (tick()).
+    const auto earliest =
+        tick_scheduled_ +
+        std::chrono::duration_cast<EmulatorClock::Real::duration>(std::chrono::duration<double>(
+            1e-3 * config_.send_period_ms / config_.lockstep_max_speed));
+    if (clock_.real_now() < earliest) {
+      timer_.expires_at(earliest);
+      timer_.async_wait([run](const error_code& ec) {
+        if (!ec) {
+          run();
+        }
+      });
+      return;
+    }
+  }
+  asio::post(io_, run);
 }
 
 // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;

@@ -63,6 +63,10 @@ struct EmulatorConfig {
   // missed, and the next message goes out. time_scale is not used.
   bool lockstep = false;
   std::chrono::milliseconds lockstep_timeout{1000};
+  // Lockstep no faster than this × real time (0: as fast as the client answers). A test whose
+  // actions are timed on the wall clock (abort once a phase is under way, unplug a cable) keeps
+  // lockstep's promise that the client is never late, at a pace its timing can follow.
+  double lockstep_max_speed = 0.0;
   pf::JointArray initial_joint_position{};
   // rad/s per joint; default the LBR iiwa 7 R800's 98, 98, 100, 130, 140, 180, 180 deg/s.
   pf::JointArray max_joint_speed = iiwa7_max_speed();
@@ -164,6 +168,11 @@ class ControllerEmulator {
   // then ending the process is right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
   void lockstep_answered(std::uint32_t reflected) noexcept;
+  // The next lockstep tick: at once, or at lockstep_max_speed's pace after the last one.
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
+  void next_lockstep_tick(std::uint64_t generation) noexcept;
   // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
   // then ending the process is right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
