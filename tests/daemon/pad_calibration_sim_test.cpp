@@ -3,8 +3,8 @@
 // the catalog's rigid block, stores the calibration, shows it in `status`, and the next run
 // estimates with it and names it; restarted, palpad uses it again. On a compliant object the
 // calibration is refused with the figure it measured, and nothing is stored. Each cell makes one
-// calibration and at most one short run (contact alone), in real time (--speed 1: at 2 a loaded
-// machine made the controller end commanding at the run's start once).
+// calibration and at most one short run (contact alone), in lockstep (docs/sim.md "--lockstep"):
+// palpad is never late there, so a loaded machine cannot end commanding mid-calibration.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -34,7 +34,7 @@ class Cell {
     sim_ = std::make_unique<Child>(
         std::vector<std::string>{sim_binary().string(), "--catalog",
                                  (fs::path(PALPA_SOURCE_DIR) / "config" / "catalog.yaml").string(),
-                                 "--object", object, "--seed", "3", "--speed", "1", "--runtime-dir",
+                                 "--object", object, "--seed", "3", "--lockstep", "--runtime-dir",
                                  dir_.path().string()},
         sim_options);
     if (!wait_for_file(dir_ / "endpoints.json", 30s)) {

@@ -6,8 +6,11 @@
 // FRI answers made late and palpad killed with SIGKILL each end the run safely with the right
 // reason.
 //
-// The simulator and palpad (and the test's cable relays) run under SCHED_FIFO where the test may
-// set it, as palpad does on a real cell with realtime.priority.
+// Every run but one is in lockstep (docs/sim.md "--lockstep", issue 18): the world waits for
+// palpad's answers, so palpad is never late and no run is repeated. Runs whose faults are timed on
+// the wall clock run in lockstep at most 4× real time; the test of late FRI answers runs at real
+// time, the simulator and palpad (and nothing else) under SCHED_FIFO where the test may set it, as
+// palpad does on a real cell with realtime.priority.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -41,9 +44,28 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Real time: the FRI deadline is then the cell's 5 ms, and the test machine's other work (ctest
-// runs these alone, but a developer's machine may be building) rarely makes palpad miss it.
-constexpr double kSpeed = 1.0;
+// How palpa-sim's time runs for a test.
+struct Pace {
+  bool lockstep = true;
+  // Lockstep: at most this × real time (0: as fast as palpad answers). Real time: the speed.
+  double speed = 0.0;
+};
+// Tests of the exploration's logic: the world moves as fast as palpad answers (a whole
+// exploration of ~50 s world time takes about a second).
+constexpr Pace kLockstep{true, 0.0};
+// Tests whose faults are timed on the wall clock (an abort once a phase is under way, a cable cut
+// a moment into a phase): lockstep, at most 4× real time, so that the test's timing follows the
+// world (contact lasts ~5 s of world time, 1.3 s of wall time, rotate ~18 s).
+constexpr Pace kFollowable{true, 4.0};
+// The test of late FRI answers: the cell's own 5 ms deadline, at real time.
+constexpr Pace kRealTime{false, 1.0};
+
+// Sleeps for `world` of the cell's time (a lockstep cell without a cap has no pace: not used
+// there).
+void world_sleep(const Pace& pace, std::chrono::milliseconds world) {
+  std::this_thread::sleep_for(
+      std::chrono::duration_cast<std::chrono::milliseconds>(world / pace.speed));
+}
 
 fs::path catalog_file() {
   return fs::path(PALPA_SOURCE_DIR) / "config" / "catalog.yaml";
@@ -94,12 +116,8 @@ class Cable {
 
  private:
   void relay() {
-    // A cable does not add latency: the relay runs at the priority palpad and the simulator get.
-    if (!realtime_prefix().empty()) {
-      sched_param p{};
-      p.sched_priority = 20;
-      pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
-    }
+    // Cables are used in lockstep only, where the world waits for what they carry: the relay runs
+    // at normal priority, as palpad and the simulator do there.
     std::vector<std::pair<int, int>> pairs;  // (from palpad, to the device)
     while (!cut_) {
       std::vector<pollfd> fds{{listener_, POLLIN, 0}};
@@ -161,14 +179,21 @@ class SimulatedCell {
  public:
   explicit SimulatedCell(const std::string& object,
                          const std::function<void(YAML::Node&)>& edit = nullptr,
-                         const std::vector<std::string>& sim_args = {}) {
+                         const std::vector<std::string>& sim_args = {}, Pace pace = kLockstep)
+      : pace_(pace) {
     ChildOptions sim_options;
     sim_options.stdout_file = dir_ / "sim.log";
     sim_options.stderr_file = dir_ / "sim.err";
-    std::vector<std::string> argv = realtime_prefix();
-    argv.insert(argv.end(), {sim_binary().string(), "--catalog", catalog_file().string(),
-                             "--object", object, "--seed", "3", "--speed", std::to_string(kSpeed),
-                             "--runtime-dir", dir_.path().string()});
+    std::vector<std::string> argv = prefix();
+    argv.insert(argv.end(),
+                {sim_binary().string(), "--catalog", catalog_file().string(), "--object", object,
+                 "--seed", "3", "--runtime-dir", dir_.path().string()});
+    if (pace.lockstep) {
+      argv.emplace_back("--lockstep");
+    }
+    if (!pace.lockstep || pace.speed > 0.0) {
+      argv.insert(argv.end(), {"--speed", std::to_string(pace.speed)});
+    }
     argv.insert(argv.end(), sim_args.begin(), sim_args.end());
     sim_ = std::make_unique<Child>(argv, sim_options);
     if (!wait_for_file(dir_ / "endpoints.json", 30s)) {
@@ -198,7 +223,7 @@ class SimulatedCell {
     ChildOptions options;
     options.stdout_file = dir_ / "palpad.log";
     options.stderr_file = dir_ / "palpad.err";
-    std::vector<std::string> argv = realtime_prefix();
+    std::vector<std::string> argv = prefix();
     argv.insert(argv.end(),
                 {palpad_binary().string(), "--config", (dir_ / "palpad.yaml").string()});
     palpad_ = std::make_unique<Child>(argv, options);
@@ -212,6 +237,7 @@ class SimulatedCell {
   }
 
   bool ready() const { return ready_; }
+  const Pace& pace() const { return pace_; }
   const json& truth() const { return truth_; }
   pid_t palpad_pid() const { return palpad_->pid(); }
   fs::path path(const std::string& name) const { return dir_ / name; }
@@ -247,6 +273,11 @@ class SimulatedCell {
   }
 
  private:
+  // SCHED_FIFO at real time only: lockstep has no deadline to meet (tools/lib/cell.sh leaves it
+  // off there too).
+  std::vector<std::string> prefix() const {
+    return pace_.lockstep ? std::vector<std::string>{} : realtime_prefix();
+  }
   bool wait_for_devices() {
     const auto end = std::chrono::steady_clock::now() + 60s;
     while (std::chrono::steady_clock::now() < end) {
@@ -262,6 +293,7 @@ class SimulatedCell {
     return false;
   }
 
+  Pace pace_;
   TempDir dir_;
   std::unique_ptr<Child> sim_;
   std::unique_ptr<Child> palpad_;
@@ -345,19 +377,24 @@ void expect_safe_abort(const SimulatedCell& cell, const json& result, const std:
   }
 }
 
-// These runs need palpad's FRI answers in time. On a machine too busy for that the controller
-// ends commanding and the run aborts with that reason before the test's own event: such an attempt
-// says nothing about what the test checks, so it is made again (at most three attempts, each
-// reported). `attempt` returns true when the attempt counted (its checks were made).
+// At real time a run needs palpad's FRI answers within the cell's deadline. On a machine too busy
+// for that the controller ends commanding and the run aborts with that reason before the test's own
+// event: such an attempt says nothing about what the test checks, so it is made again (at most
+// three attempts, each reported). In lockstep palpad cannot be late: one attempt, and commanding
+// lost is a failure. `attempt` returns true when the attempt counted (its checks were made).
 bool lost_commanding(const json& result) {
   return result.is_object() && result.value("status", "") == "aborted" &&
          result["reason"].is_string() &&
          result["reason"].get<std::string>().find("FRI commanding lost") != std::string::npos;
 }
 
-void with_attempts(const std::function<bool()>& attempt) {
+void with_attempts(const Pace& pace, const std::function<bool()>& attempt) {
   for (int n = 1; n <= 3; ++n) {
     if (attempt()) {
+      return;
+    }
+    if (pace.lockstep) {
+      ADD_FAILURE() << "the run lost FRI commanding in lockstep, where palpad cannot be late";
       return;
     }
     std::cout << "attempt " << n << ": the run lost FRI commanding before the test's event (the"
@@ -436,7 +473,7 @@ void check_whole_run(const SimulatedCell& cell, const Exploration& exploration, 
 void whole_run(
     const std::string& object, const std::function<void(YAML::Node&)>& edit,
     const std::function<void(const SimulatedCell&, const Exploration&, const json&)>& check) {
-  with_attempts([&] {
+  with_attempts(kLockstep, [&] {
     SimulatedCell cell(object, edit);
     EXPECT_TRUE(cell.ready()) << cell.log();
     if (!cell.ready()) {
@@ -471,7 +508,7 @@ INSTANTIATE_TEST_SUITE_P(Catalog, WholeExploration,
 // must not land in the new run's capture). The new run waits for it and starts, rather than being
 // refused ("still carrying out a command"), and both finish.
 TEST(IntegrationRuns, AnExploreRightAfterARunWaitsForTheGripperAndRuns) {
-  with_attempts([&] {
+  with_attempts(kLockstep, [&] {
     SimulatedCell cell("denkmit_m");
     EXPECT_TRUE(cell.ready()) << cell.log();
     if (!cell.ready()) {
@@ -574,7 +611,7 @@ class Subscription {
 // guard's reason in the cycle that carried it, `status` shows the stop, the next explore is refused
 // with the reason until `palpactl ack-fault`, and then a new run is admitted.
 TEST(IntegrationGuard, AGuardStopAbortsTheRunAndHoldsExploreUntilAcknowledged) {
-  with_attempts([&] {
+  with_attempts(kLockstep, [&] {
     SimulatedCell cell("denkmit_m", nullptr, {"--fri-fault", "nan-measured"});
     EXPECT_TRUE(cell.ready()) << cell.log();
     if (!cell.ready()) {
@@ -636,8 +673,8 @@ TEST(IntegrationGuard, AGuardStopAbortsTheRunAndHoldsExploreUntilAcknowledged) {
       return false;
     }
     // Admitted: a new run starts. The fingers still hold the object (explorer.on_abort: hold), so
-    // the run ends at once with "not free at the start" — the operator takes the object out first;
-    // palpa-sim has no operator's hands yet (issue 17), so a finished run cannot follow here.
+    // the run ends at once with "not free at the start": on a cell the operator opens the fingers
+    // and takes the object out first (the guard's own test needs only the admission).
     if (!second.is_object() || !second.contains("run_id")) {
       ADD_FAILURE() << "not admitted: " << again.out << again.err;
       return true;
@@ -677,7 +714,7 @@ void check_recognised(const SimulatedCell& cell, const Exploration& exploration,
 
 // Issue 9's after-run hook in a live run: a model trained from the recognition traces (the 7 thesis
 // objects, 4 trials each, from the independent trace simulator) in palpad's configuration, and
-// palpa-sim's own simulation of one catalog object explored. One object only: a run takes a minute.
+// palpa-sim's own simulation of one catalog object explored.
 TEST(IntegrationRecognition, PalpadWithAModelRecognisesTheExploredObject) {
   const std::string object = "denkmit_m";
   const TempDir models;
@@ -703,8 +740,9 @@ class AbortInPhase : public ::testing::TestWithParam<std::string> {};
 // kept for it (issue 16, docs/interfaces.md "Roles"), as Ctrl-C in `palpactl explore` does.
 TEST_P(AbortInPhase, StopsTheRunWithTheReasonAndKeepsTheSamples) {
   const std::string phase = GetParam();
-  with_attempts([&] {
-    SimulatedCell cell("box_1", [](YAML::Node& c) { c["api"]["max_clients"] = 3; });
+  with_attempts(kFollowable, [&] {
+    SimulatedCell cell(
+        "box_1", [](YAML::Node& c) { c["api"]["max_clients"] = 3; }, {}, kFollowable);
     EXPECT_TRUE(cell.ready()) << cell.log();
     if (!cell.ready()) {
       return true;
@@ -714,7 +752,7 @@ TEST_P(AbortInPhase, StopsTheRunWithTheReasonAndKeepsTheSamples) {
     if (const auto verdict = missed_phase(cell, exploration, phase, 0.0)) {
       return *verdict;
     }
-    std::this_thread::sleep_for(500ms);  // into the phase's motion (the last status call closed)
+    world_sleep(cell.pace(), 500ms);  // into the phase's motion (the last status call closed)
     Subscription third(cell.path("palpad.sock"));
     const RunResult a = cell.ctl({"abort"});
     EXPECT_EQ(a.exit_code, 0) << a.out << a.err;
@@ -741,11 +779,11 @@ INSTANTIATE_TEST_SUITE_P(Phases, AbortInPhase,
 
 // A fault made by `inject` once the run is in `phase` (past `fraction` of the run) must end it
 // safely with a reason naming `reason_part`.
-void fault_test(const std::string& phase, double fraction, const std::string& reason_part,
-                const std::function<void(YAML::Node&)>& edit,
+void fault_test(const Pace& pace, const std::string& phase, double fraction,
+                const std::string& reason_part, const std::function<void(YAML::Node&)>& edit,
                 const std::function<void(const SimulatedCell&)>& inject) {
-  with_attempts([&] {
-    SimulatedCell cell("box_1", edit);
+  with_attempts(pace, [&] {
+    SimulatedCell cell("box_1", edit, {}, pace);
     EXPECT_TRUE(cell.ready()) << cell.log();
     if (!cell.ready()) {
       return true;
@@ -767,7 +805,7 @@ void fault_test(const std::string& phase, double fraction, const std::string& re
 TEST(IntegrationFaults, AFingertipUnpluggedMidRotateEndsTheRun) {
   std::unique_ptr<Cable> cable;
   fault_test(
-      "rotate", 0.3, "finger 1",
+      kFollowable, "rotate", 0.3, "finger 1",
       [&](YAML::Node& config) {
         cable = std::make_unique<Cable>(config["fingers"][0]["port"].as<int>());
         config["fingers"][0]["port"] = cable->port();
@@ -778,19 +816,19 @@ TEST(IntegrationFaults, AFingertipUnpluggedMidRotateEndsTheRun) {
 TEST(IntegrationFaults, TheGripperLostMidSqueezeEndsTheRun) {
   std::unique_ptr<Cable> cable;
   fault_test(
-      "squeeze", 0.0, "gripper",
+      kFollowable, "squeeze", 0.0, "gripper",
       [&](YAML::Node& config) {
         cable = std::make_unique<Cable>(config["gripper"]["port"].as<int>());
         config["gripper"]["port"] = cable->port();
       },
-      [&](const SimulatedCell&) {
-        std::this_thread::sleep_for(1s);
+      [&](const SimulatedCell& cell) {
+        world_sleep(cell.pace(), 1s);
         cable->cut();
       });
 }
 
 TEST(IntegrationFaults, FriAnswersMadeLateUntilTheQualityDropsEndTheRun) {
-  fault_test("rotate", 0.3, "FRI", nullptr, [](const SimulatedCell& cell) {
+  fault_test(kRealTime, "rotate", 0.3, "FRI", nullptr, [](const SimulatedCell& cell) {
     // palpad held up 15 ms of every 20: its answers arrive late, the controller rates the
     // connection down and ends commanding.
     const pid_t pid = cell.palpad_pid();
@@ -805,8 +843,8 @@ TEST(IntegrationFaults, FriAnswersMadeLateUntilTheQualityDropsEndTheRun) {
 }
 
 TEST(IntegrationFaults, KillNineMidRunLeavesAnIntactStoreWithTheRunInterrupted) {
-  with_attempts([&] {
-    SimulatedCell cell("box_1");
+  with_attempts(kFollowable, [&] {
+    SimulatedCell cell("box_1", nullptr, {}, kFollowable);
     EXPECT_TRUE(cell.ready()) << cell.log();
     if (!cell.ready()) {
       return true;
