@@ -12,7 +12,12 @@ namespace palpa::daemon {
 
 CycleBridge::CycleBridge(asio::io_context& io, const Config& config, RunState& state,
                          Listener& listener)
-    : io_(io), config_(config), state_(state), listener_(listener) {
+    : io_(io),
+      config_(config),
+      state_(state),
+      listener_(listener),
+      cell_check_cycles_(static_cast<std::uint64_t>(
+          std::max<std::int64_t>(1, kCellCheck.count() / std::max(1, config.fri.send_period_ms)))) {
   mailbox_.finished_reason.reserve(256);
 }
 
@@ -37,6 +42,10 @@ std::optional<fri::JointArray> CycleBridge::on_cycle(const fri::RobotState& stat
     hand_over_gripper_done(c.id, c.ok, c.text());
   });
   session_state_ = state.session_state;
+  if (state_.is(RunPhase::kWaitingForCell) && cycles_ % cell_check_cycles_ == 0) {
+    mailbox_.cell_check_due = true;
+    wake();
+  }
   const double dt = state.sample_time > 0.0
                         ? state.sample_time
                         : 1e-3 * static_cast<double>(config_.fri.send_period_ms);

@@ -5,7 +5,8 @@
 // the run) is only noted in the preallocated mailbox; one posted handler with preallocated memory
 // (the wake handler) hands it to the run controller right after the cycle. The gripper commands are
 // sent from there, and their completions come back at the cycle the capture fixes
-// (gripper_completions.hpp). A running run's samples and events go to the store from the cycle.
+// (gripper_completions.hpp). A running run's samples and events go
+// to the store from the cycle.
 //
 // io_context thread only. The cycle path (on_cycle and the explorer's callbacks) never allocates,
 // blocks, throws, logs or formats.
@@ -61,7 +62,12 @@ class CycleBridge final : public fri::ExplorerHook,
     std::string finished_reason;  // capacity reserved: assigned on the cycle without allocating
     // The FRI command guard stopped on this cycle (run or not): the io thread publishes it.
     bool guard_stop_pending = false;
+    // An explore waits for the cell: its look at the cell is due (every kCellCheck of the stream).
+    bool cell_check_due = false;
   };
+  // A waiting explore looks at the cell this often, on the FRI stream's clock while it flows (so
+  // a lockstep world starts the run at the same cycle every time), on the steady clock when not.
+  static constexpr std::chrono::milliseconds kCellCheck{100};
 
   CycleBridge(asio::io_context& io, const Config& config, RunState& state, Listener& listener);
   CycleBridge(const CycleBridge&) = delete;
@@ -142,6 +148,7 @@ class CycleBridge final : public fri::ExplorerHook,
   GripperCompletions
       gripper_completions_;  // answered commands, until the cycle that hands them over
   std::uint64_t cycles_ = 0;
+  std::uint64_t cell_check_cycles_ = 1;                         // kCellCheck in FRI cycles
   fri::SessionState session_state_ = fri::SessionState::kIdle;  // of the latest monitoring message
 };
 

@@ -172,7 +172,10 @@ void RunController::on_wake() {
     }
     end_run(m.finished_status, reason);
   }
-  resume_waiting_start();
+  if (m.cell_check_due) {
+    m.cell_check_due = false;
+    resume_waiting_start();
+  }
 }
 
 void RunController::on_stream_silent() {
@@ -266,11 +269,17 @@ void RunController::start_waiting(const explorer::ExploreRequest& request, Respo
 }
 
 void RunController::arm_cell_check() {
-  cell_wait_timer_.expires_after(kCellCheck);
+  cycles_at_check_ = bridge_.cycles();
+  cell_wait_timer_.expires_after(CycleBridge::kCellCheck);
   cell_wait_timer_.async_wait([this](error_code ec) {
-    if (!ec) {
-      resume_waiting_start();
+    if (ec) {
+      return;
     }
+    if (bridge_.cycles() != cycles_at_check_) {
+      arm_cell_check();  // the cycles look at the cell (on_wake): the stream's clock decides
+      return;
+    }
+    resume_waiting_start();
   });
 }
 

@@ -106,7 +106,8 @@ class RunController final : private CycleBridge::Listener {
   void start_waiting(const explorer::ExploreRequest& request, Responder respond, bool wait_for_cell,
                      const Readiness& readiness);
   void arm_cell_check();
-  // on_wake and every kCellCheck: the waiting run starts, waits on, or is refused.
+  // Every CycleBridge::kCellCheck (of the FRI stream, or of the steady clock while no cycle
+  // comes): the waiting run starts, waits on, or is refused.
   void resume_waiting_start();
   void cancel_waiting_start(const std::string& reason);
   void begin_biasing(const explorer::ExploreRequest& request, Responder respond);
@@ -139,15 +140,15 @@ class RunController final : private CycleBridge::Listener {
   asio::steady_timer bias_timer_;
   // An `explore` that came while the cell was not ready (a device coming up, the gripper carrying
   // out the previous run's opening): started when it is, refused after explorer.cell_wait_ms. The
-  // cell is looked at every kCellCheck (and on every wake of the cycle bridge): devices coming up
-  // do not all say so through an event this class sees.
-  static constexpr std::chrono::milliseconds kCellCheck{100};
+  // cell is looked at every CycleBridge::kCellCheck: devices coming up do not all say so through an
+  // event this class sees. cycles_at_check_: the bridge's cycle count at the timer's last look.
   explorer::ExploreRequest waiting_request_;
   std::optional<Responder> waiting_respond_;
   bool waiting_for_cell_ = true;  // false: only for the gripper's command (--no-wait)
   std::string waiting_for_;       // what it waits for now (Readiness::what)
   std::chrono::steady_clock::time_point waiting_since_{};
   asio::steady_timer cell_wait_timer_;
+  std::uint64_t cycles_at_check_ = 0;
   nlohmann::json last_result_;  // of the latest run, for `status`
   // Pad calibration (pad_calibration.hpp): the newest valid one in the store (loaded at start,
   // replaced by a calibration run's), the pad of the run being made (set with its run note), and
