@@ -10,7 +10,7 @@ palpa-sim - the simulated palpa cell: KUKA FRI controller, WSG 50 and two finger
 
 # SYNOPSIS
 
-*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--lockstep*] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_] [*--control* _PATH_]
+*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--lockstep* [*--start-with-devices*]] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_] [*--control* _PATH_]
 
 *palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] *--record-trace* _FILE_
 
@@ -57,6 +57,12 @@ object present at start.
 	goes out as soon as the client answered the previous one (an answer missing for 1 s of wall
 	time is missed). The world runs as fast as palpad answers, or with *--speed* _X_ at most _X_
 	times as fast as real time (for a test whose actions are timed on the wall clock).
+
+*--start-with-devices*
+	With *--lockstep*: the world's first tick waits until the FRI client has set the gripper homing,
+	asked each fingertip for a frame, and then been quiet on the gripper link for 50 ms (a whole
+	cell's client, as palpad), so that the world starts at the same point of its start-up every
+	time.
 
 *--runtime-dir* _DIR_
 	The folder for _endpoints.json_, _palpad.yaml_, the socket, the store and the captures;

@@ -24,6 +24,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -84,6 +85,8 @@ struct Options {
   double speed = 1.0;
   bool speed_given = false;  // --speed on the command line: with --lockstep, the pace's cap
   bool lockstep = false;     // the world moves one FRI period per answered message (docs/sim.md)
+  // Lockstep: the world starts once the client has set up the gripper and both fingertips.
+  bool start_with_devices = false;
   std::string runtime_dir;
   std::string config;        // default_config() unless --config
   std::string record_trace;  // FILE: record an exploration of the world instead of serving
@@ -393,6 +396,10 @@ int run(const Options& options) {
     std::cerr << "palpa-sim: " << message << std::endl;
     return 1;
   };
+  if (options.start_with_devices && !options.lockstep) {
+    return error(
+        "--start-with-devices: only with --lockstep (at real time the world is the clock)");
+  }
   if (!std::isfinite(options.speed) || options.speed <= 0.0 || options.speed > kMaxSpeed) {
     return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) +
                  "], got " + std::to_string(options.speed));
@@ -468,6 +475,7 @@ int run(const Options& options) {
   fri_config.version = setup->version;
   fri_config.time_scale = options.speed;
   fri_config.lockstep = options.lockstep;
+  fri_config.start_held = options.start_with_devices;
   if (options.lockstep && options.speed_given) {
     fri_config.lockstep_max_speed = options.speed;  // lockstep, at most this fast
   }
@@ -563,6 +571,44 @@ int run(const Options& options) {
       return error(fo.name + ": " + finger.error().message);
     }
     fingers.push_back(*finger);
+  }
+
+  // --start-with-devices: the world's first tick waits until the client has set the gripper
+  // homing, asked each fingertip for a frame, and then sent the gripper nothing for
+  // kDevicesQuiet of wall time (the rest of its set-up: auto-updates, limits; docs/sim.md
+  // "--lockstep"). Looked at every millisecond: nothing in the world moves meanwhile, so when it
+  // is seen does not matter, only that it happened.
+  constexpr auto kDevicesQuiet = std::chrono::milliseconds(50);
+  auto gripper_heard = std::chrono::steady_clock::now();
+  if (options.start_with_devices) {
+    gripper.set_tap([&gripper_heard, &controller](palpa::transport::Direction d,
+                                                  std::span<const std::uint8_t>,
+                                                  palpa::transport::Clock::time_point) {
+      if (d == palpa::transport::Direction::kReceived && controller->held()) {
+        gripper_heard = std::chrono::steady_clock::now();
+      }
+    });
+  }
+  asio::steady_timer hold_timer(io);
+  std::function<void()> look_at_devices = [&] {
+    const bool set_up = gripper.system_state().moving() && fingers[0]->stats().frames > 0 &&
+                        fingers[1]->stats().frames > 0 &&
+                        std::chrono::steady_clock::now() - gripper_heard >= kDevicesQuiet;
+    if (set_up) {
+      std::cerr << "palpa-sim: the client set up the gripper and both fingertips: the world starts"
+                << std::endl;
+      controller->release();
+      return;
+    }
+    hold_timer.expires_after(std::chrono::milliseconds(1));
+    hold_timer.async_wait([&](const error_code& ec) {
+      if (!ec) {
+        look_at_devices();
+      }
+    });
+  };
+  if (options.start_with_devices) {
+    look_at_devices();
   }
 
   const std::array<std::uint16_t, 2> finger_ports{fingers[0]->tcp_port(), fingers[1]->tcp_port()};
@@ -715,6 +761,10 @@ int run_main(int argc, char** argv) {
                "lockstep time: the world moves one FRI send period per monitoring message, the "
                "next sent as soon as the client answered (as fast as palpad answers, or at most "
                "--speed times real time when given)");
+  app.add_flag("--start-with-devices", options.start_with_devices,
+               "with --lockstep: the world starts once the FRI client has set the gripper homing "
+               "and asked each fingertip for a frame (a whole cell's client, as palpad: runs that "
+               "start at the same world time every time)");
   app.add_option("--runtime-dir", options.runtime_dir,
                  "folder for endpoints.json, palpad.yaml, the socket, store and captures "
                  "(default: a fresh folder under $XDG_RUNTIME_DIR or /tmp)");

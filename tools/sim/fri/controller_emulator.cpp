@@ -91,6 +91,26 @@ void ControllerEmulator::start() {
   wall_start_ = std::chrono::system_clock::now();
   open_session();
   arm_receive();
+  if (config_.start_held) {
+    held_ = true;
+    return;
+  }
+  next_tick_ = clock_.real_now();
+  tick_scheduled_ = next_tick_;
+  last_tick_end_ = next_tick_;
+  tick();
+}
+
+// Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+// then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
+void ControllerEmulator::release() noexcept {
+  if (!held_ || !running_) {
+    return;
+  }
+  held_ = false;
+  clock_.restart();
+  wall_start_ = std::chrono::system_clock::now();
   next_tick_ = clock_.real_now();
   tick_scheduled_ = next_tick_;
   last_tick_end_ = next_tick_;

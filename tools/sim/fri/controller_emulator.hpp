@@ -67,6 +67,10 @@ struct EmulatorConfig {
   // actions are timed on the wall clock (abort once a phase is under way, unplug a cable) keeps
   // lockstep's promise that the client is never late, at a pace its timing can follow.
   double lockstep_max_speed = 0.0;
+  // Started held: bound and receiving, but the first monitoring message (and with it the world's
+  // time) waits for release(). palpa-sim --start-with-devices holds it until its client has set
+  // up the other devices, so that the world starts at the same point of the client's start-up.
+  bool start_held = false;
   pf::JointArray initial_joint_position{};
   // rad/s per joint; default the LBR iiwa 7 R800's 98, 98, 100, 130, 140, 180, 180 deg/s.
   pf::JointArray max_joint_speed = iiwa7_max_speed();
@@ -124,6 +128,12 @@ class ControllerEmulator {
 
   // Binds (throws boost::system::system_error on failure) and starts sending; the session opens.
   void start();
+  // The first tick of an emulator started held (config.start_held); nothing otherwise.
+  // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
+  // then ending the process is right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
+  void release() noexcept;
+  bool held() const noexcept { return held_; }
   // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
   // then ending the process is right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
@@ -217,6 +227,7 @@ class ControllerEmulator {
   EmulatorClock::Real::time_point last_tick_end_{};  // the previous tick finished
   EmulatorClock::Real::duration real_period_{};
   bool running_ = false;
+  bool held_ = false;  // started held, not released yet
 
   QualityRating rating_;
   pf::SessionState state_ = pf::SessionState::kIdle;

@@ -260,7 +260,11 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     sub.period_ms = update.period_ms;
     sub.on_change_only = update.on_change_only;
     sub.last_payload = response_payload(StatusCode::kSuccess, data);
-    sub.next = clock->now();
+    // Updates on a grid of whole periods of the gripper's time, not from the request: the manual
+    // does not say which, and on the grid a lockstep world sends them at the same moments however
+    // many ticks the request took to arrive (docs/sim.md "--lockstep").
+    const double period = sub.period_ms * 1e-3;
+    sub.next = std::floor(clock->now() / period) * period;
     arm(peer, raw);
   }
 
@@ -554,9 +558,25 @@ namespace {
 struct TcpPeer final : Peer {
   TcpPeer(ip::tcp::socket s, std::size_t max_payload) : Peer(max_payload), socket(std::move(s)) {}
 
+  // A frame goes out at once when the socket takes it (one on loopback always does), so frames
+  // leave in the order and the turn they are made: several auto-updates due at one moment all
+  // before what this thread sends next (in lockstep, the tick's monitoring message: docs/sim.md
+  // "--lockstep"). Only what the socket does not take waits for an asynchronous write.
   void send(std::vector<std::uint8_t> frame) override {
     if (!socket.is_open()) {
       return;
+    }
+    if (queue.empty()) {
+      error_code ec;
+      socket.non_blocking(true, ec);
+      const std::size_t n = ec ? 0 : socket.write_some(asio::buffer(frame), ec);
+      if (!ec && n == frame.size()) {
+        return;
+      }
+      if (ec && ec != asio::error::would_block) {
+        return;  // the connection is going: the read side sees it and closes the peer
+      }
+      frame.erase(frame.begin(), frame.begin() + static_cast<std::ptrdiff_t>(n));
     }
     queue.push_back(std::move(frame));
     if (queue.size() == 1) {
