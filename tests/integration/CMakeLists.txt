@@ -1,11 +1,19 @@
-# palpad against palpa-sim through palpactl: whole explorations over the real wire protocols. They
-# hold real-time rates for minutes, so they run alone ("long") in the optimised build.
+# palpad against palpa-sim through palpactl: whole explorations over the real wire protocols.
+# exploration_test holds one real-time rate (late FRI answers) among its lockstep runs, so it runs
+# alone ("long") in the optimised build.
 if(TARGET palpa-sim)
   palpa_add_gtest(NAME integration_exploration_test
     SOURCES exploration_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json yaml-cpp SQLite::SQLite3 Threads::Threads
     KIND integration LONG TIMEOUT 2400)
+  # Two lockstep runs held against each other to the last bit: not "long" (no real-time rate), so
+  # the sanitizer build runs it too, as issue 18 asks.
+  palpa_add_gtest(NAME integration_lockstep_repeat_test
+    SOURCES lockstep_repeat_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
+    LIBS palpa_estimation nlohmann_json::nlohmann_json Threads::Threads
+    KIND integration TIMEOUT 1800)
   if(PALPA_BUILD_TESTS)
     add_dependencies(integration_exploration_test palpad palpactl palpa-sim)
+    add_dependencies(integration_lockstep_repeat_test palpad palpactl palpa-sim)
   endif()
 endif()
