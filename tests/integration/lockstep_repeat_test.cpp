@@ -106,8 +106,9 @@ void expect_same_runs(const std::string& object, const std::string& phases) {
 
 // Disabled: the runs start at the same world time and see the same world, but in 25–44 of 4 462
 // rows a gripper reading or a fingertip sample is one cycle old (palpad handled the FRI datagram
-// before device bytes palpa-sim had sent ahead of it; docs/sim.md "--lockstep"). Enable once the
-// cycle takes every device byte that came before its datagram.
+// before device bytes palpa-sim had sent ahead of it: loopback delivers a later UDP datagram before
+// earlier TCP bytes now and then; docs/sim.md "--lockstep"). Enable once the world's device bytes
+// are tied to their tick.
 TEST(LockstepRepeat, DISABLED_TwoRunsOfAWholeExplorationAreTheSameToTheLastBit) {
   expect_same_runs("denkmit_m", "contact,rotate,squeeze,slide");
 }
