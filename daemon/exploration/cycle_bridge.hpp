@@ -5,8 +5,7 @@
 // the run) is only noted in the preallocated mailbox; one posted handler with preallocated memory
 // (the wake handler) hands it to the run controller right after the cycle. The gripper commands are
 // sent from there, and their completions come back at the cycle the capture fixes
-// (gripper_completions.hpp). A running run's samples and events go
-// to the store from the cycle.
+// (gripper_completions.hpp). A running run's samples and events go to the store from the cycle.
 //
 // io_context thread only. The cycle path (on_cycle and the explorer's callbacks) never allocates,
 // blocks, throws, logs or formats.

@@ -293,7 +293,7 @@ void LockstepSession::request() {
 // the process is right.
 // NOLINTNEXTLINE(bugprone-exception-escape)
 bool LockstepSession::request_on_cycle() noexcept {
-  if (running_ && phase_ == Phase::kWaiting && !cycle_request_) {
+  if (running_ && grid_wait_ && !cycle_request_) {
     adopt_grid_request();
     return false;
   }
@@ -315,15 +315,14 @@ bool LockstepSession::request_on_cycle() noexcept {
 // ask: the grid would keep the fingertips on the steady clock, up to a period behind the cycles (in
 // a lockstep world, where a period of wall time is many cycles, past max_finger_age). The cycle
 // takes the request on its way as its own instead: its frame is read as it arrives, within the
-// deadline it had, and the next request waits for a cycle.
+// deadline it had, and the next request waits for a cycle. Only a frame awaited on the grid is
+// taken (grid_wait_): not a request whose write has not completed (a cycle a moment later takes
+// it), and never a recovery's settle or handshake, whose timer must not be made stale.
 // Only allocation failure can throw here (asio's operations): then ending the process is right.
 // NOLINTNEXTLINE(bugprone-exception-escape)
 void LockstepSession::adopt_grid_request() noexcept {
   cycle_request_ = true;
   ++pace_generation_;  // the grid's wait (its next point, or the frame's deadline) is stale now
-  if (!grid_wait_) {
-    return;  // the request's write has not completed: await_frame takes it as a cycle's
-  }
   grid_wait_ = false;
   arm_deadline(generation_, std::max(Clock::duration::zero(), frame_due_ - Clock::now()));
   if (!reading_) {

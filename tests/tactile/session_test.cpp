@@ -458,6 +458,39 @@ TEST(TactileSession, TheFirstCycleTakesOverFromARunningGrid) {
   io.poll();
 }
 
+// A recovery on the grid (a frame out of step: flush, settle, handshake) is not taken for a frame
+// on its way: cycles that come during its settle leave it alone, the handshake follows, and the
+// cycles then take over. Adopting there made the settle's timer stale and the session stopped.
+TEST(TactileSession, CyclesDuringARecoveryLetItFinish) {
+  palpa::asio::io_context io;
+  tt::LockstepOptions options;
+  options.rate = 500.0;
+  options.cycle_fallback = 100s;
+  CyclePaced paced(io, options);
+  ASSERT_FALSE(paced.hand.path().empty());
+  std::vector<std::uint8_t> bad = hand_frame();
+  bad[1] |= 0x40;  // out of step (a high byte's top nibble set, protocols.md §2.3)
+  paced.hand.answers = {hand_frame(), hand_frame(), bad, hand_frame()};
+  paced.session->start();
+  ASSERT_TRUE(run_until(
+      io, [&] { return paced.finger->stats().bad_frames == 1; }, 10s))
+      << paced.session->last_error();
+  // A cycle after every handler from the moment the bad frame was seen (the recovery's settle).
+  const std::uint64_t frames = paced.finger->stats().frames;
+  ASSERT_TRUE(run_until(
+      io,
+      [&] {
+        paced.session->request_on_cycle();
+        return paced.finger->stats().frames >= frames + 10;
+      },
+      10s))
+      << "frames " << paced.finger->stats().frames << ", handshakes "
+      << paced.finger->stats().handshakes;
+  EXPECT_EQ(paced.finger->stats().handshakes, 2U);  // on open and after the bad frame
+  paced.session->stop();
+  io.poll();
+}
+
 // When the cycles stop (no FRI stream), the grid takes over again, no sooner than cycle_fallback
 // after the last cycle's frame came in.
 TEST(TactileSession, WithoutCyclesTheGridResumesAfterTheFallback) {
