@@ -598,6 +598,7 @@ int run(const Options& options) {
       std::cerr << "palpa-sim: the client set up the gripper and both fingertips: the world starts"
                 << std::endl;
       controller->release();
+      gripper.set_tap(nullptr);  // only the start-up's quiet was wanted
       return;
     }
     hold_timer.expires_after(std::chrono::milliseconds(1));

@@ -568,8 +568,7 @@ struct TcpPeer final : Peer {
     }
     if (queue.empty()) {
       error_code ec;
-      socket.non_blocking(true, ec);
-      const std::size_t n = ec ? 0 : socket.write_some(asio::buffer(frame), ec);
+      const std::size_t n = socket.write_some(asio::buffer(frame), ec);  // non-blocking: accept()
       if (!ec && n == frame.size()) {
         return;
       }
@@ -646,6 +645,8 @@ void Wsg50Emulator::Impl::accept() {
     }
     error_code ignored;
     socket.set_option(ip::tcp::no_delay(true), ignored);
+    // TcpPeer::send writes at once and must never block this thread; the reads are asynchronous.
+    socket.non_blocking(true, ignored);
     auto peer = std::make_shared<TcpPeer>(std::move(socket), self->config.max_payload);
     self->peers.insert(peer);
     peer->read(self);
