@@ -87,8 +87,13 @@ void ClientSession::resume(const ResumePoint& point) noexcept {
   guard_.track(point.reference, GuardSource::kCommand);
 }
 
+// A wait for readability, then the reads, rather than an asynchronous receive: Asio tries a
+// receive at once when one is started, so a datagram that came while this thread was busy would be
+// handled before the device bytes that arrived ahead of it (they wait for the reactor). The wait
+// goes through the reactor, which reports the sockets in the order their data came: a cycle sees
+// every gripper and fingertip byte that arrived before its datagram (docs/fri.md, "Receiving").
 void ClientSession::arm() noexcept {
-  socket_.async_receive_from(asio::buffer(rx_), sender_, ReceiveHandler{this});
+  socket_.async_wait(asio::ip::udp::socket::wait_read, ReceiveHandler{this});
 }
 
 bool ClientSession::from_controller() const noexcept {
@@ -99,18 +104,46 @@ bool ClientSession::from_controller() const noexcept {
          sender_.port() == config_.controller_port.value_or(local_port_);
 }
 
-void ClientSession::on_receive(const error_code& ec, std::size_t bytes) noexcept {
-  const Clock::time_point received = Clock::now();
+void ClientSession::on_readable(const error_code& ec) noexcept {
+  constexpr int kErrorsInARow = 8;
   if (!running_ || ec == asio::error::operation_aborted) {
     return;
   }
   if (ec) {
     ++stats_.receive_errors;
-  } else {
+  }
+  // The datagram that woke the wait, and those queued behind it already then (a late thread): the
+  // reactor is edge-triggered, so no later wake comes for them. Not one that arrives while a cycle
+  // runs — the answer to this cycle's datagram may bring the next at once (a simulator in
+  // lockstep), ahead of the device bytes sent before it: that one comes through the reactor too.
+  int errors_in_a_row = 0;
+  bool more = true;
+  while (running_ && more) {
+    error_code receive_error;
+    const std::size_t bytes = socket_.receive_from(asio::buffer(rx_), sender_, 0, receive_error);
+    const Clock::time_point received = Clock::now();
+    if (receive_error == asio::error::would_block || receive_error == asio::error::try_again) {
+      break;
+    }
+    error_code available_error;
+    more = socket_.available(available_error) > 0 && !available_error;
+    if (receive_error) {
+      // A UDP error (an ICMP report) is given once and the queue goes on behind it; one that
+      // repeats is left to the next wake.
+      ++stats_.receive_errors;
+      if (++errors_in_a_row == kErrorsInARow) {
+        break;
+      }
+      more = true;
+      continue;
+    }
+    errors_in_a_row = 0;
     account_pickup();
     process(bytes, received);
   }
-  arm();
+  if (running_) {
+    arm();
+  }
 }
 
 void ClientSession::inject(std::span<const std::uint8_t> datagram,

@@ -128,13 +128,11 @@ class ClientSession {
     ClientSession* self;
     using allocator_type = HandlerAllocator<ReceiveHandler>;
     allocator_type get_allocator() const noexcept { return allocator_type(self->receive_memory_); }
-    void operator()(const error_code& ec, std::size_t bytes) const noexcept {
-      self->on_receive(ec, bytes);
-    }
+    void operator()(const error_code& ec) const noexcept { self->on_readable(ec); }
   };
 
   void arm() noexcept;
-  void on_receive(const error_code& ec, std::size_t bytes) noexcept;
+  void on_readable(const error_code& ec) noexcept;
   void process(std::size_t bytes, std::chrono::steady_clock::time_point received) noexcept;
   bool from_controller() const noexcept;
   void cycle(std::chrono::steady_clock::time_point received) noexcept;
