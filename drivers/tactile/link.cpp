@@ -1,5 +1,7 @@
 #include "drivers/tactile/link.hpp"
 
+#include "drivers/transport/tcp_congestion.hpp"
+
 #include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
@@ -149,21 +151,25 @@ void TcpFingerLink::async_open(std::function<void(Status)> handler) {
           handler(fail(describe() + ": resolve: " + ec.message()));
           return;
         }
-        asio::async_connect(socket_, results,
-                            [this, handler = std::move(handler)](
-                                error_code cec, const asio::ip::tcp::endpoint& to) {
-                              if (cec) {
-                                close();
-                                handler(fail(describe() + ": connect: " + cec.message()));
-                                return;
-                              }
-                              // One request byte per frame: Nagle would hold it back.
-                              error_code ignored;
-                              socket_.set_option(asio::ip::tcp::no_delay(true), ignored);
-                              protocol_ = to.protocol();
-                              fd_ = socket_.native_handle();
-                              handler(Status{});
-                            });
+        asio::async_connect(
+            socket_, results,
+            [this, handler = std::move(handler)](error_code cec,
+                                                 const asio::ip::tcp::endpoint& to) {
+              if (cec) {
+                close();
+                handler(fail(describe() + ": connect: " + cec.message()));
+                return;
+              }
+              // One request byte per frame: Nagle would hold it back.
+              error_code ignored;
+              socket_.set_option(asio::ip::tcp::no_delay(true), ignored);
+              // And not paced either (transport/tcp_congestion.hpp); refused, the
+              // link works as well.
+              (void)transport::use_device_congestion_control(socket_.native_handle());
+              protocol_ = to.protocol();
+              fd_ = socket_.native_handle();
+              handler(Status{});
+            });
       });
 }
 

@@ -1,5 +1,7 @@
 #include "drivers/transport/tcp_transport.hpp"
 
+#include "drivers/transport/tcp_congestion.hpp"
+
 namespace palpa::transport {
 
 std::shared_ptr<TcpTransport> TcpTransport::create(asio::io_context& io, TcpOptions options) {
@@ -41,6 +43,11 @@ void TcpTransport::do_connect(ConnectHandler handler) {
             [self, h = std::move(h)](error_code ec2, const asio::ip::tcp::endpoint&) {
               if (!ec2 && self->options_.no_delay) {
                 self->socket_.set_option(asio::ip::tcp::no_delay(true), ec2);
+              }
+              if (!ec2) {
+                // Segments leave at once, not on a pacing timer (tcp_congestion.hpp). Refused (not
+                // in the kernel's allowed list), the link works as well, only paced.
+                (void)use_device_congestion_control(self->socket_.native_handle());
               }
               h(ec2);
             });

@@ -1,2 +1,3 @@
 palpa_add_gtest(NAME transport_can_test SOURCES can_test.cpp LIBS palpa_wsg50)
 palpa_add_gtest(NAME transport_stream_test SOURCES stream_transports_test.cpp LIBS palpa_transport)
+palpa_add_gtest(NAME transport_tcp_congestion_test SOURCES tcp_congestion_test.cpp LIBS palpa_transport)
