@@ -94,21 +94,34 @@ void expect_same_runs(const std::string& object, const std::string& phases) {
   ASSERT_GT(first.rows.size(), 100u);
   EXPECT_EQ(first.rows.size(), second.rows.size());
   const std::size_t n = std::min(first.rows.size(), second.rows.size());
+  // Every differing row is counted and the first few named with the fields that differ: a single
+  // stale reading and a run that drifts apart read differently.
+  std::size_t differing = 0;
+  std::ostringstream shown;
   for (std::size_t i = 0; i < n; ++i) {
-    if (first.rows[i] != second.rows[i]) {
-      ADD_FAILURE() << "the traces differ first at row " << i + 1 << " of " << n << ":\n  "
-                    << first.rows[i] << "\n  " << second.rows[i];
-      return;
+    if (first.rows[i] == second.rows[i]) {
+      continue;
+    }
+    if (++differing <= 5) {
+      const json a = json::parse(first.rows[i], nullptr, false);
+      const json b = json::parse(second.rows[i], nullptr, false);
+      shown << "\n  row " << i + 1 << " (t " << a.value("t", json()).dump() << "):";
+      if (a.is_object() && b.is_object()) {
+        for (const auto& [field, value] : a.items()) {
+          if (!b.contains(field) || b[field] != value) {
+            shown << ' ' << field;
+          }
+        }
+      }
     }
   }
+  EXPECT_EQ(differing, 0u) << differing << " of " << n << " rows differ; the first:" << shown.str();
   std::cout << object << " (" << phases << "): two runs, " << n << " rows each" << std::endl;
 }
 
-// Disabled: the runs start at the same world time and see the same world, but in 25–44 of 4 462
-// rows a gripper reading or a fingertip sample is one cycle old (palpad handled the FRI datagram
-// before device bytes palpa-sim had sent ahead of it: loopback delivers a later UDP datagram before
-// earlier TCP bytes now and then; docs/sim.md "--lockstep"). Enable once the world's device bytes
-// are tied to their tick.
+// Disabled: with both programs on one CPU and the machine quiet, two runs were the same in 3 of 5
+// tries; the others part from one cycle on (the rotate phase a cycle later, or one stale reading),
+// and on two CPUs or under load most do (docs/sim.md, "Bit for bit"). Enable once they never do.
 TEST(LockstepRepeat, DISABLED_TwoRunsOfAWholeExplorationAreTheSameToTheLastBit) {
   expect_same_runs("denkmit_m", "contact,rotate,squeeze,slide");
 }

@@ -42,6 +42,7 @@
 #include "tools/sim/fri/controller_emulator.hpp"
 #include "tools/sim/fri/controller_endpoints.hpp"
 #include "tools/sim/fri/fault_injection.hpp"
+#include "tools/sim/fri/lockstep_input_gate.hpp"
 #include "tools/sim/operator/control_server.hpp"
 #include "tools/sim/operator/hands.hpp"
 #include "tools/sim/operator/requests.hpp"
@@ -501,7 +502,10 @@ int run(const Options& options) {
       }
     };
   }
-  fri_config.on_tick = [&driver, &world_now, &fault, gripper_clock,
+  // In lockstep, what palpad sends the gripper is served at a tick the FRI exchange fixes
+  // (fri/lockstep_input_gate.hpp); made once the controller is there.
+  std::optional<palpa::sim::fri::LockstepInputGate> input_gate;
+  fri_config.on_tick = [&driver, &world_now, &fault, &input_gate, gripper_clock,
                         tick_seconds](palpa::sim::fri::ControllerEmulator& controller) {
     world_now += tick_seconds;
     if (fault) {
@@ -510,6 +514,9 @@ int run(const Options& options) {
     driver.sync();
     // What the gripper does until now goes out before this tick's monitoring message.
     gripper_clock->advance_to(world_now);
+    if (input_gate) {
+      input_gate->serve_due();  // the gripper's answers to them, too, before the message
+    }
     // The cell's robot application opens the FRI session and starts the overlay motion; here that
     // happens as soon as the controller can: a session closed by bad quality is reopened, and a
     // session in MONITORING_READY (the client answers timely) goes on to COMMANDING_ACTIVE.
@@ -548,6 +555,12 @@ int run(const Options& options) {
 
   palpa::sim::Wsg50EmulatorConfig wsg_config;
   wsg_config.address = kClientAddress;
+  if (options.lockstep) {
+    input_gate.emplace(*controller);
+    wsg_config.defer_input = [&input_gate](std::function<void()> serve) {
+      input_gate->defer(std::move(serve));
+    };
+  }
   palpa::sim::Wsg50Emulator gripper(
       io, wsg_config, std::make_unique<palpa::sim::WorldFingerModel>(driver), gripper_time);
   if (auto started = gripper.start(); !started) {

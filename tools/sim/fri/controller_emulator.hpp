@@ -154,6 +154,11 @@ class ControllerEmulator {
   const pf::JointArray& setpoint() const noexcept { return setpoint_; }
   const EmulatorStats& stats() const noexcept { return stats_; }
   const EmulatorClock& clock() const noexcept { return clock_; }
+  // The sequence counter of the next monitoring message (the number sent so far), and the latest
+  // message the client answered: where lockstep's input gate places what else the client sends
+  // (lockstep_input_gate.hpp).
+  std::uint32_t next_sequence() const noexcept { return sequence_; }
+  std::optional<std::uint32_t> last_answered() const noexcept { return last_reflected_; }
 
  private:
   struct Sent {

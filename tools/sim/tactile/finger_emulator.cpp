@@ -1,6 +1,7 @@
 #include "tools/sim/tactile/finger_emulator.hpp"
 
 #include "drivers/tactile/frame_codec.hpp"
+#include "drivers/transport/tcp_congestion.hpp"
 #include "palpa/errno_text.hpp"
 
 #include <fcntl.h>
@@ -36,7 +37,11 @@ class FingerEmulator::StreamPort final : public FingerEmulator::Port,
   StreamPort(std::weak_ptr<FingerEmulator> owner, Stream stream)
       : owner_(std::move(owner)), stream_(std::move(stream)) {}
 
-  void start() override { read(); }
+  void start() override {
+    error_code ignored;
+    stream_.non_blocking(true, ignored);  // flush() writes at once and must never block
+    read();
+  }
   void close() override {
     error_code ec;
     stream_.close(ec);
@@ -58,10 +63,25 @@ class FingerEmulator::StreamPort final : public FingerEmulator::Port,
                             });
   }
 
+  // An answer goes out at once when the stream takes it (one on loopback or a pty always does):
+  // in the turn it is made, so in lockstep before the tick's monitoring message (docs/sim.md
+  // "--lockstep"), as the WSG 50's frames do. Only what the stream does not take waits for an
+  // asynchronous write.
   void flush() {
     if (writing_ || pending_.empty()) {
       return;
     }
+    error_code now_ec;
+    const std::size_t n = stream_.write_some(asio::buffer(pending_), now_ec);
+    if (!now_ec && n == pending_.size()) {
+      pending_.clear();
+      return;
+    }
+    if (now_ec && now_ec != asio::error::would_block && now_ec != asio::error::try_again) {
+      close();
+      return;
+    }
+    pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(n));
     writing_ = true;
     out_.swap(pending_);
     pending_.clear();
@@ -196,6 +216,9 @@ void FingerEmulator::accept() {
     }
     error_code ignored;
     socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+    // Frames leave at once, not on a pacing timer (tcp_congestion.hpp); without it the link still
+    // works, only its order with the FRI datagrams is looser.
+    (void)palpa::transport::use_device_congestion_control(socket.native_handle());
     ++self->stats_.connections;
     auto port = std::make_shared<StreamPort<asio::ip::tcp::socket>>(weak, std::move(socket));
     // Forget connections that ended, so that a long run with reconnects does not pile them up.

@@ -1,5 +1,7 @@
 #include "tools/sim/wsg50/emulator.hpp"
 
+#include "drivers/transport/tcp_congestion.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -299,6 +301,17 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     if (tap) {
       tap(transport::Direction::kReceived, bytes, transport::Clock::now());
     }
+    if (config.defer_input) {
+      config.defer_input([self = shared_from_this(), p = peer.shared_from_this(),
+                          copy = std::vector<std::uint8_t>(bytes.begin(), bytes.end())] {
+        self->serve_bytes(*p, copy);
+      });
+      return;
+    }
+    serve_bytes(peer, bytes);
+  }
+
+  void serve_bytes(Peer& peer, std::span<const std::uint8_t> bytes) {
     peer.parser.feed(bytes);
     while (auto r = peer.parser.next()) {
       if (!r->ok()) {
@@ -507,6 +520,14 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
 
   // --- connections ----------------------------------------------------------------------------
   void on_peer_closed(const std::shared_ptr<Peer>& peer) {
+    if (config.defer_input) {  // after the frames that came before the end, as a real one would
+      config.defer_input([self = shared_from_this(), peer] { self->serve_peer_closed(peer); });
+      return;
+    }
+    serve_peer_closed(peer);
+  }
+
+  void serve_peer_closed(const std::shared_ptr<Peer>& peer) {
     peer->cancel_subscriptions();
     peers.erase(peer);
     if (stopped) {
@@ -645,6 +666,9 @@ void Wsg50Emulator::Impl::accept() {
     }
     error_code ignored;
     socket.set_option(ip::tcp::no_delay(true), ignored);
+    // The gripper's frames leave at once, not on a pacing timer (tcp_congestion.hpp); without it
+    // the link still works, only its order with the FRI datagrams is looser.
+    (void)transport::use_device_congestion_control(socket.native_handle());
     // TcpPeer::send writes at once and must never block this thread; the reads are asynchronous.
     socket.non_blocking(true, ignored);
     auto peer = std::make_shared<TcpPeer>(std::move(socket), self->config.max_payload);

@@ -37,6 +37,10 @@ struct Wsg50EmulatorConfig {
   std::uint16_t udp_port = 0;
   std::size_t max_payload = wsg50::kDefaultMaxPayload;
   bool start_referenced = false;  // true: homing already done
+  // How what a client sends is served — its frames and the end of its connection, in the order they
+  // came: at once (unset), or handed to this, which runs each later and in order (palpa-sim in
+  // lockstep: fri/lockstep_input_gate.hpp). The tap sees the bytes as they arrive either way.
+  std::function<void(std::function<void()>)> defer_input;
   bool fast_stop_on_drop = true;  // manual TOC §1.4.2 allows disabling it (§1.11)
   ScriptLayout script = ScriptLayout::kNone;
   TactileProvider tactile;
