@@ -156,7 +156,15 @@ struct ExplorerConfig {
   // Named as the traces name them (common/palpa/phase.hpp).
   std::vector<Phase> phases{Phase::kContact, Phase::kRotate, Phase::kSqueeze, Phase::kSlide};
   double contact_threshold = 0.10;  // N, tared mean normal force (physics.md §3.3)
-  double rotate_grip_force = 8.0;   // N, held constant across the poses of `rotate`
+  // N, the grip of rotate's level hold and the least of its tilts (held constant across the poses)
+  double rotate_grip_force = 8.0;
+  // N, the most grip rotate may ask for to hold its tilts; empty: rotate_grip_force (the tilts
+  // about the grasp line are then sized at that grip)
+  std::optional<double> rotate_grip_max;
+  // Share of the pads' torsional friction the rotate plan may use (physics.md §3.1 "Pivoting").
+  double torsion_margin = 0.6;
+  double com_hang_bound =
+      0.025;  // m the COM may lie along gravity from the grasp line, unseen level
   double slide_grip_force = 3.0;    // N, the light grip of `slide`
   double squeeze_max_force = 12.0;  // N, where `squeeze` stops closing
   AbortAction on_abort = AbortAction::kHold;

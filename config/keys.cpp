@@ -295,6 +295,33 @@ const Keys<ExplorerConfig>& explorer_keys() {
           }),
       number("contact_threshold", &X::contact_threshold, 0.01, 5.0),
       grip_force("rotate_grip_force", &X::rotate_grip_force),
+      custom<X>(
+          "rotate_grip_max",
+          [](SectionReader& s, X& c, const ReadContext& ctx) {
+            if (!s.has("rotate_grip_max")) {
+              s.take("rotate_grip_max");
+              return;
+            }
+            double v = 0.0;
+            s.number("rotate_grip_max", v, 0.1, 80.0);
+            const std::string where = s.key_path("rotate_grip_max");
+            const double max = ctx.root.limits.max_grip_force;
+            if (v > max) {
+              fail_at(where, "must not exceed limits.max_grip_force (" + format_number(max) +
+                                 "), got " + format_number(v));
+            }
+            if (v < c.rotate_grip_force) {
+              fail_at(where, "must not be below " + s.key_path("rotate_grip_force") + " (" +
+                                 format_number(c.rotate_grip_force) + "), got " + format_number(v));
+            }
+            c.rotate_grip_max = v;
+          },
+          [](YAML::Emitter& out, const X& c) { out << format_number(*c.rotate_grip_max); })
+          .written_if([](const X& c) { return c.rotate_grip_max.has_value(); }),
+      // Below the slip check's 0.9 of the torsional friction (daemon/explorer/options.hpp), with
+      // room for the moment's noise and the carried object's inertia.
+      number("torsion_margin", &X::torsion_margin, 0.1, 0.85),
+      number("com_hang_bound", &X::com_hang_bound, 0.0, 0.2),
       grip_force("slide_grip_force", &X::slide_grip_force),
       grip_force("squeeze_max_force", &X::squeeze_max_force),
       enumeration("on_abort", &X::on_abort, kAbortActions),

@@ -70,7 +70,8 @@ CycleOutput Cycle::run() noexcept {
     clock.now = in_.t - clock.t0;
   }
 
-  const bool carried = s_.stage == Stage::kPoseMove || s_.stage == Stage::kPoseHold;
+  const bool carried =
+      s_.stage == Stage::kLevelHold || s_.stage == Stage::kPoseMove || s_.stage == Stage::kPoseHold;
   if (const char* reason =
           safety_check({in_, s_.tare, clock.now, carried}, o_, s_.rotate.slip_run)) {
     do_abort(reason);
@@ -118,6 +119,9 @@ void Cycle::step_stage() noexcept {
       step_grip();
       return;
     case Stage::kLift:
+    case Stage::kLevelHold:
+    case Stage::kRegripDown:
+    case Stage::kRegripOpen:
     case Stage::kPoseMove:
     case Stage::kPoseHold:
     case Stage::kPutDown:

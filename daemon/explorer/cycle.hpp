@@ -69,6 +69,8 @@ class Cycle {
   void begin_rotate() noexcept;
   void step_rotate() noexcept;
   void end_rotate() noexcept;
+  void begin_poses() noexcept;  // rotate: sampling on, to the first planned pose
+  void finish_level_hold() noexcept;
   // stages_slide.cpp
   void begin_slide() noexcept;
   void step_slide() noexcept;

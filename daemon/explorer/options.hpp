@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <numbers>
 #include <optional>
 #include <vector>
 
@@ -60,8 +61,17 @@ struct ExplorerOptions {
   double step_hold = 0.6;           // s averaged after `settled`
   double step_timeout = 3.0;        // s for a step's motion: abort after
 
-  // rotate
-  double rotate_grip_force = 8.0;   // N, force-controlled grip
+  // rotate. Before the tilts the lifted object is held level for level_hold; its mass and lever
+  // from that pose size the tilts and the grip (rotate_sizing.hpp, physics.md §3.1 "Pivoting"):
+  // the worst pose's gravity moment about the grasp line stays under torsion_margin of the pads'
+  // torsional friction, with a grip between rotate_grip_force and rotate_grip_max. The COM's part
+  // along the level gravity, which a level pose cannot see, is taken up to com_hang_bound.
+  double rotate_grip_force = 8.0;  // N, the grip of the level hold, and the least of the tilts
+  double rotate_grip_max = 14.0;   // N, the most grip the tilts may ask for
+  double torsion_margin = 0.6;     // share of the torsional friction the plan may use
+  double com_hang_bound = 0.025;   // m
+  double level_hold = 0.5;         // s averaged level, after the lift settled
+  double grasp_line_tilt_step = 5.0 * std::numbers::pi / 180.0;  // rad between candidates
   double grip_settle = 1.0;         // s after the grasp before the arm moves
   double grip_timeout = 5.0;        // s for a grasp command to complete
   double lift_height = 0.05;        // m the grasp point is lifted (the world carries it above 4 cm)

@@ -42,11 +42,9 @@ ExplorerOptions options_from_config(const Config& config) {
   o.slide_hold = x.slide_hold;
   o.limits.max_finger_age = x.max_finger_age_ms * 1e-3;
   o.torsion_coefficient = x.torsion_coefficient;
-  // The planner keeps the gravity moment about the grasp line below what the pads hold at the
-  // rotate grip, with the same margin as the slip detector.
-  o.poses.max_grasp_moment =
-      std::min(o.poses.max_grasp_moment,
-               0.8 * o.slip_fraction * 2.0 * x.torsion_coefficient * x.rotate_grip_force);
+  o.rotate_grip_max = x.rotate_grip_max.value_or(x.rotate_grip_force);
+  o.torsion_margin = x.torsion_margin;
+  o.com_hang_bound = x.com_hang_bound;
   if (x.pad_k) {
     estimation::PadEstimate pad;
     pad.model = x.pad_n == 2.0 ? "quadratic" : "power";

@@ -4,9 +4,11 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <utility>
 
+#include "estimation/frames.hpp"
 #include "estimation/pose_planner.hpp"
 #include "robot/kinematics.hpp"
 
@@ -57,6 +59,16 @@ Status check_options(const ExplorerOptions& o) {
                   " must lie above the contact threshold and not above limits.max_grip_force");
     }
   }
+  if (!(o.rotate_grip_max >= o.rotate_grip_force) || !(o.rotate_grip_max <= max_grip)) {
+    return fail("rotate_grip_max must lie between rotate_grip_force and limits.max_grip_force");
+  }
+  // The plan must stay below what the slip check calls slip (safety.cpp).
+  if (!(o.torsion_margin > 0.0) || !(o.torsion_margin < o.slip_fraction) ||
+      !(o.com_hang_bound >= 0.0)) {
+    return fail(
+        "explorer options: torsion_margin must lie in 0..slip_fraction and com_hang_bound must not "
+        "be negative");
+  }
   if (!(o.sample_period > 0.0) || !(o.max_run_time > 0.0) || !(o.limits.joint_speed_limit > 0.0) ||
       o.slide_speeds.empty()) {
     return fail(
@@ -66,7 +78,44 @@ Status check_options(const ExplorerOptions& o) {
   return {};
 }
 
-// Rotate: the lift, then the planner's poses from the lifted configuration.
+// One candidate of the rotate phase: the pose planner's poses with the tilt about the grasp line
+// capped at `max_tilt` (negative: no tilt about the grasp line at all).
+Result<RotateOption> plan_rotate_option(const ExplorerOptions& o, const JointVector& q_lift,
+                                        double max_tilt) {
+  // The planner bounds each pose's gravity moment about the grasp line by
+  // mass_guess · com_radius_guess · |(ĝ0 × g)_z| (pose_planner.cpp), which for a tilt θ about the
+  // grasp line is that product times |g| sin θ: with the product 1 kg·m, max_grasp_moment caps θ.
+  // The moment of the object itself is the level hold's business (rotate_sizing.hpp).
+  estimation::PosePlannerOptions p = o.poses;
+  p.mass_guess = 1.0;
+  p.com_radius_guess = 1.0;
+  const double g = estimation::gravity_in_grasp(Eigen::Matrix3d::Identity()).norm();
+  // None about the grasp line: a bound above rounding (the tilts about the other axis have a zero
+  // moment bound) and far below any tilt of at least min_tilt.
+  p.max_grasp_moment = max_tilt < 0.0 ? 1e-9 : g * std::sin(max_tilt) * (1.0 + 1e-9);
+  auto poses = estimation::plan_rotate_poses(q_lift, o.rotation_flange_grasp, p);
+  if (!poses) {
+    return fail("rotate: pose planning failed: " + poses.error().message);
+  }
+  if (poses->poses.size() < 2) {
+    return fail("rotate: the pose planner gave fewer than two poses");
+  }
+  RotateOption option;
+  for (const auto& pose : poses->poses) {
+    option.poses.push_back(pose.q);
+    option.gravity.push_back(pose.gravity);
+    // The grasp line is the planner's first tilt axis when it is horizontal at the start.
+    if (std::abs(pose.axis.z()) > 0.7) {
+      option.grasp_line_tilt = std::max(option.grasp_line_tilt, std::abs(pose.tilt));
+    }
+  }
+  option.warnings = std::move(poses->warnings);
+  return option;
+}
+
+// Rotate: the lift, then the candidate pose sets from the lifted configuration — the planner's
+// tilts, then the tilt about the grasp line reduced by grasp_line_tilt_step down to the
+// planner's min_tilt, then none about it (rotate_sizing.hpp picks one after the level hold).
 Status plan_rotate(const ExplorerOptions& o, RunPlan& plan) {
   auto lift = translate_flange(plan.q_start, Eigen::Vector3d(0.0, 0.0, o.lift_height),
                                o.poses.joint_margin);
@@ -74,17 +123,26 @@ Status plan_rotate(const ExplorerOptions& o, RunPlan& plan) {
     return fail("rotate: lifting the object is out of the arm's reach");
   }
   plan.q_lift = *lift;
-  auto poses = estimation::plan_rotate_poses(plan.q_lift, o.rotation_flange_grasp, o.poses);
-  if (!poses) {
-    return fail("rotate: pose planning failed: " + poses.error().message);
+  double cap = o.poses.tilt;
+  for (;;) {
+    const bool last = cap < o.poses.min_tilt - 1e-9;
+    auto option = plan_rotate_option(o, plan.q_lift, last ? -1.0 : cap);
+    if (!option) {
+      // Only the planner's own tilts must succeed; a smaller candidate that fails is left out.
+      if (plan.rotate_options.empty()) {
+        return fail(option.error().message);
+      }
+    } else if (plan.rotate_options.empty() ||
+               option->grasp_line_tilt < plan.rotate_options.back().grasp_line_tilt - 1e-9) {
+      plan.rotate_options.push_back(std::move(*option));
+    }
+    if (last) {
+      break;
+    }
+    cap = std::min(cap, plan.rotate_options.back().grasp_line_tilt) - o.grasp_line_tilt_step;
   }
-  if (poses->poses.size() < 2) {
-    return fail("rotate: the pose planner gave fewer than two poses");
-  }
-  for (const auto& p : poses->poses) {
-    plan.poses.push_back(p.q);
-  }
-  plan.warnings = std::move(poses->warnings);
+  plan.poses = plan.rotate_options.front().poses;
+  plan.warnings = plan.rotate_options.front().warnings;
   return {};
 }
 

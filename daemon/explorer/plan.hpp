@@ -12,6 +12,7 @@
 
 #include "daemon/explorer/motion.hpp"
 #include "daemon/explorer/options.hpp"
+#include "daemon/explorer/rotate_sizing.hpp"
 #include "estimation/trace.hpp"
 #include "palpa/result.hpp"
 
@@ -31,8 +32,12 @@ struct RunPlan {
   JointVector q_start = JointVector::Zero();  // where the arm stands (need_arm only)
   JointVector q_lift = JointVector::Zero();   // rotate: the grasp point lift_height higher
   std::vector<JointVector> poses;             // rotate: the planner's poses, the start pose first
-  std::vector<JointVector> slide_ends;        // slide: one end point per slide speed
-  std::vector<std::string> warnings;          // the pose planner's (tilts reduced, poses dropped)
+  // rotate: the candidate pose sets, largest tilt about the grasp line first (rotate_sizing.hpp);
+  // `poses` and `warnings` are the first's until the level hold picks one (its poses and warnings
+  // are then swapped in: no allocation on the cycle).
+  std::vector<RotateOption> rotate_options;
+  std::vector<JointVector> slide_ends;  // slide: one end point per slide speed
+  std::vector<std::string> warnings;    // the pose planner's (tilts reduced, poses dropped)
 };
 
 // Whether `phases` lists `phase`.

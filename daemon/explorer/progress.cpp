@@ -33,10 +33,16 @@ double run_fraction(const RunState& s) noexcept {
       within = part(s.step, static_cast<std::size_t>(std::max(1, s.steps.steps_total)) + 1);
       break;
     case Stage::kSlideOpen:
-    case Stage::kGrip:
       within = 0.05;
       break;
+    case Stage::kGrip:
+      // rotate's second grasp, at the grip its level hold asked for, comes after the lift.
+      within = s.rotate.sized && s.grip.after == Stage::kLift ? 0.1 : 0.05;
+      break;
     case Stage::kLift:
+    case Stage::kLevelHold:
+    case Stage::kRegripDown:
+    case Stage::kRegripOpen:
       within = 0.1;
       break;
     case Stage::kPoseMove:

@@ -31,6 +31,9 @@ enum class Stage {
   kStepHold,    // averaging the step
   kGrip,        // rotate / slide: force-controlled grasp, then grip_settle
   kLift,        // rotate: up to the planned start pose (not sampled)
+  kLevelHold,   // rotate: held level, averaging the pair wrench to size the tilts (not sampled)
+  kRegripDown,  // rotate: a larger grip needed: the object back on its support (not sampled)
+  kRegripOpen,  // rotate: fingers opening before the grasp at the larger grip (not sampled)
   kPoseMove,
   kPoseHold,
   kPutDown,      // rotate: back onto the support (not sampled)
@@ -78,6 +81,7 @@ struct StepState {
   int steps_total = 0;
   double step_size = 0.0;
   double step_target = 0.0;
+  double step_timeout = 0.0;  // s, this step's: step_timeout and the travel at step_speed
   double hold_sum = 0.0;
   int hold_n = 0;
   double force_cur = 0.0;
@@ -92,6 +96,10 @@ struct GripState {
 
 struct RotateState {
   int pose_index = 0;
+  bool sized = false;  // the level hold picked the poses and the grip (rotate_sizing.hpp)
+  estimation::Wrench level_sum = estimation::Wrench::Zero();  // pair wrench, grasp frame
+  int level_n = 0;
+  RotateSizing sizing;
   int slip_run = 0;  // cycles in a row at the pads' torsional capacity (safety.hpp)
 };
 

@@ -1,6 +1,7 @@
 // pad_calibration and squeeze: closing position steps from the contact width,
 // each moved to, settled and held; the step that would pass squeeze_max_force is not made.
 #include <algorithm>
+#include <cmath>
 
 #include "daemon/explorer/cycle.hpp"
 
@@ -19,6 +20,11 @@ void Cycle::begin_squeeze() noexcept {
 void Cycle::start_step(int index) noexcept {
   s_.step = index;
   s_.steps.step_target = std::max(0.0, s_.contact_width - s_.steps.step_size * index);
+  // A step's time follows from how far the fingers travel: after rotate's grip a soft object
+  // stands compressed by grip · compliance (23 mm for the foam brick at 8 N), which the first step
+  // opens back at step_speed; step_timeout is what the motion may take beyond that.
+  s_.steps.step_timeout =
+      o_.step_timeout + std::abs(s_.steps.step_target - in_.gripper.width) / o_.step_speed;
   send(GripperCommandKind::kMove, s_.steps.step_target, o_.step_speed, 0.0, index != 0);
   enter(Stage::kStepMove);
 }
@@ -29,7 +35,7 @@ void Cycle::step_steps() noexcept {
     case Stage::kStepMove:
       if (s_.gripper.awaited_done) {
         enter(Stage::kStepSettle);
-      } else if (in_stage() > o_.step_timeout) {
+      } else if (in_stage() > st.step_timeout) {
         do_abort("gripper step did not complete within step_timeout");
       }
       return;

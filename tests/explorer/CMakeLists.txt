@@ -30,3 +30,6 @@ if(TARGET palpa-sim)
     add_dependencies(explorer_palpad_plan_warnings_test palpad palpactl palpa-sim)
   endif()
 endif()
+# Rotate sized to the object in hand: the level hold's mass and lever, tilts and grip; whole runs of
+# the objects that slipped and timed out with a fixed grip and step time.
+palpa_add_gtest(NAME explorer_rotate_sizing_test SOURCES rotate_sizing_test.cpp LIBS palpa_explorer_test_support)

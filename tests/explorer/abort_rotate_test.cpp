@@ -53,8 +53,10 @@ TEST(ExplorerAbort, RotationalSlip) {
   Fixture f;
   ASSERT_TRUE(f.h.explorer.start({}).ok());
   ASSERT_TRUE(until_rotating(f.h));
-  // The sensed moment about the grasp line rises to the pads' torsional capacity (both fingers).
-  const double capacity = 2.0 * f.options.torsion_coefficient * f.options.rotate_grip_force;
+  // The sensed moment about the grasp line rises to the pads' torsional capacity (both fingers),
+  // at the grip the level hold chose (at least rotate_grip_force, rotate_sizing.hpp).
+  const double grip = std::max(f.options.rotate_grip_force, f.h.world.gripper().force());
+  const double capacity = 2.0 * f.options.torsion_coefficient * grip;
   f.h.tamper = [&](CycleInput& in) {
     in.fingers[0].wrench(5) = 0.6 * capacity;
     in.fingers[1].wrench(5) = -0.6 * capacity;

@@ -93,22 +93,23 @@ TEST(ExplorerPlan, PlansTheMotionsFromTheLatestJoints) {
   EXPECT_EQ(plan->slide_ends.size(), s.options.slide_speeds.size());
 }
 
-// A small bound on the gravity moment about the grasp line (options_from_config derives it from a
-// small rotate grip): the planner reduces the tilts and says so; the plan keeps what it said.
+// The tilts about the grasp line are sized to the object in the run (rotate_sizing.hpp): the plan
+// holds candidates with smaller ones, each with the planner's warnings, which say so; the first
+// keeps what the planner said of the configured tilts.
 TEST(ExplorerPlan, KeepsThePosePlannersWarnings) {
   Planning s;
   // At the simulator's start pose the joint limits already reduce one tilt.
-  auto usual = plan_run(s.options, {std::nullopt, {Phase::kContact, Phase::kRotate}}, s.q0);
-  ASSERT_TRUE(usual.ok()) << usual.error().message;
-  s.options.poses.max_grasp_moment = 0.01;
   auto plan = plan_run(s.options, {std::nullopt, {Phase::kContact, Phase::kRotate}}, s.q0);
   ASSERT_TRUE(plan.ok()) << plan.error().message;
-  ASSERT_FALSE(plan->warnings.empty());
-  EXPECT_TRUE(std::any_of(plan->warnings.begin(), plan->warnings.end(), [](const std::string& w) {
+  ASSERT_GE(plan->rotate_options.size(), 2u);
+  EXPECT_EQ(plan->warnings, plan->rotate_options.front().warnings);
+  const auto& smaller = plan->rotate_options[1].warnings;
+  ASSERT_FALSE(smaller.empty());
+  EXPECT_TRUE(std::any_of(smaller.begin(), smaller.end(), [](const std::string& w) {
     return w.find("reduced from ±40 to ±") != std::string::npos &&
            w.find("by the gravity moment bound") != std::string::npos;
-  })) << ::testing::PrintToString(plan->warnings);
-  EXPECT_NE(plan->warnings, usual->warnings);
+  })) << ::testing::PrintToString(smaller);
+  EXPECT_NE(smaller, plan->warnings);
   // Pure: the same inputs give the same plan.
   auto again = plan_run(s.options, {std::nullopt, {Phase::kContact, Phase::kRotate}}, s.q0);
   ASSERT_TRUE(again.ok());
