@@ -12,7 +12,14 @@ if(TARGET palpa-sim)
     SOURCES lockstep_repeat_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json Threads::Threads
     KIND integration TIMEOUT 1800)
+  # Every catalog object explores to finished at seeds 1-5 (issue 17 item 4): 85 lockstep runs,
+  # three at a time, a few minutes ("long").
+  palpa_add_gtest(NAME integration_catalog_sweep_test
+    SOURCES catalog_sweep_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
+    LIBS palpa_estimation nlohmann_json::nlohmann_json yaml-cpp Threads::Threads
+    KIND integration LONG TIMEOUT 1200)
   if(PALPA_BUILD_TESTS)
+    add_dependencies(integration_catalog_sweep_test palpad palpactl palpa-sim)
     add_dependencies(integration_exploration_test palpad palpactl palpa-sim)
     add_dependencies(integration_lockstep_repeat_test palpad palpactl palpa-sim)
   endif()
