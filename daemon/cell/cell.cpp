@@ -9,6 +9,7 @@
 #include "drivers/fri/stats_json.hpp"
 #include "drivers/tactile/calibration.hpp"
 #include "drivers/tactile/link.hpp"
+#include "drivers/tactile/logic_filter.hpp"
 
 namespace palpa::daemon {
 
@@ -70,6 +71,12 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     tactile::FingerOptions options;
     options.name = f.name;
     options.fault_after = std::chrono::milliseconds(f.fault_time_ms);
+    if (f.transport == FingerTransport::kWsgScript) {
+      // ~50 frames per second through the gripper's script, not 500: the logic filter's
+      // per-frame threshold scaled to keep its volts per second (logic_filter.hpp).
+      options.pipeline.filter_threshold =
+          tactile::LogicFilter::threshold_for_rate(wsg50::kScriptFrameRate);
+    }
     // A replay's fingers measure silence and deadlines on the capture's time (docs/capture.md).
     std::function<tactile::Clock::time_point()> replay_clock;
     if (replay_) {

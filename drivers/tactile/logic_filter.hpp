@@ -19,6 +19,17 @@ class LogicFilter {
  public:
   static constexpr double kDefaultThreshold = 0.05;  // V, TSR launch value (node default 0.1)
   static constexpr int kDefaultMaxRejections = 5;
+  // The threshold is per sample, and TSR's is for its 500 Hz loop (§2.6, launch rate): a change
+  // per 2 ms. A link with fewer frames per second (the WSG 50's script, ~50 Hz: §2.8) sees the
+  // same motion as proportionally larger changes between frames; its threshold keeps TSR's volts
+  // per second. (At 0.05 V per frame a fast move through the script was rejected five frames
+  // running: 120 ms without a sample, past explorer.max_finger_age.)
+  static constexpr double kThresholdRate = 500.0;  // Hz
+  static constexpr double threshold_for_rate(double frames_per_second) noexcept {
+    return frames_per_second > 0.0 && frames_per_second < kThresholdRate
+               ? kDefaultThreshold * kThresholdRate / frames_per_second
+               : kDefaultThreshold;
+  }
 
   explicit LogicFilter(double threshold = kDefaultThreshold,
                        int max_rejections = kDefaultMaxRejections) noexcept;

@@ -371,6 +371,14 @@ Result<ResponseData, CodecError> read_data(const Frame& f) {
         std::memcpy(t.tactile.data(), data.data() + r.pos, kTactileFrameSize);
         return ResponseData{t};
       }
+      if (n == 2 * kTactileFrameSize) {  // palpa's two-port layout: port 0, then port 1
+        ScriptTactile t;
+        std::memcpy(t.tactile.data(), data.data() + r.pos, kTactileFrameSize);
+        t.tactile_port1.emplace();
+        std::memcpy(t.tactile_port1->data(), data.data() + r.pos + kTactileFrameSize,
+                    kTactileFrameSize);
+        return ResponseData{t};
+      }
       if (n == 4 || n == 8) {
         ScriptKinematics k;
         k.position_mm = r.f32();
@@ -379,7 +387,7 @@ Result<ResponseData, CodecError> read_data(const Frame& f) {
         }
         return ResponseData{k};
       }
-      return wrong_length(f, "a script response of 6, 10, 23, 52 or 56 bytes");
+      return wrong_length(f, "a script response of 6, 10, 23, 52, 56 or 102 bytes");
     }
     default:
       if (n != 0) {
@@ -554,6 +562,9 @@ std::vector<std::uint8_t> response_payload(StatusCode status, const ResponseData
             w.f32(*d.speed_mm_s);
           }
           w.bytes(d.tactile);
+          if (d.tactile_port1) {
+            w.bytes(*d.tactile_port1);
+          }
         } else if constexpr (std::is_same_v<T, ScriptKinematics>) {
           w.f32(d.position_mm);
           if (d.speed_mm_s) {

@@ -260,6 +260,8 @@ struct DeviceTag {
   friend bool operator==(const DeviceTag&, const DeviceTag&) = default;
 };
 inline constexpr std::size_t kTactileFrameSize = 50;  // §2.3
+// Fingertip frames per second through a script (§2.8: SUN/REF's header comment, launch rate 50).
+inline constexpr double kScriptFrameRate = 50.0;
 // §1.8 script responses, told apart by their length.
 struct ScriptMeasurement {     // NALT cmd_measure.lua: 23-byte payload
   std::uint8_t state_low = 0;  // lowest byte of the system-state flags
@@ -269,9 +271,13 @@ struct ScriptMeasurement {     // NALT cmd_measure.lua: 23-byte payload
   std::array<float, 2> finger_force{};                // NaN where no FMF finger is fitted
   bool operator==(const ScriptMeasurement& o) const;  // NaN-aware (bitwise) comparison
 };
-struct ScriptTactile {  // SUN/REF cmd_measure_light.lua (52) and cmd_measure_light_vel.lua (56)
+// SUN/REF cmd_measure_light.lua (52) and cmd_measure_light_vel.lua (56): the frame of the one
+// finger port the script reads. palpa's two-port layout (102: both ports' frames, port 0 first;
+// palpa-sim serves it, docs/protocols.md §1.8): `tactile` is port 0's, `tactile_port1` port 1's.
+struct ScriptTactile {
   std::optional<float> speed_mm_s;
   std::array<std::uint8_t, kTactileFrameSize> tactile{};
+  std::optional<std::array<std::uint8_t, kTactileFrameSize>> tactile_port1 = std::nullopt;
   friend bool operator==(const ScriptTactile&, const ScriptTactile&) = default;
 };
 struct ScriptKinematics {  // SUN cmd_vel_only.lua (6) and cmd_vel_out.lua (10)

@@ -242,6 +242,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     apply_limits(g);
     if (config.script_poll_period_ms > 0) {
       state_script_polling = true;
+      script_sent = transport::Clock::now();  // the first request a period after connecting
       schedule_script_poll(g);
     }
   }
@@ -659,9 +660,16 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
       publish(StateChange::kSystemState);
     }
     if (const auto* t = std::get_if<ScriptTactile>(&response.data); t && tactile_handler) {
-      tactile_handler(config.tactile_finger,
-                      std::span<const std::uint8_t, kTactileFrameSize>(t->tactile),
-                      transport::Clock::now());
+      const Timestamp received = transport::Clock::now();
+      if (t->tactile_port1) {
+        // The two-port layout says which port each frame is from (messages.hpp).
+        tactile_handler(0, std::span<const std::uint8_t, kTactileFrameSize>(t->tactile), received);
+        tactile_handler(1, std::span<const std::uint8_t, kTactileFrameSize>(*t->tactile_port1),
+                        received);
+      } else {
+        tactile_handler(config.tactile_finger,
+                        std::span<const std::uint8_t, kTactileFrameSize>(t->tactile), received);
+      }
     }
     if (response.status == StatusCode::kSuccess) {
       complete(*p, std::move(response));
@@ -701,28 +709,44 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   }
 
   // --- script polling -------------------------------------------------------------------------
+  // One 0xB0 outstanding at a time (§1.8's synchronous polling), the next sent when its answer is
+  // in and script_poll_period_ms has passed since it was sent: a script slower than the period
+  // (§2.8: about 50 Hz) is polled back to back, at its own pace, with no wait of this side's clock
+  // between an answer and the next request. (A timer of the period beside it made that wait up to
+  // a period of wall time: in a lockstep world many FRI cycles, past explorer.max_finger_age.)
   void schedule_script_poll(std::uint64_t g) {
-    script_timer.expires_after(std::chrono::milliseconds(config.script_poll_period_ms));
+    const auto due = script_sent + std::chrono::milliseconds(config.script_poll_period_ms);
+    if (transport::Clock::now() >= due) {
+      poll_script(g);
+      return;
+    }
+    script_timer.expires_at(due);
     script_timer.async_wait([self = shared_from_this(), g](error_code ec) {
-      if (ec || g != self->generation || !self->state_script_polling) {
-        return;
+      if (!ec) {
+        self->poll_script(g);
       }
-      if (!self->script_outstanding) {
-        self->script_outstanding = true;
-        self->send_request(
-            req::ScriptRead{},
-            [self](const GripperResult<Response>& r) {
-              self->script_outstanding = false;
-              if (!r.ok() && r.error().kind == GripperError::Kind::kStatus &&
-                  r.error().status == StatusCode::kCmdUnknown) {
-                self->state_script_polling = false;  // §1.8: no script is running
-                self->state.last_fault = "script polling stopped: " + r.error().describe();
-              }
-            },
-            true);
-      }
-      self->schedule_script_poll(g);
     });
+  }
+
+  void poll_script(std::uint64_t g) {
+    if (g != generation || !state_script_polling || shutting_down) {
+      return;
+    }
+    script_sent = transport::Clock::now();
+    send_request(
+        req::ScriptRead{},
+        [self = shared_from_this(), g](const GripperResult<Response>& r) {
+          if (!r.ok() && r.error().kind == GripperError::Kind::kStatus &&
+              r.error().status == StatusCode::kCmdUnknown) {
+            self->state_script_polling = false;  // §1.8: no script is running
+            self->state.last_fault = "script polling stopped: " + r.error().describe();
+            return;
+          }
+          if (g == self->generation && self->state_script_polling) {
+            self->schedule_script_poll(g);
+          }
+        },
+        true);
   }
 
   // --- shutdown -------------------------------------------------------------------------------
@@ -801,7 +825,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   bool shutting_down = false;
   bool shutdown_finished = false;
   bool state_script_polling = false;
-  bool script_outstanding = false;
+  Timestamp script_sent;  // when the last 0xB0 of the polling went out
   std::vector<std::function<void()>> shutdown_done;
   std::uint64_t stream_errors = 0;
   std::uint64_t unsolicited = 0;

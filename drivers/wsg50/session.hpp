@@ -29,8 +29,11 @@
 //   void(int finger, std::span<const std::uint8_t, 50> frame, transport::Clock::time_point
 //   received)
 // `finger` is SessionConfig::tactile_finger (the script reads one finger; its index is the script's
-// configuration). Set script_poll_period_ms to have the session send 0xB0 at that period itself
-// (one request outstanding at a time, §1.8's synchronous polling); or call script() per tick.
+// configuration). A script that reads both finger ports (palpa's two-port layout, messages.hpp)
+// says which frame is which: on_tactile() then receives port 0's and port 1's, in that order. Set
+// script_poll_period_ms to have the session send 0xB0 itself, one request outstanding at a time
+// (§1.8's synchronous polling), each at least that long after the last and at once on its answer
+// when the script is slower; or call script() per tick.
 #pragma once
 
 #include <chrono>
