@@ -10,7 +10,7 @@ palpa-sim - the simulated palpa cell: KUKA FRI controller, WSG 50 and two finger
 
 # SYNOPSIS
 
-*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--lockstep* [*--start-with-devices*]] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_] [*--control* _PATH_]
+*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--lockstep* [*--start-with-devices*]] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_] [*--gripper-transport* _LINK_] [*--finger-transport* _LINK_] [*--control* _PATH_]
 
 *palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] *--record-trace* _FILE_
 
@@ -25,8 +25,10 @@ it from the cell. Everything listens on loopback, on ports the system chooses: a
 simulators with different runtime folders run side by side.
 
 The FRI controller binds 127.0.0.2 with the client's port number and sends to 127.0.0.1, as the
-real controller sends from its own address. The WSG 50 listens on TCP; each fingertip on a
-pseudo-terminal (_DIR/NAME.pty_ links to it) and on TCP.
+real controller sends from its own address. The WSG 50 listens on TCP (and, as asked, on UDP or on
+a pseudo-terminal standing in for its serial line, _DIR/gripper.pty_); each fingertip on a
+pseudo-terminal (_DIR/NAME.pty_ links to it) and on TCP, or on the gripper's finger ports, read
+through the gripper's script.
 
 Once every endpoint listens, palpa-sim writes _DIR/palpad.yaml_ (a configuration palpad can run
 with as it is), _DIR/truth.json_ (the simulated object's properties) and _DIR/endpoints.json_, then
@@ -94,6 +96,19 @@ object present at start.
 *--fri-port* _P_
 	The FRI client's UDP port (the SDK's default is 30200). Default: a free one, named in
 	_endpoints.json_.
+
+*--gripper-transport* _LINK_
+	The gripper's link that _palpad.yaml_ names (palpad's *gripper.transport*): *tcp* (the
+	default), *udp* (the gripper's UDP port, and a port free for palpad to bind as
+	*gripper.local_port*), or *serial* (a pseudo-terminal, _DIR/gripper.pty_). TCP is served
+	always.
+
+*--finger-transport* _LINK_
+	The fingertips' link that _palpad.yaml_ names (palpad's *fingers[i].transport*), both
+	fingers: *tcp* (the default) or *serial* (their pseudo-terminals; both are served always),
+	or *wsg_script*: the fingertips are plugged into the gripper's finger ports and read through
+	its script (0xB0 to 0xB2 answer both fingertips' frames, one answer per 20 ms of world time,
+	the script's ~50 Hz); they then have no link of their own.
 
 *--control* _PATH_
 	The operator's control socket (a Unix stream socket, mode 0660; see OPERATOR). Default:

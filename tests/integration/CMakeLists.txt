@@ -12,7 +12,14 @@ if(TARGET palpa-sim)
     SOURCES lockstep_repeat_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json Threads::Threads
     KIND integration TIMEOUT 1800)
+  # palpad on every link palpa-sim serves: fingertips through the gripper's script and on ptys,
+  # the gripper over UDP and on a pty; lockstep runs at most 8x real time, ~22 s in all: "long".
+  palpa_add_gtest(NAME integration_transports_test
+    SOURCES transports_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
+    LIBS palpa_estimation nlohmann_json::nlohmann_json Threads::Threads
+    KIND integration LONG TIMEOUT 900)
   if(PALPA_BUILD_TESTS)
+    add_dependencies(integration_transports_test palpad palpactl palpa-sim)
     add_dependencies(integration_exploration_test palpad palpactl palpa-sim)
     add_dependencies(integration_lockstep_repeat_test palpad palpactl palpa-sim)
   endif()

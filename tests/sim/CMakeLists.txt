@@ -29,3 +29,10 @@ palpa_add_gtest(NAME sim_operator_program_test SOURCES operator_program_test.cpp
 if(TARGET sim_operator_program_test AND TARGET palpa-sim)
   add_dependencies(sim_operator_program_test palpa-sim)
 endif()
+# palpa-sim's --gripper-transport and --finger-transport: palpad.yaml, endpoints.json, each link
+# answered through the project's drivers.
+palpa_add_gtest(NAME sim_transports_test SOURCES transports_test.cpp
+  LIBS palpa_wsg50 palpa_tactile nlohmann_json::nlohmann_json yaml-cpp KIND integration TIMEOUT 120)
+if(TARGET sim_transports_test AND TARGET palpa-sim)
+  add_dependencies(sim_transports_test palpa-sim palpad)
+endif()

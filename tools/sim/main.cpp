@@ -1,6 +1,7 @@
 // palpa-sim: the simulated cell (interfaces.md, palpa-sim; docs/sim.md). One physical world behind
-// the KUKA FRI controller (UDP), the WSG 50 (TCP) and the two fingertip sensors (a pty and TCP
-// each), all on loopback and on the world's clock. Once every endpoint listens it writes
+// the KUKA FRI controller (UDP), the WSG 50 (TCP, UDP or a pty as its serial line) and the two
+// fingertip sensors (a pty and TCP each, or on the gripper's finger ports, read through its
+// script), all on loopback and on the world's clock. Once every endpoint listens it writes
 // DIR/endpoints.json, DIR/palpad.yaml and DIR/truth.json (the simulated object's properties) and
 // prints "palpa-sim ready: DIR"; the operator's hands take requests on the control socket
 // (tools/sim/operator/, `palpa-sim operator`). With --record-trace FILE it serves nothing: it runs
@@ -94,7 +95,55 @@ struct Options {
   std::string fri_endpoint = "loopback";  // controller_endpoints.hpp
   std::uint16_t fri_port = 0;             // the client's FRI port P; 0: a free one
   std::string control;  // the operator's control socket; default DIR/operator.sock
+  // The links palpad.yaml names (palpad's gripper.transport, fingers[i].transport): see
+  // kGripperTransports, kFingerTransports.
+  std::string gripper_transport = "tcp";
+  std::string finger_transport = "tcp";
 };
+
+// What palpa-sim serves of palpad's gripper.transport and fingers[i].transport (CAN is not
+// emulated). The values are palpad's own configuration words.
+constexpr std::array<std::string_view, 3> kGripperTransports{"tcp", "udp", "serial"};
+constexpr std::array<std::string_view, 3> kFingerTransports{"tcp", "serial", "wsg_script"};
+
+template <std::size_t N>
+bool one_of(const std::array<std::string_view, N>& words, const std::string& word) {
+  return std::find(words.begin(), words.end(), word) != words.end();
+}
+
+template <std::size_t N>
+std::string listed(const std::array<std::string_view, N>& words) {
+  std::string out;
+  for (const std::string_view w : words) {
+    out += (out.empty() ? "" : "|") + std::string(w);
+  }
+  return out;
+}
+
+// The gripper's endpoint as palpad.yaml and endpoints.json name it.
+struct GripperEndpoint {
+  std::string transport;
+  std::uint16_t port = 0;        // tcp, udp: the gripper's
+  std::uint16_t local_port = 0;  // udp: the one palpad binds (free when palpa-sim started)
+  std::string pty;               // serial: DIR/gripper.pty
+  std::string pty_device;        // serial: the pty's slave
+};
+
+// A UDP port free on every address now, for palpad to bind as gripper.local_port (it binds
+// 0.0.0.0, and the configuration has no "any port"): the OS's choice, released at once.
+Result<std::uint16_t> free_udp_port(asio::io_context& io) {
+  error_code ec;
+  asio::ip::udp::socket probe(io);
+  probe.open(asio::ip::udp::v4(), ec);
+  if (!ec) {
+    probe.bind({asio::ip::address_v4::any(), 0}, ec);
+  }
+  const auto port = ec ? std::uint16_t{0} : probe.local_endpoint(ec).port();
+  if (ec) {
+    return fail("no free UDP port for palpad's gripper.local_port: " + ec.message());
+  }
+  return port;
+}
 
 // Without --config: the installed sim.yaml beside the installed palpa-sim (the Debian package's
 // /usr/share/palpa/sim.yaml for /usr/bin/palpa-sim, or wherever the package was unpacked), else the
@@ -264,7 +313,9 @@ std::string format_number(double v) {
 
 std::string palpad_yaml(SimSetup setup, const fs::path& dir,
                         const palpa::sim::fri::StartedController& fri_endpoints,
-                        std::uint16_t wsg_port, const std::array<std::uint16_t, 2>& finger_ports,
+                        const GripperEndpoint& wsg,
+                        const std::array<std::uint16_t, 2>& finger_ports,
+                        const std::array<std::string, 2>& finger_ptys,
                         const palpa::sim::WorldConfig& world, const Options& options) {
   YAML::Node root = YAML::Clone(setup.root);
   root["api"]["socket"] = (dir / "palpad.sock").string();
@@ -276,17 +327,34 @@ std::string palpad_yaml(SimSetup setup, const fs::path& dir,
     fri["controller_port"] = fri_endpoints.controller.port();
   }
   YAML::Node gripper = root["gripper"];
-  gripper["transport"] = "tcp";
-  gripper["host"] = kClientAddress;
-  gripper["port"] = wsg_port;
+  for (const char* key : {"host", "port", "local_port", "device", "baud", "can"}) {
+    gripper.remove(key);
+  }
+  gripper["transport"] = wsg.transport;
+  if (wsg.transport == "serial") {
+    gripper["device"] = wsg.pty;  // a pty takes any baud rate: palpad's default stands
+  } else {
+    gripper["host"] = kClientAddress;
+    gripper["port"] = wsg.port;
+    if (wsg.transport == "udp") {
+      gripper["local_port"] = wsg.local_port;
+    }
+  }
   for (std::size_t i = 0; i < 2; ++i) {
     YAML::Node f = root["fingers"][i];
     f["name"] = setup.fingers[i].name;
-    f["transport"] = "tcp";
-    f.remove("device");
-    f.remove("baud");
-    f["host"] = kClientAddress;
-    f["port"] = finger_ports[i];
+    for (const char* key : {"device", "baud", "host", "port", "script_finger"}) {
+      f.remove(key);
+    }
+    f["transport"] = options.finger_transport;
+    if (options.finger_transport == "tcp") {
+      f["host"] = kClientAddress;
+      f["port"] = finger_ports[i];
+    } else if (options.finger_transport == "serial") {
+      f["device"] = finger_ptys[i];  // palpad's default baud: a pty takes any
+    } else {
+      f["script_finger"] = i;  // finger i on the gripper's finger port i (two-port script)
+    }
     f["calibration"]["model"] = setup.fingers[i].model;
     f["calibration"]["file"] = setup.fingers[i].calibration.string();
   }
@@ -399,6 +467,14 @@ int run(const Options& options) {
   if (options.start_with_devices && !options.lockstep) {
     return error(
         "--start-with-devices: only with --lockstep (at real time the world is the clock)");
+  }
+  if (!one_of(kGripperTransports, options.gripper_transport)) {
+    return error("--gripper-transport: must be one of " + listed(kGripperTransports) + ", got \"" +
+                 options.gripper_transport + "\"");
+  }
+  if (!one_of(kFingerTransports, options.finger_transport)) {
+    return error("--finger-transport: must be one of " + listed(kFingerTransports) + ", got \"" +
+                 options.finger_transport + "\"");
   }
   if (!std::isfinite(options.speed) || options.speed <= 0.0 || options.speed > kMaxSpeed) {
     return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) +
@@ -546,22 +622,52 @@ int run(const Options& options) {
     return q;
   });
 
+  // The fingertips: on a pty and TCP each, or plugged into the gripper's finger ports (then
+  // reachable only through its script, §1.9).
+  const bool on_script = options.finger_transport == "wsg_script";
+  std::vector<std::shared_ptr<palpa::sim::tactile::FingerEmulator>> fingers;
+
   palpa::sim::Wsg50EmulatorConfig wsg_config;
   wsg_config.address = kClientAddress;
+  wsg_config.udp = options.gripper_transport == "udp";
+  wsg_config.pty = options.gripper_transport == "serial";
+  if (wsg_config.pty) {
+    wsg_config.pty_link = (*dir / "gripper.pty").string();
+  }
+  if (on_script) {
+    // The script reads both fingertips at its answer, with the world as it is then: the same
+    // frames (sensor model, effects, world time) their own links would carry.
+    wsg_config.script = palpa::sim::ScriptLayout::kTactilePorts;
+    wsg_config.tactile = [&fingers] { return fingers[0]->frame_now(); };
+    wsg_config.tactile_port1 = [&fingers] { return fingers[1]->frame_now(); };
+  }
   palpa::sim::Wsg50Emulator gripper(
       io, wsg_config, std::make_unique<palpa::sim::WorldFingerModel>(driver), gripper_time);
   if (auto started = gripper.start(); !started) {
     return error("WSG 50: " + started.error().message);
   }
+  GripperEndpoint wsg_endpoint;
+  wsg_endpoint.transport = options.gripper_transport;
+  wsg_endpoint.port = gripper.tcp_port();
+  if (wsg_config.udp) {
+    wsg_endpoint.port = gripper.udp_port();
+    auto local = free_udp_port(io);
+    if (!local) {
+      return error(local.error().message);
+    }
+    wsg_endpoint.local_port = *local;
+  } else if (wsg_config.pty) {
+    wsg_endpoint.pty = gripper.pty_path();
+    wsg_endpoint.pty_device = gripper.pty_device();
+  }
 
   auto tactile_clock = std::make_shared<palpa::sim::WorldTactileClock>(world);
-  std::vector<std::shared_ptr<palpa::sim::tactile::FingerEmulator>> fingers;
   for (std::size_t i = 0; i < 2; ++i) {
     palpa::sim::tactile::EmulatorOptions fo;
     fo.name = setup->fingers[i].name;
-    fo.pty = true;
-    fo.pty_link = (*dir / (setup->fingers[i].name + ".pty")).string();
-    fo.tcp = true;
+    fo.pty = !on_script;
+    fo.pty_link = on_script ? "" : (*dir / (setup->fingers[i].name + ".pty")).string();
+    fo.tcp = !on_script;
     fo.tcp_address = kClientAddress;
     auto finger = palpa::sim::tactile::FingerEmulator::create(
         io, std::move(models[i]),
@@ -591,8 +697,11 @@ int run(const Options& options) {
   }
   asio::steady_timer hold_timer(io);
   std::function<void()> look_at_devices = [&] {
-    const bool set_up = gripper.system_state().moving() && fingers[0]->stats().frames > 0 &&
-                        fingers[1]->stats().frames > 0 &&
+    // Fingertips on the gripper are asked through its script: its answers wait for the world.
+    const bool fingers_asked =
+        on_script ? gripper.script_requests() > 0
+                  : fingers[0]->stats().frames > 0 && fingers[1]->stats().frames > 0;
+    const bool set_up = gripper.system_state().moving() && fingers_asked &&
                         std::chrono::steady_clock::now() - gripper_heard >= kDevicesQuiet;
     if (set_up) {
       std::cerr << "palpa-sim: the client set up the gripper and both fingertips: the world starts"
@@ -613,12 +722,13 @@ int run(const Options& options) {
   }
 
   const std::array<std::uint16_t, 2> finger_ports{fingers[0]->tcp_port(), fingers[1]->tcp_port()};
+  const std::array<std::string, 2> finger_ptys{fingers[0]->pty_path(), fingers[1]->pty_path()};
   const fs::path yaml_path = *dir / "palpad.yaml";
   const fs::path endpoints_path = *dir / "endpoints.json";
   std::string yaml;
   try {
-    yaml = palpad_yaml(*setup, *dir, fri_endpoints, gripper.tcp_port(), finger_ports, *world_config,
-                       options);
+    yaml = palpad_yaml(*setup, *dir, fri_endpoints, wsg_endpoint, finger_ports, finger_ptys,
+                       *world_config, options);
   } catch (const YAML::Exception& e) {
     return error(yaml_error(options.config, e));
   }
@@ -680,18 +790,33 @@ int run(const Options& options) {
         {"namespace", fri_endpoints.netns ? fri_endpoints.netns->name() : std::string()},
         {"send_period_ms", setup->send_period_ms},
         {"framing", setup->version == pf::Version::k2_7 ? "2.7" : "1.x"}}},
-      {"gripper", {{"transport", "tcp"}, {"host", kClientAddress}, {"port", gripper.tcp_port()}}},
+      {"gripper", {{"transport", wsg_endpoint.transport}}},
       {"fingers", nlohmann::json::array()}};
+  nlohmann::json& gripper_json = endpoints["gripper"];
+  if (wsg_endpoint.transport == "serial") {
+    gripper_json["pty"] = wsg_endpoint.pty;
+    gripper_json["pty_device"] = wsg_endpoint.pty_device;
+  } else {
+    gripper_json["host"] = kClientAddress;
+    gripper_json["port"] = wsg_endpoint.port;
+    if (wsg_endpoint.transport == "udp") {
+      gripper_json["local_port"] = wsg_endpoint.local_port;
+    }
+  }
   for (std::size_t i = 0; i < 2; ++i) {
-    endpoints["fingers"].push_back(
-        {{"name", setup->fingers[i].name},
-         {"transport", "tcp"},
-         {"host", kClientAddress},
-         {"port", finger_ports[i]},
-         {"pty", fingers[i]->pty_path()},
-         {"pty_device", fingers[i]->pty_slave()},
-         {"calibration",
-          {{"model", setup->fingers[i].model}, {"file", setup->fingers[i].calibration.string()}}}});
+    nlohmann::json f = {{"name", setup->fingers[i].name}, {"transport", options.finger_transport}};
+    if (on_script) {
+      f["script_finger"] = i;
+    } else {
+      // Both links are served whichever palpad.yaml names.
+      f["host"] = kClientAddress;
+      f["port"] = finger_ports[i];
+      f["pty"] = fingers[i]->pty_path();
+      f["pty_device"] = fingers[i]->pty_slave();
+    }
+    f["calibration"] = {{"model", setup->fingers[i].model},
+                        {"file", setup->fingers[i].calibration.string()}};
+    endpoints["fingers"].push_back(f);
   }
   if (auto written = write_file(endpoints_path, endpoints.dump(2) + "\n"); !written) {
     return error(written.error().message);
@@ -792,6 +917,16 @@ int run_main(int argc, char** argv) {
                  "the operator's control socket (mode 0660; `palpa-sim operator`), default "
                  "DIR/operator.sock")
       ->type_name("PATH");
+  app.add_option(
+         "--gripper-transport", options.gripper_transport,
+         "the gripper's link that palpad.yaml names (palpad's gripper.transport): tcp, udp, "
+         "or serial (a pty, DIR/gripper.pty)")
+      ->capture_default_str();
+  app.add_option("--finger-transport", options.finger_transport,
+                 "the fingertips' link that palpad.yaml names (palpad's fingers[i].transport): "
+                 "tcp, serial (their ptys, DIR/<name>.pty), or wsg_script (plugged into the "
+                 "gripper's finger ports, read through its script at ~50 Hz)")
+      ->capture_default_str();
   app.add_option("--fri-port", options.fri_port,
                  "the FRI client's UDP port P (the KUKA SDK's default is 30200); default: a free "
                  "one, named in endpoints.json")

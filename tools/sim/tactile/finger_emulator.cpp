@@ -216,23 +216,25 @@ void FingerEmulator::answer(const std::uint8_t* bytes, std::size_t n,
       ++stats_.handshakes;
       out.push_back(tt::kHandshakeReply);
     } else if (bytes[i] == tt::kRequestFrame) {
-      const double t = clock_->now();
-      const Wrench w = source_->wrench_at(t);
-      const Counts counts = model_.counts_for(w, t);
-      // The model clamps to 0…4095, so encoding cannot fail.
-      const auto frame = tt::encode_frame(counts);
-      if (!frame) {
-        continue;
-      }
-      ++stats_.frames;
-      out.insert(out.end(), frame->begin(), frame->end());
-      if (on_frame_) {
-        on_frame_(stats_.frames, w, counts);
-      }
+      const tt::Frame frame = frame_now();
+      out.insert(out.end(), frame.begin(), frame.end());
     } else {
       ++stats_.ignored;  // §2.3: any other byte is ignored
     }
   }
+}
+
+tt::Frame FingerEmulator::frame_now() {
+  const double t = clock_->now();
+  const Wrench w = source_->wrench_at(t);
+  const Counts counts = model_.counts_for(w, t);
+  // The model clamps to 0…4095, so encoding cannot fail.
+  const auto frame = tt::encode_frame(counts);
+  ++stats_.frames;
+  if (on_frame_) {
+    on_frame_(stats_.frames, w, counts);
+  }
+  return frame ? *frame : tt::Frame{};
 }
 
 void FingerEmulator::close() {

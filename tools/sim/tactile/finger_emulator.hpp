@@ -59,6 +59,9 @@ class FingerEmulator : public std::enable_shared_from_this<FingerEmulator> {
   const std::string& pty_slave() const noexcept { return slave_name_; }
   std::uint16_t tcp_port() const noexcept { return port_; }
   const EmulatorStats& stats() const noexcept { return stats_; }
+  // The firmware's answer to one 'a' now (§2.3): what the pty and TCP serve, and what a WSG 50's
+  // script reads from this fingertip on its finger port (§1.9). Counted in stats().frames.
+  palpa::tactile::Frame frame_now();
   void on_frame(FrameHook hook) { on_frame_ = std::move(hook); }
 
  private:

@@ -1,6 +1,12 @@
 #include "tools/sim/wsg50/emulator.hpp"
 
+#include <fcntl.h>
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -8,6 +14,8 @@
 #include <optional>
 #include <set>
 #include <vector>
+
+#include "palpa/errno_text.hpp"
 
 namespace palpa::sim {
 
@@ -63,6 +71,7 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
         acceptor(io_context),
         udp_socket(io_context),
         motion_timer(clock->make_timer()),
+        script_timer(clock->make_timer()),
         referenced(config.start_referenced),
         force_limit(config.force_limit),
         acceleration(config.acceleration) {
@@ -485,6 +494,39 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
     if (fast_stop && id != CommandId::kScriptRead) {
       return;
     }
+    ++script_request_count;
+    if (config.script_period <= 0.0) {
+      answer_script(peer, id);
+      return;
+    }
+    // The script takes one request after another (cmd.read(), the finger's 'a' and 50 bytes,
+    // cmd.send(): §1.8), each script_period long.
+    const double at = std::max(clock->now(), script_free_at) + config.script_period;
+    script_free_at = at;
+    script_queue.push_back(ScriptAnswer{peer.weak_from_this(), id, at});
+    if (script_queue.size() == 1) {
+      arm_script_answer();
+    }
+  }
+
+  void arm_script_answer() {
+    script_timer->start(script_queue.front().at, [self = shared_from_this()] {
+      if (self->script_queue.empty()) {
+        return;
+      }
+      const ScriptAnswer a = self->script_queue.front();
+      self->script_queue.pop_front();
+      if (auto p = a.peer.lock()) {
+        self->answer_script(*p, a.id);
+      }
+      if (!self->script_queue.empty()) {
+        self->arm_script_answer();
+      }
+    });
+  }
+
+  // The script's answer with what the gripper and its fingertips read now.
+  void answer_script(Peer& peer, CommandId id) {
     advance();
     const FingerReading reading = model->reading();
     if (config.script == ScriptLayout::kMeasure) {
@@ -496,13 +538,19 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
       m.motor_force = static_cast<float>(reading.force);
       m.finger_force = {nan, nan};
       send(peer, id, StatusCode::kSuccess, m);
-    } else {
-      ScriptTactile t;
-      if (config.tactile) {
-        t.tactile = config.tactile();
-      }
-      send(peer, id, StatusCode::kSuccess, t);
+      return;
     }
+    ScriptTactile t;
+    if (config.tactile) {
+      t.tactile = config.tactile();
+    }
+    if (config.script == ScriptLayout::kTactilePorts) {
+      t.tactile_port1.emplace();
+      if (config.tactile_port1) {
+        *t.tactile_port1 = config.tactile_port1();
+      }
+    }
+    send(peer, id, StatusCode::kSuccess, t);
   }
 
   // --- connections ----------------------------------------------------------------------------
@@ -520,6 +568,13 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
 
   void accept();
   void udp_receive();
+  Status open_pty();
+
+  struct ScriptAnswer {
+    std::weak_ptr<Peer> peer;
+    CommandId id{};
+    double at = 0.0;  // the gripper's time of the answer
+  };
 
   asio::io_context& io;
   Wsg50EmulatorConfig config;
@@ -531,6 +586,12 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
   std::vector<std::uint8_t> udp_buffer = std::vector<std::uint8_t>(65536);
   ip::udp::endpoint udp_sender;
   std::unique_ptr<SimTimer> motion_timer;
+  std::unique_ptr<SimTimer> script_timer;
+  std::deque<ScriptAnswer> script_queue;
+  double script_free_at = 0.0;  // when the script has answered every request it has
+  std::uint64_t script_request_count = 0;
+  int pty_slave = -1;  // held open, so the master never reads a hang-up between two clients
+  std::string pty_slave_name;
   std::set<std::shared_ptr<Peer>> peers;
   transport::Tap tap;
   bool stopped = false;
@@ -555,8 +616,10 @@ struct Wsg50Emulator::Impl : std::enable_shared_from_this<Impl> {
 
 namespace {
 
-struct TcpPeer final : Peer {
-  TcpPeer(ip::tcp::socket s, std::size_t max_payload) : Peer(max_payload), socket(std::move(s)) {}
+// A TCP connection, or the pty's master (the serial line).
+template <class Stream>
+struct StreamPeer final : Peer {
+  StreamPeer(Stream s, std::size_t max_payload) : Peer(max_payload), socket(std::move(s)) {}
 
   // A frame goes out at once when the socket takes it (one on loopback always does), so frames
   // leave in the order and the turn they are made: several auto-updates due at one moment all
@@ -583,7 +646,7 @@ struct TcpPeer final : Peer {
     }
   }
   void write_front() {
-    auto self = std::static_pointer_cast<TcpPeer>(shared_from_this());
+    auto self = std::static_pointer_cast<StreamPeer>(shared_from_this());
     asio::async_write(socket, asio::buffer(queue.front()), [self](error_code ec, std::size_t) {
       if (ec) {
         self->queue.clear();
@@ -597,13 +660,15 @@ struct TcpPeer final : Peer {
   }
   void close() override {
     error_code ignored;
-    socket.shutdown(ip::tcp::socket::shutdown_both, ignored);
+    if constexpr (std::is_same_v<Stream, ip::tcp::socket>) {
+      socket.shutdown(ip::tcp::socket::shutdown_both, ignored);
+    }
     socket.close(ignored);
   }
-  bool is_tcp() const override { return true; }
+  bool is_tcp() const override { return std::is_same_v<Stream, ip::tcp::socket>; }
 
   void read(const std::shared_ptr<Wsg50Emulator::Impl>& owner) {
-    auto self = std::static_pointer_cast<TcpPeer>(shared_from_this());
+    auto self = std::static_pointer_cast<StreamPeer>(shared_from_this());
     socket.async_read_some(asio::buffer(buffer), [self, owner](error_code ec, std::size_t n) {
       if (ec) {
         self->close();
@@ -615,10 +680,13 @@ struct TcpPeer final : Peer {
     });
   }
 
-  ip::tcp::socket socket;
+  Stream socket;
   std::array<std::uint8_t, 4096> buffer{};
   std::deque<std::vector<std::uint8_t>> queue;
 };
+
+using TcpPeer = StreamPeer<ip::tcp::socket>;
+using PtyPeer = StreamPeer<asio::posix::stream_descriptor>;
 
 struct UdpPeer final : Peer {
   UdpPeer(ip::udp::socket& s, std::size_t max_payload) : Peer(max_payload), socket(s) {}
@@ -667,6 +735,46 @@ void Wsg50Emulator::Impl::udp_receive() {
                                 });
 }
 
+Status Wsg50Emulator::Impl::open_pty() {
+  // Raw from the start (8 bits, no echo): the frames are binary. The line's 8N2 (§1.1) is the
+  // host's to set on its side; a pty carries the bytes whatever the termios says.
+  termios raw{};
+  ::cfmakeraw(&raw);
+  raw.c_cflag |= CLOCAL | CREAD | CSTOPB;
+  raw.c_cc[VMIN] = 1;
+  raw.c_cc[VTIME] = 0;
+  int master = -1;
+  if (::openpty(&master, &pty_slave, nullptr, &raw, nullptr) != 0) {
+    return fail("wsg50 emulator: openpty: " + palpa::errno_text(errno));
+  }
+  ::fcntl(master, F_SETFD, FD_CLOEXEC);
+  ::fcntl(pty_slave, F_SETFD, FD_CLOEXEC);
+  std::array<char, 256> name{};
+  pty_slave_name = ::ttyname_r(pty_slave, name.data(), name.size()) == 0 ? name.data() : "";
+  if (!config.pty_link.empty()) {
+    ::unlink(config.pty_link.c_str());
+    if (::symlink(pty_slave_name.c_str(), config.pty_link.c_str()) != 0) {
+      const int e = errno;
+      ::close(master);
+      return fail("wsg50 emulator: symlink " + config.pty_link + ": " + palpa::errno_text(e));
+    }
+  }
+  asio::posix::stream_descriptor stream(io);
+  error_code ec;
+  stream.assign(master, ec);
+  if (!ec) {
+    stream.non_blocking(true, ec);  // StreamPeer::send writes at once (see accept())
+  }
+  if (ec) {
+    ::close(master);
+    return fail("wsg50 emulator: pty: " + ec.message());
+  }
+  auto peer = std::make_shared<PtyPeer>(std::move(stream), config.max_payload);
+  peers.insert(peer);
+  peer->read(shared_from_this());
+  return {};
+}
+
 Wsg50Emulator::Wsg50Emulator(asio::io_context& io, Wsg50EmulatorConfig config,
                              std::unique_ptr<FingerModel> model, std::shared_ptr<SimClock> clock)
     : impl_(std::make_shared<Impl>(io, std::move(config), std::move(model), std::move(clock))) {}
@@ -713,6 +821,11 @@ Status Wsg50Emulator::start() {
     im.udp_peer = std::make_shared<UdpPeer>(im.udp_socket, im.config.max_payload);
     im.udp_receive();
   }
+  if (im.config.pty) {
+    if (Status opened = im.open_pty(); !opened) {
+      return opened;
+    }
+  }
   im.stopped = false;
   im.accept();
   return {};
@@ -726,6 +839,8 @@ void Wsg50Emulator::stop() {
   im.udp_socket.close(ignored);
   im.motion_timer->cancel();
   im.motion.reset();
+  im.script_timer->cancel();
+  im.script_queue.clear();
   for (const auto& p : std::vector<std::shared_ptr<Peer>>(im.peers.begin(), im.peers.end())) {
     p->cancel_subscriptions();
     p->close();
@@ -733,6 +848,13 @@ void Wsg50Emulator::stop() {
   im.peers.clear();
   if (im.udp_peer) {
     im.udp_peer->cancel_subscriptions();
+  }
+  if (im.pty_slave >= 0) {
+    ::close(im.pty_slave);
+    im.pty_slave = -1;
+  }
+  if (!im.config.pty_link.empty() && !im.pty_slave_name.empty()) {
+    ::unlink(im.config.pty_link.c_str());
   }
 }
 
@@ -746,6 +868,16 @@ std::uint16_t Wsg50Emulator::udp_port() const {
   error_code ec;
   const auto ep = impl_->udp_socket.local_endpoint(ec);
   return ec ? 0 : ep.port();
+}
+
+const std::string& Wsg50Emulator::pty_path() const {
+  return impl_->config.pty_link.empty() ? impl_->pty_slave_name : impl_->config.pty_link;
+}
+const std::string& Wsg50Emulator::pty_device() const {
+  return impl_->pty_slave_name;
+}
+std::uint64_t Wsg50Emulator::script_requests() const {
+  return impl_->script_request_count;
 }
 
 std::size_t Wsg50Emulator::connection_count() const {
