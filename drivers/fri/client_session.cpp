@@ -104,6 +104,8 @@ bool ClientSession::from_controller() const noexcept {
          sender_.port() == config_.controller_port.value_or(local_port_);
 }
 
+// Asio's error_code overloads throw only on allocation failure: then ending the process is right.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 void ClientSession::on_readable(const error_code& ec) noexcept {
   constexpr int kErrorsInARow = 8;
   if (!running_ || ec == asio::error::operation_aborted) {

@@ -128,10 +128,16 @@ class ClientSession {
     ClientSession* self;
     using allocator_type = HandlerAllocator<ReceiveHandler>;
     allocator_type get_allocator() const noexcept { return allocator_type(self->receive_memory_); }
+    // Asio's error_code overloads throw only on allocation failure: then ending the process is
+    // right.
+    // NOLINTNEXTLINE(bugprone-exception-escape)
     void operator()(const error_code& ec) const noexcept { self->on_readable(ec); }
   };
 
   void arm() noexcept;
+  // Asio's error_code overloads throw only on allocation failure: then ending the process is
+  // right.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   void on_readable(const error_code& ec) noexcept;
   void process(std::size_t bytes, std::chrono::steady_clock::time_point received) noexcept;
   bool from_controller() const noexcept;
