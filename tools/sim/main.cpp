@@ -328,7 +328,9 @@ std::string palpad_yaml(SimSetup setup, const fs::path& dir,
     fri["controller_port"] = fri_endpoints.controller.port();
   }
   YAML::Node gripper = root["gripper"];
-  for (const char* key : {"host", "port", "local_port", "device", "baud", "can"}) {
+  // The link's keys together, transport first (a capture's configuration is edited as one block,
+  // tests/replay).
+  for (const char* key : {"transport", "host", "port", "local_port", "device", "baud", "can"}) {
     gripper.remove(key);
   }
   gripper["transport"] = wsg.transport;
