@@ -199,13 +199,15 @@ std::optional<RecordedBlock> recorded_block(const std::vector<std::uint8_t>& b) 
 TEST(PalpadReplay, FullRunReproducesTheEstimates) {
   const json recorded = expect_reproduced("full");
   EXPECT_EQ(recorded.at("status"), "finished");
-  // The two warnings: the pose planner reduced a tilt at this start pose, and the recording's
-  // fresh store holds no pad calibration (issue 17), so stiffness used the configured pad.
-  ASSERT_EQ(recorded.at("warnings").size(), 2u) << recorded.at("warnings");
-  EXPECT_EQ(recorded.at("warnings")[0].get<std::string>().rfind("pose planner: tilt about ", 0), 0u)
-      << recorded.at("warnings");
-  EXPECT_EQ(recorded.at("warnings")[1].get<std::string>().rfind("no pad calibration: ", 0), 0u)
-      << recorded.at("warnings");
+  // The warnings: the pose planner reduced tilts at this start pose (the joint limits, and the
+  // rotate sizing's gravity moment bound, issue 17 item 4), and the recording's fresh store holds
+  // no pad calibration (issue 17), so stiffness used the configured pad. Nothing about the COM.
+  const json& warnings = recorded.at("warnings");
+  ASSERT_GE(warnings.size(), 2u) << warnings;
+  for (std::size_t i = 0; i + 1 < warnings.size(); ++i) {
+    EXPECT_EQ(warnings[i].get<std::string>().rfind("pose planner: tilt about ", 0), 0u) << warnings;
+  }
+  EXPECT_EQ(warnings.back().get<std::string>().rfind("no pad calibration: ", 0), 0u) << warnings;
   EXPECT_TRUE(recorded.at("mass").at("value").is_number());
   for (const json& c : recorded.at("com").at("value")) {
     EXPECT_TRUE(c.is_number());
@@ -458,8 +460,9 @@ TEST(PalpadReplay, AGripperOnATtyIsReplayedNeverOpened) {
   ASSERT_EQ(openpty(&master, &slave, nullptr, nullptr, nullptr), 0);
   const std::string tty = ttyname(slave);
   const fs::path config =
-      config_copy("full", dir, "gripper:\n  transport: tcp\n  host: 127\\.0\\.0\\.1\n  port: \\d+",
-                  "gripper:\n  transport: serial\n  device: " + tty);
+      // The gripper's link (a finger's transport is followed by its calibration, not a host).
+      config_copy("full", dir, "\n  transport: tcp\n  host: 127\\.0\\.0\\.1\n  port: \\d+",
+                  "\n  transport: serial\n  device: " + tty);
   const Outcome o = replay(config, kCaptures / "full.pcapng", dir);
   EXPECT_EQ(o.exit_code, 1) << o.err;
   ASSERT_EQ(fcntl(master, F_SETFL, O_NONBLOCK), 0);

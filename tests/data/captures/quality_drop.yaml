@@ -10,7 +10,7 @@ realtime:
   mlockall: true
 fri:
   local_address: 127.0.0.1
-  port: 36288
+  port: 49039
   controller_address: 127.0.0.2
   send_period_ms: 10
   framing: 1.x
@@ -18,27 +18,27 @@ fri:
   late_margin_ms: 1.0
   timeout_ms: 100
 gripper:
-  transport: tcp
-  host: 127.0.0.1
-  port: 40999
   timeout_ms: 1000
   auto_update_period_ms: 10
   force_limit: 40
+  transport: tcp
+  host: 127.0.0.1
+  port: 35471
 fingers:
 - name: finger1
   transport: tcp
-  host: 127.0.0.1
-  port: 34269
   calibration:
     model: linear
     file: ../../../config/fingers/sim1/K_sim1.txt
+  host: 127.0.0.1
+  port: 41287
 - name: finger2
   transport: tcp
-  host: 127.0.0.1
-  port: 45861
   calibration:
     model: network
     file: ../../../config/fingers/sim2/NET_FILE.txt
+  host: 127.0.0.1
+  port: 41851
 limits:
   max_grip_force: 15
   joint_speed_limit: 0.5
@@ -62,6 +62,9 @@ explorer:
   - squeeze
   contact_threshold: 0.1
   rotate_grip_force: 8
+  rotate_grip_max: 14
+  torsion_margin: 0.6
+  com_hang_bound: 0.025
   slide_grip_force: 3
   squeeze_max_force: 12
   on_abort: hold
