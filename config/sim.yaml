@@ -66,7 +66,7 @@ explorer:
   phases: [contact, rotate, squeeze, slide]
   contact_threshold: 0.10
   rotate_grip_force: 8             # N: the level hold's grip, the least of the tilts
-  rotate_grip_max: 14              # N: the most the tilts may ask for
+  rotate_grip_max: 12              # N: the most the tilts may ask for (20 % under max_grip_force)
   torsion_margin: 0.6              # share of the pads' torsional friction the tilts may use
   com_hang_bound: 0.025            # m: COM along gravity from the grasp line (unseen level)
   slide_grip_force: 3
