@@ -25,6 +25,14 @@ inline WorldConfig config_for(const std::string& object, std::uint64_t seed) {
   return c.ok() ? *c : WorldConfig{};
 }
 
+// physics.md's model alone: the catalog's realism block switched off, for the tests that hold the
+// world to that model exactly.
+inline WorldConfig model_config_for(const std::string& object, std::uint64_t seed) {
+  WorldConfig c = config_for(object, seed);
+  c.realism.enabled = false;
+  return c;
+}
+
 inline void run_for(World& w, double seconds) {
   w.advance_to(w.time() + seconds);
 }

@@ -46,7 +46,7 @@ void expect_weight_and_moment(World& w, double force_tol, double moment_tol) {
 }
 
 TEST(SimWorld, GripShowsAsNegativeFzOnBothSensors) {
-  World w(config_for("resin_block", 3));
+  World w(model_config_for("resin_block", 3));
   EXPECT_EQ(w.object_state(), ObjectState::kOnSupport);
   EXPECT_EQ(w.true_wrench(1).norm(), 0.0);  // starts open, in free air
   grasp_with(w, 10.0);
@@ -63,7 +63,7 @@ TEST(SimWorld, GripShowsAsNegativeFzOnBothSensors) {
 }
 
 TEST(SimWorld, WeightAndComMomentSumInGraspFrame) {
-  World w(config_for("resin_block", 3));
+  World w(model_config_for("resin_block", 3));
   grasp_with(w, 10.0);
   lift(w, 0.06);
   // Start pose: gravity along −y of the grasp frame.
@@ -79,7 +79,7 @@ TEST(SimWorld, WeightAndComMomentSumInGraspFrame) {
 }
 
 TEST(SimWorld, WeightAndMomentHoldAtTiltedPoses) {
-  World w(config_for("denkmit_m", 11));
+  World w(model_config_for("denkmit_m", 11));
   grasp_with(w, 10.0);
   lift(w, 0.06);
   rotate_about_grasp_axis(w, Eigen::Vector3d::UnitX(), 40.0 * kPi / 180.0);

@@ -162,6 +162,65 @@ SensorSpec parse_sensor(const YAML::Node& node, const std::string& path) {
   return s;
 }
 
+// A key of the realism block with the line it is on: these are figures a person tunes, and a
+// wrong one is found faster by its line.
+std::string at_line(const YAML::Node& node, const std::string& path) {
+  const int line = node.Mark().line;
+  return line >= 0 ? path + " (line " + std::to_string(line + 1) + ")" : path;
+}
+
+RealismSpec parse_realism(const YAML::Node& node, const std::string& path) {
+  require_map(node, path);
+  check_keys(
+      node, path,
+      {"enabled", "moment_drift", "crosstalk_force", "crosstalk_force_moment",
+       "crosstalk_moment_force", "crosstalk_moment", "pad_creep", "pad_creep_time",
+       "pad_hysteresis", "pad_hysteresis_width", "tool_misalignment_deg", "joint_offset_deg",
+       "support_shear", "quantisation_force", "quantisation_moment", "slip_onset", "slip_rate"});
+  RealismSpec r;
+  const YAML::Node enabled = node["enabled"];
+  if (!enabled) {
+    fail_at(join(path, "enabled"), "missing (true or false)");
+  }
+  try {
+    r.enabled = enabled.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail_at(at_line(enabled, join(path, "enabled")),
+            "must be true or false, got '" + (enabled.IsScalar() ? enabled.Scalar() : "?") + "'");
+  }
+  // Each figure: optional (the default of RealismSpec), finite, within [lo, hi].
+  auto figure = [&](const char* key, double& value, double lo, double hi) {
+    const YAML::Node v = node[key];
+    if (!v) {
+      return;
+    }
+    const std::string where = at_line(v, join(path, key));
+    value = number(v, where);
+    if (value < lo || value > hi) {
+      std::ostringstream range;
+      range << "must be in [" << lo << ", " << hi << "], got " << value;
+      fail_at(where, range.str());
+    }
+  };
+  figure("moment_drift", r.moment_drift, 0.0, 0.01);
+  figure("crosstalk_force", r.crosstalk_force, 0.0, 0.2);
+  figure("crosstalk_force_moment", r.crosstalk_force_moment, 0.0, 0.01);
+  figure("crosstalk_moment_force", r.crosstalk_moment_force, 0.0, 20.0);
+  figure("crosstalk_moment", r.crosstalk_moment, 0.0, 0.2);
+  figure("pad_creep", r.pad_creep, 0.0, 0.5);
+  figure("pad_creep_time", r.pad_creep_time, 0.01, 600.0);
+  figure("pad_hysteresis", r.pad_hysteresis, 0.0, 0.3);
+  figure("pad_hysteresis_width", r.pad_hysteresis_width, 1e-7, 0.01);
+  figure("tool_misalignment_deg", r.tool_misalignment_deg, 0.0, 10.0);
+  figure("joint_offset_deg", r.joint_offset_deg, 0.0, 2.0);
+  figure("support_shear", r.support_shear, 0.0, 0.2);
+  figure("quantisation_force", r.quantisation_force, 0.0, 0.5);
+  figure("quantisation_moment", r.quantisation_moment, 0.0, 0.005);
+  figure("slip_onset", r.slip_onset, 0.1, 0.999);
+  figure("slip_rate", r.slip_rate, 0.0, 0.1);
+  return r;
+}
+
 StiffnessSpec parse_stiffness(const YAML::Node& node, const std::string& path) {
   require_map(node, path);
   StiffnessSpec st;
@@ -255,7 +314,7 @@ Catalog parse_root(const YAML::Node& root) {
     fail_at("(top level)", "empty document");
   }
   require_map(root, "");
-  check_keys(root, "", {"version", "pad", "sensor", "objects"});
+  check_keys(root, "", {"version", "pad", "sensor", "realism", "objects"});
   Catalog c;
   const double version = required_number(root, "", "version");
   if (version != 1.0) {
@@ -270,6 +329,9 @@ Catalog parse_root(const YAML::Node& root) {
     fail_at("sensor", "missing");
   }
   c.sensor = parse_sensor(root["sensor"], "sensor");
+  if (root["realism"]) {
+    c.realism = parse_realism(root["realism"], "realism");
+  }
   const YAML::Node objects = root["objects"];
   if (!objects) {
     fail_at("objects", "missing");

@@ -25,7 +25,8 @@ class Recorder {
     trace_.header.d_offset = w.config().d_offset;
     trace_.header.label = w.config().object.name;
     trace_.header.rotation_flange_grasp = w.config().rotation_flange_grasp;
-    trace_.header.source = "palpa-sim world seed " + std::to_string(w.config().seed);
+    trace_.header.source = "palpa-sim world seed " + std::to_string(w.config().seed) +
+                           (w.config().realism.enabled ? ", realistic (docs/sim.md)" : "");
     if (!calibrates_pads(w, plan)) {
       // The gripper's calibrated pad (every trace but a pad calibration's, as in the shared data).
       estimation::PadEstimate pad;
@@ -86,8 +87,9 @@ class Recorder {
 
   // Moves the grasp frame to `target` in `duration` (joint waypoints every 10 ms), then waits for
   // the arm to settle. False if the arm cannot reach a waypoint.
+  // Poses are the robot's: its measured joints through the nominal tool (World::measured_*).
   bool move_grasp(const GraspPose& target, double duration) {
-    const GraspPose start{w_.grasp_rotation(), w_.grasp_position()};
+    const GraspPose start{w_.measured_grasp_rotation(), w_.measured_grasp_position()};
     const Eigen::Quaterniond q0(start.rotation);
     const Eigen::Quaterniond q1(target.rotation);
     estimation::JointVector joints = w_.arm().commanded();
@@ -123,9 +125,14 @@ class Recorder {
     s.grip = w_.grip_reading();
     s.f1 = w_.reading(1);
     s.f2 = w_.reading(2);
+    if (const RealismSpec& r = w_.config().realism; r.enabled) {
+      // The fingertips' 12-bit taxels (the tactile emulator quantises palpa-sim's live readings).
+      s.f1 = quantise(s.f1, r.quantisation_force, r.quantisation_moment);
+      s.f2 = quantise(s.f2, r.quantisation_force, r.quantisation_moment);
+    }
     s.q = w_.arm().position();
     if (phase_ == Phase::kRotate) {
-      s.rotation = w_.grasp_rotation();
+      s.rotation = w_.measured_grasp_rotation();
     }
     if (phase_ == Phase::kSlide) {
       s.v = w_.slide_velocity();
@@ -207,7 +214,7 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
   g.set_force_limit(plan.grip_force);
   g.grasp(0.005);
   r.run(1.0);
-  GraspPose base{w.grasp_rotation(), w.grasp_position()};
+  GraspPose base{w.measured_grasp_rotation(), w.measured_grasp_position()};
   base.position.z() += plan.lift;
   if (!r.move_grasp(base, 1.5) || !r.settle_arm() || w.object_state() != ObjectState::kCarried) {
     return fail("could not lift the object");
@@ -245,7 +252,9 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
   // (gravity's direction) and leaves them sheared at the Coulomb level, which the still hold before
   // the first slide would tare away (μ_s came out 0.02–0.27 for 0.5–0.9).
   g.move(contact_width + plan.slide_open_margin, 0.01);
-  r.run(2.0, [&] { return !g.moving(); });
+  // A soft object opens back from the compression of rotate's grip (23 mm for the foam brick at
+  // 8 N: 2.5 s at 10 mm/s).
+  r.run(5.0, [&] { return !g.moving(); });
   if (g.force() > 0.0) {
     return fail("the fingers did not leave the object before the slide");
   }
@@ -261,8 +270,8 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
   for (int i = 0; i < 2; ++i) {
     r.set_step(i);
     const double speed = plan.slide_speeds[i];
-    GraspPose p{w.grasp_rotation(), w.grasp_position()};
-    p.position += direction * speed * plan.slide_time * w.grasp_rotation().col(1);
+    GraspPose p{w.measured_grasp_rotation(), w.measured_grasp_position()};
+    p.position += direction * speed * plan.slide_time * w.measured_grasp_rotation().col(1);
     if (!r.move_grasp(p, plan.slide_time)) {
       return fail("slide motion out of the arm's reach");
     }

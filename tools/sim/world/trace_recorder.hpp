@@ -2,7 +2,9 @@
 // library's types: the phases of physics.md §4 in the order of the shared test traces, samples at
 // 100 Hz. It lets the simulator's output be compared with the shared traces and run through
 // `palpactl estimate` without the daemon. The readings are the world's (every effect of physics.md
-// §2 but the 12-bit quantisation, which the tactile emulator adds and which is ~0.002 N).
+// §2 but the 12-bit quantisation, which the tactile emulator adds live and which is ~0.002 N;
+// with the realistic world on, the recorder rounds them to its quanta, realism.hpp), the poses
+// what the robot measures (World::measured_grasp_rotation).
 #pragma once
 
 #include <optional>

@@ -25,6 +25,7 @@ struct World::Draws {
   std::array<std::uint64_t, 2> sensor_seeds{};
   std::uint64_t share_seed = 0;
   std::uint64_t gripper_seed = 0;
+  std::uint64_t realism_seed = 0;  // drawn last: the other draws do not depend on the realism
   double share_force = 0.5;
   double share_moment = 0.5;
 
@@ -38,6 +39,7 @@ struct World::Draws {
     sensor_seeds = {master(), master()};
     share_seed = master();
     gripper_seed = master();
+    realism_seed = master();
   }
 };
 
@@ -65,6 +67,7 @@ Result<WorldConfig> world_config(const Catalog& catalog, std::string_view object
   c.object = *spec;
   c.pad = catalog.pad;
   c.sensor = catalog.sensor;
+  c.realism = catalog.realism;
   c.seed = seed;
   return c;
 }
@@ -123,6 +126,10 @@ World::World(const WorldConfig& config, const Draws& draws)
                    config.gripper.max_width, config.object.width - config.d_offset + 0.005))),
       effects_{SensorEffects(draws.params[0], draws.sensor_seeds[0]),
                SensorEffects(draws.params[1], draws.sensor_seeds[1])},
+      realism_(config.realism, draws.realism_seed),
+      sensor_realism_{SensorRealism(realism_.sensors[0], realism_.sensor_seeds[0]),
+                      SensorRealism(realism_.sensors[1], realism_.sensor_seeds[1])},
+      pad_creep_(config.realism),
       friction_{SlideFriction(config.pad.shear_stiffness, config.object.friction),
                 SlideFriction(config.pad.shear_stiffness, config.object.friction)},
       share_rng_(draws.share_seed),
@@ -141,12 +148,11 @@ World::World(const WorldConfig& config, const Draws& draws)
   use_object(config_.object);
   rest_position_ = grasp_position_;  // the object was placed between the open fingers
   gripper_.step(0.0, &contact_);
-  update_wrenches(gripper_.force());
-  for (std::size_t i = 0; i < 2; ++i) {
-    reading_[i] = effects_[i].frame(truth_[i], 0.0);
-  }
+  update_contact_force(0.0);
+  update_wrenches(grip_);
+  read_sensors(0.0);
   width_reading_ = gripper_.width() + config_.width_noise * normal_(gripper_rng_);
-  grip_reading_ = gripper_.force() + config_.grip_noise * normal_(gripper_rng_);
+  grip_reading_ = grip_ + config_.grip_noise * normal_(gripper_rng_);
 }
 
 void World::use_object(const ObjectSpec& object) {
@@ -168,6 +174,7 @@ void World::rest_between_fingers() {
   object_acceleration_.setZero();
   pivot_angle_ = 0.0;
   pivoting_ = false;
+  slip_offset_.setZero();
   friction_[0].release();
   friction_[1].release();
 }
@@ -181,6 +188,7 @@ void World::remove_object() {
   state_ = ObjectState::kNone;
   pivot_angle_ = 0.0;
   pivoting_ = false;
+  slip_offset_.setZero();
   friction_[0].release();
   friction_[1].release();
 }
@@ -197,17 +205,47 @@ Eigen::Vector3d World::gravity_in_grasp() const {
 
 Eigen::Vector3d World::com_in_grasp() const {
   const Eigen::Vector3d r0(config_.object.com[0], config_.object.com[1], config_.object.com[2]);
-  return Eigen::AngleAxisd(pivot_angle_, Eigen::Vector3d::UnitZ()) * r0;
+  return Eigen::AngleAxisd(pivot_angle_, Eigen::Vector3d::UnitZ()) * r0 + slip_offset_;
 }
 
 double World::torsion_limit() const {
-  return 2.0 * config_.torsion_coefficient * gripper_.force();
+  return 2.0 * config_.torsion_coefficient * grip_;
 }
 
 void World::update_kinematics() {
-  const auto flange = estimation::flange_pose(arm_.position());
-  rotation_base_grasp_ = flange.rotation * config_.rotation_flange_grasp;
+  const auto measured = estimation::flange_pose(arm_.position());
+  measured_rotation_ = measured.rotation * config_.rotation_flange_grasp;
+  measured_position_ = measured.position + measured.rotation * config_.position_flange_grasp;
+  if (!config_.realism.enabled) {
+    rotation_base_grasp_ = measured_rotation_;
+    grasp_position_ = measured_position_;
+    return;
+  }
+  // The true arm: each joint off its measured angle, the tool turned off its nominal rotation.
+  const auto flange = estimation::flange_pose(arm_.position() + realism_.joint_offset);
+  rotation_base_grasp_ =
+      flange.rotation * config_.rotation_flange_grasp * realism_.tool_misalignment;
   grasp_position_ = flange.position + flange.rotation * config_.position_flange_grasp;
+}
+
+void World::update_contact_force(double dt) {
+  if (!object_between_fingers()) {
+    grip_ = pad_creep_.force(0.0, 0.0, false, dt);
+    return;
+  }
+  grip_ = pad_creep_.force(gripper_.force(), contact_.contact_width() - gripper_.width(),
+                           gripper_.mode() == GripperMode::kHolding, dt);
+}
+
+void World::read_sensors(double frame_dt) {
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!config_.realism.enabled) {
+      reading_[i] = effects_[i].frame(truth_[i], frame_dt);
+      continue;
+    }
+    reading_[i] = effects_[i].frame(sensor_realism_[i].crosstalk(truth_[i]), frame_dt) +
+                  sensor_realism_[i].moment_drift(frame_dt);
+  }
 }
 
 void World::advance_to(double t) {
@@ -229,20 +267,18 @@ void World::step() {
   update_object_motion();
 
   gripper_.step(dt, object_between_fingers() ? &contact_ : nullptr);
-  const double grip = gripper_.force();
+  update_contact_force(dt);
+  const double grip = grip_;
   update_object_state(grip);
   update_shares(turned);
   update_wrenches(object_between_fingers() ? grip : 0.0);
 
   if (steps_ % frame_period_steps_ == 0) {
-    const double frame_dt = static_cast<double>(frame_period_steps_) * dt;
-    for (std::size_t i = 0; i < 2; ++i) {
-      reading_[i] = effects_[i].frame(truth_[i], frame_dt);
-      reading_time_[i] = time();
-    }
+    read_sensors(static_cast<double>(frame_period_steps_) * dt);
+    reading_time_ = {time(), time()};
   }
   width_reading_ = gripper_.width() + config_.width_noise * normal_(gripper_rng_);
-  grip_reading_ = gripper_.force() + config_.grip_noise * normal_(gripper_rng_);
+  grip_reading_ = grip_ + config_.grip_noise * normal_(gripper_rng_);
 }
 
 void World::update_object_motion() {
@@ -288,6 +324,7 @@ void World::update_object_state(double grip) {
         rest_position_.head<2>() = grasp_position_.head<2>();
         pivot_angle_ = 0.0;
         pivoting_ = false;
+        slip_offset_.setZero();
       } else if (height <= config_.place_tolerance) {
         // Put down where it is now; the support's height stays the one it was picked up from.
         state_ = ObjectState::kOnSupport;
@@ -336,6 +373,8 @@ void World::update_wrenches(double grip) {
     const Eigen::Vector2d v = slide_velocity_.head<2>();
     for (std::size_t i = 0; i < 2; ++i) {
       force[i].head<2>() += friction_[i].step(v, grip, dt);
+      // The support's friction holds part of the squeeze (zero unless the realism is on).
+      force[i].head<2>() += realism_.support_shear * grip * realism_.support_direction;
     }
   } else {
     friction_[0].release();
@@ -348,6 +387,8 @@ void World::update_wrenches(double grip) {
     const Eigen::Vector3d load =
         config_.object.mass *
         (gravity_in_grasp() - rotation_base_grasp_.transpose() * object_acceleration_);
+    // Near the grip's capacity the object creeps along the pads before it falls (realism.hpp).
+    slip_offset_ += slip_step(config_.realism, load, 2.0 * config_.object.friction.mu_s * grip, dt);
     Eigen::Vector3d r = com_in_grasp();
     Eigen::Vector3d torque = r.cross(load);
     // Torsion about the grasp line is held by friction only: beyond the limit the object pivots

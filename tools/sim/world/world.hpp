@@ -22,6 +22,8 @@
 #include "tools/sim/world/catalog.hpp"
 #include "tools/sim/world/contact.hpp"
 #include "tools/sim/world/gripper.hpp"
+#include "tools/sim/world/pad_creep.hpp"
+#include "tools/sim/world/realism.hpp"
 #include "tools/sim/world/sensor_effects.hpp"
 #include "tools/sim/world/slide_friction.hpp"
 
@@ -31,6 +33,8 @@ struct WorldConfig {
   ObjectSpec object;
   PadSpec pad;
   SensorSpec sensor;
+  // The effects outside physics.md's model (realism.hpp); off unless the catalog switches them on.
+  RealismSpec realism;
   std::uint64_t seed = 1;
   double dt = 0.001;         // s, world step
   double d_offset = -0.008;  // m, d_f = width + d_offset (physics.md §1)
@@ -104,10 +108,14 @@ class World {
   const Gripper& gripper() const { return gripper_; }
   const ContactModel& contact() const { return contact_; }
 
-  // Kinematics of this step.
+  // Kinematics of this step: the true grasp frame, where the object and the sensors are.
   const Eigen::Matrix3d& grasp_rotation() const { return rotation_base_grasp_; }  // R_b→g
   const Eigen::Vector3d& grasp_position() const { return grasp_position_; }       // base frame
-  Eigen::Vector3d gravity_in_grasp() const;                                       // g_g
+  // What the robot believes: the measured joints through the nominal tool transform. The same as
+  // the true frame unless the realistic world's joint offsets and tool misalignment are on.
+  const Eigen::Matrix3d& measured_grasp_rotation() const { return measured_rotation_; }
+  const Eigen::Vector3d& measured_grasp_position() const { return measured_position_; }
+  Eigen::Vector3d gravity_in_grasp() const;  // g_g
   double d_f() const { return gripper_.width() + config_.d_offset; }
 
   ObjectState object_state() const { return state_; }
@@ -124,10 +132,15 @@ class World {
   // The object (one that is away) back on its support between the fingers, at the grasp point now.
   void put_back_object();
   const Eigen::Vector3d& object_rest_position() const { return rest_position_; }
-  Eigen::Vector3d com_in_grasp() const;  // the COM now (the catalog COM turned by any pivot)
+  // The COM now: the catalog COM turned by any pivot, moved by any translational slip.
+  Eigen::Vector3d com_in_grasp() const;
+  const Eigen::Vector3d& slip_offset() const { return slip_offset_; }  // grasp frame, m
   double pivot_angle() const { return pivot_angle_; }
   bool pivoting() const { return pivoting_; }
   double torsion_limit() const;  // N·m, both fingers together, at the present grip
+  // N, the grip force the contact carries: the gripper's elastic model's, with the realistic
+  // world's creep and hysteresis.
+  double grip_force() const { return grip_; }
   // Fingers' velocity relative to the object, grasp frame (zero unless it rests on its support).
   const Eigen::Vector3d& slide_velocity() const { return slide_velocity_; }
   bool slipping() const { return friction_[0].slipping(); }
@@ -139,6 +152,10 @@ class World {
   const Wrench& reading(int finger) const { return reading_[index(finger)]; }
   double reading_time(int finger) const { return reading_time_[index(finger)]; }
   const SensorParams& sensor_params(int finger) const { return effects_[index(finger)].params(); }
+  const SensorRealismParams& sensor_realism(int finger) const {
+    return sensor_realism_[index(finger)].params();
+  }
+  const RealismDraws& realism_draws() const { return realism_; }
   Wrench sensor_offset(int finger) const { return effects_[index(finger)].offset(); }
   double weight_share() const { return share_force_; }  // finger 1's share of the weight
 
@@ -154,6 +171,8 @@ class World {
   void update_object_state(double grip);
   void update_wrenches(double grip);
   void update_shares(double turned);
+  void update_contact_force(double dt);  // grip_ from the gripper's force, creep and hysteresis
+  void read_sensors(double frame_dt);    // a new frame of both fingertips
   void use_object(const ObjectSpec& object);  // contact, friction and carriage of `object`
   void rest_between_fingers();                // on its support at the grasp point, not pivoted
 
@@ -162,6 +181,9 @@ class World {
   Arm arm_;
   Gripper gripper_;
   std::array<SensorEffects, 2> effects_;
+  RealismDraws realism_;
+  std::array<SensorRealism, 2> sensor_realism_;
+  PadCreep pad_creep_;
   std::array<SlideFriction, 2> friction_;
   std::mt19937_64 share_rng_;
   std::mt19937_64 gripper_rng_;
@@ -172,6 +194,8 @@ class World {
   Eigen::Matrix3d rotation_base_grasp_ = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d previous_rotation_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d grasp_position_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d measured_rotation_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d measured_position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d previous_position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d grasp_velocity_ = Eigen::Vector3d::Zero();  // base frame
   // The carried object on the pads' shear compliance (base frame); at rest relative to the grasp
@@ -186,6 +210,8 @@ class World {
   Eigen::Vector3d rest_position_ = Eigen::Vector3d::Zero();
   double pivot_angle_ = 0.0;
   bool pivoting_ = false;
+  Eigen::Vector3d slip_offset_ = Eigen::Vector3d::Zero();
+  double grip_ = 0.0;
 
   double share_force_mean_ = 0.5;
   double share_moment_mean_ = 0.5;
