@@ -1,5 +1,6 @@
 palpa_add_gtest(NAME sim_world_test
-  SOURCES catalog_test.cpp contact_test.cpp slide_friction_test.cpp world_test.cpp adapter_test.cpp trace_recorder_test.cpp
+  SOURCES catalog_test.cpp contact_test.cpp slide_friction_test.cpp world_test.cpp realism_test.cpp adapter_test.cpp
+    trace_recorder_test.cpp
   LIBS palpa_sim_world)
 # The palpa-sim program as a process, against the project's own drivers and palpad --check-config.
 palpa_add_gtest(NAME sim_program_test SOURCES program_test.cpp
@@ -36,3 +37,6 @@ palpa_add_gtest(NAME sim_transports_test SOURCES transports_test.cpp
 if(TARGET sim_transports_test AND TARGET palpa-sim)
   add_dependencies(sim_transports_test palpa-sim palpad)
 endif()
+# palpa's spreads against the truth on the realistic world, many seeds × every catalog object
+# (tools/coverage/coverage_runs.hpp; issue 19 item 3).
+palpa_add_gtest(NAME sim_coverage_test SOURCES coverage_test.cpp LIBS palpa_coverage LONG TIMEOUT 900)

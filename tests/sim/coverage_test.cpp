@@ -26,7 +26,7 @@ TEST(Coverage, RealisticWorldSpreadsCoverTheTruth) {
   sim::Catalog catalog = sim::testing::shipped_catalog();
   ASSERT_TRUE(catalog.realism.enabled) << "config/catalog.yaml's realism block is off";
   CoverageOptions options;
-  options.seeds = 6;
+  options.seeds = 20;
   options.first_seed = 5000;
   auto report = run_coverage(catalog, options);
   ASSERT_TRUE(report.ok()) << report.error().message;

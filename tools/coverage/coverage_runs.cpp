@@ -156,11 +156,10 @@ Result<CoverageReport> run_coverage(const sim::Catalog& catalog, const CoverageO
           break;
         case sim::StiffnessKind::kPower: {
           const double n = truth.stiffness.n;
-          const double secant_truth =
-              std::pow(recognition::kReferenceForce, 1.0 - 1.0 / n) *
-              std::pow(truth.stiffness.k, 1.0 / n);
-          if (st && st->model == estimation::StiffnessModel::kPower && st->k && st->n &&
-              st->std && st->n_std) {
+          const double secant_truth = std::pow(recognition::kReferenceForce, 1.0 - 1.0 / n) *
+                                      std::pow(truth.stiffness.k, 1.0 / n);
+          if (st && st->model == estimation::StiffnessModel::kPower && st->k && st->n && st->std &&
+              st->n_std) {
             const auto secant = recognition::effective_stiffness(*st->k, *st->n, *st->std,
                                                                  *st->n_std, st->k_n_correlation);
             tally(t[kSecant], secant.value, secant.std, secant_truth, secant_truth, run,
@@ -187,8 +186,7 @@ std::string format_report(const CoverageReport& report, const CoverageOptions& o
   std::ostringstream out;
   char line[512];
   out << "Coverage: " << report.runs << " runs (" << options.seeds << " seeds from "
-      << options.first_seed << " per object), |error| <= " << options.sigmas
-      << " reported std\n\n";
+      << options.first_seed << " per object), |error| <= " << options.sigmas << " reported std\n\n";
   out << "| estimate | runs | within " << options.sigmas << " std | coverage | RMS error/std "
       << "| null |\n|---|--:|--:|--:|--:|--:|\n";
   for (const auto& t : report.tallies) {

@@ -1,9 +1,9 @@
 // Coverage of palpa's spreads on the realistic world (issue 19 item 3): many seeds × catalog
 // objects, each a fresh in-process world (tools/sim/world/) recorded by record_exploration and
-// estimated by estimate_trace (what `palpactl estimate` runs); per estimate, the share of runs whose
-// error is within 2 reported stds, the RMS of error/std and the accuracy (mean and worst |error|).
-// The `coverage_table` program prints it (docs/estimation.md "Coverage on the realistic world"),
-// tests/sim/coverage_test.cpp holds it within [90 %, 99.9 %].
+// estimated by estimate_trace (what `palpactl estimate` runs); per estimate, the share of runs
+// whose error is within 2 reported stds, the RMS of error/std and the accuracy (mean and worst
+// |error|). The `coverage_table` program prints it (docs/estimation.md "Coverage on the realistic
+// world"), tests/sim/coverage_test.cpp holds it within [90 %, 99.9 %].
 #pragma once
 
 #include <cstdint>

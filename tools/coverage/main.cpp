@@ -1,5 +1,6 @@
-// coverage_table: the coverage and accuracy tables of docs/estimation.md ("Coverage on the realistic
-// world") from many seeds × catalog objects of the in-process realistic world (coverage_runs.hpp).
+// coverage_table: the coverage and accuracy tables of docs/estimation.md ("Coverage on the
+// realistic world") from many seeds × catalog objects of the in-process realistic world
+// (coverage_runs.hpp).
 //
 //   build/release/tools/coverage/coverage_table [--catalog FILE] [--seeds N] [--first-seed S]
 //                                               [--object NAME]... [--model-world]
@@ -33,8 +34,8 @@ int main(int argc, char** argv) {
   if (model_world) {
     catalog->realism.enabled = false;
   }
-  std::cout << "world: " << (catalog->realism.enabled ? "realistic" : "physics.md's model")
-            << " (" << catalog_path << ")\n";
+  std::cout << "world: " << (catalog->realism.enabled ? "realistic" : "physics.md's model") << " ("
+            << catalog_path << ")\n";
   auto report = palpa::coverage::run_coverage(*catalog, options);
   if (!report) {
     std::cerr << "coverage_table: " << report.error().message << std::endl;
