@@ -11,9 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "palpa/program_main.hpp"
 #include "tools/coverage/coverage_runs.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run_main(int argc, char** argv) {
   CLI::App app{"Coverage of palpa's reported spreads on the realistic simulated world"};
   std::string catalog_path = std::string(PALPA_SOURCE_DIR) + "/config/catalog.yaml";
   palpa::coverage::CoverageOptions options;
@@ -43,4 +46,10 @@ int main(int argc, char** argv) {
   }
   std::cout << palpa::coverage::format_report(*report, options);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return palpa::run_program("coverage_table", [&] { return run_main(argc, argv); });
 }
