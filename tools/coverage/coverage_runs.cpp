@@ -71,6 +71,10 @@ void Tally::add(double error, double std, const std::string& run, double sigmas)
   ++runs;
   if (std::abs(error) <= sigmas * std) {
     ++covered;
+  } else {
+    char z[32];
+    std::snprintf(z, sizeof z, "%+.2f", error / std);
+    outside.push_back(run + " (error/std " + z + ")");
   }
   sum_z2 += (error / std) * (error / std);
   sum_abs_error += std::abs(error);
@@ -214,6 +218,14 @@ std::string format_report(const CoverageReport& report, const CoverageOptions& o
   out << "recordings that failed: " << report.failed.size() << "\n";
   for (const auto& f : report.failed) {
     out << "  " << f << "\n";
+  }
+  if (options.list_outside) {
+    out << "runs outside " << options.sigmas << " std:\n";
+    for (const auto& t : report.tallies) {
+      for (const auto& o : t.outside) {
+        out << "  " << t.name << ": " << o << "\n";
+      }
+    }
   }
   out << "estimate warnings (count, text up to its first ':'):\n";
   for (const auto& [text, count] : report.warnings) {

@@ -21,6 +21,7 @@ struct CoverageOptions {
   std::uint64_t first_seed = 1000;   // seeds first_seed … first_seed + seeds − 1
   std::vector<std::string> objects;  // empty: every catalog object
   double sigmas = 2.0;               // the coverage interval, in reported stds
+  bool list_outside = false;         // format_report lists every run outside the interval
 };
 
 // One estimate's tally over the runs that reported it.
@@ -34,7 +35,8 @@ struct Tally {
   double sum_z2 = 0.0;  // Σ (error/std)²
   double sum_abs_error = 0.0;
   double worst_abs_error = 0.0;
-  std::string worst_run;  // object and seed of the worst error
+  std::string worst_run;             // object and seed of the worst error
+  std::vector<std::string> outside;  // runs outside sigmas·std: run and error/std
 
   void add(double error, double std, const std::string& run, double sigmas);
   double coverage() const { return runs > 0 ? static_cast<double>(covered) / runs : 0.0; }

@@ -4,6 +4,7 @@
 //
 //   build/release/tools/coverage/coverage_table [--catalog FILE] [--seeds N] [--first-seed S]
 //                                               [--object NAME]... [--model-world]
+//                                               [--outside]
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
@@ -25,6 +26,8 @@ int run_main(int argc, char** argv) {
   app.add_option("--seeds", options.seeds, "seeds per object")->check(CLI::Range(1, 100000));
   app.add_option("--first-seed", options.first_seed, "first seed");
   app.add_option("--object", options.objects, "only these objects (repeatable)");
+  app.add_flag("--outside", options.list_outside,
+               "list every run outside the interval, with its error/std");
   app.add_flag("--model-world", model_world,
                "switch the catalog's realism off: physics.md's model world, for comparison");
   CLI11_PARSE(app, argc, argv);
