@@ -142,7 +142,9 @@ TraceEstimation estimate_trace_detailed(const Trace& trace, const std::string& n
         Eigen::Vector3d com_var = fit->com_std.cwiseAbs2();
         for (std::size_t fi = 0; fi < 2; ++fi) {
           for (Eigen::Index a = 0; a < 2; ++a) {
-            const double h = std::max(std::sqrt(var[fi](a)), 1e-6);
+            const double slope_var =
+                var[fi](a) + std::pow(options.mass_com.crosstalk_slope_systematic, 2) / 3.0;
+            const double h = std::max(std::sqrt(slope_var), 1e-6);
             SensorCorrection moved = correction;
             moved.crosstalk[fi](a) += h;
             const auto moved_poses = rotate_pose_means(trace, moved, options.settling);
@@ -153,16 +155,31 @@ TraceEstimation estimate_trace_detailed(const Trace& trace, const std::string& n
             if (!other) {
               continue;
             }
-            mass_var += std::pow((other->mass - fit->mass) / h, 2) * var[fi](a);
-            com_var += ((other->com - fit->com) / h).cwiseAbs2() * var[fi](a);
+            mass_var += std::pow((other->mass - fit->mass) / h, 2) * slope_var;
+            com_var += ((other->com - fit->com) / h).cwiseAbs2() * slope_var;
           }
         }
+        com_var.array() += std::pow(options.mass_com.moment_crosstalk_lever, 2) / 6.0;
         fit->mass_std = std::sqrt(mass_var);
         fit->com_std = com_var.cwiseSqrt();
         for (std::size_t i = 0; i < 3; ++i) {
           fit->observable[i] =
               fit->com_std(static_cast<Eigen::Index>(i)) <= options.mass_com.com_std_bound;
         }
+      }
+      // A COM that moved between the poses has no one value in the grasp frame: the components
+      // across the grasp line (a pivot about it turns them) are withheld, with what showed it.
+      if (palpa && fit->com_moved) {
+        fit->observable[0] = false;
+        fit->observable[1] = false;
+        e.warnings.push_back(
+            "com: the rotate poses' moments misfit one centre of mass " +
+            std::to_string(fit->moment_chi2_per_row / std::max(fit->force_chi2_per_row, 1.0)) +
+            " times worse per row than their forces misfit one weight (moment chi2/row " +
+            std::to_string(fit->moment_chi2_per_row) +
+            "): the object pivots about the grasp line or slips in the grasp; com x and y are "
+            "not reported, raise the grip force or keep the poses' moment about the grasp line "
+            "small");
       }
       out.mass_com = *fit;
       e.mass = MassEstimate{fit->mass, fit->mass_std};
@@ -173,7 +190,7 @@ TraceEstimation estimate_trace_detailed(const Trace& trace, const std::string& n
         com.observable[i] = fit->observable[i];
         if (fit->observable[i]) {
           com.value[i] = fit->com(k);
-        } else {
+        } else if (!(palpa && fit->com_moved && i < 2)) {  // that one has its warning above
           e.warnings.push_back(std::string("com ") + "xyz"[i] +
                                ": not observable from these poses (std " +
                                std::to_string(fit->com_std(k) * 1e3) + " mm above the bound of " +

@@ -17,8 +17,12 @@ namespace {
 
 struct Mean {
   double value = 0.0;
-  double var = 0.0;  // of the mean
+  double var = 0.0;  // of the mean, for white samples
   std::size_t n = 0;
+  double rho = 0.0;  // lag-one autocorrelation of the samples, clamped to [0, 0.99]
+  // Variance of the mean for samples correlated as an AR(1) process: a still contact's force
+  // loop and the sensors' slow offsets make consecutive samples far from independent.
+  double correlated_var() const { return var * (1.0 + rho) / (1.0 - rho); }
 };
 
 template <class F>
@@ -33,10 +37,14 @@ Mean mean_of(std::size_t begin, std::size_t end, F&& f) {
   }
   m.n = end - begin;
   m.value = sum / static_cast<double>(m.n);
-  double sq = 0.0;
+  double sq = 0.0, lag = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
     sq += std::pow(f(i) - m.value, 2);
+    if (i > begin) {
+      lag += (f(i) - m.value) * (f(i - 1) - m.value);
+    }
   }
+  m.rho = sq > 0.0 ? std::clamp(lag / sq, 0.0, 0.99) : 0.0;
   m.var = m.n > 1 ? sq / static_cast<double>(m.n - 1) / static_cast<double>(m.n)
                   : std::numeric_limits<double>::infinity();
   return m;
@@ -494,15 +502,26 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   // partly cancels between opposite directions. The shear's drift since the tare is taken as
   // independent between steps; the normal force's drift is common to all of them (one offset,
   // walked since t = 0) and scales μ_k.
+  // The plateaus of slides in different directions and at different speeds differ by more than
+  // their noise where the contact is not the model's (a direction-dependent shear crosstalk, a
+  // plateau that keeps part of the viscous level): their scatter about the mean, χ² on n − 1
+  // degrees of freedom, widens the independent part of the variance where it exceeds 1 (Birge).
   double sum = 0.0, var = 0.0, t_sum = 0.0, normal_sum = 0.0;
   Eigen::Vector2d dir_sum = Eigen::Vector2d::Zero();
+  struct Plateau {
+    double value, var;
+    Eigen::Vector2d lever;  // d/F_n: how the tare's error enters it
+  };
+  std::vector<Plateau> plateaus;
   std::size_t n = 0;
   for (const auto& r : results) {
     if (r.plateau.n < 2) {
       continue;
     }
+    const double v = r.plateau.var + drift_var(r.t_plateau - t_tare) / (r.normal * r.normal);
     sum += r.plateau.value;
-    var += r.plateau.var + drift_var(r.t_plateau - t_tare) / (r.normal * r.normal);
+    var += v;
+    plateaus.push_back({r.plateau.value, v, r.direction / r.normal});
     dir_sum += r.direction / r.normal;
     t_sum += r.t_plateau;
     normal_sum += r.normal;
@@ -511,6 +530,31 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   if (n > 0) {
     const double nn = static_cast<double>(n);
     out.mu_k = sum / nn;
+    if (n > 1) {
+      // χ² about their generalised-LS mean with the plateaus' full covariance: the tare's error
+      // is common to them (opposite directions see it with opposite signs).
+      const auto np = static_cast<Eigen::Index>(n);
+      Eigen::MatrixXd cov(np, np);
+      Eigen::VectorXd values(np);
+      const Eigen::Vector2d tare_vars(tare_x.var, tare_y.var);
+      for (Eigen::Index i = 0; i < np; ++i) {
+        const auto& pi = plateaus[static_cast<std::size_t>(i)];
+        values(i) = pi.value;
+        for (Eigen::Index j = 0; j < np; ++j) {
+          const auto& pj = plateaus[static_cast<std::size_t>(j)];
+          cov(i, j) = pi.lever.cwiseProduct(pj.lever).dot(tare_vars) + (i == j ? pi.var : 0.0);
+        }
+      }
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(cov);
+      if (ldlt.info() == Eigen::Success) {
+        const Eigen::VectorXd ones = Eigen::VectorXd::Ones(np);
+        const Eigen::VectorXd w = ldlt.solve(ones);
+        const double gls = w.dot(values) / w.dot(ones);
+        const Eigen::VectorXd r = values - gls * ones;
+        const double chi2 = r.dot(ldlt.solve(r));
+        var *= std::max(1.0, chi2 / (nn - 1.0));
+      }
+    }
     const double tare_var = (dir_sum / nn).cwiseAbs2().dot(Eigen::Vector2d(tare_x.var, tare_y.var));
     const double normal = normal_sum / nn;
     const double normal_drift = *out.mu_k * *out.mu_k * drift_var(t_sum / nn) / (normal * normal);

@@ -111,6 +111,17 @@ Result<MassComFit> fit_mass_com(const std::vector<PoseMean>& poses, Method metho
     fit.covariance = v_over_s * v_over_s.transpose();
     const double chi2 = (aw * x - bw).squaredNorm();
     fit.chi2_per_dof = chi2 / static_cast<double>(rows - unknowns);
+    const Eigen::VectorXd residual = aw * x - bw;
+    double force_chi2 = 0.0, moment_chi2 = 0.0;
+    for (Eigen::Index p = 0; p < static_cast<Eigen::Index>(poses.size()); ++p) {
+      force_chi2 += residual.segment(6 * p, 3).squaredNorm();
+      moment_chi2 += residual.segment(6 * p + 3, 3).squaredNorm();
+    }
+    const auto half_rows = static_cast<double>(rows) / 2.0;
+    fit.force_chi2_per_row = force_chi2 / half_rows;
+    fit.moment_chi2_per_row = moment_chi2 / half_rows;
+    fit.com_moved = fit.moment_chi2_per_row >
+                    options.pivot_misfit_ratio * std::max(fit.force_chi2_per_row, 1.0);
     // Model errors the noise does not explain widen the spread rather than hide.
     fit.covariance *= std::max(1.0, fit.chi2_per_dof);
     fit.condition_number = column_scaled_condition(aw);

@@ -39,6 +39,22 @@ std::vector<PoseMean> average_poses(const std::vector<PoseSample>& samples);
 
 struct MassComOptions {
   double com_std_bound = 0.005;  // m: a COM component with a larger std is not observable
+  // The object pivots (or slips) in the grasp where the poses' moments misfit one COM this many
+  // times worse, per row, than their forces misfit one weight: the weight does not change when the
+  // COM moves in the grasp frame. 10 is about the 10⁻⁶ quantile of F(15, 15), the 5 poses a rotate
+  // phase has; a rigid grasp's misfit (crosstalk, support shear) stays below 1 on the realistic
+  // world, a pivoting mustard bottle's is ≈ 180 (docs/estimation.md).
+  double pivot_misfit_ratio = 10.0;
+  // Systematic terms the rotate phase cannot see in its own scatter, as bounds of a uniform error
+  // (variance bound²/3). A shear on the fingers proportional to the grip during the squeeze (the
+  // support's friction on an object squeezed a little off its resting line) is calibrated as Fz
+  // crosstalk: its share of the grip is an error of each crosstalk slope (estimate_trace.cpp).
+  double crosstalk_slope_systematic = 0.002;
+  // Force-into-moment crosstalk left after the sensors' 6×6 calibration, as a lever (N·m per N):
+  // F/T datasheets specify 1–5 % crosstalk before calibration; 0.1 mm is what a calibrated
+  // fingertip keeps. It enters the moments as the COM does: each COM axis gets var bound²/6 (the
+  // antisymmetric part of two entries, both fingers' share of the load).
+  double moment_crosstalk_lever = 1e-4;
 };
 
 struct MassComFit {
@@ -52,6 +68,12 @@ struct MassComFit {
   Eigen::MatrixXd covariance;                             // of x (10×10 palpa, 4×4 thesis)
   double condition_number = 0.0;  // column-scaled, of the (weighted) design matrix
   double chi2_per_dof = 0.0;
+  // palpa only: χ² per row of the force rows and of the moment rows, and whether the moments
+  // misfit far more than the forces (MassComOptions::pivot_misfit_ratio): the COM moved between
+  // the poses (physics.md §3.1, "watch Mz for rotational slip").
+  double force_chi2_per_row = 0.0;
+  double moment_chi2_per_row = 0.0;
+  bool com_moved = false;
 };
 
 // The 6×10 rows of one pose: F = m g + b_F, τ = −S(g)(m r) + b_τ.
