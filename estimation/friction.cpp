@@ -17,12 +17,8 @@ namespace {
 
 struct Mean {
   double value = 0.0;
-  double var = 0.0;  // of the mean, for white samples
+  double var = 0.0;  // of the mean
   std::size_t n = 0;
-  double rho = 0.0;  // lag-one autocorrelation of the samples, clamped to [0, 0.99]
-  // Variance of the mean for samples correlated as an AR(1) process: a still contact's force
-  // loop and the sensors' slow offsets make consecutive samples far from independent.
-  double correlated_var() const { return var * (1.0 + rho) / (1.0 - rho); }
 };
 
 template <class F>
@@ -37,14 +33,10 @@ Mean mean_of(std::size_t begin, std::size_t end, F&& f) {
   }
   m.n = end - begin;
   m.value = sum / static_cast<double>(m.n);
-  double sq = 0.0, lag = 0.0;
+  double sq = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
     sq += std::pow(f(i) - m.value, 2);
-    if (i > begin) {
-      lag += (f(i) - m.value) * (f(i - 1) - m.value);
-    }
   }
-  m.rho = sq > 0.0 ? std::clamp(lag / sq, 0.0, 0.99) : 0.0;
   m.var = m.n > 1 ? sq / static_cast<double>(m.n - 1) / static_cast<double>(m.n)
                   : std::numeric_limits<double>::infinity();
   return m;
