@@ -140,26 +140,61 @@ TraceEstimation estimate_trace_detailed(const Trace& trace, const std::string& n
         const auto var = crosstalk_variance(trace, correction);
         double mass_var = fit->mass_std * fit->mass_std;
         Eigen::Vector3d com_var = fit->com_std.cwiseAbs2();
+        // Refits with the slopes moved by `step` (finger 1 first, per sensor axis); adds
+        // (∂x/∂h)² v for the move's variance v.
+        const auto add_slope_term = [&](const std::array<Eigen::Vector2d, 2>& step, double v) {
+          const double h = std::max(std::sqrt(v), 1e-6);
+          SensorCorrection moved = correction;
+          for (std::size_t fi = 0; fi < 2; ++fi) {
+            moved.crosstalk[fi] += h * step[fi];
+          }
+          const auto moved_poses = rotate_pose_means(trace, moved, options.settling);
+          if (!moved_poses) {
+            return;
+          }
+          const auto other = fit_mass_com(*moved_poses, options.method, options.mass_com);
+          if (!other) {
+            return;
+          }
+          mass_var += std::pow((other->mass - fit->mass) / h, 2) * v;
+          com_var += ((other->com - fit->com) / h).cwiseAbs2() * v;
+        };
+        // The regressions' own scatter: independent between fingers and axes.
         for (std::size_t fi = 0; fi < 2; ++fi) {
           for (Eigen::Index a = 0; a < 2; ++a) {
-            const double slope_var =
-                var[fi](a) + std::pow(options.mass_com.crosstalk_slope_systematic, 2) / 3.0;
-            const double h = std::max(std::sqrt(slope_var), 1e-6);
-            SensorCorrection moved = correction;
-            moved.crosstalk[fi](a) += h;
-            const auto moved_poses = rotate_pose_means(trace, moved, options.settling);
-            if (!moved_poses) {
-              continue;
+            std::array<Eigen::Vector2d, 2> step{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+            step[fi](a) = 1.0;
+            add_slope_term(step, var[fi](a));
+          }
+        }
+        // The support's shear during the squeeze: one grasp-frame vector s·F_grip on both fingers
+        // (MassComOptions::support_shear), calibrated as crosstalk. Finger 1's sensor axes are the
+        // grasp's, finger 2's x and z are flipped (frames.cpp): its slope error is −s on finger
+        // 1 and (s_x, −s_y) on finger 2, one term per grasp axis moving both fingers together.
+        const double shear_var = support_shear_axis_variance(options.mass_com.support_shear);
+        add_slope_term({Eigen::Vector2d(-1.0, 0.0), Eigen::Vector2d(1.0, 0.0)}, shear_var);
+        add_slope_term({Eigen::Vector2d(0.0, -1.0), Eigen::Vector2d(0.0, -1.0)}, shear_var);
+        // The force-into-moment crosstalk left after calibration (MassComOptions): each finger
+        // carries half the pair's force F, so the moments gain M·F with M the mean of the two
+        // fingers' 3×3 blocks in grasp axes, each entry of variance bound²/6 (two uniform
+        // entries of variance bound²/3, halved). How each entry reaches mass and COM depends on
+        // the poses (a constant moment is the bias b_τ): refits with one entry moved at a time.
+        const double lever_var = std::pow(options.mass_com.moment_crosstalk_lever, 2) / 6.0;
+        const double lever_step = std::max(options.mass_com.moment_crosstalk_lever, 1e-9);
+        for (Eigen::Index row = 0; row < 3; ++row) {
+          for (Eigen::Index col = 0; col < 3; ++col) {
+            std::vector<PoseMean> moved = *poses;
+            for (auto& pose : moved) {
+              pose.wrench(3 + row) += lever_step * pose.wrench(col);
             }
-            const auto other = fit_mass_com(*moved_poses, options.method, options.mass_com);
+            const auto other = fit_mass_com(moved, options.method, options.mass_com);
             if (!other) {
               continue;
             }
-            mass_var += std::pow((other->mass - fit->mass) / h, 2) * slope_var;
-            com_var += ((other->com - fit->com) / h).cwiseAbs2() * slope_var;
+            mass_var += std::pow((other->mass - fit->mass) / lever_step, 2) * lever_var;
+            com_var += ((other->com - fit->com) / lever_step).cwiseAbs2() * lever_var;
           }
         }
-        com_var.array() += std::pow(options.mass_com.moment_crosstalk_lever, 2) / 6.0;
         fit->mass_std = std::sqrt(mass_var);
         fit->com_std = com_var.cwiseSqrt();
         for (std::size_t i = 0; i < 3; ++i) {

@@ -71,6 +71,11 @@ double column_scaled_condition(const Eigen::MatrixXd& a) {
   return s(0) / s(s.size() - 1);
 }
 
+double support_shear_axis_variance(double bound) {
+  // E[s²] of U(b/2, b) is (b³ − b³/8)/(3·b/2) = 7b²/12; cos²θ averages 1/2.
+  return 7.0 * bound * bound / 24.0;
+}
+
 Result<MassComFit> fit_mass_com(const std::vector<PoseMean>& poses, Method method,
                                 const MassComOptions& options) {
   const bool with_bias = method == Method::kPalpa;

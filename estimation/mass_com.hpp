@@ -45,17 +45,24 @@ struct MassComOptions {
   // phase has; a rigid grasp's misfit (crosstalk, support shear) stays below 1 on the realistic
   // world, a pivoting mustard bottle's is ≈ 180 (docs/estimation.md).
   double pivot_misfit_ratio = 10.0;
-  // Systematic terms the rotate phase cannot see in its own scatter, as bounds of a uniform error
-  // (variance bound²/3). A shear on the fingers proportional to the grip during the squeeze (the
-  // support's friction on an object squeezed a little off its resting line) is calibrated as Fz
-  // crosstalk: its share of the grip is an error of each crosstalk slope (estimate_trace.cpp).
-  double crosstalk_slope_systematic = 0.002;
+  // Systematic terms the rotate phase cannot see in its own scatter. The support's friction holds
+  // an object squeezed a little off its resting line with a shear on the fingers proportional to
+  // the grip, one grasp-frame vector on both: the squeeze calibrates it as Fz crosstalk, and each
+  // finger's slopes are then off by it (estimate_trace.cpp moves both fingers' slopes together).
+  // Its bound, as a share of the grip (catalog.yaml realism.support_shear): a magnitude between
+  // half and all of it, in any direction of the grasp x–y plane.
+  double support_shear = 0.002;
   // Force-into-moment crosstalk left after the sensors' 6×6 calibration, as a lever (N·m per N):
   // F/T datasheets specify 1–5 % crosstalk before calibration; 0.1 mm is what a calibrated
-  // fingertip keeps. It enters the moments as the COM does: each COM axis gets var bound²/6 (the
-  // antisymmetric part of two entries, both fingers' share of the load).
+  // fingertip keeps. Each entry of each finger's force-into-moment block is taken uniform within
+  // it; estimate_trace.cpp propagates the nine entries of the pair through the fit.
   double moment_crosstalk_lever = 1e-4;
 };
+
+// Variance of each grasp-axis component of that shear (share of the grip): its magnitude s is
+// uniform on [b/2, b] and its direction uniform on the circle, so the component has mean 0 and
+// variance E[s²]/2 = 7b²/24.
+double support_shear_axis_variance(double bound);
 
 struct MassComFit {
   double mass = 0.0;
