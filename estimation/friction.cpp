@@ -314,9 +314,13 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   const Mean tare_y = mean_of(0, hold_end, [&](std::size_t i) { return s[i].tangential.y(); });
   const Eigen::Vector2d tare(tare_x.value, tare_y.value);
   const double t_tare = 0.5 * (s[0].t + s[hold_end - 1].t);
-  // Variance of the pair's offset (two fingers) along one axis after `seconds` of drift.
+  // Variance of the pair's offset (two fingers) along one axis after `seconds` of drift, at the
+  // mean square of the sensor's unknown rate (FrictionOptions::drift_rate_spread).
   auto drift_var = [&](double seconds) {
-    return 2.0 * options.drift_force * options.drift_force * std::max(seconds, 0.0) / 60.0;
+    const double mean_square_rate =
+        options.drift_force * options.drift_force *
+        (1.0 + options.drift_rate_spread * options.drift_rate_spread / 3.0);
+    return 2.0 * mean_square_rate * std::max(seconds, 0.0) / 60.0;
   };
 
   std::vector<StepRange> steps;

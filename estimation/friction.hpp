@@ -52,6 +52,11 @@ struct FrictionOptions {
   // shear is re-tared on the still hold before the motion; the offsets' walk since then is part
   // of every spread. 0 for a sensor that does not drift.
   double drift_force = 0.01;
+  // The rate above is a sensor type's figure; one sensor's own rate is within ±this share of it
+  // (catalog.yaml's sensors are drawn at 0.5–1.5× theirs, tools/sim/world/sensor_effects.cpp) and
+  // unknown: a walk at a rate uniform in that range has the mean variance of the nominal's times
+  // 1 + spread²/3.
+  double drift_rate_spread = 0.5;
 };
 
 // The slide phase of a trace as SlideSamples (corrected by `correction`); `after_stop` from the
