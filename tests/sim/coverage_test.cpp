@@ -21,6 +21,9 @@ constexpr double kLowest = 0.90;
 constexpr double kHighest = 0.999;
 // Below this many runs an estimate's coverage is printed, not held (the power-law objects).
 constexpr int kRunsToJudge = 30;
+// The upper bound needs a run outside: an honest 2σ interval leaves all of n runs inside with
+// probability 0.954ⁿ, 15 % at 40 runs, 1 % at 100. Below 100 runs only the lower bound is held.
+constexpr int kRunsToJudgeWidth = 100;
 
 TEST(Coverage, RealisticWorldSpreadsCoverTheTruth) {
   sim::Catalog catalog = sim::testing::shipped_catalog();
@@ -50,8 +53,10 @@ TEST(Coverage, RealisticWorldSpreadsCoverTheTruth) {
     const Tally* t = report->find(name);
     ASSERT_NE(t, nullptr) << name;
     if (t->runs >= kRunsToJudge) {
-      EXPECT_GE(t->coverage(), kLowest) << name;
-      EXPECT_LE(t->coverage(), kHighest) << name;
+      EXPECT_GE(t->coverage(), kLowest) << name << ": " << t->covered << " of " << t->runs;
+    }
+    if (t->runs >= kRunsToJudgeWidth) {
+      EXPECT_LE(t->coverage(), kHighest) << name << ": " << t->covered << " of " << t->runs;
     }
   }
 }
