@@ -314,9 +314,13 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   const Mean tare_y = mean_of(0, hold_end, [&](std::size_t i) { return s[i].tangential.y(); });
   const Eigen::Vector2d tare(tare_x.value, tare_y.value);
   const double t_tare = 0.5 * (s[0].t + s[hold_end - 1].t);
-  // Variance of the pair's offset (two fingers) along one axis after `seconds` of drift.
+  // Variance of the pair's offset (two fingers) along one axis after `seconds` of drift, at the
+  // mean square of the sensor's unknown rate (FrictionOptions::drift_rate_spread).
   auto drift_var = [&](double seconds) {
-    return 2.0 * options.drift_force * options.drift_force * std::max(seconds, 0.0) / 60.0;
+    const double mean_square_rate =
+        options.drift_force * options.drift_force *
+        (1.0 + options.drift_rate_spread * options.drift_rate_spread / 3.0);
+    return 2.0 * mean_square_rate * std::max(seconds, 0.0) / 60.0;
   };
 
   std::vector<StepRange> steps;
@@ -494,15 +498,26 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   // partly cancels between opposite directions. The shear's drift since the tare is taken as
   // independent between steps; the normal force's drift is common to all of them (one offset,
   // walked since t = 0) and scales μ_k.
+  // The plateaus of slides in different directions and at different speeds differ by more than
+  // their noise where the contact is not the model's (a direction-dependent shear crosstalk, a
+  // plateau that keeps part of the viscous level): their scatter about the mean, χ² on n − 1
+  // degrees of freedom, widens the independent part of the variance where it exceeds 1 (Birge).
   double sum = 0.0, var = 0.0, t_sum = 0.0, normal_sum = 0.0;
   Eigen::Vector2d dir_sum = Eigen::Vector2d::Zero();
+  struct Plateau {
+    double value, var;
+    Eigen::Vector2d lever;  // d/F_n: how the tare's error enters it
+  };
+  std::vector<Plateau> plateaus;
   std::size_t n = 0;
   for (const auto& r : results) {
     if (r.plateau.n < 2) {
       continue;
     }
+    const double v = r.plateau.var + drift_var(r.t_plateau - t_tare) / (r.normal * r.normal);
     sum += r.plateau.value;
-    var += r.plateau.var + drift_var(r.t_plateau - t_tare) / (r.normal * r.normal);
+    var += v;
+    plateaus.push_back({r.plateau.value, v, r.direction / r.normal});
     dir_sum += r.direction / r.normal;
     t_sum += r.t_plateau;
     normal_sum += r.normal;
@@ -511,6 +526,31 @@ Result<FrictionEstimate> estimate_friction(const std::vector<SlideSample>& s, Me
   if (n > 0) {
     const double nn = static_cast<double>(n);
     out.mu_k = sum / nn;
+    if (n > 1) {
+      // χ² about their generalised-LS mean with the plateaus' full covariance: the tare's error
+      // is common to them (opposite directions see it with opposite signs).
+      const auto np = static_cast<Eigen::Index>(n);
+      Eigen::MatrixXd cov(np, np);
+      Eigen::VectorXd values(np);
+      const Eigen::Vector2d tare_vars(tare_x.var, tare_y.var);
+      for (Eigen::Index i = 0; i < np; ++i) {
+        const auto& pi = plateaus[static_cast<std::size_t>(i)];
+        values(i) = pi.value;
+        for (Eigen::Index j = 0; j < np; ++j) {
+          const auto& pj = plateaus[static_cast<std::size_t>(j)];
+          cov(i, j) = pi.lever.cwiseProduct(pj.lever).dot(tare_vars) + (i == j ? pi.var : 0.0);
+        }
+      }
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(cov);
+      if (ldlt.info() == Eigen::Success) {
+        const Eigen::VectorXd ones = Eigen::VectorXd::Ones(np);
+        const Eigen::VectorXd w = ldlt.solve(ones);
+        const double gls = w.dot(values) / w.dot(ones);
+        const Eigen::VectorXd r = values - gls * ones;
+        const double chi2 = r.dot(ldlt.solve(r));
+        var *= std::max(1.0, chi2 / (nn - 1.0));
+      }
+    }
     const double tare_var = (dir_sum / nn).cwiseAbs2().dot(Eigen::Vector2d(tare_x.var, tare_y.var));
     const double normal = normal_sum / nn;
     const double normal_drift = *out.mu_k * *out.mu_k * drift_var(t_sum / nn) / (normal * normal);
