@@ -43,3 +43,7 @@ endif()
 # palpa's spreads against the truth on the realistic world, many seeds × every catalog object
 # (tools/coverage/coverage_runs.hpp; issue 19 item 3).
 palpa_add_gtest(NAME sim_coverage_test SOURCES coverage_test.cpp LIBS palpa_coverage LONG TIMEOUT 900)
+# Recognition cross-validated on explorations of the realistic world (issue 19 item 4); the
+# recogniser's code runs under the sanitizers in recognition_traces_test.
+palpa_add_gtest(NAME sim_realistic_recognition_test SOURCES realistic_recognition_test.cpp
+  LIBS palpa_sim_world palpa_estimation LONG TIMEOUT 300)
