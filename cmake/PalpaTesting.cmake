@@ -17,6 +17,8 @@ set(PALPA_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 #
 set(PALPA_THREAD_TESTS
   common_worker_thread_test          # palpa::WorkerThread alone
+  common_mpsc_queue_test             # palpa::MpscQueue, four producers and a consumer
+  common_io_inbox_test               # palpa::IoInbox: posts from three threads to the io thread
   store_test store_crash_test        # the store and its writer
   capture_test                       # the capture recorder's thread
   daemon_palpad_test                 # palpad end to end: socket, signals, palpactl

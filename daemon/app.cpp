@@ -224,7 +224,7 @@ void App::reload() {
       next.reset();
       error = e.what();
     }
-    asio::post(io_, [this, next = std::move(next), error = std::move(error)]() mutable {
+    inbox_.post([this, next = std::move(next), error = std::move(error)]() mutable {
       reloading_ = false;
       if (stopping_) {
         return;
@@ -303,6 +303,7 @@ int App::run() {
       break;
     }
   }
+  inbox_.close();  // what the worker answered before it went idle still runs, below
   // The handlers of the operations cancelled above still run, within a bound.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
   while (io_.run_one_until(deadline) != 0) {

@@ -20,6 +20,7 @@
 #include "daemon/realtime.hpp"
 #include "daemon/systemd_notifier.hpp"
 #include "palpa/asio.hpp"
+#include "palpa/io_inbox.hpp"
 #include "palpa/result.hpp"
 #include "palpa/worker_thread.hpp"
 
@@ -61,6 +62,8 @@ class App {
   void reload();
 
   asio::io_context& io() { return io_; }
+  // How the daemon's other threads hand work to the io thread (io_inbox.hpp: not asio::post).
+  IoInbox& inbox() { return inbox_; }
   const Config& config() const { return config_; }
   MethodRegistry& methods() { return methods_; }
   ApiServer& api() { return *api_; }
@@ -87,6 +90,7 @@ class App {
   std::string status_line() const;
 
   asio::io_context io_;
+  IoInbox inbox_{io_};  // after io_, destroyed before it: the other threads are joined by then
   Config config_;
   AppOptions options_;
   MethodRegistry methods_;

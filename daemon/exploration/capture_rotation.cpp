@@ -13,9 +13,9 @@
 
 namespace palpa::daemon {
 
-CaptureRotation::CaptureRotation(asio::io_context& io, const Config& config, Cell& cell,
+CaptureRotation::CaptureRotation(IoInbox& inbox, const Config& config, Cell& cell,
                                  WorkerThread& worker)
-    : io_(io), config_(config), cell_(cell), worker_(worker) {}
+    : inbox_(inbox), config_(config), cell_(cell), worker_(worker) {}
 
 void CaptureRotation::prepare() {
   if (!config_.store.capture || spare_) {
@@ -44,7 +44,7 @@ void CaptureRotation::prepare() {
     } else {
       error = ro.path.string() + ": " + recorder.error().message;
     }
-    asio::post(io_, [this, ready, error] {
+    inbox_.post([this, ready, error] {
       error_ = error;
       if (ready) {
         spare_ = ready;

@@ -17,14 +17,14 @@
 #include "config/config.hpp"
 #include "daemon/cell/cell.hpp"
 #include "daemon/cell/run_note.hpp"
-#include "palpa/asio.hpp"
+#include "palpa/io_inbox.hpp"
 #include "palpa/worker_thread.hpp"
 
 namespace palpa::daemon {
 
 class CaptureRotation {
  public:
-  CaptureRotation(asio::io_context& io, const Config& config, Cell& cell, WorkerThread& worker);
+  CaptureRotation(IoInbox& inbox, const Config& config, Cell& cell, WorkerThread& worker);
   CaptureRotation(const CaptureRotation&) = delete;
   CaptureRotation& operator=(const CaptureRotation&) = delete;
 
@@ -50,7 +50,7 @@ class CaptureRotation {
   nlohmann::json status() const;
 
  private:
-  asio::io_context& io_;
+  IoInbox& inbox_;  // the worker's answers to the io thread
   const Config& config_;
   Cell& cell_;
   WorkerThread& worker_;

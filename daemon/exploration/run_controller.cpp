@@ -56,12 +56,12 @@ RunController::RunController(App& app, transport::ReplaySet replay)
 RunController::~RunController() = default;
 
 void RunController::init(std::optional<transport::ReplaySet> replay) {
-  finisher_ = std::make_unique<RunFinisher>(app_.io(), worker_, config_, options_);
+  finisher_ = std::make_unique<RunFinisher>(app_.inbox(), worker_, config_, options_);
   explorer_ = std::make_unique<explorer::Explorer>(options_, bridge_, bridge_);
   cell_ = replay ? std::make_unique<Cell>(app_.io(), config_, bridge_, std::move(*replay))
                  : std::make_unique<Cell>(app_.io(), config_, bridge_);
   bridge_.attach(*cell_, *explorer_);
-  capture_ = std::make_unique<CaptureRotation>(app_.io(), config_, *cell_, worker_);
+  capture_ = std::make_unique<CaptureRotation>(app_.inbox(), config_, *cell_, worker_);
   opening_ = std::make_unique<GripperOpening>(app_.io(), *explorer_, bridge_, *cell_);
   // A run waiting for the fingertips' fresh bias starts on the frame that completes it.
   for (std::size_t i = 0; i < 2; ++i) {
@@ -443,7 +443,7 @@ void RunController::begin_explorer() {
   start.capture_path = capture_->path();
   worker_.post([this, start] {
     auto id = store_->begin_run(start);
-    asio::post(app_.io(), [this, id] { on_run_begun(id); });
+    app_.inbox().post([this, id] { on_run_begun(id); });
   });
 }
 
@@ -622,7 +622,7 @@ void RunController::answer_from_worker(Responder respond,
   worker_.post([this, respond = std::move(respond), work = std::move(work)]() mutable {
     // Serialised here, not on the io thread: an export's answer is megabytes (issue 16 item 5).
     PreparedAnswer answer = respond.prepare(work(*store_));
-    asio::post(app_.io(), [respond = std::move(respond), answer = std::move(answer)]() mutable {
+    app_.inbox().post([respond = std::move(respond), answer = std::move(answer)]() mutable {
       respond(std::move(answer));
     });
   });

@@ -14,9 +14,9 @@ namespace palpa::daemon {
 
 using nlohmann::json;
 
-RunFinisher::RunFinisher(asio::io_context& io, WorkerThread& worker, const Config& config,
+RunFinisher::RunFinisher(IoInbox& inbox, WorkerThread& worker, const Config& config,
                          const explorer::ExplorerOptions& options)
-    : io_(io), worker_(worker), options_(options) {
+    : inbox_(inbox), worker_(worker), options_(options) {
   auto model = load_recognition_model(config.recognition);
   if (!model) {
     throw ConfigError(model.error().message);
@@ -120,7 +120,7 @@ void RunFinisher::finish(Job job, store::Store& store, std::function<void(Outcom
             recognition ? json::parse(*recognition, nullptr, false) : json(nullptr);
       }
     }
-    asio::post(io_, [done, outcome = std::move(outcome)]() mutable { done(std::move(outcome)); });
+    inbox_.post([done, outcome = std::move(outcome)]() mutable { done(std::move(outcome)); });
   });
 }
 
@@ -156,8 +156,7 @@ void RunFinisher::recognize_stored(store::Store& store, std::int64_t run_id,
       j["run_id"] = run_id;
       return j;
     }();
-    asio::post(io_,
-               [respond, answer = std::move(answer)]() mutable { respond(std::move(answer)); });
+    inbox_.post([respond, answer = std::move(answer)]() mutable { respond(std::move(answer)); });
   });
 }
 

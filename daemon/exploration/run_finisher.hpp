@@ -19,7 +19,7 @@
 #include "daemon/explorer/explorer.hpp"
 #include "daemon/json_rpc.hpp"
 #include "estimation/recognition/recognizer.hpp"
-#include "palpa/asio.hpp"
+#include "palpa/io_inbox.hpp"
 #include "palpa/worker_thread.hpp"
 #include "store/store.hpp"
 
@@ -54,7 +54,7 @@ class RunFinisher {
   };
 
   // Loads recognition.model when configured; throws ConfigError when it does not load.
-  RunFinisher(asio::io_context& io, WorkerThread& worker, const Config& config,
+  RunFinisher(IoInbox& inbox, WorkerThread& worker, const Config& config,
               const explorer::ExplorerOptions& options);
 
   // Estimates (and at the run's end finishes) `job` on the worker; `done` gets the outcome on the
@@ -64,7 +64,7 @@ class RunFinisher {
   void recognize_stored(store::Store& store, std::int64_t run_id, const Responder& respond);
 
  private:
-  asio::io_context& io_;
+  IoInbox& inbox_;  // the worker's answers to the io thread
   WorkerThread& worker_;
   const explorer::ExplorerOptions& options_;
   // recognition.model, loaded at construction; used on the worker thread only.

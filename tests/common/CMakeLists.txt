@@ -2,3 +2,5 @@ palpa_add_gtest(NAME common_result_test SOURCES result_test.cpp LIBS palpa_commo
 palpa_add_gtest(NAME common_byte_order_test SOURCES byte_order_test.cpp LIBS palpa_common)
 palpa_add_gtest(NAME common_worker_thread_test SOURCES worker_thread_test.cpp LIBS palpa_common Threads::Threads)
 palpa_add_gtest(NAME common_sha256_test SOURCES sha256_test.cpp LIBS palpa_common)
+palpa_add_gtest(NAME common_mpsc_queue_test SOURCES mpsc_queue_test.cpp LIBS palpa_common Threads::Threads)
+palpa_add_gtest(NAME common_io_inbox_test SOURCES io_inbox_test.cpp LIBS palpa_common palpa_asio Threads::Threads)
