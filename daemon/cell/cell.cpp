@@ -41,6 +41,10 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     throw ConfigError(std::string("fri: ") + e.what());
   }
   arm_->set_tap(this);
+  if (!replay_) {
+    // A replay hands the FRI session its datagrams in the capture's order itself.
+    arm_->set_read_first(this);
+  }
   std::shared_ptr<transport::ByteTransport> gripper_replay;
   if (replay_) {
     // Never the configured device in a replay: without a replayed stream the session would open it
@@ -332,6 +336,14 @@ void Cell::datagram(bool sent, std::span<const std::uint8_t> bytes,
     end_after_answer_ = false;
     set_recorder(nullptr);
   }
+}
+
+bool Cell::waiting() noexcept {
+  if (gripper_->input_waiting()) {
+    return true;
+  }
+  return std::any_of(lockstep_.begin(), lockstep_.end(),
+                     [](const auto& session) { return session && session->bytes_waiting() > 0; });
 }
 
 json Cell::arm_status() const {

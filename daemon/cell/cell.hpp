@@ -1,6 +1,8 @@
 // The cell as palpad drives it: the FRI client session (the clock), the WSG 50 session and both
 // fingertip sensors, built from the configuration and run on the one io_context. A device that is
 // absent or fails keeps reconnecting and shows its state in `status`; it never stops the daemon.
+// A cycle sees every gripper and fingertip byte that arrived ahead of its monitoring message: the
+// FRI session has those read first (fri::ClientSession::ReadFirst, docs/fri.md "Client cycle").
 //
 // Every byte each device exchanges can be handed to a capture recorder (set_recorder), from the
 // sessions' taps, on their own thread, without allocating. A run's capture begins with the WSG 50's
@@ -35,7 +37,7 @@
 
 namespace palpa::daemon {
 
-class Cell : private fri::ClientSession::DatagramTap {
+class Cell : private fri::ClientSession::DatagramTap, private fri::ClientSession::ReadFirst {
  public:
   // Builds every session from the configuration; throws ConfigError (start-up only).
   Cell(asio::io_context& io, const Config& config, fri::ExplorerHook& hook);
@@ -101,6 +103,9 @@ class Cell : private fri::ClientSession::DatagramTap {
  private:
   void datagram(bool sent, std::span<const std::uint8_t> bytes,
                 std::chrono::steady_clock::time_point when) noexcept override;
+  // The gripper's and the fingertips' input a cycle has handled first (docs/fri.md, "Client
+  // cycle").
+  bool waiting() noexcept override;
   void record(capture::Device device, capture::Direction direction,
               std::chrono::steady_clock::time_point when,
               std::span<const std::uint8_t> bytes) noexcept;

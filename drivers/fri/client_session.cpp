@@ -121,6 +121,19 @@ void ClientSession::on_readable(const error_code& ec) noexcept {
   int errors_in_a_row = 0;
   bool more = true;
   while (running_ && more) {
+    if (read_first_ != nullptr && read_first_->waiting()) {
+      if (read_first_turns_ < kReadFirstTurns) {
+        // The device sessions' reads wait for the reactor: a posted handler queues behind its
+        // next look, and once that has found the device readable, behind the read (and behind
+        // the completions the read posts). The datagram waits in the socket meanwhile.
+        ++read_first_turns_;
+        ++stats_.read_first_turns;
+        asio::post(socket_.get_executor(), ReceiveHandler{this});
+        return;
+      }
+      ++stats_.read_first_exhausted;
+    }
+    read_first_turns_ = 0;
     error_code receive_error;
     const std::size_t bytes = socket_.receive_from(asio::buffer(rx_), sender_, 0, receive_error);
     const Clock::time_point received = Clock::now();

@@ -101,6 +101,20 @@ class ClientSession {
   };
   void set_tap(DatagramTap* tap) noexcept { tap_ = tap; }
 
+  // The cell's other devices, whose input a cycle must see when it arrived ahead of its datagram
+  // (docs/fri.md, "Client cycle"). Before each datagram is read, while waiting() says a device
+  // session has input not handled yet (bytes not read, a completion posted and not run), the io
+  // thread is given another turn (the datagram stays in the socket); at most kReadFirstTurns turns
+  // per datagram, so that a device that sends without pause cannot hold the answer back. Called on
+  // the cycle path: must not allocate, block or throw. nullptr: none.
+  class ReadFirst {
+   public:
+    virtual ~ReadFirst() = default;
+    virtual bool waiting() noexcept = 0;
+  };
+  static constexpr int kReadFirstTurns = 16;
+  void set_read_first(ReadFirst* devices) noexcept { read_first_ = devices; }
+
   // Replay of a capture that begins in the middle of a session (a run's capture): what the
   // session's answers depend on besides the datagrams, taken between two cycles when recording
   // starts and restored before the first injected datagram, so the replayed answers are the
@@ -132,6 +146,9 @@ class ClientSession {
     // right.
     // NOLINTNEXTLINE(bugprone-exception-escape)
     void operator()(const error_code& ec) const noexcept { self->on_readable(ec); }
+    // Posted: the turn given to device bytes read first (ReadFirst).
+    // NOLINTNEXTLINE(bugprone-exception-escape)
+    void operator()() const noexcept { self->on_readable(error_code{}); }
   };
 
   void arm() noexcept;
@@ -158,6 +175,8 @@ class ClientSession {
   asio::ip::udp::socket socket_;
   transport::DatagramSink* sink_ = nullptr;
   DatagramTap* tap_ = nullptr;
+  ReadFirst* read_first_ = nullptr;
+  int read_first_turns_ = 0;  // turns given to the device bytes ahead of the next datagram
   asio::ip::udp::endpoint sender_;
   asio::ip::udp::endpoint reply_to_;
   std::uint16_t local_port_ = 0;

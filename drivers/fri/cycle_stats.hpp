@@ -175,6 +175,11 @@ struct CycleStats {
   // Kernel arrival → the handler's start (SIOCGSTAMPNS) above margin × send period: the io thread
   // was late to pick the message up. Apart from late_arrival, which a late controller causes too.
   std::uint64_t late_pickup = 0;
+  // Device bytes that came ahead of a datagram, read first (ClientSession::ReadFirst): the turns
+  // the io thread was given for them, and the datagrams handled with some still waiting after
+  // kReadFirstTurns (a device sending faster than it is read).
+  std::uint64_t read_first_turns = 0;
+  std::uint64_t read_first_exhausted = 0;
   // Non-IDLE monitoring messages whose sendPeriod or receiveMultiplier is not the configured one:
   // each stops the guard (the robot application changed under palpa).
   std::uint64_t protocol_faults = 0;

@@ -47,6 +47,8 @@ inline nlohmann::json to_json(const CycleStats& s) {
       {"late_handler", s.late_handler},
       {"late_arrival", s.late_arrival},
       {"late_pickup", s.late_pickup},
+      {"read_first_turns", s.read_first_turns},
+      {"read_first_exhausted", s.read_first_exhausted},
       {"protocol_faults", s.protocol_faults},
       {"monitor_only", s.monitor_only},
       {"period", to_json(s.period)},

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "drivers/transport/byte_transport.hpp"
+#include "drivers/transport/bytes_waiting.hpp"
 #include "drivers/transport/serial_line.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/result.hpp"
@@ -56,6 +57,9 @@ class FingerLink {
   virtual void flush() = 0;
   virtual void close() = 0;
   virtual bool is_open() const = 0;
+  // Bytes that have arrived and no read has taken yet, without waiting
+  // (transport/bytes_waiting.hpp); 0 where the link cannot tell (a replay's stream).
+  virtual std::size_t bytes_waiting() noexcept { return 0; }
   virtual std::string describe() const = 0;  // "serial /dev/ttyUSB0", "tcp 10.0.0.5:2000"
   // What the last open achieved beyond the essentials, e.g. low latency refused. Empty if nothing.
   virtual std::string open_note() const { return {}; }
@@ -75,6 +79,7 @@ class SerialFingerLink final : public FingerLink {
   void flush() override;
   void close() override;
   bool is_open() const override { return fd_ >= 0; }
+  std::size_t bytes_waiting() noexcept override { return transport::bytes_waiting_on(fd_); }
   std::string describe() const override { return "serial " + options_.device; }
   std::string open_note() const override { return note_; }
 
@@ -102,6 +107,7 @@ class TcpFingerLink final : public FingerLink {
   void flush() override;
   void close() override;
   bool is_open() const override { return fd_ >= 0 || socket_.is_open(); }
+  std::size_t bytes_waiting() noexcept override { return transport::bytes_waiting_on(fd_); }
   std::string describe() const override;
 
  private:

@@ -78,6 +78,10 @@ class LockstepSession : public std::enable_shared_from_this<LockstepSession> {
   // the process is right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
   bool request_on_cycle() noexcept;
+  // Bytes that have arrived for the frame being read and no read has taken yet (0 while no read is
+  // outstanding: a frame collected on the grid is not the cycle's). The FRI cycle has them read
+  // first (fri::ClientSession::ReadFirst).
+  std::size_t bytes_waiting() noexcept { return reading_ ? link_->bytes_waiting() : 0; }
   void set_tap(TapHook tap) { tap_ = std::move(tap); }
   void set_end_tap(EndTapHook tap) { end_tap_ = std::move(tap); }
 

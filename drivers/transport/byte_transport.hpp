@@ -55,6 +55,9 @@ class ByteTransport : public std::enable_shared_from_this<ByteTransport> {
   // link has no such notion.
   virtual void shutdown_send() {}
   virtual bool is_open() const = 0;
+  // Bytes that have arrived and no read has taken yet, without waiting (bytes_waiting.hpp); 0
+  // where the link cannot tell (CAN, a replay's stream).
+  virtual std::size_t bytes_waiting() noexcept { return 0; }
   // "tcp 127.0.0.1:1000", "udp …", "serial /dev/ttyS0 115200", "can vcan0 tx 0x001"
   virtual std::string describe() const = 0;
 

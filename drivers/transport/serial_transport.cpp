@@ -1,5 +1,7 @@
 #include "drivers/transport/serial_transport.hpp"
 
+#include "drivers/transport/bytes_waiting.hpp"
+
 namespace palpa::transport {
 
 std::shared_ptr<SerialTransport> SerialTransport::create(asio::io_context& io,
@@ -9,6 +11,10 @@ std::shared_ptr<SerialTransport> SerialTransport::create(asio::io_context& io,
 
 SerialTransport::SerialTransport(asio::io_context& io, SerialOptions options)
     : io_(io), options_(std::move(options)) {}
+
+std::size_t SerialTransport::bytes_waiting() noexcept {
+  return is_open() ? bytes_waiting_on(stream_->native_handle()) : 0;
+}
 
 std::string SerialTransport::describe() const {
   return "serial " + options_.device + " " + std::to_string(options_.baud) + " 8N" +

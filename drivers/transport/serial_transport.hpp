@@ -24,6 +24,7 @@ class SerialTransport final : public ByteTransport {
 
   void close() override;
   bool is_open() const override { return stream_.has_value() && stream_->is_open(); }
+  std::size_t bytes_waiting() noexcept override;
   std::string describe() const override;
   // What the last open achieved (baud read back, low latency).
   const SerialLineReport& report() const noexcept { return report_; }

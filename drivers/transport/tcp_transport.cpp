@@ -1,5 +1,6 @@
 #include "drivers/transport/tcp_transport.hpp"
 
+#include "drivers/transport/bytes_waiting.hpp"
 #include "drivers/transport/tcp_congestion.hpp"
 
 namespace palpa::transport {
@@ -13,6 +14,10 @@ TcpTransport::TcpTransport(asio::io_context& io, TcpOptions options)
 
 std::string TcpTransport::describe() const {
   return "tcp " + options_.host + ":" + std::to_string(options_.port);
+}
+
+std::size_t TcpTransport::bytes_waiting() noexcept {
+  return socket_.is_open() ? bytes_waiting_on(socket_.native_handle()) : 0;
 }
 
 void TcpTransport::close() {

@@ -22,6 +22,7 @@ class TcpTransport final : public ByteTransport {
   void close() override;
   void shutdown_send() override;
   bool is_open() const override { return socket_.is_open(); }
+  std::size_t bytes_waiting() noexcept override;
   std::string describe() const override;
 
   // Only for make_shared; use create().

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "drivers/transport/bytes_waiting.hpp"
 #include "drivers/transport/ip_address.hpp"
 
 namespace palpa::transport {
@@ -23,6 +24,11 @@ asio::ip::udp::endpoint UdpTransport::local_endpoint() const {
   error_code ec;
   auto ep = socket_.local_endpoint(ec);
   return ec ? asio::ip::udp::endpoint{} : ep;
+}
+
+std::size_t UdpTransport::bytes_waiting() noexcept {
+  return datagram_size_ - datagram_pos_ +
+         (socket_.is_open() ? bytes_waiting_on(socket_.native_handle()) : 0);
 }
 
 void UdpTransport::close() {

@@ -26,6 +26,8 @@ class UdpTransport final : public ByteTransport {
 
   void close() override;
   bool is_open() const override { return socket_.is_open(); }
+  // The datagram's part not read yet, and what waits in the socket.
+  std::size_t bytes_waiting() noexcept override;
   std::string describe() const override;
   // The bound local endpoint (after connect), e.g. to learn an OS-chosen port.
   asio::ip::udp::endpoint local_endpoint() const;

@@ -497,10 +497,16 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     }
   }
 
+  // Completions are posted, never called from the read or the request; posted_completions counts
+  // those that have not run yet (input_waiting()).
   void complete(Pending& p, GripperResult<Response> result) {
     if (p.handler) {
-      asio::post(io,
-                 [h = std::move(p.handler), r = std::move(result)]() mutable { h(std::move(r)); });
+      ++*posted_completions;
+      asio::post(io, [h = std::move(p.handler), r = std::move(result),
+                      count = posted_completions]() mutable {
+        --*count;
+        h(std::move(r));
+      });
       p.handler = nullptr;
     }
   }
@@ -541,8 +547,12 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
 
   void post_error(ResponseHandler handler, GripperError e) {
     if (handler) {
+      ++*posted_completions;
       asio::post(io,
-                 [h = std::move(handler), e = std::move(e)]() mutable { h(fail(std::move(e))); });
+                 [h = std::move(handler), e = std::move(e), count = posted_completions]() mutable {
+                   --*count;
+                   h(fail(std::move(e)));
+                 });
     }
   }
 
@@ -826,6 +836,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   bool shutdown_finished = false;
   bool state_script_polling = false;
   Timestamp script_sent;  // when the last 0xB0 of the polling went out
+  std::shared_ptr<std::uint64_t> posted_completions = std::make_shared<std::uint64_t>(0);
   std::vector<std::function<void()>> shutdown_done;
   std::uint64_t stream_errors = 0;
   std::uint64_t unsolicited = 0;
@@ -878,6 +889,16 @@ void Session::shutdown(std::function<void()> done) {
 
 ConnectionState Session::connection_state() const {
   return impl_->state.connection;
+}
+bool Session::input_waiting() noexcept {
+  const Impl& im = *impl_;
+  if (*im.posted_completions > 0) {
+    return true;
+  }
+  if (im.state.connection != ConnectionState::kConnected || !im.link || im.link->closed) {
+    return false;
+  }
+  return im.link->writing || im.link->transport->bytes_waiting() > 0;
 }
 const GripperState& Session::state() const {
   return impl_->state;

@@ -174,6 +174,11 @@ class Session {
   void shutdown(std::function<void()> done = {});
 
   ConnectionState connection_state() const;
+  // What the gripper sent has not all been handled: bytes its read has not taken yet (the read
+  // runs while connected; a transport that cannot tell has none), a command's completion posted
+  // and not run, or a write not complete (a command queued behind it goes when it is). The FRI
+  // cycle has it handled first (fri::ClientSession::ReadFirst).
+  bool input_waiting() noexcept;
   const GripperState& state() const;
   void on_state(StateHandler handler);
   void on_tactile(TactileHandler handler);
