@@ -33,7 +33,7 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
                           std::chrono::steady_clock::now().time_since_epoch());
   try {
     pacer_ = std::make_unique<CyclePacer>(
-        hook,
+        io_, hook,
         CyclePacer::cycles_per_request(tactile::LockstepOptions{}.rate,
                                        static_cast<std::uint32_t>(config_.fri.send_period_ms)));
     arm_ = std::make_unique<fri::ClientSession>(io_, fri_client_config(config_), *pacer_);
@@ -56,6 +56,14 @@ void Cell::build(std::optional<transport::ReplaySet> replay, fri::ExplorerHook& 
     }
   }
   gripper_ = std::make_unique<wsg50::Session>(io_, gripper_session_config(config_), gripper_replay);
+  if (std::any_of(config_.fingers.begin(), config_.fingers.end(), [](const FingerConfig& f) {
+        return f.transport == FingerTransport::kWsgScript;
+      })) {
+    // The script's frames on the FRI cycle too, at the script's rate (cycle_pacer.hpp).
+    pacer_->attach_script(*gripper_, CyclePacer::cycles_per_request(
+                                         wsg50::kScriptFrameRate,
+                                         static_cast<std::uint32_t>(config_.fri.send_period_ms)));
+  }
   gripper_->set_tap([this](transport::Direction d, std::span<const std::uint8_t> bytes,
                            transport::Clock::time_point when) {
     if (d == transport::Direction::kReceived) {

@@ -100,7 +100,8 @@ wsg50::SessionConfig gripper_session_config(const Config& config) {
   if (g.soft_limit_minus && g.soft_limit_plus) {
     c.soft_limits = std::pair{*g.soft_limit_minus, *g.soft_limit_plus};
   }
-  // Fingers carried in the gripper's 0xB0 script response are polled by the gripper session.
+  // Fingers carried in the gripper's 0xB0 script response: polled from the FRI cycle (the cell's
+  // CyclePacer), and by the gripper session on its own while no cycles come.
   for (std::size_t i = 0; i < config.fingers.size(); ++i) {
     if (config.fingers[i].transport == FingerTransport::kWsgScript) {
       c.script_poll_period_ms = 2;

@@ -242,6 +242,7 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
     apply_limits(g);
     if (config.script_poll_period_ms > 0) {
       state_script_polling = true;
+      script_outstanding = false;
       script_sent = transport::Clock::now();  // the first request a period after connecting
       schedule_script_poll(g);
     }
@@ -724,8 +725,12 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   // (§2.8: about 50 Hz) is polled back to back, at its own pace, with no wait of this side's clock
   // between an answer and the next request. (A timer of the period beside it made that wait up to
   // a period of wall time: in a lockstep world many FRI cycles, past explorer.max_finger_age.)
+  // Paced by the owner (poll_script_on_cycle), this pace waits until those calls have stopped.
   void schedule_script_poll(std::uint64_t g) {
-    const auto due = script_sent + std::chrono::milliseconds(config.script_poll_period_ms);
+    auto due = script_sent + std::chrono::milliseconds(config.script_poll_period_ms);
+    if (script_cycle_at) {
+      due = std::max(due, *script_cycle_at + config.script_cycle_fallback);
+    }
     if (transport::Clock::now() >= due) {
       poll_script(g);
       return;
@@ -739,13 +744,17 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   }
 
   void poll_script(std::uint64_t g) {
-    if (g != generation || !state_script_polling || shutting_down) {
+    if (g != generation || !state_script_polling || shutting_down || script_outstanding) {
       return;
     }
     script_sent = transport::Clock::now();
+    script_outstanding = true;
     send_request(
         req::ScriptRead{},
         [self = shared_from_this(), g](const GripperResult<Response>& r) {
+          if (g == self->generation) {
+            self->script_outstanding = false;
+          }
           if (!r.ok() && r.error().kind == GripperError::Kind::kStatus &&
               r.error().status == StatusCode::kCmdUnknown) {
             self->state_script_polling = false;  // §1.8: no script is running
@@ -837,6 +846,8 @@ struct Session::Impl : std::enable_shared_from_this<Impl> {
   bool state_script_polling = false;
   Timestamp script_sent;  // when the last 0xB0 of the polling went out
   std::shared_ptr<std::uint64_t> posted_completions = std::make_shared<std::uint64_t>(0);
+  bool script_outstanding = false;           // a 0xB0 of the polling waits for its answer
+  std::optional<Timestamp> script_cycle_at;  // the last poll_script_on_cycle()
   std::vector<std::function<void()>> shutdown_done;
   std::uint64_t stream_errors = 0;
   std::uint64_t unsolicited = 0;
@@ -890,6 +901,19 @@ void Session::shutdown(std::function<void()> done) {
 ConnectionState Session::connection_state() const {
   return impl_->state.connection;
 }
+bool Session::poll_script_on_cycle() {
+  Impl& im = *impl_;
+  // The owner paces from this call on, whether it sends or not (one on its way: it asks again).
+  im.script_cycle_at = transport::Clock::now();
+  if (!im.state_script_polling || im.script_outstanding || im.shutting_down ||
+      im.state.connection != ConnectionState::kConnected) {
+    return false;
+  }
+  im.script_timer.cancel();  // the own pace's wait; a wake already due finds one outstanding
+  im.poll_script(im.generation);
+  return true;
+}
+
 bool Session::input_waiting() noexcept {
   const Impl& im = *impl_;
   if (*im.posted_completions > 0) {

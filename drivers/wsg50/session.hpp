@@ -33,7 +33,9 @@
 // says which frame is which: on_tactile() then receives port 0's and port 1's, in that order. Set
 // script_poll_period_ms to have the session send 0xB0 itself, one request outstanding at a time
 // (§1.8's synchronous polling), each at least that long after the last and at once on its answer
-// when the script is slower; or call script() per tick.
+// when the script is slower; or call script() per tick. With polling configured, the owner may
+// pace it by its own clock instead (poll_script_on_cycle(): palpad's FRI cycle); the session's
+// pace then waits, and resumes script_cycle_fallback after the last such call.
 #pragma once
 
 #include <chrono>
@@ -79,6 +81,9 @@ struct SessionConfig {
   std::uint16_t update_period_ms = 10;      // width, speed, force auto-updates; 0: none
   std::uint16_t state_period_ms = 50;       // system-state auto-update, sent on change; 0: none
   std::uint16_t script_poll_period_ms = 0;  // 0xB0 polling by the session; 0: none
+  // Polling paced by poll_script_on_cycle(): the session's own pace resumes this long after the
+  // last call (steady clock: no cycles come, e.g. no FRI stream yet).
+  std::chrono::milliseconds script_cycle_fallback{50};
   int tactile_finger = 0;
   std::size_t max_payload = kDefaultMaxPayload;
   // N: set on every connect, read back, and the ceiling of every force limit sent; unset: the
@@ -199,6 +204,11 @@ class Session {
   // Any command of §1.7/§1.8. Get-commands whose auto-update the session runs are refused
   // (kInvalidArgument): their values are in state().
   void request(Request request, ResponseHandler handler);
+  // The owner's clock asks for the script's next frame (script polling configured): sends the
+  // 0xB0 unless one is on its way, the session is not connected or no script runs. True when sent.
+  // From the first call on, the session's own pace waits until script_cycle_fallback has passed
+  // since the last call.
+  bool poll_script_on_cycle();
   void script(Request script_request, ResponseHandler handler) {
     request(std::move(script_request), std::move(handler));
   }

@@ -52,8 +52,9 @@ TEST(CyclePacer, CyclesPerRequestIsTheFingerPeriodOverTheSendPeriod) {
 }
 
 TEST(CyclePacer, WithoutFingersEveryCycleGoesToTheExploration) {
+  palpa::asio::io_context io;
   EchoHook hook;
-  CyclePacer pacer(hook, 0);  // k = 0 is taken as 1
+  CyclePacer pacer(io, hook, 0);  // k = 0 is taken as 1
   fri::RobotState state;
   state.sample_time = 0.004;
   for (int c = 0; c < 5; ++c) {
@@ -123,7 +124,7 @@ class PacedFinger : public ::testing::Test {
 
 TEST_F(PacedFinger, EveryThirdCycleAsksTheFingerAndEveryCycleReachesTheExploration) {
   EchoHook hook;
-  CyclePacer pacer(hook, 3);
+  CyclePacer pacer(io_, hook, 3);
   pacer.attach(0, session_);
   pacer.attach(5, nullptr);  // no such finger: ignored
   fri::RobotState state;
@@ -146,7 +147,7 @@ TEST_F(PacedFinger, EveryThirdCycleAsksTheFingerAndEveryCycleReachesTheExplorati
 // after it came (the count does not restart from the cycle that could not ask).
 TEST_F(PacedFinger, ACycleThatCannotAskLeavesItToTheNext) {
   EchoHook hook;
-  CyclePacer pacer(hook, 2);
+  CyclePacer pacer(io_, hook, 2);
   pacer.attach(0, session_);
   fri::RobotState state;
   const std::uint64_t frames = finger_->stats().frames;

@@ -26,7 +26,7 @@ if(TARGET palpa-sim)
     LIBS palpa_estimation nlohmann_json::nlohmann_json yaml-cpp Threads::Threads
     KIND integration LONG TIMEOUT 1200)
   # palpad on every link palpa-sim serves: fingertips through the gripper's script and on ptys,
-  # the gripper over UDP and on a pty; lockstep runs at most 8x real time, ~22 s in all: "long".
+  # the gripper over UDP and on a pty; lockstep, the ptys at most 8x real time: "long".
   palpa_add_gtest(NAME integration_transports_test
     SOURCES transports_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json Threads::Threads

@@ -5,14 +5,13 @@
 // palpa-sim writes palpad.yaml for the links asked (--gripper-transport, --finger-transport) and
 // palpad runs with it unchanged.
 //
-// Lockstep at most 8× real time (kMaxSpeed), not as fast as palpad answers: two waits on these
-// links are wall time, which an uncapped world (~35× on this machine) turns into many cycles. A pty
-// hands the bytes written to its master over to the other side in the kernel's deferred work (the
-// tty layer's flip buffer), not in the writer's turn as loopback TCP does: a few ms of a busy
-// machine are 20 cycles, past explorer.max_finger_age (runs on serial fingers aborted so). And
-// palpad polls the script at most every 2 ms of wall time (daemon/cell/session_options.cpp), 70 ms
-// of such a world: the fingertips came at 8 Hz and aged past the bound. At 8× both are inside one
-// script period (20 ms).
+// The links on a pty run in lockstep at most 8× real time (kPtyMaxSpeed), not as fast as palpad
+// answers: a pty hands the bytes written to its master over to the other side in the kernel's
+// deferred work (the tty layer's flip buffer), not in the writer's turn as loopback TCP does, and a
+// few ms of a busy machine in an uncapped world (~30× on this machine) are 20 cycles, past
+// explorer.max_finger_age (runs on serial fingers aborted so). The others run uncapped: the
+// script's fingertips are polled from palpad's FRI cycle (daemon/cell/cycle_pacer.hpp), on the
+// world's time, and the gripper over UDP is loopback.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -34,13 +33,18 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// palpa-sim in lockstep (at most kMaxSpeed) on the links `sim_args` ask for, and palpad
-// with the palpad.yaml it wrote; both stopped (SIGTERM) at the end.
-constexpr const char* kMaxSpeed = "8";
+// palpa-sim in lockstep (at most `max_speed` × real time; empty: uncapped) on the links `sim_args`
+// ask for, and palpad with the palpad.yaml it wrote; both stopped (SIGTERM) at the end.
+constexpr const char* kPtyMaxSpeed = "8";
+
+// The cap for a link: only a pty's needs one.
+std::string max_speed_for(const std::string& link) {
+  return link == "serial" ? kPtyMaxSpeed : "";
+}
 
 class LinkedCell {
  public:
-  explicit LinkedCell(const std::vector<std::string>& sim_args) {
+  LinkedCell(const std::vector<std::string>& sim_args, const std::string& max_speed) {
     ChildOptions sim_options;
     sim_options.stdout_file = dir_ / "sim.log";
     sim_options.stderr_file = dir_ / "sim.err";
@@ -52,10 +56,11 @@ class LinkedCell {
                                   "--seed",
                                   "3",
                                   "--lockstep",
-                                  "--speed",
-                                  kMaxSpeed,
                                   "--runtime-dir",
                                   dir_.path().string()};
+    if (!max_speed.empty()) {
+      argv.insert(argv.end(), {"--speed", max_speed});
+    }
     argv.insert(argv.end(), sim_args.begin(), sim_args.end());
     sim_ = std::make_unique<Child>(argv, sim_options);
     if (!wait_for_file(dir_ / "endpoints.json", 30s)) {
@@ -140,7 +145,7 @@ class FingerLink : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(FingerLink, BothFingertipsExploreAnObjectToEstimatesWithinTheBounds) {
   const std::string link = GetParam();
-  const LinkedCell cell({"--finger-transport", link});
+  const LinkedCell cell({"--finger-transport", link}, max_speed_for(link));
   ASSERT_TRUE(cell.ready()) << cell.status().dump(2) << cell.log();
   const json endpoints = cell.endpoints();
   for (const json& f : endpoints["fingers"]) {
@@ -167,7 +172,7 @@ class GripperLink : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(GripperLink, TheGripperConnectsHomesAndCarriesAContactRun) {
   const std::string link = GetParam();
-  const LinkedCell cell({"--gripper-transport", link});
+  const LinkedCell cell({"--gripper-transport", link}, max_speed_for(link));
   ASSERT_TRUE(cell.ready()) << cell.status().dump(2) << cell.log();
   EXPECT_EQ(cell.endpoints()["gripper"]["transport"], link);
   const json result = cell.explore({"--phases", "contact"});

@@ -1,7 +1,9 @@
 // Both fingertips through the gripper's script (fingers[i].transport: wsg_script on both): palpa's
 // two-port layout (102 bytes: port 0's frame, then port 1's) through the codec, and the session
 // handing each frame to its port; the emulator answering at the script's pace on the gripper's
-// clock (one request per script_period, the frames read at the answer).
+// clock (one request per script_period, the frames read at the answer); and the polling paced by
+// the session's owner (palpad's FRI cycle: poll_script_on_cycle), the session's own pace waiting
+// until the owner's calls stop.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -65,6 +67,7 @@ class Wsg50ScriptPortsSession : public ::testing::Test {
     SessionConfig c;
     c.transport = transport::TcpOptions{"127.0.0.1", emulator_->tcp_port(), true};
     c.script_poll_period_ms = 1;
+    c.script_cycle_fallback = fallback_;
     c.tactile_finger = 1;  // what one-port scripts would be handed to; the layout overrides it
     session_ = std::make_unique<Session>(io_, c);
     session_->on_tactile([this](int port, std::span<const std::uint8_t, kTactileFrameSize> f,
@@ -73,6 +76,7 @@ class Wsg50ScriptPortsSession : public ::testing::Test {
   }
   void TearDown() override { session_->on_tactile({}); }
 
+  std::chrono::milliseconds fallback_{50};
   asio::io_context io_;
   std::shared_ptr<sim::SteppedClock> clock_ = std::make_shared<sim::SteppedClock>();
   std::array<int, 2> reads_{};
@@ -133,6 +137,53 @@ TEST_F(Wsg50ScriptPortsSession, RequestsQueueBehindTheScriptOnePerPeriod) {
   clock_->advance_to(0.06);
   ASSERT_TRUE(run_until(io_, [&] { return answered.size() == 2; }));
   EXPECT_EQ(answered, (std::vector<int>{0, 1}));
+}
+
+// Paced by the owner: once it has called, the session's own pace (1 ms here) waits for the whole
+// fallback (an hour here), so every 0xB0 after the session's first is the owner's; one is on its
+// way at a time.
+class Wsg50ScriptOnCycle : public Wsg50ScriptPortsSession {
+ protected:
+  Wsg50ScriptOnCycle() { fallback_ = std::chrono::hours(1); }
+};
+
+TEST_F(Wsg50ScriptOnCycle, OnceTheOwnerPacesThePollingTheSessionWaitsForIt) {
+  // The session's own first 0xB0, a period after connecting; the owner's call finds it on its way.
+  ASSERT_TRUE(run_until(io_, [&] { return emulator_->script_requests() == 1; }));
+  EXPECT_FALSE(session_->poll_script_on_cycle());
+  clock_->advance_to(0.02);
+  ASSERT_TRUE(run_until(io_, [&] { return frames_.size() == 2; }));
+  // Answered: the own pace would ask again a millisecond later; it waits for the owner.
+  io_.run_for(100ms);
+  io_.restart();
+  EXPECT_EQ(emulator_->script_requests(), 1U);
+  for (std::size_t k = 1; k < 4; ++k) {
+    // Taken once the last answer's completion has run (the frames come with the read before it).
+    ASSERT_TRUE(run_until(io_, [&] { return session_->poll_script_on_cycle(); })) << k;
+    EXPECT_FALSE(session_->poll_script_on_cycle()) << k;  // one outstanding
+    ASSERT_TRUE(run_until(io_, [&] { return emulator_->script_requests() == 1U + k; }));
+    EXPECT_EQ(emulator_->script_requests(), 1U + k);
+    clock_->advance_to(clock_->now() + 0.02);
+    ASSERT_TRUE(run_until(io_, [&] { return frames_.size() == 2U + 2U * k; }));
+  }
+  io_.run_for(50ms);
+  EXPECT_EQ(emulator_->script_requests(), 4U);
+}
+
+// The owner's calls stop (no FRI stream): after the fallback the session polls on its own again.
+class Wsg50ScriptCyclesStop : public Wsg50ScriptPortsSession {
+ protected:
+  Wsg50ScriptCyclesStop() { fallback_ = 20ms; }
+};
+
+TEST_F(Wsg50ScriptCyclesStop, TheSessionsOwnPaceResumesAfterTheFallback) {
+  ASSERT_TRUE(run_until(io_, [&] { return emulator_->script_requests() == 1; }));
+  EXPECT_FALSE(session_->poll_script_on_cycle());  // the owner paces from here on
+  clock_->advance_to(0.02);
+  ASSERT_TRUE(run_until(io_, [&] { return frames_.size() == 2; }));
+  ASSERT_TRUE(run_until(io_, [&] { return emulator_->script_requests() == 2; }));
+  clock_->advance_to(0.04);
+  ASSERT_TRUE(run_until(io_, [&] { return frames_.size() == 4; }));
 }
 
 }  // namespace
