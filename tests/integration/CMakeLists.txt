@@ -6,12 +6,12 @@ if(TARGET palpa-sim)
     SOURCES exploration_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json yaml-cpp SQLite::SQLite3 Threads::Threads
     KIND integration LONG TIMEOUT 2400)
-  # Two lockstep runs held against each other to the last bit: not "long" (no real-time rate), so
-  # the sanitizer build runs it too, as issue 18 asks.
+  # Two lockstep runs of a whole exploration held against each other to the last bit, about 40 s
+  # ("long").
   palpa_add_gtest(NAME integration_lockstep_repeat_test
     SOURCES lockstep_repeat_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json Threads::Threads
-    KIND integration TIMEOUT 1800)
+    KIND integration LONG TIMEOUT 1800)
   # A working day on one cell (issue 17 item 6): one palpa-sim and one palpad, a pad calibration,
   # twelve objects swapped by the operator's hands, cables unplugged and back, a drop; lockstep,
   # about a minute ("long": it runs beside nothing else).

@@ -1,10 +1,11 @@
-// Bit-for-bit runs (issue 18 item 3, not reached yet: see the test's comment): in lockstep, with
-// the world started once palpad has set up its devices (palpa-sim --lockstep --start-with-devices),
-// the same catalog, object, seed and palpad configuration give the same run to the last digit:
-// every row of the exported trace (the samples and events, after the header, which holds dates and
-// paths) and every estimate. Two runs, each with a fresh palpa-sim and palpad, are held against
-// each other; in the release build and in the sanitizer build (the test is not "long": tools/test
-// runs it in both).
+// Bit-for-bit runs (issue 18 item 3): in lockstep, with the world started once palpad has set up
+// its devices (palpa-sim --lockstep --start-with-devices), the same catalog, object, seed and
+// palpad configuration give the same run to the last digit: every row of the exported trace (the
+// samples and events, after the header, which holds dates and paths) and every estimate. Two runs,
+// each with a fresh palpa-sim and palpad, are held against each other, with no pinning to a CPU and
+// whatever else the machine runs: what makes them the same is that a cycle handles every device
+// input that came ahead of its monitoring message (docs/fri.md "Client cycle", docs/sim.md "Bit for
+// bit"), not the scheduler. About 40 s: "long".
 //
 // The explore is sent as soon as palpad's socket is there, while the cell is still coming up: it
 // waits for the cell (explorer.cell_wait_ms), whose readiness palpad judges on the FRI stream's
@@ -119,10 +120,7 @@ void expect_same_runs(const std::string& object, const std::string& phases) {
   std::cout << object << " (" << phases << "): two runs, " << n << " rows each" << std::endl;
 }
 
-// Disabled: with both programs on one CPU and the machine quiet, two runs were the same in 3 of 5
-// tries; the others part from one cycle on (the rotate phase a cycle later, or one stale reading),
-// and on two CPUs or under load most do (docs/sim.md, "Bit for bit"). Enable once they never do.
-TEST(LockstepRepeat, DISABLED_TwoRunsOfAWholeExplorationAreTheSameToTheLastBit) {
+TEST(LockstepRepeat, TwoRunsOfAWholeExplorationAreTheSameToTheLastBit) {
   expect_same_runs("denkmit_m", "contact,rotate,squeeze,slide");
 }
 
