@@ -922,7 +922,8 @@ bool Session::input_waiting() noexcept {
   if (im.state.connection != ConnectionState::kConnected || !im.link || im.link->closed) {
     return false;
   }
-  return im.link->writing || im.link->transport->bytes_waiting() > 0;
+  // A frame queued behind the write in flight goes out from that write's completion.
+  return im.link->writes.size() > 1 || im.link->transport->bytes_waiting() > 0;
 }
 const GripperState& Session::state() const {
   return impl_->state;

@@ -181,8 +181,8 @@ class Session {
   ConnectionState connection_state() const;
   // What the gripper sent has not all been handled: bytes its read has not taken yet (the read
   // runs while connected; a transport that cannot tell has none), a command's completion posted
-  // and not run, or a write not complete (a command queued behind it goes when it is). The FRI
-  // cycle has it handled first (fri::ClientSession::ReadFirst).
+  // and not run, or a command queued behind a write not complete (it goes when that completes).
+  // The FRI cycle has it handled first (fri::ClientSession::ReadFirst).
   bool input_waiting() noexcept;
   const GripperState& state() const;
   void on_state(StateHandler handler);
