@@ -1,5 +1,6 @@
 // FRI client session against a hand-driven controller socket: the SDK's state handling (§3.7),
-// counters, receiveMultiplier, reply addressing, the controller filter, guard stops and FK.
+// counters, receiveMultiplier, reply addressing, the controller filter, guard stops and FK; device
+// input ahead of a datagram handled before its cycle (ReadFirst).
 #include "drivers/fri/client_session.hpp"
 #include "drivers/fri/stats_json.hpp"
 
@@ -7,6 +8,8 @@
 
 #include <atomic>
 #include <mutex>
+#include <thread>
+#include <vector>
 
 #include "robot/kinematics.hpp"
 #include "test_support.hpp"
@@ -330,6 +333,138 @@ TEST_F(FriSession, ExplorerGetsTheGraspRotationFromMeasuredJoints) {
   ASSERT_TRUE(hook_.last.grasp_rotation.has_value());
   EXPECT_TRUE(hook_.last.grasp_rotation->isApprox(expected, 1e-12));
   EXPECT_FALSE(hook_.last.grasp_rotation->isApprox(Eigen::Matrix3d::Identity(), 1e-3));
+}
+
+// ReadFirst (docs/fri.md "Client cycle"): a device like the WSG 50 session, whose read posts the
+// completion that acts on what it read. Its datagram and a monitoring message come in one wake of
+// the io thread, the device's first: the reactor hands over both reads in that order, so the
+// device's completion is queued behind the monitoring message's cycle — unless the cycle waits for
+// it, as it must.
+class PostingDevice final : public ClientSession::ReadFirst {
+ public:
+  explicit PostingDevice(asio::io_context& io)
+      : io_(io), socket_(io, asio::ip::udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0)) {}
+  asio::ip::udp::endpoint endpoint() const { return socket_.local_endpoint(); }
+  void read() {
+    socket_.async_receive(asio::buffer(buffer_), [this](const error_code& ec, std::size_t) {
+      if (ec) {
+        return;
+      }
+      ++posted_;
+      asio::post(io_, [this] {
+        --posted_;
+        ++handled;
+      });
+      read();
+    });
+  }
+  void close() {
+    error_code ignored;
+    socket_.close(ignored);
+  }
+  bool waiting() noexcept override {
+    error_code ec;
+    return always_waiting || posted_ > 0 || socket_.available(ec) > 0;
+  }
+  std::atomic<int> handled{0};
+  bool always_waiting = false;
+
+ private:
+  asio::io_context& io_;
+  asio::ip::udp::socket socket_;
+  std::array<std::uint8_t, 64> buffer_{};
+  int posted_ = 0;
+};
+
+// What the device had handled when each cycle ran.
+class DeviceSeenHook final : public ExplorerHook {
+ public:
+  explicit DeviceSeenHook(const PostingDevice& device) : device_(device) {}
+  std::optional<JointArray> on_cycle(const RobotState&) noexcept override {
+    seen.push_back(device_.handled.load());
+    return std::nullopt;
+  }
+  std::vector<int> seen;
+
+ private:
+  const PostingDevice& device_;
+};
+
+class FriReadFirst : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ClientConfig config;
+    config.local = kLoopbackAny;
+    session_.emplace(io_.io, config, hook_);
+    session_->set_read_first(&device_);
+    session_->start();
+    device_.read();
+    io_.start();
+  }
+  void TearDown() override {
+    io_.call([this] {
+      session_->stop();
+      device_.close();
+      return 0;
+    });
+    io_.join();
+  }
+  // The device's datagram, then the monitoring message, both while the io thread is held: they
+  // come to it in one wake, the device's first.
+  void send_both(FakeController& controller, std::uint32_t sequence) {
+    std::atomic<bool> held{false};
+    std::atomic<bool> release{false};
+    asio::post(io_.io, [&] {
+      held = true;
+      while (!release) {
+        std::this_thread::yield();
+      }
+    });
+    while (!held) {
+      std::this_thread::yield();
+    }
+    controller.send_bytes({1, 2, 3}, device_.endpoint());
+    controller.send(monitoring_message(sequence, SessionState::kMonitoringReady),
+                    session_->local_endpoint());
+    release = true;
+  }
+  CycleStats stats() {
+    return io_.call([this] { return session_->stats(); });
+  }
+
+  IoThread io_;
+  PostingDevice device_{io_.io};
+  DeviceSeenHook hook_{device_};
+  std::optional<ClientSession> session_;
+};
+
+TEST_F(FriReadFirst, ACycleRunsOnceTheDeviceInputAheadOfItsDatagramIsHandled) {
+  FakeController controller;
+  for (std::uint32_t k = 1; k <= 3; ++k) {
+    send_both(controller, k);
+    ASSERT_TRUE(controller.receive().has_value()) << k;
+  }
+  EXPECT_EQ(io_.call([this] { return hook_.seen; }), (std::vector<int>{1, 2, 3}));
+  const CycleStats s = stats();
+  EXPECT_GE(s.read_first_turns, 3U);  // at least one turn for each completion
+  EXPECT_EQ(s.read_first_exhausted, 0U);
+}
+
+// A device that never stops sending holds a datagram back for kReadFirstTurns turns, not longer:
+// the cycle runs and answers, and the limit is counted.
+TEST_F(FriReadFirst, ADeviceThatIsNeverDoneHoldsTheCycleForTheTurnLimitOnly) {
+  io_.call([this] {
+    device_.always_waiting = true;
+    return 0;
+  });
+  FakeController controller;
+  controller.send(monitoring_message(1, SessionState::kMonitoringReady),
+                  session_->local_endpoint());
+  ASSERT_TRUE(controller.receive().has_value());
+  const CycleStats s = stats();
+  EXPECT_EQ(s.read_first_turns, static_cast<std::uint64_t>(ClientSession::kReadFirstTurns));
+  EXPECT_EQ(s.read_first_exhausted, 1U);
+  EXPECT_EQ(s.cycles, 1U);
 }
 
 TEST(FriLatenessWarnings, AtMostOnePerIntervalAndOnlyWithNews) {
