@@ -40,7 +40,8 @@ if(TARGET daemon_gripper_limits_test)
 endif()
 palpa_add_gtest(NAME daemon_run_result_test SOURCES run_result_test.cpp LIBS palpa_daemon)
 # The cell's FRI hook that paces the fingertips, against the fingertip emulator on a pty.
-palpa_add_gtest(NAME daemon_cycle_pacer_test SOURCES cycle_pacer_test.cpp LIBS palpa_daemon palpa_sim_tactile)
+palpa_add_gtest(NAME daemon_cycle_pacer_test SOURCES cycle_pacer_test.cpp
+  LIBS palpa_daemon palpa_sim_tactile palpa_sim_wsg50)
 # The pad calibration workflow (issue 17): which pad a run uses, the rigidity judgement, the note
 # and status shapes (pure); and `palpactl calibrate pads` against palpa-sim (one calibration and
 # one short run per cell, in real time: "long", alone in the optimised build).

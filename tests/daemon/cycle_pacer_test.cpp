@@ -1,6 +1,7 @@
 // The cell's FRI hook that paces the fingertips (daemon/cell/cycle_pacer.hpp): every k-th cycle
 // asks each attached fingertip for a frame, a cycle that cannot (the frame still on its way) asks
-// again on the next one, and every cycle goes on to the exploration's hook unchanged.
+// again on the next one, and every cycle goes on to the exploration's hook unchanged; the gripper's
+// script (wsg_script fingertips) likewise, its 0xB0 sent after the cycle.
 #include "daemon/cell/cycle_pacer.hpp"
 
 #include <gtest/gtest.h>
@@ -14,8 +15,11 @@
 #include <vector>
 
 #include "drivers/tactile/lockstep_session.hpp"
+#include "drivers/wsg50/session.hpp"
+#include "tests/common/run_until.hpp"
 #include "tests/tactile/sim_fixture.hpp"
 #include "tools/sim/tactile/finger_emulator.hpp"
+#include "tools/sim/wsg50/emulator.hpp"
 
 namespace {
 
@@ -160,6 +164,96 @@ TEST_F(PacedFinger, ACycleThatCannotAskLeavesItToTheNext) {
   pacer.on_cycle(state);  // 3: asks
   EXPECT_EQ(requests(), 2U);
   EXPECT_EQ(hook.cycles, 4);
+}
+
+// The gripper's script on the emulator (two fingertip ports, one answer per 20 ms of the
+// gripper's stepped clock); the session's own pace (a minute after connecting) out of the way:
+// every 0xB0 is the pacer's.
+class PacedScript : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    palpa::sim::Wsg50EmulatorConfig cfg;
+    cfg.start_referenced = true;
+    cfg.script = palpa::sim::ScriptLayout::kTactilePorts;
+    cfg.script_period = 0.02;
+    cfg.tactile = [] { return std::array<std::uint8_t, palpa::wsg50::kTactileFrameSize>{}; };
+    cfg.tactile_port1 = cfg.tactile;
+    emulator_ = std::make_unique<palpa::sim::Wsg50Emulator>(
+        io_, cfg, std::make_unique<palpa::sim::KinematicFingerModel>(), clock_);
+    ASSERT_TRUE(emulator_->start().ok());
+    palpa::wsg50::SessionConfig c;
+    c.transport = palpa::transport::TcpOptions{"127.0.0.1", emulator_->tcp_port(), true};
+    c.script_poll_period_ms = 60000;
+    c.script_cycle_fallback = std::chrono::hours(1);
+    session_ = std::make_unique<palpa::wsg50::Session>(io_, c);
+    session_->on_tactile([this](int, std::span<const std::uint8_t, palpa::wsg50::kTactileFrameSize>,
+                                palpa::wsg50::Timestamp) { ++frames_; });
+    session_->start();
+    ASSERT_TRUE(palpa::test::run_until(io_, [&] {
+      return session_->connection_state() == palpa::wsg50::ConnectionState::kConnected;
+    }));
+  }
+  void TearDown() override { session_->on_tactile({}); }
+  std::uint64_t requests() const { return emulator_->script_requests(); }
+  // Runs what the cycle posted (the pacer's handler sends the 0xB0) and gives it time to arrive.
+  void after_cycle() {
+    io_.restart();
+    io_.run_for(20ms);
+  }
+  // The script answers the 0xB0 on its way: both ports' frames, and the request's completion run.
+  void answer() {
+    clock_->advance_to(clock_->now() + 0.02);
+    const int before = frames_;
+    ASSERT_TRUE(palpa::test::run_until(io_, [&] { return frames_ == before + 2; }));
+    io_.restart();
+    io_.poll();
+  }
+
+  palpa::asio::io_context io_;
+  std::shared_ptr<palpa::sim::SteppedClock> clock_ = std::make_shared<palpa::sim::SteppedClock>();
+  std::unique_ptr<palpa::sim::Wsg50Emulator> emulator_;
+  std::unique_ptr<palpa::wsg50::Session> session_;
+  int frames_ = 0;
+};
+
+TEST_F(PacedScript, EveryFourthCycleHasTheScriptsRequestSent) {
+  EchoHook hook;
+  CyclePacer pacer(io_, hook, 1);
+  pacer.attach_script(*session_, 4);
+  fri::RobotState state;
+  std::vector<int> asked_on;
+  for (int c = 0; c < 17; ++c) {
+    const std::uint64_t before = requests();
+    EXPECT_TRUE(pacer.on_cycle(state).has_value());
+    after_cycle();
+    if (requests() > before) {
+      asked_on.push_back(c);
+      answer();
+    }
+  }
+  EXPECT_EQ(asked_on, (std::vector<int>{0, 4, 8, 12, 16}));
+  EXPECT_EQ(hook.cycles, 17);
+  EXPECT_EQ(frames_, 10);
+}
+
+// A cycle whose 0xB0 is due while the last is unanswered asks again on the next cycle.
+TEST_F(PacedScript, ACycleThatFindsTheLastUnansweredLeavesItToTheNext) {
+  EchoHook hook;
+  CyclePacer pacer(io_, hook, 1);
+  pacer.attach_script(*session_, 2);
+  fri::RobotState state;
+  pacer.on_cycle(state);  // cycle 0: asks
+  after_cycle();
+  EXPECT_EQ(requests(), 1U);
+  for (int c = 1; c <= 3; ++c) {  // 2 and 3 due, the answer withheld
+    pacer.on_cycle(state);
+    after_cycle();
+  }
+  EXPECT_EQ(requests(), 1U);
+  answer();
+  pacer.on_cycle(state);  // 4: asks
+  after_cycle();
+  EXPECT_EQ(requests(), 2U);
 }
 
 }  // namespace
