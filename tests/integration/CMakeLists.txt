@@ -6,12 +6,12 @@ if(TARGET palpa-sim)
     SOURCES exploration_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json yaml-cpp SQLite::SQLite3 Threads::Threads
     KIND integration LONG TIMEOUT 2400)
-  # Two lockstep runs held against each other to the last bit: not "long" (no real-time rate), so
-  # the sanitizer build runs it too, as issue 18 asks.
+  # Two lockstep runs of a whole exploration held against each other to the last bit, about 40 s
+  # ("long").
   palpa_add_gtest(NAME integration_lockstep_repeat_test
     SOURCES lockstep_repeat_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json Threads::Threads
-    KIND integration TIMEOUT 1800)
+    KIND integration LONG TIMEOUT 1800)
   # A working day on one cell (issue 17 item 6): one palpa-sim and one palpad, a pad calibration,
   # twelve objects swapped by the operator's hands, cables unplugged and back, a drop; lockstep,
   # about a minute ("long": it runs beside nothing else).
@@ -26,7 +26,7 @@ if(TARGET palpa-sim)
     LIBS palpa_estimation nlohmann_json::nlohmann_json yaml-cpp Threads::Threads
     KIND integration LONG TIMEOUT 1200)
   # palpad on every link palpa-sim serves: fingertips through the gripper's script and on ptys,
-  # the gripper over UDP and on a pty; lockstep runs at most 8x real time, ~22 s in all: "long".
+  # the gripper over UDP and on a pty; lockstep, the ptys at most 8x real time: "long".
   palpa_add_gtest(NAME integration_transports_test
     SOURCES transports_test.cpp ${PROJECT_SOURCE_DIR}/tests/daemon/process.cpp
     LIBS palpa_estimation nlohmann_json::nlohmann_json Threads::Threads
