@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "estimation/pose_set.hpp"
+
 namespace palpa::estimation {
 namespace {
 
@@ -126,6 +128,13 @@ TraceEstimation estimate_trace_detailed(const Trace& trace, const std::string& n
   }
 
   if (has_phase(trace, Phase::kRotate)) {
+    if (!palpa && pose_set_of(trace) != PoseSet::kThesis) {
+      // The thesis's mass/COM method is its baseline only on its own poses (physics.md §3.1,
+      // pose_set.hpp); on others its numbers compare nothing the thesis did.
+      e.warnings.push_back(
+          "thesis method: the rotate poses are not the thesis's (0-10 deg about one axis): mass "
+          "and COM are not the thesis baseline");
+    }
     auto poses = rotate_pose_means(trace, correction, options.settling);
     if (poses) {
       out.poses = *poses;

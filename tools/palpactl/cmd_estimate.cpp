@@ -29,7 +29,9 @@ std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global)
   auto opts = std::make_shared<EstimateOptions>();
   app.description("offline: run the estimators on palpa-trace v1 files, one result per trace");
   app.add_option("traces", opts->traces, "palpa-trace v1 files")->required();
-  app.add_option("--method", opts->method, "palpa (default) or thesis (the baseline)")
+  app.add_option("--method", opts->method,
+                 "palpa (default) or thesis (the baseline; its mass and COM only on the "
+                 "thesis's 0-10 deg poses, else with a warning)")
       ->check(CLI::IsMember({"palpa", "thesis"}));
   app.add_option("--com-bound-mm", opts->com_bound_mm,
                  "a COM component with a larger std [mm] is reported as not observable")
