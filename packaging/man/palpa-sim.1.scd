@@ -12,7 +12,7 @@ palpa-sim - the simulated palpa cell: KUKA FRI controller, WSG 50 and two finger
 
 *palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] [*--speed* _X_] [*--lockstep* [*--start-with-devices*]] [*--runtime-dir* _DIR_] [*--config* _FILE_] [*--fri-endpoint* _MODE_] [*--fri-port* _P_] [*--gripper-transport* _LINK_] [*--finger-transport* _LINK_] [*--control* _PATH_]
 
-*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] *--record-trace* _FILE_
+*palpa-sim* *--catalog* _FILE_ *--object* _NAME_ [*--seed* _N_] *--record-trace* _FILE_ [*--poses* *palpa*|*thesis*]
 
 *palpa-sim operator* (*--control* _PATH_ | *--runtime-dir* _DIR_) [*--json*] *place* _NAME_ | *take* | *swap* _NAME_ | *put-back* | *status*
 
@@ -80,6 +80,12 @@ object present at start.
 	Serve nothing: run a scripted exploration of the world, write it to _FILE_ as a palpa-trace v1
 	file (for *palpactl estimate*) and the truth beside it (_FILE_'s _.jsonl_ replaced by
 	_.truth.json_), and exit.
+
+*--poses* *palpa*|*thesis*
+	With *--record-trace* only: the rotate poses of the recorded exploration. *palpa* (the
+	default): the start pose, 40° about grasp x, ±40° about the grasp line and 20° about grasp x.
+	*thesis*: the source thesis's 0, 2.5, 5, 7.5 and 10° about sensor x, the explorations on
+	which *palpactl estimate --method thesis* is the thesis's baseline.
 
 *--fri-fault* _KIND_
 	Test hook: once palpad's commands have moved the arm, one monitoring message carries this

@@ -30,6 +30,7 @@
 #include "drivers/tactile/link.hpp"
 #include "drivers/tactile/lockstep_session.hpp"
 #include "drivers/wsg50/session.hpp"
+#include "estimation/pose_set.hpp"
 #include "estimation/trace.hpp"
 #include "palpa/asio.hpp"
 #include "tests/common/run_until.hpp"
@@ -418,8 +419,8 @@ TEST(SimProgram, BadCommandLinesFailWithAMessage) {
 
   r = run_to_end(kSim, {"--help"});
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* option :
-       {"--catalog", "--object", "--seed", "--speed", "--runtime-dir", "--record-trace"}) {
+  for (const char* option : {"--catalog", "--object", "--seed", "--speed", "--runtime-dir",
+                             "--record-trace", "--poses"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
 }
@@ -456,6 +457,35 @@ TEST(SimProgram, RecordTraceWritesATraceAndItsTruth) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("palpa-sim: cannot write /proc/palpa-sim.jsonl"), std::string::npos)
       << r.err;
+}
+
+// --record-trace FILE --poses thesis: the thesis's 0–10° poses (pose_set.hpp), said in the truth;
+// --poses is refused with another value or without --record-trace.
+TEST(SimProgram, RecordTraceWithTheThesisPoses) {
+  TempDir dir;
+  const fs::path file = dir.path / "finish.thesis.s9.jsonl";
+  auto r = run_to_end(kSim,
+                      {"--catalog", kCatalog, "--object", "finish", "--seed", "9", "--record-trace",
+                       file.string(), "--poses", "thesis"},
+                      std::chrono::seconds(300));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(file);
+  auto trace = estimation::read_trace(in);
+  ASSERT_TRUE(trace.ok()) << trace.error().message;
+  EXPECT_EQ(estimation::pose_set_of(*trace), estimation::PoseSet::kThesis);
+  std::ifstream truth_in(dir.path / "finish.thesis.s9.truth.json");
+  EXPECT_EQ(nlohmann::json::parse(truth_in)["pose_set"], "thesis");
+
+  r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "finish", "--record-trace",
+                        file.string(), "--poses", "cross"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--poses: must be one of palpa|thesis, got \"cross\""), std::string::npos)
+      << r.err;
+  r = run_to_end(kSim, {"--catalog", kCatalog, "--object", "finish", "--runtime-dir",
+                        (dir.path / "rt").string(), "--poses", "thesis"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--poses: only with --record-trace"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path / "rt" / "endpoints.json"));
 }
 
 }  // namespace

@@ -2,9 +2,13 @@
 // phases of the shared traces, and carrying the world's physics.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
+#include <map>
 #include <sstream>
 
+#include "estimation/pose_set.hpp"
 #include "tests/sim/world_helpers.hpp"
 #include "tools/sim/world/trace_recorder.hpp"
 
@@ -15,9 +19,10 @@ using namespace palpa::sim::testing;
 using estimation::EventKind;
 using estimation::Phase;
 
-estimation::Trace recorded(const std::string& object, std::uint64_t seed) {
+estimation::Trace recorded(const std::string& object, std::uint64_t seed,
+                           const RecordingPlan& plan = {}) {
   World w(config_for(object, seed));
-  auto trace = record_exploration(w);
+  auto trace = record_exploration(w, plan);
   EXPECT_TRUE(trace.ok()) << (trace.ok() ? "" : trace.error().message);
   // Through the writer and the strict reader.
   std::stringstream text;
@@ -90,6 +95,36 @@ TEST(SimTraceRecorder, RigidObjectCalibratesThePads) {
     }
   }
   EXPECT_EQ(settled, 10);
+}
+
+// The thesis's poses (physics.md §3.1): 0, 2.5, 5, 7.5, 10° about grasp x, told apart from palpa's
+// by the poses alone (estimation/pose_set.hpp), on the realistic world's measured poses.
+TEST(SimTraceRecorder, ThesisPosesAreTheThesisArcAboutGraspX) {
+  RecordingPlan plan;
+  plan.poses = estimation::PoseSet::kThesis;
+  const estimation::Trace t = recorded("denkmit_m", 202, plan);
+  std::map<int, Eigen::Matrix3d> last;
+  for (const auto& s : t.samples) {
+    if (s.phase == Phase::kRotate) {
+      ASSERT_TRUE(s.rotation.has_value());
+      last[s.step] = *s.rotation;
+    }
+  }
+  ASSERT_EQ(last.size(), estimation::kThesisTiltsDeg.size());
+  const Eigen::Matrix3d start = last.begin()->second;
+  for (const auto& [step, rotation] : last) {
+    // Each pose is the start pose turned about its own x axis (what the robot measures: the
+    // recorder commands the measured pose).
+    const Eigen::AngleAxisd turn(start.transpose() * rotation);
+    EXPECT_NEAR(turn.angle() * 180.0 / 3.141592653589793,
+                estimation::kThesisTiltsDeg[static_cast<std::size_t>(step)], 0.05)
+        << step;
+    if (step > 0) {
+      EXPECT_GT(std::abs(turn.axis().x()), std::cos(0.5 * 3.141592653589793 / 180.0)) << step;
+    }
+  }
+  EXPECT_EQ(estimation::pose_set_of(t), estimation::PoseSet::kThesis);
+  EXPECT_EQ(estimation::pose_set_of(recorded("denkmit_m", 202)), estimation::PoseSet::kPalpa);
 }
 
 }  // namespace

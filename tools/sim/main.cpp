@@ -86,12 +86,14 @@ struct Options {
   std::uint64_t seed = 1;
   double speed = 1.0;
   bool speed_given = false;  // --speed on the command line: with --lockstep, the pace's cap
+  bool poses_given = false;  // --poses on the command line: only with --record-trace
   bool lockstep = false;     // the world moves one FRI period per answered message (docs/sim.md)
   // Lockstep: the world starts once the client has set up the gripper and both fingertips.
   bool start_with_devices = false;
   std::string runtime_dir;
-  std::string config;        // default_config() unless --config
-  std::string record_trace;  // FILE: record an exploration of the world instead of serving
+  std::string config;           // default_config() unless --config
+  std::string record_trace;     // FILE: record an exploration of the world instead of serving
+  std::string poses = "palpa";  // --record-trace's rotate poses: palpa or thesis (kPoseSets)
   std::string fri_fault;  // KIND: the controller's test fault (tools/sim/fri/fault_injection.hpp)
   std::string fri_endpoint = "loopback";  // controller_endpoints.hpp
   std::uint16_t fri_port = 0;             // the client's FRI port P; 0: a free one
@@ -106,6 +108,8 @@ struct Options {
 // emulated). The values are palpad's own configuration words.
 constexpr std::array<std::string_view, 3> kGripperTransports{"tcp", "udp", "serial"};
 constexpr std::array<std::string_view, 3> kFingerTransports{"tcp", "serial", "wsg_script"};
+// --record-trace's rotate poses (RecordingPlan::poses, estimation/pose_set.hpp).
+constexpr std::array<std::string_view, 2> kPoseSets{"palpa", "thesis"};
 
 template <std::size_t N>
 bool one_of(const std::array<std::string_view, N>& words, const std::string& word) {
@@ -418,7 +422,10 @@ int record_trace(const Options& options, const palpa::sim::WorldConfig& config) 
     return 1;
   }
   palpa::sim::World world(config);
-  auto trace = palpa::sim::record_exploration(world);
+  palpa::sim::RecordingPlan plan;
+  plan.poses = options.poses == "thesis" ? palpa::estimation::PoseSet::kThesis
+                                         : palpa::estimation::PoseSet::kPalpa;
+  auto trace = palpa::sim::record_exploration(world, plan);
   std::error_code ec;
   if (!trace) {
     std::cerr << "palpa-sim: --record-trace: " << trace.error().message << std::endl;
@@ -439,6 +446,7 @@ int record_trace(const Options& options, const palpa::sim::WorldConfig& config) 
   const fs::path truth_path = stem + ".truth.json";
   nlohmann::json truth = truth_json(config, options.seed);
   truth["label"] = config.object.name;
+  truth["pose_set"] = std::string(palpa::estimation::pose_set_name(plan.poses));
   truth["sensors"] = nlohmann::json::array();
   for (int f = 1; f <= 2; ++f) {
     const palpa::sim::SensorParams& p = world.sensor_params(f);
@@ -478,6 +486,13 @@ int run(const Options& options) {
   if (!one_of(kFingerTransports, options.finger_transport)) {
     return error("--finger-transport: must be one of " + listed(kFingerTransports) + ", got \"" +
                  options.finger_transport + "\"");
+  }
+  if (!one_of(kPoseSets, options.poses)) {
+    return error("--poses: must be one of " + listed(kPoseSets) + ", got \"" + options.poses +
+                 "\"");
+  }
+  if (options.poses_given && options.record_trace.empty()) {
+    return error("--poses: only with --record-trace (palpad plans the poses of a served cell)");
   }
   if (!std::isfinite(options.speed) || options.speed <= 0.0 || options.speed > kMaxSpeed) {
     return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) +
@@ -917,6 +932,11 @@ int run_main(int argc, char** argv) {
          "palpa-trace (for `palpactl estimate FILE`) and its truth beside it (FILE's .jsonl "
          "replaced by .truth.json), and exit")
       ->type_name("FILE");
+  app.add_option("--poses", options.poses,
+                 "with --record-trace: the rotate poses, palpa (the start pose and tilts of 40 "
+                 "deg about grasp x and the grasp line) or thesis (the source thesis's 0, 2.5, 5, "
+                 "7.5, 10 deg about sensor x; physics.md 3.1)")
+      ->capture_default_str();
   app.add_option("--fri-fault", options.fri_fault,
                  "test hook: once palpad's commands have moved the arm, one monitoring message "
                  "carries this fault for palpad's command guard to catch (" +
@@ -952,6 +972,7 @@ int run_main(int argc, char** argv) {
     return app.exit(e);
   }
   options.speed_given = app.count("--speed") > 0;
+  options.poses_given = app.count("--poses") > 0;
   // The emulators answer palpad on deadlines of milliseconds: no page of theirs may wait for the
   // disk (common/palpa/memory_lock.hpp). Where refused the simulator runs on, and says so.
   if (const std::string refused = palpa::lock_all_memory();

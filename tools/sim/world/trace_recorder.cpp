@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tools/sim/world/ik.hpp"
 
@@ -220,12 +222,19 @@ Result<estimation::Trace> record_exploration(World& w, const RecordingPlan& plan
     return fail("could not lift the object");
   }
   r.begin(Phase::kRotate);
-  const double tilt = plan.tilt_deg * kDeg;
-  const std::pair<Eigen::Vector3d, double> poses[] = {{Eigen::Vector3d::UnitX(), 0.0},
-                                                      {Eigen::Vector3d::UnitX(), tilt},
-                                                      {Eigen::Vector3d::UnitZ(), tilt},
-                                                      {Eigen::Vector3d::UnitZ(), -tilt},
-                                                      {Eigen::Vector3d::UnitX(), 0.5 * tilt}};
+  std::vector<std::pair<Eigen::Vector3d, double>> poses;
+  if (plan.poses == estimation::PoseSet::kThesis) {
+    for (const double deg : estimation::kThesisTiltsDeg) {
+      poses.emplace_back(Eigen::Vector3d::UnitX(), deg * kDeg);
+    }
+  } else {
+    const double tilt = plan.tilt_deg * kDeg;
+    poses = {{Eigen::Vector3d::UnitX(), 0.0},
+             {Eigen::Vector3d::UnitX(), tilt},
+             {Eigen::Vector3d::UnitZ(), tilt},
+             {Eigen::Vector3d::UnitZ(), -tilt},
+             {Eigen::Vector3d::UnitX(), 0.5 * tilt}};
+  }
   int step = 0;
   for (const auto& [axis, angle] : poses) {
     r.set_step(step++);

@@ -9,6 +9,7 @@
 
 #include <optional>
 
+#include "estimation/pose_set.hpp"
 #include "estimation/trace.hpp"
 #include "palpa/result.hpp"
 #include "tools/sim/world/world.hpp"
@@ -32,8 +33,11 @@ struct RecordingPlan {
   double step_hold = 0.6;             // s after each settled step
   double grip_force = 8.0;            // N, rotate (force control)
   double lift = 0.06;                 // m, above the support before rotating
-  double tilt_deg =
-      40.0;  // rotate poses: start, +tilt about grasp x, ±tilt about z, +tilt/2 about x
+  // Rotate poses: palpa's (start, +tilt about grasp x, ±tilt about z, +tilt/2 about x), or the
+  // source thesis's 0, 2.5, 5, 7.5, 10° about sensor (= grasp) x (physics.md §3.1,
+  // estimation/pose_set.hpp), where tilt_deg is not used.
+  estimation::PoseSet poses = estimation::PoseSet::kPalpa;
+  double tilt_deg = 40.0;
   double pose_move = 1.5;   // s per pose motion
   double pose_hold = 1.0;   // s
   double slide_grip = 4.0;  // N
