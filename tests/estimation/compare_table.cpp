@@ -1,6 +1,8 @@
 // The palpa-vs-thesis table of docs/estimation.md: every trace with a truth file under the given
-// folder (recursively), both methods, errors against the truth, as a Markdown table.
-//   build/<dir>/tests/estimation/estimation_compare_table tests/data/traces
+// folders (recursively), errors against the truth, as a Markdown table. palpa runs on every trace;
+// the thesis method only on the traces whose rotate poses are the thesis's (pose_set.hpp): on
+// others it is not the thesis's baseline, and its cells are "—" (the table's footnote says so).
+//   build/<dir>/tests/estimation/estimation_compare_table tests/data/traces [MORE_FOLDERS...]
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -12,9 +14,11 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "estimation/estimate_trace.hpp"
+#include "estimation/pose_set.hpp"
 #include "estimation/stiffness.hpp"
 #include "estimation/trace.hpp"
 
@@ -31,6 +35,9 @@ struct Row {
   std::string stiffness_note;
   std::optional<double> mu_s, mu_k;
 };
+
+// The thesis's cells on a trace that is not a thesis-pose exploration.
+constexpr const char* kNotThesisPoses = "—¹";
 
 std::string fmt(const std::optional<double>& v, int digits, bool sign) {
   if (!v) {
@@ -106,26 +113,36 @@ std::string stiffness_cell(const Row& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: %s TRACE_FOLDER\n", argv[0]);
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s TRACE_FOLDER...\n", argv[0]);
     return 2;
   }
-  std::vector<fs::path> paths;
-  for (const auto& entry : fs::recursive_directory_iterator(argv[1])) {
-    fs::path truth = entry.path();
-    truth.replace_extension(".truth.json");
-    if (entry.path().extension() == ".jsonl" && fs::exists(truth)) {
-      paths.push_back(entry.path());
+  std::vector<std::pair<fs::path, std::string>> paths;  // trace, its name in the table
+  for (int a = 1; a < argc; ++a) {
+    for (const auto& entry : fs::recursive_directory_iterator(argv[a])) {
+      fs::path truth = entry.path();
+      truth.replace_extension(".truth.json");
+      if (entry.path().extension() == ".jsonl" && fs::exists(truth)) {
+        std::string name =
+            (a == 1 ? fs::relative(entry.path(), argv[a])
+                    : fs::path(argv[a]).filename() / fs::relative(entry.path(), argv[a]))
+                .string();
+        paths.emplace_back(entry.path(), name.substr(0, name.size() - 6));  // ".jsonl"
+      }
     }
   }
-  std::sort(paths.begin(), paths.end());
+  std::sort(paths.begin(), paths.end(),
+            [](const auto& x, const auto& y) { return x.second < y.second; });
   std::fputs(
-      "| trace | mass % palpa | thesis | COM mm palpa | thesis | stiffness % palpa | thesis "
-      "| μ_s palpa | thesis | μ_k palpa |\n|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n",
+      "| trace | poses | mass % palpa | thesis | COM mm palpa | thesis | stiffness % palpa | "
+      "thesis "
+      "| μ_s palpa | thesis | μ_k palpa |\n|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n",
       stdout);
-  double sum[2][4] = {};  // |mass %|, |stiffness %|, |μ_s|, worst COM mm
-  int count[2][4] = {};
-  for (const auto& path : paths) {
+  // [pose set][method][quantity]: |mass %|, |stiffness %|, |μ_s|, worst COM mm
+  double sum[2][2][4] = {};
+  int count[2][2][4] = {};
+  int traces[2] = {};
+  for (const auto& [path, name] : paths) {
     std::ifstream in(path);
     auto trace = read_trace(in);
     if (!trace) {
@@ -136,8 +153,11 @@ int main(int argc, char** argv) {
     truth_path.replace_extension(".truth.json");
     std::ifstream tin(truth_path);
     const auto truth = nlohmann::json::parse(tin);
+    const bool thesis_poses = pose_set_of(*trace) == PoseSet::kThesis;
+    const int set = thesis_poses ? 1 : 0;
+    ++traces[set];
     Row rows[2];
-    for (int m = 0; m < 2; ++m) {
+    for (int m = 0; m < (thesis_poses ? 2 : 1); ++m) {
       EstimationOptions o;
       o.method = m == 0 ? Method::kPalpa : Method::kThesis;
       rows[m] = row_of(estimate_trace(*trace, path.string(), o), truth);
@@ -145,29 +165,40 @@ int main(int argc, char** argv) {
       const std::optional<double> values[4] = {r.mass_pct, r.stiffness_pct, r.mu_s, r.com_mm};
       for (int k = 0; k < 4; ++k) {
         if (values[k]) {
-          sum[m][k] += std::abs(*values[k]);
-          ++count[m][k];
+          sum[set][m][k] += std::abs(*values[k]);
+          ++count[set][m][k];
         }
       }
     }
-    std::string name = fs::relative(path, argv[1]).string();
-    name = name.substr(0, name.size() - 6);  // ".jsonl"
-    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", name.c_str(),
-                fmt(rows[0].mass_pct, 2, true).c_str(), fmt(rows[1].mass_pct, 2, true).c_str(),
-                com_cell(rows[0]).c_str(), com_cell(rows[1]).c_str(),
-                stiffness_cell(rows[0]).c_str(), stiffness_cell(rows[1]).c_str(),
-                fmt(rows[0].mu_s, 3, true).c_str(), fmt(rows[1].mu_s, 3, true).c_str(),
-                fmt(rows[0].mu_k, 3, true).c_str());
+    auto thesis = [&](const std::string& cell) { return thesis_poses ? cell : kNotThesisPoses; };
+    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", name.c_str(),
+                thesis_poses ? "thesis" : "palpa", fmt(rows[0].mass_pct, 2, true).c_str(),
+                thesis(fmt(rows[1].mass_pct, 2, true)).c_str(), com_cell(rows[0]).c_str(),
+                thesis(com_cell(rows[1])).c_str(), stiffness_cell(rows[0]).c_str(),
+                thesis(stiffness_cell(rows[1])).c_str(), fmt(rows[0].mu_s, 3, true).c_str(),
+                thesis(fmt(rows[1].mu_s, 3, true)).c_str(), fmt(rows[0].mu_k, 3, true).c_str());
   }
-  auto mean = [&](int m, int k) {
-    return count[m][k] > 0 ? std::optional<double>(sum[m][k] / count[m][k]) : std::nullopt;
+  auto mean = [&](int set, int m, int k) {
+    return count[set][m][k] > 0 ? std::optional<double>(sum[set][m][k] / count[set][m][k])
+                                : std::nullopt;
   };
+  const char* names[2] = {"palpa-pose traces", "thesis-pose traces"};
+  for (int set = 1; set >= 0; --set) {
+    auto thesis = [&](const std::optional<double>& v, int digits) {
+      return set == 1 ? fmt(v, digits, false) : std::string(kNotThesisPoses);
+    };
+    std::printf(
+        "| **mean \\|error\\|, %d %s** | | **%s** | **%s** | **%s** | **%s** | **%s** | **%s** | "
+        "**%s** | **%s** | |\n",
+        traces[set], names[set], fmt(mean(set, 0, 0), 2, false).c_str(),
+        thesis(mean(set, 1, 0), 2).c_str(), fmt(mean(set, 0, 3), 2, false).c_str(),
+        thesis(mean(set, 1, 3), 2).c_str(), fmt(mean(set, 0, 1), 2, false).c_str(),
+        thesis(mean(set, 1, 1), 2).c_str(), fmt(mean(set, 0, 2), 3, false).c_str(),
+        thesis(mean(set, 1, 2), 3).c_str());
+  }
   std::printf(
-      "| **mean \\|error\\|** | **%s** | **%s** | **%s** | **%s** | **%s** | **%s** | **%s** | "
-      "**%s** | |\n",
-      fmt(mean(0, 0), 2, false).c_str(), fmt(mean(1, 0), 2, false).c_str(),
-      fmt(mean(0, 3), 2, false).c_str(), fmt(mean(1, 3), 2, false).c_str(),
-      fmt(mean(0, 1), 2, false).c_str(), fmt(mean(1, 1), 2, false).c_str(),
-      fmt(mean(0, 2), 3, false).c_str(), fmt(mean(1, 2), 3, false).c_str());
+      "\n¹ not a thesis-pose exploration (estimation/pose_set.hpp: the rotate poses are not "
+      "0-10° about one axis): the thesis method is its baseline only on its own poses, and is "
+      "not run there.\n");
   return 0;
 }

@@ -1,5 +1,5 @@
 // Accuracy on the shipped simulator traces against their truth files (issue 3's bounds), and the
-// thesis baseline on the same traces for comparison.
+// thesis baseline on the thesis-pose traces (its own poses, pose_set.hpp) for comparison.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -17,6 +17,7 @@
 #include "estimation/estimate_trace.hpp"
 #include "estimation/frames.hpp"
 #include "estimation/mass_com.hpp"
+#include "estimation/pose_set.hpp"
 #include "estimation/recognition/from_estimate.hpp"
 #include "estimation/stiffness.hpp"
 #include "estimation/trace.hpp"
@@ -293,17 +294,36 @@ TEST(EstimationTraces, CrosstalkSpreadReachesMassAndCom) {
             << ", largest COM std ratio " << widened << "\n";
 }
 
-TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
+// The thesis baseline only where it is the thesis's: on the thesis-pose explorations (0–10° about
+// one axis, pose_set.hpp), palpa on the same traces. On palpa's poses the thesis method is not
+// compared (and says so in a warning).
+TEST(EstimationTraces, PalpaBeatsTheThesisBaselineOnTheThesisPoses) {
   double palpa_mass = 0, thesis_mass = 0, palpa_mu_s = 0, thesis_mu_s = 0;
   double palpa_k = 0, thesis_k = 0;
-  int n = 0, n_k = 0;
+  int n = 0, n_k = 0, palpa_poses = 0;
+  auto warns_poses = [](const Estimate& e) {
+    return std::any_of(e.warnings.begin(), e.warnings.end(), [](const std::string& w) {
+      return w.find("the rotate poses are not the thesis's") != std::string::npos;
+    });
+  };
   for (const auto& path : traces_with_truth()) {
     if (path.parent_path().filename() == "recognition") {
       continue;
     }
+    std::ifstream in(path);
+    auto trace = read_trace(in);
+    ASSERT_TRUE(trace) << path;
+    if (pose_set_of(*trace) != PoseSet::kThesis) {
+      ++palpa_poses;
+      EXPECT_TRUE(warns_poses(run(path, Method::kThesis))) << path;
+      EXPECT_FALSE(warns_poses(run(path, Method::kPalpa))) << path;
+      continue;
+    }
     const auto truth = truth_of(path);
+    EXPECT_EQ(truth["pose_set"], "thesis") << path;
     const Estimate p = run(path, Method::kPalpa);
     const Estimate t = run(path, Method::kThesis);
+    EXPECT_FALSE(warns_poses(t)) << path;
     ASSERT_TRUE(p.mass && t.mass && p.friction && t.friction) << path;
     const double m = truth["mass"].get<double>();
     palpa_mass += std::abs(p.mass->value - m) / m;
@@ -319,7 +339,15 @@ TEST(EstimationTraces, PalpaBeatsTheThesisBaseline) {
       ++n_k;
     }
   }
-  ASSERT_GT(n, 0);
+  // The shared data: resin_block, denkmit_m and denkmit_er with the thesis's poses, 17 with
+  // palpa's.
+  EXPECT_EQ(n, 3);
+  EXPECT_EQ(n_k, 2);
+  EXPECT_EQ(palpa_poses, 17);
+  std::cout << "thesis-pose traces: mean |mass error| palpa " << 100 * palpa_mass / n
+            << " %, thesis " << 100 * thesis_mass / n << " %; |mu_s error| palpa " << palpa_mu_s / n
+            << ", thesis " << thesis_mu_s / n << "; |k error| palpa " << 100 * palpa_k / n_k
+            << " %, thesis " << 100 * thesis_k / n_k << " %\n";
   EXPECT_LT(palpa_mass * 5, thesis_mass);
   EXPECT_LT(palpa_mu_s * 5, thesis_mu_s);
   EXPECT_LT(palpa_k * 5, thesis_k);

@@ -2,6 +2,10 @@ palpa_add_gtest(NAME sim_world_test
   SOURCES catalog_test.cpp contact_test.cpp slide_friction_test.cpp world_test.cpp realism_test.cpp adapter_test.cpp
     trace_recorder_test.cpp
   LIBS palpa_sim_world)
+# The thesis baseline only on the thesis's poses, against palpa, on the realistic world (issue 19
+# item 5): every catalog object recorded at test time with both pose sets.
+palpa_add_gtest(NAME sim_thesis_baseline_test SOURCES thesis_baseline_test.cpp
+  LIBS palpa_sim_world palpa_estimation TIMEOUT 900)
 # The palpa-sim program as a process, against the project's own drivers and palpad --check-config.
 palpa_add_gtest(NAME sim_program_test SOURCES program_test.cpp
   LIBS palpa_sim_world palpa_wsg50 palpa_tactile palpa_fri nlohmann_json::nlohmann_json yaml-cpp
