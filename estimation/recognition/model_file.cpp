@@ -370,6 +370,14 @@ Result<RecognitionConfig> read_config(const json& n) {
   return c;
 }
 
+std::string unused_feature_message(Method m, int feature) {
+  return std::string(kFeatureNames[static_cast<std::size_t>(feature)]) + ", which the " +
+         std::string(method_name(m)) +
+         " method does not use (the thesis never measured mu_k; a thesis model trained before "
+         "issue 19 did): train the model again (palpactl model train --method " +
+         std::string(method_name(m)) + " ...)";
+}
+
 Result<ClassStats> read_class(const json& n, const std::string& where,
                               const RecognitionConfig& config) {
   if (auto s = check_object(n, kClassMembers, where); !s) {
@@ -396,6 +404,14 @@ Result<ClassStats> read_class(const json& n, const std::string& where,
   s.trial_std = trial_std;
   s.estimate_std = estimate_std;
   s.spread = spread;
+  // A model of a method that does not use a feature holds 0 for it (uses_feature); a thesis model
+  // trained before the baseline dropped μ_k holds its statistics and is refused, with what to do.
+  for (int j = 0; j < kFeatureCount; ++j) {
+    if (!uses_feature(config.method, j) &&
+        (mean[j] != 0.0 || trial_std[j] != 0.0 || estimate_std[j] != 0.0 || spread[j] != 0.0)) {
+      return fail(where + ": " + unused_feature_message(config.method, j));
+    }
+  }
   if ((s.trial_std.array() < 0.0).any() || (s.estimate_std.array() < 0.0).any() ||
       (spread - detail::spread_of(s, config)).cwiseAbs().maxCoeff() > 1e-9) {
     return fail(where + ": spreads inconsistent");
@@ -450,7 +466,13 @@ Result<Recognizer::Forest> read_trees(const json& root, const RecognitionConfig&
     std::vector<ForestNode> nodes;
     nodes.reserve(tree.size());
     for (std::size_t i = 0; i < tree.size(); ++i) {
-      PALPA_READ(node, read_node(tree[i], where + "[" + std::to_string(i) + "]"));
+      const std::string node_where = where + "[" + std::to_string(i) + "]";
+      PALPA_READ(node, read_node(tree[i], node_where));
+      if (node.feature >= 0 && node.feature < kFeatureCount &&
+          !uses_feature(config.method, node.feature)) {
+        return fail(node_where + ": splits on " +
+                    unused_feature_message(config.method, node.feature));
+      }
       nodes.push_back(node);
     }
     forest.trees.push_back(std::move(nodes));

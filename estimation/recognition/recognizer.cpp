@@ -7,6 +7,7 @@
 #include <ctime>
 #include <limits>
 #include <map>
+#include <vector>
 
 #include "estimation/recognition/chi_squared.hpp"
 #include "estimation/recognition/forest.hpp"
@@ -25,6 +26,10 @@ std::optional<Method> method_from_name(std::string_view name) {
     return Method::kThesis;
   }
   return std::nullopt;
+}
+
+bool uses_feature(Method m, int feature) {
+  return m == Method::kPalpa || feature != kMuK;
 }
 
 RecognitionConfig RecognitionConfig::thesis() {
@@ -85,6 +90,27 @@ double thesis_log_factor(double r, double n) {
   return std::log(std::max(1.0 + r * n, 1e-3));
 }
 
+// An unused feature must not make an exploration fail scale(): it is set to a measured 0 (its value
+// never reaches the forest or the distance, used_only below).
+Features with_unused_zero(Features f, Method m) {
+  if (!uses_feature(m, kMuK)) {
+    f.mu_k = Measured{0.0, 0.0};
+  }
+  return f;
+}
+
+// What a method's training and prediction see of one exploration: the features it does not use
+// are 0 with no spread.
+ScaledFeatures used_only(ScaledFeatures x, Method m) {
+  for (int j = 0; j < kFeatureCount; ++j) {
+    if (!uses_feature(m, j)) {
+      x.value[j] = 0.0;
+      x.std[j] = 0.0;
+    }
+  }
+  return x;
+}
+
 void append_row(cv::Mat& samples, cv::Mat& responses, const FeatureVector& x, int cls) {
   const auto in = detail::forest_input(x);  // what the forest sees of x in prediction too
   cv::Mat row(1, kFeatureCount, CV_32F);
@@ -126,7 +152,7 @@ FeatureVector spread_of(const ClassStats& s, const RecognitionConfig& c) {
   floor[kLogMass] = c.min_spread_log_mass;
   floor[kLogStiffness] = s.rigid ? 0.0 : c.min_spread_log_stiffness;
   floor[kMuS] = c.min_spread_mu;
-  floor[kMuK] = c.min_spread_mu;
+  floor[kMuK] = uses_feature(c.method, kMuK) ? c.min_spread_mu : 0.0;
   return (s.trial_std.array().square() + s.estimate_std.array().square() + floor.array().square())
       .sqrt()
       .matrix();
@@ -145,11 +171,11 @@ Result<OpenCvTraining> train_opencv(std::span<const LabelledFeatures> examples,
     if (e.label.empty()) {
       return fail("example " + std::to_string(i) + ": no label");
     }
-    auto s = scale(e.features);
+    auto s = scale(with_unused_zero(e.features, config.method));
     if (!s) {
       return fail("example " + std::to_string(i) + " (" + e.label + "): " + s.error().message);
     }
-    by_label[e.label].push_back(*s);
+    by_label[e.label].push_back(used_only(*s, config.method));
   }
   if (by_label.size() < 2) {
     return fail("training needs at least two objects, got " + std::to_string(by_label.size()));
@@ -209,7 +235,9 @@ Result<OpenCvTraining> train_opencv(std::span<const LabelledFeatures> examples,
     out.classes.push_back(st);
   }
   for (const auto& e : examples) {
-    scaled.emplace_back(index[e.label], *scale(e.features));
+    scaled.emplace_back(
+        index[e.label],
+        used_only(*scale(with_unused_zero(e.features, config.method)), config.method));
   }
 
   cv::RNG rng(config.seed);
@@ -247,7 +275,7 @@ Result<OpenCvTraining> train_opencv(std::span<const LabelledFeatures> examples,
           y[kLogStiffness] += thesis_log_factor(rel, nk);
         }
         y[kMuS] *= 1.0 + rel * rng.gaussian(1.0);
-        y[kMuK] *= 1.0 + rel * rng.gaussian(1.0);
+        // No μ_k: the thesis never measured it (uses_feature).
         append_row(samples, responses, y, cls);
       }
     }
@@ -257,7 +285,22 @@ Result<OpenCvTraining> train_opencv(std::span<const LabelledFeatures> examples,
   try {
     cv::Mat var_type(kFeatureCount + 1, 1, CV_8U, cv::Scalar(cv::ml::VAR_ORDERED));
     var_type.at<uchar>(kFeatureCount) = static_cast<uchar>(cv::ml::VAR_CATEGORICAL);
-    auto data = cv::ml::TrainData::create(samples, cv::ml::ROW_SAMPLE, responses, cv::noArray(),
+    // Only the features the method uses are variables of the forest (uses_feature). A constant
+    // column would do no harm to scikit-learn, which searches on past max_features until a split
+    // is found; OpenCV makes a node a leaf when its active_var_count drawn features cannot split
+    // it, so the thesis's 0-column of μ_k (with `rigid`, constant among compliant objects) would
+    // end one node in ten early (the true object's mean probability 62 % instead of 94 %).
+    std::vector<int> used;
+    for (int j = 0; j < kFeatureCount; ++j) {
+      if (uses_feature(config.method, j)) {
+        used.push_back(j);
+      }
+    }
+    cv::Mat var_idx(static_cast<int>(used.size()), 1, CV_32S, used.data());
+    auto data = cv::ml::TrainData::create(samples, cv::ml::ROW_SAMPLE, responses,
+                                          used.size() < static_cast<std::size_t>(kFeatureCount)
+                                              ? cv::_InputArray(var_idx)
+                                              : cv::_InputArray(cv::noArray()),
                                           cv::noArray(), cv::noArray(), var_type);
     // OpenCV draws the bootstrap samples and the split candidates from its own generators; fix
     // the global one as well so that nothing depends on what ran before.
@@ -301,10 +344,11 @@ Result<Recognizer> Recognizer::train(std::span<const LabelledFeatures> examples,
 }
 
 Result<std::vector<double>> Recognizer::probabilities(const Features& features) const {
-  auto x = scale(features);
+  auto x = scale(with_unused_zero(features, info_.config.method));
   if (!x) {
     return fail(x.error());
   }
+  x = used_only(*x, info_.config.method);
   std::vector<int> votes(classes_.size(), 0);
   detail::add_votes(*forest_, detail::forest_input(x->value), votes);
   std::vector<double> p(classes_.size(), 0.0);
@@ -323,10 +367,12 @@ Result<std::vector<double>> Recognizer::probabilities(const Features& features) 
 }
 
 Result<Recognition> Recognizer::recognize(const Features& features) const {
-  auto x = scale(features);
+  const Method method = info_.config.method;
+  auto x = scale(with_unused_zero(features, method));
   if (!x) {
     return fail(x.error());
   }
+  x = used_only(*x, method);
   auto p = probabilities(features);
   if (!p) {
     return fail(p.error());
@@ -354,8 +400,8 @@ Result<Recognition> Recognizer::recognize(const Features& features) const {
     double d2 = 0.0;
     int dof = 0;
     for (int j = 0; j < kFeatureCount; ++j) {
-      if (j == kRigid || (j == kLogStiffness && (c.rigid || two_modes || rigid)) ||
-          !std::isfinite(x->std[j])) {
+      if (j == kRigid || !uses_feature(method, j) ||
+          (j == kLogStiffness && (c.rigid || two_modes || rigid)) || !std::isfinite(x->std[j])) {
         continue;
       }
       const double widen = 1.0 + 1.0 / c.trials;

@@ -21,10 +21,18 @@ namespace palpa::recognition {
 // How the training set is augmented and which forest is grown.
 enum class Method {
   kPalpa,   // augmentation by each object's measured repeatability, palpa's forest
-  kThesis,  // the thesis's scheme: 10 samples per estimate, 20 % Gaussian noise, 15 trees
+  kThesis,  // the thesis's scheme: 10 samples per estimate, 20 % Gaussian noise, 15 trees, and
+            // only what the thesis measured (uses_feature)
 };
 std::string_view method_name(Method m);
 std::optional<Method> method_from_name(std::string_view name);
+
+// Whether a method's recognition uses a feature (features.hpp). palpa: all five. The thesis
+// baseline: mass, stiffness (and rigid) and μ_s — the thesis never measured μ_k (physics.md §3.4,
+// §3.5). A feature a method does not use is 0 in its training samples, its class statistics and
+// its forest's input (so no tree can split on it) and is left out of its open-set distance; an
+// exploration need not have it.
+bool uses_feature(Method m, int feature);
 
 // Every cv::ml::RTrees hyperparameter palpa sets (the rest are fixed in recognizer.cpp and written
 // into the model file too: no surrogates, no pruning, no priors, no variable importance, and the

@@ -3,10 +3,12 @@
 // OpenCV's parser could hang on), truncated, corrupted, with a forest that could not be walked, or
 // not models at all are refused with a clear message.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 
 #include "estimation/recognition/recognizer.hpp"
 #include "tests/recognition/synthetic.hpp"
@@ -283,6 +285,57 @@ TEST_F(RecognitionModelFile, TreesThatCouldNotBeWalkedAreRefused) {
   // A leaf alone is a whole tree: it loads.
   auto m = Recognizer::load(write("leaf.json", splice(text_, first, tree.size(), "[[2]]")));
   EXPECT_TRUE(m) << m.error().message;
+}
+
+// A thesis model holds no μ_k (uses_feature): it round-trips; one that lists μ_k statistics or
+// splits on μ_k (as thesis models trained before issue 19 did) is refused with what to do.
+TEST_F(RecognitionModelFile, ThesisModelWithMuKIsRefused) {
+  auto m = Recognizer::train(testing::training_set(4, 61), RecognitionConfig::thesis());
+  ASSERT_TRUE(m) << m.error().message;
+  const auto path = (dir_ / "thesis.json").string();
+  ASSERT_TRUE(m->save(path));
+  auto back = Recognizer::load(path);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->info().config.method, Method::kThesis);
+  const auto text = read_text(path);
+  auto model = nlohmann::json::parse(text);
+  bool splits = false;
+  int inner = -1;  // the first tree's first inner node
+  for (std::size_t i = 0; i < model["trees"][0].size(); ++i) {
+    if (model["trees"][0][i].size() == 4 && inner < 0) {
+      inner = static_cast<int>(i);
+    }
+  }
+  for (const auto& tree : model["trees"]) {
+    for (const auto& node : tree) {
+      splits = splits || (node.size() == 4 && node[0] == kMuK);
+    }
+  }
+  EXPECT_FALSE(splits);
+  ASSERT_GE(inner, 0);
+
+  const std::string expect =
+      "mu_k, which the thesis method does not use (the thesis never measured mu_k; a thesis model "
+      "trained before issue 19 did): train the model again (palpactl model train --method thesis";
+  for (const char* member : {"mean", "trial_std", "estimate_std"}) {
+    auto old = model;
+    old["classes"][0][member][kMuK] = 0.45;
+    expect_refused(write(std::string("old_") + member + ".json", old.dump()),
+                   "classes[0]: " + expect);
+  }
+  auto old = model;
+  old["trees"][0][static_cast<std::size_t>(inner)][0] = kMuK;
+  expect_refused(write("old_tree.json", old.dump()),
+                 "trees[0][" + std::to_string(inner) + "]: splits on " + expect);
+  // A palpa model keeps μ_k: the same split loads (the feature is among its five).
+  auto palpa = nlohmann::json::parse(text_);
+  bool palpa_splits = false;
+  for (const auto& tree : palpa["trees"]) {
+    for (const auto& node : tree) {
+      palpa_splits = palpa_splits || (node.size() == 4 && node[0] == kMuK);
+    }
+  }
+  EXPECT_TRUE(palpa_splits);
 }
 
 TEST_F(RecognitionModelFile, JsonWhitespaceAndCrLfLoad) {

@@ -2,10 +2,13 @@
 // determinism, and rejection of bad features.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
 #include <numeric>
+#include <random>
+#include <vector>
 
 #include "estimation/recognition/chi_squared.hpp"
 #include "estimation/recognition/evaluation.hpp"
@@ -391,6 +394,74 @@ TEST(RecognitionThesis, BaselineTrainsWithItsOwnForest) {
     sum += c.probability;
   }
   EXPECT_NEAR(sum, 1.0, 1e-12);
+}
+
+// The thesis baseline uses only what the thesis measured (physics.md §3.5): mass, stiffness and
+// μ_s, no μ_k. Two objects told apart by μ_k alone: palpa separates them, the thesis baseline
+// cannot, its answer does not change with μ_k (or without it), and its classes hold no μ_k.
+TEST(RecognitionThesis, BaselineUsesNoMuK) {
+  const std::vector<testing::Truth> twins = {{"low_k", 0.25, 4000.0, 0.70, 0.40},
+                                             {"high_k", 0.25, 4000.0, 0.70, 0.60}};
+  std::mt19937_64 rng(77);
+  std::vector<LabelledFeatures> train;
+  for (const auto& t : twins) {
+    for (int i = 0; i < 4; ++i) {
+      train.push_back({t.label, draw(t, rng)});
+    }
+  }
+  EXPECT_TRUE(uses_feature(Method::kPalpa, kMuK));
+  EXPECT_FALSE(uses_feature(Method::kThesis, kMuK));
+  for (int j : {kLogMass, kLogStiffness, kRigid, kMuS}) {
+    EXPECT_TRUE(uses_feature(Method::kThesis, j)) << j;
+  }
+  auto palpa = Recognizer::train(train, small_config());
+  auto thesis = Recognizer::train(train, RecognitionConfig::thesis());
+  ASSERT_TRUE(palpa && thesis);
+  for (const auto& c : thesis->classes()) {
+    EXPECT_EQ(c.mean[kMuK], 0.0) << c.label;
+    EXPECT_EQ(c.trial_std[kMuK], 0.0) << c.label;
+    EXPECT_EQ(c.estimate_std[kMuK], 0.0) << c.label;
+    EXPECT_EQ(c.spread[kMuK], 0.0) << c.label;
+  }
+  int palpa_right = 0;
+  double thesis_true = 0.0;  // the thesis forest's mean probability of the true twin
+  for (int i = 0; i < 20; ++i) {
+    const auto& t = twins[static_cast<std::size_t>(i % 2)];
+    Features f = draw(t, rng);
+    auto p = palpa->recognize(f);
+    ASSERT_TRUE(p);
+    palpa_right += p->label == t.label ? 1 : 0;
+    auto with = thesis->probabilities(f);
+    f.mu_k = Measured{0.9, 0.01};
+    auto other = thesis->probabilities(f);
+    f.mu_k.reset();
+    auto without = thesis->probabilities(f);
+    ASSERT_TRUE(with && other && without) << (without ? "" : without.error().message);
+    EXPECT_EQ(*with, *other);
+    EXPECT_EQ(*with, *without);
+    const auto& classes = thesis->classes();
+    const auto truth = std::find_if(classes.begin(), classes.end(),
+                                    [&](const ClassStats& c) { return c.label == t.label; });
+    thesis_true += (*with)[static_cast<std::size_t>(truth - classes.begin())] / 20.0;
+    // The open-set distance leaves μ_k out too (three features compared: ln mass, ln k, μ_s).
+    auto r = thesis->recognize(f);
+    ASSERT_TRUE(r);
+    EXPECT_DOUBLE_EQ(r->bound2, chi_squared_quantile(0.999, 3));
+  }
+  EXPECT_EQ(palpa_right, 20);
+  // Twins to the thesis: it cannot tell which, its mean probability of the true one is a coin's.
+  std::cout << "thesis baseline on objects apart in mu_k only: mean p(true) " << thesis_true
+            << "\n";
+  EXPECT_GT(thesis_true, 0.25);
+  EXPECT_LT(thesis_true, 0.75);
+  // An exploration without μ_k trains the thesis baseline; palpa needs it.
+  for (auto& e : train) {
+    e.features.mu_k.reset();
+  }
+  EXPECT_TRUE(Recognizer::train(train, RecognitionConfig::thesis()));
+  auto refused = Recognizer::train(train, small_config());
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("mu_k"), std::string::npos) << refused.error().message;
 }
 
 }  // namespace

@@ -6,7 +6,8 @@ rigid, mu_s, mu_k] of every labelled trace, with their spreads) and the same hyp
 (n_trees -> n_estimators, max_depth -> max_depth, min_sample_count -> min_samples_split,
 active_var_count -> max_features, bootstrap samples per tree). Each is cross-validated leave one
 trial out with the same augmentation rules (palpa: each estimate becomes samples_per_estimate
-samples with its object's spread; thesis: 10 samples with 20 % relative noise), drawn here with
+samples with its object's spread; thesis: 10 samples with 20 % relative noise, and no mu_k, which
+the thesis never measured: its column is 0, as recognizer.cpp's uses_feature has it), drawn here with
 numpy instead of cv::RNG, so the two differ only by the forest implementation and the random draws.
 The accuracies compared are those of the forest alone (the most voted object; palpa's open-set gate
 is the same distance in both and is reported by palpactl).
@@ -55,6 +56,9 @@ def class_stats(values, stds, rigid, cfg):
 
 def augment(x, s, labels, cfg, rng):
     """The training set of recognizer.cpp's Recognizer::train for the method of `cfg`."""
+    if cfg["method"] == "thesis":
+        x = x.copy()
+        x[:, MU_K] = 0.0  # recognizer.cpp's used_only: the thesis never measured mu_k
     classes = sorted(set(labels))
     spread = {}
     for c in classes:
@@ -77,7 +81,6 @@ def augment(x, s, labels, cfg, rng):
             if not rigid:
                 noisy[:, LOG_STIFFNESS] += np.log(np.maximum(1.0 + r * n[:, 1], 1e-3))
             noisy[:, MU_S] *= 1.0 + r * n[:, 2]
-            noisy[:, MU_K] *= 1.0 + r * n[:, 3]
             rows.extend(noisy)
         y.extend([label] * k)
     return np.array(rows, dtype=np.float32), np.array(y)
@@ -97,7 +100,10 @@ def leave_one_trial_out(x, s, labels, cfg, seed):
             min_samples_split=cfg["min_sample_count"], max_features=cfg["active_var_count"],
             bootstrap=True, random_state=int(rng.integers(2 ** 31)))
         forest.fit(xa, ya)
-        p = forest.predict_proba(x[i:i + 1].astype(np.float32))[0]
+        xi = x[i:i + 1].copy()
+        if cfg["method"] == "thesis":
+            xi[:, MU_K] = 0.0
+        p = forest.predict_proba(xi.astype(np.float32))[0]
         c = labels[i]
         tests[c] += 1
         right[c] += int(forest.classes_[int(np.argmax(p))] == c)

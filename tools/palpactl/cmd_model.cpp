@@ -399,7 +399,8 @@ int run_evaluate(const ModelOptions& o, const palpactl::GlobalOptions& global) {
       thesis_ev ? pct(thesis_ev->mean_true_probability) : "");
   out << "(p(true): mean forest probability of the true object";
   if (thesis_ev) {
-    out << "; the thesis column is its forest's label, as the thesis had no unknown";
+    out << "; the thesis column is its forest's label, as the thesis had no unknown, on what "
+           "the thesis measured: mass, stiffness, mu_s, no mu_k";
   }
   out << ")\nknown explorations wrongly called unknown: " << palpa_ev->wrongly_unknown << " of "
       << palpa_ev->tests << '\n';
@@ -490,7 +491,8 @@ std::function<int()> setup(CLI::App& app, const palpactl::GlobalOptions& global)
       ->required();
   evaluate
       ->add_option("--method", o->method,
-                   "palpa (default), or thesis: the thesis baseline beside palpa")
+                   "palpa (default), or thesis: the thesis baseline (mass, stiffness, mu_s; no "
+                   "mu_k) beside palpa")
       ->check(CLI::IsMember({"palpa", "thesis"}));
   evaluate->add_flag("--open-set", o->open_set,
                      "also leave each object out: how often it comes back unknown");
