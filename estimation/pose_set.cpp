@@ -40,8 +40,9 @@ PoseSet pose_set_of(const Trace& trace) {
       axis = turn.axis();
       continue;
     }
-    // The same axis either way round (a turn of −θ about a is +θ about −a).
-    const double off = std::asin(std::min(1.0, axis->cross(turn.axis()).norm()));
+    // The same axis in the same sense: the thesis turns one way, 0 → 10°; turns to both sides
+    // (palpa's planner can end at ±10° about one axis) balance gravity and are palpa's.
+    const double off = std::acos(std::clamp(axis->dot(turn.axis()), -1.0, 1.0));
     if (off > kPoseSetAxisTolerance) {
       return PoseSet::kPalpa;
     }

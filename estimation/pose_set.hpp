@@ -25,9 +25,10 @@ inline constexpr std::array<double, 5> kThesisTiltsDeg = {0.0, 2.5, 5.0, 7.5, 10
 // The rule: a trace holds the thesis's poses when it has at least two rotate poses and every
 // pose's rotation from the first (R_0ᵀ R_i, the body-frame turn) is at most the thesis's largest
 // tilt plus kPoseSetAngleTolerance, with all turns larger than that tolerance about one common
-// axis (within kPoseSetAxisTolerance). A pose's rotation is its last rotate sample's R (the end of
-// its hold). Tolerances: the measured poses carry joint-offset and encoder errors of ~0.01°;
-// palpa's smallest planned tilt is 10° about two axes, so it never passes.
+// axis in one sense (within kPoseSetAxisTolerance): a one-sided arc. A pose's rotation is its last
+// rotate sample's R (the end of its hold). Tolerances: the measured poses carry joint-offset and
+// encoder errors of ~0.01°. palpa's planner tilts to both sides of every axis by at least 10°, so
+// even its smallest set (±10° about one axis, the other left out) is not the thesis's.
 inline constexpr double kPoseSetAngleTolerance = 0.5 * std::numbers::pi / 180.0;  // rad
 inline constexpr double kPoseSetAxisTolerance = 1.0 * std::numbers::pi / 180.0;   // rad
 PoseSet pose_set_of(const Trace& trace);

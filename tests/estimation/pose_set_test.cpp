@@ -54,10 +54,10 @@ TEST(PoseSet, TheThesisArcAboutAnyOneAxisIsTheThesis) {
   EXPECT_EQ(pose_set_of(poses(thesis_arc(Eigen::Vector3d::UnitX()))), PoseSet::kThesis);
   EXPECT_EQ(pose_set_of(poses(thesis_arc(Eigen::Vector3d::UnitZ()))), PoseSet::kThesis);
   EXPECT_EQ(pose_set_of(poses(thesis_arc(Eigen::Vector3d(1, 2, 0)))), PoseSet::kThesis);
-  // Both signs about one axis are one axis; a slight wobble of the measured axis is tolerated.
+  // A slight wobble of the measured axis is tolerated.
   EXPECT_EQ(pose_set_of(poses({{Eigen::Vector3d::UnitX(), 0.0},
                                {Eigen::Vector3d::UnitX(), 5 * kDeg},
-                               {Eigen::Vector3d(1, 0.01, 0), -5 * kDeg}})),
+                               {Eigen::Vector3d(1, 0.01, 0), 10 * kDeg}})),
             PoseSet::kThesis);
 }
 
@@ -74,6 +74,12 @@ TEST(PoseSet, WiderTiltsTwoAxesOrOnePoseAreNot) {
                                {Eigen::Vector3d(1, std::tan(2 * kDeg), 0), 10 * kDeg}})),
             PoseSet::kPalpa);
   EXPECT_EQ(pose_set_of(poses({{Eigen::Vector3d::UnitX(), 0.0}})), PoseSet::kPalpa);
+  // Both sides of one axis (palpa's planner with the other axis left out at its 10° minimum):
+  // balanced, not the thesis's one-sided arc.
+  EXPECT_EQ(pose_set_of(poses({{Eigen::Vector3d::UnitX(), 0.0},
+                               {Eigen::Vector3d::UnitX(), 10 * kDeg},
+                               {Eigen::Vector3d::UnitX(), -10 * kDeg}})),
+            PoseSet::kPalpa);
   // No turn beyond the tolerance: one pose, not an arc.
   EXPECT_EQ(
       pose_set_of(poses({{Eigen::Vector3d::UnitX(), 0.0}, {Eigen::Vector3d::UnitX(), 0.2 * kDeg}})),
