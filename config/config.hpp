@@ -152,6 +152,11 @@ struct ToolConfig {
 // What the gripper does when a run aborts: hold its grip or open (docs/configuration.md, on_abort).
 enum class AbortAction { kHold, kOpen };
 
+// The rotate phase's poses (docs/configuration.md, rotate_poses): palpa's balanced cross, or the
+// source thesis's 0–10° arc about grasp x, for explorations the thesis baseline is compared on
+// (estimation/pose_set.hpp).
+enum class RotatePoses { kPalpa, kThesis };
+
 struct ExplorerConfig {
   // Named as the traces name them (common/palpa/phase.hpp).
   std::vector<Phase> phases{Phase::kContact, Phase::kRotate, Phase::kSqueeze, Phase::kSlide};
@@ -180,7 +185,8 @@ struct ExplorerConfig {
   double step_hold = 0.6;         // s averaged after each settled step
   double lift_height = 0.05;      // m the grasped object is lifted before rotating
   double rotate_tilt_deg = 40.0;  // tilt of the rotate poses about each axis of the cross
-  double pose_hold = 1.0;         // s averaged at each settled rotate pose
+  RotatePoses rotate_poses = RotatePoses::kPalpa;
+  double pose_hold = 1.0;                              // s averaged at each settled rotate pose
   std::array<double, 3> grasp_offset{0.0, 0.0, 0.15};  // m, grasp origin in the flange frame
   std::vector<double> slide_speeds{0.0025, 0.014};     // m/s, alternating directions
   double slide_time = 2.0;                             // s of motion per slide speed

@@ -335,6 +335,7 @@ const Keys<ExplorerConfig>& explorer_keys() {
       number("step_hold", &X::step_hold, 0.05, 10.0),
       number("lift_height", &X::lift_height, 0.01, 0.3),
       number("rotate_tilt_deg", &X::rotate_tilt_deg, 5.0, 60.0),
+      enumeration("rotate_poses", &X::rotate_poses, kRotatePoses),
       number("pose_hold", &X::pose_hold, 0.1, 10.0),
       number_list("grasp_offset", &X::grasp_offset, -0.5, 0.5),
       custom<X>(

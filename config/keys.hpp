@@ -38,5 +38,7 @@ inline constexpr Names<CalibrationModel, 2> kCalibrationModels{
     {{"linear", CalibrationModel::kLinear}, {"network", CalibrationModel::kNetwork}}};
 inline constexpr Names<AbortAction, 2> kAbortActions{
     {{"hold", AbortAction::kHold}, {"open", AbortAction::kOpen}}};
+inline constexpr Names<RotatePoses, 2> kRotatePoses{
+    {{"palpa", RotatePoses::kPalpa}, {"thesis", RotatePoses::kThesis}}};
 
 }  // namespace palpa::daemon::config_schema

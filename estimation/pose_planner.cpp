@@ -248,6 +248,30 @@ Result<PosePlan> plan_rotate_poses(const JointVector& q0, const Eigen::Matrix3d&
     }
     return out.str();
   };
+  if (options.pose_set == PoseSet::kThesis) {
+    // The thesis's arc about b, turned to point along +grasp x where it can (the recorder's and
+    // the shared traces' sense); its gravity moment about the grasp line is zero (ĝ0 × g ∥ b).
+    const Eigen::Vector3d axis = b.x() < 0.0 ? Eigen::Vector3d(-b) : b;
+    for (std::size_t i = 1; i < kThesisTiltsDeg.size(); ++i) {
+      const double tilt = kThesisTiltsDeg[i] * std::numbers::pi / 180.0;
+      PlannedPose pose;
+      pose.rotation_base_grasp = r0 * Eigen::AngleAxisd(tilt, axis).toRotationMatrix();
+      pose.gravity = gravity_in_grasp(pose.rotation_base_grasp);
+      pose.axis = axis;
+      pose.tilt = tilt;
+      pose.grasp_moment_bound = moment_bound(pose.gravity);
+      const auto q = solve_ik(pose.rotation_base_grasp * r_f_g.transpose(), grasp_point, q0, ik);
+      if (!q) {
+        std::ostringstream out;
+        out << "pose planner: the thesis pose at " << kThesisTiltsDeg[i]
+            << " deg is outside the joint limits";
+        return fail(out.str());
+      }
+      pose.q = *q;
+      plan.poses.push_back(pose);
+    }
+    axes.clear();  // no cross
+  }
   for (const Eigen::Vector3d& axis : axes) {
     // Both signs get the same tilt, the largest both can reach within the joint limits and the
     // moment bound, so that the set stays balanced about this axis.

@@ -11,12 +11,18 @@
 #include <string>
 #include <vector>
 
+#include "estimation/pose_set.hpp"
 #include "palpa/result.hpp"
 #include "robot/kinematics.hpp"
 
 namespace palpa::estimation {
 
 struct PosePlannerOptions {
+  // palpa's balanced cross (the fields below), or the source thesis's one-sided arc, for a
+  // thesis-baseline run: kThesisTiltsDeg about the start's axis perpendicular to its gravity and
+  // the grasp line (grasp x when the grasp line is horizontal and gravity along −y), every pose
+  // required (no tilt reduced, no pose dropped); tilt, min_tilt, diagonals and tilt_step unused.
+  PoseSet pose_set = PoseSet::kPalpa;
   double tilt = 40.0 * std::numbers::pi / 180.0;      // rad, about each axis of the cross
   double min_tilt = 10.0 * std::numbers::pi / 180.0;  // rad, smallest tilt worth a pose
   bool diagonals = false;          // also tilt about the two diagonals (9 poses instead of 5)

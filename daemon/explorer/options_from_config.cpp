@@ -36,6 +36,8 @@ ExplorerOptions options_from_config(const Config& config) {
   o.step_hold = x.step_hold;
   o.lift_height = x.lift_height;
   o.poses.tilt = x.rotate_tilt_deg * std::numbers::pi / 180.0;
+  o.poses.pose_set = x.rotate_poses == RotatePoses::kThesis ? estimation::PoseSet::kThesis
+                                                            : estimation::PoseSet::kPalpa;
   o.pose_hold = x.pose_hold;
   o.poses.grasp_offset = Eigen::Vector3d(x.grasp_offset[0], x.grasp_offset[1], x.grasp_offset[2]);
   o.slide_speeds = x.slide_speeds;

@@ -64,6 +64,7 @@ TEST(DaemonConfig, MinimalFileGetsTheDefaults) {
             (std::vector<palpa::Phase>{palpa::Phase::kContact, palpa::Phase::kRotate,
                                        palpa::Phase::kSqueeze, palpa::Phase::kSlide}));
   EXPECT_EQ(c.explorer.on_abort, AbortAction::kHold);
+  EXPECT_EQ(c.explorer.rotate_poses, RotatePoses::kPalpa);
   EXPECT_TRUE(c.store.capture);
 }
 
@@ -87,7 +88,7 @@ TEST(DaemonConfig, AFullFileIsReadAsWritten) {
                            "limits:\n  max_grip_force: 20\n"
                            "tool:\n  R_f_g: [0, -1, 0, 1, 0, 0, 0, 0, 1]\n  d_offset: 0.012\n"
                            "explorer:\n  phases: [pad_calibration, contact]\n  on_abort: open\n"
-                           "  rotate_grip_force: 18\n";
+                           "  rotate_grip_force: 18\n  rotate_poses: thesis\n";
   const Config c = parse_config(
       replaced(yaml, "send_period_ms: 5", "send_period_ms: 2\n  framing: \"2.7\""), "/b");
   EXPECT_EQ(c.api.mode, 0600u);
@@ -104,6 +105,8 @@ TEST(DaemonConfig, AFullFileIsReadAsWritten) {
             (std::vector<palpa::Phase>{palpa::Phase::kPadCalibration, palpa::Phase::kContact}));
   EXPECT_EQ(c.explorer.on_abort, AbortAction::kOpen);
   EXPECT_EQ(c.explorer.rotate_grip_force, 18.0);
+  EXPECT_EQ(c.explorer.rotate_poses, RotatePoses::kThesis);
+  EXPECT_EQ(parse_config(to_yaml(c), "/b").explorer.rotate_poses, RotatePoses::kThesis);
 }
 
 TEST(DaemonConfig, GripperLimitsAreReadAndWrittenBack) {
@@ -370,6 +373,8 @@ INSTANTIATE_TEST_SUITE_P(
                "explorer.phases[1]: must be one of \"pad_calibration\", \"contact\", \"rotate\", "
                "\"squeeze\", "
                "\"slide\", got \"squish\""},
+        Broken{kMinimal + "explorer:\n  rotate_poses: cross\n",
+               "explorer.rotate_poses: must be one of \"palpa\", \"thesis\", got \"cross\""},
         Broken{kMinimal + "explorer:\n  phases: [rotate, rotate]\n",
                "explorer.phases[1]: \"rotate\" is listed twice"},
         Broken{kMinimal + "explorer:\n  com_std_bound: -1\n",

@@ -11,6 +11,8 @@
 
 #include "estimation/frames.hpp"
 #include "estimation/mass_com.hpp"
+#include "estimation/pose_set.hpp"
+#include "estimation/trace.hpp"
 
 namespace palpa::estimation {
 namespace {
@@ -187,6 +189,37 @@ TEST(EstimationPosePlanner, DiagonalsAddFourPoses) {
   ASSERT_TRUE(plan) << plan.error().message;
   EXPECT_EQ(plan->poses.size(), 9u);
   expect_valid_plan(*plan, s, o);
+}
+
+// The thesis's arc (pose_set = kThesis): 0, 2.5, 5, 7.5, 10° about grasp x, nothing reduced or
+// dropped, the one-sided arc pose_set_of calls the thesis's, and as ill-conditioned as
+// physics.md §3.1 says (> 10³).
+TEST(EstimationPosePlanner, ThesisPoseSetIsTheThesisArcAboutGraspX) {
+  const Start s = trace_start();
+  PosePlannerOptions o;
+  o.pose_set = PoseSet::kThesis;
+  auto plan = plan_rotate_poses(s.q0, s.r_f_g, o);
+  ASSERT_TRUE(plan) << plan.error().message;
+  ASSERT_EQ(plan->poses.size(), kThesisTiltsDeg.size());
+  EXPECT_TRUE(plan->warnings.empty());
+  expect_valid_plan(*plan, s, o);
+  Trace trace;
+  for (std::size_t i = 0; i < plan->poses.size(); ++i) {
+    const auto& p = plan->poses[i];
+    EXPECT_NEAR(p.tilt / kDeg, kThesisTiltsDeg[i], 1e-12) << i;
+    if (i > 0) {
+      EXPECT_TRUE(p.axis.isApprox(Eigen::Vector3d::UnitX(), 1e-12)) << p.axis.transpose();
+    }
+    EXPECT_NEAR(p.grasp_moment_bound, 0.0, 1e-12);
+    Sample sample;
+    sample.t = static_cast<double>(i);
+    sample.phase = Phase::kRotate;
+    sample.step = static_cast<int>(i);
+    sample.rotation = grasp_rotation(p.q, s.r_f_g);
+    trace.samples.push_back(sample);
+  }
+  EXPECT_EQ(pose_set_of(trace), PoseSet::kThesis);
+  EXPECT_GT(plan->expected_condition_number, 1e3);
 }
 
 TEST(EstimationPosePlanner, RejectsAStartOutsideTheLimits) {

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "daemon/explorer/run_estimate.hpp"
+#include "estimation/pose_set.hpp"
 #include "sim_harness.hpp"
 
 namespace palpa::daemon::explorer::test {
@@ -131,6 +132,25 @@ TEST(ExplorerFullRun, ACompletedTraceViewBuildsTheTraceOfItsMoment) {
     EXPECT_EQ(built.events[i].sample_index, then.events[i].sample_index) << "event " << i;
   }
   h.explorer.abort("test over");
+}
+
+// explorer.rotate_poses: thesis (options.poses.pose_set): the run's rotate phase turns the object
+// through the thesis's 0–10° arc, so its trace is a thesis-pose exploration (pose_set.hpp) on which
+// the thesis baseline is compared.
+TEST(ExplorerFullRun, ThesisPosesGiveAThesisPoseTrace) {
+  auto wc = world_config_for("denkmit_m", 13);
+  ExplorerOptions options = options_for(wc);
+  options.poses.pose_set = estimation::PoseSet::kThesis;
+  options.phases = {Phase::kContact, Phase::kRotate};
+  Harness h(wc, options);
+  h.cycle();
+  ASSERT_TRUE(h.explorer.start({"denkmit_m", {}}).ok());
+  ASSERT_TRUE(h.run_until_done(200.0)) << "the run did not end";
+  ASSERT_EQ(h.sink.status, RunStatus::kCompleted);
+  const estimation::Trace& trace = h.explorer.trace();
+  EXPECT_EQ(estimation::pose_set_of(trace), estimation::PoseSet::kThesis);
+  EXPECT_EQ(h.sink.max_steps[static_cast<std::size_t>(Phase::kRotate)],
+            static_cast<int>(estimation::kThesisTiltsDeg.size()));
 }
 
 }  // namespace
