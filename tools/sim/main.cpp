@@ -492,7 +492,9 @@ int run(const Options& options) {
                  "\"");
   }
   if (options.poses_given && options.record_trace.empty()) {
-    return error("--poses: only with --record-trace (palpad plans the poses of a served cell)");
+    return error(
+        "--poses: only with --record-trace (a served cell's poses are palpad's: "
+        "explorer.rotate_poses)");
   }
   if (!std::isfinite(options.speed) || options.speed <= 0.0 || options.speed > kMaxSpeed) {
     return error("--speed: must be a number in (0, " + std::to_string(static_cast<int>(kMaxSpeed)) +
