@@ -11,6 +11,7 @@
 #include "estimation/recognition/evaluation.hpp"
 #include "estimation/recognition/from_estimate.hpp"
 #include "estimation/trace.hpp"
+#include "tests/recognition/cross_validation_bounds.hpp"
 
 namespace palpa::recognition {
 namespace {
@@ -55,38 +56,11 @@ class RecognitionTraces : public ::testing::Test {
 std::vector<LabelledFeatures>* RecognitionTraces::data = nullptr;
 
 TEST_F(RecognitionTraces, LeaveOneTrialOutBesideTheThesisBaseline) {
-  auto palpa = leave_one_trial_out(*data, RecognitionConfig{});
-  ASSERT_TRUE(palpa) << palpa.error().message;
-  auto thesis = leave_one_trial_out(*data, RecognitionConfig::thesis());
-  ASSERT_TRUE(thesis) << thesis.error().message;
-  ASSERT_EQ(palpa->classes.size(), 7u);
-  for (std::size_t c = 0; c < palpa->classes.size(); ++c) {
-    std::printf("%-12s palpa %5.1f %%  thesis %5.1f %%\n", palpa->classes[c].c_str(),
-                100.0 * palpa->gated_accuracy[c], 100.0 * thesis->forest_accuracy[c]);
-  }
-  std::printf(
-      "mean         palpa %5.1f %%  thesis %5.1f %%  (true-class probability %.3f vs %.3f)\n",
-      100.0 * palpa->mean_gated_accuracy, 100.0 * thesis->mean_forest_accuracy,
-      palpa->mean_true_probability, thesis->mean_true_probability);
-  RecordProperty("palpa_mean_accuracy", std::to_string(palpa->mean_gated_accuracy));
-  RecordProperty("thesis_mean_accuracy", std::to_string(thesis->mean_forest_accuracy));
-  EXPECT_GE(palpa->mean_gated_accuracy, 0.98);
-  EXPECT_LE(palpa->wrongly_unknown, 1);  // ≤ 5 % of 28
-  EXPECT_EQ(thesis->tests, 28);
+  testing::expect_leave_one_trial_out_bounds(*data);
 }
 
 TEST_F(RecognitionTraces, LeftOutObjectsComeBackUnknown) {
-  auto ev = leave_one_object_out(*data, RecognitionConfig{});
-  ASSERT_TRUE(ev) << ev.error().message;
-  for (std::size_t c = 0; c < ev->classes.size(); ++c) {
-    std::printf("left out %-12s unknown %5.1f %%  known wrongly unknown %5.1f %%\n",
-                ev->classes[c].c_str(), 100.0 * ev->unknown_share[c],
-                100.0 * ev->known_unknown_share[c]);
-  }
-  EXPECT_EQ(ev->unknown_tests, 7 * 4 * 4);
-  EXPECT_EQ(ev->known_tests, 7 * 4 * 6);
-  EXPECT_GE(ev->mean_unknown_share, 0.90);
-  EXPECT_LE(ev->known_wrongly_unknown_share, 0.05);
+  testing::expect_leave_one_object_out_bounds(*data);
 }
 
 }  // namespace

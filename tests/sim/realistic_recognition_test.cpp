@@ -1,30 +1,29 @@
 // Recognition on the realistic world (issue 19 item 4): 4 trials of each of the 7 thesis objects,
 // each recorded from a fresh in-process world with config/catalog.yaml's realism block on (the
 // effects outside physics.md's model, docs/sim.md "The realistic world") and estimated as `palpactl
-// estimate` does, then cross-validated as `palpactl model evaluate --open-set` does. The same
-// bounds as recognition_traces_test holds on the shared traces: leave-one-trial-out mean accuracy
-// >= 98 %, known trials wrongly unknown <= 5 %, left-out objects unknown >= 90 %. A trial's seed
+// estimate` does, then held to the bounds the shared traces are held to
+// (tests/recognition/cross_validation_bounds.hpp). A trial's seed
 // draws the world (noise, drifts, crosstalk, offsets): one seed per trial index, shared by the
 // objects, as one cell's sensors are shared by every object of a day; and each trial index grips
 // and slides with its own forces, as the shared recognition traces do. The tables are printed
 // (docs/recognition.md "On the realistic world").
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "estimation/recognition/evaluation.hpp"
 #include "estimation/recognition/from_estimate.hpp"
+#include "tests/recognition/cross_validation_bounds.hpp"
 #include "tests/sim/world_helpers.hpp"
 #include "tools/sim/world/trace_recorder.hpp"
 
 namespace palpa::recognition {
 namespace {
 
-const char* const kObjects[] = {"balea",      "box_1",     "box_2", "box_3",
-                                "denkmit_er", "denkmit_m", "finish"};
-constexpr int kTrials = 4;
+using testing::kTrials;
+const char* const kObjects[testing::kObjects] = {"balea",      "box_1",     "box_2", "box_3",
+                                                 "denkmit_er", "denkmit_m", "finish"};
 constexpr std::uint64_t kFirstSeed = 3001;  // not the coverage test's 5000… nor the docs' 1000…
 // N, per trial index: the rotate grip and the slide grip (RecordingPlan's defaults are 8 and 4).
 constexpr double kGripForce[kTrials] = {7.0, 8.0, 9.0, 10.0};
@@ -70,39 +69,11 @@ class RealisticRecognition : public ::testing::Test {
 std::vector<LabelledFeatures>* RealisticRecognition::data = nullptr;
 
 TEST_F(RealisticRecognition, LeaveOneTrialOutBesideTheThesisBaseline) {
-  auto palpa = leave_one_trial_out(*data, RecognitionConfig{});
-  ASSERT_TRUE(palpa) << palpa.error().message;
-  auto thesis = leave_one_trial_out(*data, RecognitionConfig::thesis());
-  ASSERT_TRUE(thesis) << thesis.error().message;
-  ASSERT_EQ(palpa->classes.size(), std::size(kObjects));
-  for (std::size_t c = 0; c < palpa->classes.size(); ++c) {
-    std::printf("%-12s palpa %5.1f %%  forest alone %5.1f %%  thesis %5.1f %%\n",
-                palpa->classes[c].c_str(), 100.0 * palpa->gated_accuracy[c],
-                100.0 * palpa->forest_accuracy[c], 100.0 * thesis->forest_accuracy[c]);
-  }
-  std::printf(
-      "mean         palpa %5.1f %%  thesis %5.1f %%  (true-class probability %.3f vs %.3f); "
-      "known wrongly unknown %d of %d\n",
-      100.0 * palpa->mean_gated_accuracy, 100.0 * thesis->mean_forest_accuracy,
-      palpa->mean_true_probability, thesis->mean_true_probability, palpa->wrongly_unknown,
-      palpa->tests);
-  EXPECT_GE(palpa->mean_gated_accuracy, 0.98);
-  EXPECT_LE(palpa->wrongly_unknown, 1);  // ≤ 5 % of 28
-  EXPECT_EQ(thesis->tests, 28);
+  testing::expect_leave_one_trial_out_bounds(*data);
 }
 
 TEST_F(RealisticRecognition, LeftOutObjectsComeBackUnknown) {
-  auto ev = leave_one_object_out(*data, RecognitionConfig{});
-  ASSERT_TRUE(ev) << ev.error().message;
-  for (std::size_t c = 0; c < ev->classes.size(); ++c) {
-    std::printf("left out %-12s unknown %5.1f %%  known wrongly unknown %5.1f %%\n",
-                ev->classes[c].c_str(), 100.0 * ev->unknown_share[c],
-                100.0 * ev->known_unknown_share[c]);
-  }
-  EXPECT_EQ(ev->unknown_tests, 7 * kTrials * kTrials);
-  EXPECT_EQ(ev->known_tests, 7 * kTrials * 6);
-  EXPECT_GE(ev->mean_unknown_share, 0.90);
-  EXPECT_LE(ev->known_wrongly_unknown_share, 0.05);
+  testing::expect_leave_one_object_out_bounds(*data);
 }
 
 }  // namespace
