@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -412,21 +413,25 @@ class FriReadFirst : public ::testing::Test {
   // The device's datagram, then the monitoring message, both while the io thread is held: they
   // come to it in one wake, the device's first.
   void send_both(FakeController& controller, std::uint32_t sequence) {
-    std::atomic<bool> held{false};
-    std::atomic<bool> release{false};
-    asio::post(io_.io, [&] {
-      held = true;
-      while (!release) {
+    // Shared with the holding handler, which may still read `release` after this returns.
+    struct Hold {
+      std::atomic<bool> held{false};
+      std::atomic<bool> release{false};
+    };
+    auto hold = std::make_shared<Hold>();
+    asio::post(io_.io, [hold] {
+      hold->held = true;
+      while (!hold->release) {
         std::this_thread::yield();
       }
     });
-    while (!held) {
+    while (!hold->held) {
       std::this_thread::yield();
     }
     controller.send_bytes({1, 2, 3}, device_.endpoint());
     controller.send(monitoring_message(sequence, SessionState::kMonitoringReady),
                     session_->local_endpoint());
-    release = true;
+    hold->release = true;
   }
   CycleStats stats() {
     return io_.call([this] { return session_->stats(); });
