@@ -14,6 +14,7 @@
 
 #include "estimation/estimate_trace.hpp"
 #include "estimation/pose_set.hpp"
+#include "palpa/sanitizer.hpp"
 #include "tests/sim/world_helpers.hpp"
 #include "tools/sim/world/trace_recorder.hpp"
 
@@ -26,15 +27,11 @@ using estimation::PoseSet;
 using namespace palpa::sim::testing;
 
 constexpr std::uint64_t kFirstSeed = 7000;
-// The sanitizer builds run the world's Eigen code unoptimised (a recording takes ~20 s there):
-// one seed of four objects (rigid, linear soft, the two extremes of the thesis's mass error).
-#if defined(__SANITIZE_ADDRESS__)
-constexpr int kSeeds = 1;
-constexpr bool kEveryObject = false;
-#else
-constexpr int kSeeds = 2;
-constexpr bool kEveryObject = true;
-#endif
+// The sanitizer build records several times slower: there one seed of four objects (rigid, linear
+// soft, the two extremes of the thesis's mass error). kAddressSanitizer, not __SANITIZE_ADDRESS__,
+// which only GCC defines: the sanitizer build is clang's (it took 354 s with all 34 runs).
+constexpr int kSeeds = kAddressSanitizer ? 1 : 2;
+constexpr bool kEveryObject = !kAddressSanitizer;
 bool chosen(const std::string& name) {
   return kEveryObject || name == "resin_block" || name == "denkmit_m" || name == "box_2" ||
          name == "ycb_009_gelatin_box";
