@@ -21,12 +21,12 @@ namespace palpa {
 template <class T>
 class MpscQueue {
  public:
-  MpscQueue() : head_(&stub_), tail_(&stub_) {}
+  MpscQueue() : head_(&sentinel_), tail_(&sentinel_) {}
   ~MpscQueue() {
     while (try_pop()) {
     }
-    if (tail_ != &stub_) {
-      delete tail_;  // the last popped node, the stub since
+    if (tail_ != &sentinel_) {
+      delete tail_;  // the last popped node, the sentinel since
     }
   }
   MpscQueue(const MpscQueue&) = delete;
@@ -47,12 +47,12 @@ class MpscQueue {
     if (next == nullptr) {
       return std::nullopt;
     }
-    // `next` becomes the new stub: its value moves out, the old stub (or the first real node,
+    // `next` becomes the new sentinel: its value moves out, the old sentinel (or a real node
     // already emptied) is freed.
     std::optional<T> value(std::move(*next->value));
     next->value.reset();
     tail_ = next;
-    if (tail != &stub_) {
+    if (tail != &sentinel_) {
       delete tail;
     }
     return value;
@@ -66,7 +66,7 @@ class MpscQueue {
     std::atomic<Node*> next{nullptr};
   };
 
-  Node stub_;
+  Node sentinel_;
   alignas(64) std::atomic<Node*> head_;  // producers: the newest node
   alignas(64) Node* tail_;               // consumer: the node whose successor is the oldest item
 };
