@@ -44,9 +44,9 @@ struct StiffnessEstimate {
   std::optional<double> n;    // 1 for linear; null for a rigid object
   std::optional<double> std;  // std of k; null for a rigid object
   std::optional<double> n_std;
-  // Correlation of k and n in the power-law fit (strongly negative: the data fix f within their
-  // range, not k and n apart); null for a linear or rigid object. The secant stiffness's spread
-  // needs it (recognition/features.hpp).
+  // Correlation of ln k and n in the power-law fit (strongly positive with δ in metres, ln δ < 0:
+  // the data fix f within their range, not k and n apart); null for a linear or rigid object. The
+  // secant stiffness's spread needs it (recognition/features.hpp).
   std::optional<double> k_n_correlation;
   std::optional<double> contact_width;  // m, gripper width where the object is first touched
 };

@@ -23,6 +23,9 @@ std::vector<StepMean> step_means(const Trace& trace, Phase phase,
       m.force += grip_force(trace.samples[i], correction);
     }
     m.samples = w.size();
+    m.step_begin = trace.samples[w.first].t;
+    m.window_begin = trace.samples[w.begin].t;
+    m.window_end = trace.samples[w.end - 1].t;
     m.width /= static_cast<double>(m.samples);
     m.force /= static_cast<double>(m.samples);
     for (std::size_t i = w.begin; i < w.end; ++i) {

@@ -20,6 +20,12 @@ struct StepMean {
   double force = 0.0;      // N, grip force (mean tared normal force of both fingers)
   double force_var = 0.0;  // N², variance of `force` (pooled noise / samples)
   std::size_t samples = 0;
+  // s: when the step began (its first sample) and the averaged window [window_begin, window_end];
+  // the contact's creep during the hold is propagated from them (stiffness.hpp). All 0 where the
+  // steps carry no timing (synthetic steps).
+  double step_begin = 0.0;
+  double window_begin = 0.0;
+  double window_end = 0.0;
 };
 
 std::vector<StepMean> step_means(const Trace& trace, Phase phase,

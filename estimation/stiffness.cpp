@@ -267,6 +267,42 @@ Result<StiffnessFit> fit_palpa(const std::vector<StepMean>& steps, const PadEsti
 
 }  // namespace
 
+std::vector<StepMean> elastic_step_forces(const std::vector<StepMean>& steps, double contact_width,
+                                          const StiffnessOptions& options) {
+  std::vector<StepMean> out = steps;
+  const bool timed = std::any_of(steps.begin(), steps.end(),
+                                 [](const StepMean& s) { return s.window_end != 0.0; });
+  const bool creep = timed && options.contact_creep > 0.0 && options.creep_time > 0.0;
+  const double tau = options.creep_time;
+  double relaxed = 0.0;  // N, the relaxed part of the force when the current step begins
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    StepMean& s = out[i];
+    const double closure = contact_width - s.width;
+    if (!(s.force > options.min_force) || !(closure > 0.0)) {
+      relaxed = 0.0;  // out of contact the contact recovers
+      continue;
+    }
+    // Standard linear solid from the step's start: r(t) = c·f + (r₀ − c·f)·e^(−t/τ), averaged
+    // over the step's window [a, b] (the measured f stands for the elastic one: an error of c²).
+    double mean_relaxed = 0.0;
+    if (creep) {
+      const double target = options.contact_creep * s.force;
+      const double a = s.window_begin - s.step_begin;
+      const double b = s.window_end - s.step_begin;
+      const double mean_decay =
+          b > a ? tau / (b - a) * (std::exp(-a / tau) - std::exp(-b / tau)) : std::exp(-a / tau);
+      mean_relaxed = target + (relaxed - target) * mean_decay;
+      const double next = i + 1 < out.size() ? out[i + 1].step_begin : s.window_end;
+      relaxed = target + (relaxed - target) * std::exp(-(next - s.step_begin) / tau);
+    }
+    // Dahl: the loading branch is reached within hysteresis_width of closing from contact.
+    const double branch =
+        options.hysteresis_width > 0.0 ? 1.0 - std::exp(-closure / options.hysteresis_width) : 1.0;
+    s.force = (s.force + mean_relaxed) / (1.0 + options.contact_hysteresis * branch);
+  }
+  return out;
+}
+
 Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const PadEstimate& pad,
                                    Method method, std::optional<double> thesis_contact_width,
                                    const StiffnessOptions& options) {
@@ -277,37 +313,74 @@ Result<StiffnessFit> fit_stiffness(const std::vector<StepMean>& steps, const Pad
   if (!fit || fit->estimate.model == StiffnessModel::kRigid) {
     return fit;
   }
-  // The pad model's own error moves every step's pad share the same way: a systematic error the
-  // residuals cannot show. Propagated by refitting with k_pad (and a fitted n_pad) moved by a
-  // small relative step; the two contributions are added as independent (their correlation is not
-  // carried by the pad estimate, and treating them as independent errs on the wide side).
+  // (ln k, n) of `to` minus those of `from`, two fits of one model.
+  auto difference = [](const StiffnessEstimate& to, const StiffnessEstimate& from) {
+    Eigen::Vector2d d(std::log(*to.k / *from.k), 0.0);
+    if (to.model == StiffnessModel::kPower) {
+      d(1) = *to.n - *from.n;
+    }
+    return d;
+  };
+  // The contact's hysteresis and creep taken out at their configured sizes (the fit is repeated
+  // on the elastic step forces); what they moved, at contact_size_spread, joins the spread below.
+  std::vector<StepMean> elastic = steps;
+  Eigen::Vector2d contact_shift = Eigen::Vector2d::Zero();
+  if (options.contact_hysteresis > 0.0 || options.contact_creep > 0.0) {
+    auto moved = elastic_step_forces(steps, *fit->estimate.contact_width, options);
+    auto corrected = fit_palpa(moved, pad, options);
+    if (corrected && corrected->estimate.model == fit->estimate.model) {
+      contact_shift = difference(corrected->estimate, fit->estimate);
+      elastic = std::move(moved);
+      fit = std::move(corrected);
+    } else {
+      fit->warnings.push_back(
+          "stiffness: the contact's hysteresis and creep could not be taken out (the refit "
+          "without them changes the model): k and n carry them");
+    }
+  }
+  // Systematic errors the residuals cannot show join the fit's covariance of (ln k, n) as the
+  // shift they cause (so the correlation the secant stiffness needs carries them too): the pad
+  // model's own error, which moves every step's pad share the same way, propagated by refitting
+  // with k_pad (and a fitted n_pad) moved by a small step and scaled to its std, the two added as
+  // independent (the pad estimate does not carry their correlation, and treating them as
+  // independent errs on the wide side); and the error of the contact's correction.
   StiffnessEstimate& e = fit->estimate;
-  auto add = [&](const PadEstimate& moved, double step, double std) {
-    const auto other = fit_palpa(steps, moved, options);
+  const bool power = e.model == StiffnessModel::kPower;
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  cov(0, 0) = std::pow(*e.std / *e.k, 2);
+  if (power) {
+    cov(1, 1) = std::pow(*e.n_std, 2);
+    cov(0, 1) = cov(1, 0) = *e.k_n_correlation * std::sqrt(cov(0, 0) * cov(1, 1));
+  }
+  // A size known within ±spread, uniformly: the variance of its share of the shift is spread²/3.
+  cov += std::pow(options.contact_size_spread, 2) / 3.0 * contact_shift * contact_shift.transpose();
+  auto propagate_pad = [&](const PadEstimate& moved, double scale) {
+    const auto other = fit_palpa(elastic, moved, options);
     if (!other || other->estimate.model != e.model) {
       fit->warnings.push_back(
           "stiffness: the pad model's spread could not be propagated (the refit with the pad "
           "moved changes the model): the std of k is too small");
       return;
     }
-    const double dk = (*other->estimate.k - *e.k) / step * std;
-    e.std = std::sqrt(*e.std * *e.std + dk * dk);
-    if (e.n_std && other->estimate.n) {
-      const double dn = (*other->estimate.n - *e.n) / step * std;
-      e.n_std = std::sqrt(*e.n_std * *e.n_std + dn * dn);
-    }
+    const Eigen::Vector2d d = difference(other->estimate, e) * scale;
+    cov += d * d.transpose();
   };
   constexpr double kStep = 1e-3;
   const double pad_rel_std = pad.std ? *pad.std / pad.k : options.pad_rel_std;
   if (pad_rel_std > 0.0) {
     PadEstimate moved = pad;
     moved.k *= 1.0 + kStep;
-    add(moved, kStep, pad_rel_std);
+    propagate_pad(moved, pad_rel_std / kStep);
   }
   if (pad.n_std && *pad.n_std > 0.0) {
     PadEstimate moved = pad;
     moved.n += kStep;
-    add(moved, kStep, *pad.n_std);
+    propagate_pad(moved, *pad.n_std / kStep);
+  }
+  e.std = *e.k * std::sqrt(cov(0, 0));
+  if (power) {
+    e.n_std = std::sqrt(cov(1, 1));
+    e.k_n_correlation = cov(0, 1) / std::sqrt(cov(0, 0) * cov(1, 1));
   }
   return fit;
 }

@@ -11,3 +11,6 @@ if(PALPA_BUILD_TESTS)
   add_executable(estimation_compare_table compare_table.cpp)
   target_link_libraries(estimation_compare_table PRIVATE palpa_estimation palpa_flags)
 endif()
+# The contact's hysteresis and creep taken out of the squeeze, on steps simulated at 1 ms.
+palpa_add_gtest(NAME estimation_stiffness_contact_test SOURCES stiffness_contact_test.cpp
+  LIBS palpa_estimation)

@@ -161,6 +161,8 @@ std::vector<StepMean> squeeze_steps(std::mt19937_64& rng, double k_obj, double n
   return out;
 }
 
+// The synthetic steps follow §3.3's elastic contact alone, so the stiffness fits are told so
+// (elastic_contact(); stiffness_contact_test.cpp covers the contact's hysteresis and creep).
 // The estimator is given the pad model as calibrated: off the true one by its stated std (1 %),
 // which shifts every step's pad share alike. First the pad as exact (std 0), then with its error.
 PadEstimate calibrated_pad(std::mt19937_64& rng, double rel_std) {
@@ -177,8 +179,8 @@ TEST(EstimationMonteCarlo, LinearStiffnessStdMatchesScatter) {
     for (int seed = 0; seed < trials(); ++seed) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 1000);
       const auto steps = squeeze_steps(rng, 3418.0, 1.0, 0.07, 0.3e-3, 11, 0.03);
-      auto fit =
-          fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa, std::nullopt);
+      auto fit = fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa,
+                               std::nullopt, elastic_contact());
       ASSERT_TRUE(fit) << fit.error().message;
       ASSERT_EQ(fit->estimate.model, StiffnessModel::kLinear);
       k.add(*fit->estimate.k - 3418.0, *fit->estimate.std);
@@ -195,8 +197,8 @@ TEST(EstimationMonteCarlo, PowerLawObjectIsRecognisedWithHonestExponent) {
     for (int seed = 0; seed < trials() / 2; ++seed) {
       std::mt19937_64 rng(static_cast<std::uint64_t>(seed) + 2000);
       const auto steps = squeeze_steps(rng, 2e5, 1.5, 0.1, 0.24e-3, 11, 0.03);
-      auto fit =
-          fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa, std::nullopt);
+      auto fit = fit_stiffness(steps, calibrated_pad(rng, pad_rel_std), Method::kPalpa,
+                               std::nullopt, elastic_contact());
       ASSERT_TRUE(fit) << fit.error().message;
       ASSERT_EQ(fit->estimate.model, StiffnessModel::kPower);
       n.add(*fit->estimate.n - 1.5, *fit->estimate.n_std);

@@ -10,7 +10,7 @@ realtime:
   mlockall: true
 fri:
   local_address: 127.0.0.1
-  port: 47027
+  port: 52709
   controller_address: 127.0.0.2
   send_period_ms: 10
   framing: 1.x
@@ -23,7 +23,7 @@ gripper:
   force_limit: 40
   transport: tcp
   host: 127.0.0.1
-  port: 36723
+  port: 38955
 fingers:
 - name: finger1
   transport: tcp
@@ -31,14 +31,14 @@ fingers:
     model: linear
     file: ../../../config/fingers/sim1/K_sim1.txt
   host: 127.0.0.1
-  port: 53797
+  port: 56797
 - name: finger2
   transport: tcp
   calibration:
     model: network
     file: ../../../config/fingers/sim2/NET_FILE.txt
   host: 127.0.0.1
-  port: 46527
+  port: 44811
 limits:
   max_grip_force: 15
   joint_speed_limit: 0.5
