@@ -29,6 +29,13 @@ GuardConfig session_guard(const ClientConfig& config) {
   return g;
 }
 
+// This thread's CPU time (CLOCK_THREAD_CPUTIME_ID: one system call, no allocation).
+std::int64_t thread_cpu_ns() noexcept {
+  timespec t{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+
 }  // namespace
 
 ClientSession::ClientSession(asio::io_context& io, const ClientConfig& config, ExplorerHook& hook)
@@ -107,13 +114,32 @@ bool ClientSession::from_controller() const noexcept {
 // Asio's error_code overloads throw only on allocation failure: then ending the process is right.
 // NOLINTNEXTLINE(bugprone-exception-escape)
 void ClientSession::on_readable(const error_code& ec) noexcept {
-  constexpr int kErrorsInARow = 8;
   if (!running_ || ec == asio::error::operation_aborted) {
     return;
   }
   if (ec) {
     ++stats_.receive_errors;
   }
+  if (drain(Drain::kWoken) && running_) {
+    arm();
+  }
+}
+
+// NOLINTNEXTLINE(bugprone-exception-escape): as on_readable
+void ClientSession::serve_waiting() noexcept {
+  if (!running_ || (read_first_ != nullptr && read_first_->waiting())) {
+    return;  // device input first: the reactor's wait, still armed, brings the datagram after it
+  }
+  error_code ec;
+  if (socket_.available(ec) == 0 || ec) {
+    return;
+  }
+  drain(Drain::kBetweenHandlers);
+}
+
+// NOLINTNEXTLINE(bugprone-exception-escape): as on_readable
+bool ClientSession::drain(Drain mode) noexcept {
+  constexpr int kErrorsInARow = 8;
   // The datagram that woke the wait, and those queued behind it already then (a late thread): the
   // reactor is edge-triggered, so no later wake comes for them. Not one that arrives while a cycle
   // runs — the answer to this cycle's datagram may bring the next at once (a simulator in
@@ -122,6 +148,9 @@ void ClientSession::on_readable(const error_code& ec) noexcept {
   bool more = true;
   while (running_ && more) {
     if (read_first_ != nullptr && read_first_->waiting()) {
+      if (mode == Drain::kBetweenHandlers) {
+        return false;  // the armed wait brings the rest, after the device's reads
+      }
       if (read_first_turns_ < kReadFirstTurns) {
         // The device sessions' reads wait for the reactor: a posted handler queues behind its
         // next look, and once that has found the device readable, behind the read (and behind
@@ -129,7 +158,7 @@ void ClientSession::on_readable(const error_code& ec) noexcept {
         ++read_first_turns_;
         ++stats_.read_first_turns;
         asio::post(socket_.get_executor(), ReceiveHandler{this});
-        return;
+        return false;
       }
       ++stats_.read_first_exhausted;
     }
@@ -155,10 +184,9 @@ void ClientSession::on_readable(const error_code& ec) noexcept {
     errors_in_a_row = 0;
     account_pickup();
     process(bytes, received);
+    cpu_after_cycle_ns_ = thread_cpu_ns();
   }
-  if (running_) {
-    arm();
-  }
+  return true;
 }
 
 void ClientSession::inject(std::span<const std::uint8_t> datagram,
@@ -280,15 +308,30 @@ void ClientSession::account_pickup() noexcept {
   }
   timespec now{};
   ::clock_gettime(CLOCK_REALTIME, &now);
+  const std::int64_t stamp_ns =
+      static_cast<std::int64_t>(stamp.tv_sec) * 1'000'000'000 + stamp.tv_nsec;
   const std::int64_t waited =
-      (static_cast<std::int64_t>(now.tv_sec) - stamp.tv_sec) * 1'000'000'000 +
-      (static_cast<std::int64_t>(now.tv_nsec) - stamp.tv_nsec);
+      static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec - stamp_ns;
+  // The arrivals' own gaps, on the kernel's clock: what the controller (or the network) missed,
+  // whatever this thread was doing meanwhile.
+  if (last_stamp_ns_ && stamp_ns > *last_stamp_ns_ && config_.send_period_ms != 0) {
+    const double ratio = static_cast<double>(stamp_ns - *last_stamp_ns_) /
+                         (1e6 * static_cast<double>(config_.send_period_ms));
+    if (ratio >= 1.5) {
+      stats_.missed_arrivals += static_cast<std::uint64_t>(std::lround(ratio)) - 1;
+    }
+  }
+  last_stamp_ns_ = stamp_ns;
   if (waited < 0) {
     return;  // the realtime clock was stepped back
   }
   stats_.pickup.add(waited);
   if (static_cast<double>(waited) > config_.late_margin * 1e6 * config_.send_period_ms) {
     ++stats_.late_pickup;
+    // Busy or held off: what this thread ran since its last cycle, against the wait.
+    if (cpu_after_cycle_ns_ != 0 && 2 * (thread_cpu_ns() - cpu_after_cycle_ns_) >= waited) {
+      ++stats_.late_pickup_busy;
+    }
   }
 }
 

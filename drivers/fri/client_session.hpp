@@ -84,6 +84,12 @@ class ClientSession {
 
   asio::ip::udp::endpoint local_endpoint() const;
 
+  // Runs the cycles of the datagrams already waiting in the socket, now, from another handler of
+  // the io thread: the socket's clients call it between two of their requests (ApiServer), so a
+  // datagram never queues behind a batch of their handlers. Nothing when none waits or device
+  // input must be read first (ReadFirst): the receive wait stays armed and brings those.
+  void serve_waiting() noexcept;
+
   // Replay seam (capture/replay_session.hpp). With a sink, answers go to the sink instead
   // of the socket (nullptr: the socket again). inject() runs one datagram through the receive
   // handler's path as if it had come from `from` at `received`, without a socket and whether or not
@@ -156,6 +162,11 @@ class ClientSession {
   // right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
   void on_readable(const error_code& ec) noexcept;
+  // The receive loop: reads and runs datagrams until none waits. kWoken (the receive wait's
+  // handler) may hand the turn to device input (ReadFirst) by posting itself; kBetweenHandlers
+  // stops there instead. False: it stopped for device input, and the wait must not be re-armed.
+  enum class Drain { kWoken, kBetweenHandlers };
+  bool drain(Drain mode) noexcept;
   void process(std::size_t bytes, std::chrono::steady_clock::time_point received) noexcept;
   bool from_controller() const noexcept;
   void cycle(std::chrono::steady_clock::time_point received) noexcept;
@@ -193,6 +204,9 @@ class ClientSession {
   std::uint32_t send_counter_ = 0;  // lastSendCounter of §3.7
   std::optional<std::uint32_t> last_sequence_;
   std::optional<std::chrono::steady_clock::time_point> last_receive_;
+  std::optional<std::int64_t> last_stamp_ns_;  // the kernel's receive stamp of the last datagram
+  // This thread's CPU clock when it last finished a cycle (0: none yet).
+  std::int64_t cpu_after_cycle_ns_ = 0;
   CycleStats stats_;
 };
 

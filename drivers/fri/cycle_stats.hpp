@@ -175,6 +175,15 @@ struct CycleStats {
   // Kernel arrival → the handler's start (SIOCGSTAMPNS) above margin × send period: the io thread
   // was late to pick the message up. Apart from late_arrival, which a late controller causes too.
   std::uint64_t late_pickup = 0;
+  // Of late_pickup, those where this thread had been running (other handlers: palpa's own work,
+  // such as the socket's clients) for at least half the wait since it last finished a cycle, by
+  // its CPU clock. The rest it was not running: held off by the machine (a thread of higher
+  // priority, an interrupt, the hypervisor), not by palpa's work.
+  std::uint64_t late_pickup_busy = 0;
+  // Send periods in which no datagram reached palpa's socket, by the kernel's receive stamps
+  // (intervals of ≥ 1.5 configured periods, rounded, as missed_cycles): the controller's or the
+  // network's share of missed_cycles. What missed_cycles counts beyond it, palpa picked up late.
+  std::uint64_t missed_arrivals = 0;
   // Device bytes that came ahead of a datagram, read first (ClientSession::ReadFirst): the turns
   // the io thread was given for them, and the datagrams handled with some still waiting after
   // kReadFirstTurns (a device sending faster than it is read).

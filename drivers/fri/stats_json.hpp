@@ -47,6 +47,8 @@ inline nlohmann::json to_json(const CycleStats& s) {
       {"late_handler", s.late_handler},
       {"late_arrival", s.late_arrival},
       {"late_pickup", s.late_pickup},
+      {"late_pickup_busy", s.late_pickup_busy},
+      {"missed_arrivals", s.missed_arrivals},
       {"read_first_turns", s.read_first_turns},
       {"read_first_exhausted", s.read_first_exhausted},
       {"protocol_faults", s.protocol_faults},
