@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstddef>
 #include <cstring>
 #include <deque>
 #include <vector>
@@ -105,6 +106,9 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     error_code ec;
     socket_.shutdown(Stream::socket::shutdown_both, ec);
     socket_.close(ec);
+    for (auto& line : out_) {
+      server_->release(std::move(line));
+    }
     out_.clear();
     queued_bytes_ = 0;
     server_->bulk_turns_.end(this);
@@ -155,6 +159,9 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       }
       if (line.find_first_not_of(" \t") == std::string::npos) {
         continue;
+      }
+      if (server_->cycle_first_) {
+        server_->cycle_first_();
       }
       const CallContext ctx{shared_from_this(), role_, abort_slot_};
       std::weak_ptr<ApiConnection> weak = weak_from_this();
@@ -256,7 +263,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
   }
 
  public:  // for BulkTurns
-  // The write itself: everything queued goes out in one gathered write.
+  // The write itself: everything queued goes out in one gathered write, a turn at a time.
   void start_write() {
     buffers_.clear();
     static constexpr char kLineEnd = '\n';
@@ -265,12 +272,42 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       buffers_.emplace_back(asio::buffer(&kLineEnd, 1));
     }
     in_flight_ = out_.size();
-    asio::async_write(socket_, buffers_, [self = shared_from_this()](error_code ec, std::size_t n) {
-      self->on_write(ec, n);
-    });
+    written_ = 0;
+    write_turn();
   }
 
  private:
+  // One turn: what the socket takes now (at most its send buffer, kBulkSendBuffer), after the
+  // FRI datagrams waiting meanwhile have been served. Each turn is its own handler, so that the
+  // cycle is served between two (not asio::async_write, which runs them back to back).
+  void write_turn() {
+    if (server_->cycle_first_) {
+      server_->cycle_first_();
+    }
+    socket_.async_write_some(buffers_, [self = shared_from_this()](error_code ec, std::size_t n) {
+      self->on_write_turn(ec, n);
+    });
+  }
+
+  void on_write_turn(error_code ec, std::size_t n) {
+    if (open_ && !ec) {
+      written_ += n;
+      // Drop what went; the first buffer left starts where the turn stopped.
+      std::size_t gone = 0;
+      while (gone < buffers_.size() && n >= buffers_[gone].size()) {
+        n -= buffers_[gone].size();
+        ++gone;
+      }
+      buffers_.erase(buffers_.begin(), buffers_.begin() + static_cast<std::ptrdiff_t>(gone));
+      if (!buffers_.empty()) {
+        buffers_.front() += n;
+        write_turn();
+        return;
+      }
+    }
+    on_write(ec, written_);
+  }
+
   void on_write(error_code ec, std::size_t n) {
     writing_ = false;
     if (!open_) {
@@ -282,6 +319,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       return;
     }
     for (std::size_t i = 0; i < in_flight_; ++i) {
+      server_->release(std::move(out_.front()));
       out_.pop_front();
     }
     queued_bytes_ -= n;
@@ -310,6 +348,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
   std::deque<std::string> out_;
   std::vector<asio::const_buffer> buffers_;
   std::size_t in_flight_ = 0;
+  std::size_t written_ = 0;  // of the write going on
   std::size_t queued_bytes_ = 0;
   bool writing_ = false;
   bool open_ = true;
@@ -324,6 +363,13 @@ ApiServer::ApiServer(asio::io_context& io, ApiConfig config, const MethodRegistr
 // NOLINTNEXTLINE(bugprone-exception-escape)
 ApiServer::~ApiServer() {
   stop();
+}
+
+void ApiServer::release(std::string&& line) {
+  if (line.capacity() <= kBulkBytes) {
+    return;  // the caller's string frees it: a small block, from this thread's cache
+  }
+  releaser_.post([done = std::move(line)] {});
 }
 
 void ApiServer::on_disconnect(std::function<void(std::uint64_t)> callback) {
@@ -527,6 +573,11 @@ void ApiServer::accept() {
       socket.write_some(asio::buffer(line), wec);
       socket.close(wec);
     } else {
+      // Each turn of the event loop copies at most this socket's buffer of an answer into the
+      // kernel (bulk_turns.hpp): kept small, a turn stays short beside the FRI cycle. Not set,
+      // the kernel's default (net.core.wmem_default) is taken.
+      error_code bec;
+      socket.set_option(asio::socket_base::send_buffer_size(kBulkSendBuffer), bec);
       const std::uint64_t id = next_id_++;
       auto connection =
           std::make_shared<ApiConnection>(*this, std::move(socket), id, into_abort_slot);

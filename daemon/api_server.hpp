@@ -23,6 +23,7 @@
 #include "daemon/json_rpc.hpp"
 #include "palpa/asio.hpp"
 #include "palpa/result.hpp"
+#include "palpa/worker_thread.hpp"
 
 namespace palpa::daemon {
 
@@ -57,11 +58,18 @@ class ApiServer {
   // Called with the connection id when a client goes (closed, dropped or at stop()).
   void on_disconnect(std::function<void(std::uint64_t)> callback);
 
+  // Called before each request line a client sent is handled and before each write turn: palpad
+  // serves the FRI datagrams waiting meanwhile (fri::ClientSession::serve_waiting), so that fifty
+  // clients' handlers in one turn of the event loop do not hold the cycle off. Empty: nothing.
+  void set_cycle_first(std::function<void()> serve) { cycle_first_ = std::move(serve); }
+
  private:
   friend class ApiConnection;
   Status bind_path();
   void accept();
   void remove(std::uint64_t id);
+  // A written (or abandoned) answer of more than kBulkBytes is freed on releaser_, not here.
+  void release(std::string&& line);
 
   asio::io_context& io_;
   ApiConfig config_;
@@ -79,6 +87,13 @@ class ApiServer {
   std::map<std::uint64_t, std::shared_ptr<ApiConnection>> connections_;
   BulkTurns<ApiConnection> bulk_turns_;  // answers of megabytes, one client at a time
   std::vector<std::function<void(std::uint64_t)>> disconnect_callbacks_;
+  std::function<void()> cycle_first_;
+  // Frees the answers of megabytes off the io thread, which answers FRI. Such an answer was
+  // allocated on the worker that serialised it; freeing it gives its pages back to that thread's
+  // allocator — munmap under the process's mmap lock, or the worker's arena under the arena's
+  // mutex — and either can wait for the worker, at normal priority, to run again (the priority
+  // inversion io_inbox.hpp describes). Declared last: destroyed first, it frees what is queued.
+  WorkerThread releaser_;
 };
 
 }  // namespace palpa::daemon

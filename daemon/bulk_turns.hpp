@@ -2,7 +2,8 @@
 // kBulkBytes (an export: megabytes); the others wait in order. Every event-loop turn that finds a
 // bulk client's socket writable copies up to a socket buffer into it, on the thread that answers
 // FRI: fifty such clients made one turn milliseconds long and the FRI datagram waited behind it
-// (tools/bench/socket_load). Smaller answers never take a turn.
+// (tools/bench/socket_load). Smaller answers never take a turn. What a turn copies is bounded by
+// the connection's send buffer (kBulkSendBuffer).
 //
 // A template over the connection (connected(), start_write()) so that it needs nothing of the
 // server. io_context thread only.
@@ -16,6 +17,12 @@ namespace palpa::daemon {
 
 // Queued output above this is a bulk answer.
 inline constexpr std::size_t kBulkBytes = std::size_t{64} * 1024;
+
+// SO_SNDBUF of every client connection (the kernel doubles it for its bookkeeping): what one turn
+// can copy. With the default 208 KiB, copying a turn's share of an export took the io thread
+// 0.2-0.4 ms (perf: unix_stream_sendmsg), enough, beside the other handlers, for the FRI datagram
+// to wait past half a 1 ms period (tools/bench/socket_load).
+inline constexpr int kBulkSendBuffer = 32 * 1024;
 
 template <class Connection>
 class BulkTurns {
