@@ -56,7 +56,9 @@ std::vector<StepMean> squeeze(const Object& o, const Contact& c, double step, in
     s.step_begin = t;
     s.window_begin = t + kMove + kHold - kWindow;
     double sum = 0.0;
-    for (double local = 0.0; local < kMove + kHold - 0.5 * kDt; local += kDt) {
+    const int ticks = static_cast<int>(std::lround((kMove + kHold) / kDt));
+    for (int tick = 0; tick < ticks; ++tick) {
+      const double local = tick * kDt;
       const double next = from + (to - from) * std::min(1.0, local / kMove);
       const double d = next - closing;
       closing = next;
