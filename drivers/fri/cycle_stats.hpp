@@ -178,7 +178,8 @@ struct CycleStats {
   // Of late_pickup, those where this thread had been running (other handlers: palpa's own work,
   // such as the socket's clients) for at least half the wait since it last finished a cycle, by
   // its CPU clock. The rest it was not running: held off by the machine (a thread of higher
-  // priority, an interrupt, the hypervisor), not by palpa's work.
+  // priority, an interrupt, the hypervisor), not by palpa's work. A hypervisor that reports no
+  // steal time leaves its stalls of a running thread on that thread's clock: counted here.
   std::uint64_t late_pickup_busy = 0;
   // Send periods in which no datagram reached palpa's socket, by the kernel's receive stamps
   // (intervals of ≥ 1.5 configured periods, rounded, as missed_cycles): the controller's or the
