@@ -29,6 +29,12 @@ GuardConfig session_guard(const ClientConfig& config) {
   return g;
 }
 
+// The send periods an interval of `ratio` periods left without a message: one definition for
+// missed_cycles and missed_arrivals (intervals of ≥ 1.5 periods, rounded, docs/fri.md).
+std::uint64_t periods_missed(double ratio) noexcept {
+  return ratio >= 1.5 ? static_cast<std::uint64_t>(std::lround(ratio)) - 1 : 0;
+}
+
 // This thread's CPU time (CLOCK_THREAD_CPUTIME_ID: one system call, no allocation).
 std::int64_t thread_cpu_ns() noexcept {
   timespec t{};
@@ -317,9 +323,7 @@ void ClientSession::account_pickup() noexcept {
   if (last_stamp_ns_ && stamp_ns > *last_stamp_ns_ && config_.send_period_ms != 0) {
     const double ratio = static_cast<double>(stamp_ns - *last_stamp_ns_) /
                          (1e6 * static_cast<double>(config_.send_period_ms));
-    if (ratio >= 1.5) {
-      stats_.missed_arrivals += static_cast<std::uint64_t>(std::lround(ratio)) - 1;
-    }
+    stats_.missed_arrivals += periods_missed(ratio);
   }
   last_stamp_ns_ = stamp_ns;
   if (waited < 0) {
@@ -354,9 +358,7 @@ void ClientSession::account_timing(Clock::time_point received, std::uint32_t per
       if (ratio > 1.0 + config_.late_margin) {
         ++stats_.late_arrival;
       }
-      if (ratio >= 1.5) {
-        stats_.missed_cycles += static_cast<std::uint64_t>(std::lround(ratio)) - 1;
-      }
+      stats_.missed_cycles += periods_missed(ratio);
     }
   }
   last_receive_ = received;
