@@ -22,6 +22,8 @@ set(PALPA_THREAD_TESTS
   store_test store_crash_test        # the store and its writer
   capture_test                       # the capture recorder's thread
   daemon_palpad_test                 # palpad end to end: socket, signals, palpactl
+  daemon_api_socket_thread_test      # the API server's socket thread beside the io thread
+  palpactl_rpc_client_test           # palpactl's client against the in-process API server
   explorer_palpad_plan_warnings_test # palpad against palpa-sim: an exploration, the run controller,
                                      # its worker, the store and the capture of a run
 )

@@ -1,6 +1,7 @@
 #include "daemon/api_server.hpp"
 
 #include <grp.h>
+#include <pthread.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "palpa/errno_text.hpp"
+#include "palpa/leave_realtime.hpp"
 
 namespace palpa::daemon {
 
@@ -28,41 +30,98 @@ using nlohmann::json;
 // The reserved abort slot's connection is for one call: closed if it says nothing for this long.
 constexpr std::chrono::seconds kAbortSlotIdle{5};
 
-class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<ApiConnection> {
+// A connection as the methods see it, on the io thread: what a handler may keep (`subscribe`) and
+// call. It refers to its connection weakly and reaches it only through the socket thread's inbox,
+// so the io thread never touches a socket, a timer or an output queue; the flags both threads
+// read are atomics.
+class ApiPeer final : public RpcPeer {
+ public:
+  ApiPeer(ApiServer& server, std::uint64_t id, PeerCredentials credentials, Role role,
+          bool abort_slot)
+      : server_(&server),
+        id_(id),
+        credentials_(credentials),
+        role_(role),
+        abort_slot_(abort_slot) {}
+
+  // The socket thread, before the first request line is handed on.
+  void attach(std::weak_ptr<ApiConnection> connection) { connection_ = std::move(connection); }
+
+  std::uint64_t id() const override { return id_; }
+  PeerCredentials credentials() const override { return credentials_; }
+  bool connected() const override { return open_.load(std::memory_order_acquire); }
+  Role role() const { return role_; }
+  bool abort_slot() const { return abort_slot_; }
+  bool subscribed() const { return subscribed_.load(std::memory_order_acquire); }
+
+  void waits_for_notifications() override { subscribed_.store(true, std::memory_order_release); }
+
+  // Serialised here, on the io thread, written on the socket thread.
+  bool notify(std::string_view method, const json& params) override {
+    if (!connected()) {
+      return false;
+    }
+    send(to_line(make_notification(method, params)));
+    return connected();
+  }
+
+  // The io thread: a response line for the socket thread to write. Nothing once the client went.
+  void send(std::string line);
+  // The io thread: every call of one request line has been handled.
+  void finished();
+  // The socket thread: the connection closed.
+  void closed() { open_.store(false, std::memory_order_release); }
+
+ private:
+  // Asks the socket thread to run `job` on the connection, if it is still there then.
+  template <class Job>
+  void on_socket_thread(Job job) {
+    if (!connected()) {
+      return;  // and after stop() every peer is closed: the server is not touched again
+    }
+    server_->socket_inbox_.post([weak = connection_, job = std::move(job)]() mutable {
+      if (auto connection = weak.lock()) {
+        job(*connection);
+      }
+    });
+  }
+
+  ApiServer* server_;
+  const std::uint64_t id_;
+  const PeerCredentials credentials_;
+  const Role role_;
+  const bool abort_slot_;
+  std::weak_ptr<ApiConnection> connection_;
+  std::atomic<bool> open_{true};
+  std::atomic<bool> subscribed_{false};
+};
+
+// One client, on the socket thread: its reads, its output queue, its idle timer.
+class ApiConnection final : public std::enable_shared_from_this<ApiConnection> {
  public:
   ApiConnection(ApiServer& server, Stream::socket socket, std::uint64_t id, bool abort_slot)
       : server_(&server),
         socket_(std::move(socket)),
         id_(id),
         abort_slot_(abort_slot),
-        idle_timer_(server.io_) {
+        idle_timer_(server.socket_io_) {
     ucred cred{};
     socklen_t len = sizeof cred;
+    Role role = Role::kObserver;  // no credentials: the least
     if (getsockopt(socket_.native_handle(), SOL_SOCKET, SO_PEERCRED, &cred, &len) == 0) {
-      peer_ = {cred.pid, cred.uid, cred.gid};
-      role_ = server.role_of(peer_, socket_.native_handle());
+      credentials_ = {cred.pid, cred.uid, cred.gid};
+      role = server.role_of(credentials_, socket_.native_handle());
     }
+    peer_ = std::make_shared<ApiPeer>(server, id, credentials_, role, abort_slot);
   }
 
   void start() {
-    spdlog::info("api: client {} connected: pid {} uid {} gid {}, {}{}", id_, peer_.pid, peer_.uid,
-                 peer_.gid, to_string(role_), abort_slot_ ? " (in the slot kept for abort)" : "");
+    peer_->attach(weak_from_this());
+    spdlog::info("api: client {} connected: pid {} uid {} gid {}, {}{}", id_, credentials_.pid,
+                 credentials_.uid, credentials_.gid, to_string(peer_->role()),
+                 abort_slot_ ? " (in the slot kept for abort)" : "");
     arm_idle_timer();
     read();
-  }
-
-  void waits_for_notifications() override { subscribed_ = true; }
-
-  std::uint64_t id() const override { return id_; }
-  PeerCredentials credentials() const override { return peer_; }
-  bool connected() const override { return open_; }
-
-  bool notify(std::string_view method, const json& params) override {
-    if (!open_) {
-      return false;
-    }
-    send_line(to_line(make_notification(method, params)));
-    return open_;
   }
 
   void send_line(std::string line) {
@@ -70,8 +129,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       return;
     }
     // The line end is its own buffer in the gathered write (write()): appending it here would
-    // copy an answer of megabytes (an exported trace) into a new allocation on this thread, which
-    // answers FRI — measured as missed cycles by tools/bench/socket_load.
+    // copy an answer of megabytes (an exported trace) into a new allocation.
     const std::size_t bytes = line.size() + 1;
     // The bound is on what a client leaves unread: one answer of any size (an exported trace of a
     // long run is megabytes) goes out when nothing else is pending.
@@ -103,19 +161,23 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       return;
     }
     open_ = false;
+    peer_->closed();
     error_code ec;
     socket_.shutdown(Stream::socket::shutdown_both, ec);
     socket_.close(ec);
-    for (auto& line : out_) {
-      server_->release(std::move(line));
-    }
     out_.clear();
     queued_bytes_ = 0;
-    server_->bulk_turns_.end(this);
     idle_timer_.cancel();
     ApiServer* server = server_;
     const auto self = shared_from_this();  // stay alive while the server forgets us
     server->remove(id_);
+  }
+
+  void call_finished() {
+    if (pending_ > 0) {
+      --pending_;
+    }
+    close_if_served();
   }
 
  private:
@@ -160,24 +222,12 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       if (line.find_first_not_of(" \t") == std::string::npos) {
         continue;
       }
-      if (server_->cycle_first_) {
-        server_->cycle_first_();
-      }
-      const CallContext ctx{shared_from_this(), role_, abort_slot_};
-      std::weak_ptr<ApiConnection> weak = weak_from_this();
+      // The methods run on the io thread; a client that goes meanwhile still has its line handled
+      // (palpactl's Ctrl-C sends `abort` and hangs up).
       ++pending_;
-      server_->methods_.handle_line(
-          line, ctx,
-          [weak](std::string response) {
-            if (auto c = weak.lock()) {
-              c->send_line(std::move(response));
-            }
-          },
-          [weak] {
-            if (auto c = weak.lock()) {
-              c->call_finished();
-            }
-          });
+      server_->method_inbox_.post([server = server_, peer = peer_, line = std::move(line)] {
+        server->handle_line(peer, line);
+      });
       if (abort_slot_) {
         // The reserved slot serves one line; what follows it is not read. It closes once that
         // line is answered and the answer written.
@@ -198,13 +248,6 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
     }
     in_.append(rest);
     read();
-  }
-
-  void call_finished() {
-    if (pending_ > 0) {
-      --pending_;
-    }
-    close_if_served();
   }
 
   void close_if_served() {
@@ -228,7 +271,7 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       if (ec || !c || !c->open_) {
         return;
       }
-      if (c->pending_ > 0 || c->subscribed_) {
+      if (c->pending_ > 0 || c->peer_->subscribed()) {
         c->arm_idle_timer();
         return;
       }
@@ -252,19 +295,10 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
                   nullptr})));
   }
 
-  // Called with something queued and no write going on. An answer of megabytes waits for its
-  // turn (bulk_turns.hpp); writing_ is set meanwhile, as the output is on its way.
+  // Called with something queued and no write going on: everything queued goes out in one
+  // gathered write.
   void write() {
     writing_ = true;
-    if (queued_bytes_ > kBulkBytes && !server_->bulk_turns_.take(shared_from_this())) {
-      return;  // BulkTurns::end calls start_write() when the turn comes
-    }
-    start_write();
-  }
-
- public:  // for BulkTurns
-  // The write itself: everything queued goes out in one gathered write, a turn at a time.
-  void start_write() {
     buffers_.clear();
     static constexpr char kLineEnd = '\n';
     for (const auto& s : out_) {
@@ -272,58 +306,24 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
       buffers_.emplace_back(asio::buffer(&kLineEnd, 1));
     }
     in_flight_ = out_.size();
-    written_ = 0;
-    write_turn();
-  }
-
- private:
-  // One turn: what the socket takes now (at most its send buffer, kBulkSendBuffer), after the
-  // FRI datagrams waiting meanwhile have been served. Each turn is its own handler, so that the
-  // cycle is served between two (not asio::async_write, which runs them back to back).
-  void write_turn() {
-    if (server_->cycle_first_) {
-      server_->cycle_first_();
-    }
-    socket_.async_write_some(buffers_, [self = shared_from_this()](error_code ec, std::size_t n) {
-      self->on_write_turn(ec, n);
-    });
-  }
-
-  void on_write_turn(error_code ec, std::size_t n) {
-    if (open_ && !ec) {
-      written_ += n;
-      // Drop what went; the first buffer left starts where the turn stopped.
-      std::size_t gone = 0;
-      while (gone < buffers_.size() && n >= buffers_[gone].size()) {
-        n -= buffers_[gone].size();
-        ++gone;
-      }
-      buffers_.erase(buffers_.begin(), buffers_.begin() + static_cast<std::ptrdiff_t>(gone));
-      if (!buffers_.empty()) {
-        buffers_.front() += n;
-        write_turn();
-        return;
-      }
-    }
-    on_write(ec, written_);
+    asio::async_write(socket_, buffers_,
+                      [self = shared_from_this()](error_code ec, std::size_t written) {
+                        self->on_write(ec, written);
+                      });
   }
 
   void on_write(error_code ec, std::size_t n) {
     writing_ = false;
     if (!open_) {
-      return;  // close() ended its turn
+      return;
     }
     if (ec) {
       spdlog::info("api: client {}: write failed: {}", id_, ec.message());
       close();
       return;
     }
-    for (std::size_t i = 0; i < in_flight_; ++i) {
-      server_->release(std::move(out_.front()));
-      out_.pop_front();
-    }
+    out_.erase(out_.begin(), out_.begin() + static_cast<std::ptrdiff_t>(in_flight_));
     queued_bytes_ -= n;
-    server_->bulk_turns_.end(this);  // a later bulk answer of this client queues behind the others'
     if (!out_.empty()) {
       write();
     } else if (closing_) {
@@ -338,25 +338,36 @@ class ApiConnection final : public RpcPeer, public std::enable_shared_from_this<
   std::uint64_t id_;
   bool abort_slot_;
   asio::steady_timer idle_timer_;
-  Role role_ = Role::kObserver;  // no credentials: the least
-  std::size_t pending_ = 0;      // lines whose calls have not all been handled
-  bool subscribed_ = false;
-  bool served_ = false;  // the abort slot's one line has been read
-  PeerCredentials peer_;
+  PeerCredentials credentials_;
+  std::shared_ptr<ApiPeer> peer_;
+  std::size_t pending_ = 0;  // lines whose calls have not all been handled
+  bool served_ = false;      // the abort slot's one line has been read
   std::array<char, 8192> chunk_{};
   std::string in_;
   std::deque<std::string> out_;
   std::vector<asio::const_buffer> buffers_;
   std::size_t in_flight_ = 0;
-  std::size_t written_ = 0;  // of the write going on
   std::size_t queued_bytes_ = 0;
   bool writing_ = false;
   bool open_ = true;
   bool closing_ = false;
 };
 
+void ApiPeer::send(std::string line) {
+  on_socket_thread(
+      [line = std::move(line)](ApiConnection& c) mutable { c.send_line(std::move(line)); });
+}
+
+void ApiPeer::finished() {
+  on_socket_thread([](ApiConnection& c) { c.call_finished(); });
+}
+
 ApiServer::ApiServer(asio::io_context& io, ApiConfig config, const MethodRegistry& methods)
-    : io_(io), config_(std::move(config)), methods_(methods), acceptor_(io), retry_timer_(io) {}
+    : io_(io),
+      config_(std::move(config)),
+      methods_(methods),
+      acceptor_(socket_io_),
+      retry_timer_(socket_io_) {}
 
 // Asio's cancel()/close() throw only if the OS refuses an operation on a descriptor palpa owns;
 // then ending the process is right.
@@ -365,15 +376,30 @@ ApiServer::~ApiServer() {
   stop();
 }
 
-void ApiServer::release(std::string&& line) {
-  if (line.capacity() <= kBulkBytes) {
-    return;  // the caller's string frees it: a small block, from this thread's cache
-  }
-  releaser_.post([done = std::move(line)] {});
-}
-
 void ApiServer::on_disconnect(std::function<void(std::uint64_t)> callback) {
   disconnect_callbacks_.push_back(std::move(callback));
+}
+
+void ApiServer::handle_line(const std::shared_ptr<ApiPeer>& peer, const std::string& line) const {
+  if (stopped_.load(std::memory_order_acquire)) {
+    return;
+  }
+  const CallContext ctx{peer, peer->role(), peer->abort_slot()};
+  // Weak: an answer that comes after the client went (an export still on the worker) does not
+  // keep its peer.
+  const std::weak_ptr<ApiPeer> weak = peer;
+  methods_.handle_line(
+      line, ctx,
+      [weak](std::string response) {
+        if (auto p = weak.lock()) {
+          p->send(std::move(response));
+        }
+      },
+      [weak] {
+        if (auto p = weak.lock()) {
+          p->finished();
+        }
+      });
 }
 
 namespace {
@@ -455,7 +481,7 @@ Status ApiServer::listen() {
       activated_ = true;
       spdlog::info("api: listening on {} (socket from systemd; mode and group from palpad.socket)",
                    path_.string());
-      accept();
+      start_thread();
       return {};
     }
   }
@@ -467,8 +493,19 @@ Status ApiServer::listen() {
   if (auto s = bind_path(); !s) {
     return s;
   }
-  accept();
+  start_thread();
   return {};
+}
+
+void ApiServer::start_thread() {
+  accept();
+  thread_ = std::thread([this] {
+    // Created by the io thread, it would inherit SCHED_FIFO: the copies into the clients' sockets
+    // would then hold a core as long as the cycle does (leave_realtime.hpp).
+    leave_realtime();
+    pthread_setname_np(pthread_self(), "palpad-socket");
+    socket_io_.run();
+  });
 }
 
 Status ApiServer::bind_path() {
@@ -488,7 +525,7 @@ Status ApiServer::bind_path() {
     }
     // A socket file nobody listens on is what a crashed palpad leaves; a live one is another
     // daemon.
-    Stream::socket probe(io_);
+    Stream::socket probe(socket_io_);
     error_code ec;
     probe.connect(Stream::endpoint(path_.string()), ec);
     if (!ec) {
@@ -573,15 +610,11 @@ void ApiServer::accept() {
       socket.write_some(asio::buffer(line), wec);
       socket.close(wec);
     } else {
-      // Each turn of the event loop copies at most this socket's buffer of an answer into the
-      // kernel (bulk_turns.hpp): kept small, a turn stays short beside the FRI cycle. Not set,
-      // the kernel's default (net.core.wmem_default) is taken.
-      error_code bec;
-      socket.set_option(asio::socket_base::send_buffer_size(kBulkSendBuffer), bec);
       const std::uint64_t id = next_id_++;
       auto connection =
           std::make_shared<ApiConnection>(*this, std::move(socket), id, into_abort_slot);
       connections_.emplace(id, connection);
+      clients_.store(connections_.size(), std::memory_order_relaxed);
       if (into_abort_slot) {
         abort_slot_ = id;
       }
@@ -596,18 +629,16 @@ void ApiServer::remove(std::uint64_t id) {
     abort_slot_.reset();
   }
   if (connections_.erase(id) != 0) {
-    for (const auto& cb : disconnect_callbacks_) {
-      cb(id);
-    }
+    clients_.store(connections_.size(), std::memory_order_relaxed);
+    method_inbox_.post([this, id] {
+      for (const auto& cb : disconnect_callbacks_) {
+        cb(id);
+      }
+    });
   }
 }
 
-void ApiServer::stop() {
-  if (stopped_) {
-    return;
-  }
-  stopped_ = true;
-  bulk_turns_.clear();
+void ApiServer::close_all() {
   error_code ec;
   retry_timer_.cancel();
   acceptor_.close(ec);
@@ -616,6 +647,23 @@ void ApiServer::stop() {
   for (auto& [id, c] : connections) {
     c->close();
   }
+  if (!connections.empty()) {
+    spdlog::info("api: closed {} client connection(s)", connections.size());
+  }
+  socket_inbox_.close();  // the last wait: socket_io_.run() returns once the cancelled ones ran
+}
+
+void ApiServer::stop() {
+  if (stopped_.exchange(true, std::memory_order_acq_rel)) {
+    return;
+  }
+  if (thread_.joinable()) {
+    socket_inbox_.post([this] { close_all(); });
+    thread_.join();
+  } else {
+    close_all();  // never listened: no thread runs beside
+  }
+  method_inbox_.close();  // the disconnects queued above still run
   if (owns_file_) {
     struct stat st {};
     // Only our own file: a newer palpad may already have replaced it.
@@ -623,9 +671,6 @@ void ApiServer::stop() {
       ::unlink(path_.c_str());
     }
     owns_file_ = false;
-  }
-  if (!connections.empty()) {
-    spdlog::info("api: closed {} client connection(s)", connections.size());
   }
 }
 

@@ -65,7 +65,8 @@ class RpcPeer {
   virtual PeerCredentials credentials() const = 0;
   virtual bool connected() const = 0;
   // Sends {"jsonrpc":"2.0","method":method,"params":params}; false when the client has gone or was
-  // dropped for not reading.
+  // dropped for not reading (as far as the caller's thread knows yet: a client that goes while the
+  // notification is on its way does not get it).
   virtual bool notify(std::string_view method, const nlohmann::json& params) = 0;
   // The client waits for notifications (`subscribe`): silence is not idleness (api.idle_timeout_s).
   virtual void waits_for_notifications() {}
@@ -81,8 +82,9 @@ struct CallContext {
 };
 
 // An answer serialised where it was made (palpad's worker thread): for a call from a connection,
-// its whole response line, so that the io thread, which answers FRI, only writes it — a multi-MB
-// `export` is never dumped there (issue 16 item 5). Made by Responder::prepare().
+// its whole response line, so that the io thread, which answers FRI, only hands it to the socket
+// thread — a multi-MB `export` is never dumped there (issue 16 item 5). Made by
+// Responder::prepare().
 struct PreparedAnswer {
   std::string line;                     // the response line; empty: use `result`
   nlohmann::json id;                    // the call's id, for an error naming api.max_answer_bytes

@@ -6,7 +6,9 @@
 // clients exporting, tools/bench/socket_load counted one such stall per export answer (median 0.7
 // ms, up to 15 ms: FRI cycles missed; issue 16 item 5). Here a post is a lock-free push
 // (mpsc_queue.hpp) and a write(2) to an eventfd the io thread waits on through its reactor; the
-// jobs run on the io thread in the order each thread posted them.
+// jobs run on the io thread in the order each thread posted them. The API server's socket thread
+// has one too (daemon/api_server.hpp): the io thread hands it answers the same way, without waiting
+// for it.
 //
 // The io thread must not wait for itself: post from the io thread works but is needless there.
 #pragma once

@@ -97,13 +97,7 @@ Status RunController::start() {
   }
   watchdog_.start();
   capture_->prepare();
-  // The socket's clients let the FRI cycle go first between two of their requests (issue 16 item
-  // 5: fifty clients' handlers in one turn of the event loop held the datagram past its period).
-  app_.api().set_cycle_first([this] { cell_->arm().serve_waiting(); });
-  app_.on_stop([this] {
-    app_.api().set_cycle_first(nullptr);
-    stop("daemon stopping");
-  });
+  app_.on_stop([this] { stop("daemon stopping"); });
   return {};
 }
 

@@ -1,8 +1,8 @@
 # palpad: configuration, JSON-RPC dispatch, the daemon as a process (socket API, signals, systemd
 # notifications, palpactl against it), and the systemd units.
 palpa_add_gtest(NAME daemon_json_rpc_test SOURCES json_rpc_test.cpp LIBS palpa_daemon)
-# The socket's bulk turns: one client at a time writes an answer of megabytes (in-process server).
-palpa_add_gtest(NAME daemon_api_bulk_turn_test SOURCES api_bulk_turn_test.cpp process.cpp
+# The socket's own thread: methods on the io thread, reads and writes beside it (in-process server).
+palpa_add_gtest(NAME daemon_api_socket_thread_test SOURCES api_socket_thread_test.cpp process.cpp
   LIBS palpa_daemon nlohmann_json::nlohmann_json)
 palpa_add_gtest(NAME daemon_palpad_test SOURCES palpad_test.cpp process.cpp LIBS palpa_daemon nlohmann_json::nlohmann_json
   KIND integration)
