@@ -126,25 +126,13 @@ void ClientSession::on_readable(const error_code& ec) noexcept {
   if (ec) {
     ++stats_.receive_errors;
   }
-  if (drain(Drain::kWoken) && running_) {
+  if (drain() && running_) {
     arm();
   }
 }
 
 // NOLINTNEXTLINE(bugprone-exception-escape): as on_readable
-void ClientSession::serve_waiting() noexcept {
-  if (!running_ || (read_first_ != nullptr && read_first_->waiting())) {
-    return;  // device input first: the reactor's wait, still armed, brings the datagram after it
-  }
-  error_code ec;
-  if (socket_.available(ec) == 0 || ec) {
-    return;
-  }
-  drain(Drain::kBetweenHandlers);
-}
-
-// NOLINTNEXTLINE(bugprone-exception-escape): as on_readable
-bool ClientSession::drain(Drain mode) noexcept {
+bool ClientSession::drain() noexcept {
   constexpr int kErrorsInARow = 8;
   // The datagram that woke the wait, and those queued behind it already then (a late thread): the
   // reactor is edge-triggered, so no later wake comes for them. Not one that arrives while a cycle
@@ -154,9 +142,6 @@ bool ClientSession::drain(Drain mode) noexcept {
   bool more = true;
   while (running_ && more) {
     if (read_first_ != nullptr && read_first_->waiting()) {
-      if (mode == Drain::kBetweenHandlers) {
-        return false;  // the armed wait brings the rest, after the device's reads
-      }
       if (read_first_turns_ < kReadFirstTurns) {
         // The device sessions' reads wait for the reactor: a posted handler queues behind its
         // next look, and once that has found the device readable, behind the read (and behind

@@ -84,12 +84,6 @@ class ClientSession {
 
   asio::ip::udp::endpoint local_endpoint() const;
 
-  // Runs the cycles of the datagrams already waiting in the socket, now, from another handler of
-  // the io thread: the socket's clients call it between two of their requests (ApiServer), so a
-  // datagram never queues behind a batch of their handlers. Nothing when none waits or device
-  // input must be read first (ReadFirst): the receive wait stays armed and brings those.
-  void serve_waiting() noexcept;
-
   // Replay seam (capture/replay_session.hpp). With a sink, answers go to the sink instead
   // of the socket (nullptr: the socket again). inject() runs one datagram through the receive
   // handler's path as if it had come from `from` at `received`, without a socket and whether or not
@@ -162,11 +156,10 @@ class ClientSession {
   // right.
   // NOLINTNEXTLINE(bugprone-exception-escape)
   void on_readable(const error_code& ec) noexcept;
-  // The receive loop: reads and runs datagrams until none waits. kWoken (the receive wait's
-  // handler) may hand the turn to device input (ReadFirst) by posting itself; kBetweenHandlers
-  // stops there instead. False: it stopped for device input, and the wait must not be re-armed.
-  enum class Drain { kWoken, kBetweenHandlers };
-  bool drain(Drain mode) noexcept;
+  // The receive loop: reads and runs datagrams until none waits; it may hand the turn to device
+  // input (ReadFirst) by posting its handler. False: it stopped for device input, and the wait
+  // must not be re-armed.
+  bool drain() noexcept;
   void process(std::size_t bytes, std::chrono::steady_clock::time_point received) noexcept;
   bool from_controller() const noexcept;
   void cycle(std::chrono::steady_clock::time_point received) noexcept;

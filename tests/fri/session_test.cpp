@@ -175,43 +175,6 @@ TEST_F(FriSession, ALatePickupIsBusyOnlyWhenTheIoThreadRanMeanwhile) {
   EXPECT_EQ(spun.late_pickup_busy, slept.late_pickup_busy + 1);
 }
 
-// serve_waiting() runs the cycle of a datagram already in the socket from inside another handler
-// (the socket's clients call it between two requests), without waiting for that handler to end;
-// with nothing waiting it does nothing, and the receive wait still serves what comes later.
-TEST_F(FriSession, ServeWaitingRunsTheCycleFromInsideAnotherHandler) {
-  start();
-  FakeController controller;
-  controller.send(monitoring_message(0, SessionState::kMonitoringReady), client_);
-  ASSERT_TRUE(controller.receive().has_value());
-  std::atomic<bool> started{false};
-  std::atomic<bool> sent{false};
-  std::uint64_t before = 0, after_idle = 0, after_serve = 0;
-  asio::post(io_.io, [&] {
-    started = true;
-    before = session_->stats().cycles;
-    session_->serve_waiting();  // nothing in the socket yet
-    after_idle = session_->stats().cycles;
-    while (!sent) {
-      std::this_thread::yield();
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // the datagram reaches the socket
-    session_->serve_waiting();
-    after_serve = session_->stats().cycles;
-  });
-  while (!started) {
-    std::this_thread::yield();
-  }
-  controller.send(monitoring_message(1, SessionState::kMonitoringReady), client_);
-  sent = true;
-  ASSERT_TRUE(controller.receive().has_value());
-  EXPECT_EQ(stats().cycles, 2U);
-  EXPECT_EQ(after_idle, before);
-  EXPECT_EQ(after_serve, before + 1);
-  controller.send(monitoring_message(2, SessionState::kMonitoringReady), client_);
-  ASSERT_TRUE(controller.receive().has_value());
-  EXPECT_EQ(stats().cycles, 3U);
-}
-
 TEST_F(FriSession, MonitoringAnswers1xWithTheCommandedPositions) {
   start();
   FakeController controller;
@@ -546,36 +509,6 @@ TEST_F(FriReadFirst, ACycleRunsOnceTheDeviceInputAheadOfItsDatagramIsHandled) {
 
 // A device that never stops sending holds a datagram back for kReadFirstTurns turns, not longer:
 // the cycle runs and answers, and the limit is counted.
-// Between two handlers the device's input still comes first: serve_waiting() leaves the datagram
-// while the device waits, and the receive wait runs its cycle after the device's read.
-TEST_F(FriReadFirst, ServeWaitingLeavesTheDatagramWhileDeviceInputWaits) {
-  FakeController controller;
-  device_.always_waiting = true;
-  std::atomic<bool> started{false};
-  std::atomic<bool> sent{false};
-  std::uint64_t before = 0, after = 0;
-  asio::post(io_.io, [&] {
-    started = true;
-    while (!sent) {
-      std::this_thread::yield();
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    before = session_->stats().cycles;
-    session_->serve_waiting();
-    after = session_->stats().cycles;
-    device_.always_waiting = false;
-  });
-  while (!started) {
-    std::this_thread::yield();
-  }
-  controller.send(monitoring_message(0, SessionState::kMonitoringReady),
-                  session_->local_endpoint());
-  sent = true;
-  ASSERT_TRUE(controller.receive().has_value());
-  EXPECT_EQ(after, before);
-  EXPECT_EQ(io_.call([this] { return session_->stats().cycles; }), 1U);
-}
-
 TEST_F(FriReadFirst, ADeviceThatIsNeverDoneHoldsTheCycleForTheTurnLimitOnly) {
   io_.call([this] {
     device_.always_waiting = true;
