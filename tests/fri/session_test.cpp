@@ -5,6 +5,8 @@
 #include "drivers/fri/stats_json.hpp"
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <atomic>
 #include <memory>
@@ -141,21 +143,49 @@ TEST_F(FriSession, TheControllersGapsAreCountedAsMissedArrivals) {
 
 // A datagram that waits for the io thread is a late pickup; it counts as busy when the thread
 // was running another handler meanwhile (palpa's own work), not when that handler slept (the
-// thread was not running: the machine's stall, as far as palpa can tell).
+// thread was not running: the machine's stall, as far as palpa can tell). The io thread runs at
+// SCHED_FIFO where allowed, as palpad's does: a spinning handler preempted for half its time by
+// the other tests would look held off, not busy. Where it is not allowed and that happened, the
+// test cannot tell and skips.
 TEST_F(FriSession, ALatePickupIsBusyOnlyWhenTheIoThreadRanMeanwhile) {
   start();
+  const bool fifo = io_.call([] {
+    sched_param param{};
+    param.sched_priority = 1;
+    return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
+  });
+  struct Normal {
+    test::IoThread& io;
+    ~Normal() {
+      io.call([] {
+        sched_param param{};
+        return pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+      });
+    }
+  } normal{io_};
   FakeController controller;
   controller.send(monitoring_message(0, SessionState::kMonitoringReady), client_);
   ASSERT_TRUE(controller.receive().has_value());
+  std::atomic<bool> held_off{false};  // the spinner ran for less than half its time
   auto hold_io_thread = [&](bool spin, std::uint32_t sequence) {
     std::atomic<bool> started{false};
-    asio::post(io_.io, [&started, spin] {
+    asio::post(io_.io, [&started, &held_off, spin] {
       started = true;
-      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(6);
+      const auto cpu = [] {
+        timespec t{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+        return std::chrono::seconds(t.tv_sec) + std::chrono::nanoseconds(t.tv_nsec);
+      };
+      const auto cpu0 = cpu();
+      const auto begin = std::chrono::steady_clock::now();
+      const auto until = begin + std::chrono::milliseconds(6);
       if (!spin) {
         std::this_thread::sleep_until(until);
       }
       while (std::chrono::steady_clock::now() < until) {
+      }
+      if (spin && 2 * (cpu() - cpu0) < std::chrono::steady_clock::now() - begin) {
+        held_off = true;
       }
     });
     while (!started) {
@@ -172,6 +202,10 @@ TEST_F(FriSession, ALatePickupIsBusyOnlyWhenTheIoThreadRanMeanwhile) {
   hold_io_thread(true, 2);
   const CycleStats spun = stats();
   EXPECT_GE(spun.late_pickup, slept.late_pickup + 1);
+  if (held_off && !fifo) {
+    GTEST_SKIP() << "the spinning handler was preempted for half its time and SCHED_FIFO is not "
+                    "allowed here: busy or held off cannot be told apart";
+  }
   EXPECT_EQ(spun.late_pickup_busy, slept.late_pickup_busy + 1);
 }
 
