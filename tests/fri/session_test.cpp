@@ -167,10 +167,12 @@ TEST_F(FriSession, ALatePickupIsBusyOnlyWhenTheIoThreadRanMeanwhile) {
   controller.send(monitoring_message(0, SessionState::kMonitoringReady), client_);
   ASSERT_TRUE(controller.receive().has_value());
   std::atomic<bool> held_off{false};  // the spinner ran for less than half its time
+  // The handler holds the io thread from before the datagram is sent until 6 ms after: whenever
+  // the test thread gets to send it, the datagram waits at least that long.
   auto hold_io_thread = [&](bool spin, std::uint32_t sequence) {
     std::atomic<bool> started{false};
-    asio::post(io_.io, [&started, &held_off, spin] {
-      started = true;
+    std::atomic<bool> sent{false};
+    asio::post(io_.io, [&started, &sent, &held_off, spin] {
       const auto cpu = [] {
         timespec t{};
         clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
@@ -178,7 +180,13 @@ TEST_F(FriSession, ALatePickupIsBusyOnlyWhenTheIoThreadRanMeanwhile) {
       };
       const auto cpu0 = cpu();
       const auto begin = std::chrono::steady_clock::now();
-      const auto until = begin + std::chrono::milliseconds(6);
+      started = true;
+      while (!sent) {
+        if (!spin) {
+          std::this_thread::sleep_for(std::chrono::microseconds(100));
+        }
+      }
+      const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(6);
       if (!spin) {
         std::this_thread::sleep_until(until);
       }
@@ -192,6 +200,7 @@ TEST_F(FriSession, ALatePickupIsBusyOnlyWhenTheIoThreadRanMeanwhile) {
       std::this_thread::yield();
     }
     controller.send(monitoring_message(sequence, SessionState::kMonitoringReady), client_);
+    sent = true;
     ASSERT_TRUE(controller.receive().has_value());
   };
   const CycleStats before = stats();
