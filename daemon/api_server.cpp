@@ -107,18 +107,20 @@ class ApiConnection final : public std::enable_shared_from_this<ApiConnection> {
         idle_timer_(server.socket_io_) {
     ucred cred{};
     socklen_t len = sizeof cred;
+    PeerCredentials credentials;
     Role role = Role::kObserver;  // no credentials: the least
     if (getsockopt(socket_.native_handle(), SOL_SOCKET, SO_PEERCRED, &cred, &len) == 0) {
-      credentials_ = {cred.pid, cred.uid, cred.gid};
-      role = server.role_of(credentials_, socket_.native_handle());
+      credentials = {cred.pid, cred.uid, cred.gid};
+      role = server.role_of(credentials, socket_.native_handle());
     }
-    peer_ = std::make_shared<ApiPeer>(server, id, credentials_, role, abort_slot);
+    peer_ = std::make_shared<ApiPeer>(server, id, credentials, role, abort_slot);
   }
 
   void start() {
     peer_->attach(weak_from_this());
-    spdlog::info("api: client {} connected: pid {} uid {} gid {}, {}{}", id_, credentials_.pid,
-                 credentials_.uid, credentials_.gid, to_string(peer_->role()),
+    const PeerCredentials who = peer_->credentials();
+    spdlog::info("api: client {} connected: pid {} uid {} gid {}, {}{}", id_, who.pid, who.uid,
+                 who.gid, to_string(peer_->role()),
                  abort_slot_ ? " (in the slot kept for abort)" : "");
     arm_idle_timer();
     read();
@@ -338,10 +340,9 @@ class ApiConnection final : public std::enable_shared_from_this<ApiConnection> {
   std::uint64_t id_;
   bool abort_slot_;
   asio::steady_timer idle_timer_;
-  PeerCredentials credentials_;
-  std::shared_ptr<ApiPeer> peer_;
-  std::size_t pending_ = 0;  // lines whose calls have not all been handled
-  bool served_ = false;      // the abort slot's one line has been read
+  std::shared_ptr<ApiPeer> peer_;  // its credentials and role, as the methods see them
+  std::size_t pending_ = 0;        // lines whose calls have not all been handled
+  bool served_ = false;            // the abort slot's one line has been read
   std::array<char, 8192> chunk_{};
   std::string in_;
   std::deque<std::string> out_;
